@@ -1,4 +1,5 @@
 add_subdirectory(sdk)
+add_subdirectory(stats)
 add_subdirectory(plugin_host)
 add_subdirectory(plots)
 add_subdirectory(store)

@@ -1,0 +1,9 @@
+# The statistics library: tests, effect sizes, adjustments, bootstrap, tail risk. No I/O; the
+# standard library, Boost.Math (headers) and the SDK's seeded generator. docs/statistics.md.
+add_library(eqbench_stats STATIC
+  src/validate.cpp
+  src/alternative.cpp
+)
+target_include_directories(eqbench_stats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(eqbench_stats PRIVATE eqbench_sdk Boost::headers)
+add_library(eqbench::stats ALIAS eqbench_stats)
