@@ -3,6 +3,15 @@
 add_library(eqbench_stats STATIC
   src/validate.cpp
   src/alternative.cpp
+  src/descriptive.cpp
+  src/t_test.cpp
+  src/wilcoxon.cpp
+  src/p_adjust.cpp
+  src/effect_size.cpp
+  src/bootstrap.cpp
+  src/correlation.cpp
+  src/clustering.cpp
+  src/divergence.cpp
 )
 target_include_directories(eqbench_stats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_stats PRIVATE eqbench_sdk Boost::headers)

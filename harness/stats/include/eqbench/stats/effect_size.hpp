@@ -1,5 +1,6 @@
 // Standardized effect sizes of paired samples (d = a - b). Both throw std::invalid_argument when
-// the lengths differ, n < 2 or a value is not finite.
+// the lengths differ, n < 2 or a value is not finite. A zero standardizer gives +-infinity, or NaN
+// when the mean difference is 0 too.
 #pragma once
 
 #include <span>
