@@ -298,7 +298,7 @@ RunSummary Run::Execute(RunObserver& observer) {
     record.total_time_s = outcome.total_time_s;
     record.evaluations = outcome.evaluations;
     record.finished_at = store::Now();
-    store.WriteTrial(record, outcome.windows, {});
+    store.WriteTrial(record, outcome.windows, outcome.curve);
     done.files.Remove(!outcome.ok);
     ++progress.finished;
     (outcome.ok ? summary.ok : summary.failed) += 1;

@@ -9,13 +9,15 @@
 namespace eqbench::runner {
 
 WindowTrainingSet::WindowTrainingSet(const Dataset& dataset, std::vector<int> units, const WindowSpec& windows,
-                                     std::string equalizer, const eye::EyeOptions& eye_options, std::size_t budget)
+                                     std::string equalizer, const eye::EyeOptions& eye_options, std::size_t budget,
+                                     std::uint64_t fit_seed)
     : dataset_(dataset),
       units_(std::move(units)),
       windows_(windows),
       equalizer_(std::move(equalizer)),
       eye_options_(eye_options),
-      budget_(budget) {
+      budget_(budget),
+      fit_rng_(fit_seed) {
   if (units_.empty()) throw InputError("training set", "no training units");
   for (int unit : units_) {
     if (dataset_.d_o(unit).size() < windows_.length)
@@ -30,9 +32,11 @@ sdk::Task& WindowTrainingSet::SampleTask(sdk::Rng& rng) {
   const std::size_t starts = (record.size() - windows_.length) / windows_.stride + 1;
   last_offset_ = windows_.stride * rng.UniformInt(starts);
   const std::span<const float> window = record.subspan(last_offset_, windows_.length);
+  const std::span<const float> input = dataset_.d_i(last_unit_).subspan(last_offset_, windows_.length);
   task_.reset();  // the old task refers to the old objective
   objective_ = std::make_unique<EyeObjective>(window, equalizer_, eye_options_, budget_);
   task_.emplace(sdk::Task{.window_v = window,
+                          .input_v = input,
                           .dt_ps = eye_options_.dt_ps,
                           .ui_ps = eye_options_.ui_ps,
                           .state = {},

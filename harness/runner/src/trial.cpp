@@ -32,7 +32,8 @@ std::uint64_t Mix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-// Fit progress goes to the worker's log (its stderr), at most once a second.
+// Fit progress goes to the worker's log (its stderr), at most once a second; training-curve
+// points are kept for the store.
 class LogProgress final : public sdk::Progress {
  public:
   void Report(double fraction, std::string_view message) override {
@@ -42,9 +43,27 @@ class LogProgress final : public sdk::Progress {
     fmt::print(stderr, "fit {:.0f}%: {}\n", 100.0 * fraction, sdk::OneLine(message));
   }
 
+  void Record(std::string_view metric, std::int64_t step, double value) override {
+    curve_.push_back({.step = step, .metric = std::string(metric), .value = value});
+  }
+
+  // The recorded curve, or a one-line reason naming the first invalid point.
+  std::vector<store::CurvePoint>& curve() { return curve_; }
+  std::string CurveProblem() const {
+    std::string problem;
+    for (const store::CurvePoint& point : curve_) {
+      if (!point.IsValid(&problem)) return fmt::format("training curve point {} at step {}: {}", point.metric, point.step, problem);
+    }
+    return {};
+  }
+
  private:
   Clock::time_point last_{};
+  std::vector<store::CurvePoint> curve_;
 };
+
+// The fit stream's offset in StreamSeed: no window of a unit starts there.
+constexpr std::uint64_t kFitStreamOffset = ~std::uint64_t{0};
 
 eye::EyeOptions EyeOptionsOf(const Dataset& dataset) {
   eye::EyeOptions options;
@@ -57,6 +76,7 @@ TrialOutcome Failed(TrialOutcome outcome, std::string error, Clock::time_point s
   outcome.ok = false;
   outcome.error = sdk::OneLine(error);
   outcome.windows.clear();
+  outcome.curve.clear();
   outcome.total_time_s = SecondsSince(start);
   return outcome;
 }
@@ -105,7 +125,8 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
   TrialOutcome outcome;
 
   if (!spec.train_units.empty()) {
-    WindowTrainingSet training(dataset, spec.train_units, spec.windows, spec.equalizer, eye_options, spec.budget);
+    WindowTrainingSet training(dataset, spec.train_units, spec.windows, spec.equalizer, eye_options, spec.budget,
+                               StreamSeed(spec.seed, 0, kFitStreamOffset));
     LogProgress progress;
     const Clock::time_point fit_start = Clock::now();
     try {
@@ -116,6 +137,9 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
       return Failed(std::move(outcome), "Fit threw a non-standard exception", start);
     }
     outcome.fit_time_s = SecondsSince(fit_start);
+    if (const std::string problem = progress.CurveProblem(); !problem.empty())
+      return Failed(std::move(outcome), problem, start);
+    outcome.curve = std::move(progress.curve());
   }
 
   eye::EyeAnalyzer truth(eye_options);
@@ -123,9 +147,10 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
     const std::span<const float> record = dataset.d_o(unit);
     for (std::size_t offset : spec.windows.Offsets(record.size())) {
       const std::span<const float> window = record.subspan(offset, spec.windows.length);
+      const std::span<const float> input = dataset.d_i(unit).subspan(offset, spec.windows.length);
       EyeObjective objective(window, spec.equalizer, eye_options, spec.budget);
       sdk::Rng rng(StreamSeed(spec.seed, unit, offset));
-      sdk::Task task{.window_v = window, .dt_ps = eye_options.dt_ps, .ui_ps = eye_options.ui_ps, .state = {},
+      sdk::Task task{.window_v = window, .input_v = input, .dt_ps = eye_options.dt_ps, .ui_ps = eye_options.ui_ps, .state = {},
                      .objective = objective, .rng = rng};
       const Clock::time_point window_start = Clock::now();
       WindowAnswer answer = Optimize(optimizer, task);

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/runner/trial.hpp"
@@ -101,12 +103,18 @@ TrialSpec TrialSpec::FromJson(const json& j) {
 json TrialOutcome::ToJson() const {
   json window_list = json::array();
   for (const store::WindowRecord& w : windows) window_list.push_back(WindowJson(w));
+  json curve_list = json::array();
+  // A diverged loss is NaN or infinite, which JSON cannot hold: such values travel as strings.
+  for (const store::CurvePoint& p : curve)
+    curve_list.push_back({{"step", p.step}, {"metric", p.metric},
+                          {"value", std::isfinite(p.value) ? json(p.value) : json(fmt::format("{}", p.value))}});
   return {{"ok", ok},
           {"error", error},
           {"fit_time_s", fit_time_s},
           {"total_time_s", total_time_s},
           {"evaluations", evaluations},
-          {"windows", std::move(window_list)}};
+          {"windows", std::move(window_list)},
+          {"curve", std::move(curve_list)}};
 }
 
 TrialOutcome TrialOutcome::FromJson(const json& j) {
@@ -118,6 +126,12 @@ TrialOutcome TrialOutcome::FromJson(const json& j) {
     outcome.total_time_s = j.at("total_time_s").get<double>();
     outcome.evaluations = j.at("evaluations").get<std::int64_t>();
     for (const json& w : j.at("windows")) outcome.windows.push_back(WindowFromJson(w));
+    for (const json& p : j.at("curve")) {
+      const json& value = p.at("value");
+      outcome.curve.push_back({.step = p.at("step").get<std::int64_t>(),
+                               .metric = p.at("metric").get<std::string>(),
+                               .value = value.is_string() ? std::stod(value.get<std::string>()) : value.get<double>()});
+    }
     return outcome;
   });
 }

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <span>
 #include <stdexcept>
+#include <string>
 
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/eye/eye.hpp"
@@ -24,10 +26,13 @@ class TestSearch final : public sdk::Optimizer {
  public:
   explicit TestSearch(std::function<void(std::vector<double>&)> spoil = {}) : spoil_(std::move(spoil)) {}
 
-  void Fit(sdk::TrainingSet& training, sdk::Progress& /*progress*/) override {
-    sdk::Rng rng(5);
-    sdk::Task& task = training.SampleTask(rng);
+  void Fit(sdk::TrainingSet& training, sdk::Progress& progress) override {
+    sdk::Task& task = training.SampleTask(training.rng());
     fit_windows_ += task.window_v.size() == 10000 ? 1 : 0;
+    fit_input_matches_ = task.input_v.size() == task.window_v.size();
+    // A curve whose values come from the fit stream: equal for equal seeds only.
+    for (std::int64_t epoch = 0; epoch < 3; ++epoch) progress.Record(curve_metric_, epoch, training.rng().Uniform());
+    progress.Record("diverged_loss", 0, std::numeric_limits<double>::quiet_NaN());
   }
 
   sdk::OptimizeResult Optimize(sdk::Task& task) override {
@@ -39,13 +44,19 @@ class TestSearch final : public sdk::Optimizer {
       best.Update(points, values, task.objective.Evaluate(points, values));
     }
     std::vector<double> answer = best.point();
+    last_input_ = task.input_v;
     if (spoil_) spoil_(answer);
     return {answer, sdk::Status::kBudgetSpent, 0, "best"};
   }
 
   int fit_windows() const { return fit_windows_; }
+  bool fit_input_matches() const { return fit_input_matches_; }
+  std::span<const float> last_input() const { return last_input_; }
+  std::string curve_metric_ = "episode_return";
 
  private:
+  bool fit_input_matches_ = false;
+  std::span<const float> last_input_;
   std::function<void(std::vector<double>&)> spoil_;
   int fit_windows_ = 0;
 };
@@ -128,11 +139,54 @@ TEST(TrialTest, AnExceptionFailsTheTrialWithItsMessage) {
   ExpectFailure([](std::vector<double>&) { throw std::runtime_error("out of ideas"); }, "Optimize threw: out of ideas");
 }
 
+TEST(TrialTest, FitGetsTheTrialsStreamAndItsCurveIsKept) {
+  TestSearch a, b, c;
+  const TrialOutcome first = RunTrial(TinySpec(), TinyDataset(), a);
+  const TrialOutcome again = RunTrial(TinySpec(), TinyDataset(), b);
+  TrialSpec other_seed = TinySpec();
+  other_seed.seed = 43;
+  const TrialOutcome other = RunTrial(other_seed, TinyDataset(), c);
+  ASSERT_TRUE(first.ok) << first.error;
+  EXPECT_TRUE(a.fit_input_matches());
+  ASSERT_EQ(first.curve.size(), 4u);
+  EXPECT_EQ(first.curve[2].metric, "episode_return");
+  EXPECT_EQ(first.curve[2].step, 2);
+  EXPECT_TRUE(std::isnan(first.curve[3].value));
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(first.curve[i].value, again.curve[i].value);
+    EXPECT_NE(first.curve[i].value, other.curve[i].value);
+  }
+}
+
+TEST(TrialTest, TasksCarryTheTransmittedWindow) {
+  TestSearch search;
+  ASSERT_TRUE(RunTrial(TinySpec(), TinyDataset(), search).ok);
+  // The last window optimized is unit 2 at offset 10000.
+  const std::span<const float> expected = TinyDataset().d_i(2).subspan(10000, 10000);
+  ASSERT_EQ(search.last_input().size(), expected.size());
+  EXPECT_EQ(search.last_input().data(), expected.data());
+}
+
+TEST(TrialTest, AnUnnamedCurvePointFailsTheTrial) {
+  TestSearch search;
+  search.curve_metric_ = "";
+  const TrialOutcome outcome = RunTrial(TinySpec(), TinyDataset(), search);
+  EXPECT_FALSE(outcome.ok);
+  EXPECT_NE(outcome.error.find("training curve point"), std::string::npos) << outcome.error;
+}
+
 TEST(TrialTest, OutcomeReadsBackBitForBit) {
   TestSearch search;
   const TrialOutcome outcome = RunTrial(TinySpec("ctle-dfe4"), TinyDataset(), search);
   const TrialOutcome back = TrialOutcome::FromJson(nlohmann::json::parse(outcome.ToJson().dump()));
   EXPECT_EQ(back.windows, outcome.windows);
+  ASSERT_EQ(back.curve.size(), outcome.curve.size());
+  for (std::size_t i = 0; i < back.curve.size(); ++i) {
+    EXPECT_EQ(back.curve[i].metric, outcome.curve[i].metric);
+    EXPECT_EQ(back.curve[i].step, outcome.curve[i].step);
+    EXPECT_TRUE(back.curve[i].value == outcome.curve[i].value ||
+                (std::isnan(back.curve[i].value) && std::isnan(outcome.curve[i].value)));
+  }
   EXPECT_EQ(back.ok, outcome.ok);
   EXPECT_EQ(back.evaluations, outcome.evaluations);
   EXPECT_EQ(back.total_time_s, outcome.total_time_s);

@@ -25,6 +25,7 @@ class ConstantObjective final : public Objective {
 class NoTrainingSet final : public TrainingSet {
  public:
   std::size_t units() const override { return 0; }
+  Rng& rng() override { throw std::logic_error("NoTrainingSet has no stream"); }
   Task& SampleTask(Rng&) override { throw std::logic_error("NoTrainingSet has no tasks"); }
 };
 

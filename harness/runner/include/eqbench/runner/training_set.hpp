@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -19,12 +20,13 @@ class WindowTrainingSet final : public sdk::TrainingSet {
  public:
   // Windows of `windows.length` samples starting on the `windows.stride` grid of each unit of
   // `units` (1-based, at least one, each long enough); every task's objective has `budget`
-  // evaluations. `dataset` must outlive the set. Throws InputError for an unknown unit or one
-  // shorter than a window.
+  // evaluations; the fit stream rng() starts from `fit_seed`. `dataset` must outlive the set.
+  // Throws InputError for an unknown unit or one shorter than a window.
   WindowTrainingSet(const Dataset& dataset, std::vector<int> units, const WindowSpec& windows, std::string equalizer,
-                    const eye::EyeOptions& eye_options, std::size_t budget);
+                    const eye::EyeOptions& eye_options, std::size_t budget, std::uint64_t fit_seed);
 
   std::size_t units() const override { return units_.size(); }
+  sdk::Rng& rng() override { return fit_rng_; }
   // A unit uniformly, then an offset uniformly on its stride grid.
   sdk::Task& SampleTask(sdk::Rng& rng) override;
 
@@ -39,6 +41,7 @@ class WindowTrainingSet final : public sdk::TrainingSet {
   std::string equalizer_;
   eye::EyeOptions eye_options_;
   std::size_t budget_;
+  sdk::Rng fit_rng_;
   std::unique_ptr<EyeObjective> objective_;
   std::optional<sdk::Task> task_;  // rebuilt by each SampleTask: a Task holds references
   int last_unit_ = 0;

@@ -40,6 +40,7 @@ struct TrialOutcome {
   double total_time_s = 0.0;
   std::int64_t evaluations = 0;             // fit and every window, as the objectives counted them
   std::vector<store::WindowRecord> windows;  // every window when ok, none when failed
+  std::vector<store::CurvePoint> curve;      // the Fit's training curve (learning methods), none when failed
 
   nlohmann::json ToJson() const;
   // Throws InputError("trial outcome", ...) for a malformed object.

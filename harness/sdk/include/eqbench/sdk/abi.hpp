@@ -6,6 +6,6 @@
 namespace eqbench::sdk {
 
 // Raise on any change to a type in these headers that the host and a plugin both see.
-inline constexpr int kAbiVersion = 1;
+inline constexpr int kAbiVersion = 2;  // 2: Task::input_v, TrainingSet::rng, Progress::Record
 
 }  // namespace eqbench::sdk

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -41,6 +42,10 @@ class Progress {
   virtual ~Progress() = default;
   // `fraction` of the work done, in [0, 1], with a short note ("epoch 3/10, loss 0.12").
   virtual void Report(double fraction, std::string_view message) = 0;
+  // One point of a training curve ("actor_loss" at epoch `step`); the harness stores every point
+  // with the trial (a NaN is kept: a diverged loss is a result). `metric` must not be empty and
+  // `step` must not be negative, or the trial fails naming the point.
+  virtual void Record(std::string_view /*metric*/, std::int64_t /*step*/, double /*value*/) {}
 };
 
 // A plugin's optimizer. Its constructor takes the validated options (const Options&) and throws

@@ -12,7 +12,8 @@ namespace eqbench::sdk {
 
 // One evaluation window. The views stay valid for the whole Optimize call.
 struct Task {
-  std::span<const float> window_v;  // the raw (unequalized) received window, volts
+  std::span<const float> window_v;  // the raw (unequalized) received window d_o, volts
+  std::span<const float> input_v;   // the transmitted window d_i at the same samples, volts (model-based methods)
   double dt_ps = 0.0;               // sample spacing
   double ui_ps = 0.0;               // unit interval (not a multiple of dt_ps in general)
   std::span<const float> state;     // for learning methods: the window's latent mean then spread; may be empty
@@ -28,6 +29,10 @@ class TrainingSet {
 
   // How many training units the tasks are drawn from.
   virtual std::size_t units() const = 0;
+
+  // The trial's fit stream: the only source of randomness in Fit (network initialization, replay
+  // sampling, exploration). Seeded from the trial's seed, so a Fit is reproducible.
+  virtual Rng& rng() = 0;
 
   // A training task: a window of a training unit chosen with `rng`, its state, and an objective on
   // it; the task's rng is `rng`. The task belongs to the set and stays valid until the next
