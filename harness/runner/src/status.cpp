@@ -11,11 +11,8 @@ namespace eqbench::runner {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-// The experiment as stored, parsed where it was first run from (its relative paths resolve
-// there). Options are not checked again: the status is about the store, not the plugins.
-experiments::Experiment StoredExperiment(const store::RunRecord& run, const std::vector<store::SessionRecord>& sessions) {
+experiments::Experiment StoredExperiment(const store::RunRecord& run, const std::vector<store::SessionRecord>& sessions,
+                                         std::function<experiments::DatasetShape(const fs::path&)> read_dataset_shape) {
   fs::path file = run.experiment_name + ".toml";
   for (const store::SessionRecord& session : sessions) {
     const auto it = session.provenance.find("experiment_file");
@@ -27,10 +24,9 @@ experiments::Experiment StoredExperiment(const store::RunRecord& run, const std:
       return std::optional<experiments::OptionsProblem>();
     }};
   };
+  load.read_dataset_shape = std::move(read_dataset_shape);
   return experiments::ParseExperiment(run.experiment_text, file, load);
 }
-
-}  // namespace
 
 StoreStatus ReadStoreStatus(const fs::path& dir) {
   const fs::path path = StorePath(dir);

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -118,5 +119,13 @@ StoreStatus ReadStoreStatus(const std::filesystem::path& dir);
 
 // The store file of a run folder.
 std::filesystem::path StorePath(const std::filesystem::path& dir);
+
+// The experiment stored in a run's store, parsed where it was first run from (the provenance's
+// experiment_file: its relative paths resolve there); plugin options are not checked again (the
+// store is about what ran, not about the plugins installed now). `read_dataset_shape` as in
+// experiments::LoadOptions (empty: a dataset folder is loaded and checked). Throws InputError.
+experiments::Experiment StoredExperiment(
+    const store::RunRecord& run, const std::vector<store::SessionRecord>& sessions,
+    std::function<experiments::DatasetShape(const std::filesystem::path&)> read_dataset_shape = {});
 
 }  // namespace eqbench::runner
