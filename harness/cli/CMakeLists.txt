@@ -7,7 +7,8 @@ add_executable(eqbench
   progress.cpp
   run_commands.cpp
   run_progress.cpp
+  stats_command.cpp
 )
 target_include_directories(eqbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(eqbench PRIVATE eqbench_datasets eqbench_equalizers eqbench_plots eqbench_plugin_host eqbench_runner
+target_link_libraries(eqbench PRIVATE eqbench_datasets eqbench_equalizers eqbench_plots eqbench_plugin_host eqbench_runner eqbench_stats
                       CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)

@@ -10,6 +10,7 @@ namespace eqbench::cli {
 void AddDataCommands(CLI::App& app);  // data generate | info | window
 void AddEyeCommands(CLI::App& app);   // eye, equalize, eye-report
 void AddListCommand(CLI::App& app);   // list: plugins and evaluators
+void AddStatsCommands(CLI::App& app);  // stats paired
 void AddRunCommands(CLI::App& app);   // run, status, merge (and the internal worker)
 
 // Thrown by a command that has said what happened and must end with a status other than 0 or 2

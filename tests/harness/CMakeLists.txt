@@ -1,3 +1,6 @@
 eqbench_add_test(harness_tests SOURCES eye_plot_test.cpp cli_test.cpp
                  LIBS eqbench_plots eqbench_datasets nlohmann_json::nlohmann_json)
 add_dependencies(harness_tests eqbench)
+# eqbench stats paired against the reference vectors (the library itself: tests/harness/stats).
+eqbench_add_test(stats_command_tests SOURCES stats_command_test.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(stats_command_tests eqbench)
