@@ -9,6 +9,7 @@ PACKAGES=(
   libeigen3-dev libfftw3-dev
   libnlopt-cxx-dev libceres-dev libpagmo-dev
   libtorch-dev
+  libopenblas0-openmp                 # LibTorch's BLAS: 3-5x faster than ATLAS's generic build, follows torch::set_num_threads
   libboost-dev libboost-filesystem-dev libboost-math-dev
   libbenchmark-dev libgtest-dev libgmock-dev
   libfmt-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libsqlite3-dev libssl-dev
