@@ -1,5 +1,7 @@
 #include "eqbench/stats/alternative.hpp"
 
+#include "tails.hpp"
+
 namespace eqbench::stats {
 
 std::string_view ToString(Alternative alternative) {
@@ -12,10 +14,7 @@ std::string_view ToString(Alternative alternative) {
 }
 
 std::optional<Alternative> ParseAlternative(std::string_view text) {
-  for (Alternative a : {Alternative::kTwoSided, Alternative::kLess, Alternative::kGreater}) {
-    if (text == ToString(a)) return a;
-  }
-  return std::nullopt;
+  return detail::ParseName(text, {Alternative::kTwoSided, Alternative::kLess, Alternative::kGreater});
 }
 
 }  // namespace eqbench::stats

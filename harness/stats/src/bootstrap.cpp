@@ -104,12 +104,21 @@ Interval BootstrapCi(std::span<const double> x, const std::function<double(std::
       const boost::math::normal normal;
       const double z0 = boost::math::quantile(normal, share);
       const double a = Acceleration(x, statistic);
+      // The adjusted level of q; NaN when 1 - a z <= 0 (an acceleration too large for this level).
       const auto adjusted = [&](double q) {
         const double z = z0 + boost::math::quantile(normal, q);
-        return boost::math::cdf(normal, z0 + z / (1.0 - a * z));
+        const double denominator = 1.0 - a * z;
+        return denominator > 0.0 ? boost::math::cdf(normal, z0 + z / denominator) : std::nan("");
       };
-      q_low = adjusted(tail);
-      q_high = adjusted(1.0 - tail);
+      const double bca_low = adjusted(tail);
+      const double bca_high = adjusted(1.0 - tail);
+      if (std::isnan(bca_low) || std::isnan(bca_high)) {
+        interval.method = BootstrapMethod::kPercentile;
+        interval.message = "BCa undefined: the jackknife acceleration makes 1 - a z non-positive; percentile interval";
+      } else {
+        q_low = bca_low;
+        q_high = bca_high;
+      }
     }
   }
   interval.low = Quantile(replicates, q_low);

@@ -9,6 +9,7 @@
 #include <boost/math/distributions/students_t.hpp>
 
 #include "eqbench/stats/descriptive.hpp"
+#include "tails.hpp"
 #include "validate.hpp"
 
 namespace eqbench::stats {
@@ -16,18 +17,6 @@ namespace eqbench::stats {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Tail probabilities of t under `alternative` (t finite).
-double TTestP(const boost::math::students_t& dist, double t, Alternative alternative) {
-  using boost::math::cdf;
-  using boost::math::complement;
-  switch (alternative) {
-    case Alternative::kLess: return cdf(dist, t);
-    case Alternative::kGreater: return cdf(complement(dist, t));
-    case Alternative::kTwoSided: break;
-  }
-  return std::min(1.0, 2.0 * cdf(complement(dist, std::abs(t))));
-}
 
 // The limits of p for sd(d) = 0: t is +-infinity (or NaN when the mean is 0 too).
 double DegenerateP(double t, Alternative alternative) {
@@ -62,7 +51,7 @@ TTestResult TTestOfChecked(std::span<const double> d, Alternative alternative, d
                                    : "every difference is the same non-zero value: sd = 0, t is infinite";
   } else {
     r.t = r.mean_diff / se;
-    r.p = TTestP(dist, r.t, alternative);
+    r.p = detail::SymmetricNullP(dist, r.t, alternative);
     // The upper quantile as the complement of the tail mass: no rounding of 1 - tail.
     const double tail = alternative == Alternative::kTwoSided ? (1.0 - confidence) / 2.0 : 1.0 - confidence;
     half_width = boost::math::quantile(boost::math::complement(dist, tail)) * se;

@@ -11,6 +11,7 @@
 
 #include <boost/math/distributions/normal.hpp>
 
+#include "tails.hpp"
 #include "validate.hpp"
 
 namespace eqbench::stats {
@@ -139,15 +140,7 @@ double NormalP(const Ranked& k, ZeroMethod zero_method, Alternative alternative,
     z -= sign * 0.5 / se;
   }
   *z_out = z;
-  const boost::math::normal normal;
-  using boost::math::cdf;
-  using boost::math::complement;
-  switch (alternative) {
-    case Alternative::kLess: return cdf(normal, z);
-    case Alternative::kGreater: return cdf(complement(normal, z));
-    case Alternative::kTwoSided: break;
-  }
-  return std::min(1.0, 2.0 * cdf(complement(normal, std::abs(z))));
+  return detail::SymmetricNullP(boost::math::normal(), z, alternative);
 }
 
 WilcoxonMethod AutoMethod(const Ranked& k) {
@@ -219,18 +212,12 @@ std::string_view ToString(WilcoxonMethod method) {
 }
 
 std::optional<ZeroMethod> ParseZeroMethod(std::string_view text) {
-  for (ZeroMethod m : {ZeroMethod::kWilcox, ZeroMethod::kPratt, ZeroMethod::kZsplit}) {
-    if (text == ToString(m)) return m;
-  }
-  return std::nullopt;
+  return detail::ParseName(text, {ZeroMethod::kWilcox, ZeroMethod::kPratt, ZeroMethod::kZsplit});
 }
 
 std::optional<WilcoxonMethod> ParseWilcoxonMethod(std::string_view text) {
-  for (WilcoxonMethod m : {WilcoxonMethod::kAuto, WilcoxonMethod::kExact, WilcoxonMethod::kPermutation,
-                           WilcoxonMethod::kApprox}) {
-    if (text == ToString(m)) return m;
-  }
-  return std::nullopt;
+  return detail::ParseName(text, {WilcoxonMethod::kAuto, WilcoxonMethod::kExact, WilcoxonMethod::kPermutation,
+                                  WilcoxonMethod::kApprox});
 }
 
 WilcoxonResult WilcoxonOfDifferences(std::span<const double> d, const WilcoxonOptions& options) {

@@ -37,8 +37,9 @@ struct Interval {
   double confidence = 0.95;
   BootstrapMethod method = BootstrapMethod::kBca;  // the method that produced low/high
   std::size_t resamples = 0;
-  // BCa is undefined when no replicate (or every replicate) lies below the estimate; the
-  // percentile interval is returned then, and `message` says so.
+  // BCa is undefined when no replicate (or every replicate) lies below the estimate, or when
+  // the acceleration makes 1 - a z non-positive; the percentile interval is returned then, and
+  // `message` says so.
   std::string message;
 };
 
