@@ -1,4 +1,19 @@
-# PNG pictures (cairo): the folded eye density plot, later the report figures.
+# PNG pictures (cairo): the folded eye density plot.
 add_library(eqbench_plots STATIC src/eye_plot.cpp)
 target_include_directories(eqbench_plots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(eqbench_plots PUBLIC eqbench_eye PRIVATE Cairo::cairo)
+target_link_libraries(eqbench_plots PUBLIC eqbench_eye PRIVATE Cairo::cairo fmt::fmt)
+
+# The report's figures: gnuplot scripts and data from a run's store, drawn as PNG and SVG.
+add_library(eqbench_report_plots STATIC
+  src/report_plots.cpp
+  src/report_data.cpp
+  src/eye_figure.cpp
+  src/distribution_figure.cpp
+  src/convergence_figure.cpp
+  src/params_figure.cpp
+)
+target_include_directories(eqbench_report_plots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(eqbench_report_plots
+  PUBLIC eqbench_store
+  PRIVATE eqbench_plots eqbench_runner eqbench_experiments eqbench_equalizers eqbench_stats eqbench_datasets fmt::fmt)
+add_library(eqbench::report_plots ALIAS eqbench_report_plots)

@@ -1,4 +1,4 @@
-// The eye picture (see eye_plot.hpp). Each panel: the window folded onto two UIs around its eye
+// The eye picture (see eye_plot.hpp) and the folded-eye geometry the report's eye figure shares. Each panel: the window folded onto two UIs around its eye
 // centre as a hit-density image, the mask under the traces (so a violation shows as traces over
 // it), the maximal window's rectangle, axes with ticks, a colour bar and the eye's numbers.
 
@@ -29,6 +29,10 @@ struct Rgb {
 constexpr Rgb FromHex(std::uint32_t hex) {
   return {((hex >> 16) & 0xFF) / 255.0, ((hex >> 8) & 0xFF) / 255.0, (hex & 0xFF) / 255.0};
 }
+
+// Left edge (ps from the eye centre) of a span of `columns` columns laid out around the centre
+// column as the definition does: it starts floor((columns - 1) / 2) columns before it.
+double SpanLeftPs(int columns, double column_width_ps) { return (-((columns - 1) / 2) - 0.5) * column_width_ps; }
 
 constexpr Rgb kInk = FromHex(0x222222);
 constexpr Rgb kMutedInk = FromHex(0x666666);
@@ -67,56 +71,18 @@ struct Axes {
   double Y(double v_mv) const { return kPlotTop + (v_max_mv - v_mv) / (v_max_mv - v_min_mv) * kPlotHeight; }
 };
 
-// One voltage range for all panels, so that raw and equalized eyes compare at a glance.
 Axes SharedAxes(std::span<const EyePanel> panels, double ui_ps) {
-  float low = panels[0].window_v[0], high = low;
-  for (const EyePanel& panel : panels) {
-    const auto [panel_low, panel_high] = std::minmax_element(panel.window_v.begin(), panel.window_v.end());
-    low = std::min(low, *panel_low);
-    high = std::max(high, *panel_high);
-  }
-  const double margin_mv = std::max(10.0, 0.08 * 1000.0 * (high - low));
-  return {-ui_ps, ui_ps, 1000.0 * low - margin_mv, 1000.0 * high + margin_mv};
-}
-
-// Hits per pixel of the plot area: each segment between samples is walked in steps of at most one
-// pixel, at its phase from the eye centre and one UI to either side, so that every point of the
-// folded eye shows at both of its places in the two-UI view.
-struct Density {
-  std::vector<std::uint32_t> hits = std::vector<std::uint32_t>(kPlotWidth * kPlotHeight, 0);
-  std::uint32_t max_hits = 0;
-};
-
-Density AccumulateDensity(std::span<const float> window_v, const eye::EyeOptions& options, double center_ps,
-                          const Axes& axes) {
-  Density density;
-  const double ui = options.ui_ps;
-  for (std::size_t i = 0; i + 1 < window_v.size(); ++i) {
-    const double phase = std::fmod(static_cast<double>(i) * options.dt_ps - center_ps, ui);
-    const double start_ps = phase < -ui / 2 ? phase + ui : phase >= ui / 2 ? phase - ui : phase;
-    const double v0 = 1000.0 * window_v[i], v1 = 1000.0 * window_v[i + 1];
-    for (const double shift_ps : {-ui, 0.0, ui}) {
-      const double x0 = axes.X(start_ps + shift_ps) - kPlotLeft, x1 = axes.X(start_ps + shift_ps + options.dt_ps) - kPlotLeft;
-      if (std::max(x0, x1) < 0.0 || std::min(x0, x1) >= kPlotWidth) continue;
-      const double y0 = axes.Y(v0) - kPlotTop, y1 = axes.Y(v1) - kPlotTop;
-      const int steps = std::max(1, static_cast<int>(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0)))));
-      for (int step = 0; step < steps; ++step) {  // the end point is the next segment's start
-        const double along = static_cast<double>(step) / steps;
-        const auto x = static_cast<int>(std::floor(x0 + along * (x1 - x0)));
-        const auto y = static_cast<int>(std::floor(y0 + along * (y1 - y0)));
-        if (x < 0 || x >= kPlotWidth || y < 0 || y >= kPlotHeight) continue;
-        density.max_hits = std::max(density.max_hits, ++density.hits[static_cast<std::size_t>(y) * kPlotWidth + x]);
-      }
-    }
-  }
-  return density;
+  std::vector<std::span<const float>> windows;
+  for (const EyePanel& panel : panels) windows.push_back(panel.window_v);
+  const auto [v_min_mv, v_max_mv] = SharedVoltageRangeMv(windows);
+  return {-ui_ps, ui_ps, v_min_mv, v_max_mv};
 }
 
 void SetColour(cairo_t* cr, const Rgb& colour) { cairo_set_source_rgb(cr, colour.red, colour.green, colour.blue); }
 
 // The density as an image over the plot area: transparent where nothing was hit, so that the mask
 // below shows through; otherwise the colour of log(1 + hits) / log(1 + max hits).
-void DrawDensity(cairo_t* cr, const Density& density, std::uint32_t max_hits, double panel_left) {
+void DrawDensity(cairo_t* cr, const EyeDensityGrid& density, std::uint32_t max_hits, double panel_left) {
   cairo_surface_t* image = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, kPlotWidth, kPlotHeight);
   const int stride = cairo_image_surface_get_stride(image);
   unsigned char* pixels = cairo_image_surface_get_data(image);
@@ -241,38 +207,32 @@ void DrawColourbar(cairo_t* cr, std::uint32_t max_hits, double panel_left) {
   cairo_restore(cr);
 }
 
-// Left edge (ps from the eye centre) of a span of `columns` columns laid out around the centre
-// column as the definition does: it starts floor((columns - 1) / 2) columns before it.
-double SpanLeftPs(int columns, double column_width_ps) { return (-((columns - 1) / 2) - 0.5) * column_width_ps; }
+// A rectangle of the eye's coordinates as a cairo path in the panel.
+void EyeRectanglePath(cairo_t* cr, const EyeRectangle& r, const Axes& axes, double panel_left) {
+  cairo_rectangle(cr, panel_left + axes.X(r.left_ps), axes.Y(r.top_mv), axes.X(r.right_ps) - axes.X(r.left_ps),
+                  axes.Y(r.bottom_mv) - axes.Y(r.top_mv));
+}
 
 void DrawMaskFill(cairo_t* cr, const eye::EyeResult& eye, const eye::EyeOptions& options, const Axes& axes,
                   double panel_left) {
-  const double w = options.ui_ps / eye.n_columns;
-  const double left = SpanLeftPs(eye.mask_columns, w), half_mv = 1000.0 * options.mask_half_height_v;
   SetColour(cr, kMaskFill);
-  cairo_rectangle(cr, panel_left + axes.X(left), axes.Y(eye.center_mv + half_mv), axes.X(left + eye.mask_columns * w) - axes.X(left),
-                  axes.Y(eye.center_mv - half_mv) - axes.Y(eye.center_mv + half_mv));
+  EyeRectanglePath(cr, MaskRectangle(eye, options), axes, panel_left);
   cairo_fill(cr);
 }
 
 void DrawOutlines(cairo_t* cr, const eye::EyeResult& eye, const eye::EyeOptions& options, const Axes& axes,
                   double panel_left) {
-  const double w = options.ui_ps / eye.n_columns;
-  const auto outline = [&](double left_ps, double width_ps, double bottom_mv, double top_mv) {
-    cairo_rectangle(cr, panel_left + axes.X(left_ps), axes.Y(top_mv), axes.X(left_ps + width_ps) - axes.X(left_ps),
-                    axes.Y(bottom_mv) - axes.Y(top_mv));
-    cairo_stroke(cr);
-  };
-  const double half_mv = 1000.0 * options.mask_half_height_v;
   SetColour(cr, kMaskEdge);
   cairo_set_line_width(cr, 1.5);
-  outline(SpanLeftPs(eye.mask_columns, w), eye.mask_columns * w, eye.center_mv - half_mv, eye.center_mv + half_mv);
-  // The maximal window: the run's columns between max L and min U (opening = A / (l w)).
-  const double opening_mv = eye.window_area_mv_ps / (eye.run_length * w);
+  EyeRectanglePath(cr, MaskRectangle(eye, options), axes, panel_left);
+  cairo_stroke(cr);
+  const std::optional<EyeRectangle> window = MaximalWindowRectangle(eye, options);
+  if (!window) return;
   SetColour(cr, kWindowEdge);
   cairo_set_line_width(cr, 2.0);
   cairo_set_dash(cr, kWindowDashes.data(), kWindowDashes.size(), 0.0);
-  outline(SpanLeftPs(eye.run_length, w), eye.run_length * w, eye.center_mv - opening_mv / 2, eye.center_mv + opening_mv / 2);
+  EyeRectanglePath(cr, *window, axes, panel_left);
+  cairo_stroke(cr);
   cairo_set_dash(cr, nullptr, 0, 0.0);
 }
 
@@ -343,7 +303,7 @@ void DrawFootnote(cairo_t* cr, const eye::EyeResult& eye, const eye::EyeOptions&
 
 struct AnalyzedPanel {
   eye::EyeResult eye;
-  Density density;
+  EyeDensityGrid density;
 };
 
 void DrawPanel(cairo_t* cr, const EyePanel& panel, const AnalyzedPanel& analyzed, std::uint32_t max_hits,
@@ -373,6 +333,61 @@ cairo_status_t AppendToString(void* bytes, const unsigned char* data, unsigned i
 
 }  // namespace
 
+EyeDensityGrid FoldedEyeDensity(std::span<const float> window_v, const eye::EyeOptions& options, double center_ps,
+                                double v_min_mv, double v_max_mv, int columns, int rows) {
+  if (columns < 1 || rows < 1) throw std::invalid_argument(fmt::format("eye density grid of {} x {} cells", columns, rows));
+  if (!(v_max_mv > v_min_mv)) throw std::invalid_argument(fmt::format("eye density voltage range [{}, {}] mV", v_min_mv, v_max_mv));
+  const double ui = options.ui_ps;
+  EyeDensityGrid density{.t_min_ps = -ui, .t_max_ps = ui, .v_min_mv = v_min_mv, .v_max_mv = v_max_mv,
+                         .columns = columns, .rows = rows,
+                         .hits = std::vector<std::uint32_t>(static_cast<std::size_t>(columns) * rows, 0)};
+  const double x_scale = columns / (2.0 * ui), y_scale = rows / (v_max_mv - v_min_mv);
+  for (std::size_t i = 0; i + 1 < window_v.size(); ++i) {
+    const double phase = std::fmod(static_cast<double>(i) * options.dt_ps - center_ps, ui);
+    const double start_ps = phase < -ui / 2 ? phase + ui : phase >= ui / 2 ? phase - ui : phase;
+    const double y0 = (v_max_mv - 1000.0 * window_v[i]) * y_scale, y1 = (v_max_mv - 1000.0 * window_v[i + 1]) * y_scale;
+    for (const double shift_ps : {-ui, 0.0, ui}) {
+      const double x0 = (start_ps + shift_ps + ui) * x_scale, x1 = (start_ps + shift_ps + options.dt_ps + ui) * x_scale;
+      if (std::max(x0, x1) < 0.0 || std::min(x0, x1) >= columns) continue;
+      const int steps = std::max(1, static_cast<int>(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0)))));
+      for (int step = 0; step < steps; ++step) {  // the end point is the next segment's start
+        const double along = static_cast<double>(step) / steps;
+        const auto x = static_cast<int>(std::floor(x0 + along * (x1 - x0)));
+        const auto y = static_cast<int>(std::floor(y0 + along * (y1 - y0)));
+        if (x < 0 || x >= columns || y < 0 || y >= rows) continue;
+        density.max_hits = std::max(density.max_hits, ++density.hits[static_cast<std::size_t>(y) * columns + x]);
+      }
+    }
+  }
+  return density;
+}
+
+std::pair<double, double> SharedVoltageRangeMv(std::span<const std::span<const float>> windows_v) {
+  if (windows_v.empty() || windows_v[0].empty()) throw std::invalid_argument("no window to take a voltage range from");
+  float low = windows_v[0][0], high = low;
+  for (const std::span<const float> window : windows_v) {
+    if (window.empty()) continue;
+    const auto [window_low, window_high] = std::minmax_element(window.begin(), window.end());
+    low = std::min(low, *window_low);
+    high = std::max(high, *window_high);
+  }
+  const double margin_mv = std::max(10.0, 0.08 * 1000.0 * (high - low));
+  return {1000.0 * low - margin_mv, 1000.0 * high + margin_mv};
+}
+
+EyeRectangle MaskRectangle(const eye::EyeResult& eye, const eye::EyeOptions& options) {
+  const double w = options.ui_ps / eye.n_columns, left = SpanLeftPs(eye.mask_columns, w);
+  const double half_mv = 1000.0 * options.mask_half_height_v;
+  return {left, left + eye.mask_columns * w, eye.center_mv - half_mv, eye.center_mv + half_mv};
+}
+
+std::optional<EyeRectangle> MaximalWindowRectangle(const eye::EyeResult& eye, const eye::EyeOptions& options) {
+  if (eye.run_length == 0) return std::nullopt;
+  const double w = options.ui_ps / eye.n_columns, left = SpanLeftPs(eye.run_length, w);
+  const double opening_mv = eye.window_area_mv_ps / (eye.run_length * w);
+  return EyeRectangle{left, left + eye.run_length * w, eye.center_mv - opening_mv / 2, eye.center_mv + opening_mv / 2};
+}
+
 void WriteEyePng(const std::filesystem::path& png, std::span<const EyePanel> panels, const eye::EyeOptions& options) {
   if (panels.empty()) throw InputError(png.string(), "no eye panels to draw");
   cairo_surface_t* surface = cairo_image_surface_create(
@@ -394,7 +409,8 @@ void WriteEyePng(const std::filesystem::path& png, std::span<const EyePanel> pan
     const Axes axes = SharedAxes(panels, options.ui_ps);
     std::uint32_t max_hits = 1;
     for (std::size_t i = 0; i < panels.size(); ++i) {
-      analyzed[i].density = AccumulateDensity(panels[i].window_v, options, analyzed[i].eye.center_ps, axes);
+      analyzed[i].density = FoldedEyeDensity(panels[i].window_v, options, analyzed[i].eye.center_ps, axes.v_min_mv,
+                                             axes.v_max_mv, kPlotWidth, kPlotHeight);
       max_hits = std::max(max_hits, analyzed[i].density.max_hits);
     }
     for (std::size_t i = 0; i < panels.size(); ++i) {

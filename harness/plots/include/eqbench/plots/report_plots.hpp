@@ -40,7 +40,7 @@ struct ReportPlotOptions {
   // provenance names (key "dataset", written by `eqbench run`), checked against its stored checksum.
   std::filesystem::path dataset;
   // The eye figures' window, as (unit, offset); empty: the window whose raw area is the median of
-  // the windows every method's first ok trial scored (deterministic, neither the best nor the worst).
+  // the windows the first series' first ok trial scored (deterministic, neither best nor worst).
   std::optional<std::pair<int, std::int64_t>> eye_window;
   double tail_alpha = 0.1;     // the shaded tail of the distribution figure (the tables' Worst-10%)
   int histogram_bins = 30;     // bins of the distribution figure, over the range of all its methods

@@ -1,0 +1,90 @@
+// The parameters figure: which normalized parameters each method chose, per unit -- one panel per
+// parameter, the units along x, one point per series (mean over the unit's windows and the
+// series' seeds) with a bar of +-1 SD, so that one sees at a glance whether methods agree.
+// Data: NAME.dat, one block per series, one line per unit: unit x n mean_1 sd_1 ... mean_d sd_d
+// (x: the unit shifted by the series' offset; sd is NaN for a single window).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "report_figures.hpp"
+
+namespace eqbench::plots {
+
+namespace {
+
+constexpr int kPanelWidthPx = 560;
+constexpr int kPanelHeightPx = 320;
+constexpr int kTitleHeightPx = 50;
+constexpr double kSeriesSpread = 0.7;  // of the unit spacing, shared by the series' offsets
+
+}  // namespace
+
+FigureOrSkip ParamsFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& /*options*/) {
+  const std::string name = "params_" + run.equalizer;
+  if (run.series.empty()) return {std::nullopt, {name, "no ok trial"}};
+  const std::size_t d = run.param_names.size();
+  const std::size_t series_count = run.series.size();
+  int min_unit = std::numeric_limits<int>::max(), max_unit = std::numeric_limits<int>::min();
+  std::string data = "# Normalized parameters chosen per unit: mean and sample SD over the unit's windows and seeds.\n"
+                     "# unit x n";
+  for (const std::string& param : run.param_names) data += fmt::format(" mean_{0} sd_{0}", param);
+  data += "\n";
+  std::size_t windows = 0;
+  for (std::size_t k = 0; k < series_count; ++k) {
+    const Series& s = run.series[k];
+    const double offset =
+        series_count == 1 ? 0.0 : kSeriesSpread * (static_cast<double>(k) / (series_count - 1) - 0.5);
+    if (k > 0) data += "\n\n";
+    data += fmt::format("# series {}: {}\n", k, s.label);
+    for (const auto& [unit, moments] : s.params_by_unit) {
+      min_unit = std::min(min_unit, unit);
+      max_unit = std::max(max_unit, unit);
+      data += fmt::format("{} {} {}", unit, NumberText(unit + offset), moments.front().n);
+      for (const RunningMoments& m : moments) data += fmt::format(" {} {}", NumberText(m.mean), NumberText(m.SampleStd()));
+      data += "\n";
+    }
+    windows += s.windows;
+  }
+  if (windows == 0) return {std::nullopt, {name, "the ok trials scored no window"}};
+
+  const int columns = d > 4 ? 4 : 2;
+  const int rows = static_cast<int>((d + columns - 1) / columns);
+  std::string body = fmt::format("  set multiplot layout {},{} title {}\n", rows, columns,
+                                 GnuplotQuote(fmt::format("Parameters chosen per unit, {} (mean +- SD over windows and seeds)",
+                                                          EqualizerTitle(run.equalizer))));
+  body += fmt::format("  set xrange [{}:{}]\n  set xtics 1\n  set yrange [0:1]\n  set xlabel \"unit\"\n"
+                      "  set ylabel \"normalized value\"\n  set grid ytics lc rgb \"#E6E6E6\"\n"
+                      "  set key outside bottom center horizontal\n",
+                      min_unit - 0.5, max_unit + 0.5);
+  for (std::size_t p = 0; p < d; ++p) {
+    const std::size_t mean_column = 4 + 2 * p;
+    body += fmt::format("  set title {}\n  plot ", GnuplotQuote(run.param_names[p]));
+    for (std::size_t k = 0; k < series_count; ++k) {
+      if (k > 0) body += ", \\\n       ";
+      body += fmt::format("\"{}.dat\" index {} using 2:{}:(valid({}) ? column({}) : 0) with yerrorbars pt 7 ps 0.8 "
+                          "lc rgb \"{}\" title {}",
+                          name, k, mean_column, mean_column + 1, mean_column + 1, SeriesColour(k),
+                          GnuplotQuote(run.series[k].label));
+    }
+    body += "\n";
+  }
+  body += "  unset multiplot";
+
+  Figure figure{.name = name,
+                .title = fmt::format("Parameters chosen per unit, {}", EqualizerTitle(run.equalizer)),
+                .caption = fmt::format(
+                    "Each panel one normalized parameter in [0, 1] (docs/physics.md maps it to its physical range); per "
+                    "unit and method, the mean over the unit's scored windows and the method's ok trials with a bar of "
+                    "+-1 sample SD ({} windows in all). Methods that agree sit at the same height.",
+                    windows),
+                .script = {},
+                .data = {{name + ".dat", data}}};
+  figure.script = FigureScript(name, figure.title, stored.store_path.string(), kPanelWidthPx * columns,
+                               kTitleHeightPx + kPanelHeightPx * rows, body);
+  return {std::move(figure), {}};
+}
+
+}  // namespace eqbench::plots

@@ -1,0 +1,115 @@
+// Inside the report figures (report_plots.hpp): the stored run as the figures read it, one figure
+// as generated text (a gnuplot script and its data files), and one builder per kind of figure.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "eqbench/datasets/dataset.hpp"
+#include "eqbench/experiments/experiment.hpp"
+#include "eqbench/plots/report_plots.hpp"
+#include "eqbench/store/store.hpp"
+
+namespace eqbench::plots {
+
+// Mean and spread of a stream of values (Welford's update: no sample kept, the order is fixed).
+struct RunningMoments {
+  std::size_t n = 0;
+  double mean = 0.0;
+  double m2 = 0.0;  // sum of squared deviations from the mean
+  void Add(double x);
+  double SampleStd() const;  // NaN for n < 2
+};
+
+// The answer a series gave for the eye figures' window, from the first ok trial that scored it.
+struct EyeAnswer {
+  int repetition = 0;
+  std::vector<double> params;
+  double stored_raw_area_mv_ps = 0.0;
+  double stored_equalized_area_mv_ps = 0.0;
+};
+
+// The ok trials of one series, a table row as it ran (the method label, plus the objective and the
+// split when the experiment has more than one of them), reduced to what the figures draw: a full
+// run holds millions of windows, so trials are read one at a time and folded into this.
+struct Series {
+  std::string label;
+  std::vector<int> repetitions;      // of the ok trials, ascending
+  std::size_t not_ok = 0;            // failed or incomplete trials, not drawn
+  std::size_t windows = 0;           // windows scored by the ok trials
+  std::vector<double> improvements;  // every window's improvement (%), trials by (repetition, run_id),
+                                     // windows by (unit, offset)
+  std::size_t no_improvement = 0;    // windows whose raw area is below the floor: no percentage
+  std::map<int, std::vector<RunningMoments>> params_by_unit;  // unit -> one per parameter
+  std::vector<std::vector<store::CurvePoint>> curves;         // of each ok trial, by (metric, step)
+  std::optional<EyeAnswer> eye;
+};
+
+// Everything one equalizer's figures draw.
+struct EqualizerRun {
+  std::string equalizer;              // "dfe4", "ctle-dfe4"
+  std::vector<std::string> param_names;
+  std::vector<Series> series;         // in the experiment's row order; only series with ok trials
+  std::optional<std::pair<int, std::int64_t>> eye_window;  // (unit, offset) the eye figure shows
+};
+
+struct StoredRun {
+  std::string experiment_name;
+  std::filesystem::path store_path;
+  std::size_t window_length = 0;      // samples per evaluation window
+  std::vector<EqualizerRun> equalizers;  // in the experiment's order
+};
+
+// One figure before it is drawn: a gnuplot script that reads `data` (files of the same folder) and
+// writes `output_stem`.png and `output_stem`.svg, output_stem defaulting to `name`.
+struct Figure {
+  std::string name;
+  std::string title;
+  std::string caption;
+  std::string script;
+  std::vector<std::pair<std::string, std::string>> data;  // file name, contents
+};
+
+// A figure, or why the run has nothing to draw for it.
+struct FigureOrSkip {
+  std::optional<Figure> figure;
+  SkippedPlot skipped;
+};
+
+// Reads the store's run (only ok trials are folded in), in the order of `experiment`.
+StoredRun ReadStoredRun(const store::Store& store, const experiments::Experiment& experiment,
+                        const ReportPlotOptions& options);
+
+FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const Dataset& dataset,
+                       const ReportPlotOptions& options);
+FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& options);
+FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& options);
+FigureOrSkip ParamsFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& options);
+
+// The curve metric of search trials: after `step` objective evaluations, the best improvement (%)
+// the objective had returned so far, averaged over the trial's windows.
+inline constexpr const char* kBestSoFarMetric = "best_so_far_improvement_pct";
+
+// --- Writing gnuplot text -------------------------------------------------------------------
+
+// A gnuplot string literal: single-quoted ('' inside), on one line.
+std::string GnuplotQuote(const std::string& text);
+// Shortest text that reads back as the same double ("nan", "inf", "-inf" for the rest): the data
+// files' number format, so they are byte-identical for the same store.
+std::string NumberText(double value);
+// The script around `body` (the plotting commands, run once per output format): a header saying
+// what it draws and how to re-run it, and the loop over the PNG and SVG terminals.
+std::string FigureScript(const std::string& name, const std::string& title, const std::string& store_path,
+                         int width_px, int height_px, const std::string& body);
+// The colours of the series, in order (cycled).
+std::string SeriesColour(std::size_t index);
+// The experiment's name for an equalizer in titles ("DFE-4", "CTLE+DFE-4").
+std::string EqualizerTitle(const std::string& equalizer);
+
+}  // namespace eqbench::plots

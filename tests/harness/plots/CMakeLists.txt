@@ -1,0 +1,4 @@
+# The report figures from a tiny stored run: PNG and SVG from gnuplot, the data files' numbers,
+# determinism, and a missing, failing or hanging gnuplot.
+eqbench_add_test(report_plots_tests SOURCES report_plots_test.cpp
+                 LIBS eqbench_report_plots eqbench_runner eqbench_store eqbench_stats eqbench_datasets eqbench_eye fmt::fmt)
