@@ -26,6 +26,7 @@ constexpr const char* kSelf = "/proc/self/exe";
 
 struct RunFlags {
   std::string experiment;
+  std::string profile;
   std::string out;
   int jobs = 1;
   std::string shard = "1/1";
@@ -36,6 +37,7 @@ struct RunFlags {
 void RunExperiment(const RunFlags& flags) {
   runner::RunOptions options;
   options.experiment = flags.experiment;
+  options.profile = flags.profile;
   options.out = flags.out;
   options.jobs = flags.jobs;
   options.shard = experiments::ShardSpec::Parse(flags.shard);
@@ -118,6 +120,7 @@ void AddRunCommands(CLI::App& app) {
   auto flags = std::make_shared<RunFlags>();
   run->add_option("EXPERIMENT", flags->experiment, "Experiment file (TOML)")->required();
   run->add_option("--out", flags->out, "Run folder: results.db, the generated dataset, worker files")->required();
+  run->add_option("--profile", flags->profile, "The experiment's [profile.NAME] to run (e.g. quick, full)");
   run->add_option("--jobs", flags->jobs, "Trials at a time, each in its own worker process")->default_val(1);
   run->add_option("--shard", flags->shard, "Run only every n-th cell: k/n takes cells i with i mod n = k-1")
       ->default_val("1/1");

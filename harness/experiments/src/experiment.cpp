@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <limits>
 #include <stdexcept>
+#include <string_view>
 #include <utility>
 
 #include <fmt/format.h>
@@ -45,16 +47,72 @@ std::optional<sdk::OptionValue> ToOptionValue(const nlohmann::json& value) {
 }
 
 std::string Quoted(const std::string& text) { return fmt::format("'{}'", text); }
+
+// What a profile may set: how much data is run and how often, never what is compared (methods,
+// equalizers, evaluators, baseline and references stay those of the file).
+const std::initializer_list<std::string_view> kProfileKeys = {"repetitions", "seeds", "budget", "windows", "dataset",
+                                                               "split"};
+// Profile tables merged into the file's table key by key; every other profile key replaces the file's.
+constexpr std::string_view kMergedProfileTables[] = {"windows", "dataset"};
+
+// Applies [profile.<wanted>] to `root` and removes the [profile] tables, so the file is then read
+// as if it had been written with the profile's values. Moved nodes keep their source lines: a bad
+// value set by a profile is reported at the profile's line. Returns every profile's name.
+std::vector<std::string> ApplyProfile(toml::table& root, const TomlReader& reader, const std::string& wanted) {
+  const KeyPath path = KeyPath().Key("profile");
+  toml::node* node = root.get("profile");
+  if (node == nullptr) {
+    if (!wanted.empty())
+      throw InputError(reader.file(), fmt::format("--profile {}: the file defines no [profile.<name>] tables", wanted));
+    return {};
+  }
+  toml::table* profiles = node->as_table();
+  if (profiles == nullptr || profiles->empty()) reader.Fail(*node, path, "must be one or more [profile.<name>] tables");
+  std::vector<std::string> names;
+  for (auto&& [name, profile] : *profiles) {
+    const toml::table& table = reader.TableElement(profile, path.Key(name.str()));
+    reader.RefuseUnknownKeys(table, path.Key(name.str()), kProfileKeys);
+    for (std::string_view key : kMergedProfileTables) {
+      if (const toml::node* value = table.get(key); value != nullptr && !value->is_table())
+        reader.Fail(*value, path.Key(name.str()).Key(key), "must be a table (its keys replace the file's one by one)");
+    }
+    names.emplace_back(name.str());
+  }
+  if (wanted.empty())
+    reader.Fail(*node, path, fmt::format("the file defines profiles {}: choose one (eqbench run --profile NAME)",
+                                         fmt::join(names, ", ")));
+  toml::node* chosen = profiles->get(wanted);
+  if (chosen == nullptr)
+    reader.Fail(*node, path, fmt::format("no profile '{}' (profiles: {})", wanted, fmt::join(names, ", ")));
+  toml::table selected = std::move(*chosen->as_table());
+  root.erase("profile");
+  for (auto&& [key, value] : selected) {
+    toml::table* base = root.get_as<toml::table>(key);
+    const bool merged = std::find(std::begin(kMergedProfileTables), std::end(kMergedProfileTables), key.str()) !=
+                        std::end(kMergedProfileTables);
+    if (merged && base != nullptr) {
+      for (auto&& [inner_key, inner_value] : *value.as_table()) base->insert_or_assign(inner_key, std::move(inner_value));
+      continue;
+    }
+    // A profile's repetition count replaces the file's, whichever of the two keys each uses.
+    if (key.str() == "repetitions") root.erase("seeds");
+    if (key.str() == "seeds") root.erase("repetitions");
+    root.insert_or_assign(key, std::move(value));
+  }
+  return names;
+}
 std::string Quoted(std::int64_t value) { return std::to_string(value); }
 
 // Reads one experiment file with one Read* method per table, in an order where each check finds
 // what it depends on (units after the dataset, the baseline after the methods).
 class ExperimentParser {
  public:
-  ExperimentParser(const toml::table& root, const std::filesystem::path& file, const LoadOptions& options)
+  ExperimentParser(toml::table& root, const std::filesystem::path& file, const LoadOptions& options)
       : root_(root), file_(file), reader_(file.string()), options_(options) {}
 
   Experiment Parse() {
+    experiment_.profiles = ApplyProfile(root_, reader_, options_.profile);
+    experiment_.profile = options_.profile;
     reader_.RefuseUnknownKeys(root_, {},
                               {"name", "description", "master_seed", "repetitions", "seeds", "equalizers", "budget",
                                "baseline", "require_plugins", "dataset", "split", "windows", "evaluators", "method",
@@ -442,7 +500,7 @@ class ExperimentParser {
     }
   }
 
-  const toml::table& root_;
+  toml::table& root_;  // with the chosen profile applied by Parse
   std::filesystem::path file_;
   TomlReader reader_;
   const LoadOptions& options_;

@@ -58,6 +58,8 @@ std::string RunId(const Experiment& experiment, const RunCell& cell) {
   identity["test_units"] = split.test_units;
   identity["repetition"] = cell.repetition;
   identity["seed"] = cell.seed;
+  // Quick and full runs of one file never share a stored trial, even where their values agree.
+  if (!experiment.profile.empty()) identity["profile"] = experiment.profile;
   return Sha256Hex(CanonicalJson(identity)).substr(0, kRunIdHexDigits);
 }
 
@@ -206,7 +208,8 @@ std::string RenderRunMatrix(const Experiment& experiment, const std::vector<RunC
     lines.push_back(std::move(line));
   }
 
-  std::string text = fmt::format("experiment '{}' ({})\n", experiment.name, experiment.file.string());
+  std::string text = fmt::format("experiment '{}' ({}){}\n", experiment.name, experiment.file.string(),
+                                 experiment.profile.empty() ? "" : ", profile " + experiment.profile);
   text += fmt::format("dataset: {}\n", DescribeDataset(experiment.dataset));
   text += fmt::format("windows per unit: {} of {} samples at stride {}; budget: {} evaluations per window\n",
                       experiment.windows.count == 0 ? std::string("all") : std::to_string(experiment.windows.count),

@@ -200,6 +200,7 @@ Run Run::Prepare(const RunOptions& options) {
   state->experiment_text = ReadFileBytes(options.experiment);
   experiments::LoadOptions load;
   load.find_plugin = PluginLookup(*state->host);
+  load.profile = options.profile;
   state->experiment = experiments::ParseExperiment(state->experiment_text, options.experiment, load);
   state->cells = experiments::BuildRunMatrix(state->experiment);
   return Run(std::move(state));
@@ -213,6 +214,17 @@ RunSummary Run::Execute(RunObserver& observer) {
   if (created) throw InputError(options.out.string(), "cannot create the output folder: " + created.message());
   store::Store store = store::Store::Open(StorePath(options.out), store::OpenMode::kReadWrite);
   store.BeginRun(experiment.name, state_->experiment_text);
+  // Profiles never share a run folder (their run_ids differ anyway; a report reads one profile).
+  auto describe = [](const std::string& profile) { return profile.empty() ? "no profile" : "profile " + profile; };
+  for (const store::SessionRecord& session : store.Sessions()) {
+    if (session.provenance.empty()) continue;  // stopped before it recorded anything: ran nothing
+    const auto ran = session.provenance.find("profile");
+    const std::string profile = ran != session.provenance.end() ? ran->second : "";
+    if (profile != experiment.profile)
+      throw InputError(options.out.string(), fmt::format("holds a run of this experiment with {}, not {}: choose "
+                                                         "another --out",
+                                                         describe(profile), describe(experiment.profile)));
+  }
 
   const Dataset dataset = experiment.dataset.generated()
                               ? GeneratedDataset(options.out / "dataset", experiment.dataset, observer)
@@ -225,6 +237,7 @@ RunSummary Run::Execute(RunObserver& observer) {
   provenance["jobs"] = std::to_string(options.jobs);
   provenance["threads_per_worker"] = "1";  // the harness gives a trial one thread; a plugin may start more
   provenance["shard"] = options.shard.ToString();
+  provenance["profile"] = experiment.profile;
   provenance["timeout_s"] = sdk::NumberText(options.timeout_s);
   for (const experiments::MethodRow& row : experiment.Rows()) {
     if (experiment.IsMissing(row.plugin)) continue;

@@ -296,6 +296,77 @@ TEST(ExperimentTest, EveryRefusalNamesFileLineAndKey) {
   }
 }
 
+// Two profiles appended to the base (lines 31-37).
+const std::string kProfiles = R"([profile.quick]
+repetitions = 1
+budget = 10
+windows = { count = 1 }
+split = [{ label = "q", train_units = [1], test_units = [2] }]
+[profile.full]
+seeds = [1, 2, 3]
+)";
+
+Experiment ParseProfile(const std::string& text, const std::string& profile) {
+  LoadOptions options = TestLoadOptions();
+  options.profile = profile;
+  return Parse(text, options);
+}
+
+std::string ProfileErrorOf(const std::string& text, const std::string& profile) {
+  LoadOptions options = TestLoadOptions();
+  options.profile = profile;
+  return ErrorOf(text, options);
+}
+
+TEST(ExperimentTest, ProfilesReplaceDataAndRepetitionKeys) {
+  const Experiment quick = ParseProfile(Edited(0, "", kProfiles), "quick");
+  EXPECT_EQ(quick.profile, "quick");
+  EXPECT_EQ(quick.profiles, (std::vector<std::string>{"full", "quick"}));
+  EXPECT_EQ(quick.repetitions, (std::vector<std::uint64_t>{1}));
+  EXPECT_EQ(quick.budget, 10);
+  EXPECT_EQ(quick.windows.count, 1u);
+  EXPECT_EQ(quick.windows.stride, 10000u);  // merged key by key: the file's stride stays
+  ASSERT_EQ(quick.splits.size(), 1u);
+  EXPECT_EQ(quick.splits[0].label, "q");
+  EXPECT_EQ(quick.Rows().size(), 3u);  // methods are never a profile's business
+
+  const Experiment full = ParseProfile(Edited(0, "", kProfiles), "full");
+  EXPECT_EQ(full.repetitions, (std::vector<std::uint64_t>{1, 2, 3}));  // seeds replace repetitions
+  EXPECT_EQ(full.budget, 50);
+  EXPECT_EQ(full.windows.count, 2u);
+  EXPECT_EQ(full.splits[0].label, "s");
+  EXPECT_NE(RenderRunMatrix(full, BuildRunMatrix(full)).find("profile full"), std::string::npos);
+}
+
+TEST(ExperimentTest, ProfileRefusalsNameFileLineAndKey) {
+  const std::string text = Edited(0, "", kProfiles);
+  EXPECT_EQ(ProfileErrorOf(text, ""),
+            "t.toml:31: profile: the file defines profiles full, quick: choose one (eqbench run --profile NAME)");
+  EXPECT_EQ(ProfileErrorOf(text, "medium"), "t.toml:31: profile: no profile 'medium' (profiles: full, quick)");
+  EXPECT_EQ(ProfileErrorOf(Edited(), "quick"), "t.toml: --profile quick: the file defines no [profile.<name>] tables");
+  const std::string method_key = ProfileErrorOf(Edited(0, "", "[profile.quick]\nbaseline = \"NLopt/DIRECT\"\n"), "quick");
+  EXPECT_EQ(method_key.rfind("t.toml:32: profile.quick.baseline: unknown key", 0), 0u) << method_key;
+  EXPECT_EQ(ProfileErrorOf(Edited(0, "", "[profile.quick]\nwindows = 3\n"), "quick"),
+            "t.toml:32: profile.quick.windows: must be a table (its keys replace the file's one by one)");
+  // A bad value a profile sets is reported at the profile's line; any profile's unknown key is refused.
+  EXPECT_EQ(ProfileErrorOf(Edited(0, "", "[profile.quick]\nwindows = { stride = 0 }\n"), "quick"),
+            "t.toml:32: windows.stride: must be at least 1, got 0");
+  EXPECT_EQ(ProfileErrorOf(Edited(0, "", "[profile.quick]\n[profile.full]\nname = \"x\"\n"), "quick")
+                .rfind("t.toml:33: profile.full.name: unknown key", 0),
+            0u);
+}
+
+TEST(RunMatrixTest, AProfilesRunIdsAreItsOwnItsSeedsAreNot) {
+  // An empty profile changes no value, yet its cells are not those of the file without profiles.
+  const std::vector<RunCell> plain = BuildRunMatrix(Parse(Edited()));
+  const std::vector<RunCell> same = BuildRunMatrix(ParseProfile(Edited(0, "", "[profile.same]\n"), "same"));
+  ASSERT_EQ(plain.size(), same.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    EXPECT_NE(plain[i].run_id, same[i].run_id);
+    EXPECT_EQ(plain[i].seed, same[i].seed);
+  }
+}
+
 TEST(ExperimentTest, ObjectiveAcceptedOnceTheCallerKnowsIt) {
   LoadOptions options = TestLoadOptions();
   options.objective_evaluators = {"eye", "latent"};
@@ -335,11 +406,27 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
   for (const auto& [file, equalizer, mean] :
        {std::tuple{"table1_dfe.toml", "dfe4", 37.1}, std::tuple{"table2_ctle_dfe.toml", "ctle-dfe4", 41.5}}) {
     SCOPED_TRACE(file);
-    const Experiment table = LoadExperiment(ShippedExperiment(file), TestLoadOptions());
+    LoadOptions quick_options = TestLoadOptions();
+    quick_options.profile = "quick";
+    const Experiment quick = LoadExperiment(ShippedExperiment(file), quick_options);
+    EXPECT_EQ(quick.profiles, (std::vector<std::string>{"full", "quick"}));
+    EXPECT_EQ(quick.repetitions.size(), 2u);
+    EXPECT_EQ(quick.windows.Offsets(quick.dataset.samples_per_unit).size(), 4u);
+    LoadOptions full_options = TestLoadOptions();
+    full_options.profile = "full";
+    const Experiment table = LoadExperiment(ShippedExperiment(file), full_options);
+    EXPECT_EQ(table.profile, "full");
     EXPECT_EQ(table.equalizers, (std::vector<std::string>{equalizer}));
-    EXPECT_EQ(table.repetitions.size(), 5u);
+    EXPECT_EQ(table.repetitions.size(), 5u);  // the paper's scale: 8 units x 300,000 windows, 5 seeds
+    EXPECT_EQ(table.dataset.units, 8);
+    EXPECT_EQ(table.windows.Offsets(table.dataset.samples_per_unit).size(), 300000u);
+    ASSERT_EQ(table.splits.size(), 2u);
     EXPECT_EQ(table.splits[0].train_units, (std::vector<int>{1, 2, 3, 4, 5, 6}));
     EXPECT_EQ(table.splits[0].test_units, (std::vector<int>{7, 8}));
+    EXPECT_EQ(table.splits[1].test_units, table.splits[1].train_units);  // in-sample: scored on 1-6
+    // Quick and full run the same methods but never share a trial.
+    ASSERT_EQ(quick.Rows().size(), table.Rows().size());
+    EXPECT_NE(BuildRunMatrix(quick)[0].run_id, BuildRunMatrix(table)[0].run_id);
     std::vector<std::string> missing;
     for (const MissingPlugin& m : table.missing) missing.push_back(m.plugin);
     std::sort(missing.begin(), missing.end());
@@ -363,8 +450,10 @@ TEST(ExperimentTest, ShippedExperimentsMatchTheBuiltPlugins) {
     if (std::find(names.begin(), names.end(), name) == names.end()) return std::nullopt;
     return PluginWithSchema(host.Load(name).options);
   };
-  for (const char* file : {"smoke.toml", "table1_dfe.toml", "table2_ctle_dfe.toml"}) {
+  for (const auto& [file, profile] : {std::pair{"smoke.toml", ""}, std::pair{"table1_dfe.toml", "quick"},
+                                      std::pair{"table2_ctle_dfe.toml", "quick"}}) {
     try {
+      options.profile = profile;
       const Experiment e = LoadExperiment(ShippedExperiment(file), options);
       for (const MissingPlugin& m : e.missing) EXPECT_TRUE(TestSchemas().count(m.plugin) == 0) << m.plugin;
     } catch (const InputError& error) {

@@ -88,6 +88,8 @@ struct Experiment {
   std::filesystem::path file;
   std::string name;
   std::string description;
+  std::string profile;                    // the [profile.<name>] applied; empty: the file has none
+  std::vector<std::string> profiles;      // every profile the file defines, sorted by name
   DatasetSpec dataset;
   std::vector<DataSplit> splits;
   WindowSpec windows;
@@ -139,6 +141,9 @@ struct LoadOptions {
   std::vector<std::string> objective_evaluators = {"eye"};
   // Reads a dataset folder's shape; empty: load it with Dataset::Load (checks every checksum).
   std::function<DatasetShape(const std::filesystem::path& dir)> read_dataset_shape;
+  // The [profile.<name>] to apply (`eqbench run --profile`). Required when the file defines
+  // profiles, refused when it defines none.
+  std::string profile;
 
   bool IsValid(std::string* error) const;
 };

@@ -22,6 +22,7 @@ namespace eqbench::runner {
 
 struct RunOptions {
   std::filesystem::path experiment;         // the experiment file
+  std::string profile;                      // its [profile.<name>] to run (required when it has profiles)
   std::filesystem::path out;                // DIR: results.db, the generated dataset, worker files
   int jobs = 1;                             // workers at a time
   experiments::ShardSpec shard;             // the cells this process runs
@@ -123,7 +124,9 @@ std::filesystem::path StorePath(const std::filesystem::path& dir);
 // The experiment stored in a run's store, parsed where it was first run from (the provenance's
 // experiment_file: its relative paths resolve there); plugin options are not checked again (the
 // store is about what ran, not about the plugins installed now). `read_dataset_shape` as in
-// experiments::LoadOptions (empty: a dataset folder is loaded and checked). Throws InputError.
+// experiments::LoadOptions (empty: a dataset folder is loaded and checked). The profile is the one
+// the sessions ran (provenance key "profile"). Throws InputError, also for sessions that ran
+// different profiles (a merge of such shards).
 experiments::Experiment StoredExperiment(
     const store::RunRecord& run, const std::vector<store::SessionRecord>& sessions,
     std::function<experiments::DatasetShape(const std::filesystem::path&)> read_dataset_shape = {});
