@@ -44,9 +44,13 @@ echo "eqbench-array.sbatch: job ${SLURM_ARRAY_JOB_ID:-?}_$task on $(hostname): s
 # forward it to eqbench, which marks its running cells incomplete for the resume and exits 143.
 "$eqbench" run "$experiment" --out "$out" --shard "$task/$shards" --jobs "$jobs" "$@" &
 run_pid=$!
-trap 'kill -TERM "$run_pid" 2>/dev/null' TERM INT
+interrupted=0
+trap 'interrupted=1; kill -TERM "$run_pid" 2>/dev/null' TERM INT
 status=0
 wait "$run_pid" || status=$?
-# A trapped signal interrupts the first wait: wait again for eqbench to finish its summary.
-while kill -0 "$run_pid" 2>/dev/null; do wait "$run_pid" || status=$?; done
+# A trapped signal ends a wait early: wait again until eqbench itself has exited.
+while ((interrupted)); do
+  interrupted=0 status=0
+  wait "$run_pid" || status=$?
+done
 exit "$status"

@@ -6,7 +6,7 @@
 #   harness/slurm/submit.sh --shards N [options] EXPERIMENT.toml DIR [-- eqbench run options]
 #
 # Task k writes DIR/shard-k (eqbench run --shard k/N), the merge job writes DIR/results.db,
-# the logs go to DIR/logs. Submitting again with --only resumes the listed shards and merges again.
+# the logs go to DIR/logs. Submitting again with --array K resumes the listed shards and merges again.
 set -euo pipefail
 
 usage() {
@@ -14,7 +14,8 @@ usage() {
 usage: submit.sh --shards N [options] EXPERIMENT.toml DIR [-- eqbench run options]
 
   --shards N        number of shards (array tasks 1..N run eqbench run --shard k/N)
-  --only LIST       submit only these array tasks, e.g. 2 or 2,5-7 (resume failed shards)
+  --array LIST      the array tasks to submit (default 1-N): 2 or 2,5-7 resumes those shards,
+                    1-N%10 runs at most 10 at a time
   --cpus C          CPUs per shard task (--cpus-per-task; default 1); trials at a time: C
   --jobs J          trials at a time per shard (eqbench run --jobs; default C), each worker
                     then gets C/J threads (OMP_NUM_THREADS and friends)
@@ -28,12 +29,12 @@ EOF
 die() { echo "submit.sh: $*" >&2; exit 2; }
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-shards="" only="" cpus=1 jobs="" eqbench="${EQBENCH:-}" check=1
+shards="" array="" cpus=1 jobs="" eqbench="${EQBENCH:-}" check=1
 sbatch_options=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     --shards) shards=${2:?--shards needs a value}; shift 2 ;;
-    --only) only=${2:?--only needs a value}; shift 2 ;;
+    --array) array=${2:?--array needs a value}; shift 2 ;;
     --cpus) cpus=${2:?--cpus needs a value}; shift 2 ;;
     --jobs) jobs=${2:?--jobs needs a value}; shift 2 ;;
     --eqbench) eqbench=${2:?--eqbench needs a value}; shift 2 ;;
@@ -57,7 +58,7 @@ run_options=("$@")
 [[ $shards =~ ^[1-9][0-9]*$ ]] || die "--shards must be a positive integer, got '${shards}'"
 [[ $cpus =~ ^[1-9][0-9]*$ ]] || die "--cpus must be a positive integer, got '$cpus'"
 [[ -z $jobs || $jobs =~ ^[1-9][0-9]*$ ]] || die "--jobs must be a positive integer, got '$jobs'"
-[[ -z $only || $only =~ ^[0-9,-]+$ ]] || die "--only takes array indices like 2 or 2,5-7, got '$only'"
+[[ -z $array || $array =~ ^[0-9,%-]+$ ]] || die "--array takes array indices like 2, 2,5-7 or 1-100%10, got '$array'"
 for option in "${run_options[@]}"; do
   case $option in
     --out|--out=*|--shard|--shard=*|--jobs|--jobs=*|--dry-run)
@@ -94,11 +95,11 @@ if [[ $check -eq 1 ]]; then
 fi
 echo "$shards" >"$shards_file"
 
-array_id=$(sbatch --parsable --array="${only:-1-$shards}" --chdir="$dir" --cpus-per-task="$cpus" \
+array_id=$(sbatch --parsable --array="${array:-1-$shards}" --chdir="$dir" --cpus-per-task="$cpus" \
                   --output="$dir/logs/shard-%a.%A.out" "${sbatch_options[@]}" "$here/eqbench-array.sbatch" \
                   "$eqbench" "$experiment" "$dir" "$shards" "${jobs:-auto}" "${run_options[@]}")
 array_id=${array_id%%;*}
-echo "array job $array_id: shards ${only:-1-$shards} of $shards of $experiment into $dir/shard-K"
+echo "array job $array_id: shards ${array:-1-$shards} of $shards of $experiment into $dir/shard-K"
 
 # kill-on-invalid-dep: a failed shard cancels the merge instead of leaving it pending forever.
 merge_id=$(sbatch --parsable --dependency="afterok:$array_id" --kill-on-invalid-dep=yes --chdir="$dir" \

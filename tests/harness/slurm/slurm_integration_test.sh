@@ -5,7 +5,7 @@
 # bound) for the array and the dependent merge job, and checks that
 #   - array task k ran exactly the cells of --shard k/3 (the index-to-shard mapping),
 #   - the merged store holds the same results as a single-machine run of the experiment,
-#   - resubmitting one shard (--only 2) after it lost a cell reruns only that cell, and the
+#   - resubmitting one shard (--array 2) after it lost a cell reruns only that cell, and the
 #     merge job rebuilds the merged store, which again equals the single-machine run.
 # Every daemon and job process it started is stopped on exit, also on failure; a daemon that
 # does not start fails the test with the daemons' logs.
@@ -267,7 +267,7 @@ lose_cell() {
 }
 lose_cell "$work/run/shard-2"
 lose_cell "$work/run"
-submission=$(bash "$submit" --shards "$shards" --only 2 --eqbench "$eqbench" "$experiment" "$work/run")
+submission=$(bash "$submit" --shards "$shards" --array 2 --eqbench "$eqbench" "$experiment" "$work/run")
 echo "$submission"
 array_job=$(sed -n 's/^array job \([0-9]*\):.*/\1/p' <<<"$submission")
 merge_job=$(sed -n 's/^merge job \([0-9]*\):.*/\1/p' <<<"$submission")
