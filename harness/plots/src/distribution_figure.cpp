@@ -1,8 +1,9 @@
 // The distribution figure: a histogram of every window's improvement per series, one panel per
 // series over a shared range, with the worst-alpha tail (at or below VaR_alpha) shaded and lines at
 // the mean and at CVaR_alpha (the tables' Worst-10% for alpha = 0.1) -- the paper's distribution
-// comparison. Data: NAME.dat (one block per series: bin_low bin_high bin_centre count fraction)
-// and NAME_stats.dat (one line per series: n, mean, VaR, CVaR).
+// comparison. Data: NAME.dat (one block per series: bin_low bin_high bin_centre count fraction
+// tail_count, tail_count the windows of the bin at or below VaR) and NAME_stats.dat (one line per
+// series: n, mean, VaR, CVaR).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -57,37 +58,42 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
   const Bins bins = SharedBins(drawn, options.histogram_bins);
   const std::string alpha_pct = NumberText(100.0 * options.tail_alpha);
   std::string histogram = fmt::format("# Improvement (%) of every scored window per series, {} bins of {} %.\n"
-                                      "# bin_low bin_high bin_centre count fraction\n",
+                                      "# bin_low bin_high bin_centre count fraction tail_count (tail: at or below VaR)\n",
                                       bins.count, NumberText(bins.width));
   std::string summary = fmt::format("# series n mean_pct var_pct cvar_pct alpha excluded label  (VaR and CVaR: lower tail at alpha)\n");
   std::string body = fmt::format("  set multiplot layout {},1 title {}\n", drawn.size(),
                                  GnuplotQuote(fmt::format("Per-window improvement, {} (worst {} % shaded)",
                                                           EqualizerTitle(run.equalizer), alpha_pct)));
-  body += fmt::format("  set xrange [{}:{}]\n  set yrange [0:*]\n  set ylabel \"windows\"\n  set style fill solid 0.7 noborder\n"
-                      "  set key top left opaque\n  set grid ytics lc rgb \"#E6E6E6\"\n",
+  body += fmt::format("  set xrange [{}:{}]\n  set ylabel \"windows\"\n  set style fill solid 0.7 noborder\n"
+                      "  set key outside right top\n  set grid ytics lc rgb \"#E6E6E6\"\n",
                       NumberText(bins.low), NumberText(bins.high()));
   std::size_t windows_total = 0;
   for (std::size_t k = 0; k < drawn.size(); ++k) {
     const Series& s = *drawn[k];
-    std::vector<std::size_t> counts(bins.count, 0);
-    for (const double x : s.improvements) ++counts[bins.Of(x)];
+    const double mean = stats::Mean(s.improvements);
+    const double var = stats::LowerTailVar(s.improvements, options.tail_alpha);
+    const double cvar = stats::LowerTailCvar(s.improvements, options.tail_alpha);
+    std::vector<std::size_t> counts(bins.count, 0), tail_counts(bins.count, 0);
+    for (const double x : s.improvements) {
+      ++counts[bins.Of(x)];
+      if (x <= var) ++tail_counts[bins.Of(x)];
+    }
     if (k > 0) histogram += "\n\n";
     histogram += fmt::format("# series {}: {}\n", k, s.label);
     for (int b = 0; b < bins.count; ++b) {
       const double low = bins.low + b * bins.width;
-      histogram += fmt::format("{} {} {} {} {}\n", NumberText(low), NumberText(low + bins.width),
+      histogram += fmt::format("{} {} {} {} {} {}\n", NumberText(low), NumberText(low + bins.width),
                                NumberText(low + bins.width / 2), counts[b],
-                               NumberText(static_cast<double>(counts[b]) / s.improvements.size()));
+                               NumberText(static_cast<double>(counts[b]) / s.improvements.size()), tail_counts[b]);
     }
-    const double mean = stats::Mean(s.improvements);
-    const double var = stats::LowerTailVar(s.improvements, options.tail_alpha);
-    const double cvar = stats::LowerTailCvar(s.improvements, options.tail_alpha);
     summary += fmt::format("{} {} {} {} {} {} {} {}\n", k, s.improvements.size(), NumberText(mean), NumberText(var),
                            NumberText(cvar), NumberText(options.tail_alpha), s.no_improvement, GnuplotQuote(s.label));
     windows_total += s.windows;
 
     const std::string colour = SeriesColour(colour_of[k]);
-    body += "  unset object\n  unset arrow\n  unset label\n";
+    const std::size_t highest = *std::max_element(counts.begin(), counts.end());
+    body += fmt::format("  unset object\n  unset arrow\n  set yrange [0:{}]\n  set ytics {}\n", highest + 1 + highest / 10,
+                        std::max<std::size_t>(1, (highest + 4) / 5));
     body += fmt::format("  set object 1 rect from first {}, graph 0 to first {}, graph 1 fc rgb \"#BBBBBB\" "
                         "fs transparent solid 0.35 noborder behind\n",
                         NumberText(bins.low), NumberText(var));
@@ -95,13 +101,13 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
                         NumberText(cvar));
     body += fmt::format("  set arrow 2 from first {0}, graph 0 to first {0}, graph 1 nohead lc rgb \"#222222\" lw 1.5 dt 2 front\n",
                         NumberText(mean));
-    body += fmt::format("  set label 1 {} at graph 0.99, graph 0.9 right front\n",
-                        GnuplotQuote(fmt::format("n = {}, mean {:.2f} %, worst {} % (CVaR) {:.2f} %", s.improvements.size(),
-                                                 mean, alpha_pct, cvar)));
+    body += fmt::format("  set title {}\n",
+                        GnuplotQuote(fmt::format("{}: n = {}, mean {:.2f} %, worst {} % (CVaR) {:.2f} %", s.label,
+                                                 s.improvements.size(), mean, alpha_pct, cvar)));
     body += k + 1 == drawn.size() ? "  set xlabel \"window-area improvement (%)\"\n" : "  unset xlabel\n";
     body += fmt::format(
         "  plot \"{0}.dat\" index {1} using 3:4:($2-$1) with boxes lc rgb \"{2}\" title {3}, \\\n"
-        "       NaN with boxes fs transparent solid 0.35 lc rgb \"#BBBBBB\" title {4}, \\\n"
+        "       \"{0}.dat\" index {1} using 3:6:($2-$1) with boxes fs solid 0.85 lc rgb \"#555555\" title {4}, \\\n"
         "       NaN with lines lc rgb \"#B03A2E\" lw 2 title \"CVaR\", NaN with lines lc rgb \"#222222\" lw 1.5 dt 2 title \"mean\"\n",
         name, k, colour, GnuplotQuote(s.label), GnuplotQuote("worst " + alpha_pct + " %"));
   }
@@ -111,8 +117,8 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
                 .title = fmt::format("Per-window improvement, {}", EqualizerTitle(run.equalizer)),
                 .caption = fmt::format(
                     "Histogram of the window-area improvement (%) of every scored window, pooled over each method's ok "
-                    "trials (seeds), {} windows in all; {} bins of {:.3g} % over a shared range. Shaded: the worst {} % "
-                    "(at or below VaR); red line: CVaR at alpha = {} (the tables' Worst-10% for 0.1); dashed: the mean. "
+                    "trials (seeds), {} windows in all; {} bins of {:.3g} % over a shared range. Dark bars: the worst {} % "
+                    "of the windows (at or below VaR), over a grey band up to VaR; red line: CVaR at alpha = {} (the tables' Worst-10% for 0.1); dashed: the mean. "
                     "Windows whose raw area is below the floor have no percentage and are left out (counted in {}_stats.dat).",
                     windows_total, bins.count, bins.width, alpha_pct, NumberText(options.tail_alpha), name),
                 .script = {},

@@ -1,8 +1,8 @@
 // The eye figure: one window, raw and equalized by each series with the parameters its first ok
 // trial chose for that very window, each a folded-eye hit density (eye_plot.hpp's grid) with the
 // mask (filled, under the traces) and the maximal window (dashed) over it, on one voltage range and
-// one colour scale. Data: NAME_<k>.dat, panel k's density as a gnuplot matrix (row 0 the top
-// voltage), and NAME_panels.dat, the numbers of every panel's eye (recomputed here) beside the
+// one colour scale. Data: NAME_<k>.dat, panel k's density as a gnuplot nonuniform matrix (see
+// DensityMatrix), and NAME_panels.dat, the numbers of every panel's eye (recomputed here) beside the
 // stored ones.
 #include <fmt/format.h>
 
@@ -44,13 +44,19 @@ std::string Rect(const EyeRectangle& r) {
                      NumberText(r.top_mv));
 }
 
+// The grid as gnuplot's nonuniform matrix: a first line of the column count and the cells' times
+// (ps), then per row its voltage (mV) and hit counts, NaN for none (drawn transparent: the mask
+// under the traces shows). gnuplot maps it with no `using` expression, which is ten times faster.
 std::string DensityMatrix(const EyeDensityGrid& grid) {
-  std::string text;
-  text.reserve(static_cast<std::size_t>(grid.rows) * grid.columns * 3);
+  const double dt = (grid.t_max_ps - grid.t_min_ps) / grid.columns, dv = (grid.v_max_mv - grid.v_min_mv) / grid.rows;
+  std::string text = std::to_string(grid.columns);
+  for (int column = 0; column < grid.columns; ++column) text += " " + NumberText(grid.t_min_ps + (column + 0.5) * dt);
+  text += '\n';
   for (int row = 0; row < grid.rows; ++row) {
+    text += NumberText(grid.v_max_mv - (row + 0.5) * dv);
     for (int column = 0; column < grid.columns; ++column) {
-      if (column > 0) text += ' ';
-      text += std::to_string(grid.hits[static_cast<std::size_t>(row) * grid.columns + column]);
+      const std::uint32_t hits = grid.hits[static_cast<std::size_t>(row) * grid.columns + column];
+      text += hits == 0 ? std::string(" NaN") : " " + std::to_string(hits);
     }
     text += '\n';
   }
@@ -146,9 +152,7 @@ FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const D
       legend = ", \\\n       NaN with lines lc rgb \"#E07B00\" lw 2 dt 2 title \"maximal window\", \\\n"
                "       NaN with boxes fs solid 1.0 fc rgb \"#F4C2BC\" title \"mask\"";
     }
-    body += fmt::format("  plot \"{}\" matrix using ({} + ($1 + 0.5) * {}):({} - ($2 + 0.5) * {}):($3 > 0 ? $3 : NaN) "
-                        "with image notitle{}\n",
-                        file, NumberText(g.t_min_ps), NumberText(dt), NumberText(v_max_mv), NumberText(dv), legend);
+    body += fmt::format("  plot \"{}\" nonuniform matrix with image notitle{}\n", file, legend);
   }
   body += "  unset multiplot";
   data.emplace_back(name + "_panels.dat", numbers);

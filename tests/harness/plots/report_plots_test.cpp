@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -287,6 +288,11 @@ TEST_F(ReportPlotsTest, HistogramCountsEveryWindowAndTheCvarIsTheStatsLibrarys) 
     std::size_t counted = 0;
     for (const std::vector<std::string>& bin : histogram[k]) counted += std::stoul(bin[3]);
     EXPECT_EQ(counted, improvements.size()) << labels[k];
+    std::size_t in_tail = 0;
+    for (const std::vector<std::string>& bin : histogram[k]) in_tail += std::stoul(bin[5]);
+    const double var = stats::LowerTailVar(improvements, 0.1);
+    EXPECT_EQ(in_tail, std::count_if(improvements.begin(), improvements.end(), [&](double x) { return x <= var; }))
+        << labels[k];
     EXPECT_EQ(histogram[k].size(), 30u) << labels[k] << ": the default bin count";
 
     const std::vector<std::string>& line = summary[0][k];
@@ -324,11 +330,21 @@ TEST_F(ReportPlotsTest, EyePanelsReproduceTheStoredAreasOfTheMedianWindow) {
     EXPECT_EQ(Number(panels[k][2]), Number(panels[k][3])) << panels[k][8] << ": equalized again, the stored area";
   }
   EXPECT_NE(Number(panels[1][2]), Number(panels[2][2])) << "two methods, two answers";
-  // Each panel's matrix: 160 rows of 250 cells, as many hits as the folded trace walks.
+  // Each panel's density: 250 cell times over two UIs, then 160 rows of a voltage and 250 counts.
   const std::vector<std::vector<std::vector<std::string>>> matrix = Blocks(out / "eye_dfe4_0.dat");
   ASSERT_EQ(matrix.size(), 1u);
-  EXPECT_EQ(matrix[0].size(), 160u);
-  EXPECT_EQ(matrix[0][0].size(), 250u);
+  ASSERT_EQ(matrix[0].size(), 1u + 160u);
+  ASSERT_EQ(matrix[0][0].size(), 1u + 250u);
+  EXPECT_EQ(matrix[0][0][0], "250");
+  EXPECT_DOUBLE_EQ(Number(matrix[0][0][1]), -156.25 + 0.625);
+  EXPECT_DOUBLE_EQ(Number(matrix[0][0][250]), 156.25 - 0.625);
+  std::size_t hits = 0;
+  for (std::size_t row = 1; row < matrix[0].size(); ++row) {
+    ASSERT_EQ(matrix[0][row].size(), 251u);
+    for (std::size_t cell = 1; cell < 251; ++cell)
+      if (matrix[0][row][cell] != "NaN") hits += std::stoul(matrix[0][row][cell]);
+  }
+  EXPECT_GT(hits, 3 * 10000u) << "every segment walks at least one cell in each of its three copies that are in view";
 }
 
 TEST_F(ReportPlotsTest, ParametersAreMeansPerUnitAndCurvesAreOverSeeds) {
