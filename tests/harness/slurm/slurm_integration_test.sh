@@ -132,9 +132,11 @@ hardware=${hardware#NodeName=* }
 ctld_port=$(free_port)
 slurmd_port=$(free_port "$ctld_port")
 : >"$work/plugstack.conf"  # no site SPANK plugins
+controller=$(uname -n)  # slurmctld runs only on a host named in SlurmctldHost
+controller=${controller%%.*}
 cat >"$SLURM_CONF" <<EOF
 ClusterName=eqbenchtest
-SlurmctldHost=localhost(127.0.0.1)
+SlurmctldHost=$controller(127.0.0.1)
 SlurmctldPort=$ctld_port
 SlurmdPort=$slurmd_port
 SlurmUser=root
@@ -228,12 +230,18 @@ expect_merged_equals_single() {
   fi
 }
 
+# submit.sh --shards 3 $@ for the experiment into $work/run; sets array_job and merge_job.
+submit_jobs() {
+  local submission
+  submission=$(bash "$submit" --shards "$shards" "$@" --eqbench "$eqbench" "$experiment" "$work/run")
+  echo "$submission"
+  array_job=$(sed -n 's/^array job \([0-9]*\):.*/\1/p' <<<"$submission")
+  merge_job=$(sed -n 's/^merge job \([0-9]*\):.*/\1/p' <<<"$submission")
+  [[ -n $array_job && -n $merge_job ]] || fail "no job ids in the output of submit.sh"
+}
+
 # --- the array and its merge job
-submission=$(bash "$submit" --shards "$shards" --eqbench "$eqbench" "$experiment" "$work/run")
-echo "$submission"
-array_job=$(sed -n 's/^array job \([0-9]*\):.*/\1/p' <<<"$submission")
-merge_job=$(sed -n 's/^merge job \([0-9]*\):.*/\1/p' <<<"$submission")
-[[ -n $array_job && -n $merge_job ]] || fail "no job ids in the output of submit.sh"
+submit_jobs
 
 # The same experiment on one machine, while Slurm runs the array.
 "$eqbench" run "$experiment" --out "$work/single" --jobs 2 >"$work/log/single-run.log" 2>&1 ||
@@ -257,6 +265,8 @@ for ((k = 1; k <= shards; ++k)); do
   [[ $shard_value == "$k/$shards" ]] || fail "array task $k ran as shard '$shard_value', not $k/$shards"
 done
 expect_merged_equals_single "after the array"
+grep -qF "shards: 1/3, 2/3, 3/3" "$work/run/logs/merge.$merge_job.out" ||
+  fail "the merge job's log lacks the status of the merged store"
 say "each task ran its shard; merged store = single-machine run ($cells trials)"
 
 # --- resume: shard 2 lost a cell (as a task killed mid-cell leaves it); so does the old merge
@@ -267,10 +277,7 @@ lose_cell() {
 }
 lose_cell "$work/run/shard-2"
 lose_cell "$work/run"
-submission=$(bash "$submit" --shards "$shards" --array 2 --eqbench "$eqbench" "$experiment" "$work/run")
-echo "$submission"
-array_job=$(sed -n 's/^array job \([0-9]*\):.*/\1/p' <<<"$submission")
-merge_job=$(sed -n 's/^merge job \([0-9]*\):.*/\1/p' <<<"$submission")
+submit_jobs --array 2
 wait_for_jobs 2 "$array_job" "$merge_job"
 shard2_cells=$(shard_run_ids "2/$shards" | grep -c .)
 summary="$shard2_cells cells in shard 2/$shards: $((shard2_cells - 1)) already finished, 1 ok, 0 failed"
