@@ -5,7 +5,8 @@
 //  - the interpolation grid repeats its pattern (fraction between samples, column) every
 //    lcm(r, dt, UI); the window is cut into rows of that period, and one SIMD loop folds all rows
 //    into per-slot extremes, which are then merged into columns;
-//  - the search over circular runs stops extending a run once a longer run provably beats it.
+//  - the search over circular runs scores runs of consecutive starts in SIMD lanes and stops
+//    growing them once no lane can still win.
 
 #include "eqbench/eye/eye.hpp"
 
@@ -16,6 +17,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <immintrin.h>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -124,11 +126,29 @@ std::int32_t ColumnOf(Int128 ticks, const detail::TimeBase& base, int n_columns)
 // numbers. The kernels are always inlined into their callers so that they are compiled for the
 // caller's instruction set; GCC's ABI note about returning vectors (-Wpsabi) concerns no real call.
 #pragma GCC diagnostic ignored "-Wpsabi"
+
+// One interpolated value into the extremes of its slot: the smallest value >= the threshold and
+// the largest below it. A NaN value is neither.
+template <typename Floats>
+[[gnu::always_inline]] inline void FoldWithSelects(const Floats& value, const Floats& threshold, Floats& upper,
+                                                   Floats& lower) {
+  const Floats inf = Floats{} + kInf;
+  const auto above = value >= threshold;
+  const Floats upper_candidate = above ? value : inf, lower_candidate = above ? -inf : value;
+  upper = upper_candidate < upper ? upper_candidate : upper;
+  lower = lower_candidate > lower ? lower_candidate : lower;
+}
+
 struct Sse2 {
   using Floats = float __attribute__((vector_size(16)));
   using Ints = std::int32_t __attribute__((vector_size(16)));
   using Doubles = double __attribute__((vector_size(16)));
   static constexpr std::size_t kLanes = 4;
+  static constexpr std::size_t kDoubleLanes = 2;
+  static constexpr int kPointsPerPass = 4;  // of the fold: 8 accumulators, 4 fractions in 16 registers
+  static void Fold(const Floats& value, const Floats& threshold, Floats& upper, Floats& lower) {
+    FoldWithSelects(value, threshold, upper, lower);
+  }
   static Doubles LowHalf(const Floats& v) { return __builtin_convertvector(__builtin_shufflevector(v, v, 0, 1), Doubles); }
   static Doubles HighHalf(const Floats& v) { return __builtin_convertvector(__builtin_shufflevector(v, v, 2, 3), Doubles); }
 };
@@ -137,6 +157,11 @@ struct Avx2 {
   using Ints = std::int32_t __attribute__((vector_size(32)));
   using Doubles = double __attribute__((vector_size(32)));
   static constexpr std::size_t kLanes = 8;
+  static constexpr std::size_t kDoubleLanes = 4;
+  static constexpr int kPointsPerPass = 4;
+  static void Fold(const Floats& value, const Floats& threshold, Floats& upper, Floats& lower) {
+    FoldWithSelects(value, threshold, upper, lower);
+  }
   static Doubles LowHalf(const Floats& v) {
     return __builtin_convertvector(__builtin_shufflevector(v, v, 0, 1, 2, 3), Doubles);
   }
@@ -149,6 +174,16 @@ struct Avx512 {
   using Ints = std::int32_t __attribute__((vector_size(64)));
   using Doubles = double __attribute__((vector_size(64)));
   static constexpr std::size_t kLanes = 16;
+  static constexpr std::size_t kDoubleLanes = 8;
+  static constexpr int kPointsPerPass = 8;  // 16 accumulators and 8 fractions of 32 registers
+  // As FoldWithSelects, in three instructions: a compare and a masked min and max (which, like
+  // the selects, keep the old extreme when `value` is NaN or equal).
+  [[gnu::target("avx512f")]] static void Fold(const Floats& value, const Floats& threshold, Floats& upper,
+                                              Floats& lower) {
+    const __mmask16 above = _mm512_cmp_ps_mask(__m512(value), __m512(threshold), _CMP_GE_OQ);
+    upper = Floats(_mm512_mask_min_ps(__m512(upper), above, __m512(value), __m512(upper)));
+    lower = Floats(_mm512_mask_max_ps(__m512(lower), _mm512_knot(above), __m512(value), __m512(lower)));
+  }
   static Doubles LowHalf(const Floats& v) {
     return __builtin_convertvector(__builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7), Doubles);
   }
@@ -157,6 +192,7 @@ struct Avx512 {
   }
 };
 constexpr std::size_t kMaxLanes = Avx512::kLanes;  // slot rows are padded to this
+constexpr std::size_t kMaxDoubleLanes = Avx512::kDoubleLanes;
 
 // The widest instruction set the CPU has, or the one EQBENCH_EYE_SIMD (sse2, avx2, avx512) asks
 // for when the CPU has it: the tests run every path the machine can.
@@ -176,8 +212,8 @@ SimdPath Path() {
   return path;
 }
 
-template <typename Vector>
-[[gnu::always_inline]] inline Vector Load(const float* p) {
+template <typename Vector, typename Scalar>
+[[gnu::always_inline]] inline Vector Load(const Scalar* p) {
   Vector v;
   std::memcpy(&v, p, sizeof v);
   return v;
@@ -191,6 +227,22 @@ template <typename Vector>
   double sum = 0.0;
   for (std::size_t lane = 0; lane < sizeof v / sizeof v[0]; ++lane) sum += v[lane];
   return sum;
+}
+
+// Lane by lane a < b ? a : b and a > b ? a : b (the second operand on ties).
+template <typename Vector>
+[[gnu::always_inline]] inline Vector Min(const Vector& a, const Vector& b) {
+  return a < b ? a : b;
+}
+template <typename Vector>
+[[gnu::always_inline]] inline Vector Max(const Vector& a, const Vector& b) {
+  return a > b ? a : b;
+}
+template <typename Vector>
+[[gnu::always_inline]] inline double MaxOfLanes(const Vector& v) {
+  double max = v[0];
+  for (std::size_t lane = 1; lane < sizeof v / sizeof v[0]; ++lane) max = v[lane] > max ? v[lane] : max;
+  return max;
 }
 
 struct SampleSummary {
@@ -322,40 +374,116 @@ struct FoldJob {
   float* slot_lower;       // per slot: largest value below it so far
 };
 
-// Folds rows of segments into per-slot extremes. Per vector of slots the extremes stay in
-// registers over all rows, in two independent sets (even and odd rows) so that consecutive rows
-// do not wait on each other's min/max. A slot without a point has a NaN fraction, so its value is
-// NaN, which never wins a comparison.
+// Folds `kPoints` consecutive points (k = first_point ...) of one vector of segments over all
+// rows: their extremes stay in registers, and each segment's difference right − left is computed
+// once per row for all its points (the value is left + fraction (right − left), as in the
+// definition). A slot without a point has a NaN fraction, so its value is NaN, which Simd::Fold
+// never takes.
+template <typename Simd, int kPoints>
+[[gnu::always_inline]] inline void FoldPoints(const FoldJob& job, std::size_t segment, std::size_t first_point) {
+  using Floats = typename Simd::Floats;
+  const Floats threshold = Floats{} + job.threshold_v;
+  std::array<Floats, kPoints> fraction, upper, lower;
+  for (int c = 0; c < kPoints; ++c) {
+    const std::size_t slot = (first_point + c) * job.padded_segments + segment;
+    fraction[c] = Load<Floats>(job.fractions + slot);
+    upper[c] = Load<Floats>(job.slot_upper + slot);
+    lower[c] = Load<Floats>(job.slot_lower + slot);
+  }
+  const float* row = job.first_row + segment;
+  for (std::size_t r = 0; r < job.n_rows; ++r, row += job.row_stride) {
+    const Floats left = Load<Floats>(row), difference = Load<Floats>(row + 1) - left;
+    for (int c = 0; c < kPoints; ++c) Simd::Fold(left + fraction[c] * difference, threshold, upper[c], lower[c]);
+  }
+  for (int c = 0; c < kPoints; ++c) {
+    const std::size_t slot = (first_point + c) * job.padded_segments + segment;
+    Store(job.slot_upper + slot, upper[c]);
+    Store(job.slot_lower + slot, lower[c]);
+  }
+}
+
+// The remaining 1 .. kPoints − 1 points of a segment vector, with as many registers as points.
+template <typename Simd, int kPoints>
+[[gnu::always_inline]] inline void FoldLastPoints(const FoldJob& job, std::size_t segment, std::size_t first_point,
+                                                  std::size_t count) {
+  if constexpr (kPoints > 1) {
+    if (count == kPoints - 1) return FoldPoints<Simd, kPoints - 1>(job, segment, first_point);
+    FoldLastPoints<Simd, kPoints - 1>(job, segment, first_point, count);
+  }
+}
+
+// Folds rows of segments into per-slot extremes, Simd::kPointsPerPass points of a vector of
+// segments at a time.
 template <typename Simd>
 [[gnu::always_inline]] inline void FoldRows(const FoldJob& job) {
-  using Floats = typename Simd::Floats;
-  using Ints = typename Simd::Ints;
-  const Floats inf = Floats{} + kInf, threshold = Floats{} + job.threshold_v;
-  const auto fold_segment = [&](const float* segment, const Floats& fraction, Floats& upper, Floats& lower) {
-    const Floats left = Load<Floats>(segment), right = Load<Floats>(segment + 1);
-    const Floats value = left + fraction * (right - left);
-    const Ints above = value >= threshold;
-    const Floats upper_candidate = above ? value : inf, lower_candidate = above ? -inf : value;
-    upper = upper_candidate < upper ? upper_candidate : upper;
-    lower = lower_candidate > lower ? lower_candidate : lower;
-  };
-  for (std::size_t slot = 0; slot < job.points_per_segment * job.padded_segments; slot += Simd::kLanes) {
-    const Floats fraction = Load<Floats>(job.fractions + slot);
-    Floats upper_even = Load<Floats>(job.slot_upper + slot), lower_even = Load<Floats>(job.slot_lower + slot);
-    Floats upper_odd = inf, lower_odd = -inf;
-    const float* segment = job.first_row + slot % job.padded_segments;
-    std::size_t row = 0;
-    for (; row + 1 < job.n_rows; row += 2, segment += 2 * job.row_stride) {
-      fold_segment(segment, fraction, upper_even, lower_even);
-      fold_segment(segment + job.row_stride, fraction, upper_odd, lower_odd);
-    }
-    if (row < job.n_rows) fold_segment(segment, fraction, upper_even, lower_even);
-    Store(job.slot_upper + slot, upper_odd < upper_even ? upper_odd : upper_even);
-    Store(job.slot_lower + slot, lower_odd > lower_even ? lower_odd : lower_even);
+  constexpr int kPass = Simd::kPointsPerPass;
+  for (std::size_t segment = 0; segment < job.padded_segments; segment += Simd::kLanes) {
+    std::size_t point = 0;
+    for (; point + kPass <= job.points_per_segment; point += kPass) FoldPoints<Simd, kPass>(job, segment, point);
+    FoldLastPoints<Simd, kPass>(job, segment, point, job.points_per_segment - point);
   }
 }
 [[gnu::target("avx2")]] void FoldRowsAvx2(const FoldJob& job) { FoldRows<Avx2>(job); }
-[[gnu::target("avx512f")]] void FoldRowsAvx512(const FoldJob& job) { FoldRows<Avx512>(job); }
+// flatten: Avx512::Fold (built for AVX-512) is inlined here, where the target allows it.
+[[gnu::target("avx512f"), gnu::flatten]] void FoldRowsAvx512(const FoldJob& job) { FoldRows<Avx512>(job); }
+
+// The best start of step 5: the largest key (length x opening) over every run, and the smallest
+// start that reaches it. Runs are scored as in the definition, with SIMD lanes across consecutive
+// starts and the lengths in order, so each lane keeps a running min U and max L. A block of
+// starts stops growing its runs once no lane can still win, which happens to lane s at length l
+// (for every longer run short of the full circle) when
+//  - N x opening is not above its own best or the best of the smaller starts before it: the
+//    opening only shrinks as a run grows; or
+//  - column s − 1 does not narrow the run: then (s − 1, l' + 1) has the same opening as (s, l')
+//    and is longer, for every l' >= l (an opening is never negative: U_j >= L_j in every column).
+// The full circle, the same run from every start, is start 0's. upper/lower hold U_j and L_j for
+// j = 0 .. N + N + lanes − 1 (indices mod N), so that every run of every lane is a plain slice.
+struct BestStart {
+  double key = -1.0;  // the area in units of w x volts (every real run scores >= 0)
+  int start = 0;
+};
+
+template <typename Simd>
+[[gnu::always_inline]] inline BestStart FindBestStart(const double* upper, const double* lower, int n) {
+  using Doubles = typename Simd::Doubles;
+  constexpr int kLanes = static_cast<int>(Simd::kDoubleLanes);
+  constexpr int kLengthsPerCheck = 4;  // how often a block tests whether it can stop
+  const Doubles inf = Doubles{} + std::numeric_limits<double>::infinity();
+  BestStart best;
+  for (int first = 0; first < n; first += kLanes) {
+    const Doubles upper_before = Load<Doubles>(upper + first + n - 1), lower_before = Load<Doubles>(lower + first + n - 1);
+    Doubles min_upper = inf, max_lower = -inf, lane_best = -inf;
+    for (int length = 1; length < n; ++length) {
+      const Doubles u = Load<Doubles>(upper + first + length - 1), l = Load<Doubles>(lower + first + length - 1);
+      min_upper = Min(u, min_upper);
+      max_lower = Max(l, max_lower);
+      const Doubles opening = min_upper - max_lower;
+      lane_best = Max(static_cast<double>(length) * opening, lane_best);
+      if ((length - 1) % kLengthsPerCheck == 0) {
+        // A lane can still win where both of these are positive (differences of finite values
+        // are positive exactly when the first is larger). Written as min and max, which every
+        // SIMD build keeps in vector registers.
+        const Doubles narrows = Max(min_upper - upper_before, lower_before - max_lower);
+        const Doubles earlier = Doubles{} + best.key;
+        const Doubles beats = static_cast<double>(n) * opening - Max(earlier, lane_best);
+        if (!(MaxOfLanes(Min(narrows, beats)) > 0.0)) break;
+      }
+    }
+    for (int lane = 0; lane < kLanes && first + lane < n; ++lane) {
+      if (lane_best[lane] > best.key) best = BestStart{lane_best[lane], first + lane};
+    }
+  }
+  // The full circle comes right after start 0's shorter runs: it wins ties with any other start.
+  const double full_circle = n * (*std::min_element(upper, upper + n) - *std::max_element(lower, lower + n));
+  if (full_circle >= best.key) best = BestStart{full_circle, 0};
+  return best;
+}
+[[gnu::target("avx2")]] BestStart FindBestStartAvx2(const double* upper, const double* lower, int n) {
+  return FindBestStart<Avx2>(upper, lower, n);
+}
+[[gnu::target("avx512f")]] BestStart FindBestStartAvx512(const double* upper, const double* lower, int n) {
+  return FindBestStart<Avx512>(upper, lower, n);
+}
 
 struct Run {
   int start = 0;
@@ -365,62 +493,25 @@ struct Run {
   double length_times_opening = -1.0;  // the area in units of w x volts
 };
 
-// next[i] = the first j > i with value[j] `narrower` than value[i] (values.size() if none), by
-// jumping along the chain of already-computed successors: O(size) in all.
-template <typename Narrower>
-void NextNarrowing(std::span<const double> values, std::span<int> next, Narrower narrower) {
-  const int size = static_cast<int>(values.size());
-  for (int i = size - 1; i >= 0; --i) {
-    int j = i + 1;
-    while (j < size && !narrower(values[j], values[i])) j = next[j];
-    next[i] = j;
-  }
-}
-
-// The maximal circular run of step 5 with its tie-breaking (smallest start, then shortest). Runs
-// are taken in that order and only strict improvements are kept, as in the definition, but runs
-// that provably lose are skipped:
-//  - from a run's narrowest columns (argmin U, argmax L) the next column that narrows it is known
-//    (next_lower_upper, next_higher_lower); all lengths up to it share the opening, so only the
-//    longest of them can win;
-//  - a run stops growing when its opening is 0 or N x opening is not above the best so far
-//    (openings only shrink as a run grows), or when column start-1 does not narrow it
-//    ((start-1, length+1) has the same opening and is longer).
-// upper/lower hold U_j and L_j twice over (2N values) so that every run is a plain slice.
-Run FindMaximalRun(std::span<const double> upper, std::span<const double> lower,
-                   std::span<int> next_lower_upper, std::span<int> next_higher_lower) {
-  const int n = static_cast<int>(upper.size() / 2);
-  NextNarrowing(upper, next_lower_upper, std::less<>());
-  NextNarrowing(lower, next_higher_lower, std::greater<>());
-  Run best;
-  for (int start = 0; start < n; ++start) {
-    const int end_limit = start + n - 1;  // runs shorter than the full circle end before this
-    const double upper_before = upper[start + n - 1], lower_before = lower[start + n - 1];
-    int end = start, narrowest_upper = start, narrowest_lower = start;  // the run is [start, end]
-    while (true) {
-      const double opening = upper[narrowest_upper] - lower[narrowest_lower];
-      const int narrowing = std::min({next_lower_upper[narrowest_upper], next_higher_lower[narrowest_lower], end_limit});
-      // A closed run scores 0 at any length: the shortest is the candidate. Otherwise the longest.
-      const int length = opening > 0.0 ? narrowing - start : end - start + 1;
-      const double key = length * opening;
-      if (key > best.length_times_opening) {
-        best = Run{start, length, upper[narrowest_upper], lower[narrowest_lower], key};
-      }
-      if (narrowing == end_limit || opening <= 0.0 || n * opening <= best.length_times_opening) break;
-      if (upper_before >= upper[narrowest_upper] && lower_before <= lower[narrowest_lower]) break;
-      end = narrowing;
-      if (upper[end] < upper[narrowest_upper]) narrowest_upper = end;
-      if (lower[end] > lower[narrowest_lower]) narrowest_lower = end;
-    }
-    if (start == 0) {
-      // The full circle: every start gives the same run, and start 0 wins the tie.
-      const double min_upper_all = *std::min_element(upper.begin(), upper.end());
-      const double max_lower_all = *std::max_element(lower.begin(), lower.end());
-      const double key = n * (min_upper_all - max_lower_all);
-      if (key > best.length_times_opening) best = Run{0, n, min_upper_all, max_lower_all, key};
+// The maximal circular run of step 5 with its tie-breaking (smallest start, then shortest): the
+// best start, then its shortest run that reaches the best key, found as the definition scores it.
+Run FindMaximalRun(std::span<const double> upper, std::span<const double> lower, int n) {
+  const BestStart best = Path() == SimdPath::kAvx512 ? FindBestStartAvx512(upper.data(), lower.data(), n)
+                         : Path() == SimdPath::kAvx2 ? FindBestStartAvx2(upper.data(), lower.data(), n)
+                                                     : FindBestStart<Sse2>(upper.data(), lower.data(), n);
+  Run run{.start = best.start, .length = 0, .length_times_opening = best.key};
+  double min_upper = std::numeric_limits<double>::infinity(), max_lower = -min_upper;
+  for (int length = 1; length <= n; ++length) {
+    min_upper = std::min(min_upper, upper[best.start + length - 1]);
+    max_lower = std::max(max_lower, lower[best.start + length - 1]);
+    if (length * (min_upper - max_lower) == best.key) {
+      run.length = length;
+      run.min_upper = min_upper;
+      run.max_lower = max_lower;
+      break;
     }
   }
-  return best;
+  return run;
 }
 
 }  // namespace
@@ -468,10 +559,8 @@ EyeAnalyzer::EyeAnalyzer(const EyeOptions& options) : options_(options) {
   mask_columns_ = static_cast<int>(CeilDiv(Int128{ticks_.mask_width} * n_columns_, ticks_.ui));
   upper_.resize(n_columns_);
   lower_.resize(n_columns_);
-  run_upper_.resize(2 * n_columns_);
-  run_lower_.resize(2 * n_columns_);
-  run_next_lower_upper_.resize(2 * n_columns_);
-  run_next_higher_lower_.resize(2 * n_columns_);
+  run_upper_.resize(2 * n_columns_ + kMaxDoubleLanes);
+  run_lower_.resize(2 * n_columns_ + kMaxDoubleLanes);
 }
 
 void EyeAnalyzer::BuildFoldPlan(std::size_t window_samples) {
@@ -592,11 +681,11 @@ EyeResult EyeAnalyzer::Analyze(std::span<const float> window_v) {
     if (lower_[j] == -kInf) lower_[j] = summary.min;
   }
 
-  for (const std::ptrdiff_t copy : {0, n_columns_}) {
-    std::copy(upper_.begin(), upper_.end(), run_upper_.begin() + copy);
-    std::copy(lower_.begin(), lower_.end(), run_lower_.begin() + copy);
+  for (std::size_t j = 0, column = 0; j < run_upper_.size(); ++j, column = column + 1 == upper_.size() ? 0 : column + 1) {
+    run_upper_[j] = upper_[column];
+    run_lower_[j] = lower_[column];
   }
-  const Run run = FindMaximalRun(run_upper_, run_lower_, run_next_lower_upper_, run_next_higher_lower_);
+  const Run run = FindMaximalRun(run_upper_, run_lower_, n_columns_);
   const double column_width_ps = options_.ui_ps / n_columns_;
   const int n = n_columns_;
   const int center = (run.start + (run.length - 1) / 2) % n;

@@ -439,6 +439,41 @@ TEST(EyeRuns, AllRunsClosedGivesTheFirstShortestRun) {
   EXPECT_EQ(eye.eye_width_ps, 0.0);
 }
 
+// The run search skips runs that provably lose; on columns drawn from a few levels (many ties in
+// openings and keys), eye-shaped or not, with N below, at and above every SIMD width, it must
+// still pick the run that scoring every run in order picks.
+TEST(EyeRuns, SameRunAsScoringEveryRunOnColumnsWithTies) {
+  std::mt19937_64 rng(157);
+  std::uniform_int_distribution<int> level(1, 5);  // U_j > 0 > L_j: never a constant window
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  int cases = 0;
+  for (const int n : {1, 2, 3, 5, 7, 8, 9, 15, 16, 17, 31, 40, 157, 200}) {
+    for (int trial = 0; trial < 30; ++trial) {
+      const bool eye_shaped = trial % 2 == 0;
+      const double centre = n * uniform(rng);
+      std::vector<float> upper(n), lower(n);
+      for (int j = 0; j < n; ++j) {
+        // An eye: openings largest around a centre column, with level noise; or levels alone.
+        const double distance = std::abs(std::remainder(j - centre, static_cast<double>(n))) / n;
+        const int shape = eye_shaped ? static_cast<int>(8.0 * (0.5 - distance)) : 0;
+        upper[j] = 0.0625F * static_cast<float>(shape + level(rng));
+        lower[j] = -0.0625F * static_cast<float>(shape + level(rng));
+      }
+      const EyeOptions options = ColumnOptions(n);
+      const std::vector<float> v = WindowWithColumns(upper, lower);
+      const EyeResult fast = AnalyzeEye(v, options);
+      const ReferenceEye reference = ReferenceAnalyze(v, options, 1, 0.0);
+      SCOPED_TRACE("N " + std::to_string(n) + " trial " + std::to_string(trial));
+      ASSERT_EQ(fast.run_start, reference.run_start);
+      ASSERT_EQ(fast.run_length, reference.run_length);
+      EXPECT_EQ(fast.window_area_mv_ps, reference.area_mv_ps);
+      EXPECT_EQ(fast.center_mv, 1000.0 * reference.center_v);
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 14 * 30);
+}
+
 // A value equal to vref is on the upper side (U_j is the smallest value >= vref).
 TEST(EyeColumns, ValueEqualToVrefCountsAsUpper) {
   std::vector<float> upper(8, 0.5F), lower(8, -0.5F);

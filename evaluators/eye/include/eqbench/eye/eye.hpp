@@ -107,10 +107,8 @@ class EyeAnalyzer {
   std::vector<float> fold_tail_;   // the window's last rows, padded with NaN
   std::vector<float> upper_;
   std::vector<float> lower_;
-  std::vector<double> run_upper_;  // U_j and L_j twice over, for the run search
+  std::vector<double> run_upper_;  // U_j and L_j for j = 0 .. 2N + SIMD width (mod N), for the run search
   std::vector<double> run_lower_;
-  std::vector<int> run_next_lower_upper_;   // next column narrowing U, for the run search
-  std::vector<int> run_next_higher_lower_;  // next column narrowing L
 };
 
 // One-shot convenience.
