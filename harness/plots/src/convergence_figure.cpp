@@ -114,9 +114,8 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
                     trials, kBestSoFarMetric),
                 .script = {},
                 .data = {{name + ".dat", data}}};
-  figure.script = FigureScript(name, figure.title, stored.store_path.string(), kWidthPx,
+  return WithScript(std::move(figure), stored, kWidthPx,
                                kTitleHeightPx + kPanelHeightPx * static_cast<int>(panel_count), body);
-  return {std::move(figure), {}};
 }
 
 }  // namespace eqbench::plots

@@ -123,9 +123,8 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
                     windows_total, bins.count, bins.width, alpha_pct, NumberText(options.tail_alpha), name),
                 .script = {},
                 .data = {{name + ".dat", histogram}, {name + "_stats.dat", summary}}};
-  figure.script = FigureScript(name, figure.title, stored.store_path.string(), kWidthPx,
+  return WithScript(std::move(figure), stored, kWidthPx,
                                kTitleHeightPx + kPanelHeightPx * static_cast<int>(drawn.size()), body);
-  return {std::move(figure), {}};
 }
 
 }  // namespace eqbench::plots

@@ -50,13 +50,17 @@ std::string Rect(const EyeRectangle& r) {
 std::string DensityMatrix(const EyeDensityGrid& grid) {
   const double dt = (grid.t_max_ps - grid.t_min_ps) / grid.columns, dv = (grid.v_max_mv - grid.v_min_mv) / grid.rows;
   std::string text = std::to_string(grid.columns);
-  for (int column = 0; column < grid.columns; ++column) text += " " + NumberText(grid.t_min_ps + (column + 0.5) * dt);
+  for (int column = 0; column < grid.columns; ++column) {
+    text += ' ';
+    text += NumberText(grid.t_min_ps + (column + 0.5) * dt);
+  }
   text += '\n';
   for (int row = 0; row < grid.rows; ++row) {
     text += NumberText(grid.v_max_mv - (row + 0.5) * dv);
     for (int column = 0; column < grid.columns; ++column) {
       const std::uint32_t hits = grid.hits[static_cast<std::size_t>(row) * grid.columns + column];
-      text += hits == 0 ? std::string(" NaN") : " " + std::to_string(hits);
+      text += ' ';
+      text += hits == 0 ? std::string("NaN") : std::to_string(hits);
     }
     text += '\n';
   }
@@ -176,9 +180,8 @@ FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const D
                 .caption = caption,
                 .script = {},
                 .data = std::move(data)};
-  figure.script = FigureScript(name, figure.title, stored.store_path.string(), kPanelWidthPx * columns,
+  return WithScript(std::move(figure), stored, kPanelWidthPx * columns,
                                kTitleHeightPx + kPanelHeightPx * rows, body);
-  return {std::move(figure), {}};
 }
 
 }  // namespace eqbench::plots

@@ -82,9 +82,8 @@ FigureOrSkip ParamsFigure(const EqualizerRun& run, const StoredRun& stored, cons
                     windows),
                 .script = {},
                 .data = {{name + ".dat", data}}};
-  figure.script = FigureScript(name, figure.title, stored.store_path.string(), kPanelWidthPx * columns,
+  return WithScript(std::move(figure), stored, kPanelWidthPx * columns,
                                kTitleHeightPx + kPanelHeightPx * rows, body);
-  return {std::move(figure), {}};
 }
 
 }  // namespace eqbench::plots

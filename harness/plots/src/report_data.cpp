@@ -79,17 +79,23 @@ double RunningMoments::SampleStd() const {
 
 StoredRun ReadStoredRun(const store::Store& store, const experiments::Experiment& experiment,
                         const ReportPlotOptions& options) {
-  StoredRun run{.experiment_name = experiment.name, .store_path = store.path(), .window_length = experiment.windows.length};
+  StoredRun run;
+  run.experiment_name = experiment.name;
+  run.store_path = store.path();
+  run.window_length = experiment.windows.length;
   std::vector<store::TrialRecord> trials = store.Trials();
   std::stable_sort(trials.begin(), trials.end(), [](const store::TrialRecord& a, const store::TrialRecord& b) {
     return std::tie(a.repetition, a.run_id) < std::tie(b.repetition, b.run_id);
   });
   for (const std::string& equalizer : experiment.equalizers) {
-    EqualizerRun equalizer_run{.equalizer = equalizer, .param_names = equalizers::MakeEqualizer(equalizer)->param_names()};
+    EqualizerRun equalizer_run;
+    equalizer_run.equalizer = equalizer;
+    equalizer_run.param_names = equalizers::MakeEqualizer(equalizer)->param_names();
     for (const experiments::MethodRow& row : experiment.Rows()) {
       for (const std::string& objective : experiment.objectives) {
         for (const experiments::DataSplit& split : experiment.splits) {
-          Series series{.label = SeriesLabel(experiment, row.label, objective, split.label)};
+          Series series;
+          series.label = SeriesLabel(experiment, row.label, objective, split.label);
           std::vector<const store::TrialRecord*> ok;
           for (const store::TrialRecord& trial : trials) {
             if (trial.equalizer != equalizer || trial.method_label != row.label || trial.evaluator != objective ||
@@ -139,9 +145,8 @@ std::string NumberText(double value) {
   return fmt::format("{}", value);
 }
 
-std::string FigureScript(const std::string& name, const std::string& title, const std::string& store_path,
-                         int width_px, int height_px, const std::string& body) {
-  return fmt::format(R"(# {0}: {1}
+FigureOrSkip WithScript(Figure figure, const StoredRun& stored, int width_px, int height_px, const std::string& body) {
+  figure.script = fmt::format(R"(# {0}: {1}
 # Written by `eqbench report` from {2}.
 # Redraw with `gnuplot {0}.gp` in this folder: it reads the {0}*.dat files beside it and writes
 # {0}.png and {0}.svg (or output_stem.png and .svg: gnuplot -e "output_stem='x'" {0}.gp).
@@ -158,7 +163,8 @@ do for [format in "png svg"] {{
   set output
 }}
 )",
-                     name, title, store_path, width_px, height_px, body);
+                              figure.name, figure.title, stored.store_path.string(), width_px, height_px, body);
+  return {std::move(figure), {}};
 }
 
 std::string SeriesColour(std::size_t index) {

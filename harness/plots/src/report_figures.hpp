@@ -103,10 +103,10 @@ std::string GnuplotQuote(const std::string& text);
 // Shortest text that reads back as the same double ("nan", "inf", "-inf" for the rest): the data
 // files' number format, so they are byte-identical for the same store.
 std::string NumberText(double value);
-// The script around `body` (the plotting commands, run once per output format): a header saying
-// what it draws and how to re-run it, and the loop over the PNG and SVG terminals.
-std::string FigureScript(const std::string& name, const std::string& title, const std::string& store_path,
-                         int width_px, int height_px, const std::string& body);
+// `figure` (name, title, caption and data set) with its script: `body` (the plotting commands, run
+// once per output format, at width x height pixels) inside a header saying what it draws and how
+// to re-run it, and the loop over the PNG and SVG terminals.
+FigureOrSkip WithScript(Figure figure, const StoredRun& stored, int width_px, int height_px, const std::string& body);
 // The colours of the series, in order (cycled).
 std::string SeriesColour(std::size_t index);
 // The experiment's name for an equalizer in titles ("DFE-4", "CTLE+DFE-4").
