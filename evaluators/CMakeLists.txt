@@ -1,2 +1,3 @@
 add_subdirectory(eye)
 add_subdirectory(equalizers)
+add_subdirectory(latent)

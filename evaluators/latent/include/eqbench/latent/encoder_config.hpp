@@ -1,0 +1,53 @@
+// The latent proxy's encoder: its kinds (the paper's Information Bottleneck and the three ablation
+// autoencoders of Table III) and every hyperparameter, with the paper's values as defaults.
+// docs/latent.md gives the architecture and the loss of each kind.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace eqbench::latent {
+
+enum class EncoderKind {
+  kIb,     // variational Information Bottleneck: BCE + beta KL + lambda_rec reconstruction
+  kAe,     // plain autoencoder: reconstruction only (a validity probe is fitted on its frozen latents)
+  kAeCls,  // autoencoder + classification head: BCE + lambda_rec reconstruction
+  kCae,    // contractive autoencoder: reconstruction + lambda_contractive ||J||_F^2 (probe as for kAe)
+};
+
+std::string_view KindName(EncoderKind kind);                  // "ib", "ae", "ae-cls", "cae"
+std::optional<EncoderKind> KindFromName(std::string_view name);
+std::vector<std::string> KindNames();
+
+struct EncoderConfig {
+  EncoderKind kind = EncoderKind::kIb;
+  std::size_t input_length = 10000;        // n_x: samples per window
+  std::size_t latent_dim = 11;             // l
+  std::size_t hidden1 = 512;               // encoder n_x -> hidden1 -> hidden2 -> 2l (l for the autoencoders)
+  std::size_t hidden2 = 256;               // the decoder mirrors it: l -> hidden2 -> hidden1 -> n_x
+  std::size_t classifier_hidden = 64;      // classifier l -> 64 -> 1 (sigmoid)
+  double beta = 0.01;                      // weight of KL(q(z|d) || N(0, I)) (ib only)
+  double lambda_rec = 0.1;                 // weight of the reconstruction MSE (ib, ae-cls; ae and cae: 1)
+  double lambda_contractive = 0.01;        // weight of ||J_f(d)||_F^2 (cae only)
+  double dropout = 0.1;                    // on the encoder's two hidden layers, in training and inference
+  bool spectral_norm = true;               // every encoder and classifier weight divided by its spectral norm
+  int spectral_norm_every = 5;             // training steps between power iterations (the paper: 5)
+  double learning_rate = 1e-3;             // Adam
+  std::size_t batch_size = 256;
+  int epochs = 20;                         // the paper trains 200
+  std::uint64_t seed = 1;                  // torch::manual_seed, projections, reference sample
+  std::size_t projections = 50;            // L: sliced-Wasserstein directions
+  std::size_t mmd_reference = 256;         // valid training latents kept for the MMD distance
+  int threads = 1;                         // torch intra-op threads (results depend on it)
+
+  // True when usable; otherwise false with a one-line reason naming the field.
+  bool IsValid(std::string* error) const;
+  // The encoder's output width: 2l (mean and log-variance) for ib, l for the autoencoders.
+  std::size_t encoder_outputs() const { return kind == EncoderKind::kIb ? 2 * latent_dim : latent_dim; }
+};
+
+}  // namespace eqbench::latent

@@ -1,0 +1,123 @@
+// The trained encoder as the rest of eqbench sees it: training, the model file, deterministic and
+// Monte-Carlo-dropout encodings, predicted validity and reconstruction. LibTorch stays behind the
+// pointers (two translation units include it); this header compiles without it.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "eqbench/latent/encoder_config.hpp"
+#include "eqbench/latent/model_file.hpp"
+#include "eqbench/latent/training_data.hpp"
+
+namespace eqbench::latent {
+
+// Sets LibTorch's intra-op thread count (and, once per process, its inter-op pool to one thread).
+void SetTorchThreads(int threads);
+
+class LatentModel;
+
+struct TrainingCallbacks {
+  std::function<void(const EpochMetrics&)> epoch_done;                    // after every epoch (a diverged one too)
+  std::function<void(int epoch, std::size_t batch, std::size_t batches)> batch_done;
+};
+
+struct TrainingOutcome;
+
+class LatentModel {
+ public:
+  // Trains an encoder of `config` on `windows.train` (validation figures on `windows.validation`),
+  // then computes the anchor and the distances' geometry from the training windows' latents. A
+  // batch whose loss is not finite stops training: the model keeps the weights of the last
+  // completed epoch (the initial weights when it was the first) and says so in its header.
+  // Throws std::invalid_argument for an invalid config, windows of another length than
+  // config.input_length, no training window, or no valid training window.
+  static TrainingOutcome Train(const EncoderConfig& config, const TrainingWindows& windows,
+                               const DatasetProvenance& dataset, const TrainingCallbacks& callbacks = {});
+
+  // Reads and checks a model file (ReadModelHeader with the payload's checksum, then the weights'
+  // names and shapes against the header's architecture). Throws InputError naming the file.
+  static LatentModel Load(const std::filesystem::path& file, const ModelExpectations& expected = {});
+
+  // Writes the model file atomically.
+  void Save(const std::filesystem::path& file) const;
+
+  const ModelHeader& header() const;
+  const EncoderConfig& config() const { return header().config; }
+  std::size_t input_length() const { return config().input_length; }
+  std::size_t latent_dim() const { return config().latent_dim; }
+
+  // Throws std::invalid_argument unless `windows` holds a whole number of windows of
+  // input_length() samples, every one finite; returns how many.
+  std::size_t CheckWindows(std::span<const float> windows) const;
+
+  // Deterministic latents (dropout off): the encoder's mean for each window, row-major count x l.
+  std::vector<float> Encode(std::span<const float> windows) const;
+  // The ib encoder's log-variance with its mean (the autoencoders: log-variance empty).
+  void EncodeGaussian(std::span<const float> windows, std::vector<float>* mean, std::vector<float>* log_variance) const;
+  // The classifier's probability that each latent (count x l) is a valid window.
+  std::vector<float> PredictValidity(std::span<const float> latents) const;
+  // Mean squared error per sample between each normalized window and the decoder's output for its
+  // deterministic latent.
+  std::vector<double> ReconstructionError(std::span<const float> windows) const;
+
+  LatentModel(const LatentModel&) = default;
+  LatentModel& operator=(const LatentModel&) = default;
+  ~LatentModel();
+
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  explicit LatentModel(std::shared_ptr<const Impl> impl);
+  std::shared_ptr<const Impl> impl_;
+};
+
+struct TrainingOutcome {
+  LatentModel model;
+  std::vector<EpochMetrics> epochs;  // every epoch run, a diverged one last
+  bool diverged = false;
+};
+
+// The Monte-Carlo-dropout statistics of a batch of windows, per window (row-major count x l).
+struct McStats {
+  std::size_t count = 0;
+  std::size_t dim = 0;
+  std::vector<float> mean;        // mu_z = (1/M) sum_m z^(m)
+  std::vector<float> spread;      // diag(Sigma_z)^{1/2}, Sigma_z with the 1/(M-1) normalization
+  std::vector<double> sigma_unc;  // || diag(Sigma_z)^{1/2} ||_2
+  std::vector<float> samples;     // when asked for: M x count x l, the passes' latents
+};
+
+// M dropout masks, drawn once from a seed: every window of every batch is encoded with the same M
+// masks (common random numbers), so within one McDropout the statistics are a deterministic
+// function of the window. The encoder's first layer is deterministic (dropout acts on its output),
+// so it is computed once per window; only the layers after a dropout run M times, all windows and
+// passes of a batch in one matrix product per layer.
+class McDropout {
+ public:
+  // `samples` >= 2 passes. Throws std::invalid_argument otherwise.
+  McDropout(const LatentModel& model, std::size_t samples, std::uint64_t seed);
+  ~McDropout();
+  McDropout(McDropout&&) noexcept;
+  McDropout& operator=(McDropout&&) noexcept;
+
+  std::size_t samples() const;
+  // Statistics of every window (a whole number of windows of the model's input length).
+  McStats Encode(std::span<const float> windows, bool keep_samples = false) const;
+  // The same with every pass run from the input (the first layer M times): the reference the
+  // optimized path is tested against.
+  McStats EncodeNaive(std::span<const float> windows, bool keep_samples = false) const;
+
+ private:
+  struct Masks;
+  LatentModel model_;
+  std::unique_ptr<Masks> masks_;
+};
+
+}  // namespace eqbench::latent

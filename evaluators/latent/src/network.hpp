@@ -1,0 +1,52 @@
+// Internal to the latent library (includes LibTorch): the trained network as frozen tensors, shared
+// by the inference code (network.cpp) and the training code (training.cpp).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "eqbench/latent/latent_model.hpp"
+
+namespace eqbench::latent {
+
+// One fully connected layer y = x W^T + b, frozen (no gradient).
+struct FrozenLinear {
+  torch::Tensor weight;  // out x in
+  torch::Tensor bias;    // out
+
+  torch::Tensor operator()(const torch::Tensor& x) const { return torch::addmm(bias, x, weight.t()); }
+};
+
+// The names and shapes of a config's tensors, in the model file's order.
+std::vector<TensorEntry> ArchitectureTensors(const EncoderConfig& config);
+
+struct LatentModel::Impl {
+  ModelHeader header;
+  FrozenLinear encoder1, encoder2, encoder3;  // n_x -> hidden1 -> hidden2 -> outputs (2l or l)
+  FrozenLinear encoder_mean;                  // the mean rows of encoder3 (all of it for the autoencoders)
+  FrozenLinear classifier1, classifier2;      // l -> classifier_hidden -> 1
+  FrozenLinear decoder1, decoder2, decoder3;  // l -> hidden2 -> hidden1 -> n_x
+
+  // Builds the network from tensors in ArchitectureTensors order (checked by the caller).
+  Impl(ModelHeader header, std::vector<torch::Tensor> tensors);
+
+  std::vector<torch::Tensor> Tensors() const;  // in ArchitectureTensors order
+
+  // (d - mean) / std of windows given as a count x n_x tensor.
+  torch::Tensor Normalize(const torch::Tensor& windows) const;
+  // relu(encoder1(normalized)): the deterministic first layer, before any dropout.
+  torch::Tensor FirstLayer(const torch::Tensor& normalized) const { return torch::relu(encoder1(normalized)); }
+  // The encoder's full output from the first layer's output, dropout off.
+  torch::Tensor EncoderOutput(const torch::Tensor& first) const { return encoder3(torch::relu(encoder2(first))); }
+  torch::Tensor ClassifierLogits(const torch::Tensor& z) const { return classifier2(torch::relu(classifier1(z))); }
+  torch::Tensor Decode(const torch::Tensor& z) const { return decoder3(torch::relu(decoder2(torch::relu(decoder1(z))))); }
+};
+
+// A read-only count x n tensor over caller memory (not copied; never written).
+torch::Tensor WindowsTensor(std::span<const float> windows, std::size_t length);
+
+std::vector<float> ToVector(const torch::Tensor& t);
+
+}  // namespace eqbench::latent
