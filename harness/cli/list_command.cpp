@@ -87,6 +87,7 @@ void List(bool json) {
       out["plugins"].push_back({{"name", plugin->name},
                                 {"version", plugin->version},
                                 {"summary", plugin->summary},
+                                {"kind", sdk::MethodKindName(plugin->kind)},
                                 {"options", options},
                                 {"file", plugin->file.string()}});
     }
@@ -98,7 +99,7 @@ void List(bool json) {
   fmt::print("plugins ({} in {}):\n", plugins.size(),
              folders.empty() ? "no plugin folder" : fmt::format("{}", fmt::join(folders, ", ")));
   for (const plugin_host::PluginInfo* plugin : plugins) {
-    fmt::print("  {} {}: {}\n", plugin->name, plugin->version, plugin->summary);
+    fmt::print("  {} {} ({}): {}\n", plugin->name, plugin->version, sdk::MethodKindName(plugin->kind), plugin->summary);
     PrintOptions(plugin->options);
   }
   fmt::print("evaluators:\n");

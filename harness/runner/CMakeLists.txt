@@ -2,6 +2,7 @@
 add_library(eqbench_runner STATIC
   src/eye_objective.cpp
   src/training_set.cpp
+  src/window_model.cpp
   src/trial.cpp
   src/trial_json.cpp
   src/plugins.cpp

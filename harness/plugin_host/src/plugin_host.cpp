@@ -83,6 +83,8 @@ std::optional<std::string> CheckDescriptor(const sdk::PluginDescriptor& d, const
                        path.filename().string());
   if (!IsOneLine(d.version)) return std::string("the version must be one non-empty line");
   if (!IsOneLine(d.summary)) return std::string("the summary must be one non-empty line");
+  if (d.kind != sdk::MethodKind::kSearch && d.kind != sdk::MethodKind::kLearning && d.kind != sdk::MethodKind::kModel)
+    return fmt::format("declares an unknown method kind {}", static_cast<int>(d.kind));
   if (d.describe_options == nullptr || d.create == nullptr || d.destroy == nullptr)
     return std::string("the descriptor lacks a function");
   std::string error;
@@ -91,6 +93,7 @@ std::optional<std::string> CheckDescriptor(const sdk::PluginDescriptor& d, const
   info.name = d.name;
   info.version = d.version;
   info.summary = d.summary;
+  info.kind = d.kind;
   return std::nullopt;
 }
 

@@ -35,13 +35,15 @@ sdk::Task& WindowTrainingSet::SampleTask(sdk::Rng& rng) {
   const std::span<const float> input = dataset_.d_i(last_unit_).subspan(last_offset_, windows_.length);
   task_.reset();  // the old task refers to the old objective
   objective_ = std::make_unique<EyeObjective>(window, equalizer_, eye_options_, budget_);
+  model_ = std::make_unique<WindowEqualizerModel>(window, equalizer_, eye_options_);
   task_.emplace(sdk::Task{.window_v = window,
                           .input_v = input,
                           .dt_ps = eye_options_.dt_ps,
                           .ui_ps = eye_options_.ui_ps,
                           .state = {},
                           .objective = *objective_,
-                          .rng = rng});
+                          .rng = rng,
+                          .equalizer = model_.get()});
   return *task_;
 }
 

@@ -12,6 +12,7 @@
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/runner/eye_objective.hpp"
 #include "eqbench/runner/training_set.hpp"
+#include "eqbench/runner/window_model.hpp"
 #include "eqbench/sdk/text.hpp"
 
 namespace eqbench::runner {
@@ -149,9 +150,10 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
       const std::span<const float> window = record.subspan(offset, spec.windows.length);
       const std::span<const float> input = dataset.d_i(unit).subspan(offset, spec.windows.length);
       EyeObjective objective(window, spec.equalizer, eye_options, spec.budget);
+      WindowEqualizerModel model(window, spec.equalizer, eye_options);
       sdk::Rng rng(StreamSeed(spec.seed, unit, offset));
       sdk::Task task{.window_v = window, .input_v = input, .dt_ps = eye_options.dt_ps, .ui_ps = eye_options.ui_ps, .state = {},
-                     .objective = objective, .rng = rng};
+                     .objective = objective, .rng = rng, .equalizer = &model};
       const Clock::time_point window_start = Clock::now();
       WindowAnswer answer = Optimize(optimizer, task);
       const double time_us = 1e6 * SecondsSince(window_start);

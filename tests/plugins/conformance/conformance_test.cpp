@@ -1,9 +1,11 @@
 // The plugin conformance suite, run on every plugin eqbench finds (build/plugins and the folders of
 // EQBENCH_PLUGIN_PATH), so a new plugin is tested as soon as it is built. With its default options
-// a plugin must: answer d values in [0, 1]; stay within the budget; give the same answer for the
-// same seed; beat the no-equalization point (all parameters 0.5) on a smooth objective with a
-// known optimum elsewhere and on the true eye of a window from a lossy unit; survive a budget of
-// 1; and export nothing but its entry point.
+// every plugin must: answer d values in [0, 1]; give the same answer for the same seed; beat the
+// no-equalization point (all parameters 0.5) on the true eye of a window from a lossy unit; stay
+// within the budget; and export nothing but its entry point. A search method (MethodKind::kSearch)
+// must also spend evaluations, beat the no-equalization point on a smooth objective with a known
+// optimum elsewhere, and survive a budget of 1. A model-based method answers real windows (with
+// their transmitted input and equalizer model) instead of the smooth objective, which it cannot see.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,6 +20,7 @@
 #include "eqbench/eye/eye_labeler.hpp"
 #include "eqbench/plugin_host/plugin_host.hpp"
 #include "eqbench/runner/eye_objective.hpp"
+#include "eqbench/runner/window_model.hpp"
 
 namespace {
 
@@ -85,6 +88,49 @@ Trial RunTrial(const std::string& plugin, std::size_t dim, std::size_t budget, s
   return trial;
 }
 
+// Unit 7 of the default preset (the lossiest, shifted corner): its first window and input.
+const eqbench::UnitRecord& LossyUnit() {
+  static const eqbench::UnitRecord unit = [] {
+    eqbench::GeneratorConfig config;
+    config.samples_per_unit = 2 * eqbench::kWindowSamples;
+    config.mask_margin_probe = eqbench::eye::MakeMaskMarginProbe({});
+    return eqbench::GenerateUnit(config, 7);
+  }();
+  return unit;
+}
+
+// A task as the harness makes it: a real window, its input, the true eye as objective and the
+// equalizer model ("dfe4" for d = 4, "ctle-dfe4" for d = 8).
+struct RealTask {
+  RealTask(std::size_t dim, std::size_t budget, std::uint64_t seed)
+      : window(LossyUnit().d_o.begin(), LossyUnit().d_o.begin() + eqbench::kWindowSamples),
+        input(LossyUnit().d_i.begin(), LossyUnit().d_i.begin() + eqbench::kWindowSamples),
+        equalizer(dim == 8 ? "ctle-dfe4" : "dfe4"),
+        objective(window, equalizer, eqbench::eye::EyeOptions{}, budget),
+        model(window, equalizer, eqbench::eye::EyeOptions{}),
+        rng(seed),
+        task{.window_v = window, .input_v = input, .dt_ps = 10.0, .ui_ps = 156.25, .state = {},
+             .objective = objective, .rng = rng, .equalizer = &model} {}
+
+  std::vector<float> window, input;
+  std::string equalizer;
+  eqbench::runner::EyeObjective objective;
+  eqbench::runner::WindowEqualizerModel model;
+  Rng rng;
+  Task task;
+};
+
+bool IsSearch(const std::string& plugin) { return Host().Load(plugin).kind == MethodKind::kSearch; }
+
+// A search method on the smooth objective; any other kind on a real window.
+Trial RunTrialOfItsKind(const std::string& plugin, std::size_t dim, std::size_t budget, std::uint64_t seed) {
+  if (IsSearch(plugin)) return RunTrial(plugin, dim, budget, seed);
+  HostedOptimizer optimizer = Host().Create(plugin, {});
+  RealTask real(dim, budget, seed);
+  Trial trial{optimizer.Optimize(real.task), real.objective.evaluations(), real.objective.evaluations(), 0.0, 0.0};
+  return trial;
+}
+
 void ExpectValidAnswer(const Trial& trial, std::size_t dim) {
   EXPECT_NE(trial.result.status, Status::kFailed) << trial.result.message;
   ASSERT_EQ(trial.result.params.size(), dim) << trial.result.message;
@@ -96,24 +142,24 @@ class ConformanceTest : public ::testing::TestWithParam<std::string> {};
 TEST_P(ConformanceTest, AnswersDValuesInTheBox) {
   for (std::size_t dim : {4, 8}) {  // DFE-4 and CTLE+DFE-4
     SCOPED_TRACE("dim " + std::to_string(dim));
-    ExpectValidAnswer(RunTrial(GetParam(), dim, kModerateBudget, kSeed), dim);
+    ExpectValidAnswer(RunTrialOfItsKind(GetParam(), dim, kModerateBudget, kSeed), dim);
   }
 }
 
 TEST_P(ConformanceTest, StaysWithinTheBudget) {
   for (std::size_t budget : {std::size_t{7}, std::size_t{50}, kModerateBudget}) {
-    const Trial trial = RunTrial(GetParam(), 4, budget, kSeed);
+    const Trial trial = RunTrialOfItsKind(GetParam(), 4, budget, kSeed);
     EXPECT_LE(trial.points_evaluated, budget);
     EXPECT_EQ(trial.points_evaluated, trial.objective_evaluations);
     EXPECT_EQ(trial.result.evaluations, trial.objective_evaluations);
-    EXPECT_GT(trial.result.evaluations, 0u);
+    if (IsSearch(GetParam())) EXPECT_GT(trial.result.evaluations, 0u) << "a search method that never evaluates";
   }
 }
 
 TEST_P(ConformanceTest, SameSeedGivesTheSameAnswer) {
   for (std::size_t dim : {4, 8}) {
-    const Trial first = RunTrial(GetParam(), dim, kModerateBudget, kSeed);
-    const Trial second = RunTrial(GetParam(), dim, kModerateBudget, kSeed);
+    const Trial first = RunTrialOfItsKind(GetParam(), dim, kModerateBudget, kSeed);
+    const Trial second = RunTrialOfItsKind(GetParam(), dim, kModerateBudget, kSeed);
     EXPECT_EQ(first.result.params, second.result.params) << "dim " << dim;
     EXPECT_EQ(first.result.evaluations, second.result.evaluations) << "dim " << dim;
     EXPECT_EQ(first.result.status, second.result.status) << "dim " << dim;
@@ -121,6 +167,7 @@ TEST_P(ConformanceTest, SameSeedGivesTheSameAnswer) {
 }
 
 TEST_P(ConformanceTest, BeatsNoEqualization) {
+  if (!IsSearch(GetParam())) GTEST_SKIP() << "not a search method: it never sees the smooth objective";
   for (std::size_t dim : {4, 8}) {
     for (std::uint64_t seed : {kSeed, kSeed + 1, kSeed + 2}) {
       const Trial trial = RunTrial(GetParam(), dim, kModerateBudget, seed);
@@ -134,28 +181,20 @@ TEST_P(ConformanceTest, BeatsNoEqualization) {
 // The real objective: the true eye of a DFE-4-equalized window from the lossiest corner of the
 // default preset (unit 7 of 8, shifted). All taps at 0.5 is the raw window.
 TEST_P(ConformanceTest, BeatsNoEqualizationOnALossyWindow) {
-  static const std::vector<float> window = [] {
-    eqbench::GeneratorConfig config;
-    config.samples_per_unit = 2 * eqbench::kWindowSamples;
-    config.mask_margin_probe = eqbench::eye::MakeMaskMarginProbe({});
-    const eqbench::UnitRecord unit = eqbench::GenerateUnit(config, 7);
-    return std::vector<float>(unit.d_o.begin(), unit.d_o.begin() + eqbench::kWindowSamples);
-  }();
   constexpr std::size_t kEyeBudget = 200;
-  eqbench::runner::EyeObjective objective(window, "dfe4", eqbench::eye::EyeOptions{}, kEyeBudget);
-  const double raw_area = objective.EvaluateOne(std::vector<double>(4, 0.5)).value();
-  eqbench::runner::EyeObjective search(window, "dfe4", eqbench::eye::EyeOptions{}, kEyeBudget);
+  RealTask real(4, kEyeBudget, kSeed);
+  eqbench::runner::EyeObjective truth(real.window, "dfe4", eqbench::eye::EyeOptions{}, kEyeBudget);
+  const double raw_area = truth.EvaluateOne(std::vector<double>(4, 0.5)).value();
   HostedOptimizer optimizer = Host().Create(GetParam(), {});
-  Rng rng(kSeed);
-  Task task{.window_v = window, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = search, .rng = rng};
-  const OptimizeResult result = optimizer.Optimize(task);
+  const OptimizeResult result = optimizer.Optimize(real.task);
   ASSERT_EQ(result.params.size(), 4u) << result.message;
   EXPECT_LE(result.evaluations, kEyeBudget);
-  const double found = objective.EvaluateOne(result.params).value();
+  const double found = truth.EvaluateOne(result.params).value();
   EXPECT_GT(found, raw_area) << result.message;
 }
 
 TEST_P(ConformanceTest, SurvivesABudgetOfOne) {
+  if (!IsSearch(GetParam())) GTEST_SKIP() << "not a search method: StaysWithinTheBudget covers its budget";
   for (std::size_t dim : {1, 4, 8}) {
     SCOPED_TRACE("dim " + std::to_string(dim));
     const Trial trial = RunTrial(GetParam(), dim, 1, kSeed);

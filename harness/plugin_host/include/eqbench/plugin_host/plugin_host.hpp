@@ -28,6 +28,7 @@ struct PluginInfo {
   std::string name;
   std::string version;
   std::string summary;
+  sdk::MethodKind kind = sdk::MethodKind::kSearch;
   sdk::OptionsSchema options;
   std::filesystem::path file;
 };

@@ -12,6 +12,7 @@
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/runner/eye_objective.hpp"
+#include "eqbench/runner/window_model.hpp"
 #include "eqbench/sdk/task.hpp"
 
 namespace eqbench::runner {
@@ -43,6 +44,7 @@ class WindowTrainingSet final : public sdk::TrainingSet {
   std::size_t budget_;
   sdk::Rng fit_rng_;
   std::unique_ptr<EyeObjective> objective_;
+  std::unique_ptr<WindowEqualizerModel> model_;
   std::optional<sdk::Task> task_;  // rebuilt by each SampleTask: a Task holds references
   int last_unit_ = 0;
   std::size_t last_offset_ = 0;

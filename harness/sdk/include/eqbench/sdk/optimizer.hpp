@@ -11,6 +11,24 @@
 
 namespace eqbench::sdk {
 
+// How a method answers a window, so the host and the conformance suite know what to expect of it.
+// An Optimizer class declares its kind as `static constexpr MethodKind kKind = ...;` (kSearch when
+// it declares none).
+enum class MethodKind {
+  kSearch,    // searches each window through its objective (grid, PSO, Bayesian optimization, ...)
+  kLearning,  // learns in Fit on the training units; Optimize answers from what it learned
+  kModel,     // builds the answer from a model of the window (task.input_v, task.equalizer), no search
+};
+
+constexpr std::string_view MethodKindName(MethodKind kind) {
+  switch (kind) {
+    case MethodKind::kSearch: return "search";
+    case MethodKind::kLearning: return "learning";
+    case MethodKind::kModel: return "model";
+  }
+  return "?";
+}
+
 // Why Optimize stopped.
 enum class Status {
   kConverged,      // the method's own stopping rule (tolerance, stall, a finished grid)

@@ -49,6 +49,7 @@ struct PluginDescriptor {
   const char* name;     // the plugin's name in experiments and tables; also its file name (<name>.so)
   const char* version;  // the plugin's own version, stored with every run
   const char* summary;  // one line: what the method is
+  MethodKind kind;      // the Optimizer class's kKind (kSearch when it declares none)
   // Each writes a one-line message to *error on failure instead of throwing.
   bool (*describe_options)(OptionsSchema* schema, std::string* error) noexcept;
   PluginOptimizer* (*create)(const Options& options, std::string* error) noexcept;  // nullptr on failure
@@ -127,6 +128,15 @@ bool DescribeOptions(OptionsSchema* schema, std::string* error) noexcept {
   }
 }
 
+template <class UserOptimizer>
+constexpr MethodKind KindOf() {
+  if constexpr (requires { UserOptimizer::kKind; }) {
+    return UserOptimizer::kKind;
+  } else {
+    return MethodKind::kSearch;
+  }
+}
+
 template <class UserOptimizer, auto SchemaFunction>
 constexpr PluginDescriptor MakeDescriptor(const char* name, const char* version, const char* summary) {
   static_assert(std::is_base_of_v<Optimizer, UserOptimizer>, "EQBENCH_PLUGIN: the class must derive from eqbench::sdk::Optimizer");
@@ -134,7 +144,8 @@ constexpr PluginDescriptor MakeDescriptor(const char* name, const char* version,
                 "EQBENCH_PLUGIN: the class needs a constructor taking const eqbench::sdk::Options&");
   static_assert(std::is_invocable_r_v<OptionsSchema, decltype(SchemaFunction)>,
                 "EQBENCH_PLUGIN: the schema function must return an eqbench::sdk::OptionsSchema");
-  return {kAbiVersion, name, version, summary, &DescribeOptions<SchemaFunction>, &Create<UserOptimizer>, &Destroy};
+  return {kAbiVersion,         name, version, summary, KindOf<UserOptimizer>(), &DescribeOptions<SchemaFunction>,
+          &Create<UserOptimizer>, &Destroy};
 }
 
 }  // namespace detail

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <span>
 
+#include "eqbench/sdk/equalizer_model.hpp"
 #include "eqbench/sdk/objective.hpp"
 #include "eqbench/sdk/rng.hpp"
 
@@ -19,6 +20,8 @@ struct Task {
   std::span<const float> state;     // for learning methods: the window's latent mean then spread; may be empty
   Objective& objective;             // the score to maximize over [0,1]^d, with its budget
   Rng& rng;                         // this task's random stream: the only source of randomness
+  EqualizerModel* equalizer = nullptr;  // the equalizer as a model of this window (model-based methods); the
+                                        // harness always sets it, a plugin test may leave it null
 };
 
 // The training units of a trial, for methods that learn before they optimize (implemented by the

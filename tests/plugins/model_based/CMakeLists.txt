@@ -1,0 +1,2 @@
+eqbench_add_test(model_based_plugin_tests SOURCES pulse_response_test.cpp LIBS eqbench_pulse_response)
+add_dependencies(model_based_plugin_tests model-based_plugin)
