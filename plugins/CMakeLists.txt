@@ -8,5 +8,7 @@ eqbench_add_plugin(NAME pso SOURCES pso/pso.cpp LIBS eqbench_search_common)
 eqbench_add_plugin(NAME ga SOURCES ga/ga.cpp LIBS eqbench_search_common)
 eqbench_add_plugin(NAME nlopt SOURCES nlopt/nlopt.cpp LIBS eqbench_search_common NLopt::nlopt)
 eqbench_add_plugin(NAME pagmo SOURCES pagmo/pagmo.cpp LIBS eqbench_search_common Pagmo::pagmo)
+add_subdirectory(bayesopt)  # eqbench_gaussian_process: the GP and expected improvement of bayesopt
+eqbench_add_plugin(NAME bayesopt SOURCES bayesopt/bayesopt.cpp LIBS eqbench_gaussian_process eqbench_search_common NLopt::nlopt)
 add_subdirectory(model_based)  # eqbench_pulse_response: the channel estimate of model-based
 eqbench_add_plugin(NAME model-based SOURCES model_based/model_based.cpp LIBS eqbench_pulse_response Ceres::ceres)
