@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -36,11 +37,20 @@ double SampleAt(std::span<const float> v, double at) {
   return v[below] + fraction * (static_cast<double>(v[below + 1]) - v[below]);
 }
 
+// Samples corrected at a time by the physical DFE: one AVX-512 vector, two AVX2 or four SSE2 ones.
+constexpr std::size_t kBlock = 16;
+using Block = float __attribute__((vector_size(kBlock * sizeof(float))));
+
 // Physical DFE. Symbol k owns the samples n with t_k − UI/2 <= n dt < t_k + UI/2. Symbol −1 is the
 // first that can own samples (t_c < UI); decisions of symbols whose decision time lies outside
 // the window are unknown and feed back 0, so the first symbols are only partly corrected.
-void ApplySymbolSpaced(std::span<const float> in, const std::array<float, 4>& w, const DecisionTiming& timing,
-                       double dt_ps, double ui_ps, std::span<float> out) {
+// Built for AVX-512, AVX2 and the baseline (the widest the CPU has, chosen at load time): the
+// symbol boundaries need ceil, one instruction from SSE4.1 on, and a symbol's samples fit in a
+// vector or two. dfe.cpp is compiled without fused multiply-adds, so every build rounds alike.
+[[gnu::target_clones("avx512f", "avx2", "default")]] void ApplySymbolSpaced(std::span<const float> in,
+                                                                          const std::array<float, 4>& w,
+                                                                          const DecisionTiming& timing, double dt_ps,
+                                                                          double ui_ps, std::span<float> out) {
   const double samples_per_ui = ui_ps / dt_ps;
   const double first_decision = timing.center_ps / dt_ps;  // t_0, in samples
   const double last_sample = static_cast<double>(in.size() - 1);
@@ -51,7 +61,16 @@ void ApplySymbolSpaced(std::span<const float> in, const std::array<float, 4>& w,
     const double symbol_end = std::ceil(decision_at + 0.5 * samples_per_ui);
     const std::size_t end = std::min(in.size(), static_cast<std::size_t>(std::max(symbol_end, 0.0)));
     const float feedback = w[0] * past[0] + w[1] * past[1] + w[2] * past[2] + w[3] * past[3];
+    // In blocks of kBlock while they fit in the window: a block may run past the symbol's end,
+    // into samples that the next symbols write again (the symbols end in increasing order).
+    for (; n < end && n + kBlock <= in.size(); n += kBlock) {
+      Block block;
+      std::memcpy(&block, &in[n], sizeof block);
+      block -= feedback;
+      std::memcpy(&out[n], &block, sizeof block);
+    }
     for (; n < end; ++n) out[n] = in[n] - feedback;
+    n = end;
     // Decide on the equalized output: both samples around t_k are symbol k's, written just now
     // (they lie within dt of t_k, and UI/2 > dt).
     const bool decidable = decision_at >= 0.0 && decision_at <= last_sample;
