@@ -5,10 +5,15 @@ add_executable(eqbench
   eye_commands.cpp
   list_command.cpp
   progress.cpp
+  report_command.cpp
   run_commands.cpp
   run_progress.cpp
   stats_command.cpp
+  latent_commands.cpp
+  latent_units.cpp
 )
 target_include_directories(eqbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eqbench PRIVATE eqbench_datasets eqbench_equalizers eqbench_plots eqbench_plugin_host eqbench_runner eqbench_stats
+                      eqbench_latent
+                      eqbench_report eqbench_report_plots
                       CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)

@@ -26,6 +26,8 @@ struct EvaluatorInfo {
 // The objectives an experiment can optimize against.
 constexpr EvaluatorInfo kEvaluators[] = {
     {"eye", "the true eye diagram: window area of the equalized window in mV.ps (maximized); every answer is scored by it"},
+    {"latent", "the Information-Bottleneck latent proxy (docs/latent.md): -SW2(latent, anchor) - 0.1 sigma_unc, or the "
+               "improvement of the distance to the anchor; needs a model ([evaluators.latent] model)"},
 };
 
 nlohmann::json ValueJson(const sdk::OptionValue& value) {
