@@ -126,8 +126,8 @@ namespace {
 // y = G_dc x + highpass_gain h, h[n] = x[n] − x[n−1] + pole h[n−1]. The recursion is unrolled by
 // eight steps, 1/(1 − p z^-1) = (1 + p z^-1)(1 + p^2 z^-2)(1 + p^4 z^-4) / (1 − p^8 z^-8), so that
 // every pass vectorizes; all of them work on differences of x, which are exactly 0 on a constant.
-// Built for AVX-512, AVX2 and the baseline, the widest the CPU has chosen at load time; ISO C++
-// mode fuses no multiply-adds, so every build rounds alike.
+// Built for AVX-512, AVX2 and the baseline, the widest the CPU has chosen at load time; ctle.cpp
+// is compiled without fused multiply-adds (CMakeLists.txt), so every build rounds alike.
 [[gnu::target_clones("avx512f", "avx2", "default")]] void ApplyPeakingFilter(const float* in, float* out,
                                                                              std::size_t n, float dc_gain,
                                                                              float highpass_gain, float pole) {
