@@ -1,0 +1,155 @@
+// The comparison tables of a stored run (eqbench report): one table model built from a store,
+// rendered to Markdown, LaTeX (booktabs), CSV and JSON. Every column, test and convention is in
+// docs/reports.md. The model holds numbers; the renderers only format them, so the four formats
+// always show the same values, and the same store gives byte-identical files.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "eqbench/experiments/experiment.hpp"
+#include "eqbench/store/store.hpp"
+
+namespace eqbench::report {
+
+// The conventions of the paper's Tables I and II and of its significance tests.
+inline constexpr double kTailAlpha = 0.1;        // Worst-10%: lower-tail CVaR at alpha = 0.1
+inline constexpr double kSignificance = 0.01;    // the paper's level ("paired t-tests at alpha = 0.01")
+inline constexpr std::size_t kPoweredPairs = 9;  // fewer pairs than this: the tests are called underpowered
+inline constexpr double kConfidence = 0.95;      // bootstrap confidence intervals
+
+struct Interval {
+  double low = 0.0;
+  double high = 0.0;
+};
+
+// One method row of a table: what was run, and the per-window improvements behind it.
+struct MethodSummary {
+  std::string label;              // the experiment's row label ("PSO", "NLopt/DIRECT-L")
+  std::string plugin;
+  bool baseline = false;          // the row the others are tested against
+  std::size_t cells = 0;          // cells of the run matrix for this row and table
+  std::size_t trials_ok = 0;
+  std::size_t trials_failed = 0;      // their windows are left out
+  std::size_t trials_incomplete = 0;  // started, not finished (interrupted); left out
+  std::size_t cells_not_run = 0;      // no trial stored (missing plugin, other shard, not yet run)
+  std::string no_results_reason;      // why the row has no windows; empty when it has some
+  std::size_t n_windows = 0;      // scored windows of the ok trials (with an improvement)
+  std::size_t n_excluded = 0;     // windows of ok trials below the raw-area floor (no improvement)
+  std::size_t n_units = 0;        // distinct units among the scored windows
+  std::size_t n_seeds = 0;        // distinct repetitions among the ok trials
+  std::optional<double> mean;     // %, over every scored window
+  std::optional<double> worst10;  // %, lower-tail CVaR at kTailAlpha of the same windows
+  std::optional<double> std;      // %, sample SD (ddof 1) of the same windows
+  std::optional<double> time_us;  // mean optimization time per window (every window of the ok trials)
+  std::optional<double> rel_time;         // time_us / the baseline's time_us
+  std::optional<Interval> mean_ci;        // bootstrap over units (percentile)
+  std::optional<Interval> worst10_ci;
+  std::optional<experiments::ReferenceValues> reference;  // published values for this row, if any
+
+  bool has_results() const { return n_windows > 0; }
+};
+
+// How the per-window improvements are reduced to pairs for the tests.
+enum class Pairing {
+  kUnit,      // one value per DRAM unit: the mean over its windows and seeds (the paper's tests)
+  kUnitSeed,  // one value per (unit, repetition)
+};
+// "unit", "unit-seed".
+std::string_view ToString(Pairing pairing);
+
+// One row tested against the baseline (differences row minus baseline, in percentage points).
+struct Comparison {
+  std::string label;
+  std::size_t n_pairs = 0;
+  bool tested = false;    // false: fewer than 2 pairs; `note` says so
+  std::string note;       // why not tested, or a degenerate test (every difference equal)
+  double mean_diff = 0.0;
+  double t = 0.0;
+  double df = 0.0;
+  double t_p = 1.0;       // two-sided
+  double t_p_bonferroni = 1.0;
+  double t_p_holm = 1.0;
+  double w_statistic = 0.0;  // min(R+, R-)
+  double w_p = 1.0;          // two-sided
+  double w_p_bonferroni = 1.0;
+  double w_p_holm = 1.0;
+  std::string w_method;      // exact, permutation or approx (scipy 1.15's auto rule)
+  double d_z = 0.0;          // Cohen's d_z = mean(d) / sd(d)
+};
+
+// The tests of every row with results against the baseline, under one pairing.
+struct TestBlock {
+  Pairing pairing = Pairing::kUnit;
+  std::size_t comparisons = 0;          // m: the tested comparisons, for Bonferroni and Holm
+  std::vector<Comparison> rows;         // table order, baseline left out
+  std::vector<std::string> notes;       // power, attainable Wilcoxon p, the Bonferroni threshold
+};
+
+// A row's mean on the units it was fitted on (in-sample) and on the others (held-out).
+struct GeneralizationRow {
+  std::string label;
+  std::size_t n_train_windows = 0;
+  std::size_t n_heldout_windows = 0;
+  std::optional<double> train_mean;
+  std::optional<double> heldout_mean;
+  std::optional<double> gap;  // train_mean - heldout_mean, percentage points
+};
+
+// One table: an equalizer and objective evaluator of the experiment, every method row.
+struct Table {
+  std::string id;            // "<experiment>-<equalizer>", plus "-<objective>" when several
+  std::string title;         // "Performance comparison, DFE-4"
+  std::string equalizer;
+  std::string objective;     // what the methods optimized against; scoring is always the true eye
+  std::string caption;       // every column, seeds, units, windows, evaluators, failed/excluded counts
+  std::string baseline;      // the row tested against; empty when no row has results
+  std::string reference_source;  // empty: no reference column group
+  std::vector<MethodSummary> rows;  // the experiment's row order
+  std::vector<TestBlock> tests;     // kUnit, then kUnitSeed
+  std::string intervals_note;       // how the confidence intervals were computed
+  std::vector<GeneralizationRow> generalization;
+  std::string generalization_note;  // what in-sample and held-out mean here, or why one is missing
+  std::vector<std::string> footnotes;  // not-run rows, failures, baseline fallback
+
+  bool has_reference() const { return !reference_source.empty(); }
+};
+
+struct Report {
+  std::string experiment;   // the experiment's name: the files are tables/<experiment>.*
+  std::string description;
+  std::string profile;      // empty: the experiment has no profiles
+  std::string provenance;   // one line: where and when the run ran (from the store)
+  std::vector<Table> tables;
+};
+
+struct ReportOptions {
+  std::size_t bootstrap_resamples = 10000;  // resamples of the unit bootstrap (at least 100)
+
+  bool IsValid(std::string* error) const;
+};
+
+// Reads a store (one run, or shards merged with eqbench merge) and its stored experiment. Throws
+// InputError for a store without a run or one whose experiment cannot be read.
+Report BuildReport(const store::Store& store, const ReportOptions& options = {});
+
+// The renderers: each takes any model (BuildReport's, or one built by hand) and returns the file.
+std::string RenderMarkdown(const Report& report);
+std::string RenderLatex(const Report& report);  // a standalone article (booktabs) that pdflatex compiles
+std::string RenderCsv(const Report& report);    // one line per method row of every table
+std::string RenderJson(const Report& report);   // {"rows": [...], "tables": [...], ...}, documented keys
+
+enum class Format { kMarkdown, kLatex, kCsv, kJson };
+// "md", "tex", "csv", "json" (the file extensions); Parse is the inverse.
+std::string_view ToString(Format format);
+std::optional<Format> ParseFormat(std::string_view text);
+
+// Writes out_dir/<experiment>.<ext> for every format (created atomically), returning the files.
+std::vector<std::filesystem::path> WriteReport(const Report& report, const std::filesystem::path& out_dir,
+                                               const std::vector<Format>& formats);
+
+}  // namespace eqbench::report

@@ -1,0 +1,424 @@
+// BuildReport: from a store's trials and per-window results to the table model. What every
+// number means is in docs/reports.md; the captions written here say it beside the numbers.
+#include <algorithm>
+#include <ctime>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "comparisons.hpp"
+#include "eqbench/datasets/input_error.hpp"
+#include "eqbench/experiments/run_matrix.hpp"
+#include "eqbench/report/report.hpp"
+#include "eqbench/runner/runner.hpp"
+#include "eqbench/stats/descriptive.hpp"
+#include "unit_bootstrap.hpp"
+
+namespace eqbench::report {
+
+namespace {
+
+using internal::GroupKey;
+using internal::GroupMeans;
+using internal::RowGroups;
+
+// The paper's names of the equalizer configurations, for titles.
+std::string EqualizerTitle(const std::string& equalizer) {
+  if (equalizer == "dfe4") return "4-tap DFE";
+  if (equalizer == "ctle-dfe4") return "cascaded CTLE + 4-tap DFE";
+  return equalizer;
+}
+
+// "1–6, 8" for {1, 2, 3, 4, 5, 6, 8}.
+std::string UnitList(const std::set<int>& units) {
+  std::vector<std::string> parts;
+  for (auto it = units.begin(); it != units.end();) {
+    int first = *it;
+    int last = first;
+    for (++it; it != units.end() && *it == last + 1; ++it) last = *it;
+    parts.push_back(first == last ? std::to_string(first)
+                    : last == first + 1 ? fmt::format("{}, {}", first, last)
+                                        : fmt::format("{}–{}", first, last));
+  }
+  return parts.empty() ? "none" : fmt::format("{}", fmt::join(parts, ", "));
+}
+
+// FNV-1a: a bootstrap seed that depends on the table and row only, never on run order.
+std::uint64_t BootstrapSeed(const std::string& table, const std::string& row) {
+  std::uint64_t hash = 14695981039346656037ULL;
+  for (char c : "eqbench-report/bootstrap/" + table + "/" + row) {
+    hash ^= static_cast<unsigned char>(c);
+    hash *= 1099511628211ULL;
+  }
+  return hash;
+}
+
+std::string UtcMinute(store::Timestamp time) {
+  const std::time_t seconds = std::chrono::system_clock::to_time_t(time);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  return fmt::format("{:04}-{:02}-{:02} {:02}:{:02} UTC", utc.tm_year + 1900, utc.tm_mon + 1, utc.tm_mday, utc.tm_hour,
+                     utc.tm_min);
+}
+
+// Where and when the run ran, from its first session (a resume or shard may differ: counted).
+std::string Provenance(const store::RunRecord& run, const std::vector<store::SessionRecord>& sessions) {
+  std::string text = "Run started " + UtcMinute(run.created_at);
+  if (sessions.empty()) return text + ".";
+  const std::map<std::string, std::string>& p = sessions.front().provenance;
+  auto get = [&](const std::string& key) {
+    const auto it = p.find(key);
+    return it != p.end() ? it->second : std::string("unknown");
+  };
+  text += fmt::format(" on {} ({} hardware threads, {}), {}, {} build, eqbench {}; {} worker job(s), one thread per "
+                      "trial",
+                      get("cpu_model"), get("hardware_threads"), get("os"), get("compiler"), get("build_type"),
+                      get("git_revision"), get("jobs"));
+  if (sessions.size() > 1) text += fmt::format("; {} sessions (resumes or shards)", sessions.size());
+  return text + ".";
+}
+
+// Everything one row's ok trials scored in one table.
+struct RowWindows {
+  std::vector<double> improvements;  // run-matrix order, then (unit, offset)
+  std::map<int, std::vector<double>> by_unit;
+  std::map<GroupKey, std::vector<double>> by_unit_seed;
+  std::vector<double> in_sample;  // windows of units the trial's split trains on
+  std::vector<double> held_out;
+  double time_sum_us = 0.0;
+  std::size_t timed_windows = 0;
+  std::set<std::uint64_t> seeds;
+  std::vector<std::string> errors;  // of failed trials, in run-matrix order
+};
+
+GroupMeans Means(const std::map<GroupKey, std::vector<double>>& groups) {
+  GroupMeans means;
+  for (const auto& [key, values] : groups) means[key] = stats::Mean(values);
+  return means;
+}
+
+GroupMeans UnitMeans(const std::map<int, std::vector<double>>& by_unit) {
+  GroupMeans means;
+  for (const auto& [unit, values] : by_unit) means[{unit, 0}] = stats::Mean(values);
+  return means;
+}
+
+std::optional<double> MeanOf(const std::vector<double>& values) {
+  if (values.empty()) return std::nullopt;
+  return stats::Mean(values);
+}
+
+class TableBuilder {
+ public:
+  TableBuilder(const experiments::Experiment& experiment, const std::vector<experiments::RunCell>& cells,
+               const std::map<std::string, store::TrialRecord>& trials, const store::Store& store,
+               const std::set<std::string>& installed_plugins, const ReportOptions& options)
+      : experiment_(experiment),
+        cells_(cells),
+        trials_(trials),
+        store_(store),
+        installed_(installed_plugins),
+        options_(options) {}
+
+  Table Build(const std::string& equalizer, const std::string& objective) {
+    Table table;
+    table.equalizer = equalizer;
+    table.objective = objective;
+    const bool several = experiment_.equalizers.size() > 1 || experiment_.objectives.size() > 1;
+    table.id = experiment_.name + (several ? "-" + equalizer : "") +
+               (experiment_.objectives.size() > 1 ? "-" + objective : "");
+    table.title = fmt::format("Performance comparison, {}", EqualizerTitle(equalizer));
+    if (experiment_.objectives.size() > 1) table.title += fmt::format(" (objective: {})", objective);
+    table.reference_source = experiment_.references.source;
+
+    std::vector<RowWindows> windows;
+    for (const experiments::MethodRow& row : experiment_.Rows()) {
+      table.rows.push_back(Summarize(row, equalizer, objective, windows.emplace_back()));
+    }
+    ChooseBaseline(table);
+    AddTimesAndIntervals(table, windows);
+    AddTests(table, windows);
+    AddGeneralization(table, windows);
+    table.caption = Caption(table);
+    AddFootnotes(table, windows);
+    return table;
+  }
+
+ private:
+  MethodSummary Summarize(const experiments::MethodRow& row, const std::string& equalizer,
+                          const std::string& objective, RowWindows& scored) {
+    MethodSummary s;
+    s.label = row.label;
+    s.plugin = row.plugin;
+    for (const experiments::RunCell& cell : cells_) {
+      if (cell.row.label != row.label || cell.equalizer != equalizer || cell.objective != objective) continue;
+      ++s.cells;
+      const auto found = trials_.find(cell.run_id);
+      if (found == trials_.end()) {
+        ++s.cells_not_run;
+        continue;
+      }
+      const store::TrialRecord& trial = found->second;
+      if (trial.status == store::TrialStatus::kFailed) {
+        ++s.trials_failed;
+        scored.errors.push_back(trial.error);
+        continue;
+      }
+      if (trial.status == store::TrialStatus::kIncomplete) {
+        ++s.trials_incomplete;
+        continue;
+      }
+      ++s.trials_ok;
+      scored.seeds.insert(cell.repetition);
+      const std::vector<int>& train = experiment_.splits[cell.split].train_units;
+      for (const store::WindowRecord& w : store_.WindowResults(cell.run_id)) {
+        scored.time_sum_us += w.time_us;
+        ++scored.timed_windows;
+        if (!w.improvement_percent) {
+          ++s.n_excluded;
+          continue;
+        }
+        const double value = *w.improvement_percent;
+        scored.improvements.push_back(value);
+        scored.by_unit[w.unit].push_back(value);
+        scored.by_unit_seed[{w.unit, cell.repetition}].push_back(value);
+        const bool trained_on = std::find(train.begin(), train.end(), w.unit) != train.end();
+        (trained_on ? scored.in_sample : scored.held_out).push_back(value);
+      }
+    }
+    s.n_windows = scored.improvements.size();
+    s.n_units = scored.by_unit.size();
+    s.n_seeds = scored.seeds.size();
+    if (s.has_results()) {
+      s.mean = stats::Mean(scored.improvements);
+      s.worst10 = stats::LowerTailCvar(scored.improvements, kTailAlpha);
+      if (s.n_windows >= 2) s.std = stats::SampleStd(scored.improvements);
+    }
+    if (scored.timed_windows > 0) s.time_us = scored.time_sum_us / static_cast<double>(scored.timed_windows);
+    s.no_results_reason = NoResultsReason(s);
+    const auto reference = experiment_.references.values.find(row.label);
+    if (reference != experiment_.references.values.end()) {
+      const auto by_equalizer = reference->second.find(equalizer);
+      if (by_equalizer != reference->second.end()) s.reference = by_equalizer->second;
+    }
+    return s;
+  }
+
+  std::string NoResultsReason(const MethodSummary& s) const {
+    if (s.has_results()) return "";
+    if (s.cells_not_run == s.cells)
+      return installed_.count(s.plugin) == 0
+                 ? fmt::format("not run: plugin '{}' was not installed", s.plugin)
+                 : "not run: no trial of it is stored (another shard, or the run has not reached it)";
+    if (s.trials_ok == 0 && s.trials_failed > 0) return "every trial that ran failed";
+    if (s.trials_ok == 0) return "no trial finished (interrupted)";
+    return "every window was below the raw-area floor";
+  }
+
+  // The experiment's baseline, or (documented fallback) the first row in file order with results.
+  void ChooseBaseline(Table& table) {
+    const auto has = [&](const MethodSummary& s) { return s.has_results(); };
+    auto chosen = std::find_if(table.rows.begin(), table.rows.end(), [&](const MethodSummary& s) {
+      return s.label == experiment_.baseline && s.has_results();
+    });
+    if (chosen == table.rows.end()) {
+      chosen = std::find_if(table.rows.begin(), table.rows.end(), has);
+      const auto wanted = std::find_if(table.rows.begin(), table.rows.end(),
+                                       [&](const MethodSummary& s) { return s.label == experiment_.baseline; });
+      const std::string why = wanted != table.rows.end() ? wanted->no_results_reason : "not a row";
+      table.footnotes.push_back(
+          chosen == table.rows.end()
+              ? fmt::format("No row has results, so nothing is tested (the experiment's baseline {}: {}).",
+                            experiment_.baseline, why)
+              : fmt::format("Baseline: the experiment names {}, which has no results ({}); the rows are tested "
+                            "against {} instead, the first row in the experiment's order with results (the "
+                            "report's fallback rule, docs/reports.md).",
+                            experiment_.baseline, why, chosen->label));
+    }
+    if (chosen == table.rows.end()) return;
+    chosen->baseline = true;
+    table.baseline = chosen->label;
+  }
+
+  void AddTimesAndIntervals(Table& table, const std::vector<RowWindows>& windows) {
+    const MethodSummary* baseline = Baseline(table);
+    for (std::size_t i = 0; i < table.rows.size(); ++i) {
+      MethodSummary& s = table.rows[i];
+      if (baseline != nullptr && s.time_us && baseline->time_us && *baseline->time_us > 0.0)
+        s.rel_time = *s.time_us / *baseline->time_us;
+      if (!s.has_results()) continue;
+      const internal::UnitIntervals ci = internal::BootstrapOverUnits(windows[i].by_unit, options_.bootstrap_resamples,
+                                                                      BootstrapSeed(table.id, s.label));
+      s.mean_ci = ci.mean;
+      s.worst10_ci = ci.worst10;
+    }
+    table.intervals_note = fmt::format(
+        "95% confidence intervals of Mean and Worst-10% by the bootstrap over DRAM units: {} resamples of the units "
+        "with replacement, each pooling all windows and seeds of the units drawn, percentile intervals; the "
+        "generator is seeded from the table and row names, so the intervals are reproducible. A row scored on one "
+        "unit has none.",
+        options_.bootstrap_resamples);
+  }
+
+  static const MethodSummary* Baseline(const Table& table) {
+    for (const MethodSummary& s : table.rows)
+      if (s.baseline) return &s;
+    return nullptr;
+  }
+
+  void AddTests(Table& table, const std::vector<RowWindows>& windows) {
+    const auto base = std::find_if(table.rows.begin(), table.rows.end(), [](const MethodSummary& s) { return s.baseline; });
+    if (base == table.rows.end()) return;
+    const RowWindows& baseline = windows[static_cast<std::size_t>(base - table.rows.begin())];
+    std::vector<RowGroups> by_unit;
+    std::vector<RowGroups> by_unit_seed;
+    for (std::size_t i = 0; i < table.rows.size(); ++i) {
+      if (table.rows[i].baseline || !table.rows[i].has_results()) continue;
+      by_unit.push_back({table.rows[i].label, UnitMeans(windows[i].by_unit)});
+      by_unit_seed.push_back({table.rows[i].label, Means(windows[i].by_unit_seed)});
+    }
+    table.tests.push_back(internal::PairedTests(Pairing::kUnit, UnitMeans(baseline.by_unit), by_unit));
+    table.tests.push_back(internal::PairedTests(Pairing::kUnitSeed, Means(baseline.by_unit_seed), by_unit_seed));
+  }
+
+  void AddGeneralization(Table& table, const std::vector<RowWindows>& windows) {
+    bool any_in_sample = false;
+    for (std::size_t i = 0; i < table.rows.size(); ++i) {
+      if (!table.rows[i].has_results()) continue;
+      GeneralizationRow g;
+      g.label = table.rows[i].label;
+      g.n_train_windows = windows[i].in_sample.size();
+      g.n_heldout_windows = windows[i].held_out.size();
+      g.train_mean = MeanOf(windows[i].in_sample);
+      g.heldout_mean = MeanOf(windows[i].held_out);
+      if (g.train_mean && g.heldout_mean) g.gap = *g.train_mean - *g.heldout_mean;
+      any_in_sample = any_in_sample || g.n_train_windows > 0;
+      table.generalization.push_back(std::move(g));
+    }
+    const auto [in_sample, held_out] = ScoredUnits();
+    table.generalization_note =
+        any_in_sample
+            ? fmt::format("Training units: the windows of units a trial's split fits on (units {}); held-out: the "
+                          "others (units {}). Gap = training minus held-out, in percentage points. For a method "
+                          "that does not learn (per-window search) the gap only says how much harder the held-out "
+                          "units are; for a learning method it is its generalization gap.",
+                          UnitList(in_sample), UnitList(held_out))
+            : "This experiment scores no training units (every split's test units are disjoint from its training "
+              "units), so only the held-out mean exists and no gap can be given; a split whose test units are its "
+              "training units adds the training-unit mean.";
+  }
+
+  // The units scored as training units by some split, and those scored as held-out.
+  std::pair<std::set<int>, std::set<int>> ScoredUnits() const {
+    std::set<int> in_sample;
+    std::set<int> held_out;
+    for (const experiments::DataSplit& split : experiment_.splits) {
+      for (int unit : split.test_units) {
+        const bool trained = std::find(split.train_units.begin(), split.train_units.end(), unit) != split.train_units.end();
+        (trained ? in_sample : held_out).insert(unit);
+      }
+    }
+    return {in_sample, held_out};
+  }
+
+  std::string Caption(const Table& table) const {
+    const auto [in_sample, held_out] = ScoredUnits();
+    std::set<int> units = in_sample;
+    units.insert(held_out.begin(), held_out.end());
+    const std::size_t per_unit = experiment_.windows.Offsets(experiment_.dataset.samples_per_unit).size();
+    std::size_t windows = 0;
+    for (const experiments::DataSplit& split : experiment_.splits) windows += split.test_units.size() * per_unit;
+    const std::size_t seeds = experiment_.repetitions.size();
+    std::size_t excluded = 0;
+    std::size_t failed = 0;
+    for (const MethodSummary& s : table.rows) {
+      excluded += s.n_excluded;
+      failed += s.trials_failed;
+    }
+    std::string text = fmt::format(
+        "Experiment {}{}. Mean (%): mean window-area improvement 100·(A_eq − A_raw)/A_raw over every scored "
+        "window; Worst-10% (%): lower-tail CVaR at α = {} of the same per-window improvements (the mean of the worst "
+        "10%, fractional tail); Std (%): their sample standard deviation; Time (µs): mean optimization time per "
+        "window on one thread, as measured by the harness on the run's machine; Rel. time: Time over the baseline "
+        "row's ({}); Windows: scored windows behind the row; Failed: failed trials, whose windows are left out. "
+        "Each row: {} seed{} × {} units ({} scored as training units, {} held-out) × {} window{} per unit and split, "
+        "{} scored windows when every trial succeeds. The methods optimized against the '{}' evaluator; every answer "
+        "was scored with the true eye. Failed trials: {}; windows below the raw-area floor (no improvement defined, "
+        "left out): {}.",
+        experiment_.name, experiment_.profile.empty() ? "" : ", profile " + experiment_.profile,
+        kTailAlpha, table.baseline.empty() ? "none" : table.baseline, seeds, seeds == 1 ? "" : "s", units.size(),
+        UnitList(in_sample), UnitList(held_out), per_unit, per_unit == 1 ? "" : "s", windows * seeds, table.objective,
+        failed, excluded);
+    if (table.has_reference())
+      text += fmt::format(" Reference columns ({}): the source's published values, not ours; its Time is its own "
+                          "hardware's and its Rel. time is relative to its first row.",
+                          table.reference_source);
+    return text;
+  }
+
+  void AddFootnotes(Table& table, const std::vector<RowWindows>& windows) {
+    std::vector<std::string> not_run;
+    for (std::size_t i = 0; i < table.rows.size(); ++i) {
+      const MethodSummary& s = table.rows[i];
+      if (!s.has_results()) not_run.push_back(fmt::format("{} ({})", s.label, s.no_results_reason));
+      if (s.has_results() && s.trials_failed + s.trials_incomplete + s.cells_not_run > 0)
+        table.footnotes.push_back(fmt::format("{}: {} of {} trials ok, {} failed, {} incomplete, {} not run.", s.label,
+                                              s.trials_ok, s.cells, s.trials_failed, s.trials_incomplete,
+                                              s.cells_not_run));
+      std::set<std::string> reasons(windows[i].errors.begin(), windows[i].errors.end());
+      for (const std::string& reason : reasons)
+        table.footnotes.push_back(fmt::format("{} failed: {}", s.label, reason));
+    }
+    if (!not_run.empty())
+      table.footnotes.insert(table.footnotes.begin(),
+                             fmt::format("Without results: {}.", fmt::join(not_run, "; ")));
+  }
+
+  const experiments::Experiment& experiment_;
+  const std::vector<experiments::RunCell>& cells_;
+  const std::map<std::string, store::TrialRecord>& trials_;
+  const store::Store& store_;
+  const std::set<std::string>& installed_;
+  const ReportOptions& options_;
+};
+
+}  // namespace
+
+std::string_view ToString(Pairing pairing) { return pairing == Pairing::kUnit ? "unit" : "unit-seed"; }
+
+bool ReportOptions::IsValid(std::string* error) const {
+  if (bootstrap_resamples >= 100) return true;
+  if (error != nullptr) *error = fmt::format("bootstrap_resamples: {} is fewer than 100", bootstrap_resamples);
+  return false;
+}
+
+Report BuildReport(const store::Store& store, const ReportOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("ReportOptions: " + error);
+  const std::optional<store::RunRecord> run = store.Run();
+  if (!run) throw InputError(store.path().string(), "holds no run yet");
+  const std::vector<store::SessionRecord> sessions = store.Sessions();
+  const experiments::Experiment experiment = runner::StoredExperiment(*run, sessions);
+  const std::vector<experiments::RunCell> cells = experiments::BuildRunMatrix(experiment);
+  std::map<std::string, store::TrialRecord> trials;
+  for (store::TrialRecord& trial : store.Trials()) trials.emplace(trial.run_id, std::move(trial));
+  // The runner records "plugin.<name>" for every plugin it loaded.
+  std::set<std::string> installed;
+  for (const store::SessionRecord& session : sessions)
+    for (const auto& [key, value] : session.provenance)
+      if (key.starts_with("plugin.")) installed.insert(key.substr(7));
+
+  Report report;
+  report.experiment = experiment.name;
+  report.description = experiment.description;
+  report.profile = experiment.profile;
+  report.provenance = Provenance(*run, sessions);
+  TableBuilder builder(experiment, cells, trials, store, installed, options);
+  for (const std::string& objective : experiment.objectives)
+    for (const std::string& equalizer : experiment.equalizers) report.tables.push_back(builder.Build(equalizer, objective));
+  return report;
+}
+
+}  // namespace eqbench::report

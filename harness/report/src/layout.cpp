@@ -1,0 +1,194 @@
+#include "layout.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace eqbench::report::internal {
+
+namespace {
+
+// Decimals of the paper's tables: one for means and times, two for SDs and ratios; we print two
+// for the improvements (the differences between methods are often below 0.1 percentage points).
+constexpr int kPercentDecimals = 2;
+constexpr int kTimeDecimals = 1;
+constexpr int kStatisticDecimals = 2;
+
+std::string Count(std::size_t n) { return std::to_string(n); }
+
+std::string WithCi(const std::optional<Interval>& ci) {
+  if (!ci) return Missing();
+  return fmt::format("[{}, {}]", Fixed(ci->low, kPercentDecimals), Fixed(ci->high, kPercentDecimals));
+}
+
+// "t**": Holm-adjusted p below the level; "t*": only the unadjusted p.
+std::string Mark(const char* test, double p, double p_holm) {
+  if (std::isnan(p)) return "";
+  if (p_holm < kSignificance) return std::string(test) + "**";
+  if (p < kSignificance) return std::string(test) + "*";
+  return "";
+}
+
+Grid MainGrid(const Table& table) {
+  Grid grid;
+  grid.title = table.title;
+  grid.caption = table.caption;
+  grid.headers = {"Method", "Mean (%)", "Worst-10% (%)", "Std (%)", "Time (µs)", "Rel. time", "Windows", "Failed"};
+  if (table.has_reference()) {
+    grid.groups = {{"", 1}, {"eqbench (this run)", 7}, {"reference: " + table.reference_source, 5}};
+    grid.headers.insert(grid.headers.end(),
+                        {"Ref. mean (%)", "Ref. worst-10% (%)", "Ref. std (%)", "Ref. time (µs)", "Ref. rel. time"});
+  }
+  grid.numeric.assign(grid.headers.size(), true);
+  grid.numeric[0] = false;
+  for (const MethodSummary& s : table.rows) {
+    std::vector<Cell> row = {{s.label + (s.baseline ? " (baseline)" : "")},
+                             {Fixed(s.mean, kPercentDecimals)},
+                             {Fixed(s.worst10, kPercentDecimals)},
+                             {Fixed(s.std, kPercentDecimals)},
+                             {Fixed(s.time_us, kTimeDecimals)},
+                             {Ratio(s.rel_time)},
+                             {Count(s.n_windows)},
+                             {Count(s.trials_failed)}};
+    if (table.has_reference()) {
+      const experiments::ReferenceValues r = s.reference.value_or(experiments::ReferenceValues{});
+      row.insert(row.end(), {{Fixed(r.mean_pct, 1)},
+                             {Fixed(r.worst10_pct, 1)},
+                             {Fixed(r.std_pct, 2)},
+                             {Fixed(r.time_us, 1)},
+                             {Ratio(r.rel_time)}});
+    }
+    for (Cell& cell : row) cell.bold = s.baseline;
+    grid.rows.push_back(std::move(row));
+  }
+  grid.notes = table.footnotes;
+  return grid;
+}
+
+Grid TestGrid(const Table& table, const TestBlock& block) {
+  Grid grid;
+  const bool by_unit = block.pairing == Pairing::kUnit;
+  grid.title = fmt::format("Tests against the baseline ({}), paired by {}", table.baseline,
+                           by_unit ? "DRAM unit" : "(unit, seed)");
+  grid.caption = fmt::format(
+      "Pairs: the mean improvement of each {} for the row and for the baseline; Δ mean: the mean of the differences "
+      "(row minus baseline), percentage points. t: paired t-test, two-sided; W: Wilcoxon signed-rank statistic "
+      "min(R+, R−), two-sided, zero differences dropped, exact null when there are no ties or zeros and at most 50 "
+      "pairs (scipy 1.15's default rule), else the normal approximation; Bonf. and Holm: p adjusted over the {} "
+      "comparisons of this block; d_z: Cohen's d_z, the mean over the SD of the differences. Sig.: ** Holm-adjusted "
+      "p < {}, * unadjusted p < {} only (t: t-test, W: Wilcoxon).",
+      by_unit ? "DRAM unit (over its windows and seeds)" : "(unit, seed) (over its windows)", block.comparisons,
+      kSignificance, kSignificance);
+  grid.headers = {"Method", "n",         "Δ mean (pp)", "t",          "p (t)",    "Bonf. (t)", "Holm (t)",
+                  "W",      "p (W)",     "Bonf. (W)",   "Holm (W)",   "W method", "d_z",       "Sig."};
+  grid.numeric.assign(grid.headers.size(), true);
+  grid.numeric[0] = false;
+  grid.numeric[11] = false;
+  grid.numeric[13] = false;
+  for (const Comparison& c : block.rows) {
+    if (!c.tested) {
+      std::vector<Cell> row(grid.headers.size(), Cell{Missing()});
+      row[0] = {c.label};
+      row[1] = {Count(c.n_pairs)};
+      row[13] = {""};
+      grid.rows.push_back(std::move(row));
+      grid.notes.push_back(fmt::format("{}: {}.", c.label, c.note));
+      continue;
+    }
+    const std::string t_mark = Mark("t", c.t_p, c.t_p_holm);
+    const std::string w_mark = Mark("W", c.w_p, c.w_p_holm);
+    grid.rows.push_back({{c.label},
+                         {Count(c.n_pairs)},
+                         {Fixed(c.mean_diff, kPercentDecimals)},
+                         {Fixed(c.t, kStatisticDecimals)},
+                         {PValue(c.t_p)},
+                         {PValue(c.t_p_bonferroni)},
+                         {PValue(c.t_p_holm)},
+                         {Fixed(c.w_statistic, c.w_statistic == std::floor(c.w_statistic) ? 0 : 1)},
+                         {PValue(c.w_p)},
+                         {PValue(c.w_p_bonferroni)},
+                         {PValue(c.w_p_holm)},
+                         {c.w_method},
+                         {Fixed(c.d_z, kStatisticDecimals)},
+                         {t_mark + (t_mark.empty() || w_mark.empty() ? "" : " ") + w_mark}});
+    if (!c.note.empty()) grid.notes.push_back(fmt::format("{}: {}.", c.label, c.note));
+  }
+  grid.notes.insert(grid.notes.begin(), block.notes.begin(), block.notes.end());
+  return grid;
+}
+
+Grid IntervalGrid(const Table& table) {
+  Grid grid;
+  grid.title = "95% confidence intervals (bootstrap over DRAM units)";
+  grid.caption = table.intervals_note;
+  grid.headers = {"Method", "Mean (%)", "95% CI", "Worst-10% (%)", "95% CI", "Units"};
+  grid.numeric = {false, true, true, true, true, true};
+  for (const MethodSummary& s : table.rows) {
+    if (!s.has_results()) continue;
+    grid.rows.push_back({{s.label},
+                         {Fixed(s.mean, kPercentDecimals)},
+                         {WithCi(s.mean_ci)},
+                         {Fixed(s.worst10, kPercentDecimals)},
+                         {WithCi(s.worst10_ci)},
+                         {Count(s.n_units)}});
+  }
+  return grid;
+}
+
+Grid GeneralizationGrid(const Table& table) {
+  Grid grid;
+  grid.title = "Generalization: training units vs held-out units";
+  grid.caption = table.generalization_note;
+  grid.headers = {"Method", "Training units mean (%)", "Windows", "Held-out mean (%)", "Windows", "Gap (pp)"};
+  grid.numeric = {false, true, true, true, true, true};
+  for (const GeneralizationRow& g : table.generalization) {
+    grid.rows.push_back({{g.label},
+                         {Fixed(g.train_mean, kPercentDecimals)},
+                         {Count(g.n_train_windows)},
+                         {Fixed(g.heldout_mean, kPercentDecimals)},
+                         {Count(g.n_heldout_windows)},
+                         {Fixed(g.gap, kPercentDecimals)}});
+  }
+  return grid;
+}
+
+}  // namespace
+
+std::vector<Grid> Layout(const Table& table) {
+  std::vector<Grid> grids = {MainGrid(table)};
+  for (const TestBlock& block : table.tests) grids.push_back(TestGrid(table, block));
+  grids.push_back(IntervalGrid(table));
+  grids.push_back(GeneralizationGrid(table));
+  return grids;
+}
+
+std::string Introduction(const Report& report) {
+  std::string text;
+  if (!report.description.empty()) text += report.description + ". ";
+  if (!report.profile.empty()) text += fmt::format("Profile: {}. ", report.profile);
+  return text + report.provenance + " Every column and test: docs/reports.md.";
+}
+
+std::string Missing() { return "—"; }
+
+std::string Fixed(const std::optional<double>& value, int decimals) {
+  if (!value || std::isnan(*value)) return Missing();
+  if (std::isinf(*value)) return *value > 0 ? "∞" : "−∞";
+  const std::string text = fmt::format("{:.{}f}", *value, decimals);
+  // -0.00 would claim a sign the rounded value does not have.
+  return text.find_first_not_of("-0.") == std::string::npos ? text.substr(text.front() == '-' ? 1 : 0) : text;
+}
+
+std::string PValue(double p) {
+  if (std::isnan(p)) return Missing();
+  if (p == 0.0) return "0";
+  if (p >= 0.001) return fmt::format("{:.4f}", p);
+  return fmt::format("{:.1e}", p);
+}
+
+std::string Ratio(const std::optional<double>& value) {
+  if (!value || !std::isfinite(*value)) return Missing();
+  return fmt::format("{:.2f}×", *value);
+}
+
+}  // namespace eqbench::report::internal
