@@ -5,6 +5,7 @@ add_executable(eqbench
   eye_commands.cpp
   list_command.cpp
   progress.cpp
+  report_command.cpp
   run_commands.cpp
   run_progress.cpp
   stats_command.cpp
@@ -14,4 +15,5 @@ add_executable(eqbench
 target_include_directories(eqbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eqbench PRIVATE eqbench_datasets eqbench_equalizers eqbench_plots eqbench_plugin_host eqbench_runner eqbench_stats
                       eqbench_latent
+                      eqbench_report eqbench_report_plots
                       CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)

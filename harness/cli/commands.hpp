@@ -12,6 +12,7 @@ void AddEyeCommands(CLI::App& app);   // eye, equalize, eye-report
 void AddListCommand(CLI::App& app);   // list: plugins and evaluators
 void AddStatsCommands(CLI::App& app);  // stats paired
 void AddRunCommands(CLI::App& app);   // run, status, merge (and the internal worker)
+void AddReportCommand(CLI::App& app);  // report: tables and figures of stored runs
 void AddLatentCommands(CLI::App& app);  // encoder train, latent
 
 // Thrown by a command that has said what happened and must end with a status other than 0 or 2
