@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <cstring>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -48,16 +49,16 @@ std::complex<double> DiscreteResponse(const DiscreteCtle& d, double f_hz, double
   return d.dc_gain + d.highpass_gain * (1.0 - z_inv) / (1.0 - d.pole * z_inv);
 }
 
-// (1 + a² z^-2)(1 + a⁴ z^-4) = 1 + a² z^-2 + a⁴ z^-4 + a⁶ z^-6 applied in place, from the end
-// down, so that every output reads inputs not yet overwritten; samples before the window are 0.
-[[gnu::always_inline]] inline void AddDelayedEvenTaps(std::span<float> out, float a) {
-  const std::array<float, 3> gains = {a * a, a * a * (a * a), a * a * (a * a) * (a * a)};  // lags 2, 4, 6
-  float* y = out.data();
-  const auto n = static_cast<std::ptrdiff_t>(out.size());
-  for (std::ptrdiff_t i = n - 1; i >= 6; --i) y[i] += gains[0] * y[i - 2] + gains[1] * y[i - 4] + gains[2] * y[i - 6];
-  for (std::ptrdiff_t i = std::min<std::ptrdiff_t>(n, 6) - 1; i >= 2; --i) {
-    for (std::ptrdiff_t lag = 2; lag <= i; lag += 2) y[i] += gains[lag / 2 - 1] * y[i - lag];
-  }
+// Gains of (1 + a² z^-2)(1 + a⁴ z^-4) = 1 + a² z^-2 + a⁴ z^-4 + a⁶ z^-6, lags 2, 4, 6.
+std::array<float, 3> DelayedEvenTapGains(float a) { return {a * a, a * a * (a * a), a * a * (a * a) * (a * a)}; }
+
+// That filter's output at sample i of d, samples before the window being 0: from sample 6 on all
+// three delayed taps, summed first; before, the taps that exist, added one after another.
+float DelayedEvenTaps(const float* d, std::size_t i, const std::array<float, 3>& gains) {
+  if (i >= 6) return d[i] + (gains[0] * d[i - 2] + gains[1] * d[i - 4] + gains[2] * d[i - 6]);
+  float e = d[i];
+  for (std::size_t lag = 2; lag <= i; lag += 2) e += gains[lag / 2 - 1] * d[i - lag];
+  return e;
 }
 
 CtleOptions CheckedOptions(const CtleOptions& options) {
@@ -123,22 +124,55 @@ double Ctle::DiscreteMagnitude(const CtleParams& p, double f_hz) const {
 
 namespace {
 
+constexpr std::size_t kBlock = 8;  // the recursion's step: h[n] depends on h[n − 8]
+using Block = float __attribute__((vector_size(kBlock * sizeof(float))));
+
 // y = G_dc x + highpass_gain h, h[n] = x[n] − x[n−1] + pole h[n−1]. The recursion is unrolled by
 // eight steps, 1/(1 − p z^-1) = (1 + p z^-1)(1 + p^2 z^-2)(1 + p^4 z^-4) / (1 − p^8 z^-8), so that
-// every pass vectorizes; all of them work on differences of x, which are exactly 0 on a constant.
+// it vectorizes; every stage works on differences of x, which are exactly 0 on a constant. The
+// first stage, d = (1 + p z^-1)(x[n] − x[n−1]), is one pass into `out`; the others run together
+// over blocks of eight samples, where h[n] = e[n] + p^8 h[n − 8] is one chain of vector steps and
+// the rest (e = (1 + p^2 z^-2)(1 + p^4 z^-4) d, then y) fits beside it. A block's y is stored one
+// block late, after the next block has read the d it still needs.
 // Built for AVX-512, AVX2 and the baseline, the widest the CPU has chosen at load time; ctle.cpp
 // is compiled without fused multiply-adds (CMakeLists.txt), so every build rounds alike.
 [[gnu::target_clones("avx512f", "avx2", "default")]] void ApplyPeakingFilter(const float* in, float* out,
                                                                              std::size_t n, float dc_gain,
                                                                              float highpass_gain, float pole) {
   const float pole8 = (pole * pole) * (pole * pole) * ((pole * pole) * (pole * pole));
-  // (1 + p z^-1) applied to the differences; before the window the input is held at in[0], so
-  // the differences (and h) are 0 there.
+  const std::array<float, 3> gains = DelayedEvenTapGains(pole);
+  // d; before the window the input is held at in[0], so the differences (and h) are 0 there.
   for (std::size_t i = 0; i < std::min<std::size_t>(n, 2); ++i) out[i] = in[i] - in[0];
   for (std::size_t i = 2; i < n; ++i) out[i] = (in[i] - in[i - 1]) + pole * (in[i - 1] - in[i - 2]);
-  AddDelayedEvenTaps(std::span<float>(out, n), pole);
-  for (std::size_t i = 8; i < n; ++i) out[i] += pole8 * out[i - 8];  // h[n] += p^8 h[n − 8]
-  for (std::size_t i = 0; i < n; ++i) out[i] = dc_gain * in[i] + highpass_gain * out[i];
+
+  // The first block (fewer delayed taps, no recursion yet), sample by sample.
+  const std::size_t head = std::min(n, kBlock);
+  Block h_before{}, y_before{};  // h and y of the block before the current one
+  for (std::size_t i = 0; i < head; ++i) {
+    h_before[i] = DelayedEvenTaps(out, i, gains);
+    y_before[i] = dc_gain * in[i] + highpass_gain * h_before[i];
+  }
+  std::size_t block = kBlock;
+  for (; block + kBlock <= n; block += kBlock) {
+    Block d, d2, d4, d6, x;  // d[n], d[n − 2], d[n − 4], d[n − 6] and x[n] for the block's n
+    std::memcpy(&d, out + block, sizeof d);
+    std::memcpy(&d2, out + block - 2, sizeof d2);
+    std::memcpy(&d4, out + block - 4, sizeof d4);
+    std::memcpy(&d6, out + block - 6, sizeof d6);
+    std::memcpy(&x, in + block, sizeof x);
+    const Block h = d + (gains[0] * d2 + gains[1] * d4 + gains[2] * d6) + pole8 * h_before;
+    std::memcpy(out + block - kBlock, &y_before, sizeof y_before);
+    y_before = dc_gain * x + highpass_gain * h;
+    h_before = h;
+  }
+  // The last n mod 8 samples, sample by sample, before the block before them is stored.
+  std::array<float, kBlock> y_last{};
+  for (std::size_t i = block; i < n; ++i) {
+    const float h = DelayedEvenTaps(out, i, gains) + pole8 * h_before[i - block];
+    y_last[i - block] = dc_gain * in[i] + highpass_gain * h;
+  }
+  std::memcpy(out + block - kBlock, &y_before, std::min(n, kBlock) * sizeof(float));
+  std::copy(y_last.begin(), y_last.begin() + static_cast<std::ptrdiff_t>(n - std::min(n, block)), out + block);
 }
 
 }  // namespace
