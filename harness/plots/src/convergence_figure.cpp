@@ -1,7 +1,7 @@
 // The convergence figure: every curve the trials stored (the training_curve table), one panel per
 // metric, one line per series: the mean over its ok trials (seeds) at each step, with a band from
 // the smallest to the largest trial's value. Search trials store the best-so-far improvement
-// against evaluations (kBestSoFarMetric); learning methods store their training curves.
+// against evaluations (runner::kBestSoFarMetric); learning methods store their training curves.
 // Data: NAME.dat, one block per (metric, series): step mean min max n (n: trials with a finite
 // value at that step; a NaN value, a diverged loss, is left out of the mean and the band).
 #include <fmt/format.h>
@@ -11,6 +11,7 @@
 #include <map>
 #include <set>
 
+#include "eqbench/runner/eye_objective.hpp"
 #include "report_figures.hpp"
 
 namespace eqbench::plots {
@@ -44,11 +45,11 @@ std::map<std::int64_t, StepValues> CurveOverSeeds(const Series& series, const st
 }
 
 std::string AxisLabel(const std::string& metric) {
-  return metric == kBestSoFarMetric ? "objective evaluations per window" : "step";
+  return metric == runner::kBestSoFarMetric ? "objective evaluations per window" : "step";
 }
 
 std::string MetricTitle(const std::string& metric) {
-  return metric == kBestSoFarMetric ? "best-so-far improvement (%), mean over windows" : metric;
+  return metric == runner::kBestSoFarMetric ? "best-so-far improvement (%), mean over windows" : metric;
 }
 
 }  // namespace
@@ -111,7 +112,7 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
                     "with a band from the smallest to the largest trial. '{}' is the best improvement a search had found "
                     "after each objective evaluation, averaged over the trial's windows; other metrics are the training "
                     "curves learning methods record while fitting.",
-                    trials, kBestSoFarMetric),
+                    trials, runner::kBestSoFarMetric),
                 .script = {},
                 .data = {{name + ".dat", data}}};
   return WithScript(std::move(figure), stored, kWidthPx,

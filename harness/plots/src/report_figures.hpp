@@ -92,10 +92,6 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
 FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& options);
 FigureOrSkip ParamsFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& options);
 
-// The curve metric of search trials: after `step` objective evaluations, the best improvement (%)
-// the objective had returned so far, averaged over the trial's windows.
-inline constexpr const char* kBestSoFarMetric = "best_so_far_improvement_pct";
-
 // --- Writing gnuplot text -------------------------------------------------------------------
 
 // A gnuplot string literal: single-quoted ('' inside), on one line.

@@ -1,5 +1,6 @@
 #include "eqbench/runner/eye_objective.hpp"
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -57,7 +58,42 @@ void EyeObjective::EvaluateBatch(std::span<const double> points_row_major, std::
     } catch (const std::exception&) {
       values[i] = std::numeric_limits<double>::quiet_NaN();
     }
+    const double best = best_so_far_.empty() ? std::numeric_limits<double>::quiet_NaN() : best_so_far_.back();
+    best_so_far_.push_back(std::isfinite(values[i]) && !(values[i] <= best) ? values[i] : best);
   }
+}
+
+void BestSoFarCurve::AddWindow(double raw_area_mv_ps, std::span<const double> best_area_mv_ps) {
+  const auto improvement = [&](double area) { return eye::ImprovementPercent(raw_area_mv_ps, area); };
+  if (best_area_mv_ps.empty() || !improvement(raw_area_mv_ps)) return;  // raw area below the floor: no percentage
+  if (sum_.size() < best_area_mv_ps.size()) {
+    for (auto* steps : {&sum_, &ended_sum_}) steps->resize(best_area_mv_ps.size(), 0.0);
+    for (auto* steps : {&count_, &ended_count_}) steps->resize(best_area_mv_ps.size(), 0);
+  }
+  for (std::size_t k = 0; k < best_area_mv_ps.size(); ++k) {
+    if (std::isnan(best_area_mv_ps[k])) continue;
+    sum_[k] += *improvement(best_area_mv_ps[k]);
+    ++count_[k];
+  }
+  const std::size_t last = best_area_mv_ps.size() - 1;
+  if (std::isnan(best_area_mv_ps[last])) return;
+  ended_sum_[last] += *improvement(best_area_mv_ps[last]);
+  ++ended_count_[last];
+}
+
+std::vector<store::CurvePoint> BestSoFarCurve::Points() const {
+  std::vector<store::CurvePoint> points;
+  double carried_sum = 0.0;  // traces that ended before the step keep their last value
+  std::size_t carried_count = 0;
+  for (std::size_t k = 0; k < sum_.size(); ++k) {
+    if (count_[k] + carried_count > 0)
+      points.push_back({.step = static_cast<std::int64_t>(k + 1),
+                        .metric = kBestSoFarMetric,
+                        .value = (sum_[k] + carried_sum) / static_cast<double>(count_[k] + carried_count)});
+    carried_sum += ended_sum_[k];
+    carried_count += ended_count_[k];
+  }
+  return points;
 }
 
 }  // namespace eqbench::runner

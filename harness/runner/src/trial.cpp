@@ -144,6 +144,7 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
   }
 
   eye::EyeAnalyzer truth(eye_options);
+  BestSoFarCurve best_so_far;
   for (int unit : spec.test_units) {
     const std::span<const float> record = dataset.d_o(unit);
     for (std::size_t offset : spec.windows.Offsets(record.size())) {
@@ -176,8 +177,11 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
                                  .params = std::move(answer.result->params),
                                  .evaluations = static_cast<std::int64_t>(objective.evaluations()),
                                  .time_us = time_us});
+      best_so_far.AddWindow(raw.window_area_mv_ps, objective.best_so_far());
     }
   }
+  const std::vector<store::CurvePoint> trace = best_so_far.Points();
+  outcome.curve.insert(outcome.curve.end(), trace.begin(), trace.end());
   outcome.ok = true;
   outcome.total_time_s = SecondsSince(start);
   return outcome;

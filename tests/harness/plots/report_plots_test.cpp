@@ -21,6 +21,7 @@
 
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/eye/eye.hpp"
+#include "eqbench/runner/eye_objective.hpp"
 #include "eqbench/runner/trial.hpp"
 #include "eqbench/sdk/best_point.hpp"
 #include "eqbench/stats/descriptive.hpp"
@@ -372,19 +373,33 @@ TEST_F(ReportPlotsTest, ParametersAreMeansPerUnitAndCurvesAreOverSeeds) {
   // Narrow searches within 0.08 of 0.55: its every mean lies there, Wide's need not.
   for (std::size_t p = 0; p < 4; ++p) EXPECT_NEAR(Number(params[1][0][3 + 2 * p]), 0.55, 0.08);
 
-  // The learner's curve: per epoch, the mean, min and max over its two trials.
+  // Curves per (metric, series), metrics in name order: every trial's best-so-far trace, then the
+  // learner's training curve. Each line: the mean, min and max over the series' two trials.
   const std::vector<std::vector<std::vector<std::string>>> curves = Blocks(out / "convergence_dfe4.dat");
-  ASSERT_EQ(curves.size(), 1u) << "only the learner stored a curve";
-  ASSERT_EQ(curves[0].size(), 4u);
-  const std::vector<store::CurvePoint> first = store.TrainingCurve("Learner-1"), second = store.TrainingCurve("Learner-2");
-  for (std::size_t epoch = 0; epoch < 4; ++epoch) {
-    const std::vector<std::string>& row = curves[0][epoch];
-    EXPECT_EQ(row[0], std::to_string(epoch));
-    EXPECT_DOUBLE_EQ(Number(row[1]), (first[epoch].value + second[epoch].value) / 2);
-    EXPECT_EQ(Number(row[2]), std::min(first[epoch].value, second[epoch].value));
-    EXPECT_EQ(Number(row[3]), std::max(first[epoch].value, second[epoch].value));
-    EXPECT_EQ(row[4], "2");
+  ASSERT_EQ(curves.size(), 3u + 1u);
+  const auto check_over_seeds = [&](const std::vector<std::vector<std::string>>& block, const std::string& label,
+                                    const std::string& metric, std::int64_t first_step) {
+    std::vector<store::CurvePoint> first, second;
+    for (const store::CurvePoint& p : store.TrainingCurve(label + "-1"))
+      if (p.metric == metric) first.push_back(p);
+    for (const store::CurvePoint& p : store.TrainingCurve(label + "-2"))
+      if (p.metric == metric) second.push_back(p);
+    ASSERT_EQ(block.size(), first.size()) << label << " " << metric;
+    ASSERT_EQ(block.size(), second.size()) << label << " " << metric;
+    for (std::size_t i = 0; i < block.size(); ++i) {
+      const std::vector<std::string>& row = block[i];
+      EXPECT_EQ(row[0], std::to_string(first_step + static_cast<std::int64_t>(i)));
+      EXPECT_DOUBLE_EQ(Number(row[1]), (first[i].value + second[i].value) / 2);
+      EXPECT_EQ(Number(row[2]), std::min(first[i].value, second[i].value));
+      EXPECT_EQ(Number(row[3]), std::max(first[i].value, second[i].value));
+      EXPECT_EQ(row[4], "2");
+    }
+  };
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    EXPECT_EQ(curves[k].size(), 16u) << "one point per evaluation of the budget";
+    check_over_seeds(curves[k], labels[k], runner::kBestSoFarMetric, 1);
   }
+  check_over_seeds(curves[3], "Learner", "episode_return", 0);
 }
 
 TEST_F(ReportPlotsTest, TheSameStoreGivesByteIdenticalDataAndScripts) {

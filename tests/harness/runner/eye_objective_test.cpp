@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <vector>
@@ -69,6 +70,40 @@ TEST(EyeObjectiveTest, StopsAtTheBudget) {
   EXPECT_EQ(objective.Evaluate(points, values), 0u);
   EXPECT_EQ(objective.EvaluateOne(std::vector<double>(4, 0.5)), std::nullopt);
   EXPECT_EQ(objective.evaluations(), 5u);
+}
+
+TEST(EyeObjectiveTest, TracesTheBestValueAfterEveryEvaluation) {
+  EyeObjective objective(Window(2, 0), "dfe4", eye::EyeOptions{}, 6);
+  const std::vector<double> points = {0.5, 0.5, 0.5, 0.5, 0.9, 0.1, 0.9, 0.1, 0.6, 0.5, 0.5, 0.5, 0.0, 1.0, 0.0, 1.0};
+  std::vector<double> values(4);
+  ASSERT_EQ(objective.Evaluate(points, values), 4u);
+  ASSERT_EQ(objective.best_so_far().size(), 4u);
+  double best = values[0];
+  for (std::size_t k = 0; k < 4; ++k) {
+    best = std::max(best, values[k]);
+    EXPECT_EQ(objective.best_so_far()[k], best) << k;
+  }
+  objective.EvaluateOne(std::vector<double>(4, 0.5));
+  EXPECT_EQ(objective.best_so_far().size(), 5u);
+  EXPECT_EQ(objective.best_so_far()[4], best);
+}
+
+TEST(BestSoFarCurveTest, MeanImprovementPerEvaluationWithEndedTracesKept) {
+  BestSoFarCurve curve;
+  const double nan = std::nan("");
+  curve.AddWindow(1000.0, std::vector<double>{1100.0, 1200.0, 1200.0});  // +10, +20, +20 %
+  curve.AddWindow(2000.0, std::vector<double>{nan, 2400.0});            // none yet, then +20 %, ended
+  curve.AddWindow(50.0, std::vector<double>{100.0, 100.0, 100.0});     // raw below the floor: left out
+  const std::vector<store::CurvePoint> points = curve.Points();
+  ASSERT_EQ(points.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(points[k].metric, kBestSoFarMetric);
+    EXPECT_EQ(points[k].step, static_cast<std::int64_t>(k + 1));
+  }
+  EXPECT_NEAR(points[0].value, 10.0, 1e-12);  // only the first window has a value after one evaluation
+  EXPECT_NEAR(points[1].value, 20.0, 1e-12);
+  EXPECT_NEAR(points[2].value, 20.0, 1e-12);  // the second window's trace ended at +20 %
+  EXPECT_TRUE(BestSoFarCurve().Points().empty());
 }
 
 TEST(EyeObjectiveTest, RefusesAnUnknownEqualizerAndAShortWindow) {

@@ -13,6 +13,7 @@
 
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/eye/eye.hpp"
+#include "eqbench/runner/eye_objective.hpp"
 #include "eqbench/sdk/best_point.hpp"
 #include "tiny_dataset.hpp"
 
@@ -148,7 +149,7 @@ TEST(TrialTest, FitGetsTheTrialsStreamAndItsCurveIsKept) {
   const TrialOutcome other = RunTrial(other_seed, TinyDataset(), c);
   ASSERT_TRUE(first.ok) << first.error;
   EXPECT_TRUE(a.fit_input_matches());
-  ASSERT_EQ(first.curve.size(), 4u);
+  ASSERT_EQ(first.curve.size(), 4u + 20u) << "the fit's curve, then the best-so-far trace of the budget's evaluations";
   EXPECT_EQ(first.curve[2].metric, "episode_return");
   EXPECT_EQ(first.curve[2].step, 2);
   EXPECT_TRUE(std::isnan(first.curve[3].value));
@@ -156,6 +157,26 @@ TEST(TrialTest, FitGetsTheTrialsStreamAndItsCurveIsKept) {
     EXPECT_EQ(first.curve[i].value, again.curve[i].value);
     EXPECT_NE(first.curve[i].value, other.curve[i].value);
   }
+}
+
+TEST(TrialTest, EveryEvaluationLeavesAPointOfTheBestSoFarCurve) {
+  TestSearch search;
+  const TrialOutcome outcome = RunTrial(TinySpec(), TinyDataset(), search);
+  ASSERT_TRUE(outcome.ok) << outcome.error;
+  std::vector<store::CurvePoint> trace;
+  for (const store::CurvePoint& point : outcome.curve)
+    if (point.metric == kBestSoFarMetric) trace.push_back(point);
+  ASSERT_EQ(trace.size(), 20u);
+  for (std::size_t k = 0; k < trace.size(); ++k) {
+    EXPECT_EQ(trace[k].step, static_cast<std::int64_t>(k + 1));
+    if (k > 0) {
+      EXPECT_GE(trace[k].value, trace[k - 1].value) << "a best so far never falls";
+    }
+  }
+  // The search answers its best point, so the trace ends at the mean scored improvement.
+  double sum = 0.0;
+  for (const store::WindowRecord& w : outcome.windows) sum += *w.improvement_percent;
+  EXPECT_DOUBLE_EQ(trace.back().value, sum / outcome.windows.size());
 }
 
 TEST(TrialTest, TasksCarryTheTransmittedWindow) {

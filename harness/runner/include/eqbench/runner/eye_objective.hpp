@@ -12,6 +12,7 @@
 #include "eqbench/equalizers/equalizer.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/sdk/objective.hpp"
+#include "eqbench/store/store.hpp"
 
 namespace eqbench::runner {
 
@@ -48,6 +49,10 @@ class EyeObjective final : public sdk::Objective {
   EyeObjective(std::span<const float> window_v, std::string_view equalizer, const eye::EyeOptions& eye_options,
                std::size_t budget);
 
+  // The convergence trace: entry k is the largest finite value among the first k + 1 evaluations
+  // (NaN while there is none), one entry per evaluation so far.
+  const std::vector<double>& best_so_far() const { return best_so_far_; }
+
  protected:
   // A point the equalizer or the eye cannot handle (it cannot happen for points in the box)
   // scores NaN rather than throwing through the optimizer's code.
@@ -59,6 +64,28 @@ class EyeObjective final : public sdk::Objective {
 
   std::unique_ptr<WindowEqualizer> equalizer_;
   eye::EyeAnalyzer analyzer_;
+  std::vector<double> best_so_far_;
+};
+
+// The curve metric of every trial scored with the eye objective: after `step` objective evaluations
+// of a window, the best improvement (%) over the raw window the objective had returned, averaged
+// over the trial's windows. A window whose optimizer stopped early keeps its last value; windows
+// whose raw area is below the floor (no percentage) are left out. Costs one pass over each
+// window's trace and `budget` points per trial in the store's curve table.
+inline constexpr const char* kBestSoFarMetric = "best_so_far_improvement_pct";
+
+class BestSoFarCurve {
+ public:
+  // Adds one window's EyeObjective::best_so_far() trace, with the raw window's area.
+  void AddWindow(double raw_area_mv_ps, std::span<const double> best_area_mv_ps);
+  // One point per evaluation count 1..the longest trace, where some window has a value.
+  std::vector<store::CurvePoint> Points() const;
+
+ private:
+  std::vector<double> sum_;            // per step: improvements of the windows whose trace reaches it
+  std::vector<std::size_t> count_;
+  std::vector<double> ended_sum_;      // per step: last improvements of the traces ending there
+  std::vector<std::size_t> ended_count_;
 };
 
 }  // namespace eqbench::runner
