@@ -77,51 +77,44 @@ double RunningMoments::SampleStd() const {
   return n < 2 ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(m2 / static_cast<double>(n - 1));
 }
 
-StoredRun ReadStoredRun(const store::Store& store, const experiments::Experiment& experiment,
-                        const ReportPlotOptions& options) {
-  StoredRun run;
-  run.experiment_name = experiment.name;
-  run.store_path = store.path();
-  run.window_length = experiment.windows.length;
+EqualizerRun ReadEqualizerRun(const store::Store& store, const experiments::Experiment& experiment,
+                              const std::string& equalizer, const ReportPlotOptions& options) {
   std::vector<store::TrialRecord> trials = store.Trials();
   std::stable_sort(trials.begin(), trials.end(), [](const store::TrialRecord& a, const store::TrialRecord& b) {
     return std::tie(a.repetition, a.run_id) < std::tie(b.repetition, b.run_id);
   });
-  for (const std::string& equalizer : experiment.equalizers) {
-    EqualizerRun equalizer_run;
-    equalizer_run.equalizer = equalizer;
-    equalizer_run.param_names = equalizers::MakeEqualizer(equalizer)->param_names();
-    for (const experiments::MethodRow& row : experiment.Rows()) {
-      for (const std::string& objective : experiment.objectives) {
-        for (const experiments::DataSplit& split : experiment.splits) {
-          Series series;
-          series.label = SeriesLabel(experiment, row.label, objective, split.label);
-          std::vector<const store::TrialRecord*> ok;
-          for (const store::TrialRecord& trial : trials) {
-            if (trial.equalizer != equalizer || trial.method_label != row.label || trial.evaluator != objective ||
-                trial.data_split != split.label)
-              continue;
-            if (trial.status == store::TrialStatus::kOk) {
-              ok.push_back(&trial);
-            } else {
-              ++series.not_ok;
-            }
+  EqualizerRun equalizer_run;
+  equalizer_run.equalizer = equalizer;
+  equalizer_run.param_names = equalizers::MakeEqualizer(equalizer)->param_names();
+  for (const experiments::MethodRow& row : experiment.Rows()) {
+    for (const std::string& objective : experiment.objectives) {
+      for (const experiments::DataSplit& split : experiment.splits) {
+        Series series;
+        series.label = SeriesLabel(experiment, row.label, objective, split.label);
+        std::vector<const store::TrialRecord*> ok;
+        for (const store::TrialRecord& trial : trials) {
+          if (trial.equalizer != equalizer || trial.method_label != row.label || trial.evaluator != objective ||
+              trial.data_split != split.label)
+            continue;
+          if (trial.status == store::TrialStatus::kOk) {
+            ok.push_back(&trial);
+          } else {
+            ++series.not_ok;
           }
-          if (ok.empty()) continue;
-          // The first series chooses the eye window, from the windows of its first trial.
-          if (equalizer_run.series.empty())
-            equalizer_run.eye_window = options.eye_window ? options.eye_window
-                                                          : MedianRawAreaWindow(store.WindowResults(ok.front()->run_id));
-          for (const store::TrialRecord* trial : ok)
-            FoldTrial(series, *trial, store.WindowResults(trial->run_id), store.TrainingCurve(trial->run_id),
-                      equalizer_run.param_names.size(), equalizer_run.eye_window);
-          equalizer_run.series.push_back(std::move(series));
         }
+        if (ok.empty()) continue;
+        // The first series chooses the eye window, from the windows of its first trial.
+        if (equalizer_run.series.empty())
+          equalizer_run.eye_window = options.eye_window ? options.eye_window
+                                                        : MedianRawAreaWindow(store.WindowResults(ok.front()->run_id));
+        for (const store::TrialRecord* trial : ok)
+          FoldTrial(series, *trial, store.WindowResults(trial->run_id), store.TrainingCurve(trial->run_id),
+                    equalizer_run.param_names.size(), equalizer_run.eye_window);
+        equalizer_run.series.push_back(std::move(series));
       }
     }
-    run.equalizers.push_back(std::move(equalizer_run));
   }
-  return run;
+  return equalizer_run;
 }
 
 std::string GnuplotQuote(const std::string& text) {

@@ -63,7 +63,6 @@ struct StoredRun {
   std::string experiment_name;
   std::filesystem::path store_path;
   std::size_t window_length = 0;      // samples per evaluation window
-  std::vector<EqualizerRun> equalizers;  // in the experiment's order
 };
 
 // One figure before it is drawn: a gnuplot script that reads `data` (files of the same folder) and
@@ -82,9 +81,10 @@ struct FigureOrSkip {
   SkippedPlot skipped;
 };
 
-// Reads the store's run (only ok trials are folded in), in the order of `experiment`.
-StoredRun ReadStoredRun(const store::Store& store, const experiments::Experiment& experiment,
-                        const ReportPlotOptions& options);
+// Reads the trials of one equalizer (only ok trials are folded in), in the order of `experiment`:
+// one equalizer at a time, so that only its series' improvements are held.
+EqualizerRun ReadEqualizerRun(const store::Store& store, const experiments::Experiment& experiment,
+                              const std::string& equalizer, const ReportPlotOptions& options);
 
 FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const Dataset& dataset,
                        const ReportPlotOptions& options);

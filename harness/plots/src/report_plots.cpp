@@ -227,7 +227,10 @@ ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir,
     return experiments::ShapeOf(Dataset::Load(dir));
   };
   const experiments::Experiment experiment = runner::StoredExperiment(*run, sessions, shape);
-  const StoredRun stored = ReadStoredRun(store, experiment, options);
+  StoredRun stored;
+  stored.experiment_name = experiment.name;
+  stored.store_path = store.path();
+  stored.window_length = experiment.windows.length;
 
   std::error_code created;
   fs::create_directories(out_dir, created);
@@ -257,7 +260,8 @@ ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir,
     plot.svg = folder / (figure.name + ".svg");
     plots.plots.push_back(std::move(plot));
   };
-  for (const EqualizerRun& equalizer : stored.equalizers) {
+  for (const std::string& name : experiment.equalizers) {
+    const EqualizerRun equalizer = ReadEqualizerRun(store, experiment, name, options);
     if (equalizer.series.empty()) {
       plots.skipped.push_back({equalizer.equalizer, "no ok trial with this equalizer"});
       continue;

@@ -137,13 +137,14 @@ void WriteTinyRun(const fs::path& dir, const std::string& provenance_dataset) {
   for (const auto& [label, box] : boxes) {
     for (int repetition = 1; repetition <= kRepetitions; ++repetition) {
       BoxSearch search(box.first, box.second, label == "Learner" ? "episode_return" : "");
-      const runner::TrialSpec spec{.equalizer = "dfe4",
-                                   .objective = "eye",
-                                   .train_units = {1},
-                                   .test_units = {2},
-                                   .windows = {.length = 10000, .stride = 10000, .count = kWindowsPerTrial},
-                                   .budget = 16,
-                                   .seed = static_cast<std::uint64_t>(17 * repetition + label.size())};
+      runner::TrialSpec spec;  // fields by name: the spec grows (latent objective) and keeps its defaults
+      spec.equalizer = "dfe4";
+      spec.objective = "eye";
+      spec.train_units = {1};
+      spec.test_units = {2};
+      spec.windows = {.length = 10000, .stride = 10000, .count = kWindowsPerTrial};
+      spec.budget = 16;
+      spec.seed = static_cast<std::uint64_t>(17 * repetition + label.size());
       const runner::TrialOutcome outcome = runner::RunTrial(spec, TinyDataset(), search);
       ASSERT_TRUE(outcome.ok) << outcome.error;
       store.WriteTrial(TrialRecordOf(label, repetition), outcome.windows, outcome.curve);
