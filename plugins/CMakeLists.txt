@@ -12,3 +12,4 @@ add_subdirectory(bayesopt)  # eqbench_gaussian_process: the GP and expected impr
 eqbench_add_plugin(NAME bayesopt SOURCES bayesopt/bayesopt.cpp LIBS eqbench_gaussian_process eqbench_search_common NLopt::nlopt)
 add_subdirectory(model_based)  # eqbench_pulse_response: the channel estimate of model-based
 eqbench_add_plugin(NAME model-based SOURCES model_based/model_based.cpp LIBS eqbench_pulse_response Ceres::ceres)
+add_subdirectory(rl_common)  # eqbench_rl_common: what the learning plugins share (LibTorch blocks, state, epoch loop)

@@ -1,0 +1,59 @@
+// The frame every learning plugin's algorithm fills in: Fit sets the thread count, seeds LibTorch
+// and the plugin's generator from the fit stream, calibrates (state and reward standardization),
+// lets the algorithm build its networks, runs the epoch loop with validation and early stopping;
+// Optimize answers a window with the learned policy and one objective evaluation of the answer.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+
+#include "eqbench/rl_common/training.hpp"
+#include "eqbench/sdk/optimizer.hpp"
+#include "eqbench/sdk/task.hpp"
+
+namespace eqbench::rl {
+
+class LearningMethod : public Learner {
+ public:
+  void Fit(sdk::TrainingSet& training, sdk::Progress& progress);
+  // Throws std::logic_error before Fit, std::invalid_argument for a task unlike the training tasks.
+  sdk::OptimizeResult Optimize(sdk::Task& task);
+
+ protected:
+  // `answer` names the answer in Optimize's message ("policy mean", "greedy levels").
+  LearningMethod(std::string plugin, const LoopSettings& loop, StateView view, double variance_penalty,
+                 std::string answer);
+
+  // Builds the networks, optimizers and replay buffer once the calibration has fixed the state size
+  // and the dimension (calibration_, generator_, training_ and rng_ are set).
+  virtual void Build() = 0;
+
+  std::string plugin_;
+  LoopSettings loop_;
+  StateView view_;
+  double variance_penalty_;
+  std::string answer_;
+
+  sdk::TrainingSet* training_ = nullptr;  // during Fit
+  sdk::Rng* rng_ = nullptr;               // the fit stream, during Fit
+  at::Generator generator_;               // LibTorch draws (exploration noise, IQN levels)
+  Calibration calibration_;
+  LoopSummary summary_;
+  bool fitted_ = false;
+};
+
+// The sdk::Optimizer of a plugin whose algorithm is the LearningMethod `Method`.
+template <class Method>
+class LearningPlugin : public sdk::Optimizer {
+ public:
+  template <class Config>
+  explicit LearningPlugin(const Config& config) : method_(config) {}
+  void Fit(sdk::TrainingSet& training, sdk::Progress& progress) override { method_.Fit(training, progress); }
+  sdk::OptimizeResult Optimize(sdk::Task& task) override { return method_.Optimize(task); }
+
+ private:
+  Method method_;
+};
+
+}  // namespace eqbench::rl

@@ -1,0 +1,178 @@
+#include "learning_test_support.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <numbers>
+
+#include "eqbench/plugin_host/plugin_host.hpp"
+
+namespace eqbench::learning_test {
+
+namespace {
+
+constexpr std::size_t kStateSize = 22;
+constexpr std::size_t kWindowSamples = 2000;
+constexpr std::uint64_t kTestSeed = 777;
+constexpr double kDtPs = 10.0;
+constexpr double kUiPs = 156.25;
+
+const plugin_host::PluginHost& Host() {
+  static const plugin_host::PluginHost host({EQBENCH_PLUGIN_DIR});
+  return host;
+}
+
+sdk::Task MakeTask(SyntheticWindow& window, sdk::Objective& objective, sdk::Rng& rng) {
+  return sdk::Task{.window_v = window.window, .input_v = {}, .dt_ps = kDtPs, .ui_ps = kUiPs, .state = window.state,
+                   .objective = objective, .rng = rng};
+}
+
+template <typename Answer>
+double MeanOverTestWindows(const SyntheticProblem& problem, std::size_t count, Answer answer) {
+  sdk::Rng rng(kTestSeed);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const SyntheticWindow window = problem.Draw(rng);
+    sum += problem.Value(window, answer(window, rng));
+  }
+  return sum / static_cast<double>(count);
+}
+
+}  // namespace
+
+SyntheticProblem::SyntheticProblem(ProblemKind kind, std::size_t dim, double scale)
+    : kind_(kind), dim_(kind == ProblemKind::kRiskTrap ? 1 : dim), scale_(scale) {
+  sdk::Rng rng(4242);
+  weights_.assign(dim_ * kStateSize, 0.0);
+  for (std::size_t k = 0; k < dim_; ++k)
+    for (std::size_t j = 0; j < kStateSize / 2; ++j)  // the mean half only: a2c sees no more
+      weights_[k * kStateSize + j] = rng.Normal() / std::sqrt(static_cast<double>(kStateSize / 2));
+}
+
+SyntheticWindow SyntheticProblem::Draw(sdk::Rng& rng) const {
+  SyntheticWindow w;
+  w.best.assign(dim_, 0.5);
+  if (kind_ == ProblemKind::kWindowOnly) {
+    const double amplitude = rng.Uniform(0.05, 0.45);
+    const double phase = rng.Uniform(0.0, 2.0 * std::numbers::pi);
+    for (std::size_t t = 0; t < kWindowSamples; ++t)
+      w.window.push_back(static_cast<float>(amplitude * std::sin(2.0 * std::numbers::pi * t * kDtPs / (7.0 * kUiPs) + phase)));
+    std::fill(w.best.begin(), w.best.end(), 0.15 + 0.7 * (amplitude - 0.05) / 0.4);
+    return w;
+  }
+  w.window.assign(kWindowSamples, 0.0f);
+  for (std::size_t j = 0; j < kStateSize; ++j)
+    w.state.push_back(static_cast<float>(j < kStateSize / 2 ? rng.Normal() : 0.02 * std::abs(rng.Normal())));
+  if (kind_ == ProblemKind::kFixedOptimum) {
+    for (std::size_t k = 0; k < dim_; ++k) w.best[k] = k % 2 == 0 ? 0.25 : 0.75;
+    return w;
+  }
+  if (kind_ == ProblemKind::kRiskTrap) {
+    w.bad_tail = rng.Uniform() < 0.1;
+    w.best[0] = w.bad_tail ? 0.0 : 1.0;
+    return w;
+  }
+  for (std::size_t k = 0; k < dim_; ++k) {
+    double projection = 0.0;
+    for (std::size_t j = 0; j < kStateSize; ++j) projection += weights_[k * kStateSize + j] * w.state[j];
+    w.best[k] = 0.5 + 0.35 * std::tanh(projection);
+  }
+  return w;
+}
+
+double SyntheticProblem::Value(const SyntheticWindow& window, std::span<const double> params) const {
+  if (params.size() != dim_) return std::numeric_limits<double>::quiet_NaN();
+  if (kind_ == ProblemKind::kRiskTrap) return scale_ * (window.bad_tail ? -5.0 * params[0] : params[0]);
+  double squared = 0.0;
+  for (std::size_t k = 0; k < dim_; ++k) squared += (params[k] - window.best[k]) * (params[k] - window.best[k]);
+  return scale_ * (1.0 - squared / static_cast<double>(dim_));
+}
+
+SyntheticObjective::SyntheticObjective(const SyntheticProblem& problem, const SyntheticWindow& window, std::size_t budget)
+    : sdk::Objective(problem.dim(), budget), problem_(problem), window_(window) {}
+
+void SyntheticObjective::EvaluateBatch(std::span<const double> points, std::span<double> values, std::span<double>) {
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = problem_.Value(window_, points.subspan(i * dim(), dim()));
+}
+
+SyntheticTrainingSet::SyntheticTrainingSet(const SyntheticProblem& problem, std::uint64_t seed, std::size_t budget)
+    : problem_(problem), budget_(budget), rng_(seed) {}
+
+sdk::Task& SyntheticTrainingSet::SampleTask(sdk::Rng& rng) {
+  task_.reset();
+  window_ = problem_.Draw(rng);
+  objective_ = std::make_unique<SyntheticObjective>(problem_, window_, budget_);
+  task_.emplace(MakeTask(window_, *objective_, rng));
+  ++sampled_;
+  return *task_;
+}
+
+std::vector<double> RecordingProgress::Curve(const std::string& metric) const {
+  std::vector<std::pair<std::int64_t, double>> steps;
+  for (const Point& p : points)
+    if (p.metric == metric) steps.emplace_back(p.step, p.value);
+  std::sort(steps.begin(), steps.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<double> values;
+  for (const auto& [step, value] : steps) values.push_back(value);
+  return values;
+}
+
+FittedRun FitAndAnswer(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
+                       std::uint64_t fit_seed, std::size_t test_windows, std::size_t budget) {
+  FittedRun run;
+  plugin_host::HostedOptimizer optimizer = Host().Create(plugin, options);
+  SyntheticTrainingSet training(problem, fit_seed);
+  if (!optimizer.Fit(training, run.progress, &run.fit_error) && run.fit_error.empty()) run.fit_error = "Fit failed";
+  if (!run.fit_error.empty()) return run;
+  double sum = 0.0;
+  sdk::Rng windows(kTestSeed);
+  for (std::size_t i = 0; i < test_windows; ++i) {
+    SyntheticWindow window = problem.Draw(windows);
+    SyntheticObjective objective(problem, window, budget);
+    sdk::Rng rng(i);
+    sdk::Task task = MakeTask(window, objective, rng);
+    run.answers.push_back(optimizer.Optimize(task));
+    run.values.push_back(problem.Value(window, run.answers.back().params));
+    sum += run.values.back();
+  }
+  run.mean_value = sum / static_cast<double>(test_windows);
+  return run;
+}
+
+double RandomPolicyValue(const SyntheticProblem& problem, std::size_t test_windows) {
+  return MeanOverTestWindows(problem, test_windows, [&](const SyntheticWindow&, sdk::Rng& rng) {
+    std::vector<double> params(problem.dim());
+    for (double& p : params) p = rng.Uniform();
+    return params;
+  });
+}
+
+double BestValue(const SyntheticProblem& problem, std::size_t test_windows) {
+  return MeanOverTestWindows(problem, test_windows, [](const SyntheticWindow& w, sdk::Rng&) { return w.best; });
+}
+
+double ConstantValue(const SyntheticProblem& problem, double level, std::size_t test_windows) {
+  return MeanOverTestWindows(problem, test_windows,
+                             [&](const SyntheticWindow&, sdk::Rng&) { return std::vector<double>(problem.dim(), level); });
+}
+
+std::string CreationError(const std::string& plugin, const sdk::OptionValues& options) {
+  try {
+    Host().Create(plugin, options);
+    return "";
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+sdk::OptimizeResult AnswerUnfitted(const std::string& plugin, const SyntheticProblem& problem) {
+  plugin_host::HostedOptimizer optimizer = Host().Create(plugin, {});
+  sdk::Rng rng(1);
+  SyntheticWindow window = problem.Draw(rng);
+  SyntheticObjective objective(problem, window, 1);
+  sdk::Task task = MakeTask(window, objective, rng);
+  return optimizer.Optimize(task);
+}
+
+}  // namespace eqbench::learning_test

@@ -1,0 +1,135 @@
+// What the learning plugins' tests share: a synthetic learning problem whose best action is known
+// for every task, a training set of its tasks, and fitting and asking a plugin from the build tree.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "eqbench/sdk/objective.hpp"
+#include "eqbench/sdk/optimizer.hpp"
+#include "eqbench/sdk/options.hpp"
+#include "eqbench/sdk/rng.hpp"
+#include "eqbench/sdk/task.hpp"
+
+namespace eqbench::learning_test {
+
+// One synthetic window: a fake latent state, a raw window, and the best parameters for it.
+struct SyntheticWindow {
+  std::vector<float> state;   // 22 values ([mean, spread]), empty in kWindowOnly problems
+  std::vector<float> window;  // 2,000 samples
+  std::vector<double> best;   // argmax of the objective, in [0.15, 0.85]^d
+  bool bad_tail = false;      // kRiskTrap: the rare kind of window whose objective punishes large actions
+};
+
+enum class ProblemKind {
+  // best_k = 0.5 + 0.35 tanh(w_k · state) with a fixed random w: a state-dependent optimum the
+  // policy must learn from the state; value = scale (1 - ||a - best||² / d).
+  kLatentState,
+  // best_k = 0.25 for even k, 0.75 for odd k whatever the state: a constant answer to find,
+  // away from the centre; value = scale (1 - ||a - best||² / d).
+  kFixedOptimum,
+  // No state (the harness without a latent model): the window is a sine whose amplitude A sets
+  // best_k = 0.15 + 0.7 (A - 0.05) / 0.4 for every k; learnable from the window features.
+  kWindowOnly,
+  // d = 1, the state carries nothing: value = a for 90% of windows and -5 a for 10% (bad_tail),
+  // so the mean is maximized at a = 1 (0.4 a) and the CVaR at 10% at a = 0.
+  kRiskTrap,
+};
+
+class SyntheticProblem {
+ public:
+  SyntheticProblem(ProblemKind kind, std::size_t dim, double scale = 1000.0);
+  ProblemKind kind() const { return kind_; }
+  std::size_t dim() const { return dim_; }
+  SyntheticWindow Draw(sdk::Rng& rng) const;
+  double Value(const SyntheticWindow& window, std::span<const double> params) const;
+  double scale() const { return scale_; }
+
+ private:
+  ProblemKind kind_;
+  std::size_t dim_;
+  double scale_;
+  std::vector<double> weights_;  // kLatentState: dim x 22
+};
+
+// The objective of one synthetic window (no uncertainty), with a budget.
+class SyntheticObjective final : public sdk::Objective {
+ public:
+  SyntheticObjective(const SyntheticProblem& problem, const SyntheticWindow& window, std::size_t budget);
+
+ protected:
+  void EvaluateBatch(std::span<const double> points, std::span<double> values, std::span<double> uncertainty) override;
+
+ private:
+  const SyntheticProblem& problem_;
+  const SyntheticWindow& window_;
+};
+
+// Tasks of fresh synthetic windows, drawn with the given rng; the fit stream starts from `seed`.
+class SyntheticTrainingSet final : public sdk::TrainingSet {
+ public:
+  SyntheticTrainingSet(const SyntheticProblem& problem, std::uint64_t seed, std::size_t budget = 64);
+  std::size_t units() const override { return 6; }
+  sdk::Rng& rng() override { return rng_; }
+  sdk::Task& SampleTask(sdk::Rng& rng) override;
+  std::size_t tasks_sampled() const { return sampled_; }
+
+ private:
+  const SyntheticProblem& problem_;
+  std::size_t budget_;
+  sdk::Rng rng_;
+  SyntheticWindow window_;
+  std::unique_ptr<SyntheticObjective> objective_;
+  std::optional<sdk::Task> task_;
+  std::size_t sampled_ = 0;
+};
+
+// Training-curve points as the harness would store them.
+class RecordingProgress final : public sdk::Progress {
+ public:
+  struct Point {
+    std::string metric;
+    std::int64_t step;
+    double value;
+  };
+  void Report(double, std::string_view) override {}
+  void Record(std::string_view metric, std::int64_t step, double value) override {
+    points.push_back({std::string(metric), step, value});
+  }
+  std::vector<double> Curve(const std::string& metric) const;  // values of `metric` in step order
+  std::vector<Point> points;
+};
+
+// A plugin from the build tree fitted on a problem, then asked about test windows.
+struct FittedRun {
+  std::string fit_error;                     // empty when Fit succeeded
+  std::vector<sdk::OptimizeResult> answers;  // one per test window
+  std::vector<double> values;                // objective value of each answer (NaN for a failed one)
+  double mean_value = 0.0;
+  RecordingProgress progress;
+};
+
+// Fits `plugin` with `options` on `problem` (fit seed `fit_seed`), then answers `test_windows`
+// fresh windows drawn with seed 777 (each task has a budget of `budget` evaluations).
+FittedRun FitAndAnswer(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
+                       std::uint64_t fit_seed, std::size_t test_windows = 200, std::size_t budget = 1);
+
+// The mean value of uniform random parameters on the same test windows (seed 777), and of the best
+// parameters (the maximum).
+double RandomPolicyValue(const SyntheticProblem& problem, std::size_t test_windows = 200);
+double BestValue(const SyntheticProblem& problem, std::size_t test_windows = 200);
+// The mean value of one constant answer (all parameters `level`).
+double ConstantValue(const SyntheticProblem& problem, double level, std::size_t test_windows = 200);
+
+// The one-line message with which creating `plugin` with `options` fails ("" when it succeeds).
+std::string CreationError(const std::string& plugin, const sdk::OptionValues& options);
+
+// Answers one window of `problem` without a Fit.
+sdk::OptimizeResult AnswerUnfitted(const std::string& plugin, const SyntheticProblem& problem);
+
+}  // namespace eqbench::learning_test
