@@ -18,9 +18,9 @@ namespace eqbench::plots {
 
 namespace {
 
-constexpr int kPanelHeightPx = 330;
-constexpr int kTitleHeightPx = 50;
-constexpr int kWidthPx = 1000;
+// One panel per metric, each with its title and x label.
+constexpr PanelGrid kPanel{.rows = 1, .columns = 1, .panel_width_px = 700, .panel_height_px = 260,
+                           .left_px = 80, .right_px = 230, .bottom_px = 60, .top_px = 70, .gap_x_px = 0, .gap_y_px = 90};
 
 struct StepValues {
   double sum = 0.0, min = 0.0, max = 0.0;
@@ -98,10 +98,11 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
                           GnuplotQuote(AxisLabel(metric)), GnuplotQuote(metric), lines);
   }
   if (panel_count == 0) return {std::nullopt, {name, "every stored curve value is NaN"}};
-  std::string body = fmt::format("  set multiplot layout {},1 title {}\n", panel_count,
-                                 GnuplotQuote(fmt::format("Convergence, {} (mean over seeds, band: min to max)",
-                                                          EqualizerTitle(run.equalizer))));
-  body += "  set key outside right top\n  set grid lc rgb \"#E6E6E6\"\n  set style fill transparent solid 0.2 noborder\n";
+  PanelGrid grid = kPanel;
+  grid.rows = static_cast<int>(panel_count);
+  std::string body =
+      grid.Start(fmt::format("Convergence, {} (mean over seeds, band: min to max)", EqualizerTitle(run.equalizer)));
+  body += grid.KeyBesideThePanel() + "  set grid lc rgb \"#E6E6E6\"\n  set style fill transparent solid 0.2 noborder\n";
   body += panels;
   body += "  unset multiplot";
 
@@ -115,8 +116,7 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
                     trials, runner::kBestSoFarMetric),
                 .script = {},
                 .data = {{name + ".dat", data}}};
-  return WithScript(std::move(figure), stored, kWidthPx,
-                               kTitleHeightPx + kPanelHeightPx * static_cast<int>(panel_count), body);
+  return WithScript(std::move(figure), stored, grid.width_px(), grid.height_px(), body);
 }
 
 }  // namespace eqbench::plots

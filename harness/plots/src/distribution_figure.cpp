@@ -16,9 +16,9 @@ namespace eqbench::plots {
 
 namespace {
 
-constexpr int kPanelHeightPx = 210;  // one series
-constexpr int kTitleHeightPx = 60;
-constexpr int kWidthPx = 1000;
+// One panel per series, its title line above it, the x axis labelled under the last one.
+constexpr PanelGrid kPanel{.rows = 1, .columns = 1, .panel_width_px = 700, .panel_height_px = 140,
+                           .left_px = 70, .right_px = 230, .bottom_px = 60, .top_px = 60, .gap_x_px = 0, .gap_y_px = 72};
 
 struct Bins {
   double low = 0.0, width = 1.0;
@@ -61,12 +61,13 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
                                       "# bin_low bin_high bin_centre count fraction tail_count (tail: at or below VaR)\n",
                                       bins.count, NumberText(bins.width));
   std::string summary = fmt::format("# series n mean_pct var_pct cvar_pct alpha excluded label  (VaR and CVaR: lower tail at alpha)\n");
-  std::string body = fmt::format("  set multiplot layout {},1 title {}\n", drawn.size(),
-                                 GnuplotQuote(fmt::format("Per-window improvement, {} (worst {} % shaded)",
-                                                          EqualizerTitle(run.equalizer), alpha_pct)));
+  PanelGrid grid = kPanel;
+  grid.rows = static_cast<int>(drawn.size());
+  std::string body = grid.Start(fmt::format("Per-window improvement, {} (worst {} % shaded)",
+                                            EqualizerTitle(run.equalizer), alpha_pct));
   body += fmt::format("  set xrange [{}:{}]\n  set ylabel \"windows\"\n  set style fill solid 0.7 noborder\n"
-                      "  set key outside right top\n  set grid ytics lc rgb \"#E6E6E6\"\n",
-                      NumberText(bins.low), NumberText(bins.high()));
+                      "{}  set grid ytics lc rgb \"#E6E6E6\"\n",
+                      NumberText(bins.low), NumberText(bins.high()), grid.KeyBesideThePanel());
   std::size_t windows_total = 0;
   for (std::size_t k = 0; k < drawn.size(); ++k) {
     const Series& s = *drawn[k];
@@ -123,8 +124,7 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
                     windows_total, bins.count, bins.width, alpha_pct, NumberText(options.tail_alpha), name),
                 .script = {},
                 .data = {{name + ".dat", histogram}, {name + "_stats.dat", summary}}};
-  return WithScript(std::move(figure), stored, kWidthPx,
-                               kTitleHeightPx + kPanelHeightPx * static_cast<int>(drawn.size()), body);
+  return WithScript(std::move(figure), stored, grid.width_px(), grid.height_px(), body);
 }
 
 }  // namespace eqbench::plots

@@ -15,9 +15,9 @@ namespace eqbench::plots {
 
 namespace {
 
-constexpr int kPanelWidthPx = 560;
-constexpr int kPanelHeightPx = 320;
-constexpr int kTitleHeightPx = 50;
+// Two columns of panels, one per parameter; one key, beside the first row.
+constexpr PanelGrid kPanel{.rows = 1, .columns = 2, .panel_width_px = 420, .panel_height_px = 200,
+                           .left_px = 70, .right_px = 230, .bottom_px = 55, .top_px = 60, .gap_x_px = 80, .gap_y_px = 100};
 constexpr double kSeriesSpread = 0.7;  // of the unit spacing, shared by the series' offsets
 
 }  // namespace
@@ -50,24 +50,22 @@ FigureOrSkip ParamsFigure(const EqualizerRun& run, const StoredRun& stored, cons
   }
   if (windows == 0) return {std::nullopt, {name, "the ok trials scored no window"}};
 
-  const int columns = d > 4 ? 4 : 2;
-  const int rows = static_cast<int>((d + columns - 1) / columns);
-  std::string body = fmt::format("  set multiplot layout {},{} title {}\n", rows, columns,
-                                 GnuplotQuote(fmt::format("Parameters chosen per unit, {} (mean +- SD over windows and seeds)",
-                                                          EqualizerTitle(run.equalizer))));
+  PanelGrid grid = kPanel;
+  grid.rows = static_cast<int>((d + grid.columns - 1) / grid.columns);
+  std::string body = grid.Start(
+      fmt::format("Parameters chosen per unit, {} (mean +- SD over windows and seeds)", EqualizerTitle(run.equalizer)));
   body += fmt::format("  set xrange [{}:{}]\n  set xtics 1\n  set yrange [0:1]\n  set xlabel \"unit\"\n"
-                      "  set ylabel \"normalized value\"\n  set grid ytics lc rgb \"#E6E6E6\"\n"
-                      "  set key outside bottom center horizontal\n",
-                      min_unit - 0.5, max_unit + 0.5);
+                      "  set ylabel \"normalized value\"\n  set grid ytics lc rgb \"#E6E6E6\"\n{}",
+                      min_unit - 0.5, max_unit + 0.5, grid.KeyBesideTheFigure());
   for (std::size_t p = 0; p < d; ++p) {
     const std::size_t mean_column = 4 + 2 * p;
     body += fmt::format("  set title {}\n  plot ", GnuplotQuote(run.param_names[p]));
     for (std::size_t k = 0; k < series_count; ++k) {
       if (k > 0) body += ", \\\n       ";
       body += fmt::format("\"{}.dat\" index {} using 2:{}:(valid({}) ? column({}) : 0) with yerrorbars pt 7 ps 0.8 "
-                          "lc rgb \"{}\" title {}",
+                          "lc rgb \"{}\" {}",
                           name, k, mean_column, mean_column + 1, mean_column + 1, SeriesColour(k),
-                          GnuplotQuote(run.series[k].label));
+                          p == 0 ? "title " + GnuplotQuote(run.series[k].label) : std::string("notitle"));
     }
     body += "\n";
   }
@@ -82,8 +80,7 @@ FigureOrSkip ParamsFigure(const EqualizerRun& run, const StoredRun& stored, cons
                     windows),
                 .script = {},
                 .data = {{name + ".dat", data}}};
-  return WithScript(std::move(figure), stored, kPanelWidthPx * columns,
-                               kTitleHeightPx + kPanelHeightPx * rows, body);
+  return WithScript(std::move(figure), stored, grid.width_px(), grid.height_px(), body);
 }
 
 }  // namespace eqbench::plots

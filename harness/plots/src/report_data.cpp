@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <tuple>
@@ -160,10 +161,28 @@ do for [format in "png svg"] {{
   return {std::move(figure), {}};
 }
 
+std::string PanelGrid::Start(const std::string& title) const {
+  const double w = width_px(), h = height_px();
+  return fmt::format("  set multiplot layout {},{} title {} margins {:.4f},{:.4f},{:.4f},{:.4f} spacing {:.4f},{:.4f}\n",
+                     rows, columns, GnuplotQuote(title), left_px / w, 1.0 - right_px / w, bottom_px / h,
+                     1.0 - top_px / h, gap_x_px / w, gap_y_px / h);
+}
+
+std::string PanelGrid::KeyBesideThePanel() const {
+  return fmt::format("  set key at screen {:.4f}, graph 1 left top Left reverse samplen 2\n",
+                     1.0 - (right_px - 20.0) / width_px());
+}
+
+std::string PanelGrid::KeyBesideTheFigure() const {
+  return fmt::format("  set key at screen {:.4f}, screen {:.4f} left top Left reverse samplen 2\n",
+                     1.0 - (right_px - 20.0) / width_px(), 1.0 - static_cast<double>(top_px) / height_px());
+}
+
 std::string SeriesColour(std::size_t index) {
-  // Okabe-Ito: distinguishable with the common colour-vision deficiencies.
+  // Okabe-Ito (its black swapped for Tol's wine: the distribution figure's tail bars are dark grey),
+  // distinguishable with the common colour-vision deficiencies.
   static constexpr std::array<const char*, 8> kColours = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
-                                                          "#E69F00", "#56B4E9", "#000000", "#F0E442"};
+                                                          "#E69F00", "#56B4E9", "#882255", "#F0E442"};
   return kColours[index % kColours.size()];
 }
 

@@ -103,6 +103,24 @@ std::string NumberText(double value);
 // once per output format, at width x height pixels) inside a header saying what it draws and how
 // to re-run it, and the loop over the PNG and SVG terminals.
 FigureOrSkip WithScript(Figure figure, const StoredRun& stored, int width_px, int height_px, const std::string& body);
+// A figure's grid of panels in pixels: every panel's plot area has the same size and the keys sit in
+// the right margin, so that the axes of all panels line up whatever their keys and labels say.
+struct PanelGrid {
+  int rows = 1, columns = 1;
+  int panel_width_px = 700, panel_height_px = 200;  // one panel's plot area
+  int left_px = 80, right_px = 230, bottom_px = 60, top_px = 50;
+  int gap_x_px = 80, gap_y_px = 60;
+
+  int width_px() const { return left_px + columns * panel_width_px + (columns - 1) * gap_x_px + right_px; }
+  int height_px() const { return bottom_px + rows * panel_height_px + (rows - 1) * gap_y_px + top_px; }
+  // `set multiplot layout ... margins ... spacing ...` with the figure's title.
+  std::string Start(const std::string& title) const;
+  // `set key ...`: the key in the right margin, level with the top of the current panel (`graph`)
+  // or of the figure's panels (`screen`).
+  std::string KeyBesideThePanel() const;
+  std::string KeyBesideTheFigure() const;
+};
+
 // The colours of the series, in order (cycled).
 std::string SeriesColour(std::size_t index);
 // The experiment's name for an equalizer in titles ("DFE-4", "CTLE+DFE-4").
