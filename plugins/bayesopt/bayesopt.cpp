@@ -7,7 +7,8 @@
 //   2. Then, one evaluation per iteration until max_evaluations (the design included) or the budget:
 //      a. fit the GP's hyperparameters (gaussian_process.hpp: Matérn-5/2 ARD kernel with a noise
 //         term, on standardized values) by maximizing the log marginal likelihood with Ceres'
-//         L-BFGS, from the previous fit and hyperparameter_starts random starts in the box below,
+//         L-BFGS, from the previous fit, a fixed guess and hyperparameter_starts random starts in
+//         the box below (the previous fit alone can carry a poor local optimum of the likelihood on),
 //         whenever the observations have grown by refit_growth since the last fit (in between, the
 //         GP takes the new points at the last fit's hyperparameters; a fit costs O(n³) per
 //         likelihood evaluation, so the geometric schedule keeps their total a few times the last);
@@ -49,7 +50,7 @@ sdk::OptionsSchema BayesianOptimizationSchema() {
       sdk::IntOption("ei_candidates", 256, 1, 1'000'000, "uniform random points scored by EI to choose the starts of its maximization"),
       sdk::IntOption("ei_starts", 4, 1, 1000, "L-BFGS maximizations of EI (NLopt LD_LBFGS), from the best-scored candidates"),
       sdk::IntOption("ei_evaluations", 25, 1, 100000, "EI evaluations per L-BFGS maximization"),
-      sdk::IntOption("hyperparameter_starts", 2, 0, 1000, "random starts of the likelihood maximization, besides the previous fit"),
+      sdk::IntOption("hyperparameter_starts", 2, 0, 1000, "random starts of the likelihood maximization, besides the previous fit and the fixed guess"),
       sdk::IntOption("hyperparameter_iterations", 50, 1, 100000, "L-BFGS iterations (Ceres) per start of the likelihood maximization"),
       sdk::DoubleOption("refit_growth", 1.25, 1.0, {}, "refit the hyperparameters when the observations have grown by this factor (1: every evaluation)"),
   };
@@ -65,9 +66,10 @@ constexpr double kMinSignalVariance = 0.05;
 constexpr double kMaxSignalVariance = 20.0;
 constexpr double kMinNoiseVariance = 1e-6;
 constexpr double kMaxNoiseVariance = 1.0;
-// The first fit's first start: a length-scale of a fifth of the range, the observed variance, little noise.
-constexpr double kFirstLengthScale = 0.2;
-constexpr double kFirstNoiseVariance = 1e-3;
+// The fixed guess every fit also starts from (and the GP's hyperparameters before the first fit):
+// a length-scale of a fifth of the range, the observed variance, little noise.
+constexpr double kGuessLengthScale = 0.2;
+constexpr double kGuessNoiseVariance = 1e-3;
 
 class BayesianOptimization final : public sdk::Optimizer {
  public:
@@ -98,7 +100,7 @@ class BayesianOptimization final : public sdk::Optimizer {
 
     // 2. One point per iteration, where the expected improvement is largest.
     const bayesopt::HyperparameterFitOptions fit_options = FitOptions(dim);
-    Eigen::VectorXd theta = FirstTheta(dim);
+    Eigen::VectorXd theta = GuessTheta(dim);
     double fitted_at = 0.0;  // observations at the last fit; 0: never fitted
     int fits = 0;
     while (spent < total && !objective.budget_spent()) {
@@ -108,7 +110,7 @@ class BayesianOptimization final : public sdk::Optimizer {
       } else {
         const Eigen::VectorXd values_for_model = observed.ValuesForModel();
         if (fitted_at == 0.0 || static_cast<double>(observed.size()) >= refit_growth_ * fitted_at) {
-          theta = FitHyperparameters(observed.points(), values_for_model, theta, fit_options, task.rng);
+          theta = FitHyperparameters(observed.points(), values_for_model, fits > 0 ? &theta : nullptr, fit_options, task.rng);
           fitted_at = static_cast<double>(observed.size());
           ++fits;
         }
@@ -176,23 +178,28 @@ class BayesianOptimization final : public sdk::Optimizer {
     return options;
   }
 
-  static Eigen::VectorXd FirstTheta(Eigen::Index dim) {
-    Eigen::VectorXd theta = Eigen::VectorXd::Constant(dim + 2, std::log(kFirstLengthScale));
+  static Eigen::VectorXd GuessTheta(Eigen::Index dim) {
+    Eigen::VectorXd theta = Eigen::VectorXd::Constant(dim + 2, std::log(kGuessLengthScale));
     theta[bayesopt::SignalIndex(dim)] = 0.0;
-    theta[bayesopt::NoiseIndex(dim)] = std::log(kFirstNoiseVariance);
+    theta[bayesopt::NoiseIndex(dim)] = std::log(kGuessNoiseVariance);
     return theta;
   }
 
-  // The best fit from the previous hyperparameters and random starts uniform in the box (log space).
-  Eigen::VectorXd FitHyperparameters(const Eigen::MatrixXd& points, const Eigen::VectorXd& values, const Eigen::VectorXd& previous,
+  // The best fit from the previous fit (when there is one), the fixed guess and random starts
+  // uniform in the box (log space); the previous fit, or the guess, when no start could be evaluated.
+  Eigen::VectorXd FitHyperparameters(const Eigen::MatrixXd& points, const Eigen::VectorXd& values, const Eigen::VectorXd* previous,
                                      const bayesopt::HyperparameterFitOptions& options, sdk::Rng& rng) const {
-    Eigen::MatrixXd starts(previous.size(), 1 + hyperparameter_starts_);
-    starts.col(0) = previous;
-    for (Eigen::Index s = 1; s < starts.cols(); ++s)
+    const Eigen::Index dim = points.rows();
+    const Eigen::Index fixed = previous ? 2 : 1;
+    Eigen::MatrixXd starts(dim + 2, fixed + hyperparameter_starts_);
+    starts.col(0) = GuessTheta(dim);
+    if (previous) starts.col(1) = *previous;
+    for (Eigen::Index s = fixed; s < starts.cols(); ++s)
       for (Eigen::Index j = 0; j < starts.rows(); ++j) starts(j, s) = rng.Uniform(options.lower[j], options.upper[j]);
     const bayesopt::HyperparameterFit fit =
         bayesopt::FitHyperparameters(points, bayesopt::Standardize(values).values, starts, options);
-    return fit.found ? fit.theta : previous;
+    if (fit.found) return fit.theta;
+    return previous ? *previous : GuessTheta(dim);
   }
 
   // What the NLopt callback shares: the GP, and the best point any EI evaluation has seen (NLopt's

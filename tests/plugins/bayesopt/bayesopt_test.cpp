@@ -49,9 +49,9 @@ TEST(Bayesopt, SpendsExactlyTheBudgetWhenItIsShort) {
   EXPECT_EQ(tiny.result.status, sdk::Status::kBudgetSpent);
   EXPECT_EQ(tiny.batch_sizes, std::vector<std::size_t>{5});
   // max_evaluations 0 spends the whole budget.
-  const SearchRun whole = RunSearch("bayesopt", {{"max_evaluations", std::int64_t{0}}}, OffCentreOptimum(2), 230, 3);
+  const SearchRun whole = RunSearch("bayesopt", {{"max_evaluations", std::int64_t{0}}}, OffCentreOptimum(2), 210, 3);
   EXPECT_EQ(whole.result.status, sdk::Status::kBudgetSpent);
-  EXPECT_EQ(whole.result.evaluations, 230u);
+  EXPECT_EQ(whole.result.evaluations, 210u);
 }
 
 TEST(Bayesopt, SameSeedSameRun) {
