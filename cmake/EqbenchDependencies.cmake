@@ -14,6 +14,8 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Cairo REQUIRED)            # cmake/FindCairo.cmake: eye pictures and plots as PNG
+# gnuplot (Debian gnuplot-nox) is run, not linked: eqbench report looks for it on PATH when it draws
+# the figures and says which it skipped when it is missing, so the build does not require it.
 find_package(NLopt REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(pagmo REQUIRED)
