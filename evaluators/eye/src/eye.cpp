@@ -175,7 +175,7 @@ struct Avx512 {
   using Doubles = double __attribute__((vector_size(64)));
   static constexpr std::size_t kLanes = 16;
   static constexpr std::size_t kDoubleLanes = 8;
-  static constexpr int kPointsPerPass = 8;  // 16 accumulators and 8 fractions of 32 registers
+  static constexpr int kPointsPerPass = 10;  // 20 accumulators in registers (the default 10 points per segment in one pass)
   // As FoldWithSelects, in three instructions: a compare and a masked min and max (which, like
   // the selects, keep the old extreme when `value` is NaN or equal).
   [[gnu::target("avx512f")]] static void Fold(const Floats& value, const Floats& threshold, Floats& upper,
