@@ -60,12 +60,12 @@ EyeDataset FindEyeDataset(const ReportPlotOptions& options, const std::vector<st
   }
   const std::string recorded = ProvenanceValue(sessions, "dataset");
   if (recorded.empty())
-    return {std::nullopt, fmt::format("{}: the provenance names no dataset folder; pass the dataset to draw the eyes",
+    return {std::nullopt, fmt::format("{}: the provenance names no dataset folder, and the eye figures need the one the run used",
                                       store_path.string())};
   try {
     return checked(Dataset::Load(recorded));
   } catch (const InputError& error) {
-    return {std::nullopt, fmt::format("{} (pass the dataset folder to draw the eyes)", error.what())};
+    return {std::nullopt, fmt::format("{} (the eye figures need the dataset the run used)", error.what())};
   }
 }
 

@@ -490,7 +490,7 @@ TEST_F(ReportPlotsTest, AGoneDatasetSkipsOnlyTheEyes) {
   ASSERT_EQ(plots.skipped.size(), 4u);
   EXPECT_EQ(plots.skipped[0].name, "eye_dfe4");
   EXPECT_NE(plots.skipped[0].reason.find("gone"), std::string::npos) << plots.skipped[0].reason;
-  EXPECT_NE(plots.skipped[0].reason.find("pass the dataset folder"), std::string::npos);
+  EXPECT_NE(plots.skipped[0].reason.find("the eye figures need the dataset the run used"), std::string::npos);
   EXPECT_FALSE(fs::exists(*root_ / "moved" / "plots" / "eye_dfe4.gp"));
   EXPECT_TRUE(fs::exists(*root_ / "moved" / "plots" / "distribution_dfe4.dat"));
 
