@@ -19,6 +19,7 @@
 #include <functional>
 #include <immintrin.h>
 #include <limits>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -590,7 +591,7 @@ void EyeAnalyzer::BuildFoldPlan(std::size_t window_samples) {
 
   const std::size_t n_slots = plan.points_per_segment * plan.padded_segments;
   plan.slot_fraction.assign(n_slots, std::numeric_limits<float>::quiet_NaN());
-  plan.slot_column.assign(n_slots, 0);  // slots without a point stay at ±inf: any column will do
+  std::vector<std::int32_t> slot_column(n_slots, -1);  // -1: the slot has no point
   for (std::size_t s = 0; s < plan.segments_per_row; ++s) {
     const Int128 segment_start = Int128(s) * dt;
     const Int128 first_point = CeilDiv(segment_start, r);
@@ -600,8 +601,19 @@ void EyeAnalyzer::BuildFoldPlan(std::size_t window_samples) {
       const std::size_t slot = k * plan.padded_segments + s;
       plan.slot_fraction[slot] =
           static_cast<float>(static_cast<double>(t - segment_start) / static_cast<double>(dt));
-      plan.slot_column[slot] = ColumnOf(t, ticks_, n_columns_);
+      slot_column[slot] = ColumnOf(t, ticks_, n_columns_);
     }
+  }
+  // The slots of each column, in increasing slot order (a counting sort), for the merge.
+  plan.column_first_slot.assign(n_columns_ + 1, 0);
+  for (const std::int32_t column : slot_column) {
+    if (column >= 0) ++plan.column_first_slot[column + 1];
+  }
+  std::partial_sum(plan.column_first_slot.begin(), plan.column_first_slot.end(), plan.column_first_slot.begin());
+  plan.slots_by_column.resize(plan.column_first_slot.back());
+  std::vector<std::int32_t> next = plan.column_first_slot;
+  for (std::size_t slot = 0; slot < n_slots; ++slot) {
+    if (slot_column[slot] >= 0) plan.slots_by_column[next[slot_column[slot]]++] = static_cast<std::int32_t>(slot);
   }
   const Int128 last_sample_time = Int128(segments) * dt;
   plan.last_sample_column.reset();
@@ -633,12 +645,17 @@ void EyeAnalyzer::FoldWindow(std::span<const float> window_v, float threshold_v)
     fold(fold_tail_.data(), plan.copied_rows);
   }
 
-  std::fill(upper_.begin(), upper_.end(), kInf);
-  std::fill(lower_.begin(), lower_.end(), -kInf);
-  for (std::size_t slot = 0; slot < plan.slot_column.size(); ++slot) {
-    const std::int32_t column = plan.slot_column[slot];
-    upper_[column] = std::min(upper_[column], slot_upper_[slot]);
-    lower_[column] = std::max(lower_[column], slot_lower_[slot]);
+  // Each column's extremes over its slots, in slot order (which keeps the first of equal values,
+  // as a merge slot by slot would).
+  for (int column = 0; column < n_columns_; ++column) {
+    float upper = kInf, lower = -kInf;
+    for (std::int32_t i = plan.column_first_slot[column]; i < plan.column_first_slot[column + 1]; ++i) {
+      const std::int32_t slot = plan.slots_by_column[i];
+      upper = std::min(upper, slot_upper_[slot]);
+      lower = std::max(lower, slot_lower_[slot]);
+    }
+    upper_[column] = upper;
+    lower_[column] = lower;
   }
   // The grid point on the last sample (if any) belongs to no segment.
   if (plan.last_sample_column) {

@@ -90,7 +90,8 @@ class EyeAnalyzer {
     std::size_t direct_rows = 0;         // rows folded in place
     std::size_t copied_rows = 0;         // rows folded from the padded copy of the window's end
     std::vector<float> slot_fraction;    // K x padded S; NaN where the segment has no k-th point
-    std::vector<std::int32_t> slot_column;           // K x padded S; column of the slot's points
+    std::vector<std::int32_t> slots_by_column;       // the slots with a point, column by column
+    std::vector<std::int32_t> column_first_slot;     // N + 1: column j's are [first[j], first[j+1])
     std::optional<std::int32_t> last_sample_column;  // column of the grid point on v[n-1], if any
   };
 
