@@ -1,6 +1,7 @@
 # The eqbench command line (build/bin/eqbench).
 add_executable(eqbench
   main.cpp
+  bench_command.cpp
   data_commands.cpp
   eye_commands.cpp
   list_command.cpp

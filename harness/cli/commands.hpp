@@ -14,6 +14,7 @@ void AddStatsCommands(CLI::App& app);  // stats paired
 void AddRunCommands(CLI::App& app);   // run, status, merge (and the internal worker)
 void AddReportCommand(CLI::App& app);  // report: tables and figures of stored runs
 void AddLatentCommands(CLI::App& app);  // encoder train, latent
+void AddBenchCommand(CLI::App& app);    // bench: timing studies (docs/timing.md)
 
 // Thrown by a command that has said what happened and must end with a status other than 0 or 2
 // (an interrupted run: 128 + the signal; a worker that could not run its trial).

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   eqbench::cli::AddLatentCommands(app);
   eqbench::cli::AddStatsCommands(app);
   eqbench::cli::AddReportCommand(app);
+  eqbench::cli::AddBenchCommand(app);
   // CLI11 would only say "A subcommand is required" for a mistyped command: name it.
   if (argc > 1 && argv[1][0] != '-') {
     std::string known;
