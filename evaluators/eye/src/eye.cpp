@@ -239,11 +239,20 @@ template <typename Vector>
 [[gnu::always_inline]] inline Vector Max(const Vector& a, const Vector& b) {
   return a > b ? a : b;
 }
-template <typename Vector>
+// v with its lanes rotated by kShift: lane i holds lane (i + kShift) mod lanes.
+template <std::size_t kShift, typename Vector, std::size_t... kLane>
+[[gnu::always_inline]] inline Vector Rotated(const Vector& v, std::index_sequence<kLane...> /*lanes*/) {
+  return __builtin_shufflevector(v, v, ((kLane + kShift) % sizeof...(kLane))...);
+}
+// The largest lane, by halving: log2(lanes) rotations and maxima.
+template <typename Vector, std::size_t kShift = sizeof(Vector) / sizeof(double) / 2>
 [[gnu::always_inline]] inline double MaxOfLanes(const Vector& v) {
-  double max = v[0];
-  for (std::size_t lane = 1; lane < sizeof v / sizeof v[0]; ++lane) max = v[lane] > max ? v[lane] : max;
-  return max;
+  if constexpr (kShift == 0) {
+    return v[0];
+  } else {
+    constexpr std::size_t kLanes = sizeof(Vector) / sizeof(double);
+    return MaxOfLanes<Vector, kShift / 2>(Max(Rotated<kShift>(v, std::make_index_sequence<kLanes>()), v));
+  }
 }
 
 struct SampleSummary {
@@ -453,13 +462,14 @@ template <typename Simd>
   BestStart best;
   for (int first = 0; first < n; first += kLanes) {
     const Doubles upper_before = Load<Doubles>(upper + first + n - 1), lower_before = Load<Doubles>(lower + first + n - 1);
-    Doubles min_upper = inf, max_lower = -inf, lane_best = -inf;
+    Doubles min_upper = inf, max_lower = -inf, lane_best = -inf, run_length = Doubles{};
     for (int length = 1; length < n; ++length) {
       const Doubles u = Load<Doubles>(upper + first + length - 1), l = Load<Doubles>(lower + first + length - 1);
       min_upper = Min(u, min_upper);
       max_lower = Max(l, max_lower);
+      run_length += 1.0;  // = length, exactly
       const Doubles opening = min_upper - max_lower;
-      lane_best = Max(static_cast<double>(length) * opening, lane_best);
+      lane_best = Max(run_length * opening, lane_best);
       if ((length - 1) % kLengthsPerCheck == 0) {
         // A lane can still win where both of these are positive (differences of finite values
         // are positive exactly when the first is larger). Written as min and max, which every
