@@ -55,7 +55,7 @@ EyeDataset FindEyeDataset(const ReportPlotOptions& options, const std::vector<st
   };
   if (!options.dataset.empty()) {
     EyeDataset found = checked(Dataset::Load(options.dataset));
-    if (!found.dataset) throw InputError("--dataset", found.missing);
+    if (!found.dataset) throw InputError("", found.missing);  // the message names the folder
     return found;
   }
   const std::string recorded = ProvenanceValue(sessions, "dataset");
