@@ -727,11 +727,13 @@ EyeResult EyeAnalyzer::Analyze(std::span<const float> window_v) {
 
   // Eye width: the longest circular run of columns around the centre that stays open at y_c.
   const auto open_at_center = [&](int j) { return lower_[j] < center_v && center_v < upper_[j]; };
+  const auto next = [n](int j) { return j + 1 == n ? 0 : j + 1; };  // circular neighbours
+  const auto previous = [n](int j) { return j == 0 ? n - 1 : j - 1; };
   int open_columns = 0;
   if (open_at_center(center)) {
     open_columns = 1;
-    for (int j = (center + 1) % n; open_columns < n && open_at_center(j); j = (j + 1) % n) ++open_columns;
-    for (int j = (center + n - 1) % n; open_columns < n && open_at_center(j); j = (j + n - 1) % n) ++open_columns;
+    for (int j = next(center); open_columns < n && open_at_center(j); j = next(j)) ++open_columns;
+    for (int j = previous(center); open_columns < n && open_at_center(j); j = previous(j)) ++open_columns;
   }
   result.eye_width_ps = open_columns * column_width_ps;
 
@@ -740,8 +742,7 @@ EyeResult EyeAnalyzer::Analyze(std::span<const float> window_v) {
   const int first_mask_column = ((center - (mask_columns_ - 1) / 2) % n + n) % n;
   bool mask_clear = result.window_area_mv_ps > 0.0;
   double margin_v = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < mask_columns_; ++i) {
-    const int j = (first_mask_column + i) % n;
+  for (int i = 0, j = first_mask_column; i < mask_columns_; ++i, j = next(j)) {
     mask_clear = mask_clear && lower_[j] <= center_v - options_.mask_half_height_v &&
                  upper_[j] >= center_v + options_.mask_half_height_v;
     margin_v = std::min({margin_v, upper_[j] - center_v, center_v - lower_[j]});
