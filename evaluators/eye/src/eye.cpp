@@ -708,9 +708,10 @@ EyeResult EyeAnalyzer::Analyze(std::span<const float> window_v) {
     if (lower_[j] == -kInf) lower_[j] = summary.min;
   }
 
-  for (std::size_t j = 0, column = 0; j < run_upper_.size(); ++j, column = column + 1 == upper_.size() ? 0 : column + 1) {
-    run_upper_[j] = upper_[column];
-    run_lower_[j] = lower_[column];
+  for (std::size_t copy = 0; copy < run_upper_.size(); copy += upper_.size()) {
+    const auto count = static_cast<std::ptrdiff_t>(std::min(upper_.size(), run_upper_.size() - copy));
+    std::copy(upper_.begin(), upper_.begin() + count, run_upper_.begin() + static_cast<std::ptrdiff_t>(copy));
+    std::copy(lower_.begin(), lower_.begin() + count, run_lower_.begin() + static_cast<std::ptrdiff_t>(copy));
   }
   const Run run = FindMaximalRun(run_upper_, run_lower_, n_columns_);
   const double column_width_ps = options_.ui_ps / n_columns_;
