@@ -327,9 +327,9 @@ nlohmann::json Bench(const BenchArguments& args) {
   if (proxy_us) {
     const double ratio = *eye_us / *proxy_us;
     comparison["ours"] = {{"eye_us", *eye_us}, {"proxy_us", *proxy_us}, {"eye_over_proxy", ratio}};
-    fmt::print(text, "  {:<44} {:>12} {:>12}\n", "eye / proxy", fmt::format("{:.2f}x", ratio), "51x");
-    fmt::print(text, "  on this CPU the latent proxy is {} the true eye ({:.2f}x)\n",
-               ratio >= 1 ? "faster than" : "slower than", ratio >= 1 ? ratio : 1 / ratio);
+    fmt::print(text, "  {:<44} {:>12} {:>12}\n", "eye / proxy", fmt::format("{:.3g}x", ratio), "51x");
+    fmt::print(text, "  on this CPU the latent proxy is {:.3g}x {} than the true eye\n", ratio >= 1 ? ratio : 1 / ratio,
+               ratio >= 1 ? "faster" : "slower");
   }
   out["comparison"] = comparison;
 

@@ -4,3 +4,6 @@ add_dependencies(harness_tests eqbench)
 # eqbench stats paired against the reference vectors (the library itself: tests/harness/stats).
 eqbench_add_test(stats_command_tests SOURCES stats_command_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(stats_command_tests eqbench)
+# eqbench bench: its JSON keys and errors (docs/timing.md).
+eqbench_add_test(bench_command_tests SOURCES bench_command_test.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(bench_command_tests eqbench random_plugin)
