@@ -3,19 +3,19 @@
 //                             chose for that window (hit density, maximal window, mask);
 //   distribution_<equalizer>  per-window improvements per method (histogram), the worst-alpha tail
 //                             shaded, lines at the mean and at the CVaR;
-//   convergence_<equalizer>   the stored curves (training curves of learning methods, best-so-far
-//                             against evaluations of search methods where recorded), mean over
-//                             seeds with a min-max band;
+//   convergence_<equalizer>   the stored curves (training curves of learning methods, and the
+//                             best-so-far improvement against evaluations that every trial of the
+//                             eye objective records), mean over seeds with a min-max band;
 //   params_<equalizer>        the normalized parameters each method chose, per unit (mean +- SD).
 // Every figure's script (NAME.gp) and data files (NAME*.dat) stay beside it, so that a reader can
 // edit them and run `gnuplot NAME.gp` in that folder. Data files are byte-identical for the same
 // store. docs/reports.md ("Plots") describes every figure.
 //
-// Contract with `eqbench report` (harness/report): it calls WriteReportPlots once, with the run's
-// store and out_dir = DIR/plots (any folder works). The call writes out_dir/index.md itself (every
-// plot drawn, then what was skipped and why) and also returns that Markdown section in
-// ReportPlots::markdown with its links relative to out_dir's PARENT, so that a report index in the
-// parent folder (DIR/index.md) can paste it as it is. A missing or failing gnuplot does not throw:
+// Contract with `eqbench report` (harness/cli/report_command.cpp): it calls WriteReportPlots once
+// per run, with the run's store and out_dir = OUT/<experiment>-plots (any folder works). The call
+// writes out_dir/index.md itself (every plot drawn, then what was skipped and why) and also returns
+// that Markdown section in ReportPlots::markdown with its links relative to out_dir's PARENT, so
+// that the report's index in the parent folder (OUT/index.md) can paste it as it is. A missing or failing gnuplot does not throw:
 // the scripts and data are written, no PNG or SVG of that figure is left behind (not even a partial
 // one), and the figure is listed in `skipped` with the reason (gnuplot's last stderr line).
 #pragma once
@@ -44,7 +44,6 @@ struct ReportPlotOptions {
   std::optional<std::pair<int, std::int64_t>> eye_window;
   double tail_alpha = 0.1;     // the shaded tail of the distribution figure (the tables' Worst-10%)
   int histogram_bins = 30;     // bins of the distribution figure, over the range of all its methods
-  int png_width_px = 1200;     // width of one figure; heights follow from the panel count
 
   // True when every field is usable; otherwise false with a one-line reason naming the field.
   bool IsValid(std::string* error) const;
