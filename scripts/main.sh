@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job: build, generate the default DDR5-6400 dataset, summarize it, write the eye
-# report (JSON + PNG) of one raw and one equalized window, and run the smoke experiment (every
-# search plugin on a small generated dataset; a second main job resumes it) under results/.
+# report (JSON + PNG) of one raw and one equalized window, run the smoke experiment (every
+# search plugin on a small generated dataset), then the quick profile of the paper's Tables I and
+# II with every method whose plugin is installed, and write their tables and figures to
+# results/quick/tables/. A second main job resumes every run where it stopped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
@@ -14,4 +16,11 @@ fi
 "$EQBENCH" eye-report "$DATA" --unit 7 --offset 0 --eq dfe4 --levels 5 --out results/eye-report
 "$EQBENCH" run harness/experiments/smoke.toml --out results/smoke --jobs "${EQBENCH_JOBS:-2}"
 "$EQBENCH" status results/smoke
-echo "main job done: see results/eye-report/eye_report.png, results/eye-report/eye_report.json and results/smoke/results.db"
+# Tables I and II, quick profile: rows whose plugin is not installed are listed and skipped.
+for table in table1_dfe table2_ctle_dfe; do
+  out="results/quick/${table}"
+  "$EQBENCH" run "harness/experiments/${table}.toml" --profile quick --out "$out" --dry-run | grep '^missing plugin' || true
+  "$EQBENCH" run "harness/experiments/${table}.toml" --profile quick --out "$out" --jobs "${EQBENCH_JOBS:-2}"
+done
+"$EQBENCH" report results/quick/table1_dfe results/quick/table2_ctle_dfe --out results/quick/tables
+echo "main job done: see results/quick/tables/index.md (Tables I and II, quick profile), results/eye-report/ and results/smoke/results.db"
