@@ -42,7 +42,7 @@ void BM_BayesoptOptimize(benchmark::State& state) {
   for (auto _ : state) {
     Quadratic objective(dim, 200);
     eqbench::sdk::Rng rng(seed++);
-    eqbench::sdk::Task task{.window_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective, .rng = rng};
+    eqbench::sdk::Task task{.window_v = {}, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective, .rng = rng};
     const eqbench::sdk::OptimizeResult result = optimizer.Optimize(task);
     if (result.status == eqbench::sdk::Status::kFailed) state.SkipWithError(result.message.c_str());
     evaluations = result.evaluations;

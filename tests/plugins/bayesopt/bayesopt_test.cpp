@@ -91,7 +91,7 @@ TEST(Bayesopt, ValuesThatAreNotFiniteCountAsTheWorst) {
   plugin_host::HostedOptimizer optimizer = host.Create("bayesopt", {});
   PartlyUndefined objective(40);
   sdk::Rng rng(4);
-  sdk::Task task{.window_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective, .rng = rng};
+  sdk::Task task{.window_v = {}, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective, .rng = rng};
   const sdk::OptimizeResult result = optimizer.Optimize(task);
   ASSERT_EQ(result.status, sdk::Status::kBudgetSpent) << result.message;
   ASSERT_EQ(result.params.size(), 3u);
