@@ -420,10 +420,9 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
     EXPECT_EQ(table.repetitions.size(), 5u);  // the paper's scale: 8 units x 300,000 windows, 5 seeds
     EXPECT_EQ(table.dataset.units, 8);
     EXPECT_EQ(table.windows.Offsets(table.dataset.samples_per_unit).size(), 300000u);
-    ASSERT_EQ(table.splits.size(), 2u);
+    ASSERT_EQ(table.splits.size(), 1u);  // fit on 1-6, score all eight: 7-8 held out, 1-6 in-sample
     EXPECT_EQ(table.splits[0].train_units, (std::vector<int>{1, 2, 3, 4, 5, 6}));
-    EXPECT_EQ(table.splits[0].test_units, (std::vector<int>{7, 8}));
-    EXPECT_EQ(table.splits[1].test_units, table.splits[1].train_units);  // in-sample: scored on 1-6
+    EXPECT_EQ(table.splits[0].test_units, (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8}));
     // Quick and full run the same methods but never share a trial.
     ASSERT_EQ(quick.Rows().size(), table.Rows().size());
     EXPECT_NE(BuildRunMatrix(quick)[0].run_id, BuildRunMatrix(table)[0].run_id);
