@@ -7,5 +7,5 @@ add_library(eqbench_experiments STATIC
 target_include_directories(eqbench_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_experiments
   PUBLIC eqbench_datasets eqbench_sdk nlohmann_json::nlohmann_json
-  PRIVATE eqbench_equalizers tomlplusplus::tomlplusplus fmt::fmt)
+  PRIVATE eqbench_equalizers eqbench_latent_core tomlplusplus::tomlplusplus fmt::fmt)
 add_library(eqbench::experiments ALIAS eqbench_experiments)

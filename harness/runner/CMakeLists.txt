@@ -2,6 +2,8 @@
 add_library(eqbench_runner STATIC
   src/eye_objective.cpp
   src/training_set.cpp
+  src/latent_objective.cpp
+  src/window_objectives.cpp
   src/window_model.cpp
   src/trial.cpp
   src/trial_json.cpp
@@ -14,7 +16,7 @@ add_library(eqbench_runner STATIC
 target_include_directories(eqbench_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_runner
   PUBLIC eqbench_datasets eqbench_eye eqbench_equalizers eqbench_sdk eqbench_plugin_host eqbench_store
-         eqbench_experiments nlohmann_json::nlohmann_json
+         eqbench_experiments eqbench_latent nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt)
 add_library(eqbench::runner ALIAS eqbench_runner)
 # The provenance's git revision is read from this source tree when a run starts ("-dirty" with

@@ -1,6 +1,7 @@
 #include "eqbench/latent/encoder_config.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -55,6 +56,16 @@ bool EncoderConfig::IsValid(std::string* error) const {
   if (mmd_reference < 2) return fail("mmd_reference: at least 2 latents");
   if (threads < 1) return fail(fmt::format("threads: {}, at least 1", threads));
   return true;
+}
+
+std::size_t WindowCount(std::span<const float> windows, std::size_t input_length) {
+  if (windows.empty() || windows.size() % input_length != 0)
+    throw std::invalid_argument(fmt::format("the latent model takes windows of {} samples, got {} samples", input_length,
+                                            windows.size()));
+  for (std::size_t i = 0; i < windows.size(); ++i)
+    if (!std::isfinite(windows[i]))
+      throw std::invalid_argument(fmt::format("window {}, sample {} is not finite", i / input_length, i % input_length));
+  return windows.size() / input_length;
 }
 
 }  // namespace eqbench::latent

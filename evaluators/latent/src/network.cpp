@@ -1,5 +1,8 @@
-// Inference with a trained latent model: the model file, deterministic and MC-dropout encodings.
+// Inference with a trained latent model (LibTorch): the model file, deterministic and MC-dropout
+// encodings, and the table of functions libeqbench_latent_torch.so exports (backend.hpp).
 #include "network.hpp"
+
+#include "backend.hpp"
 
 #include <cmath>
 #include <mutex>
@@ -32,7 +35,7 @@ FrozenLinear Layer(std::vector<torch::Tensor>& tensors, std::size_t& next) {
 
 }  // namespace
 
-void SetTorchThreads(int threads) {
+void SetThreads(int threads) {
   torch::set_num_threads(threads);
   static std::once_flag interop;
   std::call_once(interop, [] {
@@ -96,12 +99,11 @@ std::vector<float> ToVector(const torch::Tensor& t) {
   return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
 }
 
-LatentModel::LatentModel(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
-LatentModel::~LatentModel() = default;
+namespace {
 
-const ModelHeader& LatentModel::header() const { return impl_->header; }
+const ModelHeader& Header(const LatentModel::Impl& model) { return model.header; }
 
-LatentModel LatentModel::Load(const std::filesystem::path& file, const ModelExpectations& expected) {
+std::shared_ptr<const LatentModel::Impl> Load(const std::filesystem::path& file, const ModelExpectations& expected) {
   const std::string where = file.string();
   ModelHeader header = ReadModelHeader(file, expected);
   const std::vector<TensorEntry> architecture = ArchitectureTensors(header.config);
@@ -122,44 +124,29 @@ LatentModel LatentModel::Load(const std::filesystem::path& file, const ModelExpe
     tensors.push_back(torch::from_blob(const_cast<float*>(payload.data() + offset), entry.shape, torch::kFloat32).clone());
     offset += entry.elements();
   }
-  return LatentModel(std::make_shared<const Impl>(std::move(header), std::move(tensors)));
+  return std::make_shared<const LatentModel::Impl>(std::move(header), std::move(tensors));
 }
 
-void LatentModel::Save(const std::filesystem::path& file) const {
-  ModelHeader header = impl_->header;
+void Save(const LatentModel::Impl& model, const std::filesystem::path& file) {
+  ModelHeader header = model.header;
   header.tensors = ArchitectureTensors(header.config);
   std::vector<float> payload;
-  for (const torch::Tensor& t : impl_->Tensors()) {
+  for (const torch::Tensor& t : model.Tensors()) {
     const std::vector<float> values = ToVector(t);
     payload.insert(payload.end(), values.begin(), values.end());
   }
   WriteModelFile(file, std::move(header), payload);
 }
 
-std::size_t LatentModel::CheckWindows(std::span<const float> windows) const {
-  const std::size_t n = input_length();
-  if (windows.empty() || windows.size() % n != 0)
-    throw std::invalid_argument(fmt::format("the latent model takes windows of {} samples, got {} samples", n,
-                                            windows.size()));
-  for (std::size_t i = 0; i < windows.size(); ++i)
-    if (!std::isfinite(windows[i]))
-      throw std::invalid_argument(fmt::format("window {}, sample {} is not finite", i / n, i % n));
-  return windows.size() / n;
-}
+}  // namespace
 
-std::vector<float> LatentModel::Encode(std::span<const float> windows) const {
-  std::vector<float> mean;
-  EncodeGaussian(windows, &mean, nullptr);
-  return mean;
-}
-
-void LatentModel::EncodeGaussian(std::span<const float> windows, std::vector<float>* mean,
-                                 std::vector<float>* log_variance) const {
-  const std::size_t count = CheckWindows(windows);
+void EncodeGaussian(const LatentModel::Impl& m, std::span<const float> windows, std::vector<float>* mean,
+                    std::vector<float>* log_variance) {
+  const std::size_t n = m.header.config.input_length;
+  const std::size_t count = WindowCount(windows, n);
   torch::NoGradGuard no_grad;
-  const Impl& m = *impl_;
-  const torch::Tensor x = WindowsTensor(windows, input_length());
-  const auto l = I64(latent_dim());
+  const torch::Tensor x = WindowsTensor(windows, n);
+  const auto l = I64(m.header.config.latent_dim);
   std::vector<torch::Tensor> means, log_variances;
   for (std::int64_t start = 0; start < I64(count); start += kWindowsPerChunk) {
     const torch::Tensor out = m.EncoderOutput(m.FirstLayer(m.Normalize(x.index({Slice(start, start + kWindowsPerChunk)}))));
@@ -170,21 +157,23 @@ void LatentModel::EncodeGaussian(std::span<const float> windows, std::vector<flo
   if (log_variance) *log_variance = log_variances.empty() ? std::vector<float>() : ToVector(torch::cat(log_variances));
 }
 
-std::vector<float> LatentModel::PredictValidity(std::span<const float> latents) const {
-  const std::size_t l = latent_dim();
+namespace {
+
+std::vector<float> PredictValidity(const LatentModel::Impl& m, std::span<const float> latents) {
+  const std::size_t l = m.header.config.latent_dim;
   if (latents.empty() || latents.size() % l != 0)
     throw std::invalid_argument(fmt::format("PredictValidity: {} values are not latents of dimension {}", latents.size(), l));
   torch::NoGradGuard no_grad;
   const torch::Tensor z = WindowsTensor(latents, l);
-  return ToVector(torch::sigmoid(impl_->ClassifierLogits(z)).reshape({-1}));
+  return ToVector(torch::sigmoid(m.ClassifierLogits(z)).reshape({-1}));
 }
 
-std::vector<double> LatentModel::ReconstructionError(std::span<const float> windows) const {
-  const std::size_t count = CheckWindows(windows);
+std::vector<double> ReconstructionError(const LatentModel::Impl& m, std::span<const float> windows) {
+  const std::size_t n = m.header.config.input_length;
+  const std::size_t count = WindowCount(windows, n);
   torch::NoGradGuard no_grad;
-  const Impl& m = *impl_;
-  const torch::Tensor x = WindowsTensor(windows, input_length());
-  const auto l = I64(latent_dim());
+  const torch::Tensor x = WindowsTensor(windows, n);
+  const auto l = I64(m.header.config.latent_dim);
   std::vector<double> errors;
   for (std::int64_t start = 0; start < I64(count); start += kWindowsPerChunk) {
     const torch::Tensor normalized = m.Normalize(x.index({Slice(start, start + kWindowsPerChunk)}));
@@ -195,16 +184,15 @@ std::vector<double> LatentModel::ReconstructionError(std::span<const float> wind
   return errors;
 }
 
-struct McDropout::Masks {
+// M dropout masks of 0 or 1/(1-p), on the outputs of the encoder's two hidden layers.
+struct Masks {
   std::int64_t samples = 0;
-  torch::Tensor first;   // M x 1 x hidden1: 0 or 1/(1-p), on the first hidden layer's output
+  torch::Tensor first;   // M x 1 x hidden1
   torch::Tensor second;  // M x 1 x hidden2
 };
 
-McDropout::McDropout(const LatentModel& model, std::size_t samples, std::uint64_t seed)
-    : model_(model), masks_(std::make_unique<Masks>()) {
-  if (samples < 2) throw std::invalid_argument(fmt::format("MC dropout: {} passes, at least 2 (a covariance)", samples));
-  const EncoderConfig& c = model.config();
+std::shared_ptr<const void> MakeMasks(const LatentModel::Impl& m, std::size_t samples, std::uint64_t seed) {
+  const EncoderConfig& c = m.header.config;
   const double keep = 1.0 - c.dropout;
   Rng rng(StreamSeed(seed, 0, "latent-mc-dropout-masks"));
   auto draw = [&](std::size_t width) {
@@ -213,18 +201,12 @@ McDropout::McDropout(const LatentModel& model, std::size_t samples, std::uint64_
     for (std::int64_t i = 0; i < mask.numel(); ++i) values[i] = rng.Uniform() < keep ? static_cast<float>(1.0 / keep) : 0.0f;
     return mask;
   };
-  masks_->samples = I64(samples);
-  masks_->first = draw(c.hidden1);
-  masks_->second = draw(c.hidden2);
+  auto masks = std::make_shared<Masks>();
+  masks->samples = I64(samples);
+  masks->first = draw(c.hidden1);
+  masks->second = draw(c.hidden2);
+  return masks;
 }
-
-McDropout::~McDropout() = default;
-McDropout::McDropout(McDropout&&) noexcept = default;
-McDropout& McDropout::operator=(McDropout&&) noexcept = default;
-
-std::size_t McDropout::samples() const { return static_cast<std::size_t>(masks_->samples); }
-
-namespace {
 
 // Mean, spread and sigma_unc of the passes' latents z (M x B x l), appended to `stats`.
 void AppendStatistics(const torch::Tensor& z, bool keep_samples, std::vector<torch::Tensor>& samples, McStats& stats) {
@@ -238,50 +220,72 @@ void AppendStatistics(const torch::Tensor& z, bool keep_samples, std::vector<tor
   if (keep_samples) samples.push_back(z);
 }
 
-}  // namespace
-
-McStats McDropout::Encode(std::span<const float> windows, bool keep_samples) const {
-  const std::size_t count = model_.CheckWindows(windows);
+McStats Encode(const LatentModel::Impl& m, const Masks& masks, std::span<const float> windows, bool keep_samples) {
+  const EncoderConfig& c = m.header.config;
+  const std::size_t count = WindowCount(windows, c.input_length);
   torch::NoGradGuard no_grad;
-  const LatentModel::Impl& m = model_.impl();
-  const torch::Tensor x = WindowsTensor(windows, model_.input_length());
-  const std::int64_t passes = masks_->samples;
-  const auto h1 = I64(model_.config().hidden1), h2 = I64(model_.config().hidden2), l = I64(model_.latent_dim());
+  const torch::Tensor x = WindowsTensor(windows, c.input_length);
+  const std::int64_t passes = masks.samples;
+  const auto h1 = I64(c.hidden1), h2 = I64(c.hidden2), l = I64(c.latent_dim);
   const std::int64_t chunk = std::max<std::int64_t>(1, kMcRowsPerChunk / passes);
   McStats stats;
   stats.count = count;
-  stats.dim = model_.latent_dim();
+  stats.dim = c.latent_dim;
   std::vector<torch::Tensor> samples;
   for (std::int64_t start = 0; start < I64(count); start += chunk) {
     const torch::Tensor first = m.FirstLayer(m.Normalize(x.index({Slice(start, start + chunk)})));  // B x h1, once
     const std::int64_t b = first.size(0);
     // Every pass of every window in one product per layer: rows (pass, window).
-    const torch::Tensor dropped1 = (first.unsqueeze(0) * masks_->first).reshape({passes * b, h1});
+    const torch::Tensor dropped1 = (first.unsqueeze(0) * masks.first).reshape({passes * b, h1});
     const torch::Tensor dropped2 =
-        torch::relu(m.encoder2(dropped1)).reshape({passes, b, h2}).mul_(masks_->second).reshape({passes * b, h2});
+        torch::relu(m.encoder2(dropped1)).reshape({passes, b, h2}).mul_(masks.second).reshape({passes * b, h2});
     AppendStatistics(m.encoder_mean(dropped2).reshape({passes, b, l}), keep_samples, samples, stats);
   }
   if (keep_samples) stats.samples = ToVector(torch::cat(samples, 1));
   return stats;
 }
 
-McStats McDropout::EncodeNaive(std::span<const float> windows, bool keep_samples) const {
-  const std::size_t count = model_.CheckWindows(windows);
+McStats EncodeNaive(const LatentModel::Impl& m, const Masks& masks, std::span<const float> windows, bool keep_samples) {
+  const EncoderConfig& c = m.header.config;
+  const std::size_t count = WindowCount(windows, c.input_length);
   torch::NoGradGuard no_grad;
-  const LatentModel::Impl& m = model_.impl();
-  const torch::Tensor x = WindowsTensor(windows, model_.input_length());
+  const torch::Tensor x = WindowsTensor(windows, c.input_length);
   McStats stats;
   stats.count = count;
-  stats.dim = model_.latent_dim();
+  stats.dim = c.latent_dim;
   std::vector<torch::Tensor> samples;
   std::vector<torch::Tensor> passes;
-  for (std::int64_t pass = 0; pass < masks_->samples; ++pass) {
-    const torch::Tensor first = m.FirstLayer(m.Normalize(x)) * masks_->first[pass];
-    passes.push_back(m.encoder_mean(torch::relu(m.encoder2(first)) * masks_->second[pass]));
+  for (std::int64_t pass = 0; pass < masks.samples; ++pass) {
+    const torch::Tensor first = m.FirstLayer(m.Normalize(x)) * masks.first[pass];
+    passes.push_back(m.encoder_mean(torch::relu(m.encoder2(first)) * masks.second[pass]));
   }
   AppendStatistics(torch::stack(passes), keep_samples, samples, stats);
   if (keep_samples) stats.samples = ToVector(samples.front());
   return stats;
 }
 
+McStats McEncode(const LatentModel::Impl& m, const void* masks, std::span<const float> windows, bool keep_samples,
+                 bool naive) {
+  const Masks& mc = *static_cast<const Masks*>(masks);
+  return naive ? EncodeNaive(m, mc, windows, keep_samples) : Encode(m, mc, windows, keep_samples);
+}
+
+}  // namespace
+
 }  // namespace eqbench::latent
+
+extern "C" __attribute__((visibility("default"))) const eqbench::latent::Backend* eqbench_latent_backend() {
+  using namespace eqbench::latent;
+  static const Backend backend{.version = kBackendVersion,
+                               .set_threads = SetThreads,
+                               .train = TrainModel,
+                               .load = Load,
+                               .header = Header,
+                               .save = Save,
+                               .encode_gaussian = EncodeGaussian,
+                               .predict_validity = PredictValidity,
+                               .reconstruction_error = ReconstructionError,
+                               .make_masks = MakeMasks,
+                               .mc_encode = McEncode};
+  return &backend;
+}

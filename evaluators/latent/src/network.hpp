@@ -44,6 +44,18 @@ struct LatentModel::Impl {
   torch::Tensor Decode(const torch::Tensor& z) const { return decoder3(torch::relu(decoder2(torch::relu(decoder1(z))))); }
 };
 
+// torch::set_num_threads, and once per process a single inter-op thread.
+void SetThreads(int threads);
+
+// The deterministic latent means (and the ib encoder's log-variances) of a batch of windows.
+void EncodeGaussian(const LatentModel::Impl& model, std::span<const float> windows, std::vector<float>* mean,
+                    std::vector<float>* log_variance);
+
+// LatentModel::Train (training.cpp).
+std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config, const TrainingWindows& windows,
+                                                    const DatasetProvenance& dataset, const TrainingCallbacks& callbacks,
+                                                    std::vector<EpochMetrics>* epochs, bool* diverged);
+
 // A read-only count x n tensor over caller memory (not copied; never written).
 torch::Tensor WindowsTensor(std::span<const float> windows, std::size_t length);
 

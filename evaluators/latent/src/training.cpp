@@ -50,6 +50,15 @@ struct TrainableLinear {
     }
   }
 
+  // Zeroes the weights and biases of output rows [first, last): those outputs start at 0.
+  void ZeroRows(std::int64_t first, std::int64_t last) {
+    torch::NoGradGuard no_grad;
+    weight.index({Slice(first, last)}).zero_();
+    bias.index({Slice(first, last)}).zero_();
+    if (spectral)
+      for (int i = 0; i < kInitialPowerIterations; ++i) PowerIteration();
+  }
+
   void PowerIteration() {
     torch::NoGradGuard no_grad;
     const auto options = torch::nn::functional::NormalizeFuncOptions().dim(0).eps(1e-12);
@@ -91,6 +100,9 @@ class Trainer {
     layers_.emplace_back(n, h1, sn);
     layers_.emplace_back(h1, h2, sn);
     layers_.emplace_back(h2, I64(c_.encoder_outputs()), sn);
+    // The log-variance starts at 0 (the prior's unit variance): with a 10,000-sample input a random
+    // start gives log-variances of +-20 and a first epoch spent undoing exp(20).
+    if (c_.kind == EncoderKind::kIb) layers_.back().ZeroRows(l, 2 * l);
     layers_.emplace_back(l, ch, sn);
     layers_.emplace_back(ch, 1, sn);
     layers_.emplace_back(l, h2, false);  // the decoder is not part of the proxy: no Lipschitz bound
@@ -260,10 +272,11 @@ void CheckTrainingInput(const EncoderConfig& config, const TrainingWindows& wind
 
 }  // namespace
 
-TrainingOutcome LatentModel::Train(const EncoderConfig& config, const TrainingWindows& windows,
-                                   const DatasetProvenance& dataset, const TrainingCallbacks& callbacks) {
+std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config, const TrainingWindows& windows,
+                                                    const DatasetProvenance& dataset, const TrainingCallbacks& callbacks,
+                                                    std::vector<EpochMetrics>* epochs_out, bool* diverged_out) {
   CheckTrainingInput(config, windows);
-  SetTorchThreads(config.threads);
+  SetThreads(config.threads);
   torch::manual_seed(config.seed);
   const WindowSet& train = windows.train;
   Trainer trainer(config, train);
@@ -344,13 +357,15 @@ TrainingOutcome LatentModel::Train(const EncoderConfig& config, const TrainingWi
     }
   header.tensors = ArchitectureTensors(config);
   // The anchor and the distances' geometry from the frozen network's deterministic latents.
-  auto impl = std::make_shared<Impl>(header, trainer.FrozenTensors());
-  LatentModel model(impl);
-  const std::vector<float> latents = model.Encode(train.samples);
-  impl->header.geometry = LatentGeometry::FromLatents(std::vector<double>(latents.begin(), latents.end()),
-                                                      config.latent_dim, train.valid, config.projections,
-                                                      config.mmd_reference, config.seed);
-  return TrainingOutcome{std::move(model), std::move(epochs), diverged};
+  auto model = std::make_shared<LatentModel::Impl>(header, trainer.FrozenTensors());
+  std::vector<float> latents;
+  EncodeGaussian(*model, train.samples, &latents, nullptr);
+  model->header.geometry = LatentGeometry::FromLatents(std::vector<double>(latents.begin(), latents.end()),
+                                                       config.latent_dim, train.valid, config.projections,
+                                                       config.mmd_reference, config.seed);
+  *epochs_out = std::move(epochs);
+  *diverged_out = diverged;
+  return model;
 }
 
 }  // namespace eqbench::latent

@@ -1,6 +1,8 @@
 #include "eqbench/experiments/experiment.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <fstream>
 #include <initializer_list>
 #include <iterator>
@@ -16,6 +18,9 @@
 #include "eqbench/datasets/generator.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/equalizers/equalizer.hpp"
+#include "eqbench/latent/geometry.hpp"
+#include "eqbench/latent/model_file.hpp"
+#include "eqbench/latent/reward.hpp"
 #include "toml_reader.hpp"
 
 namespace eqbench::experiments {
@@ -30,6 +35,18 @@ constexpr std::int64_t kInt64Max = std::numeric_limits<std::int64_t>::max();
 constexpr std::int64_t kMaxRepetitions = 1000;
 // The evaluator every answer is scored with, and the default objective.
 constexpr const char* kTrueEye = "eye";
+// The latent proxy's objectives: "latent" and "latent:<model name>".
+constexpr const char* kLatent = "latent";
+constexpr const char* kLatentPrefix = "latent:";
+// More MC-dropout passes than this is a typo (each costs a pass of the encoder's small layers).
+constexpr std::int64_t kMaxMcSamples = 100000;
+
+bool IsModelName(std::string_view name) {
+  if (name.empty()) return false;
+  for (char c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  return true;
+}
 
 // A method's options with a variant's overrides applied, key by key.
 nlohmann::json WithOverrides(const nlohmann::json& options, const nlohmann::json& overrides) {
@@ -342,14 +359,16 @@ class ExperimentParser {
       experiment_.objectives = {kTrueEye};
       return;
     }
-    reader_.RefuseUnknownKeys(*table, path, {"objective", "scoring"});
+    reader_.RefuseUnknownKeys(*table, path, {"objective", "scoring", "latent"});
     const toml::node* objective = table->get("objective");
     if (objective == nullptr) {
       experiment_.objectives = {kTrueEye};
     } else if (const toml::array* list = objective->as_array()) {
-      experiment_.objectives = UniqueNames(*list, path.Key("objective"), options_.objective_evaluators, "evaluator");
+      experiment_.objectives = UniqueList(*list, path.Key("objective"), [&](const toml::node& element, const KeyPath& at) {
+        return EvaluatorName(element, at);
+      });
     } else {
-      experiment_.objectives = {KnownName(*objective, path.Key("objective"), options_.objective_evaluators, "evaluator")};
+      experiment_.objectives = {EvaluatorName(*objective, path.Key("objective"))};
     }
     experiment_.scoring = reader_.OptionalString(*table, path, "scoring").value_or(kTrueEye);
     if (experiment_.scoring != kTrueEye)
@@ -357,6 +376,105 @@ class ExperimentParser {
                    fmt::format("must be \"eye\", got '{}': every answer is scored with the true eye, whatever the "
                                "method optimized against",
                                experiment_.scoring));
+    ReadLatent(*table, path);
+  }
+
+  // An objective evaluator's name: one the build has, or "latent:<model name>" when it has "latent".
+  std::string EvaluatorName(const toml::node& element, const KeyPath& path) const {
+    const std::string name = reader_.StringElement(element, path);
+    const std::vector<std::string>& known = options_.objective_evaluators;
+    if (name.starts_with(kLatentPrefix) && std::find(known.begin(), known.end(), kLatent) != known.end()) {
+      if (!IsModelName(name.substr(std::string_view(kLatentPrefix).size())))
+        reader_.Fail(element, path, fmt::format("'{}': a latent objective is 'latent' or 'latent:<model name>' (letters, "
+                                                "digits, '_' and '-')", name));
+      return name;
+    }
+    return KnownName(element, path, known, "evaluator");
+  }
+
+  // [evaluators.latent]: the models (checked against the windows, the dataset and the splits) and
+  // the reward settings.
+  void ReadLatent(const toml::table& evaluators, const KeyPath& evaluators_path) {
+    const KeyPath path = evaluators_path.Key("latent");
+    const toml::table* table = reader_.OptionalTable(evaluators, evaluators_path, "latent");
+    const toml::node& objective_node = TomlReader::NodeOrTable(evaluators, "objective");
+    LatentSettings& latent = experiment_.latent;
+    if (table == nullptr) {
+      for (const std::string& objective : experiment_.objectives)
+        if (IsLatentObjective(objective))
+          reader_.Fail(objective_node, evaluators_path.Key("objective"),
+                       fmt::format("'{}' needs its model: [evaluators.latent] {}", objective,
+                                   objective == kLatent ? "model = \"FILE\"" : "models." + objective.substr(7) + " = \"FILE\""));
+      return;
+    }
+    reader_.RefuseUnknownKeys(*table, path, {"model", "models", "state", "reward", "distance", "mc_samples", "lambda_unc"});
+    if (const toml::node* model = table->get("model"))
+      latent.models.push_back(ReadLatentModel(*model, path.Key("model"), kLatent));
+    if (const toml::table* models = reader_.OptionalTable(*table, path, "models")) {
+      for (auto&& [name, node] : *models) {
+        const KeyPath at = path.Key("models").Key(name.str());
+        if (!IsModelName(name.str())) reader_.Fail(node, at, "a model name is letters, digits, '_' and '-'");
+        latent.models.push_back(ReadLatentModel(node, at, std::string(kLatentPrefix) + std::string(name.str())));
+      }
+    }
+    latent.reward = ReadChoice(*table, path, "reward", latent.reward, latent::RewardNames());
+    latent.distance = ReadChoice(*table, path, "distance", latent.distance, latent::DistanceNames());
+    latent.mc_samples = reader_.IntegerInRange(*table, path, "mc_samples", 2, kMaxMcSamples, latent.mc_samples);
+    if (const std::optional<double> lambda = reader_.OptionalNumber(*table, path, "lambda_unc")) {
+      if (!(std::isfinite(*lambda) && *lambda >= 0.0))
+        reader_.Fail(*table->get("lambda_unc"), path.Key("lambda_unc"), "must be a finite number >= 0");
+      latent.lambda_unc = *lambda;
+    }
+    latent.state = latent.Find(kLatent) != nullptr ? kLatent : "";
+    if (const std::optional<std::string> state = reader_.OptionalString(*table, path, "state")) {
+      if (!state->empty() && latent.Find(*state) == nullptr)
+        reader_.Fail(*table->get("state"), path.Key("state"),
+                     fmt::format("'{}' is not one of the models ('latent' for `model`, 'latent:<name>' for models.<name>)",
+                                 *state));
+      latent.state = *state;
+    }
+    for (const std::string& objective : experiment_.objectives)
+      if (IsLatentObjective(objective) && latent.Find(objective) == nullptr)
+        reader_.Fail(objective_node, evaluators_path.Key("objective"),
+                     fmt::format("'{}' has no model in [evaluators.latent] ({})", objective,
+                                 objective == kLatent ? "model = \"FILE\"" : "models." + objective.substr(7) + " = \"FILE\""));
+  }
+
+  std::string ReadChoice(const toml::table& table, const KeyPath& path, std::string_view key, const std::string& fallback,
+                         const std::vector<std::string>& choices) const {
+    const std::optional<std::string> value = reader_.OptionalString(table, path, key);
+    if (!value) return fallback;
+    if (std::find(choices.begin(), choices.end(), *value) == choices.end())
+      reader_.Fail(*table.get(key), path.Key(key), fmt::format("'{}' is not one of {}", *value, fmt::join(choices, ", ")));
+    return *value;
+  }
+
+  // A model file: readable and whole, trained on windows of the experiment's length, on this
+  // dataset (a generated dataset is checked when the run has generated it), and on no test unit.
+  LatentModelRef ReadLatentModel(const toml::node& node, const KeyPath& path, std::string objective) const {
+    const std::string text = reader_.StringElement(node, path);
+    if (text.empty()) reader_.Fail(node, path, "must not be empty");
+    LatentModelRef ref;
+    ref.objective = std::move(objective);
+    ref.path = file_.parent_path() / text;
+    latent::ModelExpectations expected;
+    expected.input_length = experiment_.windows.length;
+    if (!experiment_.dataset.generated()) expected.dataset_checksum = experiment_.dataset.checksum;
+    try {
+      const latent::ModelHeader header = latent::ReadModelHeader(ref.path, expected, /*verify_payload=*/true);
+      ref.train_units = header.dataset.train_units;
+      ref.file_sha256 = Sha256OfFile(ref.path);
+    } catch (const InputError& error) {
+      reader_.Fail(node, path, error.what());
+    }
+    for (const DataSplit& split : experiment_.splits)
+      for (int unit : split.test_units)
+        if (std::find(ref.train_units.begin(), ref.train_units.end(), unit) != ref.train_units.end())
+          reader_.Fail(node, path,
+                       fmt::format("the model was trained on unit {}, a test unit of split '{}': the proxy would have "
+                                   "seen the windows it is scored on",
+                                   unit, split.label));
+    return ref;
   }
 
   void ReadMethods() {
@@ -524,6 +642,20 @@ std::vector<MethodRow> Experiment::Rows() const {
     }
   }
   return rows;
+}
+
+bool IsLatentObjective(std::string_view objective) {
+  return objective == kLatent || objective.starts_with(kLatentPrefix);
+}
+
+const LatentModelRef* LatentSettings::Find(std::string_view objective) const {
+  for (const LatentModelRef& model : models)
+    if (model.objective == objective) return &model;
+  return nullptr;
+}
+
+const LatentModelRef* LatentSettings::ModelOfCell(std::string_view objective) const {
+  return IsLatentObjective(objective) ? Find(objective) : state.empty() ? nullptr : Find(state);
 }
 
 bool Experiment::IsMissing(const std::string& plugin) const {

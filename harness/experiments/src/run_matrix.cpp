@@ -60,6 +60,18 @@ std::string RunId(const Experiment& experiment, const RunCell& cell) {
   identity["seed"] = cell.seed;
   // Quick and full runs of one file never share a stored trial, even where their values agree.
   if (!experiment.profile.empty()) identity["profile"] = experiment.profile;
+  // A cell with a latent model: the model file and what makes its statistics a value (the state of
+  // an eye-objective cell depends on the model and M only). Cells without one keep their run_ids.
+  if (const LatentModelRef* model = experiment.latent.ModelOfCell(cell.objective)) {
+    const LatentSettings& latent = experiment.latent;
+    json settings = {{"model_sha256", model->file_sha256}, {"mc_samples", latent.mc_samples}};
+    if (IsLatentObjective(cell.objective)) {
+      settings["reward"] = latent.reward;
+      settings["distance"] = latent.distance;
+      settings["lambda_unc"] = latent.lambda_unc;
+    }
+    identity["latent"] = settings;
+  }
   return Sha256Hex(CanonicalJson(identity)).substr(0, kRunIdHexDigits);
 }
 

@@ -15,6 +15,7 @@
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/datasets/waveform_io.hpp"
 #include "eqbench/eye/eye_labeler.hpp"
+#include "eqbench/latent/model_file.hpp"
 #include "eqbench/runner/plugins.hpp"
 #include "eqbench/runner/worker.hpp"
 #include "eqbench/runner/worker_process.hpp"
@@ -114,10 +115,31 @@ store::TrialRecord CellRecord(const experiments::Experiment& experiment, const e
   return record;
 }
 
+// The trial's latent model (its state; its objective when the cell's objective is latent).
+std::optional<TrialLatent> CellLatent(const experiments::Experiment& experiment, const experiments::RunCell& cell) {
+  const experiments::LatentModelRef* model = experiment.latent.ModelOfCell(cell.objective);
+  if (model == nullptr) return std::nullopt;
+  const experiments::LatentSettings& settings = experiment.latent;
+  return TrialLatent{.model = fs::absolute(model->path).lexically_normal().string(),
+                     .reward = settings.reward,
+                     .distance = settings.distance,
+                     .mc_samples = static_cast<std::size_t>(settings.mc_samples),
+                     .lambda_unc = settings.lambda_unc};
+}
+
+// A generated dataset exists only once the run has made it: its latent models are checked then.
+void CheckLatentModels(const experiments::Experiment& experiment, const Dataset& dataset) {
+  latent::ModelExpectations expected;
+  expected.dataset_checksum = dataset.manifest().Checksum();
+  for (const experiments::LatentModelRef& model : experiment.latent.models)
+    latent::ReadModelHeader(model.path, expected);
+}
+
 TrialSpec CellTrial(const experiments::Experiment& experiment, const experiments::RunCell& cell) {
   const experiments::DataSplit& split = experiment.splits[cell.split];
   return TrialSpec{.equalizer = cell.equalizer,
-                   .objective = cell.objective,
+                   .objective = experiments::IsLatentObjective(cell.objective) ? "latent" : cell.objective,
+                   .latent = CellLatent(experiment, cell),
                    .train_units = split.train_units,
                    .test_units = split.test_units,
                    .windows = experiment.windows,
@@ -200,6 +222,7 @@ Run Run::Prepare(const RunOptions& options) {
   state->experiment_text = ReadFileBytes(options.experiment);
   experiments::LoadOptions load;
   load.find_plugin = PluginLookup(*state->host);
+  load.objective_evaluators = {"eye", "latent"};
   load.profile = options.profile;
   state->experiment = experiments::ParseExperiment(state->experiment_text, options.experiment, load);
   state->cells = experiments::BuildRunMatrix(state->experiment);
@@ -234,6 +257,9 @@ RunSummary Run::Execute(RunObserver& observer) {
   provenance["experiment_file"] = fs::absolute(options.experiment).lexically_normal().string();
   provenance["dataset"] = fs::absolute(dataset.dir()).lexically_normal().string();
   provenance["dataset_checksum"] = dataset.manifest().Checksum();
+  CheckLatentModels(experiment, dataset);
+  for (const experiments::LatentModelRef& model : experiment.latent.models)
+    provenance["latent_model." + model.objective] = model.file_sha256 + " " + fs::absolute(model.path).lexically_normal().string();
   provenance["jobs"] = std::to_string(options.jobs);
   provenance["threads_per_worker"] = "1";  // the harness gives a trial one thread; a plugin may start more
   provenance["shard"] = options.shard.ToString();

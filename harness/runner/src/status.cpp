@@ -34,6 +34,7 @@ experiments::Experiment StoredExperiment(const store::RunRecord& run, const std:
     }};
   };
   load.read_dataset_shape = std::move(read_dataset_shape);
+  load.objective_evaluators = {"eye", "latent"};  // a latent objective's models are read again (their run_ids)
   if (!profiles.empty()) load.profile = *profiles.begin();
   return experiments::ParseExperiment(run.experiment_text, file, load);
 }

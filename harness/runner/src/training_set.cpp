@@ -9,15 +9,8 @@
 namespace eqbench::runner {
 
 WindowTrainingSet::WindowTrainingSet(const Dataset& dataset, std::vector<int> units, const WindowSpec& windows,
-                                     std::string equalizer, const eye::EyeOptions& eye_options, std::size_t budget,
-                                     std::uint64_t fit_seed)
-    : dataset_(dataset),
-      units_(std::move(units)),
-      windows_(windows),
-      equalizer_(std::move(equalizer)),
-      eye_options_(eye_options),
-      budget_(budget),
-      fit_rng_(fit_seed) {
+                                     const WindowObjectives& objectives, std::uint64_t fit_seed)
+    : dataset_(dataset), units_(std::move(units)), windows_(windows), objectives_(objectives), fit_rng_(fit_seed) {
   if (units_.empty()) throw InputError("training set", "no training units");
   for (int unit : units_) {
     if (dataset_.d_o(unit).size() < windows_.length)
@@ -34,14 +27,14 @@ sdk::Task& WindowTrainingSet::SampleTask(sdk::Rng& rng) {
   const std::span<const float> window = record.subspan(last_offset_, windows_.length);
   const std::span<const float> input = dataset_.d_i(last_unit_).subspan(last_offset_, windows_.length);
   task_.reset();  // the old task refers to the old objective
-  objective_ = std::make_unique<EyeObjective>(window, equalizer_, eye_options_, budget_);
-  model_ = std::make_unique<WindowEqualizerModel>(window, equalizer_, eye_options_);
+  window_ = objectives_.Make(window, last_unit_, last_offset_);
+  model_ = std::make_unique<WindowEqualizerModel>(window, objectives_.equalizer(), objectives_.eye_options());
   task_.emplace(sdk::Task{.window_v = window,
                           .input_v = input,
-                          .dt_ps = eye_options_.dt_ps,
-                          .ui_ps = eye_options_.ui_ps,
-                          .state = {},
-                          .objective = *objective_,
+                          .dt_ps = objectives_.eye_options().dt_ps,
+                          .ui_ps = objectives_.eye_options().ui_ps,
+                          .state = window_.state,
+                          .objective = *window_.objective,
                           .rng = rng,
                           .equalizer = model_.get()});
   return *task_;

@@ -13,6 +13,7 @@
 #include "eqbench/runner/eye_objective.hpp"
 #include "eqbench/runner/training_set.hpp"
 #include "eqbench/runner/window_model.hpp"
+#include "eqbench/runner/window_objectives.hpp"
 #include "eqbench/sdk/text.hpp"
 
 namespace eqbench::runner {
@@ -66,13 +67,6 @@ class LogProgress final : public sdk::Progress {
 // The fit stream's offset in StreamSeed: no window of a unit starts there.
 constexpr std::uint64_t kFitStreamOffset = ~std::uint64_t{0};
 
-eye::EyeOptions EyeOptionsOf(const Dataset& dataset) {
-  eye::EyeOptions options;
-  options.dt_ps = dataset.manifest().dt_ps;
-  options.ui_ps = dataset.manifest().ui_ps;
-  return options;
-}
-
 TrialOutcome Failed(TrialOutcome outcome, std::string error, Clock::time_point start) {
   outcome.ok = false;
   outcome.error = sdk::OneLine(error);
@@ -123,10 +117,11 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
   std::string invalid;
   if (!spec.IsValid(&invalid)) throw InputError("trial spec", invalid);
   const eye::EyeOptions eye_options = EyeOptionsOf(dataset);
+  const WindowObjectives objectives(spec, dataset);
   TrialOutcome outcome;
 
   if (!spec.train_units.empty()) {
-    WindowTrainingSet training(dataset, spec.train_units, spec.windows, spec.equalizer, eye_options, spec.budget,
+    WindowTrainingSet training(dataset, spec.train_units, spec.windows, objectives,
                                StreamSeed(spec.seed, 0, kFitStreamOffset));
     LogProgress progress;
     const Clock::time_point fit_start = Clock::now();
@@ -150,11 +145,12 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
     for (std::size_t offset : spec.windows.Offsets(record.size())) {
       const std::span<const float> window = record.subspan(offset, spec.windows.length);
       const std::span<const float> input = dataset.d_i(unit).subspan(offset, spec.windows.length);
-      EyeObjective objective(window, spec.equalizer, eye_options, spec.budget);
+      const WindowObjectives::Window objective_and_state = objectives.Make(window, unit, offset);
+      sdk::Objective& objective = *objective_and_state.objective;
       WindowEqualizerModel model(window, spec.equalizer, eye_options);
       sdk::Rng rng(StreamSeed(spec.seed, unit, offset));
-      sdk::Task task{.window_v = window, .input_v = input, .dt_ps = eye_options.dt_ps, .ui_ps = eye_options.ui_ps, .state = {},
-                     .objective = objective, .rng = rng, .equalizer = &model};
+      sdk::Task task{.window_v = window, .input_v = input, .dt_ps = eye_options.dt_ps, .ui_ps = eye_options.ui_ps,
+                     .state = objective_and_state.state, .objective = objective, .rng = rng, .equalizer = &model};
       const Clock::time_point window_start = Clock::now();
       WindowAnswer answer = Optimize(optimizer, task);
       const double time_us = 1e6 * SecondsSince(window_start);
@@ -177,7 +173,8 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
                                  .params = std::move(answer.result->params),
                                  .evaluations = static_cast<std::int64_t>(objective.evaluations()),
                                  .time_us = time_us});
-      best_so_far.AddWindow(raw.window_area_mv_ps, objective.best_so_far());
+      // The trace is of true eye areas: a latent objective's values are not (scored afresh above).
+      if (objective_and_state.eye != nullptr) best_so_far.AddWindow(raw.window_area_mv_ps, objective_and_state.eye->best_so_far());
     }
   }
   const std::vector<store::CurvePoint> trace = best_so_far.Points();

@@ -61,7 +61,11 @@ bool TrialSpec::IsValid(std::string* error) const {
     return false;
   };
   if (equalizer.empty()) return fail("equalizer: empty");
-  if (objective != "eye") return fail(fmt::format("objective: '{}' is not an evaluator of this build (eye)", objective));
+  if (objective != "eye" && objective != "latent")
+    return fail(fmt::format("objective: '{}' is not an evaluator of this build (eye, latent)", objective));
+  if (objective == "latent" && !latent) return fail("objective 'latent' without a latent model");
+  if (latent && latent->model.empty()) return fail("latent.model: empty");
+  if (latent && latent->mc_samples < 2) return fail("latent.mc_samples: at least 2");
   if (test_units.empty()) return fail("test_units: empty");
   auto positive = [](int unit) { return unit >= 1; };
   if (!std::all_of(test_units.begin(), test_units.end(), positive) ||
@@ -80,7 +84,13 @@ json TrialSpec::ToJson() const {
           {"test_units", test_units},
           {"windows", {{"length", windows.length}, {"stride", windows.stride}, {"count", windows.count}}},
           {"budget", budget},
-          {"seed", seed}};
+          {"seed", seed},
+          {"latent", latent ? json{{"model", latent->model},
+                                   {"reward", latent->reward},
+                                   {"distance", latent->distance},
+                                   {"mc_samples", latent->mc_samples},
+                                   {"lambda_unc", latent->lambda_unc}}
+                            : json(nullptr)}};
 }
 
 TrialSpec TrialSpec::FromJson(const json& j) {
@@ -96,6 +106,12 @@ TrialSpec TrialSpec::FromJson(const json& j) {
     spec.windows.count = windows.at("count").get<std::size_t>();
     spec.budget = j.at("budget").get<std::size_t>();
     spec.seed = j.at("seed").get<std::uint64_t>();
+    if (const json& latent = j.at("latent"); !latent.is_null())
+      spec.latent = TrialLatent{.model = latent.at("model").get<std::string>(),
+                                .reward = latent.at("reward").get<std::string>(),
+                                .distance = latent.at("distance").get<std::string>(),
+                                .mc_samples = latent.at("mc_samples").get<std::size_t>(),
+                                .lambda_unc = latent.at("lambda_unc").get<double>()};
     return spec;
   });
 }

@@ -113,7 +113,8 @@ TEST(EyeObjectiveTest, RefusesAnUnknownEqualizerAndAShortWindow) {
 
 TEST(WindowTrainingSetTest, TasksAreWindowsOfTheTrainingUnitsOnTheStrideGrid) {
   const WindowSpec windows{.length = 10000, .stride = 1000, .count = 0};
-  WindowTrainingSet training(TinyDataset(), {2}, windows, "dfe4", eye::EyeOptions{}, 7, 11);
+  const WindowObjectives objectives("dfe4", eye::EyeOptions{}, 7);
+  WindowTrainingSet training(TinyDataset(), {2}, windows, objectives, 11);
   EXPECT_EQ(training.units(), 1u);
   sdk::Rng rng(3);
   std::set<std::size_t> offsets;
@@ -134,8 +135,9 @@ TEST(WindowTrainingSetTest, TasksAreWindowsOfTheTrainingUnitsOnTheStrideGrid) {
 
 TEST(WindowTrainingSetTest, SameRngSameTasks) {
   const WindowSpec windows{.length = 10000, .stride = 1, .count = 0};
-  WindowTrainingSet a(TinyDataset(), {1, 2}, windows, "dfe4", eye::EyeOptions{}, 3, 11);
-  WindowTrainingSet b(TinyDataset(), {1, 2}, windows, "dfe4", eye::EyeOptions{}, 3, 11);
+  const WindowObjectives objectives("dfe4", eye::EyeOptions{}, 3);
+  WindowTrainingSet a(TinyDataset(), {1, 2}, windows, objectives, 11);
+  WindowTrainingSet b(TinyDataset(), {1, 2}, windows, objectives, 11);
   sdk::Rng rng_a(11);
   sdk::Rng rng_b(11);
   std::set<int> units;

@@ -65,6 +65,7 @@ class TestSearch final : public sdk::Optimizer {
 TrialSpec TinySpec(std::string equalizer = "dfe4") {
   return TrialSpec{.equalizer = std::move(equalizer),
                    .objective = "eye",
+                   .latent = std::nullopt,
                    .train_units = {1},
                    .test_units = {2},
                    .windows = {.length = 10000, .stride = 10000, .count = 2},

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -49,5 +50,9 @@ struct EncoderConfig {
   // The encoder's output width: 2l (mean and log-variance) for ib, l for the autoencoders.
   std::size_t encoder_outputs() const { return kind == EncoderKind::kIb ? 2 * latent_dim : latent_dim; }
 };
+
+// How many windows of `input_length` samples `windows` holds. Throws std::invalid_argument unless
+// it holds a whole number (at least one) of them, every sample finite.
+std::size_t WindowCount(std::span<const float> windows, std::size_t input_length);
 
 }  // namespace eqbench::latent

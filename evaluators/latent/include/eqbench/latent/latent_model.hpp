@@ -1,6 +1,8 @@
 // The trained encoder as the rest of eqbench sees it: training, the model file, deterministic and
 // Monte-Carlo-dropout encodings, predicted validity and reconstruction. LibTorch stays behind the
-// pointers (two translation units include it); this header compiles without it.
+// pointers: the network lives in libeqbench_latent_torch.so, which the first call here loads
+// (dlopen), so a process that never uses the latent proxy never loads LibTorch (about a second of
+// start-up). This header compiles without LibTorch.
 #pragma once
 
 #include <cstddef>
@@ -70,11 +72,11 @@ class LatentModel {
   LatentModel& operator=(const LatentModel&) = default;
   ~LatentModel();
 
-  struct Impl;
+  struct Impl;  // the network (in the LibTorch library)
+  explicit LatentModel(std::shared_ptr<const Impl> impl);
   const Impl& impl() const { return *impl_; }
 
  private:
-  explicit LatentModel(std::shared_ptr<const Impl> impl);
   std::shared_ptr<const Impl> impl_;
 };
 
@@ -115,9 +117,9 @@ class McDropout {
   McStats EncodeNaive(std::span<const float> windows, bool keep_samples = false) const;
 
  private:
-  struct Masks;
   LatentModel model_;
-  std::unique_ptr<Masks> masks_;
+  std::shared_ptr<const void> masks_;  // the LibTorch library's masks
+  std::size_t samples_ = 0;
 };
 
 }  // namespace eqbench::latent

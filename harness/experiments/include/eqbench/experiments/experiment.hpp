@@ -84,6 +84,34 @@ struct MissingPlugin {
   std::size_t line = 0;  // of the [[method]] table
 };
 
+// A model of the latent proxy (docs/latent.md) that an objective or the tasks' state uses.
+struct LatentModelRef {
+  std::string objective;          // "latent" (the [evaluators.latent] model) or "latent:<name>" (models.<name>)
+  std::filesystem::path path;     // the model file (`eqbench encoder train`), relative to the experiment file
+  std::string file_sha256;        // the file's SHA-256: it enters the run_id
+  std::vector<int> train_units;   // the units it was trained on: never a split's test unit
+};
+
+// [evaluators.latent]: the latent models and how a latent objective turns their statistics into a value.
+struct LatentSettings {
+  std::vector<LatentModelRef> models;
+  std::string state;              // the objective name of the model whose statistics are every eye-objective
+                                  // cell's task state; empty: those cells have no state
+  std::string reward = "sw2-unc";  // "sw2-unc" (-D - lambda_unc sigma_unc) or "improvement" ((D_raw - D) / D_raw)
+  std::string distance = "sw2";    // D: "sw2", "euclidean", "cosine", "mahalanobis", "mmd"
+  std::int64_t mc_samples = 100;   // M
+  double lambda_unc = 0.1;
+
+  // The model named by a latent objective ("latent" or "latent:<name>"), or nullptr.
+  const LatentModelRef* Find(std::string_view objective) const;
+  // The model a cell of `objective` uses: its own for a latent objective, the state model for the
+  // others (nullptr when there is none).
+  const LatentModelRef* ModelOfCell(std::string_view objective) const;
+};
+
+// "latent" and "latent:<name>" are latent objectives.
+bool IsLatentObjective(std::string_view objective);
+
 struct Experiment {
   std::filesystem::path file;
   std::string name;
@@ -98,6 +126,7 @@ struct Experiment {
   std::vector<std::uint64_t> repetitions; // the repetition numbers (1..n, or the listed seeds)
   std::vector<std::string> objectives;    // evaluators the methods optimize against
   std::string scoring = "eye";            // the evaluator every answer is scored with
+  LatentSettings latent;                  // [evaluators.latent]
   std::int64_t budget = 0;                // objective evaluations per window
   std::vector<Method> methods;
   std::string baseline;                   // a row label
@@ -137,7 +166,8 @@ struct DatasetShape {
 struct LoadOptions {
   // The plugin of a name, or nullopt when none is installed. Required.
   std::function<std::optional<InstalledPlugin>(std::string_view plugin)> find_plugin;
-  // The objective evaluators this build has; "eye" always, "latent" once it exists.
+  // The objective evaluators this build has: "eye" always; "latent" (and every "latent:<name>")
+  // when the caller can run the latent proxy.
   std::vector<std::string> objective_evaluators = {"eye"};
   // Reads a dataset folder's shape; empty: load it with Dataset::Load (checks every checksum).
   std::function<DatasetShape(const std::filesystem::path& dir)> read_dataset_shape;

@@ -13,6 +13,7 @@
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/runner/eye_objective.hpp"
 #include "eqbench/runner/window_model.hpp"
+#include "eqbench/runner/window_objectives.hpp"
 #include "eqbench/sdk/task.hpp"
 
 namespace eqbench::runner {
@@ -20,11 +21,12 @@ namespace eqbench::runner {
 class WindowTrainingSet final : public sdk::TrainingSet {
  public:
   // Windows of `windows.length` samples starting on the `windows.stride` grid of each unit of
-  // `units` (1-based, at least one, each long enough); every task's objective has `budget`
-  // evaluations; the fit stream rng() starts from `fit_seed`. `dataset` must outlive the set.
-  // Throws InputError for an unknown unit or one shorter than a window.
-  WindowTrainingSet(const Dataset& dataset, std::vector<int> units, const WindowSpec& windows, std::string equalizer,
-                    const eye::EyeOptions& eye_options, std::size_t budget, std::uint64_t fit_seed);
+  // `units` (1-based, at least one, each long enough); every task's objective and state come from
+  // `objectives` (the trial's: the same evaluator and budget as the test windows); the fit stream
+  // rng() starts from `fit_seed`. `dataset` and `objectives` must outlive the set. Throws
+  // InputError for an unknown unit or one shorter than a window.
+  WindowTrainingSet(const Dataset& dataset, std::vector<int> units, const WindowSpec& windows,
+                    const WindowObjectives& objectives, std::uint64_t fit_seed);
 
   std::size_t units() const override { return units_.size(); }
   sdk::Rng& rng() override { return fit_rng_; }
@@ -39,11 +41,9 @@ class WindowTrainingSet final : public sdk::TrainingSet {
   const Dataset& dataset_;
   std::vector<int> units_;
   WindowSpec windows_;
-  std::string equalizer_;
-  eye::EyeOptions eye_options_;
-  std::size_t budget_;
+  const WindowObjectives& objectives_;
   sdk::Rng fit_rng_;
-  std::unique_ptr<EyeObjective> objective_;
+  WindowObjectives::Window window_;  // the last task's objective and state
   std::unique_ptr<WindowEqualizerModel> model_;
   std::optional<sdk::Task> task_;  // rebuilt by each SampleTask: a Task holds references
   int last_unit_ = 0;

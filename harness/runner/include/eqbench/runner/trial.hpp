@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,10 +17,23 @@
 
 namespace eqbench::runner {
 
+// The latent proxy model of a trial (docs/latent.md) and how a latent objective values its statistics.
+struct TrialLatent {
+  std::string model;                // the model file
+  std::string reward = "sw2-unc";   // eqbench/latent/reward.hpp
+  std::string distance = "sw2";     // eqbench/latent/geometry.hpp
+  std::size_t mc_samples = 100;     // M
+  double lambda_unc = 0.1;
+
+  bool operator==(const TrialLatent&) const = default;
+};
+
 // Everything a trial's result depends on besides the optimizer and the dataset.
 struct TrialSpec {
   std::string equalizer;         // "dfe4" or "ctle-dfe4"
-  std::string objective = "eye"; // the evaluator the optimizer maximizes
+  std::string objective = "eye"; // the evaluator the optimizer maximizes: "eye" or "latent"
+  std::optional<TrialLatent> latent;  // the model whose statistics are every task's state (and, for
+                                      // objective "latent", the objective); required by "latent"
   std::vector<int> train_units;  // 1-based; the optimizer's Fit sees these (learning methods)
   std::vector<int> test_units;   // 1-based; every window of these is optimized and scored
   WindowSpec windows;            // the evaluation windows of each test unit (and the training windows' shape)

@@ -1,0 +1,132 @@
+// LatentModel and McDropout without LibTorch: every call goes to libeqbench_latent_torch.so,
+// loaded on first use. Where it is looked for: $EQBENCH_LATENT_BACKEND, then lib/ beside the
+// executable's folder (build/bin/eqbench -> build/lib/), then the build tree's lib/ folder.
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <array>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "backend.hpp"
+#include "eqbench/latent/latent_model.hpp"
+
+namespace eqbench::latent {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kBackendFile = "libeqbench_latent_torch.so";
+
+fs::path ExecutableFolder() {
+  std::array<char, 4096> buffer{};
+  const ssize_t length = readlink("/proc/self/exe", buffer.data(), buffer.size() - 1);
+  return length > 0 ? fs::path(std::string(buffer.data(), static_cast<std::size_t>(length))).parent_path() : fs::path();
+}
+
+std::vector<fs::path> Candidates() {
+  std::vector<fs::path> candidates;
+  if (const char* path = std::getenv("EQBENCH_LATENT_BACKEND")) candidates.emplace_back(path);
+  if (const fs::path folder = ExecutableFolder(); !folder.empty())
+    candidates.push_back(folder.parent_path() / "lib" / kBackendFile);
+  candidates.push_back(fs::path(EQBENCH_LATENT_BACKEND_DIR) / kBackendFile);
+  return candidates;
+}
+
+// The library stays loaded until the process exits (LibTorch's threads must not be unloaded).
+const Backend& LoadBackend() {
+  std::string tried;
+  for (const fs::path& candidate : Candidates()) {
+    std::error_code ec;
+    if (!fs::exists(candidate, ec)) {
+      tried += (tried.empty() ? "" : ", ") + candidate.string();
+      continue;
+    }
+    void* library = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (library == nullptr) throw std::runtime_error(fmt::format("cannot load {}: {}", candidate.string(), dlerror()));
+    using Entry = const Backend* (*)();
+    const auto entry = reinterpret_cast<Entry>(dlsym(library, "eqbench_latent_backend"));
+    if (entry == nullptr) throw std::runtime_error(fmt::format("{} has no eqbench_latent_backend", candidate.string()));
+    const Backend* backend = entry();
+    if (backend->version != kBackendVersion)
+      throw std::runtime_error(fmt::format("{} is backend version {}, this eqbench needs {}", candidate.string(),
+                                           backend->version, kBackendVersion));
+    return *backend;
+  }
+  throw std::runtime_error(fmt::format("the latent proxy's LibTorch library {} is not in {}", kBackendFile, tried));
+}
+
+const Backend& Torch() {
+  static const Backend& backend = LoadBackend();
+  return backend;
+}
+
+}  // namespace
+
+void SetTorchThreads(int threads) { Torch().set_threads(threads); }
+
+LatentModel::LatentModel(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+LatentModel::~LatentModel() = default;
+
+TrainingOutcome LatentModel::Train(const EncoderConfig& config, const TrainingWindows& windows,
+                                   const DatasetProvenance& dataset, const TrainingCallbacks& callbacks) {
+  std::vector<EpochMetrics> epochs;
+  bool diverged = false;
+  LatentModel model(Torch().train(config, windows, dataset, callbacks, &epochs, &diverged));
+  return TrainingOutcome{std::move(model), std::move(epochs), diverged};
+}
+
+LatentModel LatentModel::Load(const fs::path& file, const ModelExpectations& expected) {
+  return LatentModel(Torch().load(file, expected));
+}
+
+void LatentModel::Save(const fs::path& file) const { Torch().save(*impl_, file); }
+
+const ModelHeader& LatentModel::header() const { return Torch().header(*impl_); }
+
+std::size_t LatentModel::CheckWindows(std::span<const float> windows) const { return WindowCount(windows, input_length()); }
+
+std::vector<float> LatentModel::Encode(std::span<const float> windows) const {
+  std::vector<float> mean;
+  EncodeGaussian(windows, &mean, nullptr);
+  return mean;
+}
+
+void LatentModel::EncodeGaussian(std::span<const float> windows, std::vector<float>* mean,
+                                 std::vector<float>* log_variance) const {
+  Torch().encode_gaussian(*impl_, windows, mean, log_variance);
+}
+
+std::vector<float> LatentModel::PredictValidity(std::span<const float> latents) const {
+  return Torch().predict_validity(*impl_, latents);
+}
+
+std::vector<double> LatentModel::ReconstructionError(std::span<const float> windows) const {
+  return Torch().reconstruction_error(*impl_, windows);
+}
+
+McDropout::McDropout(const LatentModel& model, std::size_t samples, std::uint64_t seed) : model_(model) {
+  if (samples < 2) throw std::invalid_argument(fmt::format("MC dropout: {} passes, at least 2 (a covariance)", samples));
+  masks_ = Torch().make_masks(model_.impl(), samples, seed);
+  samples_ = samples;
+}
+
+McDropout::~McDropout() = default;
+McDropout::McDropout(McDropout&&) noexcept = default;
+McDropout& McDropout::operator=(McDropout&&) noexcept = default;
+
+std::size_t McDropout::samples() const { return samples_; }
+
+McStats McDropout::Encode(std::span<const float> windows, bool keep_samples) const {
+  return Torch().mc_encode(model_.impl(), masks_.get(), windows, keep_samples, false);
+}
+
+McStats McDropout::EncodeNaive(std::span<const float> windows, bool keep_samples) const {
+  return Torch().mc_encode(model_.impl(), masks_.get(), windows, keep_samples, true);
+}
+
+}  // namespace eqbench::latent

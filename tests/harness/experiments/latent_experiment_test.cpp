@@ -1,0 +1,203 @@
+// [evaluators.latent] in an experiment file: model files checked against the windows, the dataset
+// and the splits (file:line errors), latent objectives as a run-matrix dimension, and run_ids
+// that change with the model and its settings only for the cells that use them.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "eqbench/datasets/input_error.hpp"
+#include "eqbench/experiments/experiment.hpp"
+#include "eqbench/experiments/run_matrix.hpp"
+#include "eqbench/latent/model_file.hpp"
+
+namespace eqbench::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kChecksum = "f00dfeed";
+
+class LatentExperimentTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("eqbench-latent-experiment-" + std::to_string(std::random_device{}()));
+    fs::create_directories(dir_);
+    WriteModel("ib.model", 10000, kChecksum, {1, 2});
+    WriteModel("ae.model", 10000, kChecksum, {1, 2}, latent::EncoderKind::kAe);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A model file whose header is real and whose weights are a placeholder: validation reads the
+  // header and checks the file whole; it never builds the network.
+  void WriteModel(const std::string& name, std::size_t length, const std::string& checksum, std::vector<int> units,
+                  latent::EncoderKind kind = latent::EncoderKind::kIb) {
+    latent::ModelHeader h;
+    h.config.kind = kind;
+    h.config.input_length = length;
+    h.config.latent_dim = 2;
+    h.dataset.checksum = checksum;
+    h.dataset.train_units = std::move(units);
+    h.geometry = latent::LatentGeometry::FromLatents(std::vector<double>{0, 0, 1, 1}, 2, std::vector<unsigned char>{1, 1},
+                                                     4, 8, 1);
+    h.tensors = {{"w", {2}}};
+    latent::WriteModelFile(dir_ / name, h, {static_cast<float>(name.size()), 1.0f});
+  }
+
+  static LoadOptions Options() {
+    LoadOptions options;
+    options.find_plugin = [](std::string_view) -> std::optional<InstalledPlugin> { return PluginWithSchema({}); };
+    options.read_dataset_shape = [](const fs::path&) { return DatasetShape{4, 40000, kChecksum}; };
+    options.objective_evaluators = {"eye", "latent"};
+    return options;
+  }
+
+  // objective = ... is line 14; the latent table starts on line 15.
+  std::string Text(const std::string& objective, const std::string& latent_table) const {
+    return fmt::format(R"(name = "t"
+master_seed = 7
+repetitions = 2
+equalizers = ["dfe4"]
+budget = 50
+baseline = "Random"
+[dataset]
+path = "{}"
+[[split]]
+label = "s"
+train_units = [1, 2]
+test_units = [3, 4]
+[evaluators]
+objective = {}
+{}
+[[method]]
+plugin = "random"
+label = "Random"
+)",
+                       dir_.string(), objective, latent_table);
+  }
+
+  Experiment Parse(const std::string& text, const LoadOptions& options = Options()) const {
+    return ParseExperiment(text, dir_ / "t.toml", options);
+  }
+
+  std::string ErrorOf(const std::string& text, const LoadOptions& options = Options()) const {
+    try {
+      Parse(text, options);
+    } catch (const InputError& error) {
+      return error.what();
+    }
+    return "accepted";
+  }
+
+  std::string Where(int line) const { return fmt::format("{}:{}: ", (dir_ / "t.toml").string(), line); }
+
+  fs::path dir_;
+};
+
+TEST_F(LatentExperimentTest, LatentObjectivesAndTheirModels) {
+  const Experiment e = Parse(Text(R"(["eye", "latent", "latent:ae"])", R"([evaluators.latent]
+model = "ib.model"
+models = { ae = "ae.model" }
+reward = "improvement"
+mc_samples = 20)"));
+  EXPECT_EQ(e.objectives, (std::vector<std::string>{"eye", "latent", "latent:ae"}));
+  ASSERT_EQ(e.latent.models.size(), 2u);
+  EXPECT_EQ(e.latent.models[0].objective, "latent");
+  EXPECT_EQ(e.latent.models[0].path, dir_ / "ib.model");
+  EXPECT_EQ(e.latent.models[0].train_units, (std::vector<int>{1, 2}));
+  EXPECT_EQ(e.latent.models[0].file_sha256.size(), 64u);
+  EXPECT_EQ(e.latent.reward, "improvement");
+  EXPECT_EQ(e.latent.distance, "sw2");
+  EXPECT_EQ(e.latent.mc_samples, 20);
+  EXPECT_DOUBLE_EQ(e.latent.lambda_unc, 0.1);
+  // `model` gives the eye-objective cells their state.
+  EXPECT_EQ(e.latent.state, "latent");
+  EXPECT_EQ(e.latent.ModelOfCell("eye"), &e.latent.models[0]);
+  EXPECT_EQ(e.latent.ModelOfCell("latent:ae"), &e.latent.models[1]);
+  EXPECT_EQ(BuildRunMatrix(e).size(), 6u);
+}
+
+TEST_F(LatentExperimentTest, RunIdsFollowTheModelOnlyWhereItIsUsed) {
+  const std::string eye_only = Text(R"("eye")", "");
+  const std::string with_models = Text(R"(["eye", "latent:ae"])", R"([evaluators.latent]
+models = { ae = "ae.model" })");
+  const std::vector<RunCell> plain = BuildRunMatrix(Parse(eye_only));
+  const std::vector<RunCell> both = BuildRunMatrix(Parse(with_models));
+  // No state model: the eye cells keep the run_ids of a file without [evaluators.latent].
+  EXPECT_EQ(both[0].run_id, plain[0].run_id);
+  EXPECT_NE(both[2].run_id, plain[0].run_id);
+  EXPECT_EQ(both[2].seed, plain[0].seed);  // the objective is not in the seed: paired comparisons
+  // Another model file gives the latent cells new run_ids.
+  WriteModel("ae.model", 10000, kChecksum, {1}, latent::EncoderKind::kAe);
+  const std::vector<RunCell> retrained = BuildRunMatrix(Parse(with_models));
+  EXPECT_EQ(retrained[0].run_id, both[0].run_id);
+  EXPECT_NE(retrained[2].run_id, both[2].run_id);
+  // So do the reward settings.
+  const std::vector<RunCell> other_lambda = BuildRunMatrix(Parse(Text(R"(["eye", "latent:ae"])", R"([evaluators.latent]
+models = { ae = "ae.model" }
+lambda_unc = 0.2)")));
+  EXPECT_NE(other_lambda[2].run_id, retrained[2].run_id);
+}
+
+TEST_F(LatentExperimentTest, EveryProblemIsRefusedAtItsLine) {
+  EXPECT_EQ(ErrorOf(Text(R"("latent")", "")),
+            Where(14) + "evaluators.objective: 'latent' needs its model: [evaluators.latent] model = \"FILE\"");
+  EXPECT_EQ(ErrorOf(Text(R"("latent:xy")", "[evaluators.latent]\nmodel = \"ib.model\"")),
+            Where(14) + "evaluators.objective: 'latent:xy' has no model in [evaluators.latent] (models.xy = \"FILE\")");
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"missing.model\"")).find(
+                Where(16) + "evaluators.latent.model: " + (dir_ / "missing.model").string() + ": cannot open"),
+            std::string::npos);
+  WriteModel("short.model", 5000, kChecksum, {1});
+  EXPECT_EQ(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"short.model\"")),
+            Where(16) + "evaluators.latent.model: " + (dir_ / "short.model").string() +
+                ": trained on windows of 5000 samples, not 10000");
+  WriteModel("other.model", 10000, "cafe", {1});
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"other.model\"")).find("trained on another dataset"),
+            std::string::npos);
+  WriteModel("leaky.model", 10000, kChecksum, {1, 3});
+  EXPECT_EQ(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"leaky.model\"")),
+            Where(16) + "evaluators.latent.model: the model was trained on unit 3, a test unit of split 's': the proxy "
+                        "would have seen the windows it is scored on");
+  EXPECT_EQ(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nreward = \"area\"")),
+            Where(17) + "evaluators.latent.reward: 'area' is not one of sw2-unc, improvement");
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\ndistance = \"l1\"")).find(
+                "evaluators.latent.distance: 'l1' is not one of sw2, euclidean"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nmc_samples = 1")).find(
+                Where(17) + "evaluators.latent.mc_samples"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nlambda_unc = -1")),
+            Where(17) + "evaluators.latent.lambda_unc: must be a finite number >= 0");
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nstate = \"latent:zz\"")).find(
+                Where(17) + "evaluators.latent.state: 'latent:zz' is not one of the models"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nmodle = 1")).find(
+                Where(17) + "evaluators.latent.modle: unknown key"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Text(R"("latent:a b")", "")).find("a latent objective is 'latent' or 'latent:<model name>'"),
+            std::string::npos);
+}
+
+TEST_F(LatentExperimentTest, ABuildWithoutTheLatentEvaluatorRefusesIt) {
+  LoadOptions options = Options();
+  options.objective_evaluators = {"eye"};
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\""), options)
+                .find("unknown evaluator 'latent' (known: eye)"),
+            std::string::npos);
+}
+
+TEST_F(LatentExperimentTest, AStateModelForEyeCellsOnly) {
+  const Experiment e = Parse(Text(R"("eye")", R"([evaluators.latent]
+models = { ae = "ae.model" }
+state = "latent:ae")"));
+  ASSERT_NE(e.latent.ModelOfCell("eye"), nullptr);
+  EXPECT_EQ(e.latent.ModelOfCell("eye")->objective, "latent:ae");
+  const Experiment none = Parse(Text(R"("eye")", "[evaluators.latent]\nmodels = { ae = \"ae.model\" }"));
+  EXPECT_EQ(none.latent.ModelOfCell("eye"), nullptr);
+}
+
+}  // namespace
+}  // namespace eqbench::experiments

@@ -1,0 +1,164 @@
+// The latent objective end to end through the CLI: an encoder trained with `eqbench encoder train`
+// on the tiny dataset, then every search plugin (grid, random, pso, ga, nlopt, pagmo) run against
+// it by `eqbench run`, each trial in its worker and scored by the true eye.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "eqbench/store/store.hpp"
+#include "../cli_run.hpp"
+#include "tiny_dataset.hpp"
+
+namespace eqbench::runner {
+namespace {
+
+namespace fs = std::filesystem;
+using eqbench::testing::CliResult;
+using testing::FreshTempDir;
+using testing::TinyDataset;
+
+class LatentRunTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(FreshTempDir("eqbench-latent-run"));
+    model_ = new fs::path(*dir_ / "tiny.model");
+    const CliResult trained = Cli(fmt::format("encoder train --data {} --out {} --units 1 --windows-per-unit 16 "
+                                              "--epochs 2 --hidden 16 --latent-dim 3 --batch 16 --seed 4",
+                                              TinyDataset().dir().string(), model_->string()));
+    ASSERT_EQ(trained.status, 0) << trained.err;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete model_;
+  }
+
+  static CliResult Cli(const std::string& args) {
+    return eqbench::testing::RunCommand(fmt::format("exec {} {}", EQBENCH_CLI, args), *dir_);
+  }
+
+  static std::string Experiment(const std::string& latent_table) {
+    return fmt::format(R"(name = "latent"
+master_seed = 3
+repetitions = 1
+equalizers = ["dfe4", "ctle-dfe4"]
+budget = 24
+baseline = "Random"
+require_plugins = true
+[dataset]
+path = "{}"
+[windows]
+length = 10000
+stride = 10000
+count = 1
+[[split]]
+label = "tiny"
+train_units = [1]
+test_units = [2]
+[evaluators]
+objective = "latent"
+{}
+[[method]]
+plugin = "random"
+label = "Random"
+[[method]]
+plugin = "grid"
+label = "Grid"
+options = {{ levels = 2 }}
+[[method]]
+plugin = "pso"
+label = "PSO"
+options = {{ particles = 6, max_iterations = 4 }}
+[[method]]
+plugin = "ga"
+label = "GA"
+options = {{ population = 6, patience = 2 }}
+[[method]]
+plugin = "nlopt"
+label = "NLopt"
+variants = [{{ label = "DIRECT-L", options = {{ algorithm = "GN_DIRECT_L" }} }},
+            {{ label = "BOBYQA", options = {{ algorithm = "LN_BOBYQA" }} }}]
+[[method]]
+plugin = "pagmo"
+label = "pagmo"
+options = {{ algorithm = "cmaes" }}
+)",
+                       TinyDataset().dir().string(), latent_table);
+  }
+
+  static fs::path WriteExperiment(const std::string& name, const std::string& text) {
+    const fs::path file = *dir_ / name;
+    std::ofstream(file) << text;
+    return file;
+  }
+
+  static fs::path* dir_;
+  static fs::path* model_;
+};
+
+fs::path* LatentRunTest::dir_ = nullptr;
+fs::path* LatentRunTest::model_ = nullptr;
+
+TEST_F(LatentRunTest, TheTrainedModelAndItsMetrics) {
+  EXPECT_TRUE(fs::exists(fs::path(model_->string() + ".metrics.csv")));
+  const CliResult asked = Cli(fmt::format("latent {} --model {} --json --mc-samples 10",
+                                          (*dir_ / "w.npy").string(), model_->string()));
+  EXPECT_EQ(asked.status, 2);  // no such window file yet
+  ASSERT_EQ(Cli(fmt::format("data window {} --unit 2 --offset 0 --out {}", TinyDataset().dir().string(),
+                            (*dir_ / "w.npy").string()))
+                .status,
+            0);
+  const CliResult json = Cli(fmt::format("latent {} --model {} --json --mc-samples 10", (*dir_ / "w.npy").string(),
+                                         model_->string()));
+  ASSERT_EQ(json.status, 0) << json.err;
+  const nlohmann::json out = nlohmann::json::parse(json.out);
+  EXPECT_EQ(out["latent_mean"].size(), 3u);
+  EXPECT_EQ(out["latent_spread"].size(), 3u);
+  EXPECT_GT(out["sigma_unc"].get<double>(), 0.0);
+  EXPECT_TRUE(out["distance_to_anchor"].contains("sw2"));
+  EXPECT_GE(out["predicted_validity"].get<double>(), 0.0);
+  // A window of another length is refused.
+  ASSERT_EQ(Cli(fmt::format("data window {} --unit 2 --offset 0 --length 9000 --out {}", TinyDataset().dir().string(),
+                            (*dir_ / "short.npy").string()))
+                .status,
+            0);
+  const CliResult short_window = Cli(fmt::format("latent {} --model {}", (*dir_ / "short.npy").string(), model_->string()));
+  EXPECT_EQ(short_window.status, 2);
+  EXPECT_NE(short_window.err.find("9000 samples, the model takes windows of 10000"), std::string::npos) << short_window.err;
+}
+
+TEST_F(LatentRunTest, EverySearchPluginRunsOnTheLatentObjective) {
+  const fs::path experiment =
+      WriteExperiment("latent.toml", Experiment(fmt::format("[evaluators.latent]\nmodel = \"{}\"\nmc_samples = 20",
+                                                            model_->string())));
+  const fs::path out = *dir_ / "run";
+  const CliResult run = Cli(fmt::format("run {} --out {} --jobs 2", experiment.string(), out.string()));
+  ASSERT_EQ(run.status, 0) << run.out << run.err;
+  const store::Store store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
+  const std::vector<store::TrialRecord> trials = store.Trials();
+  ASSERT_EQ(trials.size(), 14u);  // 7 rows x 2 equalizers
+  for (const store::TrialRecord& t : trials) {
+    EXPECT_EQ(t.status, store::TrialStatus::kOk) << t.method_label << " " << t.equalizer << ": " << t.error;
+    EXPECT_EQ(t.evaluator, "latent");
+    EXPECT_EQ(t.scoring_evaluator, "eye");
+    EXPECT_GT(t.evaluations, 0);
+    EXPECT_LE(t.evaluations, 24);
+  }
+  const CliResult status = Cli(fmt::format("status {}", out.string()));
+  EXPECT_EQ(status.status, 0) << status.err;
+}
+
+TEST_F(LatentRunTest, AModelThatDoesNotFitIsRefusedBeforeAnyTrial) {
+  const fs::path experiment =
+      WriteExperiment("bad.toml", Experiment("[evaluators.latent]\nmodel = \"missing.model\""));
+  const CliResult run = Cli(fmt::format("run {} --out {} --dry-run", experiment.string(), (*dir_ / "bad").string()));
+  EXPECT_EQ(run.status, 2);
+  EXPECT_NE(run.err.find("bad.toml:21: evaluators.latent.model:"), std::string::npos) << run.err;
+}
+
+}  // namespace
+}  // namespace eqbench::runner
