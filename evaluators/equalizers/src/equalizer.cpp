@@ -72,14 +72,15 @@ void CtleDfe4::Apply(std::span<const float> in, std::span<const double> params01
   CheckBuffers(name(), in, out);
   CheckWindowLength(name(), in.size(), dfe_.options().dt_ps, dfe_.options().ui_ps);
   const std::span<const double> ctle_params01 = params01.first<4>();
-  const bool kept =
-      std::equal(ctle_params01.begin(), ctle_params01.end(), ctle_params01_.begin()) && SameBits(in, ctle_in_);
-  if (!kept) {
+  const bool same_ctle = std::equal(ctle_params01.begin(), ctle_params01.end(), ctle_params01_.begin());
+  if (!(same_ctle && SameBits(in, ctle_in_))) {
     ctle_in_.clear();  // nothing is kept if the CTLE or the timing measurement throws
     ctle_out_.resize(in.size());
     ctle_.Apply(in, Ctle::MapParams(ctle_params01), ctle_out_);
     ctle_out_timing_ = dfe_.MeasureTiming(ctle_out_);
-    ctle_in_.assign(in.begin(), in.end());
+    // The window is copied only once its CTLE parameters come again: a search that changes them
+    // every call never pays for the copy, a run of calls with the same ones recomputes once more.
+    if (same_ctle) ctle_in_.assign(in.begin(), in.end());
     std::copy(ctle_params01.begin(), ctle_params01.end(), ctle_params01_.begin());
   }
   dfe_.ApplyWithTiming(ctle_out_, params01.last<4>(), ctle_out_timing_, out);

@@ -234,25 +234,31 @@ TEST(CtleDfe4, RunsTheDfeOnTheCtleOutputWithItsOwnTiming) {
   EXPECT_EQ(std::memcmp(cascade.data(), expected.data(), in.size() * sizeof(float)), 0);
 }
 
-// The kept CTLE output is reused only for the same window contents and CTLE parameters: every
-// call matches a fresh equalizer bit for bit.
+// The kept CTLE output is reused only for the same window contents and CTLE parameters (from the
+// third call in a row with them on): every call matches a fresh equalizer bit for bit.
 TEST(CtleDfe4, ReusingTheKeptCtleOutputNeverChangesTheResult) {
   std::vector<float> window = LossyNrz(8);
   CtleDfe4 reused;
-  const std::vector<std::array<double, 8>> calls = {
-      {0.7, 0.2, 0.5, 0.6, 0.8, 0.45, 0.55, 0.5},
-      {0.7, 0.2, 0.5, 0.6, 0.2, 0.45, 0.55, 0.9},  // taps only
-      {0.7, 0.2, 0.5, 0.9, 0.2, 0.45, 0.55, 0.9},  // G_p
+  const std::array<double, 8> first = {0.7, 0.2, 0.5, 0.6, 0.8, 0.45, 0.55, 0.5};
+  const std::array<double, 8> taps = {0.7, 0.2, 0.5, 0.6, 0.2, 0.45, 0.55, 0.9};
+  const std::array<double, 8> more_taps = {0.7, 0.2, 0.5, 0.6, 0.3, 0.65, 0.35, 0.1};
+  const std::array<double, 8> other_ctle = {0.7, 0.2, 0.5, 0.9, 0.2, 0.45, 0.55, 0.9};  // G_p
+  struct Call {
+    std::array<double, 8> params;
+    bool new_contents;  // change the window (same buffer) before the call
+  };
+  const std::vector<Call> calls = {
+      {first, false}, {taps, false}, {more_taps, false},  // the third reuses the kept output
+      {more_taps, true}, {first, false}, {taps, false},   // new contents: recomputed, then reused
+      {other_ctle, false},
   };
   std::vector<float> out(window.size());
   std::vector<float> fresh_out(window.size());
-  for (int pass = 0; pass < 2; ++pass) {
-    for (const auto& params : calls) {
-      reused.Apply(window, params, out);
-      CtleDfe4().Apply(window, params, fresh_out);
-      ASSERT_EQ(std::memcmp(out.data(), fresh_out.data(), out.size() * sizeof(float)), 0) << "pass " << pass;
-    }
-    window[5000] += 0.01F;  // same buffer, new contents
+  for (std::size_t i = 0; i < calls.size(); ++i) {
+    if (calls[i].new_contents) window[5000] += 0.01F;
+    reused.Apply(window, calls[i].params, out);
+    CtleDfe4().Apply(window, calls[i].params, fresh_out);
+    ASSERT_EQ(std::memcmp(out.data(), fresh_out.data(), out.size() * sizeof(float)), 0) << "call " << i;
   }
 }
 

@@ -154,8 +154,9 @@ class Ctle {
 
 // CTLE+DFE-4: parameters G_dc, f_z, f_p, G_p, t1..t4; the CTLE first, then the DFE whose
 // decision timing is measured on the CTLE output. The CTLE output and its timing are kept for
-// the next call: a call with the same CTLE parameters on the same window contents (taps-only
-// changes, as in a grid's inner loop) reuses them, which gives the same result bit for bit.
+// the next calls: from the third call in a row with the same CTLE parameters on the same window
+// contents (taps-only changes, as in a grid's inner loop) they are reused, which gives the same
+// result bit for bit (the window is copied for the comparison only once the parameters repeat).
 class CtleDfe4 final : public Equalizer {
  public:
   // Throws std::invalid_argument for invalid options or a CTLE dt different from the DFE's.
@@ -168,7 +169,7 @@ class CtleDfe4 final : public Equalizer {
  private:
   Ctle ctle_;
   Dfe4 dfe_;
-  std::vector<float> ctle_in_;  // the window the kept CTLE output was computed from
+  std::vector<float> ctle_in_;  // the window the kept CTLE output was computed from, or empty
   std::vector<float> ctle_out_;
   std::array<double, 4> ctle_params01_{};
   DecisionTiming ctle_out_timing_;
