@@ -13,3 +13,5 @@ eqbench_add_plugin(NAME bayesopt SOURCES bayesopt/bayesopt.cpp LIBS eqbench_gaus
 add_subdirectory(model_based)  # eqbench_pulse_response: the channel estimate of model-based
 eqbench_add_plugin(NAME model-based SOURCES model_based/model_based.cpp LIBS eqbench_pulse_response Ceres::ceres)
 add_subdirectory(rl_common)  # eqbench_rl_common: what the learning plugins share (LibTorch blocks, state, epoch loop)
+add_subdirectory(dr_ib_a2c)  # eqbench_actor_critic: the algorithm of dr-ib-a2c, a2c and bayesian-a2c
+eqbench_add_plugin(NAME dr-ib-a2c SOURCES dr_ib_a2c/dr_ib_a2c.cpp LIBS eqbench_actor_critic)

@@ -1,11 +1,13 @@
 #include "eqbench/rl_common/blocks.hpp"
 
 #include "eqbench/rl_common/learning_method.hpp"
+#include "eqbench/sdk/text.hpp"
 
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <cmath>
 #include <cstring>
+#include <string_view>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -115,47 +117,48 @@ class CategoricalCriticImpl final : public ReturnCriticImpl {
 };
 
 // Implicit quantile network (Dabney et al. 2018): Z_τ(s, a) = f(ψ(s, a) ⊙ φ(τ)) with the cosine
-// embedding φ(τ) = ReLU(W [cos(π k τ)]_{k=0..K-1} + b).
+// embedding φ(τ) = ReLU(W [cos(π k τ)]_{k=0..K-1} + b). Its cost grows with the number of levels it
+// is read at, so it is trained on kIqnSamples random levels per transition (Dabney et al.'s N = 8)
+// and read at kIqnLevels midpoints (CVaR_0.1 then averages the two lowest, τ = 0.025 and 0.075).
+constexpr std::int64_t kIqnSamples = 8;
+constexpr std::int64_t kIqnLevels = 20;
+
 class IqnCriticImpl final : public ReturnCriticImpl {
  public:
-  explicit IqnCriticImpl(const CriticOptions& o)
-      : kappa_(o.huber_kappa), samples_(o.quantiles), embedding_(o.cosine_embedding) {
+  explicit IqnCriticImpl(const CriticOptions& o) : kappa_(o.huber_kappa), embedding_(o.cosine_embedding) {
     const std::int64_t width = o.hidden.front();
     psi_ = register_module("psi", torch::nn::Linear(o.states + o.actions, width));
     phi_ = register_module("phi", torch::nn::Linear(o.cosine_embedding, width));
     head_ = register_module("head", Mlp(MlpOptions{.inputs = width,
                                                    .hidden = std::vector<std::int64_t>(o.hidden.begin() + 1, o.hidden.end()),
                                                    .outputs = 1}));
-    taus_ = register_buffer("taus", QuantileMidpoints(o.quantiles));
+    levels_ = register_buffer("levels", QuantileMidpoints(kIqnLevels));
   }
-  // Z at levels `taus` [B, T] -> [B, T].
+  // Z at levels `taus`, [B, T] (per transition) or [T] (the same for all) -> [B, T].
   torch::Tensor Values(const torch::Tensor& states, const torch::Tensor& actions, const torch::Tensor& taus) {
-    const std::int64_t batch = taus.size(0), count = taus.size(1);
     const torch::Tensor state_action = torch::relu(psi_->forward(CriticInput(states, actions)));  // [B, H]
     const torch::Tensor k = torch::arange(embedding_, taus.options());
-    const torch::Tensor cosines = torch::cos(std::numbers::pi * taus.unsqueeze(2) * k);          // [B, T, K]
-    const torch::Tensor level = torch::relu(phi_->forward(cosines));                              // [B, T, H]
-    const torch::Tensor joint = state_action.unsqueeze(1) * level;
-    return head_->forward(joint.reshape({batch * count, -1})).view({batch, count});
+    const torch::Tensor level = torch::relu(phi_->forward(torch::cos(std::numbers::pi * taus.unsqueeze(-1) * k)));
+    const torch::Tensor joint = state_action.unsqueeze(1) * (taus.dim() == 1 ? level.unsqueeze(0) : level);  // [B, T, H]
+    return head_->forward(joint).squeeze(-1);
   }
   torch::Tensor Quantiles(const torch::Tensor& states, const torch::Tensor& actions) override {
-    return std::get<0>(Values(states, actions, taus_.unsqueeze(0).expand({states.size(0), -1})).sort(-1));
+    return std::get<0>(Values(states, actions, levels_).sort(-1));
   }
   torch::Tensor Loss(const Transitions& batch, const torch::Tensor& next_actions, ReturnCriticImpl& target, double gamma,
                      at::Generator& generator) override {
-    const torch::Tensor taus = torch::rand({batch.states.size(0), samples_}, generator, batch.states.options());
+    const torch::Tensor taus = torch::rand({batch.states.size(0), kIqnSamples}, generator, batch.states.options());
     return QuantileHuberLoss(Values(batch.states, batch.actions, taus), taus,
                              TargetSamples(batch, next_actions, target, gamma), kappa_);
   }
 
  private:
   double kappa_;
-  std::int64_t samples_;
   std::int64_t embedding_;
   torch::nn::Linear psi_{nullptr};
   torch::nn::Linear phi_{nullptr};
   Mlp head_{nullptr};
-  torch::Tensor taus_;
+  torch::Tensor levels_;
 };
 
 }  // namespace
@@ -192,7 +195,10 @@ torch::Tensor SpectralLinearImpl::NormalizedWeight() {
     if (is_training()) u_.copy_(Normalized(weight.mv(Normalized(weight.t().mv(u_)))));
     v = Normalized(weight.t().mv(u_));
   }
-  return weight / torch::dot(u_, weight.mv(v));  // σ = uᵀ W v, differentiated through W only
+  // σ = uᵀ W v, differentiated through W only. Dividing by max(1, σ) bounds the layer's Lipschitz
+  // constant by 1 without scaling up a weight whose σ is below 1: W / σ (exactly 1) divides by ~0
+  // when a layer's weights decay, as they do under the PAC-Bayes penalty on a constant input.
+  return weight / torch::clamp_min(torch::dot(u_, weight.mv(v)), 1.0);
 }
 
 double SpectralLinearImpl::SpectralNormEstimate() const {
@@ -547,7 +553,23 @@ LearningMethod::LearningMethod(std::string plugin, const LoopSettings& loop, Sta
                                std::string answer)
     : plugin_(std::move(plugin)), loop_(loop), view_(view), variance_penalty_(variance_penalty), answer_(std::move(answer)) {}
 
+namespace {
+// LibTorch's errors carry a backtrace of dozens of frames: the message alone is the one line.
+template <typename Body>
+auto WithoutBacktrace(Body&& body) {
+  try {
+    return body();
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(std::string("LibTorch: ") + e.what_without_backtrace());
+  }
+}
+}  // namespace
+
 void LearningMethod::Fit(sdk::TrainingSet& training, sdk::Progress& progress) {
+  WithoutBacktrace([&] { FitWithTorch(training, progress); });
+}
+
+void LearningMethod::FitWithTorch(sdk::TrainingSet& training, sdk::Progress& progress) {
   UseThreads(loop_.threads);
   training_ = &training;
   rng_ = &training.rng();
@@ -568,8 +590,18 @@ sdk::OptimizeResult LearningMethod::Optimize(sdk::Task& task) {
     throw std::logic_error(plugin_ + " answers with what it learned in Fit, and Fit has not run: give the method "
                                      "training units (train_units in the experiment's split)");
   UseThreads(loop_.threads);
-  return AnswerResult(task, Answer(StandardizedObservation(task, view_, calibration_, plugin_)), calibration_.source,
-                      answer_);
+  return WithoutBacktrace([&] {
+    return AnswerResult(task, Answer(StandardizedObservation(task, view_, calibration_, plugin_)), calibration_.source,
+                        answer_);
+  });
+}
+
+double LearningMethod::Checked(const torch::Tensor& loss, std::string_view what) const {
+  const double value = loss.item<double>();
+  if (!std::isfinite(value))
+    throw std::runtime_error(plugin_ + " diverged: the " + std::string(what) + " is " + sdk::NumberText(value) +
+                             " (lower the learning rates)");
+  return value;
 }
 
 }  // namespace eqbench::rl

@@ -231,16 +231,17 @@ Validator::Result Validator::Run(sdk::TrainingSet& training, StateView view, con
 std::vector<sdk::OptionSpec> LoopOptions(const LoopSettings& d) {
   return {
       sdk::IntOption("epochs", d.epochs, 1, 100'000, "training epochs at most (early stopping may end sooner)"),
-      sdk::IntOption("patience", d.patience, 1, 100'000, "stop after this many epochs without a better validation CVaR"),
+      sdk::StringOption("early_stopping", d.early_stopping == EarlyStopping::kCvar ? "cvar" : "mean", {"cvar", "mean"}, "validation statistic early stopping watches: CVaR at validation_alpha or mean"),
+      sdk::IntOption("patience", d.patience, 1, 100'000, "stop after this many epochs without a better validation statistic"),
       sdk::IntOption("min_epochs", d.min_epochs, 0, 100'000, "no early stop before this epoch"),
-      sdk::DoubleOption("min_delta", d.min_delta, 0.0, {}, "a validation CVaR counts as better when above the best by this x the reward scale"),
+      sdk::DoubleOption("min_delta", d.min_delta, 0.0, {}, "a validation statistic counts as better when above the best by this x the reward scale"),
       sdk::IntOption("episodes_per_epoch", d.episodes_per_epoch, 1, 1'000'000, "episodes (training windows) per epoch: K of Algorithm 1"),
       sdk::IntOption("updates_per_epoch", d.updates_per_epoch, 1, 1'000'000, "minibatch updates after each epoch's episodes"),
       sdk::IntOption("batch", d.batch, 1, 65'536, "minibatch size"),
       sdk::IntOption("replay_capacity", d.replay_capacity, 1, 10'000'000, "replay buffer size (oldest overwritten)"),
       sdk::IntOption("calibration_episodes", d.calibration_episodes, 2, 1'000'000, "uniform random episodes that fix the state and reward standardization"),
       sdk::IntOption("validation_tasks", d.validation_tasks, 1, 100'000, "fixed training windows the answer is validated on after each epoch"),
-      sdk::DoubleOption("validation_alpha", d.validation_alpha, 0.001, 1.0, "tail level of the validation CVaR that early stopping watches"),
+      sdk::DoubleOption("validation_alpha", d.validation_alpha, 0.001, 1.0, "tail level of the validation CVaR"),
       sdk::BoolOption("reward_clip", d.reward_clip, "clip standardized rewards to [-1, 1] (the paper's bounded-reward assumption)"),
       sdk::DoubleOption("gamma", d.gamma, 0.0, 1.0, "discount factor of the Bellman targets"),
       sdk::IntOption("threads", d.threads, 1, 256, "LibTorch intra-op threads (torch::set_num_threads, process-wide)"),
@@ -249,6 +250,7 @@ std::vector<sdk::OptionSpec> LoopOptions(const LoopSettings& d) {
 
 LoopSettings ReadLoopOptions(const sdk::Options& options) {
   return {.epochs = static_cast<int>(options.GetInt("epochs")),
+          .early_stopping = options.GetString("early_stopping") == "cvar" ? EarlyStopping::kCvar : EarlyStopping::kMean,
           .patience = static_cast<int>(options.GetInt("patience")),
           .min_epochs = static_cast<int>(options.GetInt("min_epochs")),
           .min_delta = options.GetDouble("min_delta"),
@@ -265,8 +267,8 @@ LoopSettings ReadLoopOptions(const sdk::Options& options) {
 }
 
 std::string LoopSummary::Text() const {
-  return std::to_string(epochs_run) + " epochs" + (stopped_early ? " (early stop)" : "") +
-         ", best validation CVaR improvement " + sdk::NumberText(best_cvar) + " at epoch " +
+  return std::to_string(epochs_run) + " epochs" + (stopped_early ? " (early stop)" : "") + ", best validation " +
+         (statistic == EarlyStopping::kCvar ? "CVaR" : "mean") + " improvement " + sdk::NumberText(best_statistic) + " at epoch " +
          std::to_string(best_epoch) + ", " + sdk::NumberText(std::round(seconds * 10.0) / 10.0) + " s";
 }
 
@@ -282,11 +284,9 @@ LoopSummary RunEpochs(sdk::TrainingSet& training, sdk::Progress& progress, const
   };
 
   LoopSummary summary;
-  const Validator::Result initial = validator.Run(training, view, calibration, answer, settings.validation_alpha);
-  record_validation(0, initial);
-  double best = std::isfinite(initial.cvar_improvement) ? initial.cvar_improvement : -std::numeric_limits<double>::infinity();
-  summary.best_cvar = initial.cvar_improvement;
-  learner.SaveBest();
+  summary.statistic = settings.early_stopping;
+  record_validation(0, validator.Run(training, view, calibration, answer, settings.validation_alpha));
+  double best = -std::numeric_limits<double>::infinity();
   int stalled = 0;
   for (int epoch = 1; epoch <= settings.epochs; ++epoch) {
     for (const auto& [metric, value] : learner.Epoch(epoch)) progress.Record(metric, epoch, value);
@@ -295,10 +295,12 @@ LoopSummary RunEpochs(sdk::TrainingSet& training, sdk::Progress& progress, const
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     progress.Record("elapsed_s", epoch, elapsed);
     summary.epochs_run = epoch;
-    if (result.cvar_improvement > best + settings.min_delta * calibration.reward.scale) {
-      best = result.cvar_improvement;
+    const double statistic =
+        settings.early_stopping == EarlyStopping::kCvar ? result.cvar_improvement : result.mean_improvement;
+    if (epoch == 1 || statistic > best + settings.min_delta * calibration.reward.scale) {
+      best = std::isnan(statistic) ? -std::numeric_limits<double>::infinity() : statistic;
       summary.best_epoch = epoch;
-      summary.best_cvar = best;
+      summary.best_statistic = statistic;
       stalled = 0;
       learner.SaveBest();
     } else if (++stalled >= settings.patience && epoch >= settings.min_epochs) {
@@ -306,7 +308,8 @@ LoopSummary RunEpochs(sdk::TrainingSet& training, sdk::Progress& progress, const
     }
     progress.Report(static_cast<double>(epoch) / settings.epochs,
                     std::string(plugin) + " epoch " + std::to_string(epoch) + "/" + std::to_string(settings.epochs) +
-                        ", validation CVaR improvement " + sdk::NumberText(result.cvar_improvement));
+                        ", validation improvement mean " + sdk::NumberText(result.mean_improvement) + ", CVaR " +
+                        sdk::NumberText(result.cvar_improvement));
     if (summary.stopped_early) break;
   }
   learner.RestoreBest();

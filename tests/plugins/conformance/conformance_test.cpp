@@ -6,12 +6,21 @@
 // must also spend evaluations, beat the no-equalization point on a smooth objective with a known
 // optimum elsewhere, and survive a budget of 1. A model-based method answers real windows (with
 // their transmitted input and equalizer model) instead of the smooth objective, which it cannot see.
+// A learning method (MethodKind::kLearning) answers real windows too, after a Fit on the other
+// windows of the same lossy unit (once per dimension and test process), with its default options
+// except at most kLearningEpochs epochs: the suite checks the contract and that a short training
+// already beats no equalization; how well each method learns is its own tests' business. The same
+// seed must also give the same fitted policy.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <boost/dll/library_info.hpp>  // after <vector>: Boost 1.74's header uses it without including it
@@ -30,6 +39,7 @@ using namespace eqbench::sdk;
 
 constexpr std::size_t kModerateBudget = 400;
 constexpr std::uint64_t kSeed = 20240607;
+constexpr std::int64_t kLearningEpochs = 30;
 
 // f(p) = -sum_k (p_k - c_k)^2 with c_k alternating 0.2 and 0.8: smooth, maximal (0) at c, and
 // -0.09 d at the centre of the box. Counts what reaches the evaluator, beside the SDK's count.
@@ -101,16 +111,17 @@ const eqbench::UnitRecord& LossyUnit() {
 
 // A task as the harness makes it: a real window, its input, the true eye as objective and the
 // equalizer model ("dfe4" for d = 4, "ctle-dfe4" for d = 8).
+// The window starts at `offset`; a training task draws with the training set's `task_rng`.
 struct RealTask {
-  RealTask(std::size_t dim, std::size_t budget, std::uint64_t seed)
-      : window(LossyUnit().d_o.begin(), LossyUnit().d_o.begin() + eqbench::kWindowSamples),
-        input(LossyUnit().d_i.begin(), LossyUnit().d_i.begin() + eqbench::kWindowSamples),
+  RealTask(std::size_t dim, std::size_t budget, std::uint64_t seed, std::size_t offset = 0, Rng* task_rng = nullptr)
+      : window(LossyUnit().d_o.begin() + offset, LossyUnit().d_o.begin() + offset + eqbench::kWindowSamples),
+        input(LossyUnit().d_i.begin() + offset, LossyUnit().d_i.begin() + offset + eqbench::kWindowSamples),
         equalizer(dim == 8 ? "ctle-dfe4" : "dfe4"),
         objective(window, equalizer, eqbench::eye::EyeOptions{}, budget),
         model(window, equalizer, eqbench::eye::EyeOptions{}),
         rng(seed),
         task{.window_v = window, .input_v = input, .dt_ps = 10.0, .ui_ps = 156.25, .state = {},
-             .objective = objective, .rng = rng, .equalizer = &model} {}
+             .objective = objective, .rng = task_rng ? *task_rng : rng, .equalizer = &model} {}
 
   std::vector<float> window, input;
   std::string equalizer;
@@ -121,11 +132,61 @@ struct RealTask {
 };
 
 bool IsSearch(const std::string& plugin) { return Host().Load(plugin).kind == MethodKind::kSearch; }
+bool IsLearning(const std::string& plugin) { return Host().Load(plugin).kind == MethodKind::kLearning; }
+
+// A learning method's training set: the windows of the lossy unit on a stride of 500 samples (21,
+// the test window among them), each with the true eye as objective and the equalizer model, as
+// the harness's training set makes them.
+class LossyTrainingSet final : public TrainingSet {
+ public:
+  LossyTrainingSet(std::size_t dim, std::uint64_t seed) : dim_(dim), rng_(seed) {}
+  std::size_t units() const override { return 1; }
+  Rng& rng() override { return rng_; }
+  Task& SampleTask(Rng& rng) override {
+    constexpr std::size_t kStride = 500;
+    const std::size_t offset = kStride * rng.UniformInt((LossyUnit().d_o.size() - eqbench::kWindowSamples) / kStride + 1);
+    task_.reset();
+    task_ = std::make_unique<RealTask>(dim_, 64, 0, offset, &rng);
+    return task_->task;
+  }
+
+ private:
+  std::size_t dim_;
+  Rng rng_;
+  std::unique_ptr<RealTask> task_;
+};
+
+// A learning method fitted on LossyTrainingSet(dim) with fit seed `seed`: its default options with
+// at most `epochs` epochs when it declares that option.
+HostedOptimizer FittedOptimizer(const std::string& plugin, std::size_t dim, std::uint64_t seed, std::int64_t epochs) {
+  OptionValues options;
+  for (const OptionSpec& spec : Host().Load(plugin).options)
+    if (spec.name == "epochs") options["epochs"] = std::min(epochs, std::get<std::int64_t>(spec.default_value));
+  HostedOptimizer optimizer = Host().Create(plugin, options);
+  LossyTrainingSet training(dim, seed);
+  struct : Progress {
+    void Report(double, std::string_view) override {}
+  } quiet;
+  std::string error;
+  EXPECT_TRUE(optimizer.Fit(training, quiet, &error)) << error;
+  return optimizer;
+}
+
+// The optimizer a test asks: a fresh one, or for a learning method the one fitted (once per
+// dimension in this process) with kLearningEpochs.
+HostedOptimizer& ReadyOptimizer(const std::string& plugin, std::size_t dim, std::optional<HostedOptimizer>& fresh) {
+  static std::map<std::pair<std::string, std::size_t>, HostedOptimizer> fitted;
+  if (!IsLearning(plugin)) return fresh.emplace(Host().Create(plugin, {}));
+  auto it = fitted.find({plugin, dim});
+  if (it == fitted.end()) it = fitted.emplace(std::pair(plugin, dim), FittedOptimizer(plugin, dim, kSeed, kLearningEpochs)).first;
+  return it->second;
+}
 
 // A search method on the smooth objective; any other kind on a real window.
 Trial RunTrialOfItsKind(const std::string& plugin, std::size_t dim, std::size_t budget, std::uint64_t seed) {
   if (IsSearch(plugin)) return RunTrial(plugin, dim, budget, seed);
-  HostedOptimizer optimizer = Host().Create(plugin, {});
+  std::optional<HostedOptimizer> fresh;
+  HostedOptimizer& optimizer = ReadyOptimizer(plugin, dim, fresh);
   RealTask real(dim, budget, seed);
   Trial trial{optimizer.Optimize(real.task), real.objective.evaluations(), real.objective.evaluations(), 0.0, 0.0};
   return trial;
@@ -185,8 +246,8 @@ TEST_P(ConformanceTest, BeatsNoEqualizationOnALossyWindow) {
   RealTask real(4, kEyeBudget, kSeed);
   eqbench::runner::EyeObjective truth(real.window, "dfe4", eqbench::eye::EyeOptions{}, kEyeBudget);
   const double raw_area = truth.EvaluateOne(std::vector<double>(4, 0.5)).value();
-  HostedOptimizer optimizer = Host().Create(GetParam(), {});
-  const OptimizeResult result = optimizer.Optimize(real.task);
+  std::optional<HostedOptimizer> fresh;
+  const OptimizeResult result = ReadyOptimizer(GetParam(), 4, fresh).Optimize(real.task);
   ASSERT_EQ(result.params.size(), 4u) << result.message;
   EXPECT_LE(result.evaluations, kEyeBudget);
   const double found = truth.EvaluateOne(result.params).value();
@@ -200,6 +261,17 @@ TEST_P(ConformanceTest, SurvivesABudgetOfOne) {
     const Trial trial = RunTrial(GetParam(), dim, 1, kSeed);
     ExpectValidAnswer(trial, dim);
     EXPECT_LE(trial.result.evaluations, 1u);
+  }
+}
+
+TEST_P(ConformanceTest, TheSameSeedGivesTheSameFittedPolicy) {
+  if (!IsLearning(GetParam())) GTEST_SKIP() << "not a learning method: nothing to fit";
+  for (std::uint64_t seed : {kSeed, kSeed + 1}) {
+    RealTask first(4, 1, kSeed), second(4, 1, kSeed);
+    const OptimizeResult a = FittedOptimizer(GetParam(), 4, seed, 2).Optimize(first.task);
+    const OptimizeResult b = FittedOptimizer(GetParam(), 4, seed, 2).Optimize(second.task);
+    ExpectValidAnswer({a, 0, 0, 0.0, 0.0}, 4);
+    EXPECT_EQ(a.params, b.params) << "fit seed " << seed;
   }
 }
 

@@ -62,15 +62,16 @@ SyntheticWindow SyntheticProblem::Draw(sdk::Rng& rng) const {
     return w;
   }
   w.window.assign(kWindowSamples, 0.0f);
+  if (kind_ == ProblemKind::kRiskTrap) {  // the state says nothing: the same for every window
+    w.state.assign(kStateSize, 0.0f);
+    w.bad_tail = rng.Uniform() < 0.1;
+    w.best[0] = w.bad_tail ? 0.0 : 1.0;
+    return w;
+  }
   for (std::size_t j = 0; j < kStateSize; ++j)
     w.state.push_back(static_cast<float>(j < kStateSize / 2 ? rng.Normal() : 0.02 * std::abs(rng.Normal())));
   if (kind_ == ProblemKind::kFixedOptimum) {
     for (std::size_t k = 0; k < dim_; ++k) w.best[k] = k % 2 == 0 ? 0.25 : 0.75;
-    return w;
-  }
-  if (kind_ == ProblemKind::kRiskTrap) {
-    w.bad_tail = rng.Uniform() < 0.1;
-    w.best[0] = w.bad_tail ? 0.0 : 1.0;
     return w;
   }
   for (std::size_t k = 0; k < dim_; ++k) {
@@ -118,11 +119,14 @@ std::vector<double> RecordingProgress::Curve(const std::string& metric) const {
   return values;
 }
 
-FittedRun FitAndAnswer(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
-                       std::uint64_t fit_seed, std::size_t test_windows, std::size_t budget) {
+namespace {
+
+FittedRun FitOnOneAnswerOnOther(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& fit,
+                                const SyntheticProblem& problem, std::uint64_t fit_seed, std::size_t test_windows,
+                                std::size_t budget) {
   FittedRun run;
   plugin_host::HostedOptimizer optimizer = Host().Create(plugin, options);
-  SyntheticTrainingSet training(problem, fit_seed);
+  SyntheticTrainingSet training(fit, fit_seed);
   if (!optimizer.Fit(training, run.progress, &run.fit_error) && run.fit_error.empty()) run.fit_error = "Fit failed";
   if (!run.fit_error.empty()) return run;
   double sum = 0.0;
@@ -138,6 +142,18 @@ FittedRun FitAndAnswer(const std::string& plugin, const sdk::OptionValues& optio
   }
   run.mean_value = sum / static_cast<double>(test_windows);
   return run;
+}
+
+}  // namespace
+
+FittedRun FitAndAnswer(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
+                       std::uint64_t fit_seed, std::size_t test_windows, std::size_t budget) {
+  return FitOnOneAnswerOnOther(plugin, options, problem, problem, fit_seed, test_windows, budget);
+}
+
+FittedRun FitAndAnswerOther(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& fit,
+                            const SyntheticProblem& test) {
+  return FitOnOneAnswerOnOther(plugin, options, fit, test, 1, 3, 1);
 }
 
 double RandomPolicyValue(const SyntheticProblem& problem, std::size_t test_windows) {

@@ -36,7 +36,7 @@ enum class ProblemKind {
   // No state (the harness without a latent model): the window is a sine whose amplitude A sets
   // best_k = 0.15 + 0.7 (A - 0.05) / 0.4 for every k; learnable from the window features.
   kWindowOnly,
-  // d = 1, the state carries nothing: value = a for 90% of windows and -5 a for 10% (bad_tail),
+  // d = 1, the state is all zeros: value = a for 90% of windows and -5 a for 10% (bad_tail),
   // so the mean is maximized at a = 1 (0.4 a) and the CVaR at 10% at a = 0.
   kRiskTrap,
 };
@@ -118,6 +118,9 @@ struct FittedRun {
 // fresh windows drawn with seed 777 (each task has a budget of `budget` evaluations).
 FittedRun FitAndAnswer(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
                        std::uint64_t fit_seed, std::size_t test_windows = 200, std::size_t budget = 1);
+// Fits on `fit` (seed 1) and answers 3 windows of another problem `test`.
+FittedRun FitAndAnswerOther(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& fit,
+                            const SyntheticProblem& test);
 
 // The mean value of uniform random parameters on the same test windows (seed 777), and of the best
 // parameters (the maximum).

@@ -87,7 +87,7 @@ TEST(ReturnCritics, LearnTheQuantilesOfAUniformReturn) {
   for (CriticKind kind : {CriticKind::kQuantile, CriticKind::kCategorical, CriticKind::kIqn}) {
     SCOPED_TRACE(static_cast<int>(kind));
     const torch::Tensor quantiles = LearnUniformReturns(kind);
-    const torch::Tensor expected = QuantileMidpoints(21);
+    const torch::Tensor expected = QuantileMidpoints(quantiles.size(0));  // IQN is read at its own 20 levels
     // Within about two quantile spacings (0.048) everywhere, tails included, and centred: a critic
     // that learned only the mean would be 0.48 off at the ends.
     EXPECT_LT((quantiles - expected).abs().max().item<double>(), 0.12) << quantiles;
@@ -137,20 +137,30 @@ TEST(RiskMeasure, OnKnownQuantiles) {
   EXPECT_LT(e, 0.55);
 }
 
-TEST(SpectralNormalization, MakesEveryLayerOneLipschitz) {
+TEST(SpectralNormalization, BoundsEveryLayerByOne) {
   torch::manual_seed(1);
   Mlp spectral(MlpOptions{.inputs = 22, .hidden = {128, 64}, .outputs = 8, .normalization = Normalization::kSpectral});
   Mlp plain(MlpOptions{.inputs = 22, .hidden = {128, 64}, .outputs = 8});
+  {
+    torch::NoGradGuard no_grad;
+    for (torch::Tensor& p : spectral->parameters()) p.mul_(3.0);  // every layer's σ well above 1
+    for (torch::Tensor& p : plain->parameters()) p.mul_(3.0);
+  }
   for (int i = 0; i < 50; ++i) spectral->forward(torch::randn({4, 22}));  // power iterations
   EXPECT_NEAR(spectral->LipschitzBound(), 1.0, 0.02);
-  EXPECT_GT(plain->LipschitzBound(), 1.1);
+  EXPECT_GT(plain->LipschitzBound(), 10.0);
   SpectralLinear layer(10, 6);
   for (int i = 0; i < 50; ++i) layer->forward(torch::randn({2, 10}));
   layer->eval();
-  EXPECT_NEAR(at::linalg_svdvals(layer->NormalizedWeight()).max().item<double>(), 1.0, 1e-3);
+  EXPECT_LE(at::linalg_svdvals(layer->NormalizedWeight()).max().item<double>(), 1.0 + 1e-3);
   const torch::Tensor before = layer->NormalizedWeight();
   layer->forward(torch::randn({2, 10}));  // evaluation mode: no power-iteration step
   EXPECT_TRUE(torch::equal(before, layer->NormalizedWeight()));
+  {
+    torch::NoGradGuard no_grad;
+    for (torch::Tensor& p : layer->parameters()) p.mul_(1e-3);  // σ below 1: left as it is
+  }
+  EXPECT_TRUE(torch::equal(layer->NormalizedWeight(), layer->parameters()[0]));
 }
 
 TEST(GaussianPolicy, LogProbEntropyAndBounds) {
@@ -360,8 +370,10 @@ TEST(RunEpochs, ValidatesRecordsStopsEarlyAndRestoresTheBest) {
   const SyntheticProblem problem(ProblemKind::kFixedOptimum, 2);  // best (0.25, 0.75)
   SyntheticTrainingSet training(problem, 3);
   const Calibration calibration = Calibrate(training, 50, StateView::kFull, 0.0, false);
-  // Every answer (l, l) on the path is at best as good as the centre (0.5, 0.5).
-  ScriptedLearner learner({0.45, 0.4, 0.5, 0.45, 0.49, 0.5, 0.5, 0.5, 0.5, 0.5});
+  // The improvement of (l, l) over the centre (0.5, 0.5) is 1000 (0.125 - (l - 0.25)² - (l - 0.75)²) / 2:
+  // -2.5 at 0.45, -10 at 0.4, 0 at 0.5, -0.1 at 0.49. The best is epoch 3's; three more epochs
+  // without a better one end the loop at epoch 6, and epoch 3's answer comes back.
+  ScriptedLearner learner({0.45, 0.4, 0.5, 0.45, 0.49, 0.45, 0.5, 0.5, 0.5, 0.5});
   LoopSettings settings;
   settings.epochs = 10;
   settings.patience = 3;
@@ -369,17 +381,24 @@ TEST(RunEpochs, ValidatesRecordsStopsEarlyAndRestoresTheBest) {
   Validator validator(8, training.rng());
   RecordingProgress progress;
   const LoopSummary summary = RunEpochs(training, progress, settings, validator, StateView::kFull, calibration, learner, "test");
-  // The improvement of (l, l) over the centre is 1000 ((0.25² + 0.25²) - (l - 0.25)² - (l - 0.75)²) / 2.
   const std::vector<double> cvar = progress.Curve("validation_cvar_improvement");
   ASSERT_EQ(cvar.size(), static_cast<std::size_t>(summary.epochs_run) + 1);
-  EXPECT_NEAR(cvar[0], 0.0, 1e-9);                      // the centre itself
-  EXPECT_NEAR(cvar[1], 1000 * (-(0.2 * 0.2) - 0.3 * 0.3 + 0.125) / 2, 1e-6);
+  EXPECT_NEAR(cvar[0], 0.0, 1e-9);  // step 0: the untrained answer, the centre itself
+  EXPECT_NEAR(cvar[1], -2.5, 1e-6);
+  EXPECT_NEAR(cvar[2], -10.0, 1e-6);
   EXPECT_TRUE(summary.stopped_early);
-  EXPECT_EQ(summary.best_epoch, 0);                     // nothing beat the start
-  EXPECT_EQ(summary.epochs_run, 3);
-  EXPECT_EQ(learner.level(), 0.5);                      // restored
-  EXPECT_EQ(progress.Curve("level").size(), 3u);
-  EXPECT_EQ(progress.Curve("elapsed_s").size(), 3u);
+  EXPECT_EQ(summary.best_epoch, 3);
+  EXPECT_EQ(summary.epochs_run, 6);
+  EXPECT_EQ(learner.level(), 0.5);  // restored
+  settings.min_epochs = 8;  // no early stop before epoch 8
+  ScriptedLearner patient({0.45, 0.4, 0.5, 0.45, 0.49, 0.45, 0.45, 0.45, 0.45, 0.45});
+  EXPECT_EQ(RunEpochs(training, progress, settings, validator, StateView::kFull, calibration, patient, "test").epochs_run, 8);
+  RecordingProgress first;
+  ScriptedLearner again({0.45, 0.4, 0.5, 0.45, 0.49, 0.45, 0.5, 0.5, 0.5, 0.5});
+  settings.min_epochs = 0;
+  RunEpochs(training, first, settings, validator, StateView::kFull, calibration, again, "test");
+  EXPECT_EQ(first.Curve("level").size(), 6u);
+  EXPECT_EQ(first.Curve("elapsed_s").size(), 6u);
 }
 
 }  // namespace

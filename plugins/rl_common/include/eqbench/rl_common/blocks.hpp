@@ -35,10 +35,11 @@ void UseThreads(int threads);
 enum class Normalization { kNone, kSpectral, kBatchNorm, kLayerNorm };
 Normalization ParseNormalization(std::string_view name);  // "none" | "spectral" | "batchnorm" | "layernorm"
 
-// A linear layer whose weight is divided by its largest singular value, W / sigma(W) (spectral
-// normalization, Miyato et al. 2018): the layer is 1-Lipschitz. sigma is estimated by power
-// iteration with a persistent vector u, one iteration per forward pass in training mode; in
-// evaluation mode u is left as it is (the answer does not depend on how often it was asked).
+// A linear layer whose weight is divided by its largest singular value when that exceeds 1,
+// W / max(1, sigma(W)) (spectral normalization, Miyato et al. 2018, as a bound): the layer is at
+// most 1-Lipschitz. sigma is estimated by power iteration with a persistent vector u, one
+// iteration per forward pass in training mode; in evaluation mode u is left as it is (the answer
+// does not depend on how often it was asked).
 class SpectralLinearImpl : public torch::nn::Module {
  public:
   SpectralLinearImpl(std::int64_t inputs, std::int64_t outputs);
@@ -157,7 +158,7 @@ struct CriticOptions {
   std::int64_t states = 22;
   std::int64_t actions = 4;              // 0 for a state-value critic
   std::vector<std::int64_t> hidden{128, 64};
-  std::int64_t quantiles = 51;           // N: quantile outputs, atoms, or IQN's τ samples and evaluation grid
+  std::int64_t quantiles = 51;           // N: quantile outputs or atoms (IQN: see blocks.cpp)
   double huber_kappa = 1.0;
   double support = 5.0;                  // C51 atoms on [-support, support]
   std::int64_t cosine_embedding = 64;    // IQN: cos(π k τ), k = 0..63
@@ -167,7 +168,8 @@ struct CriticOptions {
 class ReturnCriticImpl : public torch::nn::Module {
  public:
   // N values of the return distribution at the levels τ_i = (2i - 1) / (2N), ascending (sorted:
-  // the network's outputs may cross): what the risk measures read. [B, N]; [B, 1] for kValue.
+  // the network's outputs may cross): what the risk measures read. [B, N]; [B, 1] for kValue;
+  // [B, 20] for kIqn, whatever `quantiles`.
   virtual torch::Tensor Quantiles(const torch::Tensor& states, const torch::Tensor& actions) = 0;
   // The critic's loss on `batch` against the distributional Bellman target
   // r + γ (1 - done) Z_target(s', a'), with Z_target = `target` (same kind, the EMA copy) at

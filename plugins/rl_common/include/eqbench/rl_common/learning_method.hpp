@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include <string>
+#include <string_view>
 
 #include "eqbench/rl_common/training.hpp"
 #include "eqbench/sdk/optimizer.hpp"
@@ -29,6 +30,11 @@ class LearningMethod : public Learner {
   // and the dimension (calibration_, generator_, training_ and rng_ are set).
   virtual void Build() = 0;
 
+  // loss.item(), or std::runtime_error naming the plugin and `what` when it is not finite.
+  double Checked(const torch::Tensor& loss, std::string_view what) const;
+
+  void FitWithTorch(sdk::TrainingSet& training, sdk::Progress& progress);
+
   std::string plugin_;
   LoopSettings loop_;
   StateView view_;
@@ -47,6 +53,7 @@ class LearningMethod : public Learner {
 template <class Method>
 class LearningPlugin : public sdk::Optimizer {
  public:
+  static constexpr sdk::MethodKind kKind = sdk::MethodKind::kLearning;
   template <class Config>
   explicit LearningPlugin(const Config& config) : method_(config) {}
   void Fit(sdk::TrainingSet& training, sdk::Progress& progress) override { method_.Fit(training, progress); }

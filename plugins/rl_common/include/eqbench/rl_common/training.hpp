@@ -165,10 +165,17 @@ class Learner {
   virtual void RestoreBest() = 0;
 };
 
+// The validation statistic early stopping watches.
+enum class EarlyStopping {
+  kCvar,  // the lower-tail CVaR at validation_alpha of the improvements (the paper's DR-IB-A2C)
+  kMean,  // their mean (for methods and variants that maximize the mean)
+};
+
 // The options every learning plugin declares (a plugin picks the defaults).
 struct LoopSettings {
   int epochs = 300;                 // at most
-  int patience = 20;                // stop after this many epochs without a validation CVaR improvement
+  EarlyStopping early_stopping = EarlyStopping::kCvar;
+  int patience = 20;                // stop after this many epochs without a better validation statistic
   int min_epochs = 0;               // ... but never before this epoch
   double min_delta = 1e-3;          // an improvement counts when above min_delta x the reward scale
   int episodes_per_epoch = 64;      // K of Algorithm 1
@@ -188,18 +195,19 @@ LoopSettings ReadLoopOptions(const sdk::Options& options);
 
 struct LoopSummary {
   int epochs_run = 0;
-  int best_epoch = 0;  // 0: the calibration-time networks were never beaten
-  double best_cvar = 0.0;
+  int best_epoch = 0;
+  double best_statistic = 0.0;
+  EarlyStopping statistic = EarlyStopping::kCvar;
   bool stopped_early = false;
   double seconds = 0.0;
-  std::string Text() const;  // "12 epochs (early stop), best validation CVaR 3.2 at epoch 4"
+  std::string Text() const;  // "12 epochs (early stop), best validation CVaR improvement 3.2 at epoch 4, 1.5 s"
 };
 
-// Runs up to settings.epochs epochs of `learner`. After each it validates the answer, records the
-// epoch's points plus validation_mean_improvement, validation_cvar_improvement and elapsed_s with
-// progress.Record (step = epoch), keeps the best validation CVaR's networks, and stops after
-// `patience` epochs without an improvement (not before min_epochs); the best networks are restored
-// at the end.
+// Runs up to settings.epochs epochs of `learner`. It validates the untrained answer (step 0) and
+// the answer after each epoch, records the epoch's points plus validation_mean_improvement,
+// validation_cvar_improvement and elapsed_s with progress.Record (step = epoch), keeps the
+// networks of the epoch with the best validation statistic, and stops after `patience` epochs
+// without a better one (not before min_epochs); the best epoch's networks are restored at the end.
 LoopSummary RunEpochs(sdk::TrainingSet& training, sdk::Progress& progress, const LoopSettings& settings,
                       Validator& validator, StateView view, const Calibration& calibration, Learner& learner,
                       std::string_view plugin);

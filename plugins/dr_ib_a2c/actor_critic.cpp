@@ -1,0 +1,287 @@
+// DR-IB-A2C, the paper's Algorithm 1, phase 2 (the encoder of phase 1 is the harness's latent
+// model, which fills Task::state), readable top to bottom:
+//
+//   calibrate: episodes with uniform random actions fix the state and reward standardization
+//   for epoch = 1..E (early stop after `patience` epochs without a better validation CVaR):
+//     for episode = 1..K:  s <- state of a training window,  u ~ N(μθ(s), σθ(s)²),  a = bound(u),
+//                          R <- reward of the objective at a,  store (s, a, u, R)
+//     repeat `updates_per_epoch` times, on a minibatch:
+//       critic:  quantile Huber loss of θω(s, a) against R + γ (1 - done) θω'(s', a')   (Eq. quantile_loss)
+//       actor:   ∇θ (1/Nα) Σ_{i<=Nα} log πθ(a|s) θω_i(s, a)  + β_h entropy             (Eq. actor_update)
+//                - λ_PAC ||θ||² / (2 σ_P²)                                              (Eq. pac_regularization)
+//       target:  ω' <- τ ω + (1 - τ) ω'
+//   answer: bound(μθ(s_test))
+//
+// Episodes are one step (all d parameters at once), so every transition is terminal and the
+// bootstrap term of the target vanishes; the general form is kept (Transitions::done) and the
+// blocks are tested with it. The variants (critic, risk measure, regularizer, normalization) and
+// the A2C baselines are options of the same loop; docs/learning_plugins.md has every equation.
+#include "actor_critic.hpp"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include "eqbench/rl_common/blocks.hpp"
+#include "eqbench/rl_common/learning_method.hpp"
+#include "eqbench/sdk/text.hpp"
+
+namespace eqbench::rl {
+
+namespace {
+
+enum class Regularizer { kPac, kNone, kL2, kDropout };
+
+Regularizer ParseRegularizer(std::string_view name) {
+  if (name == "pac") return Regularizer::kPac;
+  if (name == "none") return Regularizer::kNone;
+  if (name == "l2") return Regularizer::kL2;
+  if (name == "dropout") return Regularizer::kDropout;
+  throw std::invalid_argument("unknown regularizer '" + std::string(name) + "' (pac, none, l2, dropout)");
+}
+
+const std::vector<std::string> kCritics{"quantile", "value", "categorical", "iqn"};
+const std::vector<std::string> kRisks{"cvar", "mean-var", "expectile", "var", "mean"};
+const std::vector<std::string> kRegularizers{"pac", "none", "l2", "dropout"};
+const std::vector<std::string> kNormalizations{"spectral", "none", "batchnorm", "layernorm"};
+
+}  // namespace
+
+sdk::OptionsSchema ActorCriticSchema(const ActorCriticConfig& d, ActorCriticOptions exposed) {
+  sdk::OptionsSchema schema = LoopOptions(d.loop);
+  const sdk::OptionsSchema common{
+      sdk::DoubleOption("actor_lr", d.actor_lr, 0.0, 1.0, "Adam learning rate of the policy (eta_theta)"),
+      sdk::DoubleOption("critic_lr", d.critic_lr, 0.0, 1.0, "Adam learning rate of the critic (eta_omega)"),
+      sdk::DoubleOption("entropy", d.entropy, 0.0, {}, "entropy bonus beta_h of the policy loss"),
+      sdk::IntOption("actor_samples", d.actor_samples, 1, 4096, "action draws per state in the policy gradient"),
+      sdk::IntOption("actions_per_task", d.actions_per_task, 1, 4096, "actions evaluated (one batch) per sampled training window"),
+      sdk::DoubleOption("variance_penalty", d.variance_penalty, 0.0, {}, "reward v - lambda u^2 with the objective's uncertainty u (objective units)"),
+      sdk::StringOption("action_bound", d.action_bound, {"clip", "squash"}, "clip: Gaussian on a clamped to [0,1]; squash: a = sigmoid(u)"),
+      sdk::DoubleOption("target_tau", d.target_tau, 0.0, 1.0, "EMA rate of the target critic per update"),
+      sdk::IntOption("critic_warmup", d.critic_warmup, 0, 1'000'000, "critic updates on the calibration episodes before the first epoch"),
+  };
+  schema.insert(schema.end(), common.begin(), common.end());
+  if (exposed == ActorCriticOptions::kBaseline) return schema;
+  const sdk::OptionsSchema variants{
+      sdk::StringOption("critic", d.critic, kCritics, "return critic: quantile, value (A2C's V(s)), categorical (C51), iqn"),
+      sdk::IntOption("quantiles", d.quantiles, 2, 1000, "N: quantiles of the quantile critic, atoms of C51"),
+      sdk::DoubleOption("huber_kappa", d.huber_kappa, 1e-6, {}, "kappa of the quantile Huber loss"),
+      sdk::DoubleOption("categorical_support", d.categorical_support, 1e-3, {}, "C51 atoms on [-support, support] (standardized rewards)"),
+      sdk::StringOption("risk", d.risk, kRisks, "risk measure the actor maximizes over the critic's distribution"),
+      sdk::DoubleOption("risk_parameter", d.risk_parameter, 0.0, {}, "alpha (cvar, var), lambda (mean-var), tau (expectile)"),
+      sdk::StringOption("regularizer", d.regularizer, kRegularizers, "policy regularizer: PAC-Bayes, none, L2, dropout"),
+      sdk::DoubleOption("pac_lambda", d.pac_lambda, 0.0, {}, "lambda_PAC of the PAC-Bayes penalty"),
+      sdk::DoubleOption("prior_variance", d.prior_variance, 1e-12, {}, "sigma_P^2 of the PAC-Bayes prior"),
+      sdk::DoubleOption("l2_weight", d.l2_weight, 0.0, {}, "weight of ||theta||^2 with regularizer l2"),
+      sdk::DoubleOption("dropout", d.dropout, 0.0, 0.95, "dropout rate of the policy's hidden layers with regularizer dropout"),
+      sdk::StringOption("normalization", d.normalization, kNormalizations, "policy layer normalization: spectral (Lipschitz 1), none, batchnorm, layernorm"),
+      sdk::StringOption("state", d.state_view == StateView::kFull ? "full" : "mean", {"full", "mean"}, "state fed to the networks: full [mean, spread] or the mean half"),
+  };
+  schema.insert(schema.end(), variants.begin(), variants.end());
+  return schema;
+}
+
+ActorCriticConfig ReadActorCriticOptions(const sdk::Options& options, ActorCriticConfig c, ActorCriticOptions exposed) {
+  c.loop = ReadLoopOptions(options);
+  c.actor_lr = options.GetDouble("actor_lr");
+  c.critic_lr = options.GetDouble("critic_lr");
+  c.entropy = options.GetDouble("entropy");
+  c.actor_samples = static_cast<int>(options.GetInt("actor_samples"));
+  c.actions_per_task = static_cast<int>(options.GetInt("actions_per_task"));
+  c.variance_penalty = options.GetDouble("variance_penalty");
+  c.action_bound = options.GetString("action_bound");
+  c.target_tau = options.GetDouble("target_tau");
+  c.critic_warmup = static_cast<int>(options.GetInt("critic_warmup"));
+  if (exposed == ActorCriticOptions::kBaseline) return c;
+  c.critic = options.GetString("critic");
+  c.quantiles = static_cast<int>(options.GetInt("quantiles"));
+  c.huber_kappa = options.GetDouble("huber_kappa");
+  c.categorical_support = options.GetDouble("categorical_support");
+  c.risk = options.GetString("risk");
+  c.risk_parameter = options.GetDouble("risk_parameter");
+  c.regularizer = options.GetString("regularizer");
+  c.pac_lambda = options.GetDouble("pac_lambda");
+  c.prior_variance = options.GetDouble("prior_variance");
+  c.l2_weight = options.GetDouble("l2_weight");
+  c.dropout = options.GetDouble("dropout");
+  c.normalization = options.GetString("normalization");
+  c.state_view = ParseStateView(options.GetString("state"));
+  return c;
+}
+
+struct ActorCritic::Impl final : LearningMethod {
+  Impl(std::string plugin_name, const ActorCriticConfig& c)
+      : LearningMethod(std::move(plugin_name), c.loop, c.state_view, c.variance_penalty, "policy mean"),
+        config(c),
+        critic_kind(ParseCriticKind(c.critic)),
+        risk{ParseRiskKind(c.risk), c.risk_parameter},
+        regularizer(ParseRegularizer(c.regularizer)),
+        normalization(ParseNormalization(c.normalization)),
+        bound(ParseActionBound(c.action_bound)) {
+    const auto fail = [&](const std::string& why) { throw std::invalid_argument(plugin_ + ": " + why); };
+    if (critic_kind == CriticKind::kValue && risk.kind != RiskKind::kMean)
+      fail("critic 'value' learns only the mean return: use risk 'mean' (or a distributional critic)");
+    if ((risk.kind == RiskKind::kCvar || risk.kind == RiskKind::kVar) && !(c.risk_parameter > 0.0 && c.risk_parameter <= 1.0))
+      fail("risk '" + c.risk + "' needs risk_parameter alpha in (0, 1], not " + sdk::NumberText(c.risk_parameter));
+    if (risk.kind == RiskKind::kExpectile && !(c.risk_parameter > 0.0 && c.risk_parameter < 1.0))
+      fail("risk 'expectile' needs risk_parameter tau in (0, 1), not " + sdk::NumberText(c.risk_parameter));
+    if (normalization == Normalization::kBatchNorm && c.loop.batch < 2)
+      fail("normalization 'batchnorm' needs batch >= 2 (batch statistics of one row are undefined)");
+  }
+
+  // --- Fit ---------------------------------------------------------------------------------
+
+  void Build() override {
+    const auto states = static_cast<std::int64_t>(calibration_.state.size());
+    const auto actions = static_cast<std::int64_t>(calibration_.dim);
+    policy = GaussianPolicy(GaussianPolicyOptions{
+        .states = states,
+        .actions = actions,
+        .body = MlpOptions{.normalization = normalization,
+                           .dropout = regularizer == Regularizer::kDropout ? config.dropout : 0.0},
+        .bound = bound});
+    const CriticOptions critic_options{.kind = critic_kind,
+                                       .states = states,
+                                       .actions = actions,
+                                       .quantiles = config.quantiles,
+                                       .huber_kappa = config.huber_kappa,
+                                       .support = config.categorical_support};
+    critic = MakeCritic(critic_options);
+    target = MakeCritic(critic_options);
+    SoftUpdate(*target, *critic, 1.0);
+    actor_optimizer.emplace(policy->parameters(), torch::optim::AdamOptions(config.actor_lr));
+    critic_optimizer.emplace(critic->parameters(), torch::optim::AdamOptions(config.critic_lr));
+
+    // Fields: state, action a (what the equalizer got), pre-bound draw u, reward.
+    replay.emplace(static_cast<std::size_t>(config.loop.replay_capacity), std::vector<std::int64_t>{states, actions, actions, 1});
+    for (const CalibrationEpisode& episode : calibration_.episodes) {
+      const std::vector<float> action(episode.action.begin(), episode.action.end());
+      const float reward = static_cast<float>(episode.reward);
+      replay->Add({episode.state, action, action, std::span(&reward, 1)});
+    }
+    // The actor follows the critic: a critic that has seen the calibration episodes first keeps it
+    // from chasing an untrained one (without this the validation dips for the first ~20 epochs).
+    for (int update = 0; update < config.critic_warmup; ++update) CriticStep(Sample(0).first);
+  }
+
+  // A minibatch from the replay (from its newest `newest` rows; 0: all) and the draws u behind it.
+  std::pair<Transitions, torch::Tensor> Sample(std::size_t newest) {
+    const std::vector<torch::Tensor> b = replay->Sample(static_cast<std::size_t>(config.loop.batch), *rng_, newest);
+    return {Transitions{.states = b[0], .actions = b[1], .rewards = b[3].squeeze(1), .next_states = {},
+                        .done = torch::ones({b[0].size(0)})},
+            b[2]};
+  }
+
+  // Algorithm 1's inner loop: K episodes, then the updates.
+  std::vector<std::pair<std::string, double>> Epoch(int /*epoch*/) override {
+    const std::size_t fresh = CollectEpisodes();
+    // A2C learns on-policy, from this epoch's episodes only; the distributional critics from the replay.
+    const bool on_policy = critic_kind == CriticKind::kValue;
+    const int updates = on_policy && fresh == 0 ? 0 : config.loop.updates_per_epoch;
+    double actor_loss = 0.0, critic_loss = 0.0;
+    policy->train();
+    for (int update = 0; update < updates; ++update) {
+      const auto [batch, draws] = Sample(on_policy ? fresh : 0);
+      critic_loss += CriticStep(batch);
+      actor_loss += ActorStep(batch, draws);
+    }
+    return {{"actor_loss", actor_loss / updates},  // NaN (0/0) when an epoch stored nothing to learn from
+            {"critic_loss", critic_loss / updates},
+            {"mean_reward", epoch_reward},
+            {"kl_q_p", KlPosteriorPrior(policy->parameters(), config.prior_variance, config.prior_variance)},
+            {"policy_lipschitz_bound", policy->body()->LipschitzBound()}};
+  }
+
+  // K episodes of the current policy (evaluation mode: no dropout, frozen normalization); returns
+  // how many transitions were stored.
+  std::size_t CollectEpisodes() {
+    policy->eval();
+    torch::NoGradGuard no_grad;
+    std::size_t stored = 0;
+    double reward_sum = 0.0;
+    const std::int64_t draws = config.actions_per_task, dim = static_cast<std::int64_t>(calibration_.dim);
+    for (int episode = 0; episode < config.loop.episodes_per_epoch; ++episode) {
+      sdk::Task& task = training_->SampleTask(*rng_);
+      const std::vector<float> state = StandardizedObservation(task, view_, calibration_, plugin_);
+      const GaussianPolicyImpl::Distribution distribution = policy->forward(RowTensor(state));
+      const torch::Tensor u = GaussianPolicyImpl::Sample(distribution, torch::randn({draws, dim}, generator_));
+      const torch::Tensor a = policy->Bound(u);
+      const std::vector<double> points = ToDoubles(a);
+      std::vector<double> values(static_cast<std::size_t>(draws));
+      const std::size_t done = EvaluatePenalized(task.objective, points, values, config.variance_penalty);
+      for (std::size_t i = 0; i < done; ++i) {
+        if (!std::isfinite(values[i])) continue;  // a window the objective could not score
+        const float reward = static_cast<float>(calibration_.reward(values[i]));
+        const torch::Tensor a_i = a[static_cast<std::int64_t>(i)].contiguous(), u_i = u[static_cast<std::int64_t>(i)].contiguous();
+        replay->Add({state, std::span(a_i.data_ptr<float>(), calibration_.dim), std::span(u_i.data_ptr<float>(), calibration_.dim),
+                     std::span(&reward, 1)});
+        reward_sum += reward;
+        ++stored;
+      }
+    }
+    epoch_reward = stored > 0 ? reward_sum / static_cast<double>(stored) : std::numeric_limits<double>::quiet_NaN();
+    return stored;
+  }
+
+  double CriticStep(const Transitions& batch) {
+    const torch::Tensor loss = critic->Loss(batch, /*next_actions: every transition is terminal*/ {}, *target,
+                                            config.loop.gamma, generator_);
+    critic_optimizer->zero_grad();
+    loss.backward();
+    critic_optimizer->step();
+    SoftUpdate(*target, *critic, config.target_tau);
+    return Checked(loss, "critic loss");
+  }
+
+  double ActorStep(const Transitions& batch, const torch::Tensor& raw_actions) {
+    const std::int64_t rows = batch.states.size(0), dim = static_cast<std::int64_t>(calibration_.dim);
+    const ActorLoss gradient =
+        critic_kind == CriticKind::kValue
+            ? AdvantageLoss(*policy, *critic, batch.states, raw_actions, batch.rewards)
+            : RiskPolicyGradientLoss(*policy, *critic, risk, batch.states,
+                                     torch::randn({rows, config.actor_samples, dim}, generator_));
+    torch::Tensor loss = gradient.loss - config.entropy * GaussianPolicyImpl::Entropy(gradient.distribution).mean();
+    if (regularizer == Regularizer::kPac) loss = loss + PacPenalty(policy->parameters(), config.pac_lambda, config.prior_variance);
+    if (regularizer == Regularizer::kL2) loss = loss + config.l2_weight * SquaredNorm(policy->parameters());
+    actor_optimizer->zero_grad();
+    loss.backward();
+    actor_optimizer->step();
+    return Checked(loss, "actor loss");
+  }
+
+  // --- answers -----------------------------------------------------------------------------
+
+  std::vector<double> Answer(std::span<const float> state) override {
+    policy->eval();
+    torch::NoGradGuard no_grad;
+    return ToDoubles(policy->Answer(RowTensor(state)));
+  }
+
+  void SaveBest() override { best = Snapshot(*policy); }
+  void RestoreBest() override { Restore(*policy, best); }
+
+  ActorCriticConfig config;
+  CriticKind critic_kind;
+  RiskMeasure risk;
+  Regularizer regularizer;
+  Normalization normalization;
+  ActionBound bound;
+
+  GaussianPolicy policy{nullptr};
+  std::shared_ptr<ReturnCriticImpl> critic, target;
+  std::optional<torch::optim::Adam> actor_optimizer, critic_optimizer;
+  std::optional<ReplayBuffer> replay;
+  std::vector<torch::Tensor> best;
+  double epoch_reward = 0.0;
+};
+
+ActorCritic::ActorCritic(std::string plugin, const ActorCriticConfig& config)
+    : impl_(std::make_unique<Impl>(std::move(plugin), config)) {}
+ActorCritic::~ActorCritic() = default;
+void ActorCritic::Fit(sdk::TrainingSet& training, sdk::Progress& progress) { impl_->Fit(training, progress); }
+sdk::OptimizeResult ActorCritic::Optimize(sdk::Task& task) { return impl_->Optimize(task); }
+
+}  // namespace eqbench::rl

@@ -1,0 +1,2 @@
+eqbench_add_test(dr_ib_a2c_plugin_tests SOURCES dr_ib_a2c_test.cpp LIBS eqbench_learning_test_support)
+add_dependencies(dr_ib_a2c_plugin_tests dr-ib-a2c_plugin)

@@ -1,0 +1,177 @@
+// dr-ib-a2c: it learns a state-dependent optimum from the latent state and from the window
+// features when there is no state, its CVaR actor avoids a rare bad tail that the mean accepts,
+// every ablation variant fits, a seed gives the same policy, the training curves are recorded,
+// and it refuses what it cannot do.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "../rl_common/learning_test_support.hpp"
+
+namespace eqbench::learning_test {
+namespace {
+
+const std::string kPlugin = "dr-ib-a2c";
+
+sdk::OptionValues Quick(int epochs, sdk::OptionValues more = {}) {
+  more["epochs"] = std::int64_t{epochs};
+  return more;
+}
+
+// The learned answers must close at least half of the gap between the best constant answer
+// (all 0.5, which is also where an untrained policy starts) and the optimum.
+void ExpectLearnsTheState(const FittedRun& run, const SyntheticProblem& problem) {
+  ASSERT_EQ(run.fit_error, "");
+  const double best = BestValue(problem), constant = ConstantValue(problem, 0.5);
+  EXPECT_GT(run.mean_value, RandomPolicyValue(problem));
+  EXPECT_LT(best - run.mean_value, 0.5 * (best - constant)) << "mean " << run.mean_value << ", constant " << constant;
+}
+
+TEST(DrIbA2c, LearnsAStateDependentOptimumFromTheLatentState) {
+  const SyntheticProblem problem(ProblemKind::kLatentState, 4);
+  const FittedRun run = FitAndAnswer(kPlugin, Quick(50), problem, 1);
+  ExpectLearnsTheState(run, problem);
+  for (const sdk::OptimizeResult& answer : run.answers) {
+    EXPECT_EQ(answer.status, sdk::Status::kConverged);
+    EXPECT_EQ(answer.evaluations, 1u);  // one evaluation of the answer, for the message
+    EXPECT_NE(answer.message.find("latent state"), std::string::npos) << answer.message;
+  }
+}
+
+TEST(DrIbA2c, LearnsFromTheWindowFeaturesWhenThereIsNoState) {
+  const SyntheticProblem problem(ProblemKind::kWindowOnly, 4);
+  const FittedRun run = FitAndAnswer(kPlugin, Quick(50), problem, 2);
+  ExpectLearnsTheState(run, problem);
+  EXPECT_NE(run.answers.front().message.find("window features"), std::string::npos) << run.answers.front().message;
+}
+
+// 10 % of the windows punish large actions five times as much as the others reward them, and the
+// state does not tell them apart: the mean return 0.4 a is best at a = 1, the CVaR at 10 % (the
+// bad windows alone) at a = 0. No early stopping (the validation statistic is over improvements on
+// the centre, where this problem's tail is another one) and a faster actor, to keep it short.
+TEST(DrIbA2c, CvarAvoidsTheBadTailTheMeanAccepts) {
+  const SyntheticProblem problem(ProblemKind::kRiskTrap, 1);
+  const sdk::OptionValues options{{"epochs", std::int64_t{60}}, {"patience", std::int64_t{1000}}, {"actor_lr", 3e-3}};
+  sdk::OptionValues mean_options = options;
+  mean_options["risk"] = std::string("mean");
+  const FittedRun cvar = FitAndAnswer(kPlugin, options, problem, 3, 5);
+  const FittedRun mean = FitAndAnswer(kPlugin, mean_options, problem, 3, 5);
+  ASSERT_EQ(cvar.fit_error, "");
+  ASSERT_EQ(mean.fit_error, "");
+  const double cautious = cvar.answers.front().params[0], bold = mean.answers.front().params[0];
+  EXPECT_LT(cautious, 0.4) << cvar.answers.front().message;
+  EXPECT_GT(bold, 0.6) << mean.answers.front().message;
+  EXPECT_GT(bold - cautious, 0.3);
+}
+
+TEST(DrIbA2c, EveryVariantFitsAndAnswersInTheBox) {
+  const SyntheticProblem problem(ProblemKind::kLatentState, 4);
+  const double random = RandomPolicyValue(problem, 50);
+  const std::vector<sdk::OptionValues> variants{
+      {{"critic", std::string("categorical")}},
+      {{"critic", std::string("iqn")}},
+      {{"critic", std::string("value")}, {"risk", std::string("mean")}},
+      {{"risk", std::string("mean-var")}, {"risk_parameter", 0.5}},
+      {{"risk", std::string("expectile")}},
+      {{"risk", std::string("var")}},
+      {{"regularizer", std::string("none")}},
+      {{"regularizer", std::string("l2")}},
+      {{"regularizer", std::string("dropout")}},
+      {{"normalization", std::string("none")}},
+      {{"normalization", std::string("batchnorm")}},
+      {{"normalization", std::string("layernorm")}},
+      {{"action_bound", std::string("clip")}},
+      {{"state", std::string("mean")}},
+      {{"reward_clip", true}, {"actions_per_task", std::int64_t{4}}},
+  };
+  for (const sdk::OptionValues& variant : variants) {
+    std::string name;
+    for (const auto& [key, value] : variant) name += key + "=" + sdk::OptionValueText(value) + " ";
+    SCOPED_TRACE(name);
+    sdk::OptionValues options = variant;
+    options["epochs"] = std::int64_t{6};
+    options["episodes_per_epoch"] = std::int64_t{32};
+    options["updates_per_epoch"] = std::int64_t{8};
+    const FittedRun run = FitAndAnswer(kPlugin, options, problem, 4, 50);
+    ASSERT_EQ(run.fit_error, "");
+    for (const sdk::OptimizeResult& answer : run.answers) {
+      ASSERT_EQ(answer.status, sdk::Status::kConverged) << answer.message;
+      for (double p : answer.params) EXPECT_TRUE(p >= 0.0 && p <= 1.0) << p;
+    }
+    EXPECT_GT(run.mean_value, random);
+  }
+}
+
+TEST(DrIbA2c, TheSameSeedGivesTheSamePolicy) {
+  const SyntheticProblem problem(ProblemKind::kLatentState, 8);
+  const FittedRun first = FitAndAnswer(kPlugin, Quick(4), problem, 5, 20);
+  const FittedRun second = FitAndAnswer(kPlugin, Quick(4), problem, 5, 20);
+  const FittedRun other = FitAndAnswer(kPlugin, Quick(4), problem, 6, 20);
+  ASSERT_EQ(first.answers.size(), second.answers.size());
+  for (std::size_t i = 0; i < first.answers.size(); ++i) EXPECT_EQ(first.answers[i].params, second.answers[i].params);
+  EXPECT_NE(first.answers.front().params, other.answers.front().params);
+  for (const std::string metric : {"actor_loss", "critic_loss", "validation_cvar_improvement"})
+    EXPECT_EQ(first.progress.Curve(metric), second.progress.Curve(metric)) << metric;
+}
+
+TEST(DrIbA2c, RecordsItsTrainingCurvesEveryEpoch) {
+  const SyntheticProblem problem(ProblemKind::kLatentState, 4);
+  const FittedRun run = FitAndAnswer(kPlugin, Quick(5), problem, 7, 5);
+  ASSERT_EQ(run.fit_error, "");
+  for (const std::string metric : {"actor_loss", "critic_loss", "mean_reward", "kl_q_p", "policy_lipschitz_bound", "elapsed_s"}) {
+    const std::vector<double> curve = run.progress.Curve(metric);
+    EXPECT_EQ(curve.size(), 5u) << metric;
+    for (double v : curve) EXPECT_TRUE(std::isfinite(v)) << metric;
+  }
+  // Validation also before the first epoch (step 0): the untrained policy.
+  EXPECT_EQ(run.progress.Curve("validation_mean_improvement").size(), 6u);
+  EXPECT_EQ(run.progress.Curve("validation_cvar_improvement").size(), 6u);
+  // Spectral normalization bounds every layer by 1 up to the lag of one power iteration per step.
+  for (double bound : run.progress.Curve("policy_lipschitz_bound")) EXPECT_LT(bound, 1.2);
+  for (double kl : run.progress.Curve("kl_q_p")) EXPECT_GT(kl, 0.0);
+  const std::vector<double> elapsed = run.progress.Curve("elapsed_s");
+  EXPECT_TRUE(std::is_sorted(elapsed.begin(), elapsed.end()));
+}
+
+TEST(DrIbA2c, StopsEarlyWhenTheValidationCvarStalls) {
+  const SyntheticProblem problem(ProblemKind::kLatentState, 4);
+  // A policy that never changes (learning rate 0) never beats its first epoch: the loop stops
+  // `patience` epochs later.
+  const FittedRun run = FitAndAnswer(
+      kPlugin, Quick(100, {{"actor_lr", 0.0}, {"patience", std::int64_t{3}}, {"normalization", std::string("none")}}),
+      problem, 8, 5);
+  ASSERT_EQ(run.fit_error, "");
+  EXPECT_EQ(run.progress.Curve("actor_loss").size(), 4u);
+}
+
+TEST(DrIbA2c, RefusesWhatItCannotDo) {
+  EXPECT_NE(CreationError(kPlugin, {{"critic", std::string("value")}}).find("use risk 'mean'"), std::string::npos);
+  EXPECT_NE(CreationError(kPlugin, {{"risk", std::string("expectile")}, {"risk_parameter", 1.0}}).find("tau in (0, 1)"),
+            std::string::npos);
+  EXPECT_NE(CreationError(kPlugin, {{"risk_parameter", 0.0}}).find("alpha in (0, 1]"), std::string::npos);
+  EXPECT_NE(CreationError(kPlugin, {{"normalization", std::string("batchnorm")}, {"batch", std::int64_t{1}}}).find("batch >= 2"),
+            std::string::npos);
+  EXPECT_NE(CreationError(kPlugin, {{"critic", std::string("dqn")}}).find("critic"), std::string::npos);
+
+  const sdk::OptimizeResult unfitted = AnswerUnfitted(kPlugin, SyntheticProblem(ProblemKind::kLatentState, 4));
+  EXPECT_EQ(unfitted.status, sdk::Status::kFailed);
+  EXPECT_NE(unfitted.message.find("Fit has not run"), std::string::npos) << unfitted.message;
+}
+
+TEST(DrIbA2c, RefusesAWindowUnlikeItsTrainingWindows) {
+  // Fitted on latent states, asked about a window without one (or with another dimension).
+  const SyntheticProblem latent(ProblemKind::kLatentState, 4);
+  const FittedRun run = FitAndAnswerOther(kPlugin, Quick(1), latent, SyntheticProblem(ProblemKind::kWindowOnly, 4));
+  ASSERT_EQ(run.fit_error, "");
+  EXPECT_EQ(run.answers.front().status, sdk::Status::kFailed);
+  EXPECT_NE(run.answers.front().message.find("was fitted on a 22-value latent state"), std::string::npos)
+      << run.answers.front().message;
+  const FittedRun wider = FitAndAnswerOther(kPlugin, Quick(1), latent, SyntheticProblem(ProblemKind::kLatentState, 8));
+  EXPECT_NE(wider.answers.front().message.find("fitted for 4 parameters"), std::string::npos) << wider.answers.front().message;
+}
+
+}  // namespace
+}  // namespace eqbench::learning_test
