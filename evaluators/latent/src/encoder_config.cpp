@@ -11,6 +11,14 @@ namespace {
 constexpr EncoderKind kKinds[] = {EncoderKind::kIb, EncoderKind::kAe, EncoderKind::kAeCls, EncoderKind::kCae};
 }  // namespace
 
+std::string_view InputTransformName(InputTransform input) { return input == InputTransform::kRaw ? "raw" : "sorted"; }
+
+std::optional<InputTransform> InputTransformFromName(std::string_view name) {
+  for (InputTransform input : {InputTransform::kRaw, InputTransform::kSorted})
+    if (InputTransformName(input) == name) return input;
+  return std::nullopt;
+}
+
 std::string_view KindName(EncoderKind kind) {
   switch (kind) {
     case EncoderKind::kIb: return "ib";

@@ -46,6 +46,7 @@ const json& GetObject(const json& object, std::string_view key, const std::strin
 
 json ConfigJson(const EncoderConfig& c) {
   return {{"kind", KindName(c.kind)},
+          {"input", InputTransformName(c.input)},
           {"input_length", c.input_length},
           {"latent_dim", c.latent_dim},
           {"hidden1", c.hidden1},
@@ -72,6 +73,10 @@ EncoderConfig ConfigFromJson(const json& j, const std::string& where) {
   const std::optional<EncoderKind> parsed = KindFromName(kind);
   if (!parsed) throw InputError(where, fmt::format("model header: unknown encoder kind '{}'", kind));
   c.kind = *parsed;
+  const std::string input = Get<std::string>(j, "input", where);
+  const std::optional<InputTransform> transform = InputTransformFromName(input);
+  if (!transform) throw InputError(where, fmt::format("model header: unknown input transform '{}'", input));
+  c.input = *transform;
   c.input_length = Get<std::size_t>(j, "input_length", where);
   c.latent_dim = Get<std::size_t>(j, "latent_dim", where);
   c.hidden1 = Get<std::size_t>(j, "hidden1", where);

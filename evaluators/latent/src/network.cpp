@@ -85,8 +85,13 @@ std::vector<torch::Tensor> LatentModel::Impl::Tensors() const {
           decoder2.weight,    decoder2.bias,    decoder3.weight, decoder3.bias};
 }
 
+torch::Tensor PrepareInput(const torch::Tensor& windows, InputTransform input, double mean, double std) {
+  const torch::Tensor x = input == InputTransform::kSorted ? std::get<0>(torch::sort(windows, 1)) : windows;
+  return (x - mean) / std;
+}
+
 torch::Tensor LatentModel::Impl::Normalize(const torch::Tensor& windows) const {
-  return (windows - header.input_mean) / header.input_std;
+  return PrepareInput(windows, header.config.input, header.input_mean, header.input_std);
 }
 
 torch::Tensor WindowsTensor(std::span<const float> windows, std::size_t length) {

@@ -16,7 +16,11 @@ struct FrozenLinear {
   torch::Tensor weight;  // out x in
   torch::Tensor bias;    // out
 
-  torch::Tensor operator()(const torch::Tensor& x) const { return torch::addmm(bias, x, weight.t()); }
+  // One row goes through a matrix-vector product: BLAS's gemv reads the weights about three times
+  // faster than its gemm does for a single row (the memory-bound case of one window).
+  torch::Tensor operator()(const torch::Tensor& x) const {
+    return x.size(0) == 1 ? torch::addmv(bias, weight, x[0]).unsqueeze(0) : torch::addmm(bias, x, weight.t());
+  }
 };
 
 // The names and shapes of a config's tensors, in the model file's order.
@@ -55,6 +59,9 @@ void EncodeGaussian(const LatentModel::Impl& model, std::span<const float> windo
 std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config, const TrainingWindows& windows,
                                                     const DatasetProvenance& dataset, const TrainingCallbacks& callbacks,
                                                     std::vector<EpochMetrics>* epochs, bool* diverged);
+
+// What the first layer sees of count x n windows: (transform(d) - mean) / std.
+torch::Tensor PrepareInput(const torch::Tensor& windows, InputTransform input, double mean, double std);
 
 // A read-only count x n tensor over caller memory (not copied; never written).
 torch::Tensor WindowsTensor(std::span<const float> windows, std::size_t length);

@@ -232,7 +232,7 @@ class Trainer {
     metrics.validation_reconstruction = reconstruction / count;
   }
 
-  torch::Tensor Normalize(const torch::Tensor& x) const { return (x - mean_) / std_; }
+  torch::Tensor Normalize(const torch::Tensor& x) const { return PrepareInput(x, c_.input, mean_, std_); }
 
   static torch::Tensor Labels(const WindowSet& set) {
     std::vector<float> labels(set.valid.begin(), set.valid.end());

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -138,6 +139,25 @@ TEST(LatentModelTest, EveryKindTrains) {
     outcome.model.EncodeGaussian(SyntheticWindows(2, 3).samples, &mean, &log_variance);
     EXPECT_TRUE(log_variance.empty());
   }
+}
+
+TEST(LatentModelTest, ASortedInputModelSeesOnlyTheLevelDistribution) {
+  EncoderConfig config = TinyConfig();
+  config.input = InputTransform::kSorted;
+  config.epochs = 3;
+  const TrainingOutcome outcome = LatentModel::Train(config, TinyWindows(), TinyProvenance());
+  std::vector<float> window = SyntheticWindows(1, 21).samples;
+  const std::vector<float> latent = outcome.model.Encode(window);
+  std::reverse(window.begin(), window.end());  // another order of the same samples
+  EXPECT_EQ(outcome.model.Encode(window), latent);
+  const TempDir dir;
+  outcome.model.Save(dir.path() / "sorted.model");
+  const LatentModel loaded = LatentModel::Load(dir.path() / "sorted.model");
+  EXPECT_EQ(loaded.config().input, InputTransform::kSorted);
+  EXPECT_EQ(loaded.Encode(window), latent);
+  // The raw-input model does see the order.
+  const std::vector<float> raw = Trained().model.Encode(SyntheticWindows(1, 21).samples);
+  EXPECT_NE(Trained().model.Encode(window), raw);
 }
 
 TEST(LatentModelTest, TheSameSeedTrainsTheSameModel) {

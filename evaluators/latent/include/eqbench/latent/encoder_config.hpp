@@ -20,12 +20,24 @@ enum class EncoderKind {
   kCae,    // contractive autoencoder: reconstruction + lambda_contractive ||J||_F^2 (probe as for kAe)
 };
 
+// What the encoder's first layer sees of a window (docs/latent.md, "Input"). The paper feeds the
+// samples themselves; sorting them (the window's amplitude quantiles) forgets where each sample
+// lies in time, so the encoder sees the level distribution whatever the bit pattern and phase.
+enum class InputTransform {
+  kRaw,     // the samples in time order (the paper)
+  kSorted,  // the samples in increasing order
+};
+
+std::string_view InputTransformName(InputTransform input);  // "raw", "sorted"
+std::optional<InputTransform> InputTransformFromName(std::string_view name);
+
 std::string_view KindName(EncoderKind kind);                  // "ib", "ae", "ae-cls", "cae"
 std::optional<EncoderKind> KindFromName(std::string_view name);
 std::vector<std::string> KindNames();
 
 struct EncoderConfig {
   EncoderKind kind = EncoderKind::kIb;
+  InputTransform input = InputTransform::kRaw;
   std::size_t input_length = 10000;        // n_x: samples per window
   std::size_t latent_dim = 11;             // l
   std::size_t hidden1 = 512;               // encoder n_x -> hidden1 -> hidden2 -> 2l (l for the autoencoders)
