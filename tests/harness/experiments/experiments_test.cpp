@@ -369,9 +369,10 @@ TEST(RunMatrixTest, AProfilesRunIdsAreItsOwnItsSeedsAreNot) {
 
 TEST(ExperimentTest, ObjectiveAcceptedOnceTheCallerKnowsIt) {
   LoadOptions options = TestLoadOptions();
-  options.objective_evaluators = {"eye", "latent"};
-  const Experiment e = Parse(Edited(0, "", "[evaluators]\nobjective = [\"eye\", \"latent\"]\n"), options);
-  EXPECT_EQ(e.objectives, (std::vector<std::string>{"eye", "latent"}));
+  // A name the caller knows (latent itself needs its model: tests/harness/experiments/latent_experiment_test.cpp).
+  options.objective_evaluators = {"eye", "proxy"};
+  const Experiment e = Parse(Edited(0, "", "[evaluators]\nobjective = [\"eye\", \"proxy\"]\n"), options);
+  EXPECT_EQ(e.objectives, (std::vector<std::string>{"eye", "proxy"}));
   EXPECT_EQ(BuildRunMatrix(e).size(), 2u * 2u * 3u * 2u);  // objectives x equalizers x rows x repetitions
 }
 
@@ -399,7 +400,8 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
   EXPECT_EQ(smoke.dataset.samples_per_unit, 40000u);
   EXPECT_EQ(smoke.windows.count, 2u);
 
-  const std::vector<std::string> learning = {"drib_a2c", "bayes_a2c", "a2c", "qlearning", "ddpg", "bayesopt"};
+  // The plugins this test's host does not know (it knows the smoke experiment's search plugins).
+  const std::vector<std::string> learning = {"drib_a2c", "bayes_a2c", "a2c", "qlearning", "ddpg", "bayesopt", "model-based"};
   const std::vector<std::string> paper_rows = {"DR-IB-A2C", "Std. Bayesian A2C", "Deterministic A2C",
                                                "Q-learning", "DDPG", "PSO", "Bayesian Opt.", "Genetic Alg.",
                                                "Grid Search"};
