@@ -15,3 +15,7 @@ eqbench_add_plugin(NAME model-based SOURCES model_based/model_based.cpp LIBS eqb
 add_subdirectory(rl_common)  # eqbench_rl_common: what the learning plugins share (LibTorch blocks, state, epoch loop)
 add_subdirectory(dr_ib_a2c)  # eqbench_actor_critic: the algorithm of dr-ib-a2c, a2c and bayesian-a2c
 eqbench_add_plugin(NAME dr-ib-a2c SOURCES dr_ib_a2c/dr_ib_a2c.cpp LIBS eqbench_actor_critic)
+eqbench_add_plugin(NAME a2c SOURCES a2c/a2c.cpp LIBS eqbench_actor_critic)
+eqbench_add_plugin(NAME bayesian-a2c SOURCES bayesian_a2c/bayesian_a2c.cpp LIBS eqbench_actor_critic)
+eqbench_add_plugin(NAME qlearning SOURCES qlearning/qlearning.cpp LIBS eqbench_rl_common)
+eqbench_add_plugin(NAME ddpg SOURCES ddpg/ddpg.cpp LIBS eqbench_rl_common)

@@ -59,7 +59,7 @@ sdk::OptionsSchema ActorCriticSchema(const ActorCriticConfig& d, ActorCriticOpti
       sdk::IntOption("actor_samples", d.actor_samples, 1, 4096, "action draws per state in the policy gradient"),
       sdk::IntOption("actions_per_task", d.actions_per_task, 1, 4096, "actions evaluated (one batch) per sampled training window"),
       sdk::DoubleOption("variance_penalty", d.variance_penalty, 0.0, {}, "reward v - lambda u^2 with the objective's uncertainty u (objective units)"),
-      sdk::StringOption("action_bound", d.action_bound, {"clip", "squash"}, "clip: Gaussian on a clamped to [0,1]; squash: a = sigmoid(u)"),
+      sdk::StringOption("action_bound", d.action_bound, {"clip", "squash"}, "squash: a = sigmoid(4 (u - 1/2)); clip: the Gaussian draw clamped to [0,1]"),
       sdk::DoubleOption("target_tau", d.target_tau, 0.0, 1.0, "EMA rate of the target critic per update"),
       sdk::IntOption("critic_warmup", d.critic_warmup, 0, 1'000'000, "critic updates on the calibration episodes before the first epoch"),
   };

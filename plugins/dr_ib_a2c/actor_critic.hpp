@@ -21,7 +21,7 @@ struct ActorCriticConfig {
   StateView state_view = StateView::kFull;  // s = [latent mean, latent spread] ∈ R^22
   // Policy 22 -> 128 -> 64 -> 2d (mean, log std), ReLU; the critic 22 + d -> 128 -> 64 -> N.
   std::string normalization = "spectral";  // of the policy's layers: spectral | none | batchnorm | layernorm
-  std::string action_bound = "squash";     // squash: a = sigmoid(u) (ours); clip: the Gaussian on a, clamped to [0,1]
+  std::string action_bound = "squash";     // squash: a = sigmoid(4 (u - 1/2)) (ours); clip: the Gaussian on a, clamped to [0,1]
   std::string critic = "quantile";         // quantile | value | categorical | iqn
   int quantiles = 51;                      // N
   double huber_kappa = 1.0;                // κ of the quantile Huber loss

@@ -269,12 +269,12 @@ GaussianPolicyImpl::Distribution GaussianPolicyImpl::forward(const torch::Tensor
   const torch::Tensor head = out.narrow(-1, 0, options_.actions);
   const torch::Tensor spread = out.narrow(-1, options_.actions, options_.actions);
   const double log_min = std::log(options_.min_std), log_max = std::log(options_.max_std);
-  return {.mean = options_.bound == ActionBound::kClip ? head + 0.5 : head,
+  return {.mean = head + 0.5,
           .log_std = log_min + (log_max - log_min) * torch::sigmoid(spread)};
 }
 
 torch::Tensor GaussianPolicyImpl::Bound(const torch::Tensor& u) const {
-  return options_.bound == ActionBound::kClip ? u.clamp(0.0, 1.0) : torch::sigmoid(u);
+  return options_.bound == ActionBound::kClip ? u.clamp(0.0, 1.0) : torch::sigmoid(4.0 * (u - 0.5));
 }
 
 torch::Tensor GaussianPolicyImpl::Answer(const torch::Tensor& states) { return Bound(forward(states).mean); }

@@ -4,9 +4,6 @@
 // and it refuses what it cannot do.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <cmath>
-#include <set>
 #include <string>
 
 #include "../rl_common/learning_test_support.hpp"
@@ -21,19 +18,12 @@ sdk::OptionValues Quick(int epochs, sdk::OptionValues more = {}) {
   return more;
 }
 
-// The learned answers must close at least half of the gap between the best constant answer
-// (all 0.5, which is also where an untrained policy starts) and the optimum.
-void ExpectLearnsTheState(const FittedRun& run, const SyntheticProblem& problem) {
-  ASSERT_EQ(run.fit_error, "");
-  const double best = BestValue(problem), constant = ConstantValue(problem, 0.5);
-  EXPECT_GT(run.mean_value, RandomPolicyValue(problem));
-  EXPECT_LT(best - run.mean_value, 0.5 * (best - constant)) << "mean " << run.mean_value << ", constant " << constant;
-}
-
+// 40 epochs without early stopping: the validation CVaR (of the lower tail) can stall for 20
+// epochs while the mean still improves.
 TEST(DrIbA2c, LearnsAStateDependentOptimumFromTheLatentState) {
   const SyntheticProblem problem(ProblemKind::kLatentState, 4);
-  const FittedRun run = FitAndAnswer(kPlugin, Quick(50), problem, 1);
-  ExpectLearnsTheState(run, problem);
+  const FittedRun run = FitAndAnswer(kPlugin, Quick(40, {{"patience", std::int64_t{1000}}}), problem, 1);
+  ExpectClosesHalfTheGap(run, problem);
   for (const sdk::OptimizeResult& answer : run.answers) {
     EXPECT_EQ(answer.status, sdk::Status::kConverged);
     EXPECT_EQ(answer.evaluations, 1u);  // one evaluation of the answer, for the message
@@ -44,7 +34,7 @@ TEST(DrIbA2c, LearnsAStateDependentOptimumFromTheLatentState) {
 TEST(DrIbA2c, LearnsFromTheWindowFeaturesWhenThereIsNoState) {
   const SyntheticProblem problem(ProblemKind::kWindowOnly, 4);
   const FittedRun run = FitAndAnswer(kPlugin, Quick(50), problem, 2);
-  ExpectLearnsTheState(run, problem);
+  ExpectClosesHalfTheGap(run, problem);
   EXPECT_NE(run.answers.front().message.find("window features"), std::string::npos) << run.answers.front().message;
 }
 
@@ -106,34 +96,17 @@ TEST(DrIbA2c, EveryVariantFitsAndAnswersInTheBox) {
 }
 
 TEST(DrIbA2c, TheSameSeedGivesTheSamePolicy) {
-  const SyntheticProblem problem(ProblemKind::kLatentState, 8);
-  const FittedRun first = FitAndAnswer(kPlugin, Quick(4), problem, 5, 20);
-  const FittedRun second = FitAndAnswer(kPlugin, Quick(4), problem, 5, 20);
-  const FittedRun other = FitAndAnswer(kPlugin, Quick(4), problem, 6, 20);
-  ASSERT_EQ(first.answers.size(), second.answers.size());
-  for (std::size_t i = 0; i < first.answers.size(); ++i) EXPECT_EQ(first.answers[i].params, second.answers[i].params);
-  EXPECT_NE(first.answers.front().params, other.answers.front().params);
-  for (const std::string metric : {"actor_loss", "critic_loss", "validation_cvar_improvement"})
-    EXPECT_EQ(first.progress.Curve(metric), second.progress.Curve(metric)) << metric;
+  ExpectSameSeedSamePolicy(kPlugin, Quick(4), SyntheticProblem(ProblemKind::kLatentState, 8),
+                           {"actor_loss", "critic_loss", "validation_cvar_improvement"});
 }
 
 TEST(DrIbA2c, RecordsItsTrainingCurvesEveryEpoch) {
   const SyntheticProblem problem(ProblemKind::kLatentState, 4);
   const FittedRun run = FitAndAnswer(kPlugin, Quick(5), problem, 7, 5);
-  ASSERT_EQ(run.fit_error, "");
-  for (const std::string metric : {"actor_loss", "critic_loss", "mean_reward", "kl_q_p", "policy_lipschitz_bound", "elapsed_s"}) {
-    const std::vector<double> curve = run.progress.Curve(metric);
-    EXPECT_EQ(curve.size(), 5u) << metric;
-    for (double v : curve) EXPECT_TRUE(std::isfinite(v)) << metric;
-  }
-  // Validation also before the first epoch (step 0): the untrained policy.
-  EXPECT_EQ(run.progress.Curve("validation_mean_improvement").size(), 6u);
-  EXPECT_EQ(run.progress.Curve("validation_cvar_improvement").size(), 6u);
+  ExpectCurves(run, {"actor_loss", "critic_loss", "mean_reward", "kl_q_p", "policy_lipschitz_bound"}, 5);
   // Spectral normalization bounds every layer by 1 up to the lag of one power iteration per step.
   for (double bound : run.progress.Curve("policy_lipschitz_bound")) EXPECT_LT(bound, 1.2);
   for (double kl : run.progress.Curve("kl_q_p")) EXPECT_GT(kl, 0.0);
-  const std::vector<double> elapsed = run.progress.Curve("elapsed_s");
-  EXPECT_TRUE(std::is_sorted(elapsed.begin(), elapsed.end()));
 }
 
 TEST(DrIbA2c, StopsEarlyWhenTheValidationCvarStalls) {

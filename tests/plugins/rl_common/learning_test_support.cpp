@@ -1,5 +1,7 @@
 #include "learning_test_support.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -42,7 +44,7 @@ double MeanOverTestWindows(const SyntheticProblem& problem, std::size_t count, A
 }  // namespace
 
 SyntheticProblem::SyntheticProblem(ProblemKind kind, std::size_t dim, double scale)
-    : kind_(kind), dim_(kind == ProblemKind::kRiskTrap ? 1 : dim), scale_(scale) {
+    : kind_(kind), dim_(kind == ProblemKind::kRiskTrap || kind == ProblemKind::kUncertainOptimum ? 1 : dim), scale_(scale) {
   sdk::Rng rng(4242);
   weights_.assign(dim_ * kStateSize, 0.0);
   for (std::size_t k = 0; k < dim_; ++k)
@@ -62,6 +64,16 @@ SyntheticWindow SyntheticProblem::Draw(sdk::Rng& rng) const {
     return w;
   }
   w.window.assign(kWindowSamples, 0.0f);
+  if (kind_ == ProblemKind::kFixedOptimum) {  // the state says nothing: the same for every window
+    w.state.assign(kStateSize, 0.0f);
+    for (std::size_t k = 0; k < dim_; ++k) w.best[k] = k % 2 == 0 ? 0.25 : 0.75;
+    return w;
+  }
+  if (kind_ == ProblemKind::kUncertainOptimum) {
+    w.state.assign(kStateSize, 0.0f);
+    w.best[0] = 0.8;
+    return w;
+  }
   if (kind_ == ProblemKind::kRiskTrap) {  // the state says nothing: the same for every window
     w.state.assign(kStateSize, 0.0f);
     w.bad_tail = rng.Uniform() < 0.1;
@@ -70,10 +82,6 @@ SyntheticWindow SyntheticProblem::Draw(sdk::Rng& rng) const {
   }
   for (std::size_t j = 0; j < kStateSize; ++j)
     w.state.push_back(static_cast<float>(j < kStateSize / 2 ? rng.Normal() : 0.02 * std::abs(rng.Normal())));
-  if (kind_ == ProblemKind::kFixedOptimum) {
-    for (std::size_t k = 0; k < dim_; ++k) w.best[k] = k % 2 == 0 ? 0.25 : 0.75;
-    return w;
-  }
   for (std::size_t k = 0; k < dim_; ++k) {
     double projection = 0.0;
     for (std::size_t j = 0; j < kStateSize; ++j) projection += weights_[k * kStateSize + j] * w.state[j];
@@ -84,6 +92,7 @@ SyntheticWindow SyntheticProblem::Draw(sdk::Rng& rng) const {
 
 double SyntheticProblem::Value(const SyntheticWindow& window, std::span<const double> params) const {
   if (params.size() != dim_) return std::numeric_limits<double>::quiet_NaN();
+  if (kind_ == ProblemKind::kUncertainOptimum) return scale_ * (1.0 - (params[0] - 0.8) * (params[0] - 0.8));
   if (kind_ == ProblemKind::kRiskTrap) return scale_ * (window.bad_tail ? -5.0 * params[0] : params[0]);
   double squared = 0.0;
   for (std::size_t k = 0; k < dim_; ++k) squared += (params[k] - window.best[k]) * (params[k] - window.best[k]);
@@ -93,8 +102,12 @@ double SyntheticProblem::Value(const SyntheticWindow& window, std::span<const do
 SyntheticObjective::SyntheticObjective(const SyntheticProblem& problem, const SyntheticWindow& window, std::size_t budget)
     : sdk::Objective(problem.dim(), budget), problem_(problem), window_(window) {}
 
-void SyntheticObjective::EvaluateBatch(std::span<const double> points, std::span<double> values, std::span<double>) {
+bool SyntheticObjective::has_uncertainty() const { return problem_.kind() == ProblemKind::kUncertainOptimum; }
+
+void SyntheticObjective::EvaluateBatch(std::span<const double> points, std::span<double> values,
+                                       std::span<double> uncertainty) {
   for (std::size_t i = 0; i < values.size(); ++i) values[i] = problem_.Value(window_, points.subspan(i * dim(), dim()));
+  for (std::size_t i = 0; i < uncertainty.size(); ++i) uncertainty[i] = problem_.scale() * points[i * dim()];
 }
 
 SyntheticTrainingSet::SyntheticTrainingSet(const SyntheticProblem& problem, std::uint64_t seed, std::size_t budget)
@@ -180,6 +193,62 @@ std::string CreationError(const std::string& plugin, const sdk::OptionValues& op
   } catch (const std::exception& e) {
     return e.what();
   }
+}
+
+std::vector<std::vector<double>> FitAndAnswerStates(const std::string& plugin, const sdk::OptionValues& options,
+                                                    const SyntheticProblem& problem,
+                                                    const std::vector<std::vector<float>>& states) {
+  plugin_host::HostedOptimizer optimizer = Host().Create(plugin, options);
+  SyntheticTrainingSet training(problem, 1);
+  RecordingProgress progress;
+  std::string error;
+  EXPECT_TRUE(optimizer.Fit(training, progress, &error)) << error;
+  std::vector<std::vector<double>> answers;
+  sdk::Rng rng(kTestSeed);
+  for (const std::vector<float>& state : states) {
+    SyntheticWindow window = problem.Draw(rng);
+    window.state = state;
+    SyntheticObjective objective(problem, window, 1);
+    sdk::Task task = MakeTask(window, objective, rng);
+    answers.push_back(optimizer.Optimize(task).params);
+  }
+  return answers;
+}
+
+void ExpectClosesHalfTheGap(const FittedRun& run, const SyntheticProblem& problem) {
+  ASSERT_EQ(run.fit_error, "");
+  const double best = BestValue(problem), constant = ConstantValue(problem, 0.5);
+  EXPECT_GT(run.mean_value, RandomPolicyValue(problem));
+  EXPECT_LT(best - run.mean_value, 0.5 * (best - constant)) << "mean " << run.mean_value << ", constant " << constant
+                                                            << ", best " << best;
+}
+
+void ExpectSameSeedSamePolicy(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
+                              const std::vector<std::string>& metrics) {
+  const FittedRun first = FitAndAnswer(plugin, options, problem, 5, 20);
+  const FittedRun second = FitAndAnswer(plugin, options, problem, 5, 20);
+  const FittedRun other = FitAndAnswer(plugin, options, problem, 6, 20);
+  ASSERT_EQ(first.fit_error, "");
+  ASSERT_EQ(first.answers.size(), second.answers.size());
+  for (std::size_t i = 0; i < first.answers.size(); ++i) EXPECT_EQ(first.answers[i].params, second.answers[i].params);
+  bool differs = false;
+  for (std::size_t i = 0; i < first.answers.size(); ++i) differs = differs || first.answers[i].params != other.answers[i].params;
+  EXPECT_TRUE(differs) << "another fit seed gave the same answers";
+  for (const std::string& metric : metrics) EXPECT_EQ(first.progress.Curve(metric), second.progress.Curve(metric)) << metric;
+}
+
+void ExpectCurves(const FittedRun& run, const std::vector<std::string>& metrics, std::size_t epochs) {
+  ASSERT_EQ(run.fit_error, "");
+  for (const std::string& metric : metrics) {
+    const std::vector<double> curve = run.progress.Curve(metric);
+    EXPECT_EQ(curve.size(), epochs) << metric;
+    for (double v : curve) EXPECT_TRUE(std::isfinite(v)) << metric;
+  }
+  for (const std::string metric : {"validation_mean_improvement", "validation_cvar_improvement"})
+    EXPECT_EQ(run.progress.Curve(metric).size(), epochs + 1) << metric;
+  const std::vector<double> elapsed = run.progress.Curve("elapsed_s");
+  EXPECT_EQ(elapsed.size(), epochs);
+  EXPECT_TRUE(std::is_sorted(elapsed.begin(), elapsed.end()));
 }
 
 sdk::OptimizeResult AnswerUnfitted(const std::string& plugin, const SyntheticProblem& problem) {

@@ -30,12 +30,15 @@ enum class ProblemKind {
   // best_k = 0.5 + 0.35 tanh(w_k · state) with a fixed random w: a state-dependent optimum the
   // policy must learn from the state; value = scale (1 - ||a - best||² / d).
   kLatentState,
-  // best_k = 0.25 for even k, 0.75 for odd k whatever the state: a constant answer to find,
+  // best_k = 0.25 for even k, 0.75 for odd k, the state all zeros: a constant answer to find,
   // away from the centre; value = scale (1 - ||a - best||² / d).
   kFixedOptimum,
   // No state (the harness without a latent model): the window is a sine whose amplitude A sets
   // best_k = 0.15 + 0.7 (A - 0.05) / 0.4 for every k; learnable from the window features.
   kWindowOnly,
+  // d = 1, no state information: value = scale (1 - (a - 0.8)²) with an uncertainty u = scale a
+  // (so a mean-variance reward v - λ u² with λ = 1 / scale is best at a = 0.4, the value at 0.8).
+  kUncertainOptimum,
   // d = 1, the state is all zeros: value = a for 90% of windows and -5 a for 10% (bad_tail),
   // so the mean is maximized at a = 1 (0.4 a) and the CVaR at 10% at a = 0.
   kRiskTrap,
@@ -61,6 +64,7 @@ class SyntheticProblem {
 class SyntheticObjective final : public sdk::Objective {
  public:
   SyntheticObjective(const SyntheticProblem& problem, const SyntheticWindow& window, std::size_t budget);
+  bool has_uncertainty() const override;  // kUncertainOptimum only
 
  protected:
   void EvaluateBatch(std::span<const double> points, std::span<double> values, std::span<double> uncertainty) override;
@@ -134,5 +138,20 @@ std::string CreationError(const std::string& plugin, const sdk::OptionValues& op
 
 // Answers one window of `problem` without a Fit.
 sdk::OptimizeResult AnswerUnfitted(const std::string& plugin, const SyntheticProblem& problem);
+
+// Fits on `problem` (seed 1), then answers one window for each of `states` (in place of the drawn state).
+std::vector<std::vector<double>> FitAndAnswerStates(const std::string& plugin, const sdk::OptionValues& options,
+                                                    const SyntheticProblem& problem,
+                                                    const std::vector<std::vector<float>>& states);
+
+// gtest expectations shared by the plugins' tests.
+// The fit succeeded, beats a random policy, and closes at least half of the gap between the best
+// constant answer (all 0.5, where an untrained policy starts) and the optimum.
+void ExpectClosesHalfTheGap(const FittedRun& run, const SyntheticProblem& problem);
+// The same fit seed gives the same answers and the same loss curves (`metrics`); another seed other answers.
+void ExpectSameSeedSamePolicy(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
+                              const std::vector<std::string>& metrics);
+// Every metric has one finite value per epoch (`epochs` of them), the validation two more (step 0).
+void ExpectCurves(const FittedRun& run, const std::vector<std::string>& metrics, std::size_t epochs);
 
 }  // namespace eqbench::learning_test

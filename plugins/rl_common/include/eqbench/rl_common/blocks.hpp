@@ -77,12 +77,14 @@ class MlpImpl : public torch::nn::Module {
 TORCH_MODULE(Mlp);
 
 // ---------------------------------------------------------------------------------------------
-// Gaussian policy: s -> (mean, log standard deviation) of a Gaussian over u in R^d, and the action
-// a = bound(u) in [0,1]^d the equalizer receives.
+// Gaussian policy: s -> (mean, log standard deviation) of a Gaussian over u in R^d, mean = 0.5 +
+// the network's head, and the action a = bound(u) in [0,1]^d the equalizer receives.
 
 enum class ActionBound {
-  kClip,    // the paper's Gaussian on a itself: mean = 0.5 + head, a = clamp(u, 0, 1)
-  kSquash,  // a = sigmoid(u), mean = head: smooth at the box's edges
+  kClip,    // the paper's Gaussian on a itself, a = clamp(u, 0, 1); a mean outside the box gets no
+            // gradient from the draws clamped with it (it can stay stuck at a corner)
+  kSquash,  // a = sigmoid(4 (u - 1/2)): the same as clip to first order at the centre (slope 1),
+            // strictly inside the box, smooth at its edges
 };
 ActionBound ParseActionBound(std::string_view name);  // "clip" | "squash"
 

@@ -1,0 +1,44 @@
+// Standard Bayesian A2C, the paper's baseline (vii): A2C on the full MC-dropout state [latent mean,
+// latent spread] (from whatever latent model the experiment's evaluator uses: the paper's is a plain
+// autoencoder, no Information Bottleneck) with a mean-variance reward v - λ u², u the objective's
+// uncertainty (the MC-dropout spread of the latent score; none for the true eye, which reports no
+// uncertainty), and no CVaR: a scalar value critic, the mean, no PAC-Bayes, no spectral norm.
+// It is DR-IB-A2C's loop (dr_ib_a2c/actor_critic.cpp) with those parts switched off.
+#include "actor_critic.hpp"
+#include "eqbench/sdk/plugin.hpp"
+
+namespace eqbench::plugins {
+
+// Hyperparameters: DR-IB-A2C's learning rates, entropy bonus, batch and epochs, with these parts replaced:
+rl::ActorCriticConfig BayesianA2cDefaults() {
+  rl::ActorCriticConfig config;
+  config.state_view = rl::StateView::kFull;  // s = [latent mean, latent spread] ∈ R^22
+  config.critic = "value";
+  config.risk = "mean";
+  config.regularizer = "none";
+  config.normalization = "none";
+  // On-policy: each epoch's episodes are used about twice (8 minibatches of 64 from 256 episodes);
+  // many steps on the same on-policy batch make the policy gradient diverge (ours, measured).
+  config.loop.episodes_per_epoch = 256;
+  config.loop.updates_per_epoch = 8;
+  config.loop.early_stopping = rl::EarlyStopping::kMean;  // it maximizes the mean
+  config.variance_penalty = 0.1;  // λ of the mean-variance reward (ours: the first of the paper's Table V values)
+  return config;
+}
+
+sdk::OptionsSchema BayesianA2cSchema() {
+  return rl::ActorCriticSchema(BayesianA2cDefaults(), rl::ActorCriticOptions::kBaseline);
+}
+
+class BayesianA2c final : public rl::ActorCriticOptimizer {
+ public:
+  explicit BayesianA2c(const sdk::Options& options)
+      : ActorCriticOptimizer("bayesian-a2c", rl::ReadActorCriticOptions(options, BayesianA2cDefaults(),
+                                                                        rl::ActorCriticOptions::kBaseline)) {}
+};
+
+}  // namespace eqbench::plugins
+
+EQBENCH_PLUGIN(eqbench::plugins::BayesianA2c, "bayesian-a2c", "1.0.0",
+               "Standard Bayesian A2C: A2C on the MC-dropout latent state with a mean-variance reward, no CVaR",
+               eqbench::plugins::BayesianA2cSchema)

@@ -1,0 +1,2 @@
+eqbench_add_test(a2c_plugin_tests SOURCES a2c_test.cpp LIBS eqbench_learning_test_support)
+add_dependencies(a2c_plugin_tests a2c_plugin)

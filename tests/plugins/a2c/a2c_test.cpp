@@ -1,0 +1,42 @@
+// a2c: it learns a state-dependent optimum from the latent mean, sees nothing of the spread half,
+// a seed gives the same policy, and it records its training curves.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "../rl_common/learning_test_support.hpp"
+
+namespace eqbench::learning_test {
+namespace {
+
+const std::string kPlugin = "a2c";
+
+TEST(A2c, LearnsAStateDependentOptimumFromTheLatentMean) {
+  const SyntheticProblem problem(ProblemKind::kLatentState, 4);  // its optimum depends on the mean half only
+  ExpectClosesHalfTheGap(FitAndAnswer(kPlugin, {{"epochs", std::int64_t{40}}}, problem, 1), problem);
+}
+
+TEST(A2c, SeesOnlyTheMeanHalfOfTheState) {
+  const SyntheticProblem problem(ProblemKind::kLatentState, 4);
+  std::vector<float> state(22, 0.5f), other_spread = state;
+  for (std::size_t j = 11; j < 22; ++j) other_spread[j] = 3.0f;
+  const auto answers = FitAndAnswerStates(kPlugin, {{"epochs", std::int64_t{2}}}, problem, {state, other_spread});
+  EXPECT_EQ(answers[0], answers[1]);
+}
+
+TEST(A2c, TheSameSeedGivesTheSamePolicy) {
+  ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 8),
+                           {"actor_loss", "critic_loss"});
+}
+
+TEST(A2c, RecordsItsTrainingCurvesEveryEpoch) {
+  ExpectCurves(FitAndAnswer(kPlugin, {{"epochs", std::int64_t{4}}}, SyntheticProblem(ProblemKind::kLatentState, 4), 2, 2),
+               {"actor_loss", "critic_loss", "mean_reward", "kl_q_p"}, 4);
+}
+
+TEST(A2c, ExposesNoDistributionalVariant) {
+  EXPECT_NE(CreationError(kPlugin, {{"critic", std::string("quantile")}}).find("unknown option 'critic'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace eqbench::learning_test

@@ -1,0 +1,2 @@
+eqbench_add_test(bayesian_a2c_plugin_tests SOURCES bayesian_a2c_test.cpp LIBS eqbench_learning_test_support)
+add_dependencies(bayesian_a2c_plugin_tests bayesian-a2c_plugin)

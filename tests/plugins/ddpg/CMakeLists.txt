@@ -1,0 +1,2 @@
+eqbench_add_test(ddpg_plugin_tests SOURCES ddpg_test.cpp LIBS eqbench_learning_test_support)
+add_dependencies(ddpg_plugin_tests ddpg_plugin)

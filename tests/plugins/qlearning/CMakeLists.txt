@@ -1,0 +1,2 @@
+eqbench_add_test(qlearning_plugin_tests SOURCES qlearning_test.cpp LIBS eqbench_learning_test_support)
+add_dependencies(qlearning_plugin_tests qlearning_plugin)

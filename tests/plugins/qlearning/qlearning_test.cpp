@@ -1,0 +1,46 @@
+// qlearning: it learns an optimum away from the centre, answers on its level grid, decays ε as
+// the appendix says, and a seed gives the same Q networks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "../rl_common/learning_test_support.hpp"
+
+namespace eqbench::learning_test {
+namespace {
+
+const std::string kPlugin = "qlearning";
+
+TEST(QLearning, LearnsAnOptimumAwayFromTheCentre) {
+  const SyntheticProblem problem(ProblemKind::kFixedOptimum, 4);  // best (0.25, 0.75, 0.25, 0.75)
+  const FittedRun run = FitAndAnswer(kPlugin, {{"epochs", std::int64_t{60}}}, problem, 1, 50);
+  ExpectClosesHalfTheGap(run, problem);
+  for (const sdk::OptimizeResult& answer : run.answers)
+    for (double p : answer.params) EXPECT_NEAR(p * 15.0, std::round(p * 15.0), 1e-12) << "k = 16 levels";
+}
+
+TEST(QLearning, EpsilonFallsLinearlyToItsFloor) {
+  const FittedRun run = FitAndAnswer(kPlugin, {{"epochs", std::int64_t{5}}, {"epsilon_epochs", std::int64_t{3}}},
+                                     SyntheticProblem(ProblemKind::kFixedOptimum, 2), 2, 2);
+  ASSERT_EQ(run.fit_error, "");
+  const std::vector<double> epsilon = run.progress.Curve("epsilon");
+  ASSERT_EQ(epsilon.size(), 5u);
+  EXPECT_DOUBLE_EQ(epsilon[0], 0.9);
+  EXPECT_NEAR(epsilon[1], 0.9 - 0.8 / 3, 1e-12);
+  EXPECT_DOUBLE_EQ(epsilon[3], 0.1);
+  EXPECT_DOUBLE_EQ(epsilon[4], 0.1);
+}
+
+TEST(QLearning, TheSameSeedGivesTheSamePolicy) {
+  ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 8),
+                           {"critic_loss"});
+}
+
+TEST(QLearning, RecordsItsTrainingCurvesEveryEpoch) {
+  ExpectCurves(FitAndAnswer(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 4), 3, 2),
+               {"critic_loss", "mean_reward", "epsilon"}, 3);
+}
+
+}  // namespace
+}  // namespace eqbench::learning_test
