@@ -401,7 +401,7 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
   EXPECT_EQ(smoke.windows.count, 2u);
 
   // The plugins this test's host does not know (it knows the smoke experiment's search plugins).
-  const std::vector<std::string> learning = {"drib_a2c", "bayes_a2c", "a2c", "qlearning", "ddpg", "bayesopt", "model-based"};
+  const std::vector<std::string> learning = {"dr-ib-a2c", "bayesian-a2c", "a2c", "qlearning", "ddpg", "bayesopt", "model-based"};
   const std::vector<std::string> paper_rows = {"DR-IB-A2C", "Std. Bayesian A2C", "Deterministic A2C",
                                                "Q-learning", "DDPG", "PSO", "Bayesian Opt.", "Genetic Alg.",
                                                "Grid Search"};
