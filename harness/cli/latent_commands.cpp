@@ -71,23 +71,6 @@ void Train(TrainArguments args) {
   if (!args.windows.IsValid(&error)) throw InputError("encoder train", error);
   if (fs::is_directory(args.out)) throw InputError("--out", fmt::format("{} is a folder, not a model file", args.out));
 
-  Progress labelling("windows and labels", args.windows.units.size());
-  const latent::TrainingWindows windows =
-      latent::BuildTrainingWindows(dataset, args.windows, [&](std::size_t done, std::size_t) { labelling.Update(done); });
-  labelling.Finish();
-  fmt::print("{} training windows ({:.1f}% valid), {} validation windows ({:.1f}% valid), units {}\n",
-             windows.train.count(), 100.0 * windows.train.valid_fraction(), windows.validation.count(),
-             100.0 * windows.validation.valid_fraction(), fmt::join(args.windows.units, ","));
-  std::fflush(stdout);
-
-  latent::DatasetProvenance provenance;
-  provenance.checksum = dataset.manifest().Checksum();
-  provenance.train_units = args.windows.units;
-  provenance.windows_per_unit = args.windows.windows_per_unit;
-  provenance.equalized_per_window = args.windows.equalized_per_window;
-  provenance.dt_ps = dataset.manifest().dt_ps;
-  provenance.ui_ps = dataset.manifest().ui_ps;
-
   const fs::path metrics_file = MetricsPath(args.out);
   std::vector<latent::EpochMetrics> epochs;
   std::unique_ptr<Progress> bar;
@@ -108,13 +91,21 @@ void Train(TrainArguments args) {
                std::isfinite(m.validation_accuracy) ? fmt::format("{:.3f}", m.validation_accuracy) : "-", m.seconds);
     std::fflush(stdout);
   };
-  const latent::TrainingOutcome outcome = latent::LatentModel::Train(args.config, windows, provenance, callbacks);
+  std::size_t valid_training_windows = 0;
+  const auto windows_ready = [&](const latent::TrainingWindows& windows) {
+    valid_training_windows = static_cast<std::size_t>(
+        std::lround(windows.train.valid_fraction() * static_cast<double>(windows.train.count())));
+    fmt::print("{} training windows ({:.1f}% valid), {} validation windows ({:.1f}% valid), units {}\n",
+               windows.train.count(), 100.0 * windows.train.valid_fraction(), windows.validation.count(),
+               100.0 * windows.validation.valid_fraction(), fmt::join(args.windows.units, ","));
+    std::fflush(stdout);
+  };
+  const latent::TrainingOutcome outcome =
+      latent::TrainOnDataset(dataset, args.windows, args.config, callbacks, windows_ready);
   outcome.model.Save(args.out);
   const latent::ModelHeader& header = outcome.model.header();
   fmt::print("wrote {} ({} encoder, l = {}, {} epochs; anchor from {} valid training windows) and {}\n", args.out,
-             args.kind, args.config.latent_dim, header.epochs_completed,
-             static_cast<std::size_t>(std::lround(windows.train.valid_fraction() * static_cast<double>(windows.train.count()))),
-             metrics_file.string());
+             args.kind, args.config.latent_dim, header.epochs_completed, valid_training_windows, metrics_file.string());
   if (outcome.diverged) {
     fmt::print(stderr, "eqbench: error: training stopped in epoch {}: the loss is not finite; {} holds {}\n",
                *header.diverged_at_epoch, args.out,

@@ -37,6 +37,17 @@ void RunDisplay::DatasetProgress(int units_done, int units) {
   }
 }
 
+void RunDisplay::ModelTraining(const std::string& model, int epoch, int epochs, bool reused) {
+  if (reused) {
+    fmt::print(stderr, "{}: latent model {}: reusing the trained file\n", label_, model);
+  } else if (terminal_) {
+    fmt::print(stderr, "\r{}: training latent model {}, epoch {}/{}   ", label_, model, epoch, epochs);
+    if (epoch == epochs) fmt::print(stderr, "\n");
+  } else if (epoch == epochs) {
+    fmt::print(stderr, "{}: trained latent model {} ({} epochs)\n", label_, model, epochs);
+  }
+}
+
 void RunDisplay::Started(const runner::RunProgress& progress, std::size_t already_finished) {
   start_ = std::chrono::steady_clock::now();
   last_ = progress;

@@ -15,6 +15,7 @@ class RunDisplay final : public runner::RunObserver {
   explicit RunDisplay(std::string label);
 
   void DatasetProgress(int units_done, int units) override;
+  void ModelTraining(const std::string& model, int epoch, int epochs, bool reused) override;
   void Started(const runner::RunProgress& progress, std::size_t already_finished) override;
   void CellFinished(const runner::CellReport& report, const runner::RunProgress& progress) override;
   void Tick(const runner::RunProgress& progress) override;

@@ -109,6 +109,38 @@ std::vector<double> LatentModel::ReconstructionError(std::span<const float> wind
   return Torch().reconstruction_error(*impl_, windows);
 }
 
+TrainingOutcome TrainOnDataset(const Dataset& dataset, const WindowSetOptions& windows, const EncoderConfig& config,
+                               const TrainingCallbacks& callbacks,
+                               const std::function<void(const TrainingWindows&)>& windows_ready) {
+  const TrainingWindows cut = BuildTrainingWindows(dataset, windows);
+  if (windows_ready) windows_ready(cut);
+  DatasetProvenance provenance;
+  provenance.checksum = dataset.manifest().Checksum();
+  provenance.train_units = windows.units;
+  provenance.windows_per_unit = windows.windows_per_unit;
+  provenance.equalized_per_window = windows.equalized_per_window;
+  provenance.validation_fraction = windows.validation_fraction;
+  provenance.dt_ps = dataset.manifest().dt_ps;
+  provenance.ui_ps = dataset.manifest().ui_ps;
+  return LatentModel::Train(config, cut, provenance, callbacks);
+}
+
+bool TrainedWith(const ModelHeader& header, const Dataset& dataset, const WindowSetOptions& windows,
+                 const EncoderConfig& config) {
+  const EncoderConfig& c = header.config;
+  const DatasetProvenance& d = header.dataset;
+  return c.kind == config.kind && c.input == config.input && c.input_length == config.input_length &&
+         c.latent_dim == config.latent_dim && c.hidden1 == config.hidden1 && c.hidden2 == config.hidden2 &&
+         c.classifier_hidden == config.classifier_hidden && c.beta == config.beta && c.lambda_rec == config.lambda_rec &&
+         c.lambda_contractive == config.lambda_contractive && c.dropout == config.dropout &&
+         c.spectral_norm == config.spectral_norm && c.spectral_norm_every == config.spectral_norm_every &&
+         c.learning_rate == config.learning_rate && c.batch_size == config.batch_size && c.epochs == config.epochs &&
+         c.seed == config.seed && c.projections == config.projections && c.mmd_reference == config.mmd_reference &&
+         c.threads == config.threads && d.checksum == dataset.manifest().Checksum() && d.train_units == windows.units &&
+         d.windows_per_unit == windows.windows_per_unit && d.equalized_per_window == windows.equalized_per_window &&
+         d.validation_fraction == windows.validation_fraction;
+}
+
 McDropout::McDropout(const LatentModel& model, std::size_t samples, std::uint64_t seed) : model_(model) {
   if (samples < 2) throw std::invalid_argument(fmt::format("MC dropout: {} passes, at least 2 (a covariance)", samples));
   masks_ = Torch().make_masks(model_.impl(), samples, seed);

@@ -18,6 +18,7 @@
 #include "eqbench/datasets/generator.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/equalizers/equalizer.hpp"
+#include "eqbench/latent/encoder_config.hpp"
 #include "eqbench/latent/geometry.hpp"
 #include "eqbench/latent/model_file.hpp"
 #include "eqbench/latent/reward.hpp"
@@ -68,9 +69,9 @@ std::string Quoted(const std::string& text) { return fmt::format("'{}'", text); 
 // What a profile may set: how much data is run and how often, never what is compared (methods,
 // equalizers, evaluators, baseline and references stay those of the file).
 const std::initializer_list<std::string_view> kProfileKeys = {"repetitions", "seeds", "budget", "windows", "dataset",
-                                                               "split"};
+                                                               "split", "encoder_training"};
 // Profile tables merged into the file's table key by key; every other profile key replaces the file's.
-constexpr std::string_view kMergedProfileTables[] = {"windows", "dataset"};
+constexpr std::string_view kMergedProfileTables[] = {"windows", "dataset", "encoder_training"};
 
 // Applies [profile.<wanted>] to `root` and removes the [profile] tables, so the file is then read
 // as if it had been written with the profile's values. Moved nodes keep their source lines: a bad
@@ -133,7 +134,7 @@ class ExperimentParser {
     reader_.RefuseUnknownKeys(root_, {},
                               {"name", "description", "master_seed", "repetitions", "seeds", "equalizers", "budget",
                                "baseline", "require_plugins", "dataset", "split", "windows", "evaluators", "method",
-                               "reference"});
+                               "reference", "encoder_training"});
     experiment_.file = file_;
     experiment_.name = reader_.RequiredText(root_, {}, "name");
     experiment_.description = reader_.OptionalString(root_, {}, "description").value_or("");
@@ -143,6 +144,7 @@ class ExperimentParser {
     ReadSplits();
     ReadEqualizers();
     ReadSeeds();
+    ReadEncoderTraining();
     ReadEvaluators();
     experiment_.budget = reader_.IntegerInRange(root_, {}, "budget", 1, kInt64Max, std::nullopt);
     ReadMethods();
@@ -407,7 +409,8 @@ class ExperimentParser {
                                    objective == kLatent ? "model = \"FILE\"" : "models." + objective.substr(7) + " = \"FILE\""));
       return;
     }
-    reader_.RefuseUnknownKeys(*table, path, {"model", "models", "state", "reward", "distance", "mc_samples", "lambda_unc"});
+    reader_.RefuseUnknownKeys(*table, path,
+                              {"model", "models", "train", "state", "reward", "distance", "mc_samples", "lambda_unc"});
     if (const toml::node* model = table->get("model"))
       latent.models.push_back(ReadLatentModel(*model, path.Key("model"), kLatent));
     if (const toml::table* models = reader_.OptionalTable(*table, path, "models")) {
@@ -415,6 +418,21 @@ class ExperimentParser {
         const KeyPath at = path.Key("models").Key(name.str());
         if (!IsModelName(name.str())) reader_.Fail(node, at, "a model name is letters, digits, '_' and '-'");
         latent.models.push_back(ReadLatentModel(node, at, std::string(kLatentPrefix) + std::string(name.str())));
+      }
+    }
+    if (const toml::table* trained = reader_.OptionalTable(*table, path, "train")) {
+      for (auto&& [name, node] : *trained) {
+        const KeyPath at = path.Key("train").Key(name.str());
+        if (!IsModelName(name.str())) reader_.Fail(node, at, "a model name is letters, digits, '_' and '-'");
+        const std::string objective = std::string(kLatentPrefix) + std::string(name.str());
+        if (latent.Find(objective) != nullptr) reader_.Fail(node, at, fmt::format("'{}' is also in models", name.str()));
+        LatentModelRef ref;
+        ref.objective = objective;
+        ref.train_kind = reader_.StringElement(node, at);
+        if (!latent::KindFromName(ref.train_kind))
+          reader_.Fail(node, at, fmt::format("'{}' is not an encoder kind ({})", ref.train_kind,
+                                             fmt::join(latent::KindNames(), ", ")));
+        latent.models.push_back(std::move(ref));
       }
     }
     latent.reward = ReadChoice(*table, path, "reward", latent.reward, latent::RewardNames());
@@ -438,6 +456,33 @@ class ExperimentParser {
         reader_.Fail(objective_node, evaluators_path.Key("objective"),
                      fmt::format("'{}' has no model in [evaluators.latent] ({})", objective,
                                  objective == kLatent ? "model = \"FILE\"" : "models." + objective.substr(7) + " = \"FILE\""));
+  }
+
+  // [encoder_training]: every key has a default.
+  void ReadEncoderTraining() {
+    const KeyPath path = KeyPath().Key("encoder_training");
+    const toml::table empty;
+    const toml::table* found = reader_.OptionalTable(root_, {}, "encoder_training");
+    const toml::table& table = found != nullptr ? *found : empty;
+    reader_.RefuseUnknownKeys(table, path, {"windows_per_unit", "equalized_per_window", "validation_fraction", "epochs",
+                                            "latent_dim", "hidden", "beta", "input", "seed"});
+    EncoderTraining& t = experiment_.encoder_training;
+    t.windows_per_unit = reader_.IntegerInRange(table, path, "windows_per_unit", 1, kInt64Max, t.windows_per_unit);
+    t.equalized_per_window = reader_.IntegerInRange(table, path, "equalized_per_window", 0, 16, t.equalized_per_window);
+    t.epochs = reader_.IntegerInRange(table, path, "epochs", 1, 100000, t.epochs);
+    t.latent_dim = reader_.IntegerInRange(table, path, "latent_dim", 1, 1024, t.latent_dim);
+    t.hidden = reader_.IntegerInRange(table, path, "hidden", 2, 65536, t.hidden);
+    t.seed = reader_.IntegerInRange(table, path, "seed", 0, kInt64Max, t.seed);
+    t.input = ReadChoice(table, path, "input", t.input, {"raw", "sorted"});
+    auto number = [&](std::string_view key, double lo, double hi, double fallback) {
+      const std::optional<double> value = reader_.OptionalNumber(table, path, key);
+      if (!value) return fallback;
+      if (!(std::isfinite(*value) && *value >= lo && *value < hi))
+        reader_.Fail(*table.get(key), path.Key(key), fmt::format("must be in [{}, {})", lo, hi));
+      return *value;
+    };
+    t.validation_fraction = number("validation_fraction", 0.0, 0.5, t.validation_fraction);
+    t.beta = number("beta", 0.0, 1e6, t.beta);
   }
 
   std::string ReadChoice(const toml::table& table, const KeyPath& path, std::string_view key, const std::string& fallback,
@@ -642,6 +687,16 @@ std::vector<MethodRow> Experiment::Rows() const {
     }
   }
   return rows;
+}
+
+std::filesystem::path LatentModelRef::TrainedFile(const std::filesystem::path& run_dir, const std::string& split) const {
+  return run_dir / "models" / fmt::format("{}-{}.model", objective.substr(std::string_view(kLatentPrefix).size()), split);
+}
+
+nlohmann::json EncoderTraining::ToJson() const {
+  return {{"windows_per_unit", windows_per_unit}, {"equalized_per_window", equalized_per_window},
+          {"validation_fraction", validation_fraction}, {"epochs", epochs}, {"latent_dim", latent_dim}, {"hidden", hidden},
+          {"beta", beta}, {"input", input}, {"seed", seed}};
 }
 
 bool IsLatentObjective(std::string_view objective) {

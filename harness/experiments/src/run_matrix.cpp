@@ -64,7 +64,13 @@ std::string RunId(const Experiment& experiment, const RunCell& cell) {
   // an eye-objective cell depends on the model and M only). Cells without one keep their run_ids.
   if (const LatentModelRef* model = experiment.latent.ModelOfCell(cell.objective)) {
     const LatentSettings& latent = experiment.latent;
-    json settings = {{"model_sha256", model->file_sha256}, {"mc_samples", latent.mc_samples}};
+    json settings = {{"mc_samples", latent.mc_samples}};
+    if (model->trained_by_run()) {
+      settings["train"] = experiment.encoder_training.ToJson();  // the split's units are in the identity
+      settings["train"]["kind"] = model->train_kind;
+    } else {
+      settings["model_sha256"] = model->file_sha256;
+    }
     if (IsLatentObjective(cell.objective)) {
       settings["reward"] = latent.reward;
       settings["distance"] = latent.distance;

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <deque>
 #include <list>
+#include <set>
+#include <utility>
 #include <stdexcept>
 #include <thread>
 
@@ -15,6 +17,7 @@
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/datasets/waveform_io.hpp"
 #include "eqbench/eye/eye_labeler.hpp"
+#include "eqbench/latent/latent_model.hpp"
 #include "eqbench/latent/model_file.hpp"
 #include "eqbench/runner/plugins.hpp"
 #include "eqbench/runner/worker.hpp"
@@ -115,31 +118,104 @@ store::TrialRecord CellRecord(const experiments::Experiment& experiment, const e
   return record;
 }
 
+// The model file of a latent model for the cells of `split`.
+fs::path ModelFile(const experiments::LatentModelRef& model, const fs::path& run_dir, const experiments::DataSplit& split) {
+  return fs::absolute(model.trained_by_run() ? model.TrainedFile(run_dir, split.label) : model.path).lexically_normal();
+}
+
 // The trial's latent model (its state; its objective when the cell's objective is latent).
-std::optional<TrialLatent> CellLatent(const experiments::Experiment& experiment, const experiments::RunCell& cell) {
+std::optional<TrialLatent> CellLatent(const experiments::Experiment& experiment, const experiments::RunCell& cell,
+                                      const fs::path& run_dir) {
   const experiments::LatentModelRef* model = experiment.latent.ModelOfCell(cell.objective);
   if (model == nullptr) return std::nullopt;
   const experiments::LatentSettings& settings = experiment.latent;
-  return TrialLatent{.model = fs::absolute(model->path).lexically_normal().string(),
+  return TrialLatent{.model = ModelFile(*model, run_dir, experiment.splits[cell.split]).string(),
                      .reward = settings.reward,
                      .distance = settings.distance,
                      .mc_samples = static_cast<std::size_t>(settings.mc_samples),
                      .lambda_unc = settings.lambda_unc};
 }
 
-// A generated dataset exists only once the run has made it: its latent models are checked then.
+// A generated dataset exists only once the run has made it: its latent model files are checked then.
 void CheckLatentModels(const experiments::Experiment& experiment, const Dataset& dataset) {
   latent::ModelExpectations expected;
   expected.dataset_checksum = dataset.manifest().Checksum();
   for (const experiments::LatentModelRef& model : experiment.latent.models)
-    latent::ReadModelHeader(model.path, expected);
+    if (!model.trained_by_run()) latent::ReadModelHeader(model.path, expected);
 }
 
-TrialSpec CellTrial(const experiments::Experiment& experiment, const experiments::RunCell& cell) {
+// The encoder and windows of a model the run trains on `split`'s training units.
+std::pair<latent::EncoderConfig, latent::WindowSetOptions> TrainingOf(const experiments::Experiment& experiment,
+                                                                      const experiments::LatentModelRef& model,
+                                                                      const experiments::DataSplit& split) {
+  const experiments::EncoderTraining& t = experiment.encoder_training;
+  latent::EncoderConfig config;
+  config.kind = *latent::KindFromName(model.train_kind);
+  config.input = *latent::InputTransformFromName(t.input);
+  config.input_length = experiment.windows.length;
+  config.latent_dim = static_cast<std::size_t>(t.latent_dim);
+  config.hidden1 = static_cast<std::size_t>(t.hidden);
+  config.hidden2 = config.hidden1 / 2;
+  config.beta = t.beta;
+  config.epochs = static_cast<int>(t.epochs);
+  config.seed = static_cast<std::uint64_t>(t.seed);
+  latent::WindowSetOptions windows;
+  windows.units = split.train_units;
+  windows.windows_per_unit = static_cast<std::size_t>(t.windows_per_unit);
+  windows.length = experiment.windows.length;
+  windows.equalized_per_window = static_cast<std::size_t>(t.equalized_per_window);
+  windows.validation_fraction = t.validation_fraction;
+  windows.seed = config.seed;
+  return {config, windows};
+}
+
+// Trains the models of [evaluators.latent] train that `cells` use, once per split, into
+// DIR/models; a file an earlier run trained with the same settings is reused. Returns provenance
+// lines (a diverged training is a result, recorded there, not an error).
+std::map<std::string, std::string> TrainRunModels(const experiments::Experiment& experiment, const Dataset& dataset,
+                                                  const fs::path& run_dir,
+                                                  const std::vector<experiments::RunCell>& cells, RunObserver& observer) {
+  std::map<std::string, std::string> provenance;
+  std::set<std::pair<std::string, std::size_t>> needed;  // (objective, split)
+  for (const experiments::RunCell& cell : cells) {
+    const experiments::LatentModelRef* model = experiment.latent.ModelOfCell(cell.objective);
+    if (model != nullptr && model->trained_by_run() && !cell.plugin_missing) needed.emplace(model->objective, cell.split);
+  }
+  for (const auto& [objective, split_index] : needed) {
+    const experiments::LatentModelRef& model = *experiment.latent.Find(objective);
+    const experiments::DataSplit& split = experiment.splits[split_index];
+    const fs::path file = ModelFile(model, run_dir, split);
+    const std::string name = file.stem().string();
+    const auto [config, windows] = TrainingOf(experiment, model, split);
+    bool reuse = false;
+    if (fs::exists(file)) {
+      try {
+        reuse = latent::TrainedWith(latent::ReadModelHeader(file), dataset, windows, config);
+      } catch (const InputError&) {
+        reuse = false;  // a damaged file is trained again
+      }
+    }
+    if (reuse) {
+      observer.ModelTraining(name, config.epochs, config.epochs, true);
+    } else {
+      fs::create_directories(file.parent_path());
+      latent::TrainingCallbacks callbacks;
+      callbacks.epoch_done = [&](const latent::EpochMetrics& m) { observer.ModelTraining(name, m.epoch, config.epochs, false); };
+      latent::TrainOnDataset(dataset, windows, config, callbacks).model.Save(file);
+    }
+    const latent::ModelHeader header = latent::ReadModelHeader(file);
+    provenance["latent_model." + name] =
+        fmt::format("{} {}, {} epochs{}", Sha256OfFile(file), file.string(), header.epochs_completed,
+                    header.diverged_at_epoch ? fmt::format(", diverged in epoch {}", *header.diverged_at_epoch) : "");
+  }
+  return provenance;
+}
+
+TrialSpec CellTrial(const experiments::Experiment& experiment, const experiments::RunCell& cell, const fs::path& run_dir) {
   const experiments::DataSplit& split = experiment.splits[cell.split];
   return TrialSpec{.equalizer = cell.equalizer,
                    .objective = experiments::IsLatentObjective(cell.objective) ? "latent" : cell.objective,
-                   .latent = CellLatent(experiment, cell),
+                   .latent = CellLatent(experiment, cell, run_dir),
                    .train_units = split.train_units,
                    .test_units = split.test_units,
                    .windows = experiment.windows,
@@ -259,7 +335,10 @@ RunSummary Run::Execute(RunObserver& observer) {
   provenance["dataset_checksum"] = dataset.manifest().Checksum();
   CheckLatentModels(experiment, dataset);
   for (const experiments::LatentModelRef& model : experiment.latent.models)
-    provenance["latent_model." + model.objective] = model.file_sha256 + " " + fs::absolute(model.path).lexically_normal().string();
+    if (!model.trained_by_run())
+      provenance["latent_model." + model.objective] = model.file_sha256 + " " + fs::absolute(model.path).lexically_normal().string();
+  provenance.merge(TrainRunModels(experiment, dataset, options.out,
+                                  experiments::CellsOfShard(state_->cells, options.shard), observer));
   provenance["jobs"] = std::to_string(options.jobs);
   provenance["threads_per_worker"] = "1";  // the harness gives a trial one thread; a plugin may start more
   provenance["shard"] = options.shard.ToString();
@@ -303,7 +382,7 @@ RunSummary Run::Execute(RunObserver& observer) {
                                 .options = cell.row.options,
                                 .plugin_folders = state_->host->folders(),
                                 .dataset = fs::absolute(dataset.dir()),
-                                .trial = CellTrial(experiment, cell)};
+                                .trial = CellTrial(experiment, cell, options.out)};
     WriteFileAtomically(files.request, request.ToJson().dump());
     store.StartTrial(record);
     std::vector<std::string> arguments = base_arguments;

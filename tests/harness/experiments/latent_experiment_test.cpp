@@ -199,5 +199,35 @@ state = "latent:ae")"));
   EXPECT_EQ(none.latent.ModelOfCell("eye"), nullptr);
 }
 
+TEST_F(LatentExperimentTest, ModelsTheRunTrains) {
+  const std::string text = Text(R"(["latent:ib", "latent:cae"])", R"([evaluators.latent]
+train = { ib = "ib", cae = "cae" })");
+  const Experiment e = Parse(text);
+  ASSERT_EQ(e.latent.models.size(), 2u);
+  ASSERT_NE(e.latent.Find("latent:ib"), nullptr);
+  EXPECT_TRUE(e.latent.Find("latent:ib")->trained_by_run());
+  EXPECT_EQ(e.latent.Find("latent:cae")->train_kind, "cae");
+  EXPECT_EQ(e.latent.Find("latent:ib")->TrainedFile("/run", "s"), fs::path("/run/models/ib-s.model"));
+  EXPECT_EQ(e.encoder_training.epochs, 20);
+  // The training settings enter the run_ids of the cells that use the models (and a profile may set them).
+  const std::string profiled = text + "[encoder_training]\nepochs = 5\n[profile.quick.encoder_training]\nepochs = 2\n"
+                                      "[profile.full]\n";
+  LoadOptions quick = Options();
+  quick.profile = "quick";
+  LoadOptions full = Options();
+  full.profile = "full";
+  EXPECT_EQ(Parse(profiled, quick).encoder_training.epochs, 2);
+  EXPECT_EQ(Parse(profiled, full).encoder_training.epochs, 5);
+  const std::vector<RunCell> a = BuildRunMatrix(Parse(text));
+  const std::vector<RunCell> b = BuildRunMatrix(Parse(text + "[encoder_training]\nepochs = 5\n"));
+  EXPECT_NE(a[0].run_id, b[0].run_id);
+  EXPECT_EQ(ErrorOf(Text(R"("latent:ib")", "[evaluators.latent]\ntrain = { ib = \"vae\" }")),
+            Where(16) + "evaluators.latent.train.ib: 'vae' is not an encoder kind (ib, ae, ae-cls, cae)");
+  EXPECT_NE(ErrorOf(text + "[encoder_training]\nepoch = 5\n").find("encoder_training.epoch: unknown key"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(text + "[encoder_training]\nvalidation_fraction = 0.5\n").find("must be in [0, 0.5)"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace eqbench::experiments

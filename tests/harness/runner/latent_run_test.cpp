@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "eqbench/datasets/dataset.hpp"
 #include "eqbench/store/store.hpp"
 #include "../cli_run.hpp"
 #include "tiny_dataset.hpp"
@@ -150,6 +151,55 @@ TEST_F(LatentRunTest, EverySearchPluginRunsOnTheLatentObjective) {
   }
   const CliResult status = Cli(fmt::format("status {}", out.string()));
   EXPECT_EQ(status.status, 0) << status.err;
+}
+
+TEST_F(LatentRunTest, TheRunTrainsItsModelsOnceAndReusesThem) {
+  const std::string text = fmt::format(R"(name = "trained"
+master_seed = 3
+repetitions = 2
+equalizers = ["dfe4"]
+budget = 16
+baseline = "Random"
+[dataset]
+path = "{}"
+[windows]
+length = 10000
+stride = 10000
+count = 1
+[[split]]
+label = "tiny"
+train_units = [1]
+test_units = [2]
+[evaluators]
+objective = "latent:small"
+[evaluators.latent]
+train = {{ small = "ib" }}
+mc_samples = 10
+[encoder_training]
+windows_per_unit = 8
+validation_fraction = 0.0
+epochs = 1
+hidden = 16
+latent_dim = 3
+[[method]]
+plugin = "random"
+label = "Random"
+)",
+                                       TinyDataset().dir().string());
+  const fs::path experiment = WriteExperiment("trained.toml", text);
+  const fs::path out = *dir_ / "trained";
+  const CliResult first = Cli(fmt::format("run {} --out {}", experiment.string(), out.string()));
+  ASSERT_EQ(first.status, 0) << first.out << first.err;
+  EXPECT_NE(first.err.find("trained latent model small-tiny (1 epochs)"), std::string::npos) << first.err;
+  ASSERT_TRUE(fs::exists(out / "models" / "small-tiny.model"));
+  const std::string sha = Sha256OfFile(out / "models" / "small-tiny.model");
+  const CliResult again = Cli(fmt::format("run {} --out {}", experiment.string(), out.string()));
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_NE(again.err.find("latent model small-tiny: reusing the trained file"), std::string::npos) << again.err;
+  EXPECT_NE(again.out.find("2 already finished"), std::string::npos) << again.out;
+  EXPECT_EQ(Sha256OfFile(out / "models" / "small-tiny.model"), sha);
+  const store::Store store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
+  for (const store::TrialRecord& t : store.Trials()) EXPECT_EQ(t.status, store::TrialStatus::kOk) << t.error;
 }
 
 TEST_F(LatentRunTest, AModelThatDoesNotFitIsRefusedBeforeAnyTrial) {

@@ -86,6 +86,18 @@ struct TrainingOutcome {
   bool diverged = false;
 };
 
+// Cuts and labels the windows of `windows.units` (BuildTrainingWindows), calls `windows_ready` with
+// them, and trains an encoder of `config` on them; the model records the dataset's provenance.
+// `config.input_length` must be `windows.length`. Throws what BuildTrainingWindows and Train throw.
+TrainingOutcome TrainOnDataset(const Dataset& dataset, const WindowSetOptions& windows, const EncoderConfig& config,
+                               const TrainingCallbacks& callbacks = {},
+                               const std::function<void(const TrainingWindows&)>& windows_ready = {});
+
+// Whether `header` is of a model TrainOnDataset would make from these arguments (the settings
+// that change the weights: kind, sizes, losses, optimizer, seed, data and windows).
+bool TrainedWith(const ModelHeader& header, const Dataset& dataset, const WindowSetOptions& windows,
+                 const EncoderConfig& config);
+
 // The Monte-Carlo-dropout statistics of a batch of windows, per window (row-major count x l).
 struct McStats {
   std::size_t count = 0;

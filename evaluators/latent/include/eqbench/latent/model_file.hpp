@@ -51,6 +51,7 @@ struct DatasetProvenance {
   std::vector<int> train_units;     // 1-based
   std::size_t windows_per_unit = 0;
   std::size_t equalized_per_window = 0;  // extra copies equalized with random parameters
+  double validation_fraction = 0.0;      // the tail of each record held out
   double dt_ps = 0.0;
   double ui_ps = 0.0;
 };

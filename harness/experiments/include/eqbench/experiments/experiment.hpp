@@ -84,12 +84,34 @@ struct MissingPlugin {
   std::size_t line = 0;  // of the [[method]] table
 };
 
-// A model of the latent proxy (docs/latent.md) that an objective or the tasks' state uses.
+// A model of the latent proxy (docs/latent.md) that an objective or the tasks' state uses: a model
+// file, or an encoder the run trains on each split's training units ([encoder_training]).
 struct LatentModelRef {
-  std::string objective;          // "latent" (the [evaluators.latent] model) or "latent:<name>" (models.<name>)
-  std::filesystem::path path;     // the model file (`eqbench encoder train`), relative to the experiment file
+  std::string objective;          // "latent" (the [evaluators.latent] model) or "latent:<name>"
+  std::filesystem::path path;     // a model file (`eqbench encoder train`), relative to the experiment file
   std::string file_sha256;        // the file's SHA-256: it enters the run_id
   std::vector<int> train_units;   // the units it was trained on: never a split's test unit
+  std::string train_kind;         // non-empty: the encoder kind the run trains (path, sha and units unused)
+
+  bool trained_by_run() const { return !train_kind.empty(); }
+  // The model file of a model the run trains, for the split labelled `split`: DIR/models/<name>-<split>.model.
+  std::filesystem::path TrainedFile(const std::filesystem::path& run_dir, const std::string& split) const;
+};
+
+// [encoder_training]: how the run trains the models of [evaluators.latent] train (a profile may
+// replace it). Each is trained on its split's training units with `eqbench encoder train`'s code.
+struct EncoderTraining {
+  std::int64_t windows_per_unit = 500;
+  std::int64_t equalized_per_window = 1;
+  double validation_fraction = 0.1;
+  std::int64_t epochs = 20;
+  std::int64_t latent_dim = 11;
+  std::int64_t hidden = 512;     // the first hidden layer; the second has half as many units
+  double beta = 0.01;
+  std::string input = "raw";
+  std::int64_t seed = 1;
+
+  nlohmann::json ToJson() const;  // every field: it enters the run_id of the cells that use such a model
 };
 
 // [evaluators.latent]: the latent models and how a latent objective turns their statistics into a value.
@@ -127,6 +149,7 @@ struct Experiment {
   std::vector<std::string> objectives;    // evaluators the methods optimize against
   std::string scoring = "eye";            // the evaluator every answer is scored with
   LatentSettings latent;                  // [evaluators.latent]
+  EncoderTraining encoder_training;       // [encoder_training]
   std::int64_t budget = 0;                // objective evaluations per window
   std::vector<Method> methods;
   std::string baseline;                   // a row label

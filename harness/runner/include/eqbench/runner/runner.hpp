@@ -55,6 +55,9 @@ class RunObserver {
  public:
   virtual ~RunObserver() = default;
   virtual void DatasetProgress(int /*units_done*/, int /*units*/) {}
+  // A latent model the run trains ([evaluators.latent] train): after each epoch, and with
+  // `reused` true when an earlier run's model file is reused instead.
+  virtual void ModelTraining(const std::string& /*model*/, int /*epoch*/, int /*epochs*/, bool /*reused*/) {}
   virtual void Started(const RunProgress& /*progress*/, std::size_t /*already_finished*/) {}
   virtual void CellFinished(const CellReport& /*report*/, const RunProgress& /*progress*/) {}
   // Called every few hundred milliseconds while cells run.
