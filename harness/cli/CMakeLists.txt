@@ -12,6 +12,8 @@ add_executable(eqbench
   stats_command.cpp
   latent_commands.cpp
   latent_units.cpp
+  encoder_commands.cpp
+  encoder_metrics.cpp
 )
 target_include_directories(eqbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eqbench PRIVATE eqbench_datasets eqbench_equalizers eqbench_plots eqbench_plugin_host eqbench_runner eqbench_stats

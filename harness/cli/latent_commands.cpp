@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "encoder_commands.hpp"
 #include "eqbench/datasets/atomic_file.hpp"
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/datasets/input_error.hpp"
@@ -186,6 +187,7 @@ void AddLatentCommands(CLI::App& app) {
   train->add_flag("--no-spectral-norm", args->no_spectral_norm, "Train without spectral normalization");
   train->add_option("--threads", c.threads, "LibTorch threads (results depend on it)")->default_val(1);
   train->callback([args] { Train(*args); });
+  AddEncoderCommands(*encoder);
 
   auto* ask = app.add_subcommand("latent", "The latent proxy's view of one waveform: mean, spread, sigma_unc, "
                                            "distance to the anchor, predicted validity");

@@ -229,5 +229,28 @@ train = { ib = "ib", cae = "cae" })");
             std::string::npos);
 }
 
+TEST(ShippedLatentExperimentTest, TableThreeParsesWithBothProfiles) {
+  LoadOptions options;  // any plugin with any options (the plugins' schemas are checked by experiments_test)
+  options.find_plugin = [](std::string_view) -> std::optional<InstalledPlugin> {
+    return InstalledPlugin{.check_options = [](const nlohmann::json&) { return std::optional<OptionsProblem>(); }};
+  };
+  options.objective_evaluators = {"eye", "latent"};
+  const fs::path file = fs::path(EQBENCH_SOURCE_DIR) / "harness" / "experiments" / "table3_encoders.toml";
+  options.profile = "quick";
+  const Experiment quick = LoadExperiment(file, options);
+  EXPECT_EQ(quick.objectives, (std::vector<std::string>{"latent:ib", "latent:ae", "latent:ae-cls", "latent:cae"}));
+  for (const std::string& objective : quick.objectives) {
+    ASSERT_NE(quick.latent.Find(objective), nullptr) << objective;
+    EXPECT_EQ("latent:" + quick.latent.Find(objective)->train_kind, objective);
+  }
+  EXPECT_EQ(quick.encoder_training.epochs, 8);
+  EXPECT_EQ(quick.encoder_training.windows_per_unit, 150);
+  EXPECT_EQ(quick.windows.count, 10u);
+  options.profile = "full";
+  const Experiment full = LoadExperiment(file, options);
+  EXPECT_EQ(full.encoder_training.epochs, 200);
+  EXPECT_EQ(BuildRunMatrix(full).size(), 4u * 5u);
+}
+
 }  // namespace
 }  // namespace eqbench::experiments
