@@ -8,20 +8,10 @@
 
 namespace eqbench::plugins {
 
-// Hyperparameters: DR-IB-A2C's learning rates, entropy bonus, batch and epochs (the paper gives the
-// baselines none of their own), with these parts replaced:
+// Hyperparameters: rl::A2cBaseline() (actor_critic.hpp) on the latent mean alone.
 rl::ActorCriticConfig A2cDefaults() {
-  rl::ActorCriticConfig config;
+  rl::ActorCriticConfig config = rl::A2cBaseline();
   config.state_view = rl::StateView::kMean;  // s = latent mean ∈ R^11
-  config.critic = "value";                   // V(s), advantage R - V(s)
-  config.risk = "mean";
-  config.regularizer = "none";
-  config.normalization = "none";
-  // On-policy: each epoch's episodes are used about twice (8 minibatches of 64 from 256 episodes);
-  // many steps on the same on-policy batch make the policy gradient diverge (ours, measured).
-  config.loop.episodes_per_epoch = 256;
-  config.loop.updates_per_epoch = 8;
-  config.loop.early_stopping = rl::EarlyStopping::kMean;  // it maximizes the mean
   return config;
 }
 

@@ -9,20 +9,11 @@
 
 namespace eqbench::plugins {
 
-// Hyperparameters: DR-IB-A2C's learning rates, entropy bonus, batch and epochs, with these parts replaced:
+// Hyperparameters: rl::A2cBaseline() (actor_critic.hpp) on the full state, with the mean-variance reward.
 rl::ActorCriticConfig BayesianA2cDefaults() {
-  rl::ActorCriticConfig config;
+  rl::ActorCriticConfig config = rl::A2cBaseline();
   config.state_view = rl::StateView::kFull;  // s = [latent mean, latent spread] ∈ R^22
-  config.critic = "value";
-  config.risk = "mean";
-  config.regularizer = "none";
-  config.normalization = "none";
-  // On-policy: each epoch's episodes are used about twice (8 minibatches of 64 from 256 episodes);
-  // many steps on the same on-policy batch make the policy gradient diverge (ours, measured).
-  config.loop.episodes_per_epoch = 256;
-  config.loop.updates_per_epoch = 8;
-  config.loop.early_stopping = rl::EarlyStopping::kMean;  // it maximizes the mean
-  config.variance_penalty = 0.1;  // λ of the mean-variance reward (ours: the first of the paper's Table V values)
+  config.variance_penalty = 0.1;             // λ of the mean-variance reward (ours: the first of the paper's Table V values)
   return config;
 }
 

@@ -50,6 +50,18 @@ const std::vector<std::string> kNormalizations{"spectral", "none", "batchnorm", 
 
 }  // namespace
 
+ActorCriticConfig A2cBaseline() {
+  ActorCriticConfig config;
+  config.critic = "value";  // V(s), advantage R - V(s)
+  config.risk = "mean";
+  config.regularizer = "none";
+  config.normalization = "none";
+  config.loop.episodes_per_epoch = 256;
+  config.loop.updates_per_epoch = 8;
+  config.loop.early_stopping = EarlyStopping::kMean;
+  return config;
+}
+
 sdk::OptionsSchema ActorCriticSchema(const ActorCriticConfig& d, ActorCriticOptions exposed) {
   sdk::OptionsSchema schema = LoopOptions(d.loop);
   const sdk::OptionsSchema common{

@@ -43,6 +43,14 @@ struct ActorCriticConfig {
   double variance_penalty = 0.0;           // mean-variance reward v - λ u² with the objective's uncertainty u
 };
 
+// The A2C baselines' starting point: DR-IB-A2C's learning rates, entropy bonus, batch and epochs
+// (the paper gives the baselines none of their own) with a scalar state-value critic V(s), the
+// mean, no regularizer and no normalization, learning on-policy: each epoch's episodes are used
+// about twice (8 minibatches of 64 from 256 episodes; many steps on the same on-policy batch make
+// the policy gradient diverge, measured), and early stopping on the validation mean, which it
+// maximizes.
+ActorCriticConfig A2cBaseline();
+
 // Which options a plugin's schema exposes: every hyperparameter, or the ablation variants too.
 enum class ActorCriticOptions { kBaseline, kWithVariants };
 
