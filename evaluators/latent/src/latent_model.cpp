@@ -129,7 +129,7 @@ bool TrainedWith(const ModelHeader& header, const Dataset& dataset, const Window
                  const EncoderConfig& config) {
   const EncoderConfig& c = header.config;
   const DatasetProvenance& d = header.dataset;
-  return c.kind == config.kind && c.input == config.input && c.input_length == config.input_length &&
+  return header.training_version == kTrainingVersion && c.kind == config.kind && c.input == config.input && c.input_length == config.input_length &&
          c.latent_dim == config.latent_dim && c.hidden1 == config.hidden1 && c.hidden2 == config.hidden2 &&
          c.classifier_hidden == config.classifier_hidden && c.beta == config.beta && c.lambda_rec == config.lambda_rec &&
          c.lambda_contractive == config.lambda_contractive && c.dropout == config.dropout &&

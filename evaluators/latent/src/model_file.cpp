@@ -245,7 +245,8 @@ json ModelHeader::ToJson() const {
           {"normalization", {{"mean", input_mean}, {"std", input_std}}},
           {"geometry", GeometryJson(geometry)},
           {"training",
-           {{"epochs_completed", epochs_completed},
+           {{"training_version", training_version},
+            {"epochs_completed", epochs_completed},
             {"diverged_at_epoch", diverged_at_epoch ? json(*diverged_at_epoch) : json(nullptr)},
             {"train_windows", train_windows},
             {"validation_windows", validation_windows},
@@ -277,6 +278,7 @@ ModelHeader ModelHeader::FromJson(const json& j, const std::string& where) {
     throw InputError(where, fmt::format("model header: the geometry has dimension {}, the encoder {}", h.geometry.dim,
                                         h.config.latent_dim));
   const json& training = GetObject(j, "training", where);
+  h.training_version = Get<int>(training, "training_version", where);
   h.epochs_completed = Get<int>(training, "epochs_completed", where);
   if (const auto it = training.find("diverged_at_epoch"); it != training.end() && !it->is_null())
     h.diverged_at_epoch = it->get<int>();

@@ -26,6 +26,8 @@ constexpr double kContractiveStep = 1e-2;
 // Bounds on the log-variance before exp(): keeps the KL finite for any reachable weights.
 constexpr double kMinLogVariance = -30.0;
 constexpr double kMaxLogVariance = 20.0;
+// The ib encoder's initial log-variance: sigma = e^-3 = 0.05 (docs/latent.md, "Architecture").
+constexpr double kInitialLogVariance = -6.0;
 constexpr std::int64_t kEvaluationChunk = 256;
 
 std::int64_t I64(std::size_t x) { return static_cast<std::int64_t>(x); }
@@ -50,11 +52,12 @@ struct TrainableLinear {
     }
   }
 
-  // Zeroes the weights and biases of output rows [first, last): those outputs start at 0.
-  void ZeroRows(std::int64_t first, std::int64_t last) {
+  // Zeroes the weights of output rows [first, last) and sets their biases to `value`: those
+  // outputs start at `value` for every input.
+  void ZeroRows(std::int64_t first, std::int64_t last, double value) {
     torch::NoGradGuard no_grad;
     weight.index({Slice(first, last)}).zero_();
-    bias.index({Slice(first, last)}).zero_();
+    bias.index({Slice(first, last)}).fill_(value);
     if (spectral)
       for (int i = 0; i < kInitialPowerIterations; ++i) PowerIteration();
   }
@@ -100,9 +103,11 @@ class Trainer {
     layers_.emplace_back(n, h1, sn);
     layers_.emplace_back(h1, h2, sn);
     layers_.emplace_back(h2, I64(c_.encoder_outputs()), sn);
-    // The log-variance starts at 0 (the prior's unit variance): with a 10,000-sample input a random
-    // start gives log-variances of +-20 and a first epoch spent undoing exp(20).
-    if (c_.kind == EncoderKind::kIb) layers_.back().ZeroRows(l, 2 * l);
+    // The log-variance starts at kInitialLogVariance whatever the window: a random start gives
+    // log-variances of +-20 with a 10,000-sample input (a first epoch spent undoing exp(20)), and
+    // a start at the prior's unit variance buries the latent means, which a 1-Lipschitz encoder
+    // keeps small, in noise the classifier cannot see through.
+    if (c_.kind == EncoderKind::kIb) layers_.back().ZeroRows(l, 2 * l, kInitialLogVariance);
     layers_.emplace_back(l, ch, sn);
     layers_.emplace_back(ch, 1, sn);
     layers_.emplace_back(l, h2, false);  // the decoder is not part of the proxy: no Lipschitz bound

@@ -9,6 +9,7 @@
 
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/datasets/input_error.hpp"
+#include "eqbench/latent/model_file.hpp"
 
 namespace eqbench::experiments {
 
@@ -68,6 +69,7 @@ std::string RunId(const Experiment& experiment, const RunCell& cell) {
     if (model->trained_by_run()) {
       settings["train"] = experiment.encoder_training.ToJson();  // the split's units are in the identity
       settings["train"]["kind"] = model->train_kind;
+      settings["train"]["training_version"] = latent::kTrainingVersion;  // new training code, new trials
     } else {
       settings["model_sha256"] = model->file_sha256;
     }

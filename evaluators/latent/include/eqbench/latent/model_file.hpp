@@ -25,6 +25,9 @@ namespace eqbench::latent {
 
 inline constexpr const char* kModelMagic = "eqbench-latent-model";
 inline constexpr int kModelFormatVersion = 1;
+// The version of the training code (initialization, losses, schedule): raised whenever the same
+// settings would train different weights, so that a run retrains the models it trained before.
+inline constexpr int kTrainingVersion = 2;
 
 // One epoch of training: mean losses over the training batches, and the validation figures of the
 // deterministic network (dropout off) at the epoch's end. A NaN loss marks a diverged epoch.
@@ -68,6 +71,7 @@ struct ModelHeader {
   double input_mean = 0.0;  // normalization: (d - mean) / std, from the training windows
   double input_std = 1.0;
   LatentGeometry geometry;
+  int training_version = kTrainingVersion;  // of the code that trained it
   int epochs_completed = 0;                // epochs whose weights the file holds
   std::optional<int> diverged_at_epoch;    // set when training stopped on a non-finite loss
   std::size_t train_windows = 0;
