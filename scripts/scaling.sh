@@ -5,8 +5,8 @@
 # DIR/scaling.{png,svg} drawn by DIR/scaling.gp from DIR/scaling.dat (gnuplot, like the
 # report's figures: edit the script or the data and run `gnuplot scaling.gp` in DIR).
 #
-#   scripts/scaling.sh [--out DIR] [--eqbench PATH] [--windows 1,8,32] [--jobs 1,2]
-#                      [--repetitions 4] [--budget 400] [--method pso] [--equalizer dfe4]
+#   scripts/scaling.sh [--out DIR] [--eqbench PATH] [--windows 1,4,16,64,256] [--jobs 1,2]
+#                      [--repetitions 4] [--budget 1000] [--method pso] [--equalizer dfe4]
 set -euo pipefail
 
 usage() {
@@ -15,10 +15,10 @@ usage: scaling.sh [options]
 
   --out DIR          output folder (default results/scaling); its runs/ is rewritten
   --eqbench PATH     the eqbench binary (default: build/bin/eqbench of this checkout)
-  --windows LIST     windows per trial, comma-separated (default 1,8,32)
+  --windows LIST     windows per trial, comma-separated (default 1,4,16,64,256)
   --jobs LIST        eqbench run --jobs values, comma-separated (default 1,2)
   --repetitions N    trials per point: the experiment's seeds (default 4)
-  --budget N         objective evaluations per window (default 400)
+  --budget N         objective evaluations per window (default 1000)
   --method PLUGIN    the search plugin every trial runs, default options (default pso)
   --equalizer NAME   dfe4 or ctle-dfe4 (default dfe4)
 EOF
@@ -28,7 +28,7 @@ die() { echo "scaling.sh: $*" >&2; exit 2; }
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 out="$root/results/scaling" eqbench="$root/build/bin/eqbench"
-windows_list=1,8,32 jobs_list=1,2 repetitions=4 budget=400 method=pso equalizer=dfe4
+windows_list=1,4,16,64,256 jobs_list=1,2 repetitions=4 budget=1000 method=pso equalizer=dfe4
 while [[ $# -gt 0 ]]; do
   case $1 in
     --out) out=${2:?--out needs a value}; shift 2 ;;
