@@ -44,6 +44,15 @@ std::optional<std::string> ResultDifference(const TrialRecord& kept, std::span<c
   return std::nullopt;
 }
 
+// The deployment rows hold no timings: two results agree when their rows are equal.
+std::optional<std::string> DeploymentDifference(std::span<const DeploymentRecord> kept,
+                                                std::span<const DeploymentRecord> other) {
+  if (kept.size() != other.size()) return fmt::format("{} vs {} deployment rows", kept.size(), other.size());
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    if (kept[i] != other[i]) return fmt::format("deployment (unit {}, offset {}) differs", kept[i].unit, kept[i].offset);
+  return std::nullopt;
+}
+
 // The store being built; removed with its WAL files unless the merge completes.
 class PartialStore {
  public:
@@ -119,7 +128,7 @@ MergeSummary Store::Merge(std::span<const fs::path> shards, const fs::path& out)
       };
       const auto take = [&](const StoredTrial& trial, std::span<const WindowRecord> windows) {
         target.ReplaceTrial(trial.record, session_in_merged(trial.session_id), windows,
-                            input.ReadCurve(trial.record.run_id));
+                            input.ReadCurve(trial.record.run_id), input.ReadDeployment(trial.record.run_id));
         source_of[trial.record.run_id] = shard;
       };
 
@@ -138,8 +147,9 @@ MergeSummary Store::Merge(std::span<const fs::path> shards, const fs::path& out)
           take(trial, windows);
           continue;
         }
-        if (const std::optional<std::string> difference =
-                ResultDifference(kept, target.ReadWindows(run_id), trial.record, windows))
+        std::optional<std::string> difference = ResultDifference(kept, target.ReadWindows(run_id), trial.record, windows);
+        if (!difference) difference = DeploymentDifference(target.ReadDeployment(run_id), input.ReadDeployment(run_id));
+        if (difference)
           throw InputError("merge", fmt::format("run_id {} has different results in {} and {} ({})", run_id,
                                                 shards[source->second].string(), shards[shard].string(), *difference));
       }

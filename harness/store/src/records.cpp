@@ -56,6 +56,28 @@ bool WindowRecord::IsValid(std::string* error) const {
   return true;
 }
 
+bool DeploymentRecord::IsValid(std::string* error) const {
+  if (unit < 1) return Fails(error, fmt::format("unit {} is not a 1-based unit", unit));
+  if (offset < 0) return Fails(error, fmt::format("offset {} is negative", offset));
+  if (!(std::isfinite(sigma_unc) && sigma_unc >= 0.0))
+    return Fails(error, fmt::format("sigma_unc {} is not a finite number >= 0", sigma_unc));
+  if (draws < 0 || scored_draws < 0 || scored_draws > draws)
+    return Fails(error, fmt::format("scored_draws {} of draws {}: not 0 <= scored <= draws", scored_draws, draws));
+  const std::pair<std::string_view, const std::optional<double>*> values[] = {
+      {"expected_improvement_percent", &expected_improvement_percent}, {"cvar05_percent", &cvar05_percent},
+      {"cvar10_percent", &cvar10_percent}, {"worst_percent", &worst_percent}, {"mean_percent", &mean_percent}};
+  for (const auto& [name, value] : values)
+    if (*value && !std::isfinite(**value)) return Fails(error, fmt::format("{} is not finite (leave it empty)", name));
+  // The draw statistics exist exactly when some draw was scored.
+  const bool summarized = cvar05_percent && cvar10_percent && worst_percent && mean_percent;
+  const bool none = !cvar05_percent && !cvar10_percent && !worst_percent && !mean_percent;
+  if (scored_draws > 0 ? !summarized : !none)
+    return Fails(error, fmt::format("the draw statistics must all be set when draws were scored ({}), all empty "
+                                    "otherwise",
+                                    scored_draws));
+  return true;
+}
+
 bool CurvePoint::IsValid(std::string* error) const {
   if (metric.empty()) return Fails(error, "metric is empty");
   return true;

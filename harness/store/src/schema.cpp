@@ -73,13 +73,40 @@ CREATE TABLE training_curve (
   step INTEGER NOT NULL,
   value REAL,
   PRIMARY KEY (run_id, metric, step)
+) WITHOUT ROWID;
+)sql"
+    // Version 2. Also what MigrateToCurrent adds to a version-1 file.
+    R"sql(CREATE TABLE deployment_window (
+  run_id TEXT NOT NULL REFERENCES trial (run_id) ON DELETE CASCADE,
+  unit INTEGER NOT NULL,
+  offset INTEGER NOT NULL,
+  sigma_unc REAL NOT NULL,
+  expected_improvement_percent REAL,
+  draws INTEGER NOT NULL,
+  scored_draws INTEGER NOT NULL,
+  cvar05_percent REAL,
+  cvar10_percent REAL,
+  worst_percent REAL,
+  mean_percent REAL,
+  PRIMARY KEY (run_id, unit, offset)
 ) WITHOUT ROWID;)sql";
+// The tables a version-1 store lacks.
+constexpr std::size_t kVersion2Start = std::string_view(kTables).find("CREATE TABLE deployment_window");
 
 std::int64_t QueryInt(Database& db, std::string_view sql) {
   Statement& query = db.Cached(sql).Bind();
   std::int64_t value = 0;
   while (query.Step()) value = query.Int(0);
   return value;
+}
+
+// Version 1 -> 2: add the deployment table. A file opened read-only is not changed: it reads as
+// having no deployment rows (HasDeploymentTable).
+void MigrateToCurrent(Database& db) {
+  Transaction transaction(db);
+  db.Execute(kTables.substr(kVersion2Start));
+  db.Execute(fmt::format("PRAGMA user_version = {};", kSchemaVersion));
+  transaction.Commit();
 }
 
 void CreateTables(Database& db) {
@@ -100,7 +127,10 @@ void PrepareSchema(Database& db, OpenMode mode) {
   if (!empty && application_id != kApplicationId)
     throw InputError(where, "is an SQLite database but not an eqbench result store");
   if (empty && mode == OpenMode::kReadOnly) throw InputError(where, "is empty, not an eqbench result store");
-  if (!empty && version != kSchemaVersion)
+  // Older versions this build migrates (or reads as they are, read-only).
+  constexpr std::int64_t kOldestReadable = 1;
+  const bool migrate = !empty && version >= kOldestReadable && version < kSchemaVersion;
+  if (!empty && version != kSchemaVersion && !migrate)
     throw InputError(where, fmt::format("store schema version {}, but this eqbench reads version {} (written by {} "
                                         "eqbench; use a matching build or a new --out folder)",
                                         version, kSchemaVersion, version > kSchemaVersion ? "a newer" : "an older"));
@@ -118,6 +148,11 @@ void PrepareSchema(Database& db, OpenMode mode) {
     throw InputError(where, fmt::format("cannot switch to WAL mode (journal mode stays '{}'); use a local disk",
                                         journal_mode));
   if (empty) CreateTables(db);
+  if (migrate) MigrateToCurrent(db);
+}
+
+bool HasDeploymentTable(Database& db) {
+  return QueryInt(db, "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'deployment_window'") > 0;
 }
 
 }  // namespace eqbench::store::detail

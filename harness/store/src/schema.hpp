@@ -6,8 +6,11 @@
 
 namespace eqbench::store::detail {
 
-// Refuses a file that is not an eqbench store or has another schema version, and creates the
-// tables in a new (empty) file opened for writing. Throws InputError naming the file.
+// Refuses a file that is not an eqbench store or has a schema version this build cannot read,
+// creates the tables in a new (empty) file opened for writing and migrates an older one opened
+// for writing. Throws InputError naming the file.
 void PrepareSchema(Database& db, OpenMode mode);
+// False for a version-1 store opened read-only (never migrated).
+bool HasDeploymentTable(Database& db);
 
 }  // namespace eqbench::store::detail

@@ -38,7 +38,12 @@ std::string InsertSql(std::string_view table, std::string_view columns) {
   return fmt::format("INSERT INTO {} ({}) VALUES ({})", table, columns, placeholders);
 }
 
+constexpr std::string_view kDeploymentColumns =
+    "unit, offset, sigma_unc, expected_improvement_percent, draws, scored_draws, cvar05_percent, cvar10_percent, "
+    "worst_percent, mean_percent";
+
 const std::string kInsertTrial = InsertSql("trial", kTrialColumns);
+const std::string kInsertDeployment = InsertSql("deployment_window", fmt::format("run_id, {}", kDeploymentColumns));
 const std::string kInsertWindow = InsertSql("window_result", fmt::format("run_id, {}", kWindowColumns));
 
 bool HasSqliteHeader(const fs::path& path) {
@@ -129,6 +134,7 @@ Store::Impl::Impl(const fs::path& path, OpenMode mode)
          kBusyTimeoutMs),
       mode(mode) {
   detail::PrepareSchema(db, mode);
+  deployment_table = detail::HasDeploymentTable(db);
   db.Execute("PRAGMA foreign_keys = ON");
   // Under WAL, NORMAL syncs at checkpoints only: a process crash loses nothing committed; a power
   // loss may lose the last trials (rerun on resume) but never corrupts the file. docs/store.md.
@@ -170,7 +176,7 @@ void Store::Impl::InsertProvenance(std::int64_t session, const std::map<std::str
 }
 
 void Store::Impl::ReplaceTrial(const TrialRecord& trial, std::int64_t session, std::span<const WindowRecord> windows,
-                               std::span<const CurvePoint> curve) {
+                               std::span<const CurvePoint> curve, std::span<const DeploymentRecord> deployment) {
   const fs::path& path = db.path();
   std::string problem;
   if (!trial.IsValid(&problem)) ThrowInvalid(path, "trial " + trial.run_id, problem);
@@ -205,6 +211,18 @@ void Store::Impl::ReplaceTrial(const TrialRecord& trial, std::int64_t session, s
     if (!point.IsValid(&problem))
       ThrowInvalid(path, fmt::format("trial {}: training curve step {}", trial.run_id, point.step), problem);
     insert_point.Bind(trial.run_id, point.metric, point.step, point.value).Run();  // NaN is stored as NULL
+  }
+  if (!deployment.empty()) {
+    detail::Statement& insert_deployment = db.Cached(kInsertDeployment);
+    for (const DeploymentRecord& d : deployment) {
+      if (!d.IsValid(&problem))
+        ThrowInvalid(path, fmt::format("trial {}: deployment (unit {}, offset {})", trial.run_id, d.unit, d.offset),
+                     problem);
+      insert_deployment
+          .Bind(trial.run_id, d.unit, d.offset, d.sigma_unc, d.expected_improvement_percent, d.draws, d.scored_draws,
+                d.cvar05_percent, d.cvar10_percent, d.worst_percent, d.mean_percent)
+          .Run();
+    }
   }
   transaction.Commit();
 }
@@ -286,6 +304,27 @@ std::vector<CurvePoint> Store::Impl::ReadCurve(std::string_view run_id) {
   return curve;
 }
 
+std::vector<DeploymentRecord> Store::Impl::ReadDeployment(std::string_view run_id) {
+  std::vector<DeploymentRecord> rows;
+  if (!deployment_table) return rows;
+  detail::Statement& query =
+      db.Cached(fmt::format("SELECT {} FROM deployment_window WHERE run_id = ? ORDER BY unit, offset", kDeploymentColumns))
+          .Bind(run_id);
+  auto optional = [&](int column) { return query.IsNull(column) ? std::nullopt : std::optional(query.Real(column)); };
+  while (query.Step())
+    rows.push_back({.unit = static_cast<int>(query.Int(0)),
+                    .offset = query.Int(1),
+                    .sigma_unc = query.Real(2),
+                    .expected_improvement_percent = optional(3),
+                    .draws = query.Int(4),
+                    .scored_draws = query.Int(5),
+                    .cvar05_percent = optional(6),
+                    .cvar10_percent = optional(7),
+                    .worst_percent = optional(8),
+                    .mean_percent = optional(9)});
+  return rows;
+}
+
 Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Store::Store(Store&&) noexcept = default;
 Store& Store::operator=(Store&&) noexcept = default;
@@ -326,12 +365,12 @@ void Store::StartTrial(const TrialRecord& cell) {
   TrialRecord in_flight = cell;
   in_flight.status = TrialStatus::kIncomplete;
   in_flight.finished_at.reset();
-  impl_->ReplaceTrial(in_flight, impl_->CurrentSession("StartTrial"), {}, {});
+  impl_->ReplaceTrial(in_flight, impl_->CurrentSession("StartTrial"), {}, {}, {});
 }
 
 void Store::WriteTrial(const TrialRecord& trial, std::span<const WindowRecord> windows,
-                       std::span<const CurvePoint> curve) {
-  impl_->ReplaceTrial(trial, impl_->CurrentSession("WriteTrial"), windows, curve);
+                       std::span<const CurvePoint> curve, std::span<const DeploymentRecord> deployment) {
+  impl_->ReplaceTrial(trial, impl_->CurrentSession("WriteTrial"), windows, curve, deployment);
 }
 
 void Store::MarkIncomplete(std::string_view run_id, std::string_view reason) {
@@ -365,5 +404,6 @@ std::vector<TrialRecord> Store::Trials() const {
 
 std::vector<WindowRecord> Store::WindowResults(std::string_view run_id) const { return impl_->ReadWindows(run_id); }
 std::vector<CurvePoint> Store::TrainingCurve(std::string_view run_id) const { return impl_->ReadCurve(run_id); }
+std::vector<DeploymentRecord> Store::Deployment(std::string_view run_id) const { return impl_->ReadDeployment(run_id); }
 
 }  // namespace eqbench::store

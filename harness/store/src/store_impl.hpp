@@ -34,7 +34,7 @@ struct Store::Impl {
   // Stores `trial` as written by `session_id`, with its windows and curve, in one transaction;
   // replaces an incomplete record of the same run_id and refuses a finished one.
   void ReplaceTrial(const TrialRecord& trial, std::int64_t session_id, std::span<const WindowRecord> windows,
-                    std::span<const CurvePoint> curve);
+                    std::span<const CurvePoint> curve, std::span<const DeploymentRecord> deployment);
 
   std::optional<RunRecord> ReadRun();
   std::vector<SessionRecord> ReadSessions();
@@ -42,9 +42,11 @@ struct Store::Impl {
   std::optional<StoredTrial> ReadTrial(std::string_view run_id);
   std::vector<WindowRecord> ReadWindows(std::string_view run_id);
   std::vector<CurvePoint> ReadCurve(std::string_view run_id);
+  std::vector<DeploymentRecord> ReadDeployment(std::string_view run_id);
 
   detail::Database db;
   OpenMode mode;
+  bool deployment_table = true;  // false: a version-1 store opened read-only
   std::optional<std::int64_t> session_id;  // set by BeginRun
 };
 

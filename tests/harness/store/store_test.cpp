@@ -267,8 +267,8 @@ TEST_F(StoreTest, RefusesAnotherSchemaVersionNamingBoth) {
   for (OpenMode mode : {OpenMode::kReadOnly, OpenMode::kReadWrite}) {
     const std::string error = InputErrorOf([&] { Store::Open(Path("results.db"), mode); });
     EXPECT_NE(error.find(Path("results.db").string()), std::string::npos) << error;
-    EXPECT_NE(error.find("version 2"), std::string::npos) << error;
-    EXPECT_NE(error.find("version 1"), std::string::npos) << error;
+    EXPECT_NE(error.find("version " + std::to_string(kSchemaVersion + 1)), std::string::npos) << error;
+    EXPECT_NE(error.find("reads version " + std::to_string(kSchemaVersion)), std::string::npos) << error;
     EXPECT_NE(error.find("newer"), std::string::npos) << error;
   }
   WriteBigEndian32(Path("results.db"), kUserVersionOffset, 0);

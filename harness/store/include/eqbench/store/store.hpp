@@ -28,7 +28,9 @@
 namespace eqbench::store {
 
 // The layout version in the file's `PRAGMA user_version`; a store of another version is refused.
-inline constexpr int kSchemaVersion = 1;
+// Version 2 added table deployment_window; a version-1 file opened for writing is migrated (the
+// table is added), one opened read-only reads as having no deployment rows.
+inline constexpr int kSchemaVersion = 2;
 
 // Wall-clock times, stored as ISO 8601 UTC text with milliseconds ("2024-05-01T12:34:56.789Z").
 using Timestamp = std::chrono::sys_time<std::chrono::milliseconds>;
@@ -82,6 +84,26 @@ struct WindowRecord {
 
   bool IsValid(std::string* error) const;
   bool operator==(const WindowRecord&) const = default;
+};
+
+// The deployment scoring of one window of a trial (table `deployment_window`; docs/reports.md,
+// "Deployment classification"): the latent model's sigma_unc and expected improvement of the
+// equalized window, and the true-eye improvements of the same parameters under re-drawn noise
+// and jitter of the window, reduced to their lower tail.
+struct DeploymentRecord {
+  int unit = 0;
+  std::int64_t offset = 0;
+  double sigma_unc = 0.0;                              // ||diag(Sigma_z)^{1/2}||_2 of the equalized window
+  std::optional<double> expected_improvement_percent;  // 100 (D_raw - D_eq) / D_raw; empty when D_raw = 0
+  std::int64_t draws = 0;                              // K re-draws
+  std::int64_t scored_draws = 0;                       // of them with an improvement (raw area above the floor)
+  std::optional<double> cvar05_percent;                // lower-tail CVaR at 0.05 of the scored draws
+  std::optional<double> cvar10_percent;                // at 0.1
+  std::optional<double> worst_percent;                 // the worst scored draw
+  std::optional<double> mean_percent;                  // their mean
+
+  bool IsValid(std::string* error) const;
+  bool operator==(const DeploymentRecord&) const = default;
 };
 
 // One point of a learning method's training curve (table `training_curve`).
@@ -156,7 +178,7 @@ class Store {
   // already finished (a resume skips finished trials) and std::invalid_argument for an invalid
   // record.
   void WriteTrial(const TrialRecord& trial, std::span<const WindowRecord> windows,
-                  std::span<const CurvePoint> curve);
+                  std::span<const CurvePoint> curve, std::span<const DeploymentRecord> deployment = {});
   // Marks a started cell as stopped (SIGINT/SIGTERM) with `reason` and a finish time; it stays
   // incomplete and is rerun on resume. A trial that finished meanwhile is left as it is. Throws
   // std::invalid_argument when run_id was never started.
@@ -174,6 +196,8 @@ class Store {
   std::vector<WindowRecord> WindowResults(std::string_view run_id) const;
   // The training curve of one trial, ordered by (metric, step).
   std::vector<CurvePoint> TrainingCurve(std::string_view run_id) const;
+  // The deployment rows of one trial, ordered by (unit, offset); empty when it has none.
+  std::vector<DeploymentRecord> Deployment(std::string_view run_id) const;
 
  private:
   struct Impl;
