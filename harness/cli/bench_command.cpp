@@ -68,9 +68,15 @@ struct BenchArguments {
 
 using Clock = std::chrono::steady_clock;
 
-// Median and spread of repeated measurements, µs.
+// Median and spread of repeated measurements, µs; the mean too, the statistic of the tables' Time.
 struct Timing {
   std::vector<double> samples_us;
+
+  double Mean() const {
+    double sum = 0.0;
+    for (double s : samples_us) sum += s;
+    return sum / static_cast<double>(samples_us.size());
+  }
 
   double Quantile(double q) const {  // linear interpolation between order statistics
     std::vector<double> s = samples_us;
@@ -82,7 +88,8 @@ struct Timing {
   }
   nlohmann::json ToJson() const {
     return {{"median_us", Quantile(0.5)}, {"min_us", Quantile(0.0)}, {"q1_us", Quantile(0.25)},
-            {"q3_us", Quantile(0.75)},    {"max_us", Quantile(1.0)}, {"samples", samples_us.size()}};
+            {"q3_us", Quantile(0.75)},    {"max_us", Quantile(1.0)}, {"mean_us", Mean()},
+            {"samples", samples_us.size()}};
   }
 };
 
@@ -358,9 +365,9 @@ nlohmann::json Bench(const BenchArguments& args) {
                            *row.fit_s / *row.epochs);
       }
     }
-    fmt::print(text, "  {:<14} {:<9} {:>10}  [{} .. {}]  {} evaluations{}\n", row.name, row.kind,
+    fmt::print(text, "  {:<14} {:<9} {:>10}  [{} .. {}]  mean {}  {} evaluations{}\n", row.name, row.kind,
                Us(row.inference.Quantile(0.5)), Us(row.inference.Quantile(0.0)), Us(row.inference.Quantile(1.0)),
-               row.evaluations, fit);
+               Us(row.inference.Mean()), row.evaluations, fit);
     std::fflush(text);
     method_rows.push_back(j);
   }

@@ -42,13 +42,15 @@ class BenchCommandTest : public ::testing::Test {
 fs::path* BenchCommandTest::dir_ = nullptr;
 
 void ExpectTiming(const nlohmann::json& t, std::size_t samples, const std::string& where) {
-  for (const char* key : {"median_us", "min_us", "q1_us", "q3_us", "max_us"}) {
+  for (const char* key : {"median_us", "min_us", "q1_us", "q3_us", "max_us", "mean_us"}) {
     ASSERT_TRUE(t.contains(key)) << where << " lacks " << key;
     const double v = t.at(key).get<double>();
     EXPECT_TRUE(std::isfinite(v) && v > 0) << where << "." << key << " = " << v;
   }
   EXPECT_LE(t.at("min_us").get<double>(), t.at("median_us").get<double>()) << where;
   EXPECT_LE(t.at("median_us").get<double>(), t.at("max_us").get<double>()) << where;
+  EXPECT_LE(t.at("min_us").get<double>(), t.at("mean_us").get<double>()) << where;
+  EXPECT_LE(t.at("mean_us").get<double>(), t.at("max_us").get<double>()) << where;
   EXPECT_EQ(t.at("samples").get<std::size_t>(), samples) << where;
 }
 
