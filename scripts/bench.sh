@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Runs the Google Benchmark suites (Release, one thread) and writes JSON with the machine
-# context to results/bench/benchmarks.json. Extra arguments go to the benchmark binary.
+# Runs the Google Benchmark suites (Release, one thread) through the CMake target benchmarks-json,
+# which writes JSON with the machine context to results/bench/benchmarks.json (docs/timing.md).
+#
+#   scripts/bench.sh [REGEX]    # REGEX: only the benchmarks it matches (BENCHMARK_FILTER)
+#
+# BENCHMARK_REPETITIONS=N in the environment replaces the default of 5 repetitions.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+[[ $# -le 1 ]] || { echo "usage: scripts/bench.sh [REGEX]" >&2; exit 2; }
 bash scripts/build.sh
-mkdir -p results/bench
-build/bin/eqbench_benchmarks --benchmark_out=results/bench/benchmarks.json \
-  --benchmark_out_format=json --benchmark_repetitions=5 --benchmark_report_aggregates_only=true "$@"
-echo "wrote results/bench/benchmarks.json"
+if [[ $# -eq 1 ]]; then export BENCHMARK_FILTER=$1; fi
+cmake --build "${EQBENCH_BUILD_DIR:-build}" --target benchmarks-json

@@ -9,3 +9,17 @@ target_link_libraries(eqbench_benchmarks PRIVATE eqbench_datasets eqbench_eye eq
 target_compile_definitions(eqbench_benchmarks PRIVATE EQBENCH_CLI="$<TARGET_FILE:eqbench>"
                                                       EQBENCH_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
 add_dependencies(eqbench_benchmarks eqbench eqbench_plugins)
+
+# cmake --build BUILD --target benchmarks-json: every suite, one thread, 5 repetitions
+# (aggregates), JSON with the machine context to results/bench/benchmarks.json (docs/timing.md).
+# BENCHMARK_FILTER=regex and BENCHMARK_REPETITIONS=N in the environment narrow or change the run.
+set(EQBENCH_BENCHMARK_JSON "${PROJECT_SOURCE_DIR}/results/bench/benchmarks.json" CACHE FILEPATH
+    "Where the benchmarks-json target writes the benchmarks' JSON")
+add_custom_target(benchmarks-json
+  COMMAND ${CMAKE_COMMAND} -DBENCHMARKS=$<TARGET_FILE:eqbench_benchmarks> -DOUT=${EQBENCH_BENCHMARK_JSON}
+          -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_TYPE=$<IF:$<CONFIG:>,${CMAKE_BUILD_TYPE},$<CONFIG>>
+          "-DCOMPILER=${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/run_benchmarks.cmake
+  DEPENDS eqbench_benchmarks
+  USES_TERMINAL
+  COMMENT "Google Benchmark suites -> ${EQBENCH_BENCHMARK_JSON}")
