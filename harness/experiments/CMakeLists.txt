@@ -3,6 +3,7 @@ add_library(eqbench_experiments STATIC
   src/toml_reader.cpp
   src/experiment.cpp
   src/run_matrix.cpp
+  src/deployment_settings.cpp
 )
 target_include_directories(eqbench_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_experiments

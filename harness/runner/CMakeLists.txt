@@ -6,6 +6,7 @@ add_library(eqbench_runner STATIC
   src/window_objectives.cpp
   src/window_model.cpp
   src/trial.cpp
+  src/deployment.cpp
   src/trial_json.cpp
   src/plugins.cpp
   src/worker.cpp
@@ -17,7 +18,7 @@ target_include_directories(eqbench_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(eqbench_runner
   PUBLIC eqbench_datasets eqbench_eye eqbench_equalizers eqbench_sdk eqbench_plugin_host eqbench_store
          eqbench_experiments eqbench_latent nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt)
+  PRIVATE eqbench_stats fmt::fmt)
 add_library(eqbench::runner ALIAS eqbench_runner)
 # The provenance's git revision is read from this source tree when a run starts ("-dirty" with
 # local changes).

@@ -22,6 +22,7 @@
 #include "eqbench/latent/geometry.hpp"
 #include "eqbench/latent/model_file.hpp"
 #include "eqbench/latent/reward.hpp"
+#include "deployment_settings.hpp"
 #include "toml_reader.hpp"
 
 namespace eqbench::experiments {
@@ -361,7 +362,7 @@ class ExperimentParser {
       experiment_.objectives = {kTrueEye};
       return;
     }
-    reader_.RefuseUnknownKeys(*table, path, {"objective", "scoring", "latent"});
+    reader_.RefuseUnknownKeys(*table, path, {"objective", "scoring", "latent", "deployment"});
     const toml::node* objective = table->get("objective");
     if (objective == nullptr) {
       experiment_.objectives = {kTrueEye};
@@ -379,6 +380,20 @@ class ExperimentParser {
                                "method optimized against",
                                experiment_.scoring));
     ReadLatent(*table, path);
+    ReadDeployment(*table, path);
+  }
+
+  // [evaluators.deployment]: sigma_unc needs a latent model, so some cell must have one.
+  void ReadDeployment(const toml::table& evaluators, const KeyPath& evaluators_path) {
+    const toml::table* table = reader_.OptionalTable(evaluators, evaluators_path, "deployment");
+    if (table == nullptr) return;
+    const KeyPath path = evaluators_path.Key("deployment");
+    experiment_.deployment = internal::ReadDeploymentSettings(reader_, *table, path);
+    const bool any = std::any_of(experiment_.objectives.begin(), experiment_.objectives.end(),
+                                 [&](const std::string& objective) { return experiment_.latent.ModelOfCell(objective) != nullptr; });
+    if (!any)
+      reader_.Fail(*table, path,
+                   "needs a latent model for sigma_unc: a latent objective, or [evaluators.latent] with a state model");
   }
 
   // An objective evaluator's name: one the build has, or "latent:<model name>" when it has "latent".

@@ -79,6 +79,8 @@ std::string RunId(const Experiment& experiment, const RunCell& cell) {
       settings["lambda_unc"] = latent.lambda_unc;
     }
     identity["latent"] = settings;
+    // Deployment rows are stored with the trial: cells scored for deployment get new run_ids.
+    if (experiment.deployment) identity["deployment"] = experiment.deployment->ToJson();
   }
   return Sha256Hex(CanonicalJson(identity)).substr(0, kRunIdHexDigits);
 }

@@ -211,6 +211,14 @@ std::map<std::string, std::string> TrainRunModels(const experiments::Experiment&
   return provenance;
 }
 
+// The deployment scoring of a cell: only a cell with a latent model has a sigma_unc.
+std::optional<TrialDeployment> CellDeployment(const experiments::Experiment& experiment, const experiments::RunCell& cell) {
+  if (!experiment.deployment || experiment.latent.ModelOfCell(cell.objective) == nullptr) return std::nullopt;
+  return TrialDeployment{.draws = static_cast<std::size_t>(experiment.deployment->draws),
+                         .noise_v = experiment.deployment->noise_v,
+                         .jitter_ps = experiment.deployment->jitter_ps};
+}
+
 TrialSpec CellTrial(const experiments::Experiment& experiment, const experiments::RunCell& cell, const fs::path& run_dir) {
   const experiments::DataSplit& split = experiment.splits[cell.split];
   return TrialSpec{.equalizer = cell.equalizer,
@@ -220,7 +228,8 @@ TrialSpec CellTrial(const experiments::Experiment& experiment, const experiments
                    .test_units = split.test_units,
                    .windows = experiment.windows,
                    .budget = static_cast<std::size_t>(experiment.budget),
-                   .seed = cell.seed};
+                   .seed = cell.seed,
+                   .deployment = CellDeployment(experiment, cell)};
 }
 
 // The files one worker reads and writes in DIR/work.
@@ -416,7 +425,7 @@ RunSummary Run::Execute(RunObserver& observer) {
     record.total_time_s = outcome.total_time_s;
     record.evaluations = outcome.evaluations;
     record.finished_at = store::Now();
-    store.WriteTrial(record, outcome.windows, outcome.curve);
+    store.WriteTrial(record, outcome.windows, outcome.curve, outcome.deployment);
     done.files.Remove(!outcome.ok);
     ++progress.finished;
     (outcome.ok ? summary.ok : summary.failed) += 1;

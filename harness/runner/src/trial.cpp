@@ -10,6 +10,7 @@
 
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/eye/eye.hpp"
+#include "eqbench/runner/deployment.hpp"
 #include "eqbench/runner/eye_objective.hpp"
 #include "eqbench/runner/training_set.hpp"
 #include "eqbench/runner/window_model.hpp"
@@ -72,6 +73,7 @@ TrialOutcome Failed(TrialOutcome outcome, std::string error, Clock::time_point s
   outcome.error = sdk::OneLine(error);
   outcome.windows.clear();
   outcome.curve.clear();
+  outcome.deployment.clear();
   outcome.total_time_s = SecondsSince(start);
   return outcome;
 }
@@ -139,6 +141,8 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
   }
 
   eye::EyeAnalyzer truth(eye_options);
+  std::optional<DeploymentScorer> deployment;
+  if (spec.deployment) deployment.emplace(*spec.deployment, dataset, *objectives.latent(), spec.equalizer, eye_options);
   BestSoFarCurve best_so_far;
   for (int unit : spec.test_units) {
     const std::span<const float> record = dataset.d_o(unit);
@@ -173,6 +177,16 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
                                  .params = std::move(answer.result->params),
                                  .evaluations = static_cast<std::int64_t>(objective.evaluations()),
                                  .time_us = time_us});
+      if (deployment) {
+        try {
+          outcome.deployment.push_back(deployment->Score(window, unit, static_cast<std::int64_t>(offset),
+                                                         outcome.windows.back().params, objectives.MaskSeed(unit, offset),
+                                                         StreamSeed(spec.seed, unit, offset)));
+        } catch (const std::exception& e) {
+          return Failed(std::move(outcome), fmt::format("unit {} window at {}: deployment scoring: {}", unit, offset, e.what()),
+                        start);
+        }
+      }
       // The trace is of true eye areas: a latent objective's values are not (scored afresh above).
       if (objective_and_state.eye != nullptr) best_so_far.AddWindow(raw.window_area_mv_ps, objective_and_state.eye->best_so_far());
     }

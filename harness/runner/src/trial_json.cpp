@@ -53,6 +53,38 @@ store::WindowRecord WindowFromJson(const json& j) {
   return w;
 }
 
+// Optional values travel as null when empty.
+json OptionalJson(const std::optional<double>& value) { return value ? json(*value) : json(nullptr); }
+std::optional<double> OptionalFromJson(const json& value) {
+  return value.is_null() ? std::nullopt : std::optional(value.get<double>());
+}
+
+json DeploymentJson(const store::DeploymentRecord& d) {
+  return {{"unit", d.unit},
+          {"offset", d.offset},
+          {"sigma_unc", d.sigma_unc},
+          {"expected_improvement_percent", OptionalJson(d.expected_improvement_percent)},
+          {"draws", d.draws},
+          {"scored_draws", d.scored_draws},
+          {"cvar05_percent", OptionalJson(d.cvar05_percent)},
+          {"cvar10_percent", OptionalJson(d.cvar10_percent)},
+          {"worst_percent", OptionalJson(d.worst_percent)},
+          {"mean_percent", OptionalJson(d.mean_percent)}};
+}
+
+store::DeploymentRecord DeploymentFromJson(const json& j) {
+  return {.unit = j.at("unit").get<int>(),
+          .offset = j.at("offset").get<std::int64_t>(),
+          .sigma_unc = j.at("sigma_unc").get<double>(),
+          .expected_improvement_percent = OptionalFromJson(j.at("expected_improvement_percent")),
+          .draws = j.at("draws").get<std::int64_t>(),
+          .scored_draws = j.at("scored_draws").get<std::int64_t>(),
+          .cvar05_percent = OptionalFromJson(j.at("cvar05_percent")),
+          .cvar10_percent = OptionalFromJson(j.at("cvar10_percent")),
+          .worst_percent = OptionalFromJson(j.at("worst_percent")),
+          .mean_percent = OptionalFromJson(j.at("mean_percent"))};
+}
+
 }  // namespace
 
 bool TrialSpec::IsValid(std::string* error) const {
@@ -71,6 +103,8 @@ bool TrialSpec::IsValid(std::string* error) const {
   if (!std::all_of(test_units.begin(), test_units.end(), positive) ||
       !std::all_of(train_units.begin(), train_units.end(), positive))
     return fail("units are 1-based");
+  if (deployment && !latent) return fail("deployment: needs a latent model (sigma_unc)");
+  if (deployment && deployment->draws < 2) return fail("deployment.draws: at least 2");
   if (budget == 0) return fail("budget: must be at least 1 evaluation");
   std::string window_error;
   if (!windows.IsValid(&window_error)) return fail("windows: " + window_error);
@@ -90,7 +124,11 @@ json TrialSpec::ToJson() const {
                                    {"distance", latent->distance},
                                    {"mc_samples", latent->mc_samples},
                                    {"lambda_unc", latent->lambda_unc}}
-                            : json(nullptr)}};
+                            : json(nullptr)},
+          {"deployment", deployment ? json{{"draws", deployment->draws},
+                                           {"noise_v", OptionalJson(deployment->noise_v)},
+                                           {"jitter_ps", OptionalJson(deployment->jitter_ps)}}
+                                    : json(nullptr)}};
 }
 
 TrialSpec TrialSpec::FromJson(const json& j) {
@@ -112,6 +150,10 @@ TrialSpec TrialSpec::FromJson(const json& j) {
                                 .distance = latent.at("distance").get<std::string>(),
                                 .mc_samples = latent.at("mc_samples").get<std::size_t>(),
                                 .lambda_unc = latent.at("lambda_unc").get<double>()};
+    if (const json& deployment = j.at("deployment"); !deployment.is_null())
+      spec.deployment = TrialDeployment{.draws = deployment.at("draws").get<std::size_t>(),
+                                        .noise_v = OptionalFromJson(deployment.at("noise_v")),
+                                        .jitter_ps = OptionalFromJson(deployment.at("jitter_ps"))};
     return spec;
   });
 }
@@ -120,6 +162,8 @@ json TrialOutcome::ToJson() const {
   json window_list = json::array();
   for (const store::WindowRecord& w : windows) window_list.push_back(WindowJson(w));
   json curve_list = json::array();
+  json deployment_list = json::array();
+  for (const store::DeploymentRecord& d : deployment) deployment_list.push_back(DeploymentJson(d));
   // A diverged loss is NaN or infinite, which JSON cannot hold: such values travel as strings.
   for (const store::CurvePoint& p : curve)
     curve_list.push_back({{"step", p.step}, {"metric", p.metric},
@@ -130,7 +174,8 @@ json TrialOutcome::ToJson() const {
           {"total_time_s", total_time_s},
           {"evaluations", evaluations},
           {"windows", std::move(window_list)},
-          {"curve", std::move(curve_list)}};
+          {"curve", std::move(curve_list)},
+          {"deployment", std::move(deployment_list)}};
 }
 
 TrialOutcome TrialOutcome::FromJson(const json& j) {
@@ -142,6 +187,7 @@ TrialOutcome TrialOutcome::FromJson(const json& j) {
     outcome.total_time_s = j.at("total_time_s").get<double>();
     outcome.evaluations = j.at("evaluations").get<std::int64_t>();
     for (const json& w : j.at("windows")) outcome.windows.push_back(WindowFromJson(w));
+    for (const json& d : j.at("deployment")) outcome.deployment.push_back(DeploymentFromJson(d));
     for (const json& p : j.at("curve")) {
       const json& value = p.at("value");
       outcome.curve.push_back({.step = p.at("step").get<std::int64_t>(),

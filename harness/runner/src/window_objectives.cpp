@@ -47,10 +47,14 @@ WindowObjectives::WindowObjectives(const TrialSpec& spec, const Dataset& dataset
 WindowObjectives::WindowObjectives(std::string equalizer, const eye::EyeOptions& eye_options, std::size_t budget)
     : equalizer_(std::move(equalizer)), eye_options_(eye_options), budget_(budget), seed_(0), latent_objective_(false) {}
 
+std::uint64_t WindowObjectives::MaskSeed(int unit, std::size_t offset) const {
+  // The masks' stream: apart from the plugin's stream of the same window (StreamSeed of the trial).
+  return eqbench::StreamSeed(StreamSeed(seed_, unit, offset), 0, "latent-mc-dropout");
+}
+
 WindowObjectives::Window WindowObjectives::Make(std::span<const float> window_v, int unit, std::size_t offset) const {
   Window w;
-  // The masks' stream: apart from the plugin's stream of the same window (StreamSeed of the trial).
-  const std::uint64_t masks = eqbench::StreamSeed(StreamSeed(seed_, unit, offset), 0, "latent-mc-dropout");
+  const std::uint64_t masks = MaskSeed(unit, offset);
   if (latent_objective_) {
     auto objective = std::make_unique<LatentObjective>(window_v, equalizer_, eye_options_, *latent_, masks, budget_);
     w.state = objective->raw_state().values;

@@ -17,7 +17,7 @@ target_compile_definitions(runner_tests PRIVATE EQBENCH_RUNNER_TEST_PLUGIN_DIR="
 add_dependencies(runner_tests eqbench ${runner_test_plugins})
 
 # The latent objective: in process on a tiny model, and every search plugin through `eqbench run`.
-eqbench_add_test(latent_runner_tests SOURCES latent_objective_test.cpp latent_run_test.cpp
+eqbench_add_test(latent_runner_tests SOURCES latent_objective_test.cpp latent_run_test.cpp deployment_test.cpp
                  LIBS eqbench_runner eqbench_store eqbench_latent eqbench_datasets eqbench_eye fmt::fmt
                       nlohmann_json::nlohmann_json)
 add_dependencies(latent_runner_tests eqbench grid_plugin random_plugin pso_plugin ga_plugin nlopt_plugin pagmo_plugin)

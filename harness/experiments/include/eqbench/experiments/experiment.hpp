@@ -131,6 +131,23 @@ struct LatentSettings {
   const LatentModelRef* ModelOfCell(std::string_view objective) const;
 };
 
+// [evaluators.deployment] (docs/experiments.md): per-window deployment scoring of every test
+// window of a cell with a latent model: sigma_unc and the proxy's expected improvement of the
+// equalized window, and the true-eye improvements of the same parameters under `draws` seeded
+// re-draws of noise and timing jitter of the window (CVaR_0.05, CVaR_0.1, worst). The class
+// thresholds are the report's (docs/reports.md, "Deployment classification").
+struct DeploymentSettings {
+  std::int64_t draws = 32;          // K re-draws per window
+  std::optional<double> noise_v;    // rms of the added Gaussian noise; empty: each unit's generator noise_mv
+  std::optional<double> jitter_ps;  // rms of the per-UI random delay; empty: each unit's generator rj_ps
+  double threshold_pct = 36.0;      // the improvement a class promises (the paper's mu_threshold)
+  double high_sigma = 0.02;         // High Reliability: sigma_unc below this
+  double moderate_sigma = 0.024;    // Moderate Confidence: sigma_unc in [high_sigma, moderate_sigma)
+
+  // What a stored result depends on (the draws and the perturbation; not the report's thresholds).
+  nlohmann::json ToJson() const;
+};
+
 // "latent" and "latent:<name>" are latent objectives.
 bool IsLatentObjective(std::string_view objective);
 
@@ -150,6 +167,7 @@ struct Experiment {
   std::string scoring = "eye";            // the evaluator every answer is scored with
   LatentSettings latent;                  // [evaluators.latent]
   EncoderTraining encoder_training;       // [encoder_training]
+  std::optional<DeploymentSettings> deployment;  // [evaluators.deployment]; empty: no deployment scoring
   std::int64_t budget = 0;                // objective evaluations per window
   std::vector<Method> methods;
   std::string baseline;                   // a row label

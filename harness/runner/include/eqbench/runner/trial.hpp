@@ -28,6 +28,15 @@ struct TrialLatent {
   bool operator==(const TrialLatent&) const = default;
 };
 
+// The deployment scoring of a trial's test windows (eqbench/runner/deployment.hpp).
+struct TrialDeployment {
+  std::size_t draws = 32;            // K re-draws of noise and jitter per window
+  std::optional<double> noise_v;     // empty: each unit's generator noise_mv
+  std::optional<double> jitter_ps;   // empty: each unit's generator rj_ps
+
+  bool operator==(const TrialDeployment&) const = default;
+};
+
 // Everything a trial's result depends on besides the optimizer and the dataset.
 struct TrialSpec {
   std::string equalizer;         // "dfe4" or "ctle-dfe4"
@@ -39,6 +48,7 @@ struct TrialSpec {
   WindowSpec windows;            // the evaluation windows of each test unit (and the training windows' shape)
   std::size_t budget = 0;        // objective evaluations per window (and per training task)
   std::uint64_t seed = 0;        // the cell's seed: every random stream of the trial derives from it
+  std::optional<TrialDeployment> deployment;  // score every test window for deployment; needs `latent`
 
   // True when the spec can run; otherwise false with a one-line reason naming the field.
   bool IsValid(std::string* error) const;
@@ -55,6 +65,7 @@ struct TrialOutcome {
   std::int64_t evaluations = 0;             // fit and every window, as the objectives counted them
   std::vector<store::WindowRecord> windows;  // every window when ok, none when failed
   std::vector<store::CurvePoint> curve;      // the Fit's training curve (learning methods), none when failed
+  std::vector<store::DeploymentRecord> deployment;  // one per window when the spec asks for it and ok
 
   nlohmann::json ToJson() const;
   // Throws InputError("trial outcome", ...) for a malformed object.

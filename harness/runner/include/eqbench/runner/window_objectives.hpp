@@ -38,6 +38,11 @@ class WindowObjectives {
   // passes derive from that position and the trial's seed). Throws what the objectives throw.
   Window Make(std::span<const float> window_v, int unit, std::size_t offset) const;
 
+  // The seed of the MC-dropout masks of the window of `unit` at `offset`.
+  std::uint64_t MaskSeed(int unit, std::size_t offset) const;
+  // The trial's latent model, or nullptr when it has none.
+  const LatentEvaluator* latent() const { return latent_ ? &*latent_ : nullptr; }
+
   const std::string& equalizer() const { return equalizer_; }
   const eye::EyeOptions& eye_options() const { return eye_options_; }
 
