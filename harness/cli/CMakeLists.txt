@@ -14,6 +14,7 @@ add_executable(eqbench
   latent_units.cpp
   encoder_commands.cpp
   encoder_metrics.cpp
+  encoder_sweep.cpp
 )
 target_include_directories(eqbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eqbench PRIVATE eqbench_datasets eqbench_equalizers eqbench_plots eqbench_plugin_host eqbench_runner eqbench_stats

@@ -17,6 +17,7 @@
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/latent/latent_model.hpp"
+#include "eqbench/plots/latent_plots.hpp"
 #include "eqbench/runner/runner.hpp"
 #include "eqbench/stats/descriptive.hpp"
 #include "eqbench/store/store.hpp"
@@ -29,6 +30,9 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr double kWorstAlpha = 0.1;  // Worst-10%: the lower-tail CVaR
+// A proxy whose pooled rank correlation with the true eye is below this is flagged in Table III:
+// with rho = 0.3 the proxy explains under a tenth of the eye's rank variance.
+constexpr double kTracksTheEye = 0.3;
 
 // The paper's Table III (CTLE + 4-tap DFE) and its text's accuracy and mutual information for
 // the IB and standard autoencoders: printed only as the reference beside our figures.
@@ -74,6 +78,7 @@ void Evaluate(const std::string& model_file, const std::string& data, const std:
 struct TableRow {
   std::string objective;
   EncoderMetrics metrics;
+  plots::LatentCloud cloud;  // its held-out latents, for the projection figure
   std::size_t trials = 0;
   std::size_t windows = 0;
   double mean = 0.0;
@@ -101,7 +106,15 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
     const fs::path file = ref->trained_by_run() ? ref->TrainedFile(dir, split.label) : ref->path;
     TableRow row;
     row.objective = objective;
-    row.metrics = MeasureEncoder(latent::LatentModel::Load(file), dataset, options);
+    const latent::LatentModel model = latent::LatentModel::Load(file);
+    HeldOutLatents latents;
+    row.metrics = MeasureEncoder(model, dataset, options, &latents);
+    const std::size_t colon = objective.find(':');
+    row.cloud = {.name = colon == std::string::npos ? objective : objective.substr(colon + 1),
+                 .dim = model.latent_dim(),
+                 .means = std::move(latents.means),
+                 .valid = std::move(latents.valid),
+                 .anchor = model.header().geometry.anchor};
     std::vector<double> improvements;
     for (const experiments::RunCell& cell : cells) {
       const auto t = trials.find(cell.run_id);
@@ -125,22 +138,39 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
       "the true eye's over {} random {} parameter vectors on {} windows per unit.\n\n",
       dir, fmt::join(split.test_units, ", "), options.fidelity_vectors, options.fidelity_equalizer,
       options.fidelity_windows_per_unit);
-  md += "| encoder | Mean (%) | Worst-10% (%) | Silhouette | Recon. MSE | Accuracy | I(Z;Y) ≥ bits | I(Z;D_o) ≤ bits | "
-        "fidelity ρ | trials / windows |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  md += "| encoder | Mean (%) | Worst-10% (%) | Silhouette | Recon. MSE | Accuracy (majority) | I(Z;Y) ≥ bits | "
+        "I(Z;D_o) ≤ bits | fidelity ρ (within windows) | trials / windows |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<std::string> untracked, no_better_than_majority;
   for (const TableRow& r : rows) {
     const EncoderMetrics& m = r.metrics;
-    md += fmt::format("| {} ({}) | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |\n", r.objective, m.kind,
+    const double majority = std::max(m.valid_fraction, 1.0 - m.valid_fraction);
+    md += fmt::format("| {} ({}) | {} | {} | {} | {} | {} ({}) | {} | {} | {} ({}) | {} / {} |\n", r.objective, m.kind,
                       Cell(r.mean, 1), Cell(r.worst10, 1), Cell(m.silhouette, 2), Cell(m.reconstruction_mse, 4),
-                      Cell(m.accuracy, 3), Cell(m.mi_zy_lower_bits, 3), Cell(m.mi_zd_upper_bits, 3),
-                      Cell(m.fidelity_spearman, 2), r.trials, r.windows);
+                      Cell(m.accuracy, 3), Cell(majority, 3), Cell(m.mi_zy_lower_bits, 3), Cell(m.mi_zd_upper_bits, 3),
+                      Cell(m.fidelity_spearman, 2), Cell(m.fidelity_spearman_within, 2), r.trials, r.windows);
+    if (!(m.fidelity_spearman >= kTracksTheEye)) untracked.push_back(r.objective);
+    if (!(m.accuracy > majority)) no_better_than_majority.push_back(r.objective);
     nlohmann::json j = m.ToJson();
     j["objective"] = r.objective;
     j["trials"] = r.trials;
     j["scored_windows"] = r.windows;
     j["mean_pct"] = std::isfinite(r.mean) ? nlohmann::json(r.mean) : nlohmann::json(nullptr);
     j["worst10_pct"] = std::isfinite(r.worst10) ? nlohmann::json(r.worst10) : nlohmann::json(nullptr);
+    j["majority_accuracy"] = majority;
+    j["tracks_the_eye"] = m.fidelity_spearman >= kTracksTheEye;
     out["rows"].push_back(j);
   }
+  md += fmt::format("\nHeld-out windows per encoder: {} ({:.1f}% valid); \"majority\" is the accuracy of always answering "
+                    "the more frequent label.\n",
+                    rows.front().metrics.windows, 100.0 * rows.front().metrics.valid_fraction);
+  if (!untracked.empty())
+    md += fmt::format("\n**Fidelity warning:** the proxy of {} does not track the true eye (pooled ρ below {}): its "
+                      "optimum is not the eye's, and its downstream figures measure that.\n",
+                      fmt::join(untracked, ", "), kTracksTheEye);
+  if (!no_better_than_majority.empty())
+    md += fmt::format("\n**Classification warning:** {} classify(ies) the held-out windows no better than the majority "
+                      "label.\n",
+                      fmt::join(no_better_than_majority, ", "));
   md += "\n**Reference: the paper's Table III** (CTLE + 4-tap DFE; accuracy and mutual information from its text). "
         "Not our numbers.\n\n| encoder | Mean (%) | Worst-10% (%) | Silhouette | Recon. MSE | Accuracy | I(Z;Y) bits | "
         "I(Z;D_o) bits |\n|---|---|---|---|---|---|---|---|\n";
@@ -148,6 +178,12 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
     md += fmt::format("| {} ({}) | {} | {} | {} | {} | {} | {} | {} |\n", p.label, p.kind, Cell(p.mean, 1),
                       Cell(p.worst10, 1), Cell(p.silhouette, 2), Cell(p.recon, 4), Cell(p.accuracy, 3),
                       Cell(p.mi_zy, 3), Cell(p.mi_zd, 3));
+  std::vector<plots::LatentCloud> clouds;
+  for (const TableRow& r : rows) clouds.push_back(r.cloud);
+  const plots::ReportPlots figures = plots::WriteLatentProjectionPlots(
+      clouds, {.file = runner::StorePath(dir), .command = "eqbench encoder table", .heading = "Table III latent spaces"},
+      fs::path(dir) / "table3-plots");
+  md += "\n" + figures.markdown;
   WriteFileAtomically(fs::path(dir) / "table3.md", md);
   WriteFileAtomically(fs::path(dir) / "table3.json", out.dump(2) + "\n");
   if (json) {
@@ -157,6 +193,8 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
     fmt::print("\nwrote {} and {}\n", (fs::path(dir) / "table3.md").string(), (fs::path(dir) / "table3.json").string());
   }
 }
+
+}  // namespace
 
 void AddMetricsOptions(CLI::App* command, EncoderMetricsOptions& o) {
   command->add_option("--windows-per-unit", o.windows_per_unit, "Raw held-out windows per unit")->default_val(200);
@@ -177,8 +215,6 @@ void CheckMetricsOptions(const EncoderMetricsOptions& o) {
   if (o.fidelity_equalizer != "dfe4" && o.fidelity_equalizer != "ctle-dfe4")
     throw InputError("--fidelity-equalizer", fmt::format("'{}' is not dfe4 or ctle-dfe4", o.fidelity_equalizer));
 }
-
-}  // namespace
 
 void AddEncoderCommands(CLI::App& encoder) {
   auto* evaluate = encoder.add_subcommand("evaluate", "An encoder's figures on held-out units (Table III's columns)");
@@ -209,6 +245,7 @@ void AddEncoderCommands(CLI::App& encoder) {
     CheckMetricsOptions(*table_options);
     Table(*dir, *table_options, *table_json);
   });
+  AddEncoderSweepCommand(encoder);
 }
 
 }  // namespace eqbench::cli

@@ -146,7 +146,8 @@ nlohmann::json EncoderMetrics::ToJson() const {
           {"fidelity_pairs", fidelity_pairs}};
 }
 
-EncoderMetrics MeasureEncoder(const latent::LatentModel& model, const Dataset& dataset, const EncoderMetricsOptions& options) {
+EncoderMetrics MeasureEncoder(const latent::LatentModel& model, const Dataset& dataset, const EncoderMetricsOptions& options,
+                              HeldOutLatents* latents) {
   latent::WindowSetOptions cut;
   cut.units = options.units;
   cut.windows_per_unit = options.windows_per_unit;
@@ -194,6 +195,7 @@ EncoderMetrics MeasureEncoder(const latent::LatentModel& model, const Dataset& d
   m.fidelity_spearman = fidelity.pooled;
   m.fidelity_spearman_within = fidelity.within;
   m.fidelity_pairs = fidelity.pairs;
+  if (latents != nullptr) *latents = {std::move(mean), std::move(labels)};
   return m;
 }
 

@@ -42,8 +42,16 @@ struct EncoderMetrics {
   nlohmann::json ToJson() const;
 };
 
+// The held-out windows' deterministic latent means (count x l) and labels: the projection figure's data.
+struct HeldOutLatents {
+  std::vector<float> means;
+  std::vector<int> valid;
+};
+
 // Throws InputError for units the dataset lacks or a model that does not fit the dataset's windows.
-EncoderMetrics MeasureEncoder(const latent::LatentModel& model, const Dataset& dataset, const EncoderMetricsOptions& options);
+// `latents`, when given, receives the held-out latents the figures were measured on.
+EncoderMetrics MeasureEncoder(const latent::LatentModel& model, const Dataset& dataset, const EncoderMetricsOptions& options,
+                              HeldOutLatents* latents = nullptr);
 
 // Spearman's rank correlation (average ranks for ties); NaN when either side is constant or n < 3.
 double Spearman(const std::vector<double>& x, const std::vector<double>& y);

@@ -3,7 +3,8 @@ add_library(eqbench_plots STATIC src/eye_plot.cpp)
 target_include_directories(eqbench_plots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_plots PUBLIC eqbench_eye PRIVATE Cairo::cairo fmt::fmt)
 
-# The report's figures: gnuplot scripts and data from a run's store, drawn as PNG and SVG.
+# The report's figures (gnuplot scripts and data from a run's store, drawn as PNG and SVG) and the
+# latent proxy's figures drawn the same way.
 add_library(eqbench_report_plots STATIC
   src/report_plots.cpp
   src/report_data.cpp
@@ -11,9 +12,10 @@ add_library(eqbench_report_plots STATIC
   src/distribution_figure.cpp
   src/convergence_figure.cpp
   src/params_figure.cpp
+  src/latent_plots.cpp
 )
 target_include_directories(eqbench_report_plots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_report_plots
   PUBLIC eqbench_store
-  PRIVATE eqbench_plots eqbench_runner eqbench_experiments eqbench_equalizers eqbench_stats eqbench_datasets fmt::fmt)
+  PRIVATE eqbench_plots eqbench_runner eqbench_experiments eqbench_equalizers eqbench_stats eqbench_datasets Eigen3::Eigen fmt::fmt)
 add_library(eqbench::report_plots ALIAS eqbench_report_plots)

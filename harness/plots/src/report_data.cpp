@@ -141,7 +141,7 @@ std::string NumberText(double value) {
 
 FigureOrSkip WithScript(Figure figure, const StoredRun& stored, int width_px, int height_px, const std::string& body) {
   figure.script = fmt::format(R"(# {0}: {1}
-# Written by `eqbench report` from {2}.
+# Written by `{6}` from {2}.
 # Redraw with `gnuplot {0}.gp` in this folder: it reads the {0}*.dat files beside it and writes
 # {0}.png and {0}.svg (or output_stem.png and .svg: gnuplot -e "output_stem='x'" {0}.gp).
 if (!exists("output_stem")) output_stem = "{0}"
@@ -157,7 +157,8 @@ do for [format in "png svg"] {{
   set output
 }}
 )",
-                              figure.name, figure.title, stored.store_path.string(), width_px, height_px, body);
+                              figure.name, figure.title, stored.store_path.string(), width_px, height_px, body,
+                              stored.written_by);
   return {std::move(figure), {}};
 }
 

@@ -61,8 +61,9 @@ struct EqualizerRun {
 
 struct StoredRun {
   std::string experiment_name;
-  std::filesystem::path store_path;
+  std::filesystem::path store_path;   // what the figures were drawn from (a store, or another file)
   std::size_t window_length = 0;      // samples per evaluation window
+  std::string written_by = "eqbench report";  // the command, named in every script's header
 };
 
 // One figure before it is drawn: a gnuplot script that reads `data` (files of the same folder) and
@@ -119,6 +120,28 @@ struct PanelGrid {
   // or of the figure's panels (`screen`).
   std::string KeyBesideThePanel() const;
   std::string KeyBesideTheFigure() const;
+};
+
+// Writes figures into one folder -- each one's script and data files, then its PNG and SVG drawn by
+// gnuplot (a missing or failing gnuplot skips the figure and says why; no partial picture stays) --
+// and, at the end, the folder's index.md. WriteReportPlots and the latent figures (latent_plots.hpp)
+// both write through it.
+class FigureWriter {
+ public:
+  // Creates out_dir; throws InputError when it cannot be created.
+  FigureWriter(const std::filesystem::path& out_dir, const ReportPlotOptions& options);
+  void Add(FigureOrSkip built);
+  void Skip(SkippedPlot skipped);
+  // Writes out_dir/index.md ("# HEADING: plots" and the "Plots" section of what `source` names) and
+  // returns every figure drawn and skipped.
+  ReportPlots Finish(const std::string& heading, const std::string& source);
+
+ private:
+  std::filesystem::path folder_;
+  double timeout_s_;
+  std::filesystem::path gnuplot_;  // empty when there is none: then `gnuplot_missing_` says why
+  std::string gnuplot_missing_;
+  ReportPlots plots_;
 };
 
 // The colours of the series, in order (cycled).

@@ -173,11 +173,11 @@ PlotFile PlotFileOf(const fs::path& out_dir, const Figure& figure) {
 }
 
 // The "Plots" section; `prefix` is prepended to every file name (the folder seen from the page).
-std::string Markdown(const ReportPlots& plots, const std::string& experiment, const std::string& prefix) {
+std::string Markdown(const ReportPlots& plots, const std::string& source, const std::string& prefix) {
   std::string text = fmt::format(
-      "## Plots\n\nFigures of experiment `{}`, drawn by gnuplot from the scripts beside them: edit a script or its data "
+      "## Plots\n\nFigures of {}, drawn by gnuplot from the scripts beside them: edit a script or its data "
       "and run `gnuplot NAME.gp` in {} to redraw it. Every figure is also written as SVG.\n",
-      experiment, prefix.empty() ? std::string("this folder") : "`" + prefix + "`");
+      source, prefix.empty() ? std::string("this folder") : "`" + prefix + "`");
   for (const PlotFile& plot : plots.plots) {
     text += fmt::format("\n### {}\n\n![{}]({}{})\n\n{}\n\n[SVG]({}{}) · [script]({}{})", plot.title, plot.title, prefix,
                         plot.png.filename().string(), plot.caption, prefix, plot.svg.filename().string(), prefix,
@@ -194,6 +194,47 @@ std::string Markdown(const ReportPlots& plots, const std::string& experiment, co
 }
 
 }  // namespace
+
+FigureWriter::FigureWriter(const fs::path& out_dir, const ReportPlotOptions& options)
+    : timeout_s_(options.gnuplot_timeout_s) {
+  std::error_code created;
+  fs::create_directories(out_dir, created);
+  if (created) throw InputError(out_dir.string(), "cannot create the plots folder: " + created.message());
+  folder_ = fs::absolute(out_dir).lexically_normal();
+  const Gnuplot gnuplot = FindGnuplot(options.gnuplot);
+  gnuplot_ = gnuplot.program;
+  gnuplot_missing_ = gnuplot.missing;
+}
+
+void FigureWriter::Skip(SkippedPlot skipped) { plots_.skipped.push_back(std::move(skipped)); }
+
+void FigureWriter::Add(FigureOrSkip built) {
+  if (!built.figure) {
+    Skip(std::move(built.skipped));
+    return;
+  }
+  const Figure& figure = *built.figure;
+  WriteFigureFiles(folder_, figure);
+  const std::optional<std::string> problem =
+      gnuplot_.empty() ? std::optional(gnuplot_missing_) : Draw({gnuplot_, {}}, folder_, figure.name, timeout_s_);
+  if (problem) {
+    // Draw removed them; with no gnuplot at all, the pictures of an earlier report would be stale.
+    for (const char* extension : {".png", ".svg"}) RemoveQuietly(folder_ / (figure.name + extension));
+    Skip({figure.name, *problem});
+    return;
+  }
+  PlotFile plot = PlotFileOf(folder_, figure);
+  plot.png = folder_ / (figure.name + ".png");
+  plot.svg = folder_ / (figure.name + ".svg");
+  plots_.plots.push_back(std::move(plot));
+}
+
+ReportPlots FigureWriter::Finish(const std::string& heading, const std::string& source) {
+  plots_.index = folder_ / "index.md";
+  WriteFileAtomically(plots_.index, "# " + heading + ": plots\n\n" + Markdown(plots_, source, ""));
+  plots_.markdown = Markdown(plots_, source, folder_.filename().string() + "/");
+  return plots_;
+}
 
 bool ReportPlotOptions::IsValid(std::string* error) const {
   const auto fail = [&](std::string message) {
@@ -232,54 +273,23 @@ ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir,
   stored.store_path = store.path();
   stored.window_length = experiment.windows.length;
 
-  std::error_code created;
-  fs::create_directories(out_dir, created);
-  if (created) throw InputError(out_dir.string(), "cannot create the plots folder: " + created.message());
-  const fs::path folder = fs::absolute(out_dir).lexically_normal();
-  const Gnuplot gnuplot = FindGnuplot(options.gnuplot);
-
-  ReportPlots plots;
-  const auto add = [&](FigureOrSkip built) {
-    if (!built.figure) {
-      plots.skipped.push_back(std::move(built.skipped));
-      return;
-    }
-    const Figure& figure = *built.figure;
-    WriteFigureFiles(folder, figure);
-    const std::optional<std::string> problem =
-        gnuplot.program.empty() ? std::optional(gnuplot.missing)
-                                : Draw(gnuplot, folder, figure.name, options.gnuplot_timeout_s);
-    if (problem) {
-      // Draw removed them; with no gnuplot at all, the pictures of an earlier report would be stale.
-      for (const char* extension : {".png", ".svg"}) RemoveQuietly(folder / (figure.name + extension));
-      plots.skipped.push_back({figure.name, *problem});
-      return;
-    }
-    PlotFile plot = PlotFileOf(folder, figure);
-    plot.png = folder / (figure.name + ".png");
-    plot.svg = folder / (figure.name + ".svg");
-    plots.plots.push_back(std::move(plot));
-  };
+  FigureWriter writer(out_dir, options);
   for (const std::string& name : experiment.equalizers) {
     const EqualizerRun equalizer = ReadEqualizerRun(store, experiment, name, options);
     if (equalizer.series.empty()) {
-      plots.skipped.push_back({equalizer.equalizer, "no ok trial with this equalizer"});
+      writer.Skip({equalizer.equalizer, "no ok trial with this equalizer"});
       continue;
     }
     if (eye_dataset.dataset) {
-      add(EyeFigure(equalizer, stored, *eye_dataset.dataset, options));
+      writer.Add(EyeFigure(equalizer, stored, *eye_dataset.dataset, options));
     } else {
-      plots.skipped.push_back({"eye_" + equalizer.equalizer, eye_dataset.missing});
+      writer.Skip({"eye_" + equalizer.equalizer, eye_dataset.missing});
     }
-    add(DistributionFigure(equalizer, stored, options));
-    add(ConvergenceFigure(equalizer, stored, options));
-    add(ParamsFigure(equalizer, stored, options));
+    writer.Add(DistributionFigure(equalizer, stored, options));
+    writer.Add(ConvergenceFigure(equalizer, stored, options));
+    writer.Add(ParamsFigure(equalizer, stored, options));
   }
-
-  plots.index = folder / "index.md";
-  WriteFileAtomically(plots.index, "# " + experiment.name + ": plots\n\n" + Markdown(plots, experiment.name, ""));
-  plots.markdown = Markdown(plots, experiment.name, folder.filename().string() + "/");
-  return plots;
+  return writer.Finish(experiment.name, fmt::format("experiment `{}`", experiment.name));
 }
 
 }  // namespace eqbench::plots

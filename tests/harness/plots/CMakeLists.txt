@@ -2,3 +2,5 @@
 # determinism, and a missing, failing or hanging gnuplot.
 eqbench_add_test(report_plots_tests SOURCES report_plots_test.cpp
                  LIBS eqbench_report_plots eqbench_runner eqbench_store eqbench_stats eqbench_datasets eqbench_eye fmt::fmt)
+# The latent proxy's figures: the PCA projection and the data of every figure (no LibTorch).
+eqbench_add_test(latent_plots_tests SOURCES latent_plots_test.cpp LIBS eqbench_report_plots eqbench_datasets)
