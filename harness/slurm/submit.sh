@@ -3,7 +3,7 @@
 # (eqbench-array.sbatch) and a merge job that runs once every task has succeeded
 # (eqbench-merge.sbatch). See docs/cluster.md.
 #
-#   harness/slurm/submit.sh --shards N [options] EXPERIMENT.toml DIR [-- eqbench run options]
+#   harness/slurm/submit.sh --shards N [--profile NAME] [options] EXPERIMENT.toml DIR [-- eqbench run options]
 #
 # Task k writes DIR/shard-k (eqbench run --shard k/N), the merge job writes DIR/results.db,
 # the logs go to DIR/logs. Submitting again with --array K resumes the listed shards and merges again.
@@ -14,6 +14,8 @@ usage() {
 usage: submit.sh --shards N [options] EXPERIMENT.toml DIR [-- eqbench run options]
 
   --shards N        number of shards (array tasks 1..N run eqbench run --shard k/N)
+  --profile NAME    the experiment's [profile.NAME] (eqbench run --profile), for the dry run
+                    and every task: quick or full for the paper's tables
   --array LIST      the array tasks to submit (default 1-N): 2 or 2,5-7 resumes those shards,
                     1-N%10 runs at most 10 at a time
   --cpus C          CPUs per shard task (--cpus-per-task; default 1); trials at a time: C
@@ -29,11 +31,12 @@ EOF
 die() { echo "submit.sh: $*" >&2; exit 2; }
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-shards="" array="" cpus=1 jobs="" eqbench="${EQBENCH:-}" check=1
+shards="" profile="" array="" cpus=1 jobs="" eqbench="${EQBENCH:-}" check=1
 sbatch_options=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     --shards) shards=${2:?--shards needs a value}; shift 2 ;;
+    --profile) profile=${2:?--profile needs a value}; shift 2 ;;
     --array) array=${2:?--array needs a value}; shift 2 ;;
     --cpus) cpus=${2:?--cpus needs a value}; shift 2 ;;
     --jobs) jobs=${2:?--jobs needs a value}; shift 2 ;;
@@ -63,8 +66,12 @@ for option in "${run_options[@]}"; do
   case $option in
     --out|--out=*|--shard|--shard=*|--jobs|--jobs=*|--dry-run)
       die "'$option' is set by the array script, not after --" ;;
+    --profile|--profile=*)
+      die "'$option' is an option of submit.sh: give --profile NAME before EXPERIMENT.toml" ;;
   esac
 done
+[[ -z $profile || $profile =~ ^[A-Za-z0-9_.-]+$ ]] || die "--profile takes a profile name like quick or full, got '$profile'"
+[[ -z $profile ]] || run_options=(--profile "$profile" "${run_options[@]}")
 
 if [[ -z $eqbench ]]; then
   eqbench=$(command -v eqbench || true)
@@ -99,7 +106,7 @@ array_id=$(sbatch --parsable --array="${array:-1-$shards}" --chdir="$dir" --cpus
                   --output="$dir/logs/shard-%a.%A.out" "${sbatch_options[@]}" "$here/eqbench-array.sbatch" \
                   "$eqbench" "$experiment" "$dir" "$shards" "${jobs:-auto}" "${run_options[@]}")
 array_id=${array_id%%;*}
-echo "array job $array_id: shards ${array:-1-$shards} of $shards of $experiment into $dir/shard-K"
+echo "array job $array_id: shards ${array:-1-$shards} of $shards of $experiment${profile:+ (profile $profile)} into $dir/shard-K"
 
 # kill-on-invalid-dep: a failed shard cancels the merge instead of leaving it pending forever.
 merge_id=$(sbatch --parsable --dependency="afterok:$array_id" --kill-on-invalid-dep=yes --chdir="$dir" \

@@ -43,6 +43,7 @@ const std::map<std::string, sdk::OptionsSchema>& TestSchemas() {
         sdk::IntOption("patience", 10, 1, {}, "stalled generations")}},
       {"nlopt", {sdk::StringOption("algorithm", "GN_DIRECT_L", {"GN_DIRECT_L", "LN_BOBYQA"}, "NLopt algorithm")}},
       {"pagmo", {sdk::StringOption("algorithm", "cmaes", {"cmaes", "de"}, "pagmo algorithm")}},
+      {"bayesopt", {sdk::IntOption("max_evaluations", 200, 0, {}, "evaluations at most")}},
   };
   return schemas;
 }
@@ -395,13 +396,13 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
   EXPECT_TRUE(smoke.missing.empty());
   std::set<std::string> plugins;
   for (const Method& m : smoke.methods) plugins.insert(m.plugin);
-  EXPECT_EQ(plugins, (std::set<std::string>{"grid", "random", "pso", "ga", "nlopt", "pagmo"}));
+  EXPECT_EQ(plugins, (std::set<std::string>{"grid", "random", "pso", "ga", "nlopt", "pagmo", "bayesopt"}));
   EXPECT_EQ(smoke.dataset.units, 2);
   EXPECT_EQ(smoke.dataset.samples_per_unit, 40000u);
   EXPECT_EQ(smoke.windows.count, 2u);
 
   // The plugins this test's host does not know (it knows the smoke experiment's search plugins).
-  const std::vector<std::string> learning = {"dr-ib-a2c", "bayesian-a2c", "a2c", "qlearning", "ddpg", "bayesopt", "model-based"};
+  const std::vector<std::string> learning = {"dr-ib-a2c", "bayesian-a2c", "a2c", "qlearning", "ddpg", "model-based"};
   const std::vector<std::string> paper_rows = {"DR-IB-A2C", "Std. Bayesian A2C", "Deterministic A2C",
                                                "Q-learning", "DDPG", "PSO", "Bayesian Opt.", "Genetic Alg.",
                                                "Grid Search"};

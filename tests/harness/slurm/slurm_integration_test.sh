@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Integration test of harness/slurm on a real single-node Slurm: starts munged, slurmctld and
 # slurmd (Debian's munge and slurm-wlm) on localhost in a temporary folder with free ports,
-# submits the smoke experiment as a 3-task job array with harness/slurm/submit.sh, waits (with a
-# bound) for the array and the dependent merge job, and checks that
+# submits the smoke experiment (with an empty profile `ci`, passed as submit.sh --profile) as a
+# 3-task job array with harness/slurm/submit.sh, waits (with a bound) for the array and the
+# dependent merge job, and checks that
 #   - array task k ran exactly the cells of --shard k/3 (the index-to-shard mapping),
 #   - the merged store holds the same results as a single-machine run of the experiment,
+#   - every task and the merged store ran the profile given to submit.sh, and a profile the
+#     experiment lacks, or --profile after --, is refused before anything is submitted,
 #   - resubmitting one shard (--array 2) after it lost a cell reruns only that cell, and the
 #     merge job rebuilds the merged store, which again equals the single-machine run.
 # Every daemon and job process it started is stopped on exit, also on failure; a daemon that
@@ -16,7 +19,8 @@ set -euo pipefail
 [[ $# -eq 2 ]] || { echo "usage: $0 EQBENCH SOURCE_DIR" >&2; exit 2; }
 eqbench=$(realpath "$1")
 source_dir=$(realpath "$2")
-experiment="$source_dir/harness/experiments/smoke.toml"
+smoke="$source_dir/harness/experiments/smoke.toml"
+readonly profile=ci
 submit="$source_dir/harness/slurm/submit.sh"
 readonly shards=3
 readonly wait_s=${EQBENCH_SLURM_TEST_WAIT_S:-180}  # for the jobs of one submission
@@ -33,6 +37,9 @@ done
 work=$(mktemp -d "${TMPDIR:-/tmp}/eqbench-slurm-test.XXXXXX")
 chmod 755 "$work"  # munged requires a socket path that everyone can traverse
 mkdir -p "$work/munge" "$work/state" "$work/spool" "$work/log"
+# The smoke experiment with an empty profile (it runs the file's own values under its own run_ids).
+experiment="$work/smoke-$profile.toml"
+{ cat "$smoke"; printf '\n[profile.%s]\n' "$profile"; } >"$experiment"
 # Every process started from here on (daemons, slurmstepd, job processes) inherits this
 # variable: the cleanup finds stragglers by it, and only those.
 export EQBENCH_SLURM_TEST_MARK="$work"
@@ -202,7 +209,7 @@ wait_for_jobs() {
 
 # The run_ids that `--shard k/n` runs, from the dry run's matrix (rows whose status is `run`).
 shard_run_ids() {
-  "$eqbench" run "$experiment" --out "$work/dry" --shard "$1" --dry-run |
+  "$eqbench" run "$experiment" --profile "$profile" --out "$work/dry" --shard "$1" --dry-run |
     awk '$1 ~ /^[0-9]+$/ && $NF == "run" { print $2 }' | sort
 }
 
@@ -233,18 +240,34 @@ expect_merged_equals_single() {
 # submit.sh --shards 3 $@ for the experiment into $work/run; sets array_job and merge_job.
 submit_jobs() {
   local submission
-  submission=$(bash "$submit" --shards "$shards" "$@" --eqbench "$eqbench" "$experiment" "$work/run")
+  submission=$(bash "$submit" --shards "$shards" --profile "$profile" "$@" --eqbench "$eqbench" "$experiment" "$work/run")
   echo "$submission"
   array_job=$(sed -n 's/^array job \([0-9]*\):.*/\1/p' <<<"$submission")
   merge_job=$(sed -n 's/^merge job \([0-9]*\):.*/\1/p' <<<"$submission")
   [[ -n $array_job && -n $merge_job ]] || fail "no job ids in the output of submit.sh"
 }
 
+# --- a profile the experiment lacks, and --profile after --: refused, nothing submitted
+for refused in "--profile nosuch" "-- --profile $profile"; do
+  status=0
+  # shellcheck disable=SC2086  # the words of $refused are the arguments
+  if [[ $refused == --\ * ]]; then
+    bash "$submit" --shards "$shards" --eqbench "$eqbench" "$experiment" "$work/refused" $refused \
+      >"$work/log/refused.log" 2>&1 || status=$?
+  else
+    bash "$submit" --shards "$shards" $refused --eqbench "$eqbench" "$experiment" "$work/refused" \
+      >"$work/log/refused.log" 2>&1 || status=$?
+  fi
+  [[ $status -eq 2 ]] || fail "submit.sh $refused exited $status, expected 2: $(cat "$work/log/refused.log")"
+  [[ -z $(squeue -h -o %i) ]] || fail "submit.sh $refused submitted jobs: $(squeue 2>&1)"
+done
+say "submit.sh refused a missing profile and --profile after -- without submitting"
+
 # --- the array and its merge job
 submit_jobs
 
 # The same experiment on one machine, while Slurm runs the array.
-"$eqbench" run "$experiment" --out "$work/single" --jobs 2 >"$work/log/single-run.log" 2>&1 ||
+"$eqbench" run "$experiment" --profile "$profile" --out "$work/single" --jobs 2 >"$work/log/single-run.log" 2>&1 ||
   fail "the single-machine run failed: $(tail -n 5 "$work/log/single-run.log")"
 stored_results "$work/single" >"$work/single.txt"
 
@@ -252,7 +275,7 @@ wait_for_jobs $((shards + 1)) "$array_job" "$merge_job"
 say "array job $array_job and merge job $merge_job completed"
 
 cells=$(sqlite3 "$work/single/results.db" "SELECT count(*) FROM trial WHERE status = 'ok'")
-matrix=$("$eqbench" run "$experiment" --out "$work/dry" --dry-run | sed -n 's/^cells: \([0-9]*\).*/\1/p')
+matrix=$("$eqbench" run "$experiment" --profile "$profile" --out "$work/dry" --dry-run | sed -n 's/^cells: \([0-9]*\).*/\1/p')
 [[ $cells -gt 0 && $cells -eq $matrix ]] || fail "the single-machine run stored $cells ok trials of a $matrix-cell matrix"
 [[ $(grep -c '^window ' "$work/single.txt") -gt 0 ]] || fail "the single-machine run stored no window results"
 
@@ -263,8 +286,12 @@ for ((k = 1; k <= shards; ++k)); do
     fail "array task $k did not store exactly the cells of --shard $k/$shards (diff above)"
   shard_value=$(sqlite3 "$shard_dir/results.db" "SELECT DISTINCT value FROM provenance WHERE key = 'shard'")
   [[ $shard_value == "$k/$shards" ]] || fail "array task $k ran as shard '$shard_value', not $k/$shards"
+  profile_value=$(sqlite3 "$shard_dir/results.db" "SELECT DISTINCT value FROM provenance WHERE key = 'profile'")
+  [[ $profile_value == "$profile" ]] || fail "array task $k ran profile '$profile_value', not $profile"
 done
 expect_merged_equals_single "after the array"
+[[ $(sqlite3 "$work/run/results.db" "SELECT DISTINCT value FROM provenance WHERE key = 'profile'") == "$profile" ]] ||
+  fail "the merged store does not record profile $profile"
 grep -qF "shards: 1/3, 2/3, 3/3" "$work/run/logs/merge.$merge_job.out" ||
   fail "the merge job's log lacks the status of the merged store"
 say "each task ran its shard; merged store = single-machine run ($cells trials)"
