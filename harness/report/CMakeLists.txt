@@ -9,6 +9,8 @@ add_library(eqbench_report STATIC
   src/latex.cpp
   src/data_formats.cpp
   src/write.cpp
+  src/deployment.cpp
+  src/deployment_layout.cpp
 )
 target_include_directories(eqbench_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_report

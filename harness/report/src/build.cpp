@@ -418,6 +418,7 @@ Report BuildReport(const store::Store& store, const ReportOptions& options) {
   TableBuilder builder(experiment, cells, trials, store, installed, options);
   for (const std::string& objective : experiment.objectives)
     for (const std::string& equalizer : experiment.equalizers) report.tables.push_back(builder.Build(equalizer, objective));
+  report.deployment = BuildDeployment(experiment, cells, trials, store);
   return report;
 }
 

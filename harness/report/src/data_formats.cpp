@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "deployment_layout.hpp"
 #include "eqbench/report/report.hpp"
 
 namespace eqbench::report {
@@ -144,7 +145,8 @@ std::string RenderJson(const Report& report) {
                          {"tail_alpha", kTailAlpha},
                          {"confidence", kConfidence},
                          {"rows", rows},
-                         {"tables", tables}};
+                         {"tables", tables},
+                         {"deployment", internal::DeploymentJson(report.deployment)}};
   return document.dump(2) + "\n";
 }
 

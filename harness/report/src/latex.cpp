@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "eqbench/report/report.hpp"
+#include "deployment_layout.hpp"
 #include "layout.hpp"
 
 namespace eqbench::report {
@@ -122,6 +123,11 @@ std::string RenderLatex(const Report& report) {
   text += Latex(internal::Introduction(report)) + "\n\n";
   for (const Table& table : report.tables) {
     const std::vector<internal::Grid> grids = internal::Layout(table);
+    for (std::size_t i = 0; i < grids.size(); ++i) text += RenderGrid(grids[i], i == 0 ? "tab:" + table.id : "");
+    text += "\\clearpage\n\n";
+  }
+  for (const DeploymentTable& table : report.deployment) {
+    const std::vector<internal::Grid> grids = internal::DeploymentLayout(table);
     for (std::size_t i = 0; i < grids.size(); ++i) text += RenderGrid(grids[i], i == 0 ? "tab:" + table.id : "");
     text += "\\clearpage\n\n";
   }

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include "eqbench/report/report.hpp"
+#include "deployment_layout.hpp"
 #include "layout.hpp"
 
 namespace eqbench::report {
@@ -54,6 +55,10 @@ std::string RenderMarkdown(const Report& report) {
   text += internal::Introduction(report) + "\n\n";
   for (const Table& table : report.tables) {
     const std::vector<internal::Grid> grids = internal::Layout(table);
+    for (std::size_t i = 0; i < grids.size(); ++i) text += RenderGrid(grids[i], i == 0 ? "##" : "###");
+  }
+  for (const DeploymentTable& table : report.deployment) {
+    const std::vector<internal::Grid> grids = internal::DeploymentLayout(table);
     for (std::size_t i = 0; i < grids.size(); ++i) text += RenderGrid(grids[i], i == 0 ? "##" : "###");
   }
   return text;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "eqbench/experiments/experiment.hpp"
+#include "eqbench/report/deployment.hpp"
 #include "eqbench/store/store.hpp"
 
 namespace eqbench::report {
@@ -125,6 +126,7 @@ struct Report {
   std::string profile;      // empty: the experiment has no profiles
   std::string provenance;   // one line: where and when the run ran (from the store)
   std::vector<Table> tables;
+  std::vector<DeploymentTable> deployment;  // Table IX and the deployment classes ([evaluators.deployment])
 };
 
 struct ReportOptions {
