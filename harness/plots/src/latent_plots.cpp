@@ -26,7 +26,7 @@ constexpr int kProjectionSizePx = 640;
 constexpr const char* kValidColour = "#009E73";    // Okabe-Ito green
 constexpr const char* kInvalidColour = "#D55E00";  // Okabe-Ito vermillion
 constexpr const char* kLineColour = "#0072B2";     // Okabe-Ito blue
-constexpr PanelGrid kDimensionPanels{.rows = 3, .columns = 1, .panel_width_px = 560, .panel_height_px = 170,
+constexpr PanelGrid kDimensionPanels{.rows = 4, .columns = 1, .panel_width_px = 560, .panel_height_px = 170,
                                      .left_px = 80, .right_px = 40, .bottom_px = 55, .top_px = 60, .gap_x_px = 0,
                                      .gap_y_px = 60};
 
@@ -167,7 +167,7 @@ FigureOrSkip LatentDimensionFigure(const std::vector<SweepPoint>& all, double be
                       "  set grid lc rgb \"#E6E6E6\"\n",
                       0, points.back().latent_dim + 2);
   const std::pair<int, const char*> panels[] = {
-      {2, "silhouette"}, {3, "accuracy"}, {4, "fidelity (Spearman rho)"}};
+      {2, "silhouette"}, {3, "accuracy"}, {4, "fidelity (Spearman rho)"}, {5, "I(Z;Y) lower bound (bits)"}};
   for (const auto& [column, label] : panels)
     body += fmt::format("  set ylabel {}\n  plot \"{}.dat\" using 1:{} with linespoints pt 7 ps 1 lw 1.5 lc rgb \"{}\"\n",
                         GnuplotQuote(label), name, column, kLineColour);
@@ -177,8 +177,9 @@ FigureOrSkip LatentDimensionFigure(const std::vector<SweepPoint>& all, double be
                 .caption = fmt::format(
                     "Each point one ib encoder trained with latent dimension l (beta = {}, otherwise the same "
                     "settings), measured on the held-out windows: the silhouette of its latent means by label, its "
-                    "classifier's accuracy, and its fidelity (Spearman rank correlation of the proxy's and the true "
-                    "eye's improvement over random parameter vectors). Not the downstream Mean of an optimizer run per "
+                    "classifier's accuracy, its fidelity (Spearman rank correlation of the proxy's and the true "
+                    "eye's improvement over random parameter vectors) and the lower bound on I(Z;Y) (the paper's "
+                    "figure (b)). Not the downstream Mean of an optimizer run per "
                     "encoder: that costs a Table III run per point.",
                     beta),
                 .script = {},

@@ -5,7 +5,7 @@
 //                                principal components, coloured by validity label, the anchor marked;
 //   information_plane            I(Z;D_o) (upper bound) against I(Z;Y) (lower bound) of ib encoders
 //                                trained with several beta;
-//   latent_dimension             silhouette, accuracy and fidelity of ib encoders against l.
+//   latent_dimension             silhouette, accuracy, fidelity and I(Z;Y) of ib encoders against l.
 // The callers (`eqbench encoder table`, `eqbench encoder sweep`) measure the encoders; this part
 // only projects and draws, and needs no LibTorch.
 #pragma once
