@@ -43,7 +43,7 @@ struct QLearningConfig {
   double learning_rate = 1e-3;
   double epsilon_start = 0.9;
   double epsilon_end = 0.1;
-  int epsilon_epochs = 200;        // ε reaches epsilon_end after this many epochs
+  int epsilon_epochs = 200;        // ε reaches epsilon_end after this many epochs (at most 2/3 of the epochs)
   double target_tau = 0.01;
   int target_every = 10;           // training steps between soft target updates
 };
@@ -128,7 +128,10 @@ class QLearning final : public rl::LearningMethod {
   }
 
   std::vector<std::pair<std::string, double>> Epoch(int epoch) override {
-    const double progress = std::min(1.0, static_cast<double>(epoch - 1) / config_.epsilon_epochs);
+    // ε reaches its floor by two thirds of the epochs at the latest (at the defaults, 200 of 300): a
+    // shorter run would otherwise answer from Q values learned on mostly random actions.
+    const int decay_epochs = std::max(1, std::min(config_.epsilon_epochs, 2 * loop_.epochs / 3));
+    const double progress = std::min(1.0, static_cast<double>(epoch - 1) / decay_epochs);
     const double epsilon = config_.epsilon_start + (config_.epsilon_end - config_.epsilon_start) * progress;
     double reward_sum = 0.0;
     std::size_t stored = 0;

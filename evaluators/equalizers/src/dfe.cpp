@@ -20,6 +20,10 @@ namespace {
 
 // Largest allowed W_i: a feedback tap larger than the whole swing can only close the eye.
 constexpr double kMaxTapFractionOfSwing = 1.0;
+// Clock-recovery phase steps per UI: 2 is the coarsest grid with a centre; 4096 (12 bits) is beyond
+// any phase interpolator and keeps the eye's column count small.
+constexpr int kMinTimingSteps = 2;
+constexpr int kMaxTimingSteps = 4096;
 
 // Decision slicer of the physical DFE: every decided symbol is +1 or −1 (a value exactly at vref
 // counts as +1, as the eye counts it in the upper half).
@@ -103,16 +107,17 @@ void CheckTiming(const DecisionTiming& timing, double ui_ps) {
         fmt::format("dfe4: decision timing swing_v = {} must be finite and >= 0", timing.swing_v));
 }
 
-eye::EyeOptions EyeOptionsFor(const DfeOptions& options) {
+}  // namespace
+
+eye::EyeOptions TimingEyeOptions(const DfeOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("dfe4: " + error);
   eye::EyeOptions eye;
   eye.dt_ps = options.dt_ps;
   eye.ui_ps = options.ui_ps;
+  eye.resolution_ps = options.ui_ps / options.timing_steps_per_ui;
   return eye;
 }
-
-}  // namespace
 
 bool DfeOptions::IsValid(std::string* error) const {
   if (!(dt_ps > 0.0 && std::isfinite(dt_ps))) {
@@ -121,6 +126,11 @@ bool DfeOptions::IsValid(std::string* error) const {
   }
   if (!(ui_ps > 2.0 * dt_ps && std::isfinite(ui_ps))) {
     *error = fmt::format("ui_ps = {} must be finite and more than two samples (2 dt_ps = {})", ui_ps, 2.0 * dt_ps);
+    return false;
+  }
+  if (!(timing_steps_per_ui >= kMinTimingSteps && timing_steps_per_ui <= kMaxTimingSteps)) {
+    *error = fmt::format("timing_steps_per_ui = {} is outside [{}, {}]", timing_steps_per_ui, kMinTimingSteps,
+                         kMaxTimingSteps);
     return false;
   }
   for (std::size_t i = 0; i < max_tap_fraction_of_swing.size(); ++i) {
@@ -142,7 +152,7 @@ DecisionTiming MeasureDecisionTiming(std::span<const float> window_v, eye::EyeAn
           .swing_v = eye.levels.swing_v};
 }
 
-Dfe4::Dfe4(const DfeOptions& options) : options_(options), analyzer_(EyeOptionsFor(options)) {}
+Dfe4::Dfe4(const DfeOptions& options) : options_(options), analyzer_(TimingEyeOptions(options)) {}
 
 std::vector<std::string> Dfe4::param_names() const { return {kParamNames.begin(), kParamNames.end()}; }
 

@@ -227,7 +227,7 @@ TEST(CtleDfe4, RunsTheDfeOnTheCtleOutputWithItsOwnTiming) {
   const Ctle ctle;
   std::vector<float> ctle_out(in.size());
   ctle.Apply(in, Ctle::MapParams(std::span(params).first<4>()), ctle_out);
-  eye::EyeAnalyzer analyzer;
+  eye::EyeAnalyzer analyzer(TimingEyeOptions(DfeOptions{}));
   const DecisionTiming timing = MeasureDecisionTiming(ctle_out, analyzer);
   std::vector<float> expected(in.size());
   Dfe4().ApplyWithTiming(ctle_out, std::span(params).last<4>(), timing, expected);

@@ -207,6 +207,65 @@ TEST(Dfe4Physical, DecisionsUseOnlyPastSymbols) {
   }
 }
 
+// The physical DFE as its definition reads, one sample at a time, in the arithmetic the
+// implementation promises (float feedback sums left to right, float corrections, the decision's
+// interpolation in double): the fast form must give the same bits.
+std::vector<float> PhysicalDfeByDefinition(std::span<const float> in, const std::array<float, 4>& w,
+                                           const DecisionTiming& timing, double dt_ps, double ui_ps) {
+  std::vector<float> out(in.size());
+  const double samples_per_ui = ui_ps / dt_ps;
+  std::array<float, 4> past = {0.0F, 0.0F, 0.0F, 0.0F};
+  std::size_t n = 0;
+  for (long k = -1; n < in.size(); ++k) {
+    const double decision_at = timing.center_ps / dt_ps + static_cast<double>(k) * samples_per_ui;
+    const double end = std::ceil(decision_at + 0.5 * samples_per_ui);
+    const float feedback = w[0] * past[0] + w[1] * past[1] + w[2] * past[2] + w[3] * past[3];
+    for (; n < in.size() && static_cast<double>(n) < end; ++n) out[n] = in[n] - feedback;
+    float decision = 0.0F;
+    if (decision_at >= 0.0 && decision_at <= static_cast<double>(in.size() - 1)) {
+      const auto below = static_cast<std::size_t>(decision_at);
+      const double left = out[below];
+      const double right = below + 1 < in.size() ? out[below + 1] : out[below];
+      const double value = left + (decision_at - static_cast<double>(below)) * (right - left);
+      decision = value >= timing.vref_v ? 1.0F : -1.0F;
+    }
+    past = {decision, past[0], past[1], past[2]};
+  }
+  return out;
+}
+
+TEST(Dfe4Physical, GivesTheBitsOfADirectTranscriptionOfItsDefinition) {
+  struct Case {
+    double dt_ps, ui_ps, center_ps;
+    std::size_t samples;
+    std::uint32_t seed;
+  };
+  const std::vector<Case> cases = {{kDtPs, kUiPs, 70.0, kSamples, 31},  {kDtPs, kUiPs, 0.0, kSamples, 32},
+                                   {kDtPs, kUiPs, 155.0, kSamples, 33}, {kDtPs, kUiPs, 101.3, 777, 34},
+                                   {kDtPs, 50.0, 30.0, 5000, 35},      {kDtPs, 100.0, 99.9, 3001, 36},
+                                   {5.0, kUiPs, 40.0, 4000, 37}};
+  for (const Case& c : cases) {
+    std::vector<float> in = NoisyWindow(c.seed);
+    in.resize(c.samples);
+    const eye::LevelStats levels = eye::ComputeLevels(in);
+    const DecisionTiming timing = {.center_ps = c.center_ps, .vref_v = levels.vref_v, .swing_v = levels.swing_v};
+    const Dfe4 dfe(DfeOptions{.dt_ps = c.dt_ps, .ui_ps = c.ui_ps});
+    std::mt19937 rng(c.seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int draw = 0; draw < 20; ++draw) {
+      const std::array<double, 4> taps = {unit(rng), unit(rng), unit(rng), unit(rng)};
+      const std::array<double, 4> weights = dfe.TapWeights(taps, timing.swing_v);
+      const std::array<float, 4> w = {static_cast<float>(weights[0]), static_cast<float>(weights[1]),
+                                      static_cast<float>(weights[2]), static_cast<float>(weights[3])};
+      std::vector<float> out(in.size());
+      dfe.ApplyWithTiming(in, taps, timing, out);
+      ASSERT_TRUE(BitIdentical(out, PhysicalDfeByDefinition(in, w, timing, c.dt_ps, c.ui_ps)))
+          << "dt " << c.dt_ps << " ps, UI " << c.ui_ps << " ps, centre " << c.center_ps << " ps, " << c.samples
+          << " samples, draw " << draw;
+    }
+  }
+}
+
 TEST(Dfe4Paper, MatchesADirectLoopOfTheFormula) {
   const std::vector<float> in = NoisyWindow(5);
   const std::array<double, 4> taps = {0.1, 0.8, 0.35, 1.0};
@@ -233,13 +292,18 @@ TEST(Dfe4, ApplyMeasuresTheTimingWithTheTrueEye) {
   const std::vector<float> in = NoisyWindow(3);
   const std::array<double, 4> taps = {0.8, 0.6, 0.4, 0.55};
   Dfe4 dfe;
-  eye::EyeAnalyzer analyzer;
+  eye::EyeAnalyzer analyzer(TimingEyeOptions(DfeOptions{}));
   const DecisionTiming timing = MeasureDecisionTiming(in, analyzer);
   const eye::EyeResult eye = analyzer.Analyze(in);
   EXPECT_EQ(timing.center_ps, eye.center_ps);
   EXPECT_EQ(timing.vref_v, eye::ComputeLevels(in).vref_v);
   EXPECT_EQ(timing.swing_v, eye::ComputeLevels(in).swing_v);
   EXPECT_NEAR(timing.center_ps, 0.5 * kUiPs, 10.0);  // the data eye is centred at UI/2 by construction
+  // t_c is the middle of a clock-recovery phase step (UI/64), within one step of the 1 ps eye's centre.
+  const double step_ps = kUiPs / DfeOptions{}.timing_steps_per_ui;
+  const double steps = timing.center_ps / step_ps - 0.5;
+  EXPECT_NEAR(steps, std::round(steps), 1e-9);
+  EXPECT_NEAR(timing.center_ps, eye::AnalyzeEye(in).center_ps, step_ps);
 
   std::vector<float> applied(in.size());
   std::vector<float> with_timing(in.size());
@@ -266,6 +330,7 @@ TEST(Dfe4, RefusesBadParametersBuffersAndTimingWithOneLineMessages) {
                 "overlaps");
   ExpectInvalid([&] { dfe.Apply(std::span<const float>(in).first(31), ok, std::span<float>(out).first(31)); },
                 "shorter than two UIs");
+  ExpectInvalid([] { Dfe4(DfeOptions{.timing_steps_per_ui = 1}); }, "timing_steps_per_ui = 1 is outside [2, 4096]");
   const DecisionTiming timing = TimingAtCentre(in, 50.0);
   ExpectInvalid([&] { dfe.ApplyWithTiming(in, ok, {.center_ps = 156.25, .vref_v = 0, .swing_v = 1}, out); },
                 "center_ps = 156.25 is outside [0, UI = 156.25)");

@@ -30,6 +30,10 @@ struct DfeOptions {
   // best taps of the default dataset lie within about ±0.25, ±0.23, ±0.10, ±0.03 of the swing
   // (docs/physics.md §3): every range covers them with margin, tap 2 included (a reflection).
   std::array<double, 4> max_tap_fraction_of_swing = {0.30, 0.30, 0.15, 0.10};
+  // Sampling phases per UI of the clock recovery (a phase interpolator's steps): t_c is the eye
+  // centre found with columns of UI / timing_steps_per_ui (a 6-bit interpolator: 2.44 ps at
+  // DDR5-6400), not the scoring eye's 1 ps. In [2, 4096].
+  int timing_steps_per_ui = 64;
 
   // True when every field is usable; otherwise false with a one-line reason naming the field.
   bool IsValid(std::string* error) const;
@@ -45,6 +49,10 @@ struct DecisionTiming {
 // Measures DecisionTiming from a window with the true eye: t_c from analyzer.Analyze(window), vref
 // the threshold that analysis used, the swing from eye::ComputeLevels. Throws what Analyze throws.
 DecisionTiming MeasureDecisionTiming(std::span<const float> window_v, eye::EyeAnalyzer& analyzer);
+
+// The options of the eye that measures a DFE's decision timing: the window's dt and UI, columns of
+// UI / timing_steps_per_ui. Throws std::invalid_argument for invalid options.
+eye::EyeOptions TimingEyeOptions(const DfeOptions& options);
 
 // Throws std::invalid_argument naming `equalizer`, the parameter (name and index) and its value
 // unless params01 holds exactly names.size() values, each in [0,1] (NaN is refused).
