@@ -249,9 +249,10 @@ submit_jobs() {
 
 # --- a profile the experiment lacks, and --profile after --: refused, nothing submitted
 for refused in "--profile nosuch" "-- --profile $profile"; do
-  status=0
+  status=0 expected="no profile 'nosuch'"
   # shellcheck disable=SC2086  # the words of $refused are the arguments
   if [[ $refused == --\ * ]]; then
+    expected="is an option of submit.sh"
     bash "$submit" --shards "$shards" --eqbench "$eqbench" "$experiment" "$work/refused" $refused \
       >"$work/log/refused.log" 2>&1 || status=$?
   else
@@ -259,6 +260,7 @@ for refused in "--profile nosuch" "-- --profile $profile"; do
       >"$work/log/refused.log" 2>&1 || status=$?
   fi
   [[ $status -eq 2 ]] || fail "submit.sh $refused exited $status, expected 2: $(cat "$work/log/refused.log")"
+  grep -qF "$expected" "$work/log/refused.log" || fail "submit.sh $refused: no '$expected' in: $(cat "$work/log/refused.log")"
   [[ -z $(squeue -h -o %i) ]] || fail "submit.sh $refused submitted jobs: $(squeue 2>&1)"
 done
 say "submit.sh refused a missing profile and --profile after -- without submitting"
