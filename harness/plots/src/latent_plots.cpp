@@ -130,7 +130,7 @@ FigureOrSkip InformationPlaneFigure(const std::vector<SweepPoint>& all, std::siz
                         NumberText(p.fidelity));
   const std::string body = fmt::format(
       "  set title {}\n  set xlabel \"I(Z;D_o), upper bound (bits)\"\n  set ylabel \"I(Z;Y), lower bound (bits)\"\n"
-      "  set key off\n  set grid lc rgb \"#E6E6E6\"\n  set offsets graph 0.1, graph 0.1, graph 0.1, graph 0.1\n"
+      "  set key off\n  set grid lc rgb \"#E6E6E6\"\n  set offsets graph 0.05, graph 0.25, graph 0.1, graph 0.1\n"
       "  plot \"{}.dat\" using 2:3 with linespoints pt 7 ps 1 lw 1.5 lc rgb \"{}\", \\\n"
       "       \"{}.dat\" using 2:3:(sprintf(\"beta = %g\", $1)) with labels offset char 1,char 0.8 left",
       GnuplotQuote(fmt::format("Information plane of the ib encoder, l = {}", latent_dim)), name, kLineColour, name);
