@@ -12,10 +12,11 @@ add_library(eqbench_report_plots STATIC
   src/distribution_figure.cpp
   src/convergence_figure.cpp
   src/params_figure.cpp
+  src/deployment_figures.cpp
   src/latent_plots.cpp
 )
 target_include_directories(eqbench_report_plots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_report_plots
   PUBLIC eqbench_store
-  PRIVATE eqbench_plots eqbench_runner eqbench_experiments eqbench_equalizers eqbench_stats eqbench_datasets Eigen3::Eigen fmt::fmt)
+  PRIVATE eqbench_report eqbench_plots eqbench_runner eqbench_experiments eqbench_equalizers eqbench_stats eqbench_datasets Eigen3::Eigen fmt::fmt)
 add_library(eqbench::report_plots ALIAS eqbench_report_plots)

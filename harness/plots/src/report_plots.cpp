@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <system_error>
 #include <thread>
 
@@ -17,6 +18,8 @@
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/runner/runner.hpp"
 #include "eqbench/runner/worker_process.hpp"
+#include "deployment_figures.hpp"
+#include "eqbench/experiments/run_matrix.hpp"
 #include "report_figures.hpp"
 
 namespace eqbench::plots {
@@ -253,6 +256,17 @@ bool ReportPlotOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// The deployment tables of the report (none without [evaluators.deployment]).
+std::vector<report::DeploymentTable> StoredDeployment(const store::Store& store, const experiments::Experiment& experiment) {
+  std::map<std::string, store::TrialRecord> trials;
+  for (store::TrialRecord& trial : store.Trials()) trials.emplace(trial.run_id, std::move(trial));
+  return report::BuildDeployment(experiment, experiments::BuildRunMatrix(experiment), trials, store);
+}
+
+}  // namespace
+
 ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir, const ReportPlotOptions& options) {
   std::string invalid;
   if (!options.IsValid(&invalid)) throw InputError("report plots", invalid);
@@ -288,7 +302,9 @@ ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir,
     writer.Add(DistributionFigure(equalizer, stored, options));
     writer.Add(ConvergenceFigure(equalizer, stored, options));
     writer.Add(ParamsFigure(equalizer, stored, options));
+    writer.Add(RiskReturnFigure(equalizer, stored, options));
   }
+  for (const report::DeploymentTable& table : StoredDeployment(store, experiment)) writer.Add(DeploymentFigure(table, stored));
   return writer.Finish(experiment.name, fmt::format("experiment `{}`", experiment.name));
 }
 

@@ -4,3 +4,7 @@ eqbench_add_test(report_plots_tests SOURCES report_plots_test.cpp
                  LIBS eqbench_report_plots eqbench_runner eqbench_store eqbench_stats eqbench_datasets eqbench_eye fmt::fmt)
 # The latent proxy's figures: the PCA projection and the data of every figure (no LibTorch).
 eqbench_add_test(latent_plots_tests SOURCES latent_plots_test.cpp LIBS eqbench_report_plots eqbench_datasets)
+# The deployment and risk-return figures' data, from hand-made tables (no gnuplot needed).
+eqbench_add_test(deployment_plots_tests SOURCES deployment_plots_test.cpp
+                 LIBS eqbench_report_plots eqbench_report eqbench_stats fmt::fmt)
+target_include_directories(deployment_plots_tests PRIVATE ${PROJECT_SOURCE_DIR}/harness/plots/src)

@@ -231,7 +231,8 @@ TEST_F(ReportPlotsTest, EveryFigureIsAValidPngAndSvgShownInTheIndex) {
   const ReportPlots& plots = Drawn();
   std::set<std::string> names;
   for (const PlotFile& plot : plots.plots) names.insert(plot.name);
-  EXPECT_EQ(names, (std::set<std::string>{"eye_dfe4", "distribution_dfe4", "convergence_dfe4", "params_dfe4"}));
+  EXPECT_EQ(names, (std::set<std::string>{"eye_dfe4", "distribution_dfe4", "convergence_dfe4", "params_dfe4",
+                                          "risk_return_dfe4"}));
   for (const SkippedPlot& skipped : plots.skipped) ADD_FAILURE() << skipped.name << ": " << skipped.reason;
 
   const std::string index = Slurp(plots.index);
@@ -420,7 +421,7 @@ TEST_F(ReportPlotsTest, MissingGnuplotSkipsEveryFigureAndLeavesNoPicture) {
   std::ofstream(out / "eye_dfe4.png") << "stale";
   const ReportPlots plots = WithoutGnuplot(out);
   EXPECT_TRUE(plots.plots.empty());
-  ASSERT_EQ(plots.skipped.size(), 4u);
+  ASSERT_EQ(plots.skipped.size(), 5u);
   for (const SkippedPlot& skipped : plots.skipped) EXPECT_NE(skipped.reason.find("no-such-gnuplot"), std::string::npos);
   for (const std::string& file : FilesIn(out)) {
     EXPECT_NE(fs::path(file).extension(), ".png") << file;
@@ -464,7 +465,7 @@ exit 1
   const fs::path out = *root_ / "failing";
   const ReportPlots plots = WriteReportPlots(OpenRun(), out, failing);
   EXPECT_TRUE(plots.plots.empty());
-  ASSERT_EQ(plots.skipped.size(), 4u);
+  ASSERT_EQ(plots.skipped.size(), 5u);
   EXPECT_EQ(plots.skipped[0].reason, "gnuplot exit status 1: \"eye_dfe4.gp\" line 7: undefined variable: oops");
   for (const std::string& file : FilesIn(out)) {
     EXPECT_NE(fs::path(file).extension(), ".png") << file;
@@ -476,7 +477,7 @@ exit 1
   hanging.gnuplot = FakeGnuplot(bin, "exec sleep 30\n");
   hanging.gnuplot_timeout_s = 0.3;
   const ReportPlots timed_out = WriteReportPlots(OpenRun(), *root_ / "hanging", hanging);
-  ASSERT_EQ(timed_out.skipped.size(), 4u);
+  ASSERT_EQ(timed_out.skipped.size(), 5u);
   EXPECT_EQ(timed_out.skipped[0].reason, "gnuplot timed out after 0.3 s");
 }
 
@@ -487,7 +488,7 @@ TEST_F(ReportPlotsTest, AGoneDatasetSkipsOnlyTheEyes) {
     options.gnuplot = "/no/such/gnuplot";
     return options;
   }());
-  ASSERT_EQ(plots.skipped.size(), 4u);
+  ASSERT_EQ(plots.skipped.size(), 5u);
   EXPECT_EQ(plots.skipped[0].name, "eye_dfe4");
   EXPECT_NE(plots.skipped[0].reason.find("gone"), std::string::npos) << plots.skipped[0].reason;
   EXPECT_NE(plots.skipped[0].reason.find("the eye figures need the dataset the run used"), std::string::npos);

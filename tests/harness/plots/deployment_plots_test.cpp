@@ -1,0 +1,108 @@
+// The deployment and risk-return figures' data and scripts, from hand-made tables and series.
+#include "deployment_figures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "eqbench/stats/descriptive.hpp"
+
+namespace eqbench::plots {
+namespace {
+
+const std::string& DataOf(const Figure& figure, const std::string& file) {
+  for (const auto& [name, contents] : figure.data)
+    if (name == file) return contents;
+  static const std::string none;
+  ADD_FAILURE() << "no data file " << file;
+  return none;
+}
+
+// Data lines (not comments, not blank) of one gnuplot index block.
+std::vector<std::string> Block(const std::string& data, int index) {
+  std::vector<std::string> lines;
+  std::istringstream in(data);
+  std::string line;
+  int block = 0;
+  int blank = 0;
+  while (std::getline(in, line)) {
+    if (line.empty()) {
+      if (++blank == 2) ++block;
+      continue;
+    }
+    blank = 0;
+    if (line[0] != '#' && block == index) lines.push_back(line);
+  }
+  return lines;
+}
+
+report::DeploymentPoint Point(double sigma, std::optional<double> cvar05, report::DeploymentClass cls) {
+  report::DeploymentPoint p;
+  p.sigma_unc = sigma;
+  p.cvar05 = cvar05;
+  p.cvar10 = cvar05;
+  p.worst = cvar05;
+  p.cls = cls;
+  return p;
+}
+
+TEST(DeploymentFigureTest, EveryConfigurationIsDrawnInItsClassAndTheSharesAddUp) {
+  using C = report::DeploymentClass;
+  report::DeploymentTable table;
+  table.equalizer = "dfe4";
+  table.objective = "latent";
+  table.draws = 16;
+  report::DeploymentRow a;
+  a.label = "A";
+  a.points = {Point(0.01, 40.0, C::kHighReliability), Point(0.021, 38.0, C::kModerateConfidence),
+              Point(0.05, 10.0, C::kValidationRequired), Point(0.06, std::nullopt, C::kValidationRequired)};
+  a.counts = {1, 1, 2};
+  report::DeploymentRow b;
+  b.label = "B";
+  b.points = {Point(0.03, 20.0, C::kValidationRequired)};
+  b.counts = {0, 0, 1};
+  table.rows = {a, b};
+  const FigureOrSkip built = DeploymentFigure(table, StoredRun{});
+  ASSERT_TRUE(built.figure) << built.skipped.reason;
+  const Figure& figure = *built.figure;
+  EXPECT_EQ(figure.name, "deployment_dfe4");
+  const std::string& points = DataOf(figure, "deployment_dfe4.dat");
+  // Each block ends with a NaN line (so an empty class keeps its key entry).
+  EXPECT_EQ(Block(points, 0), (std::vector<std::string>{"0.01 40 40 40 0", "NaN NaN NaN NaN -1"}));
+  EXPECT_EQ(Block(points, 1), (std::vector<std::string>{"0.021 38 38 38 0", "NaN NaN NaN NaN -1"}));
+  EXPECT_EQ(Block(points, 2), (std::vector<std::string>{"0.05 10 10 10 0", "0.03 20 20 20 1", "NaN NaN NaN NaN -1"}));
+  const std::vector<std::string> classes = Block(DataOf(figure, "deployment_dfe4_classes.dat"), 0);
+  EXPECT_EQ(classes, (std::vector<std::string>{"0 0 1 0.25 \"A\"", "0 1 1 0.25 \"A\"", "0 2 2 0.5 \"A\"", "1 0 0 0 \"B\"",
+                                               "1 1 0 0 \"B\"", "1 2 1 1 \"B\""}));
+  EXPECT_NE(figure.caption.find("1 configurations had no scored re-draw"), std::string::npos) << figure.caption;
+  EXPECT_NE(figure.script.find("set arrow 2 from first 0.02"), std::string::npos);   // the High sigma cut-off
+  EXPECT_NE(figure.script.find("set arrow 3 from first 0.024"), std::string::npos);  // the Moderate one
+  EXPECT_NE(figure.script.find("graph 0, first 36 to"), std::string::npos);          // the threshold
+  EXPECT_FALSE(DeploymentFigure(report::DeploymentTable{}, StoredRun{}).figure.has_value());
+}
+
+TEST(DeploymentFigureTest, RiskReturnHasOnePointPerRowAtItsMeanAndWorstTen) {
+  EqualizerRun run;
+  run.equalizer = "dfe4";
+  Series a;
+  a.label = "A";
+  for (int i = 0; i < 20; ++i) a.improvements.push_back(30.0 + i);
+  Series lonely;
+  lonely.label = "one window";
+  lonely.improvements = {5.0};
+  run.series = {a, lonely};
+  const FigureOrSkip built = RiskReturnFigure(run, StoredRun{}, ReportPlotOptions{});
+  ASSERT_TRUE(built.figure);
+  const std::vector<std::string> rows = Block(DataOf(*built.figure, "risk_return_dfe4.dat"), 0);
+  ASSERT_EQ(rows.size(), 1u);  // a row needs two windows
+  EXPECT_EQ(rows[0], "0 20 " + NumberText(stats::Mean(a.improvements)) + " " +
+                         NumberText(stats::LowerTailCvar(a.improvements, 0.1)) + " " +
+                         NumberText(stats::SampleStd(a.improvements)) + " \"A\"");
+  run.series = {lonely};
+  EXPECT_FALSE(RiskReturnFigure(run, StoredRun{}, ReportPlotOptions{}).figure.has_value());
+}
+
+}  // namespace
+}  // namespace eqbench::plots
