@@ -1,6 +1,7 @@
 # Runs: the eye objective, trials, worker processes, and the run loop over a run matrix.
 add_library(eqbench_runner STATIC
   src/eye_objective.cpp
+  src/observed_window.cpp
   src/training_set.cpp
   src/latent_objective.cpp
   src/window_objectives.cpp

@@ -91,6 +91,8 @@ sdk::OptionsSchema ActorCriticSchema(const ActorCriticConfig& d, ActorCriticOpti
       sdk::DoubleOption("dropout", d.dropout, 0.0, 0.95, "dropout rate of the policy's hidden layers with regularizer dropout"),
       sdk::StringOption("normalization", d.normalization, kNormalizations, "policy layer normalization: spectral (Lipschitz 1), none, batchnorm, layernorm"),
       sdk::StringOption("state", d.state_view == StateView::kFull ? "full" : "mean", {"full", "mean"}, "state fed to the networks: full [mean, spread] or the mean half"),
+      sdk::DoubleOption("robustness_epsilon", d.robustness_epsilon, 0.0, {}, "FGSM step on the standardized state after Fit (curve fgsm_improvement)"),
+      sdk::DoubleOption("certified_tolerance", d.certified_tolerance, 1e-9, 1.0, "answer move per parameter the certified radius guarantees (spectral only)"),
   };
   schema.insert(schema.end(), variants.begin(), variants.end());
   return schema;
@@ -121,6 +123,8 @@ ActorCriticConfig ReadActorCriticOptions(const sdk::Options& options, ActorCriti
   c.dropout = options.GetDouble("dropout");
   c.normalization = options.GetString("normalization");
   c.state_view = ParseStateView(options.GetString("state"));
+  c.robustness_epsilon = options.GetDouble("robustness_epsilon");
+  c.certified_tolerance = options.GetDouble("certified_tolerance");
   return c;
 }
 
@@ -194,6 +198,7 @@ struct ActorCritic::Impl final : LearningMethod {
     const bool on_policy = critic_kind == CriticKind::kValue;
     const int updates = on_policy && fresh == 0 ? 0 : config.loop.updates_per_epoch;
     double actor_loss = 0.0, critic_loss = 0.0;
+    const double return_kl = fresh > 0 ? ReturnKl(Sample(fresh).first) : std::numeric_limits<double>::quiet_NaN();
     policy->train();
     for (int update = 0; update < updates; ++update) {
       const auto [batch, draws] = Sample(on_policy ? fresh : 0);
@@ -202,6 +207,7 @@ struct ActorCritic::Impl final : LearningMethod {
     }
     return {{"actor_loss", actor_loss / updates},  // NaN (0/0) when an epoch stored nothing to learn from
             {"critic_loss", critic_loss / updates},
+            {"return_kl", return_kl},
             {"mean_reward", epoch_reward},
             {"kl_q_p", KlPosteriorPrior(policy->parameters(), config.prior_variance, config.prior_variance)},
             {"policy_lipschitz_bound", policy->body()->LipschitzBound()}};
@@ -238,6 +244,15 @@ struct ActorCritic::Impl final : LearningMethod {
     return stored;
   }
 
+  // Table IV's KL: the rewards this epoch's episodes drew against the critic's return distribution at
+  // the same states and actions (before this epoch's updates), as pooled histograms (HistogramKl).
+  double ReturnKl(const Transitions& batch) {
+    torch::NoGradGuard no_grad;
+    const std::vector<double> predicted = ToDoubles(critic->Quantiles(batch.states, batch.actions).flatten());
+    const std::vector<double> empirical = ToDoubles(batch.rewards.flatten());
+    return HistogramKl(empirical, predicted);
+  }
+
   double CriticStep(const Transitions& batch) {
     const torch::Tensor loss = critic->Loss(batch, /*next_actions: every transition is terminal*/ {}, *target,
                                             config.loop.gamma, generator_);
@@ -262,6 +277,34 @@ struct ActorCritic::Impl final : LearningMethod {
     loss.backward();
     actor_optimizer->step();
     return Checked(loss, "actor loss");
+  }
+
+  // --- robustness (Table VIII) -----------------------------------------------------------------
+  // The harness gives a plugin states, not the encoder's gradients, so the attack is on the state:
+  // s' = s - ε sign(∇_s ρ(Z(s, answer(s)))), the step that most lowers the critic's risk value of the
+  // answer to first order, and the answer at s' is scored on the clean window's objective.
+  void AfterFit(Validator& validator, sdk::Progress& progress, int last_epoch) override {
+    const auto clean = [&](std::span<const float> state) { return Answer(state); };
+    const auto attacked = [&](std::span<const float> state) { return Answer(FgsmState(state)); };
+    const double alpha = config.loop.validation_alpha;
+    progress.Record("fgsm_clean_improvement", last_epoch, validator.Run(*training_, view_, calibration_, clean, alpha).mean_improvement);
+    progress.Record("fgsm_improvement", last_epoch, validator.Run(*training_, view_, calibration_, attacked, alpha).mean_improvement);
+    // Spectral layers are each at most 1-Lipschitz and the squash has slope <= 1, so the answer moves
+    // by at most L ||Δs||_2 per parameter: within tolerance / L it moves by at most the tolerance.
+    if (normalization == Normalization::kSpectral) {
+      const double lipschitz = policy->body()->LipschitzBound();
+      progress.Record("certified_radius", last_epoch, config.certified_tolerance / std::max(lipschitz, 1e-12));
+    }
+  }
+
+  std::vector<float> FgsmState(std::span<const float> state) {
+    policy->eval();
+    torch::Tensor s = RowTensor(state).clone().set_requires_grad(true);
+    const torch::Tensor answer = policy->Bound(policy->forward(s).mean);
+    const torch::Tensor value = risk(critic->Quantiles(s, answer)).sum();
+    const torch::Tensor gradient = torch::autograd::grad({value}, {s})[0];
+    const torch::Tensor moved = (s - config.robustness_epsilon * gradient.sign()).detach().contiguous();
+    return std::vector<float>(moved.data_ptr<float>(), moved.data_ptr<float>() + moved.numel());
   }
 
   // --- answers -----------------------------------------------------------------------------

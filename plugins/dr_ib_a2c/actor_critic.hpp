@@ -41,6 +41,9 @@ struct ActorCriticConfig {
   double dropout = 0.3;
   int actions_per_task = 1;                // actions evaluated per sampled window (ours; 1 = Algorithm 1)
   double variance_penalty = 0.0;           // mean-variance reward v - λ u² with the objective's uncertainty u
+  // Table VIII, measured after Fit on the validation windows (docs/learning_plugins.md, "Robustness"):
+  double robustness_epsilon = 0.01;        // ε of the FGSM step on the standardized state
+  double certified_tolerance = 0.01;       // the answer's allowed move per parameter behind the certified radius
 };
 
 // The A2C baselines' starting point: DR-IB-A2C's learning rates, entropy bonus, batch and epochs

@@ -23,6 +23,7 @@
 #include "eqbench/latent/model_file.hpp"
 #include "eqbench/latent/reward.hpp"
 #include "deployment_settings.hpp"
+#include "report_settings.hpp"
 #include "toml_reader.hpp"
 
 namespace eqbench::experiments {
@@ -135,7 +136,7 @@ class ExperimentParser {
     reader_.RefuseUnknownKeys(root_, {},
                               {"name", "description", "master_seed", "repetitions", "seeds", "equalizers", "budget",
                                "baseline", "require_plugins", "dataset", "split", "windows", "evaluators", "method",
-                               "reference", "encoder_training"});
+                               "reference", "encoder_training", "report"});
     experiment_.file = file_;
     experiment_.name = reader_.RequiredText(root_, {}, "name");
     experiment_.description = reader_.OptionalString(root_, {}, "description").value_or("");
@@ -150,6 +151,9 @@ class ExperimentParser {
     experiment_.budget = reader_.IntegerInRange(root_, {}, "budget", 1, kInt64Max, std::nullopt);
     ReadMethods();
     CheckPlugins();
+    if (const toml::table* report = reader_.OptionalTable(root_, {}, "report"))
+      experiment_.report = internal::ReadReportSettings(reader_, *report, KeyPath().Key("report"), experiment_.splits,
+                                                        RowLabels(), experiment_.objectives);
     ReadBaseline();
     ReadReferences();
     return std::move(experiment_);
@@ -308,16 +312,24 @@ class ExperimentParser {
     for (std::size_t i = 0; i < splits.size(); ++i) {
       const KeyPath path = KeyPath().Key("split").Index(i);
       const toml::table& table = *splits.get(i)->as_table();
-      reader_.RefuseUnknownKeys(table, path, {"label", "train_units", "test_units"});
+      reader_.RefuseUnknownKeys(table, path, {"label", "train_units", "test_units", "observation_noise"});
       DataSplit split;
       split.label = reader_.RequiredLabel(table, path, "label");
       split.train_units = ReadUnits(table, path, "train_units");
       split.test_units = ReadUnits(table, path, "test_units");
+      if (const std::optional<double> noise = reader_.OptionalNumber(table, path, "observation_noise")) {
+        if (!(std::isfinite(*noise) && *noise >= 0.0 && *noise <= 10.0))
+          reader_.Fail(*table.get("observation_noise"), path.Key("observation_noise"),
+                       "must be a number in [0, 10] (noise rms relative to the window's standard deviation)");
+        split.observation_noise = *noise;
+      }
       for (const DataSplit& earlier : experiment_.splits) {
         if (earlier.label == split.label)
           reader_.Fail(*table.get("label"), path.Key("label"), fmt::format("'{}' is used twice", split.label));
-        if (earlier.train_units == split.train_units && earlier.test_units == split.test_units)
-          reader_.Fail(table, path, fmt::format("has the same units as split '{}'", earlier.label));
+        if (earlier.train_units == split.train_units && earlier.test_units == split.test_units &&
+            earlier.observation_noise == split.observation_noise)
+          reader_.Fail(table, path, fmt::format("has the same units as split '{}'{}", earlier.label,
+                                                split.observation_noise > 0.0 ? " and the same observation_noise" : ""));
       }
       experiment_.splits.push_back(std::move(split));
     }
@@ -425,7 +437,8 @@ class ExperimentParser {
       return;
     }
     reader_.RefuseUnknownKeys(*table, path,
-                              {"model", "models", "train", "state", "reward", "distance", "mc_samples", "lambda_unc"});
+                              {"model", "models", "train", "distances", "state", "reward", "distance", "mc_samples",
+                               "lambda_unc"});
     if (const toml::node* model = table->get("model"))
       latent.models.push_back(ReadLatentModel(*model, path.Key("model"), kLatent));
     if (const toml::table* models = reader_.OptionalTable(*table, path, "models")) {
@@ -452,6 +465,19 @@ class ExperimentParser {
     }
     latent.reward = ReadChoice(*table, path, "reward", latent.reward, latent::RewardNames());
     latent.distance = ReadChoice(*table, path, "distance", latent.distance, latent::DistanceNames());
+    if (const toml::table* distances = reader_.OptionalTable(*table, path, "distances")) {
+      for (auto&& [name, node] : *distances) {
+        const KeyPath at = path.Key("distances").Key(name.str());
+        LatentModelRef* model = nullptr;
+        for (LatentModelRef& m : latent.models)
+          if (m.objective == std::string(kLatentPrefix) + std::string(name.str())) model = &m;
+        if (model == nullptr) reader_.Fail(node, at, "no model of models or train has this name");
+        model->distance = reader_.StringElement(node, at);
+        const std::vector<std::string> known = latent::DistanceNames();
+        if (std::find(known.begin(), known.end(), model->distance) == known.end())
+          reader_.Fail(node, at, fmt::format("'{}' is not one of {}", model->distance, fmt::join(known, ", ")));
+      }
+    }
     latent.mc_samples = reader_.IntegerInRange(*table, path, "mc_samples", 2, kMaxMcSamples, latent.mc_samples);
     if (const std::optional<double> lambda = reader_.OptionalNumber(*table, path, "lambda_unc")) {
       if (!(std::isfinite(*lambda) && *lambda >= 0.0))
@@ -628,10 +654,12 @@ class ExperimentParser {
     reader_.Fail(owner, owner_path.Key("options").Key(problem.option), problem.problem);
   }
 
+  // The labels of the tables' rows: the method rows, or with [report] objectives_as_rows every
+  // "<row> [<objective>]".
   std::vector<std::string> RowLabels() const {
     std::vector<std::string> labels;
     for (const MethodRow& row : experiment_.Rows()) labels.push_back(row.label);
-    return labels;
+    return experiment_.report.objectives_as_rows ? internal::ObjectiveRowLabels(labels, experiment_.objectives) : labels;
   }
 
   void ReadBaseline() {
@@ -666,14 +694,8 @@ class ExperimentParser {
         if (std::find(used.begin(), used.end(), equalizer) == used.end())
           reader_.Fail(by_equalizer, at,
                        fmt::format("not one of this experiment's equalizers ({})", fmt::join(used, ", ")));
-        const toml::table& metrics = reader_.TableElement(by_equalizer, at);
-        reader_.RefuseUnknownKeys(metrics, at, {"mean", "worst10", "std", "time_us", "rel_time"});
-        ReferenceValues& v = references.values[label][equalizer];
-        v.mean_pct = reader_.OptionalNumber(metrics, at, "mean");
-        v.worst10_pct = reader_.OptionalNumber(metrics, at, "worst10");
-        v.std_pct = reader_.OptionalNumber(metrics, at, "std");
-        v.time_us = reader_.OptionalNumber(metrics, at, "time_us");
-        v.rel_time = reader_.OptionalNumber(metrics, at, "rel_time");
+        references.values[label][equalizer] =
+            internal::ReadReferenceValues(reader_, reader_.TableElement(by_equalizer, at), at, experiment_.report);
       }
     }
   }

@@ -57,6 +57,8 @@ std::string RunId(const Experiment& experiment, const RunCell& cell) {
   identity["equalizer"] = cell.equalizer;
   identity["train_units"] = split.train_units;
   identity["test_units"] = split.test_units;
+  // Not in the seed: a noisy split's fit is its clean twin's, only the test windows differ.
+  if (split.observation_noise > 0.0) identity["observation_noise"] = split.observation_noise;
   identity["repetition"] = cell.repetition;
   identity["seed"] = cell.seed;
   // Quick and full runs of one file never share a stored trial, even where their values agree.
@@ -75,7 +77,7 @@ std::string RunId(const Experiment& experiment, const RunCell& cell) {
     }
     if (IsLatentObjective(cell.objective)) {
       settings["reward"] = latent.reward;
-      settings["distance"] = latent.distance;
+      settings["distance"] = latent.DistanceOf(*model);
       settings["lambda_unc"] = latent.lambda_unc;
     }
     identity["latent"] = settings;

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "columns.hpp"
 #include "comparisons.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
@@ -91,6 +92,7 @@ struct RowWindows {
   std::size_t timed_windows = 0;
   std::set<std::uint64_t> seeds;
   std::vector<std::string> errors;  // of failed trials, in run-matrix order
+  internal::RowData columns;        // what [report] columns read (filled only when the experiment has them)
 };
 
 GroupMeans Means(const std::map<GroupKey, std::vector<double>>& groups) {
@@ -122,35 +124,42 @@ class TableBuilder {
         installed_(installed_plugins),
         options_(options) {}
 
-  Table Build(const std::string& equalizer, const std::string& objective) {
+  // One table of `equalizer` for `objectives`: one objective, or with [report] objectives_as_rows
+  // all of them, each (objective, method row) a row labelled "<row> [<objective>]".
+  Table Build(const std::string& equalizer, const std::vector<std::string>& objectives) {
     Table table;
     table.equalizer = equalizer;
-    table.objective = objective;
-    const bool several = experiment_.equalizers.size() > 1 || experiment_.objectives.size() > 1;
+    table.objective = fmt::format("{}", fmt::join(objectives, ", "));
+    const bool merged = experiment_.report.objectives_as_rows;
+    const bool several = experiment_.equalizers.size() > 1 || (experiment_.objectives.size() > 1 && !merged);
     table.id = experiment_.name + (several ? "-" + equalizer : "") +
-               (experiment_.objectives.size() > 1 ? "-" + objective : "");
+               (experiment_.objectives.size() > 1 && !merged ? "-" + objectives.front() : "");
     table.title = fmt::format("Performance comparison, {}", EqualizerTitle(equalizer));
-    if (experiment_.objectives.size() > 1) table.title += fmt::format(" (objective: {})", objective);
+    if (experiment_.objectives.size() > 1 && !merged) table.title += fmt::format(" (objective: {})", objectives.front());
     table.reference_source = experiment_.references.source;
 
     std::vector<RowWindows> windows;
-    for (const experiments::MethodRow& row : experiment_.Rows()) {
-      table.rows.push_back(Summarize(row, equalizer, objective, windows.emplace_back()));
+    for (const std::string& objective : objectives) {
+      for (const experiments::MethodRow& row : experiment_.Rows()) {
+        const std::string label = merged ? fmt::format("{} [{}]", row.label, objective) : row.label;
+        table.rows.push_back(Summarize(row, label, equalizer, objective, windows.emplace_back()));
+      }
     }
     ChooseBaseline(table);
     AddTimesAndIntervals(table, windows);
     AddTests(table, windows);
     AddGeneralization(table, windows);
+    AddColumns(table, windows);
     table.caption = Caption(table);
     AddFootnotes(table, windows);
     return table;
   }
 
  private:
-  MethodSummary Summarize(const experiments::MethodRow& row, const std::string& equalizer,
+  MethodSummary Summarize(const experiments::MethodRow& row, const std::string& label, const std::string& equalizer,
                           const std::string& objective, RowWindows& scored) {
     MethodSummary s;
-    s.label = row.label;
+    s.label = label;
     s.plugin = row.plugin;
     for (const experiments::RunCell& cell : cells_) {
       if (cell.row.label != row.label || cell.equalizer != equalizer || cell.objective != objective) continue;
@@ -173,9 +182,14 @@ class TableBuilder {
       ++s.trials_ok;
       scored.seeds.insert(cell.repetition);
       const std::vector<int>& train = experiment_.splits[cell.split].train_units;
+      const bool columns = experiment_.report.custom();
+      if (columns) scored.columns.trials.push_back({cell.split, store_.TrainingCurve(cell.run_id)});
       for (const store::WindowRecord& w : store_.WindowResults(cell.run_id)) {
         scored.time_sum_us += w.time_us;
         ++scored.timed_windows;
+        if (columns)
+          scored.columns.windows.push_back({w.improvement_percent, w.time_us, cell.split,
+                                            std::find(train.begin(), train.end(), w.unit) != train.end()});
         if (!w.improvement_percent) {
           ++s.n_excluded;
           continue;
@@ -198,7 +212,7 @@ class TableBuilder {
     }
     if (scored.timed_windows > 0) s.time_us = scored.time_sum_us / static_cast<double>(scored.timed_windows);
     s.no_results_reason = NoResultsReason(s);
-    const auto reference = experiment_.references.values.find(row.label);
+    const auto reference = experiment_.references.values.find(label);
     if (reference != experiment_.references.values.end()) {
       const auto by_equalizer = reference->second.find(equalizer);
       if (by_equalizer != reference->second.end()) s.reference = by_equalizer->second;
@@ -310,6 +324,45 @@ class TableBuilder {
               "training units adds the training-unit mean.";
   }
 
+  // The [report] columns of every row; convergence_rate divides by relative_to's row (default the baseline).
+  void AddColumns(Table& table, const std::vector<RowWindows>& windows) const {
+    table.columns = experiment_.report.columns;
+    if (table.columns.empty()) return;
+    const std::string& relative_label = experiment_.report.relative_to.empty() ? table.baseline : experiment_.report.relative_to;
+    const internal::RowData* relative = nullptr;
+    for (std::size_t i = 0; i < table.rows.size(); ++i)
+      if (table.rows[i].label == relative_label) relative = &windows[i].columns;
+    for (std::size_t i = 0; i < table.rows.size(); ++i) {
+      for (const experiments::ReportColumn& column : table.columns)
+        table.rows[i].column_values.push_back(internal::ColumnValue(column.kind, SplitIndex(column.split), windows[i].columns, relative));
+    }
+  }
+
+  std::optional<std::size_t> SplitIndex(const std::string& label) const {
+    for (std::size_t s = 0; s < experiment_.splits.size(); ++s)
+      if (!label.empty() && experiment_.splits[s].label == label) return s;
+    return std::nullopt;
+  }
+
+  // What the [report] columns are, for the caption.
+  std::string ColumnsCaption(const Table& table) const {
+    std::vector<std::string> kinds;
+    std::vector<std::string> parts;
+    bool by_split = false;
+    for (const experiments::ReportColumn& column : table.columns) {
+      by_split = by_split || !column.split.empty();
+      if (std::find(kinds.begin(), kinds.end(), column.kind) != kinds.end()) continue;
+      kinds.push_back(column.kind);
+      parts.push_back(internal::ColumnDefinition(column.kind));
+    }
+    std::string text = fmt::format("Columns: {}.", fmt::join(parts, "; "));
+    if (by_split) text += " A column marked [split] uses only that split's trials and windows.";
+    if (std::find(kinds.begin(), kinds.end(), "convergence_rate") != kinds.end())
+      text += fmt::format(" The convergence rate is relative to {}.",
+                          experiment_.report.relative_to.empty() ? table.baseline : experiment_.report.relative_to);
+    return text + " Windows: scored windows behind the row; Failed: failed trials, whose windows are left out.";
+  }
+
   // The units scored as training units by some split, and those scored as held-out.
   std::pair<std::set<int>, std::set<int>> ScoredUnits() const {
     std::set<int> in_sample;
@@ -337,21 +390,34 @@ class TableBuilder {
       excluded += s.n_excluded;
       failed += s.trials_failed;
     }
+    const std::string columns =
+        table.columns.empty()
+            ? fmt::format(
+                  "Mean (%): mean window-area improvement 100·(A_eq − A_raw)/A_raw over every scored window; "
+                  "Worst-10% (%): lower-tail CVaR at α = {} of the same per-window improvements (the mean of the worst "
+                  "10%, fractional tail); Std (%): their sample standard deviation; Time (µs): mean optimization time "
+                  "per window on one thread, as measured by the harness on the run's machine; Rel. time: Time over the "
+                  "baseline row's ({}); Windows: scored windows behind the row; Failed: failed trials, whose windows "
+                  "are left out.",
+                  kTailAlpha, table.baseline.empty() ? "none" : table.baseline)
+            : ColumnsCaption(table);
     std::string text = fmt::format(
-        "Experiment {}{}. Mean (%): mean window-area improvement 100·(A_eq − A_raw)/A_raw over every scored "
-        "window; Worst-10% (%): lower-tail CVaR at α = {} of the same per-window improvements (the mean of the worst "
-        "10%, fractional tail); Std (%): their sample standard deviation; Time (µs): mean optimization time per "
-        "window on one thread, as measured by the harness on the run's machine; Rel. time: Time over the baseline "
-        "row's ({}); Windows: scored windows behind the row; Failed: failed trials, whose windows are left out. "
-        "Each row: {} seed{} × {} units ({} scored as training units, {} held-out) × {} window{} per unit and split, "
-        "{} scored windows when every trial succeeds. The methods optimized against the '{}' evaluator; every answer "
-        "was scored with the true eye. Failed trials: {}; windows below the raw-area floor (no improvement defined, "
-        "left out): {}.",
-        experiment_.name, experiment_.profile.empty() ? "" : ", profile " + experiment_.profile,
-        kTailAlpha, table.baseline.empty() ? "none" : table.baseline, seeds, seeds == 1 ? "" : "s", units.size(),
-        UnitList(in_sample), UnitList(held_out), per_unit, per_unit == 1 ? "" : "s", windows * seeds, table.objective,
-        failed, excluded);
-    if (table.has_reference())
+        "Experiment {}{}. {} Each row: {} seed{} × {} units ({} scored as training units, {} held-out) × {} window{} "
+        "per unit and split, {} scored windows when every trial succeeds. The methods optimized against the '{}' "
+        "evaluator; every answer was scored with the true eye. Failed trials: {}; windows below the raw-area floor "
+        "(no improvement defined, left out): {}.",
+        experiment_.name, experiment_.profile.empty() ? "" : ", profile " + experiment_.profile, columns, seeds,
+        seeds == 1 ? "" : "s", units.size(), UnitList(in_sample), UnitList(held_out), per_unit, per_unit == 1 ? "" : "s",
+        windows * seeds, table.objective, failed, excluded);
+    for (const experiments::DataSplit& split : experiment_.splits)
+      if (split.observation_noise > 0.0)
+        text += fmt::format(" Split {}: each method saw every test window with Gaussian noise of rms {} × the "
+                            "window's standard deviation added (its state and objective were of the noisy copy) and "
+                            "was scored on the clean window.",
+                            split.label, split.observation_noise);
+    if (table.has_reference() && !table.columns.empty())
+      text += fmt::format(" Reference columns ({}): the source's published values, not ours.", table.reference_source);
+    else if (table.has_reference())
       text += fmt::format(" Reference columns ({}): the source's published values, not ours; its Time is its own "
                           "hardware's and its Rel. time is relative to its first row.",
                           table.reference_source);
@@ -417,7 +483,10 @@ Report BuildReport(const store::Store& store, const ReportOptions& options) {
   report.provenance = Provenance(*run, sessions);
   TableBuilder builder(experiment, cells, trials, store, installed, options);
   for (const std::string& objective : experiment.objectives)
-    for (const std::string& equalizer : experiment.equalizers) report.tables.push_back(builder.Build(equalizer, objective));
+    for (const std::string& equalizer : experiment.equalizers)
+      if (!experiment.report.objectives_as_rows) report.tables.push_back(builder.Build(equalizer, {objective}));
+  if (experiment.report.objectives_as_rows)
+    for (const std::string& equalizer : experiment.equalizers) report.tables.push_back(builder.Build(equalizer, experiment.objectives));
   report.deployment = BuildDeployment(experiment, cells, trials, store);
   return report;
 }

@@ -31,11 +31,21 @@ json IntervalJson(const std::optional<Interval>& ci) {
 
 json ReferenceJson(const std::optional<experiments::ReferenceValues>& r) {
   if (!r) return nullptr;
-  return {{"mean", Number(r->mean_pct)},
-          {"worst10", Number(r->worst10_pct)},
-          {"std", Number(r->std_pct)},
-          {"time_us", Number(r->time_us)},
-          {"rel_time", Number(r->rel_time)}};
+  json reference = {{"mean", Number(r->mean_pct)},
+                    {"worst10", Number(r->worst10_pct)},
+                    {"std", Number(r->std_pct)},
+                    {"time_us", Number(r->time_us)},
+                    {"rel_time", Number(r->rel_time)}};
+  if (!r->columns.empty()) reference["columns"] = r->columns;
+  return reference;
+}
+
+// The [report] columns of a row, by spec.
+json ColumnsJson(const Table& table, const MethodSummary& s) {
+  json columns = json::object();
+  for (std::size_t c = 0; c < table.columns.size() && c < s.column_values.size(); ++c)
+    columns[table.columns[c].spec] = Number(s.column_values[c]);
+  return columns;
 }
 
 json RowJson(const Table& table, const MethodSummary& s) {
@@ -62,7 +72,8 @@ json RowJson(const Table& table, const MethodSummary& s) {
           {"no_results_reason", s.no_results_reason},
           {"mean_ci", IntervalJson(s.mean_ci)},
           {"worst10_ci", IntervalJson(s.worst10_ci)},
-          {"reference", ReferenceJson(s.reference)}};
+          {"reference", ReferenceJson(s.reference)},
+          {"columns", ColumnsJson(table, s)}};
 }
 
 json ComparisonJson(const Comparison& c) {
@@ -110,6 +121,11 @@ json TableJson(const Table& table) {
           {"baseline", table.baseline},
           {"reference_source", table.reference_source},
           {"footnotes", table.footnotes},
+          {"columns", [&] {
+             json specs = json::array();
+             for (const experiments::ReportColumn& column : table.columns) specs.push_back(column.spec);
+             return specs;
+           }()},
           {"tests", tests},
           {"intervals_note", table.intervals_note},
           {"generalization", generalization},
@@ -154,7 +170,13 @@ std::string RenderCsv(const Report& report) {
   std::string text =
       "table,equalizer,objective,method,plugin,baseline,mean,worst10,std,time_us,rel_time,n_windows,n_failed,"
       "n_excluded,n_units,n_seeds,cells,trials_ok,trials_incomplete,cells_not_run,mean_ci_low,mean_ci_high,"
-      "worst10_ci_low,worst10_ci_high,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,no_results_reason\n";
+      "worst10_ci_low,worst10_ci_high,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,no_results_reason";
+  // The [report] columns (every table of a report has the experiment's), then their reference values.
+  const std::vector<experiments::ReportColumn> columns =
+      report.tables.empty() ? std::vector<experiments::ReportColumn>{} : report.tables.front().columns;
+  for (const experiments::ReportColumn& column : columns) text += "," + CsvField("col:" + column.spec);
+  for (const experiments::ReportColumn& column : columns) text += "," + CsvField("ref:" + column.spec);
+  text += "\n";
   for (const Table& table : report.tables) {
     for (const MethodSummary& s : table.rows) {
       const experiments::ReferenceValues r = s.reference.value_or(experiments::ReferenceValues{});
@@ -170,6 +192,12 @@ std::string RenderCsv(const Report& report) {
           CsvNumber(high(s.worst10_ci)), CsvNumber(r.mean_pct), CsvNumber(r.worst10_pct), CsvNumber(r.std_pct),
           CsvNumber(r.time_us), CsvNumber(r.rel_time), CsvField(s.no_results_reason)};
       for (std::size_t i = 0; i < fields.size(); ++i) text += (i == 0 ? "" : ",") + fields[i];
+      for (std::size_t c = 0; c < columns.size(); ++c)
+        text += "," + CsvNumber(c < s.column_values.size() ? s.column_values[c] : std::nullopt);
+      for (const experiments::ReportColumn& column : columns) {
+        const auto found = r.columns.find(column.spec);
+        text += "," + CsvNumber(found != r.columns.end() ? std::optional(found->second) : std::nullopt);
+      }
       text += "\n";
     }
   }

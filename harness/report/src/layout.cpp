@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "columns.hpp"
+
 namespace eqbench::report::internal {
 
 namespace {
@@ -29,7 +31,50 @@ std::string Mark(const char* test, double p, double p_holm) {
   return "";
 }
 
+std::string ColumnText(const std::string& kind, const std::optional<double>& value) {
+  return kind == "convergence_rate" ? Ratio(value) : Fixed(value, internal::ColumnDecimals(kind));
+}
+
+// A table with the experiment's [report] columns: Method, the columns, Windows, Failed, and the
+// reference values of the same columns.
+Grid CustomGrid(const Table& table) {
+  Grid grid;
+  grid.title = table.title;
+  grid.caption = table.caption;
+  grid.headers = {"Method"};
+  for (const experiments::ReportColumn& column : table.columns) grid.headers.push_back(ColumnHeader(column));
+  grid.headers.insert(grid.headers.end(), {"Windows", "Failed"});
+  if (table.has_reference()) {
+    grid.groups = {{"", 1}, {"eqbench (this run)", table.columns.size() + 2},
+                   {"reference: " + table.reference_source, table.columns.size()}};
+    for (const experiments::ReportColumn& column : table.columns) grid.headers.push_back("Ref. " + ColumnHeader(column));
+  }
+  grid.numeric.assign(grid.headers.size(), true);
+  grid.numeric[0] = false;
+  for (const MethodSummary& s : table.rows) {
+    std::vector<Cell> row = {{s.label + (s.baseline ? " (baseline)" : "")}};
+    for (std::size_t c = 0; c < table.columns.size(); ++c)
+      row.push_back({ColumnText(table.columns[c].kind, c < s.column_values.size() ? s.column_values[c] : std::nullopt)});
+    row.insert(row.end(), {{Count(s.n_windows)}, {Count(s.trials_failed)}});
+    if (table.has_reference()) {
+      for (const experiments::ReportColumn& column : table.columns) {
+        std::optional<double> value;
+        if (s.reference) {
+          const auto found = s.reference->columns.find(column.spec);
+          if (found != s.reference->columns.end()) value = found->second;
+        }
+        row.push_back({ColumnText(column.kind, value)});
+      }
+    }
+    for (Cell& cell : row) cell.bold = s.baseline;
+    grid.rows.push_back(std::move(row));
+  }
+  grid.notes = table.footnotes;
+  return grid;
+}
+
 Grid MainGrid(const Table& table) {
+  if (!table.columns.empty()) return CustomGrid(table);
   Grid grid;
   grid.title = table.title;
   grid.caption = table.caption;

@@ -131,7 +131,7 @@ std::optional<TrialLatent> CellLatent(const experiments::Experiment& experiment,
   const experiments::LatentSettings& settings = experiment.latent;
   return TrialLatent{.model = ModelFile(*model, run_dir, experiment.splits[cell.split]).string(),
                      .reward = settings.reward,
-                     .distance = settings.distance,
+                     .distance = settings.DistanceOf(*model),
                      .mc_samples = static_cast<std::size_t>(settings.mc_samples),
                      .lambda_unc = settings.lambda_unc};
 }
@@ -229,6 +229,7 @@ TrialSpec CellTrial(const experiments::Experiment& experiment, const experiments
                    .windows = experiment.windows,
                    .budget = static_cast<std::size_t>(experiment.budget),
                    .seed = cell.seed,
+                   .observation_noise = split.observation_noise,
                    .deployment = CellDeployment(experiment, cell)};
 }
 

@@ -12,6 +12,7 @@
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/runner/deployment.hpp"
 #include "eqbench/runner/eye_objective.hpp"
+#include "eqbench/runner/observed_window.hpp"
 #include "eqbench/runner/training_set.hpp"
 #include "eqbench/runner/window_model.hpp"
 #include "eqbench/runner/window_objectives.hpp"
@@ -149,11 +150,13 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
     for (std::size_t offset : spec.windows.Offsets(record.size())) {
       const std::span<const float> window = record.subspan(offset, spec.windows.length);
       const std::span<const float> input = dataset.d_i(unit).subspan(offset, spec.windows.length);
-      const WindowObjectives::Window objective_and_state = objectives.Make(window, unit, offset);
+      // The optimizer sees `observed` (the window, or a noisy copy); scoring below uses `window`.
+      const ObservedWindow observed(window, spec.observation_noise, StreamSeed(spec.seed, unit, offset));
+      const WindowObjectives::Window objective_and_state = objectives.Make(observed.view(), unit, offset);
       sdk::Objective& objective = *objective_and_state.objective;
-      WindowEqualizerModel model(window, spec.equalizer, eye_options);
+      WindowEqualizerModel model(observed.view(), spec.equalizer, eye_options);
       sdk::Rng rng(StreamSeed(spec.seed, unit, offset));
-      sdk::Task task{.window_v = window, .input_v = input, .dt_ps = eye_options.dt_ps, .ui_ps = eye_options.ui_ps,
+      sdk::Task task{.window_v = observed.view(), .input_v = input, .dt_ps = eye_options.dt_ps, .ui_ps = eye_options.ui_ps,
                      .state = objective_and_state.state, .objective = objective, .rng = rng, .equalizer = &model};
       const Clock::time_point window_start = Clock::now();
       WindowAnswer answer = Optimize(optimizer, task);

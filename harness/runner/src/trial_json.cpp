@@ -106,6 +106,7 @@ bool TrialSpec::IsValid(std::string* error) const {
   if (deployment && !latent) return fail("deployment: needs a latent model (sigma_unc)");
   if (deployment && deployment->draws < 2) return fail("deployment.draws: at least 2");
   if (budget == 0) return fail("budget: must be at least 1 evaluation");
+  if (!(observation_noise >= 0.0 && std::isfinite(observation_noise))) return fail("observation_noise: must be >= 0");
   std::string window_error;
   if (!windows.IsValid(&window_error)) return fail("windows: " + window_error);
   return true;
@@ -119,6 +120,7 @@ json TrialSpec::ToJson() const {
           {"windows", {{"length", windows.length}, {"stride", windows.stride}, {"count", windows.count}}},
           {"budget", budget},
           {"seed", seed},
+          {"observation_noise", observation_noise},
           {"latent", latent ? json{{"model", latent->model},
                                    {"reward", latent->reward},
                                    {"distance", latent->distance},
@@ -144,6 +146,7 @@ TrialSpec TrialSpec::FromJson(const json& j) {
     spec.windows.count = windows.at("count").get<std::size_t>();
     spec.budget = j.at("budget").get<std::size_t>();
     spec.seed = j.at("seed").get<std::uint64_t>();
+    spec.observation_noise = j.value("observation_noise", 0.0);
     if (const json& latent = j.at("latent"); !latent.is_null())
       spec.latent = TrialLatent{.model = latent.at("model").get<std::string>(),
                                 .reward = latent.at("reward").get<std::string>(),

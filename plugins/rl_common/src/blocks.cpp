@@ -579,6 +579,7 @@ void LearningMethod::FitWithTorch(sdk::TrainingSet& training, sdk::Progress& pro
   Build();
   Validator validator(static_cast<std::size_t>(loop_.validation_tasks), *rng_);
   summary_ = RunEpochs(training, progress, loop_, validator, view_, calibration_, *this, plugin_);
+  AfterFit(validator, progress, summary_.epochs_run);
   progress.Report(1.0, plugin_ + ": " + summary_.Text());
   training_ = nullptr;
   rng_ = nullptr;

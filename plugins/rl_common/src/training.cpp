@@ -205,6 +205,28 @@ std::vector<float> StandardizedObservation(const sdk::Task& task, StateView view
   return std::move(observation.values);
 }
 
+double HistogramKl(std::span<const double> empirical, std::span<const double> predicted, int bins) {
+  if (empirical.empty() || predicted.empty() || bins < 1) return std::numeric_limits<double>::quiet_NaN();
+  const auto [lo_e, hi_e] = std::minmax_element(empirical.begin(), empirical.end());
+  const auto [lo_p, hi_p] = std::minmax_element(predicted.begin(), predicted.end());
+  const double lo = std::min(*lo_e, *lo_p), hi = std::max(*hi_e, *hi_p);
+  if (!(hi > lo)) return 0.0;
+  const auto histogram = [&](std::span<const double> x) {
+    std::vector<double> p(static_cast<std::size_t>(bins), 0.5);
+    for (double v : x) {
+      const auto bin = static_cast<std::size_t>(std::clamp((v - lo) / (hi - lo) * bins, 0.0, bins - 1.0));
+      p[bin] += 1.0;
+    }
+    const double total = static_cast<double>(x.size()) + 0.5 * bins;
+    for (double& v : p) v /= total;
+    return p;
+  };
+  const std::vector<double> p = histogram(empirical), q = histogram(predicted);
+  double kl = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) kl += p[i] * std::log(p[i] / q[i]);
+  return kl;
+}
+
 Validator::Validator(std::size_t tasks, sdk::Rng& rng) {
   for (std::size_t i = 0; i < tasks; ++i) seeds_.push_back(rng.engine()());
 }

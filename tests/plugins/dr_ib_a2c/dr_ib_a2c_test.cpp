@@ -109,6 +109,35 @@ TEST(DrIbA2c, RecordsItsTrainingCurvesEveryEpoch) {
   for (double kl : run.progress.Curve("kl_q_p")) EXPECT_GT(kl, 0.0);
 }
 
+// Table IV's return KL every epoch; Table VIII's FGSM and certified radius once, after the last epoch.
+TEST(DrIbA2c, RecordsReturnKlAndRobustnessAfterFit) {
+  const SyntheticProblem problem(ProblemKind::kLatentState, 4);
+  const FittedRun spectral = FitAndAnswer(kPlugin, Quick(5, {{"patience", std::int64_t{1000}}}), problem, 7, 5);
+  ASSERT_EQ(spectral.fit_error, "");
+  ExpectCurves(spectral, {"return_kl"}, 5);
+  for (double kl : spectral.progress.Curve("return_kl")) EXPECT_GE(kl, 0.0);
+  ASSERT_EQ(spectral.progress.Curve("fgsm_improvement").size(), 1u);
+  ASSERT_EQ(spectral.progress.Curve("fgsm_clean_improvement").size(), 1u);
+  ASSERT_EQ(spectral.progress.Curve("certified_radius").size(), 1u);
+  // radius = tolerance / Lipschitz bound, and spectral normalization keeps the bound at most about 1
+  // (below 1 where a layer's largest singular value already is).
+  const double radius = spectral.progress.Curve("certified_radius")[0];
+  EXPECT_GT(radius, 0.01 / 1.2);
+  EXPECT_LT(radius, 1.0);
+  // A step against the critic's risk value cannot help on the windows the critic was fitted on by much;
+  // with epsilon 0 it changes nothing.
+  const FittedRun zero = FitAndAnswer(kPlugin, Quick(5, {{"patience", std::int64_t{1000}}, {"robustness_epsilon", 0.0}}),
+                                      problem, 7, 5);
+  EXPECT_EQ(zero.progress.Curve("fgsm_improvement")[0], zero.progress.Curve("fgsm_clean_improvement")[0]);
+  const FittedRun large = FitAndAnswer(kPlugin, Quick(5, {{"patience", std::int64_t{1000}}, {"robustness_epsilon", 1.0}}),
+                                       problem, 7, 5);
+  EXPECT_NE(large.progress.Curve("fgsm_improvement")[0], large.progress.Curve("fgsm_clean_improvement")[0]);
+  // Without spectral normalization there is no certified radius.
+  const FittedRun plain = FitAndAnswer(kPlugin, Quick(3, {{"normalization", std::string("none")}}), problem, 7, 5);
+  EXPECT_TRUE(plain.progress.Curve("certified_radius").empty());
+  EXPECT_EQ(plain.progress.Curve("fgsm_improvement").size(), 1u);
+}
+
 TEST(DrIbA2c, StopsEarlyWhenTheValidationCvarStalls) {
   const SyntheticProblem problem(ProblemKind::kLatentState, 4);
   // A policy that never changes (learning rate 0) never beats its first epoch: the loop stops

@@ -401,5 +401,17 @@ TEST(RunEpochs, ValidatesRecordsStopsEarlyAndRestoresTheBest) {
   EXPECT_EQ(first.Curve("elapsed_s").size(), 6u);
 }
 
+// Two bins over [0, 1]: empirical {0, 0, 1} -> (2.5, 1.5) / 4, predicted {1, 1, 1} -> (0.5, 3.5) / 4.
+TEST(HistogramKl, IsTheKlOfTheSmoothedHistograms) {
+  const std::vector<double> empirical{0.0, 0.0, 1.0}, predicted{1.0, 1.0, 1.0};
+  const double p0 = 2.5 / 4, p1 = 1.5 / 4, q0 = 0.5 / 4, q1 = 3.5 / 4;
+  EXPECT_NEAR(HistogramKl(empirical, predicted, 2), p0 * std::log(p0 / q0) + p1 * std::log(p1 / q1), 1e-12);
+  EXPECT_NEAR(HistogramKl(empirical, empirical, 2), 0.0, 1e-12);
+  EXPECT_EQ(HistogramKl(std::vector<double>{2.0}, std::vector<double>{2.0, 2.0}), 0.0);  // one value: no spread
+  EXPECT_TRUE(std::isnan(HistogramKl({}, predicted)));
+  // A predicted distribution far from the rewards diverges more than one close to them.
+  EXPECT_GT(HistogramKl(empirical, std::vector<double>{5.0, 6.0}), HistogramKl(empirical, std::vector<double>{0.0, 1.0}));
+}
+
 }  // namespace
 }  // namespace eqbench::rl

@@ -37,6 +37,10 @@ struct DataSplit {
   std::string label;
   std::vector<int> train_units;  // 1-based, no repeats
   std::vector<int> test_units;
+  // > 0: the method sees each test window with Gaussian noise of this rms relative to the window's
+  // standard deviation added (its state and objective are of the noisy copy); the answer is scored
+  // on the clean window (Table VIII). It enters the run_id, not the seed: the fit is the clean split's.
+  double observation_noise = 0.0;
 };
 
 // One set of option overrides of a method, reported as its own row.
@@ -70,7 +74,32 @@ struct ReferenceValues {
   std::optional<double> std_pct;      // standard deviation of the improvement, %
   std::optional<double> time_us;      // time per optimization, microseconds
   std::optional<double> rel_time;     // time relative to the source's first row
+  std::map<std::string, double> columns;  // by [report] column spec ("worst5", "mean@noise-0.01")
 };
+
+// One column of [report] columns: a kind of ReportColumnKinds(), optionally restricted to the
+// trials of one split ("kind@split-label").
+struct ReportColumn {
+  std::string spec;   // as written
+  std::string kind;
+  std::string split;  // empty: every split
+};
+
+// [report]: the columns of the experiment's main tables (docs/reports.md, "Columns of the
+// ablation tables"). Without it the tables have the columns of Tables I and II.
+struct ReportSettings {
+  std::vector<ReportColumn> columns;
+  std::string relative_to;  // the row convergence_rate divides by; empty: the baseline
+  // One table per equalizer whose rows are every (objective, method row), labelled
+  // "<row> [<objective>]" (Table VI: one latent model per distance). References, the baseline and
+  // relative_to then name such labels.
+  bool objectives_as_rows = false;
+
+  bool custom() const { return !columns.empty(); }
+};
+
+// The column kinds [report] columns may name, in docs/reports.md's order.
+const std::vector<std::string>& ReportColumnKinds();
 
 struct References {
   std::string source;  // where the values come from, printed with them ("paper, Table I")
@@ -92,6 +121,7 @@ struct LatentModelRef {
   std::string file_sha256;        // the file's SHA-256: it enters the run_id
   std::vector<int> train_units;   // the units it was trained on: never a split's test unit
   std::string train_kind;         // non-empty: the encoder kind the run trains (path, sha and units unused)
+  std::string distance;           // [evaluators.latent] distances.<name>; empty: LatentSettings::distance
 
   bool trained_by_run() const { return !train_kind.empty(); }
   // The model file of a model the run trains, for the split labelled `split`: DIR/models/<name>-<split>.model.
@@ -124,6 +154,8 @@ struct LatentSettings {
   std::int64_t mc_samples = 100;   // M
   double lambda_unc = 0.1;
 
+  // The distance D of `model`'s objective: its own (distances.<name>) or the shared one.
+  const std::string& DistanceOf(const LatentModelRef& model) const { return model.distance.empty() ? distance : model.distance; }
   // The model named by a latent objective ("latent" or "latent:<name>"), or nullptr.
   const LatentModelRef* Find(std::string_view objective) const;
   // The model a cell of `objective` uses: its own for a latent objective, the state model for the
@@ -173,6 +205,7 @@ struct Experiment {
   std::string baseline;                   // a row label
   bool require_plugins = false;           // a missing plugin is an error
   References references;
+  ReportSettings report;                  // [report]
   std::vector<MissingPlugin> missing;     // filled against the caller's plugin lookup
 
   // Every method and variant, in file order.

@@ -51,6 +51,7 @@ struct MethodSummary {
   std::optional<Interval> mean_ci;        // bootstrap over units (percentile)
   std::optional<Interval> worst10_ci;
   std::optional<experiments::ReferenceValues> reference;  // published values for this row, if any
+  std::vector<std::optional<double>> column_values;       // parallel to Table::columns ([report] columns)
 
   bool has_results() const { return n_windows > 0; }
 };
@@ -110,6 +111,7 @@ struct Table {
   std::string caption;       // every column, seeds, units, windows, evaluators, failed/excluded counts
   std::string baseline;      // the row tested against; empty when no row has results
   std::string reference_source;  // empty: no reference column group
+  std::vector<experiments::ReportColumn> columns;  // the experiment's [report] columns; empty: Tables I/II's
   std::vector<MethodSummary> rows;  // the experiment's row order
   std::vector<TestBlock> tests;     // kUnit, then kUnitSeed
   std::string intervals_note;       // how the confidence intervals were computed

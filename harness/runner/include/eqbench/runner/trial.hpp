@@ -48,6 +48,8 @@ struct TrialSpec {
   WindowSpec windows;            // the evaluation windows of each test unit (and the training windows' shape)
   std::size_t budget = 0;        // objective evaluations per window (and per training task)
   std::uint64_t seed = 0;        // the cell's seed: every random stream of the trial derives from it
+  double observation_noise = 0.0;  // > 0: the optimizer sees each test window plus Gaussian noise of this
+                                   // rms x the window's SD (ObservedWindow); it is scored on the clean one
   std::optional<TrialDeployment> deployment;  // score every test window for deployment; needs `latent`
 
   // True when the spec can run; otherwise false with a one-line reason naming the field.

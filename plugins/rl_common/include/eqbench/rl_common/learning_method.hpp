@@ -30,6 +30,10 @@ class LearningMethod : public Learner {
   // and the dimension (calibration_, generator_, training_ and rng_ are set).
   virtual void Build() = 0;
 
+  // After the epoch loop (the best networks restored, training_ and rng_ still set): figures of the
+  // fitted model a plugin records at step `last_epoch` (dr-ib-a2c: robustness, Table VIII).
+  virtual void AfterFit(Validator& /*validator*/, sdk::Progress& /*progress*/, int /*last_epoch*/) {}
+
   // loss.item(), or std::runtime_error naming the plugin and `what` when it is not finite.
   double Checked(const torch::Tensor& loss, std::string_view what) const;
 

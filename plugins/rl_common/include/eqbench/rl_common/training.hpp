@@ -127,6 +127,13 @@ Calibration Calibrate(sdk::TrainingSet& training, std::size_t episodes, StateVie
 std::vector<float> StandardizedObservation(const sdk::Task& task, StateView view, const Calibration& calibration,
                                            std::string_view plugin);
 
+// KL(P_empirical || P_predicted) of two samples of returns on `bins` equal bins over the range of
+// both (Table IV's "KL divergence between predicted and empirical return distributions"): each
+// histogram gets half a count per bin added (so an empty bin stays finite) before normalizing.
+// `predicted` pools the critic's quantiles (equally weighted) at the states and actions whose
+// observed rewards are `empirical`. NaN when either sample is empty; 0 when every value is equal.
+double HistogramKl(std::span<const double> empirical, std::span<const double> predicted, int bins = 20);
+
 // ---------------------------------------------------------------------------------------------
 // Validation and the epoch loop.
 

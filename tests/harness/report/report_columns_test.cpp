@@ -1,0 +1,303 @@
+// The [report] columns of the ablation tables (Tables IV-VIII) on a hand-written store: every
+// column kind is checked against a value computed here from the same windows and curves.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "columns.hpp"
+#include "eqbench/experiments/experiment.hpp"
+#include "eqbench/experiments/run_matrix.hpp"
+#include "eqbench/report/report.hpp"
+#include "eqbench/store/store.hpp"
+
+namespace eqbench::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Units 1-2 trained on, 1-3 scored; the split "noisy" has the same units with observation noise.
+constexpr const char* kExperiment = R"(name = "columns"
+master_seed = 1
+repetitions = 1
+equalizers = ["dfe4"]
+budget = 10
+baseline = "A"
+
+[dataset]
+preset = "ddr5-6400"
+seed = 1
+units = 3
+samples_per_unit = 40000
+
+[windows]
+length = 10000
+stride = 10000
+count = 4
+
+[[split]]
+label = "clean"
+train_units = [1, 2]
+test_units = [1, 2, 3]
+
+[[split]]
+label = "noisy"
+train_units = [1, 2]
+test_units = [1, 2, 3]
+observation_noise = 0.05
+
+[[method]]
+plugin = "p"
+label = "A"
+
+[[method]]
+plugin = "p"
+label = "B"
+
+[report]
+columns = ["mean", "worst10", "worst5", "worst1", "std", "sharpe", "time_us", "train_mean", "heldout_mean", "gap",
+           "epochs_to_95", "reward_variance", "convergence_rate", "kl_q_p", "return_kl", "fgsm_improvement",
+           "certified_radius", "lipschitz_bound", "mean@noisy", "worst10@clean"]
+relative_to = "A"
+
+[reference]
+source = "a paper"
+
+[reference.values.A]
+dfe4 = { mean = 41.5, worst5 = 36.8, "mean@noisy" = 38.6 }
+)";
+
+// Window k (0..3) of unit u: A's improvement, B's is twice it; the noisy split subtracts 1.
+double Value(const std::string& label, int unit, int k, bool noisy) {
+  const double a = 10.0 * unit + k * k;
+  return (label == "A" ? a : 2.0 * a) - (noisy ? 1.0 : 0.0);
+}
+
+// A's validation curve reaches 95% of its best at epoch 3, B's at epoch 6 (rate 2).
+std::vector<double> Validation(const std::string& label) {
+  return label == "A" ? std::vector<double>{0, 5, 9.4, 9.6, 10, 8} : std::vector<double>{1, 2, 3, 4, 5, 10, 11, 11};
+}
+std::vector<double> Rewards(const std::string& label) {
+  return label == "A" ? std::vector<double>{1, 2, 3, 4, 5} : std::vector<double>{0, 0, 3, 3};
+}
+
+std::vector<store::CurvePoint> Curve(const std::string& label) {
+  std::vector<store::CurvePoint> curve;
+  const std::vector<double> validation = Validation(label);
+  for (std::size_t step = 0; step < validation.size(); ++step)
+    curve.push_back({.step = static_cast<std::int64_t>(step), .metric = "validation_mean_improvement", .value = validation[step]});
+  const std::vector<double> rewards = Rewards(label);
+  for (std::size_t step = 0; step < rewards.size(); ++step)
+    curve.push_back({.step = static_cast<std::int64_t>(step + 1), .metric = "mean_reward", .value = rewards[step]});
+  const double scale = label == "A" ? 1.0 : 2.0;
+  for (std::int64_t step = 1; step <= 3; ++step) {
+    curve.push_back({.step = step, .metric = "kl_q_p", .value = scale * static_cast<double>(step)});
+    curve.push_back({.step = step, .metric = "return_kl", .value = 0.1 * scale * static_cast<double>(step)});
+    curve.push_back({.step = step, .metric = "policy_lipschitz_bound", .value = scale});
+  }
+  curve.push_back({.step = 3, .metric = "fgsm_improvement", .value = 7.0 * scale});
+  if (label == "A") curve.push_back({.step = 3, .metric = "certified_radius", .value = 0.01});
+  return curve;
+}
+
+experiments::Experiment Parsed() {
+  experiments::LoadOptions load;
+  load.find_plugin = [](std::string_view) {
+    return experiments::InstalledPlugin{[](const nlohmann::json&) { return std::optional<experiments::OptionsProblem>(); }};
+  };
+  return experiments::ParseExperiment(kExperiment, "columns.toml", load);
+}
+
+struct StoreDir {
+  fs::path dir = fs::temp_directory_path() / ("eqbench-report-columns-" + std::to_string(std::random_device{}()));
+  StoreDir() { fs::create_directories(dir); }
+  ~StoreDir() { fs::remove_all(dir); }
+};
+
+void WriteRun(const fs::path& db) {
+  store::Store store = store::Store::Open(db, store::OpenMode::kReadWrite);
+  store.BeginRun("columns", kExperiment);
+  store.RecordProvenance({{"plugin.p", "1"}});
+  for (const experiments::RunCell& cell : experiments::BuildRunMatrix(Parsed())) {
+    store::TrialRecord trial;
+    trial.run_id = cell.run_id;
+    trial.method_label = cell.row.label;
+    trial.plugin = "p";
+    trial.options_json = "{}";
+    trial.equalizer = cell.equalizer;
+    trial.evaluator = "eye";
+    trial.scoring_evaluator = "eye";
+    trial.data_split = cell.split == 0 ? "clean" : "noisy";
+    trial.repetition = static_cast<int>(cell.repetition);
+    trial.seed = cell.seed;
+    trial.status = store::TrialStatus::kOk;
+    trial.started_at = store::Now();
+    trial.finished_at = store::Now();
+    std::vector<store::WindowRecord> windows;
+    for (int unit = 1; unit <= 3; ++unit) {
+      for (int k = 0; k < 4; ++k) {
+        store::WindowRecord w;
+        w.unit = unit;
+        w.offset = 10000 * k;
+        w.raw_area_mv_ps = 100.0;
+        w.improvement_percent = Value(cell.row.label, unit, k, cell.split == 1);
+        w.equalized_area_mv_ps = 100.0 + *w.improvement_percent;
+        w.params = {0.5, 0.5, 0.5, 0.5};
+        w.time_us = cell.split == 0 ? 100.0 : 300.0;
+        windows.push_back(w);
+      }
+    }
+    store.WriteTrial(trial, windows, Curve(cell.row.label));
+  }
+}
+
+std::vector<double> Values(const std::string& label, std::vector<int> units, std::vector<bool> splits) {
+  std::vector<double> values;
+  for (bool noisy : splits)
+    for (int unit : units)
+      for (int k = 0; k < 4; ++k) values.push_back(Value(label, unit, k, noisy));
+  return values;
+}
+
+double Mean(const std::vector<double>& x) {
+  double sum = 0.0;
+  for (double v : x) sum += v;
+  return sum / static_cast<double>(x.size());
+}
+
+double SampleVariance(const std::vector<double>& x) {
+  const double m = Mean(x);
+  double squares = 0.0;
+  for (double v : x) squares += (v - m) * (v - m);
+  return squares / static_cast<double>(x.size() - 1);
+}
+
+// The mean of the worst alpha n values, the boundary value weighted (alpha n = 1.2 for 24 windows at 0.05).
+double FractionalTail(std::vector<double> x, double alpha) {
+  std::sort(x.begin(), x.end());
+  const double tail = alpha * static_cast<double>(x.size());
+  double sum = 0.0, weight = 0.0;
+  for (double v : x) {
+    const double w = std::min(1.0, tail - weight);
+    if (w <= 0.0) break;
+    sum += w * v;
+    weight += w;
+  }
+  return sum / tail;
+}
+
+class ReportColumnsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new StoreDir();
+    WriteRun(dir_->dir / "results.db");
+    const store::Store store = store::Store::Open(dir_->dir / "results.db", store::OpenMode::kReadOnly);
+    ReportOptions options;
+    options.bootstrap_resamples = 100;
+    report_ = new Report(BuildReport(store, options));
+  }
+  static void TearDownTestSuite() {
+    delete report_;
+    delete dir_;
+  }
+  static const Table& table() { return report_->tables.at(0); }
+  // The value of column `spec` in row `label`.
+  static std::optional<double> At(const std::string& label, const std::string& spec) {
+    const Table& t = table();
+    for (const MethodSummary& s : t.rows) {
+      if (s.label != label) continue;
+      for (std::size_t c = 0; c < t.columns.size(); ++c)
+        if (t.columns[c].spec == spec) return s.column_values.at(c);
+    }
+    ADD_FAILURE() << "no column " << spec << " in row " << label;
+    return std::nullopt;
+  }
+
+  static StoreDir* dir_;
+  static Report* report_;
+};
+
+StoreDir* ReportColumnsTest::dir_ = nullptr;
+Report* ReportColumnsTest::report_ = nullptr;
+
+TEST_F(ReportColumnsTest, WindowColumnsPoolEveryScoredWindow) {
+  ASSERT_EQ(table().columns.size(), 20u);
+  for (const std::string label : {"A", "B"}) {
+    const std::vector<double> all = Values(label, {1, 2, 3}, {false, true});
+    EXPECT_NEAR(*At(label, "mean"), Mean(all), 1e-9) << label;
+    EXPECT_NEAR(*At(label, "worst10"), FractionalTail(all, 0.1), 1e-9) << label;
+    EXPECT_NEAR(*At(label, "worst5"), FractionalTail(all, 0.05), 1e-9) << label;
+    EXPECT_NEAR(*At(label, "worst1"), *std::min_element(all.begin(), all.end()), 1e-9) << label;  // 24 windows
+    EXPECT_NEAR(*At(label, "std"), std::sqrt(SampleVariance(all)), 1e-9) << label;
+    EXPECT_NEAR(*At(label, "sharpe"), Mean(all) / std::sqrt(SampleVariance(all)), 1e-9) << label;
+    EXPECT_NEAR(*At(label, "time_us"), 200.0, 1e-9) << label;
+    const double train = Mean(Values(label, {1, 2}, {false, true}));
+    const double held = Mean(Values(label, {3}, {false, true}));
+    EXPECT_NEAR(*At(label, "train_mean"), train, 1e-9) << label;
+    EXPECT_NEAR(*At(label, "heldout_mean"), held, 1e-9) << label;
+    EXPECT_NEAR(*At(label, "gap"), train - held, 1e-9) << label;
+  }
+  // Worst-5% differs from Worst-10% and Worst-1% here: the tail sizes are 1.2, 2.4 and 0.24 windows.
+  EXPECT_NE(*At("A", "worst5"), *At("A", "worst10"));
+  EXPECT_NE(*At("A", "worst5"), *At("A", "worst1"));
+}
+
+TEST_F(ReportColumnsTest, SplitColumnsUseOnlyThatSplit) {
+  for (const std::string label : {"A", "B"}) {
+    EXPECT_NEAR(*At(label, "mean@noisy"), Mean(Values(label, {1, 2, 3}, {true})), 1e-9);
+    EXPECT_NEAR(*At(label, "worst10@clean"), FractionalTail(Values(label, {1, 2, 3}, {false}), 0.1), 1e-9);
+  }
+  EXPECT_NEAR(*At("A", "mean") - *At("A", "mean@noisy"), 0.5, 1e-9);  // the noisy split is 1 lower
+}
+
+TEST_F(ReportColumnsTest, CurveColumnsReadEachTrialsTrainingCurve) {
+  EXPECT_EQ(*internal::EpochsTo95(Curve("A")), 3.0);  // 95% of the way from 0 to 10 is 9.5: epoch 3 (9.6)
+  EXPECT_EQ(*internal::EpochsTo95(Curve("B")), 6.0);  // from 1 to 11: 10.5, first reached at epoch 6
+  EXPECT_NEAR(*At("A", "epochs_to_95"), 3.0, 1e-12);
+  EXPECT_NEAR(*At("B", "epochs_to_95"), 6.0, 1e-12);
+  EXPECT_NEAR(*At("A", "convergence_rate"), 1.0, 1e-12);
+  EXPECT_NEAR(*At("B", "convergence_rate"), 2.0, 1e-12);
+  EXPECT_NEAR(*At("A", "reward_variance"), SampleVariance(Rewards("A")), 1e-12);
+  EXPECT_NEAR(*At("B", "reward_variance"), SampleVariance(Rewards("B")), 1e-12);
+  EXPECT_NEAR(*At("A", "kl_q_p"), 3.0, 1e-12);  // the last epoch's value
+  EXPECT_NEAR(*At("B", "kl_q_p"), 6.0, 1e-12);
+  EXPECT_NEAR(*At("B", "return_kl"), 0.6, 1e-12);
+  EXPECT_NEAR(*At("B", "fgsm_improvement"), 14.0, 1e-12);
+  EXPECT_NEAR(*At("A", "lipschitz_bound"), 1.0, 1e-12);
+  EXPECT_NEAR(*At("A", "certified_radius"), 0.01, 1e-12);
+  EXPECT_FALSE(At("B", "certified_radius").has_value());  // B records none: shown as missing
+}
+
+TEST_F(ReportColumnsTest, EpochsTo95NeedsAnUntrainedPointAndProgress) {
+  std::vector<store::CurvePoint> flat = {{.step = 0, .metric = "validation_mean_improvement", .value = 5.0},
+                                         {.step = 1, .metric = "validation_mean_improvement", .value = 4.0}};
+  EXPECT_FALSE(internal::EpochsTo95(flat).has_value());
+  flat.erase(flat.begin());
+  EXPECT_FALSE(internal::EpochsTo95(flat).has_value());
+}
+
+TEST_F(ReportColumnsTest, RenderersShowTheColumnsAndTheirReferences) {
+  const std::string md = RenderMarkdown(*report_);
+  EXPECT_NE(md.find("| Worst-5% (%) |"), std::string::npos);
+  EXPECT_NE(md.find("Mean (%) [noisy]"), std::string::npos);
+  EXPECT_NE(md.find("Ref. Worst-5% (%)"), std::string::npos);
+  EXPECT_NE(md.find("36.80"), std::string::npos);  // the reference worst5 of row A
+  EXPECT_NE(md.find("2.00×"), std::string::npos);  // B's convergence rate
+  EXPECT_EQ(md.find("Rel. time"), std::string::npos) << "the Table I columns are replaced";
+  EXPECT_NE(table().caption.find("Worst-5% (%): lower-tail CVaR at α = 0.05"), std::string::npos);
+  EXPECT_NE(table().caption.find("Split noisy"), std::string::npos);
+  const nlohmann::json json = nlohmann::json::parse(RenderJson(*report_));
+  EXPECT_NEAR(json["rows"][1]["columns"]["convergence_rate"].get<double>(), 2.0, 1e-12);
+  EXPECT_NEAR(json["rows"][0]["reference"]["columns"]["mean@noisy"].get<double>(), 38.6, 1e-12);
+  const std::string csv = RenderCsv(*report_);
+  EXPECT_NE(csv.find(",col:worst5,"), std::string::npos);
+  EXPECT_NE(csv.find(",ref:mean@noisy"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace eqbench::report
