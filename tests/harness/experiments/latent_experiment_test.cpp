@@ -252,5 +252,66 @@ TEST(ShippedLatentExperimentTest, TableThreeParsesWithBothProfiles) {
   EXPECT_EQ(BuildRunMatrix(full).size(), 4u * 5u);
 }
 
+// [evaluators.deployment]: defaults, every problem at its line, and the run_ids it changes.
+TEST_F(LatentExperimentTest, DeploymentKeysAreCheckedAtTheirLineAndEnterTheRunIdOfTheirCells) {
+  const std::string latent = "[evaluators.latent]\nmodel = \"ib.model\"\n";  // lines 15-16
+  const Experiment defaults = Parse(Text(R"("latent")", latent + "[evaluators.deployment]"));
+  ASSERT_TRUE(defaults.deployment.has_value());
+  EXPECT_EQ(defaults.deployment->draws, 32);
+  EXPECT_FALSE(defaults.deployment->noise_v.has_value());
+  EXPECT_FALSE(defaults.deployment->jitter_ps.has_value());
+  EXPECT_DOUBLE_EQ(defaults.deployment->threshold_pct, 36.0);
+  EXPECT_DOUBLE_EQ(defaults.deployment->high_sigma, 0.02);
+  EXPECT_DOUBLE_EQ(defaults.deployment->moderate_sigma, 0.024);
+  EXPECT_FALSE(Parse(Text(R"("latent")", latent)).deployment.has_value());
+
+  auto error = [&](const std::string& line) { return ErrorOf(Text(R"("latent")", latent + "[evaluators.deployment]\n" + line)); };
+  EXPECT_NE(error("draws = 1").find(Where(18) + "evaluators.deployment.draws"), std::string::npos) << error("draws = 1");
+  EXPECT_EQ(error("noise_v = -0.5"), Where(18) + "evaluators.deployment.noise_v: -0.5 is not a number in [0, 1]");
+  EXPECT_EQ(error("jitter_ps = \"x\"").find(Where(18) + "evaluators.deployment.jitter_ps"), 0u);
+  EXPECT_NE(error("moderate_sigma = 0.01").find(Where(18) + "evaluators.deployment.moderate_sigma: 0.01 is below high_sigma"),
+            std::string::npos);
+  EXPECT_NE(error("alpha = 0.1").find(Where(18)), std::string::npos) << error("alpha = 0.1");
+  // An eye objective whose cells have no latent model (no state) has no sigma_unc.
+  EXPECT_EQ(ErrorOf(Text(R"("eye")", latent + "state = \"\"\n[evaluators.deployment]")),
+            Where(18) + "evaluators.deployment: needs a latent model for sigma_unc: a latent objective, or "
+                        "[evaluators.latent] with a state model");
+
+  const std::vector<RunCell> without = BuildRunMatrix(Parse(Text(R"(["eye", "latent"])", latent + "state = \"\"")));
+  const std::vector<RunCell> with =
+      BuildRunMatrix(Parse(Text(R"(["eye", "latent"])", latent + "state = \"\"\n[evaluators.deployment]")));
+  const std::vector<RunCell> other_threshold = BuildRunMatrix(
+      Parse(Text(R"(["eye", "latent"])", latent + "state = \"\"\n[evaluators.deployment]\nthreshold_pct = 20")));
+  const std::vector<RunCell> other_draws = BuildRunMatrix(
+      Parse(Text(R"(["eye", "latent"])", latent + "state = \"\"\n[evaluators.deployment]\ndraws = 8")));
+  ASSERT_EQ(with.size(), without.size());
+  for (std::size_t i = 0; i < with.size(); ++i) {
+    const bool has_model = with[i].objective == "latent";
+    EXPECT_EQ(with[i].run_id != without[i].run_id, has_model) << i;  // only cells with a latent model
+    EXPECT_EQ(with[i].seed, without[i].seed);
+    EXPECT_EQ(other_threshold[i].run_id, with[i].run_id);  // the report's thresholds are not a result
+    EXPECT_EQ(other_draws[i].run_id != with[i].run_id, has_model);
+  }
+}
+
+TEST(ShippedDeploymentExperimentTest, Table9LoadsWithBothProfiles) {
+  LoadOptions options;
+  // Every option is accepted: the plugins' schemas are checked by experiments_tests.
+  options.find_plugin = [](std::string_view) -> std::optional<InstalledPlugin> {
+    return InstalledPlugin{[](const nlohmann::json&) { return std::optional<OptionsProblem>(); }};
+  };
+  options.read_dataset_shape = [](const fs::path&) { return DatasetShape{8, 310000, kChecksum}; };
+  options.objective_evaluators = {"eye", "latent"};
+  const fs::path file = fs::path(EQBENCH_SOURCE_DIR) / "harness" / "experiments" / "table9_calibration.toml";
+  options.profile = "quick";
+  const Experiment quick = LoadExperiment(file, options);
+  ASSERT_TRUE(quick.deployment.has_value());
+  EXPECT_EQ(quick.deployment->draws, 32);
+  EXPECT_EQ(quick.latent.Find("latent:ib")->train_kind, "ib");
+  EXPECT_EQ(BuildRunMatrix(quick).size(), 2u);
+  options.profile = "full";
+  EXPECT_EQ(BuildRunMatrix(LoadExperiment(file, options)).size(), 2u * 5u);
+}
+
 }  // namespace
 }  // namespace eqbench::experiments
