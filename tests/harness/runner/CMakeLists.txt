@@ -11,6 +11,7 @@ foreach(behaviour search segfault hang throw nan)
 endforeach()
 
 eqbench_add_test(runner_tests SOURCES eye_objective_test.cpp trial_test.cpp window_model_test.cpp run_test.cpp
+                 observed_window_test.cpp
                  LIBS eqbench_runner eqbench_store eqbench_datasets eqbench_eye nlohmann_json::nlohmann_json)
 target_compile_definitions(runner_tests PRIVATE EQBENCH_RUNNER_TEST_PLUGIN_DIR="${EQBENCH_RUNNER_TEST_PLUGIN_DIR}"
                                                 EQBENCH_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test-plugins")
