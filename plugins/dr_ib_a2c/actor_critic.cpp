@@ -20,10 +20,12 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "eqbench/rl_common/blocks.hpp"
 #include "eqbench/rl_common/learning_method.hpp"
@@ -287,22 +289,64 @@ struct ActorCritic::Impl final : LearningMethod {
     const auto clean = [&](std::span<const float> state) { return Answer(state); };
     const auto attacked = [&](std::span<const float> state) { return Answer(FgsmState(state)); };
     const double alpha = config.loop.validation_alpha;
-    progress.Record("fgsm_clean_improvement", last_epoch, validator.Run(*training_, view_, calibration_, clean, alpha).mean_improvement);
-    progress.Record("fgsm_improvement", last_epoch, validator.Run(*training_, view_, calibration_, attacked, alpha).mean_improvement);
+    // C51 reads its quantiles off a step-function CDF: no gradient in s, so no FGSM figure.
+    if (RiskValue(torch::zeros({1, static_cast<std::int64_t>(calibration_.state.size())}).set_requires_grad(true))
+            .requires_grad()) {
+      progress.Record("fgsm_clean_improvement", last_epoch, validator.Run(*training_, view_, calibration_, clean, alpha).mean_improvement);
+      progress.Record("fgsm_improvement", last_epoch, validator.Run(*training_, view_, calibration_, attacked, alpha).mean_improvement);
+    }
     // Spectral layers are each at most 1-Lipschitz and the squash has slope <= 1, so the answer moves
     // by at most L ||Δs||_2 per parameter: within tolerance / L it moves by at most the tolerance.
     if (normalization == Normalization::kSpectral) {
       const double lipschitz = policy->body()->LipschitzBound();
       progress.Record("certified_radius", last_epoch, config.certified_tolerance / std::max(lipschitz, 1e-12));
     }
+    RecordReturnDistribution(progress, last_epoch);
+  }
+
+  // The return distribution of one training state after Fit (the report's return_distribution
+  // figure): for actions a_k ~ pi(s), the critic's quantiles of Z(s, a_k) pooled against the
+  // standardized rewards the objective gave a_k, both as N quantiles at tau_i = (2i - 1) / 2N
+  // (empirical: the order statistic at ceil(tau_i K)). Curves return_quantile_i and
+  // empirical_return_quantile_i (i = 1..N) at the last epoch.
+  void RecordReturnDistribution(sdk::Progress& progress, int last_epoch) {
+    policy->eval();
+    torch::NoGradGuard no_grad;
+    sdk::Task& task = training_->SampleTask(*rng_);
+    const std::vector<float> state = StandardizedObservation(task, view_, calibration_, plugin_);
+    const std::int64_t draws = config.actions_per_task, dim = static_cast<std::int64_t>(calibration_.dim);
+    const torch::Tensor u = GaussianPolicyImpl::Sample(policy->forward(RowTensor(state)), torch::randn({draws, dim}, generator_));
+    const torch::Tensor a = policy->Bound(u);
+    std::vector<double> values(static_cast<std::size_t>(draws));
+    const std::size_t done = EvaluatePenalized(task.objective, ToDoubles(a), values, config.variance_penalty);
+    std::vector<double> empirical;
+    for (std::size_t i = 0; i < done; ++i)
+      if (std::isfinite(values[i])) empirical.push_back(calibration_.reward(values[i]));
+    if (empirical.empty()) return;
+    const torch::Tensor states = RowTensor(state).expand({draws, static_cast<std::int64_t>(state.size())});
+    std::vector<double> predicted = ToDoubles(critic->Quantiles(states, a).flatten());
+    const auto quantile = [](std::vector<double>& x, double tau) {
+      std::sort(x.begin(), x.end());
+      const auto k = static_cast<std::size_t>(std::ceil(tau * static_cast<double>(x.size())));
+      return x[std::clamp<std::size_t>(k, 1, x.size()) - 1];
+    };
+    const int n = config.quantiles;
+    for (int i = 1; i <= n; ++i) {
+      const double tau = (2.0 * i - 1.0) / (2.0 * n);
+      progress.Record("return_quantile_" + std::to_string(i), last_epoch, quantile(predicted, tau));
+      progress.Record("empirical_return_quantile_" + std::to_string(i), last_epoch, quantile(empirical, tau));
+    }
+  }
+
+  // ρ(Z(s, answer(s))) summed over the rows of s (evaluation mode).
+  torch::Tensor RiskValue(const torch::Tensor& s) {
+    policy->eval();
+    return risk(critic->Quantiles(s, policy->Bound(policy->forward(s).mean))).sum();
   }
 
   std::vector<float> FgsmState(std::span<const float> state) {
-    policy->eval();
     torch::Tensor s = RowTensor(state).clone().set_requires_grad(true);
-    const torch::Tensor answer = policy->Bound(policy->forward(s).mean);
-    const torch::Tensor value = risk(critic->Quantiles(s, answer)).sum();
-    const torch::Tensor gradient = torch::autograd::grad({value}, {s})[0];
+    const torch::Tensor gradient = torch::autograd::grad({RiskValue(s)}, {s})[0];
     const torch::Tensor moved = (s - config.robustness_epsilon * gradient.sign()).detach().contiguous();
     return std::vector<float>(moved.data_ptr<float>(), moved.data_ptr<float>() + moved.numel());
   }
