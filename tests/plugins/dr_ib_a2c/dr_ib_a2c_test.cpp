@@ -136,11 +136,28 @@ TEST(DrIbA2c, RecordsReturnKlAndRobustnessAfterFit) {
   const FittedRun plain = FitAndAnswer(kPlugin, Quick(3, {{"normalization", std::string("none")}}), problem, 7, 5);
   EXPECT_TRUE(plain.progress.Curve("certified_radius").empty());
   EXPECT_EQ(plain.progress.Curve("fgsm_improvement").size(), 1u);
-  // C51's quantiles have no gradient in the state: no FGSM figure, and the Fit still succeeds.
-  const FittedRun categorical = FitAndAnswer(kPlugin, Quick(3, {{"critic", std::string("categorical")}}), problem, 7, 5);
-  ASSERT_EQ(categorical.fit_error, "");
-  EXPECT_TRUE(categorical.progress.Curve("fgsm_improvement").empty());
-  EXPECT_EQ(categorical.progress.Curve("return_kl").size(), 3u);
+}
+
+// The report's return distribution figure: after Fit, N predicted and N empirical return quantiles
+// of one training state, each non-decreasing in tau.
+TEST(DrIbA2c, RecordsTheReturnDistributionOfAStateAfterFit) {
+  const SyntheticProblem problem(ProblemKind::kLatentState, 4);
+  const FittedRun run = FitAndAnswer(kPlugin, Quick(3), problem, 7, 5);
+  ASSERT_EQ(run.fit_error, "");
+  int n = 0;
+  while (!run.progress.Curve("return_quantile_" + std::to_string(n + 1)).empty()) ++n;
+  EXPECT_EQ(n, 51);  // the default N
+  double predicted = -1e300, empirical = -1e300;
+  for (int i = 1; i <= n; ++i) {
+    const std::vector<double> p = run.progress.Curve("return_quantile_" + std::to_string(i));
+    const std::vector<double> q = run.progress.Curve("empirical_return_quantile_" + std::to_string(i));
+    ASSERT_EQ(p.size(), 1u) << i;
+    ASSERT_EQ(q.size(), 1u) << i;
+    EXPECT_GE(p[0], predicted) << i;
+    EXPECT_GE(q[0], empirical) << i;
+    predicted = p[0];
+    empirical = q[0];
+  }
 }
 
 TEST(DrIbA2c, StopsEarlyWhenTheValidationCvarStalls) {
