@@ -13,6 +13,7 @@ add_library(eqbench_report_plots STATIC
   src/convergence_figure.cpp
   src/params_figure.cpp
   src/deployment_figures.cpp
+  src/return_distribution_figure.cpp
   src/latent_plots.cpp
 )
 target_include_directories(eqbench_report_plots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

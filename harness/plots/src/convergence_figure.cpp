@@ -13,6 +13,7 @@
 
 #include "eqbench/runner/eye_objective.hpp"
 #include "report_figures.hpp"
+#include "return_distribution_figure.hpp"
 
 namespace eqbench::plots {
 
@@ -59,7 +60,8 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
   std::set<std::string> metrics;
   for (const Series& s : run.series)
     for (const std::vector<store::CurvePoint>& curve : s.curves)
-      for (const store::CurvePoint& point : curve) metrics.insert(point.metric);
+      for (const store::CurvePoint& point : curve)
+        if (!IsReturnDistributionMetric(point.metric)) metrics.insert(point.metric);
   if (metrics.empty())
     return {std::nullopt,
             {name, "no trial stored a curve (training curves of learning methods, or the best-so-far trace of search "

@@ -21,6 +21,7 @@
 #include "deployment_figures.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "report_figures.hpp"
+#include "return_distribution_figure.hpp"
 
 namespace eqbench::plots {
 
@@ -303,6 +304,7 @@ ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir,
     writer.Add(ConvergenceFigure(equalizer, stored, options));
     writer.Add(ParamsFigure(equalizer, stored, options));
     writer.Add(RiskReturnFigure(equalizer, stored, options));
+    if (FigureOrSkip returns = ReturnDistributionFigure(equalizer, stored); returns.figure) writer.Add(std::move(returns));
   }
   for (const report::DeploymentTable& table : StoredDeployment(store, experiment)) writer.Add(DeploymentFigure(table, stored));
   return writer.Finish(experiment.name, fmt::format("experiment `{}`", experiment.name));

@@ -1,5 +1,6 @@
 // The deployment and risk-return figures' data and scripts, from hand-made tables and series.
 #include "deployment_figures.hpp"
+#include "return_distribution_figure.hpp"
 
 #include <gtest/gtest.h>
 
@@ -102,6 +103,36 @@ TEST(DeploymentFigureTest, RiskReturnHasOnePointPerRowAtItsMeanAndWorstTen) {
                          NumberText(stats::SampleStd(a.improvements)) + " \"A\"");
   run.series = {lonely};
   EXPECT_FALSE(RiskReturnFigure(run, StoredRun{}, ReportPlotOptions{}).figure.has_value());
+}
+
+TEST(DeploymentFigureTest, ReturnDistributionDrawsTheFirstCompleteRecordPerSeries) {
+  EXPECT_TRUE(IsReturnDistributionMetric("return_quantile_3"));
+  EXPECT_TRUE(IsReturnDistributionMetric("empirical_return_quantile_51"));
+  EXPECT_FALSE(IsReturnDistributionMetric("return_kl"));
+  EXPECT_FALSE(IsReturnDistributionMetric("return_quantile_"));
+  EXPECT_FALSE(IsReturnDistributionMetric("return_quantile_2x"));
+  EqualizerRun run;
+  run.equalizer = "dfe4";
+  Series learner;
+  learner.label = "DR";
+  std::vector<store::CurvePoint> curve = {{.step = 9, .metric = "actor_loss", .value = 1.0}};
+  for (int i = 1; i <= 2; ++i) {
+    curve.push_back({.step = 9, .metric = "return_quantile_" + std::to_string(i), .value = 0.5 * i});
+    curve.push_back({.step = 9, .metric = "empirical_return_quantile_" + std::to_string(i), .value = 0.25 * i});
+  }
+  std::vector<store::CurvePoint> incomplete = {{.step = 9, .metric = "return_quantile_1", .value = 7.0}};
+  learner.curves = {incomplete, curve, curve};
+  Series search;
+  search.label = "PSO";
+  search.curves = {{{.step = 1, .metric = "best_so_far_improvement_pct", .value = 3.0}}};
+  run.series = {search, learner};
+  const FigureOrSkip built = ReturnDistributionFigure(run, StoredRun{});
+  ASSERT_TRUE(built.figure) << built.skipped.reason;
+  EXPECT_EQ(Block(DataOf(*built.figure, "return_distribution_dfe4.dat"), 0),
+            (std::vector<std::string>{"1 0.25 0.5 0.25", "2 0.75 1 0.5"}));
+  EXPECT_TRUE(Block(DataOf(*built.figure, "return_distribution_dfe4.dat"), 1).empty());  // one trial per series
+  run.series = {search};
+  EXPECT_FALSE(ReturnDistributionFigure(run, StoredRun{}).figure.has_value());
 }
 
 }  // namespace
