@@ -16,11 +16,16 @@ fi
 "$EQBENCH" eye-report "$DATA" --unit 7 --offset 0 --eq dfe4 --levels 5 --out results/eye-report
 "$EQBENCH" run harness/experiments/smoke.toml --out results/smoke --jobs "${EQBENCH_JOBS:-2}"
 "$EQBENCH" status results/smoke
-# Tables I and II, quick profile: rows whose plugin is not installed are listed and skipped.
+# Tables I and II, quick profile: rows whose plugin is not installed are listed and skipped. A
+# store belongs to one version of its experiment file, so each version runs in a folder named by
+# the file's SHA-256: an unchanged file resumes, a changed one starts anew (the old folder stays).
+stores=()
 for table in table1_dfe table2_ctle_dfe; do
-  out="results/quick/${table}"
-  "$EQBENCH" run "harness/experiments/${table}.toml" --profile quick --out "$out" --dry-run | grep '^missing plugin' || true
-  "$EQBENCH" run "harness/experiments/${table}.toml" --profile quick --out "$out" --jobs "${EQBENCH_JOBS:-2}"
+  experiment="harness/experiments/${table}.toml"
+  out="results/quick/runs/${table}-$(sha256sum "$experiment" | cut -c1-12)"
+  "$EQBENCH" run "$experiment" --profile quick --out "$out" --dry-run | grep '^missing plugin' || true
+  "$EQBENCH" run "$experiment" --profile quick --out "$out" --jobs "${EQBENCH_JOBS:-2}"
+  stores+=("$out")
 done
-"$EQBENCH" report results/quick/table1_dfe results/quick/table2_ctle_dfe --out results/quick/tables
+"$EQBENCH" report "${stores[@]}" --out results/quick/tables
 echo "main job done: see results/quick/tables/index.md (Tables I and II, quick profile), results/eye-report/ and results/smoke/results.db"
