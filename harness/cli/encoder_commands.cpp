@@ -69,8 +69,9 @@ void Evaluate(const std::string& model_file, const std::string& data, const std:
   fmt::print("silhouette {}  reconstruction MSE {}  accuracy {}\nI(Z;Y) >= {} bits  I(Z;D_o) <= {} bits\n",
              Cell(m.silhouette, 3), Cell(m.reconstruction_mse, 4), Cell(m.accuracy, 3), Cell(m.mi_zy_lower_bits, 3),
              Cell(m.mi_zd_upper_bits, 3));
-  fmt::print("fidelity: Spearman {} over {} (window, parameter) pairs, {} within windows\n",
-             Cell(m.fidelity_spearman, 3), m.fidelity_pairs, Cell(m.fidelity_spearman_within, 3));
+  fmt::print("fidelity: Spearman {} over {} (window, parameter) pairs ({:.0f}% of them close the eye), {} within windows\n",
+             Cell(m.fidelity_spearman, 3), m.fidelity_pairs, 100.0 * m.fidelity_closed_fraction,
+             Cell(m.fidelity_spearman_within, 3));
 }
 
 // One row of Table III: a latent objective's encoder figures and the downstream results of the
@@ -161,8 +162,10 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
     out["rows"].push_back(j);
   }
   md += fmt::format("\nHeld-out windows per encoder: {} ({:.1f}% valid); \"majority\" is the accuracy of always answering "
-                    "the more frequent label.\n",
-                    rows.front().metrics.windows, 100.0 * rows.front().metrics.valid_fraction);
+                    "the more frequent label. Of the fidelity's {} (window, vector) pairs, {:.0f}% close the eye (area 0, improvement -100%: "
+                    "ties for the ranks).\n",
+                    rows.front().metrics.windows, 100.0 * rows.front().metrics.valid_fraction,
+                    rows.front().metrics.fidelity_pairs, 100.0 * rows.front().metrics.fidelity_closed_fraction);
   if (!untracked.empty())
     md += fmt::format("\n**Fidelity warning:** the proxy of {} does not track the true eye (pooled ρ below {}): its "
                       "optimum is not the eye's, and its downstream figures measure that.\n",

@@ -69,6 +69,7 @@ struct Fidelity {
   double pooled = kNan;
   double within = kNan;
   std::size_t pairs = 0;
+  std::size_t closed = 0;  // pairs whose equalized eye has no window (area 0)
 };
 
 // The proxy's improvement (D(raw) - D(eq)) / D(raw) against the true eye's improvement (%) for
@@ -90,6 +91,7 @@ Fidelity MeasureFidelity(const latent::LatentModel& model, const Dataset& datase
   Rng rng(StreamSeed(options.seed, 0, "latent-fidelity"));
   std::vector<double> proxy_all, eye_all;
   std::vector<double> within;
+  std::size_t closed = 0;
   for (std::size_t w = 0; w < windows.train.count(); ++w) {
     const std::span<const float> raw = windows.train.window(w);
     runner::LatentObjective proxy(raw, options.fidelity_equalizer, eye_options, evaluator, options.seed + w,
@@ -107,6 +109,7 @@ Fidelity MeasureFidelity(const latent::LatentModel& model, const Dataset& datase
       if (!improvement || !std::isfinite(proxy_values[i])) continue;
       p.push_back(proxy_values[i]);
       e.push_back(*improvement);
+      if (areas[i] <= 0.0) ++closed;
     }
     if (const double rho = Spearman(p, e); std::isfinite(rho)) within.push_back(rho);
     proxy_all.insert(proxy_all.end(), p.begin(), p.end());
@@ -114,6 +117,7 @@ Fidelity MeasureFidelity(const latent::LatentModel& model, const Dataset& datase
   }
   Fidelity f;
   f.pairs = proxy_all.size();
+  f.closed = closed;
   f.pooled = Spearman(proxy_all, eye_all);
   if (!within.empty()) f.within = std::accumulate(within.begin(), within.end(), 0.0) / static_cast<double>(within.size());
   return f;
@@ -143,7 +147,8 @@ nlohmann::json EncoderMetrics::ToJson() const {
           {"mi_zd_upper_bits", Number(mi_zd_upper_bits)},
           {"fidelity_spearman", Number(fidelity_spearman)},
           {"fidelity_spearman_within_window", Number(fidelity_spearman_within)},
-          {"fidelity_pairs", fidelity_pairs}};
+          {"fidelity_pairs", fidelity_pairs},
+          {"fidelity_closed_fraction", Number(fidelity_closed_fraction)}};
 }
 
 EncoderMetrics MeasureEncoder(const latent::LatentModel& model, const Dataset& dataset, const EncoderMetricsOptions& options,
@@ -195,6 +200,8 @@ EncoderMetrics MeasureEncoder(const latent::LatentModel& model, const Dataset& d
   m.fidelity_spearman = fidelity.pooled;
   m.fidelity_spearman_within = fidelity.within;
   m.fidelity_pairs = fidelity.pairs;
+  m.fidelity_closed_fraction =
+      fidelity.pairs == 0 ? kNan : static_cast<double>(fidelity.closed) / static_cast<double>(fidelity.pairs);
   if (latents != nullptr) *latents = {std::move(mean), std::move(labels)};
   return m;
 }

@@ -38,6 +38,7 @@ struct EncoderMetrics {
   double fidelity_spearman = 0.0;    // pooled over (window, vector) pairs
   double fidelity_spearman_within = 0.0;  // mean of the per-window rank correlations
   std::size_t fidelity_pairs = 0;
+  double fidelity_closed_fraction = 0.0;  // of the pairs, those whose equalized eye is closed (area 0): ties for the ranks
 
   nlohmann::json ToJson() const;
 };

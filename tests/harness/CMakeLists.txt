@@ -7,7 +7,8 @@ add_dependencies(stats_command_tests eqbench)
 # eqbench bench: its JSON keys and errors (docs/timing.md).
 eqbench_add_test(bench_command_tests SOURCES bench_command_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(bench_command_tests eqbench random_plugin)
-# eqbench encoder sweep on the tiny dataset: the encoders it trains and the data of its figures.
-eqbench_add_test(encoder_sweep_tests SOURCES encoder_sweep_test.cpp
+# eqbench encoder table and sweep on the tiny dataset: Table III of a tiny run, the encoders a
+# sweep trains, and the data of their figures.
+eqbench_add_test(encoder_commands_tests SOURCES encoder_commands_test.cpp
                  LIBS eqbench_datasets eqbench_eye nlohmann_json::nlohmann_json fmt::fmt)
-add_dependencies(encoder_sweep_tests eqbench)
+add_dependencies(encoder_commands_tests eqbench random_plugin)

@@ -1,9 +1,15 @@
-// eqbench encoder sweep on the tiny dataset (tiny networks, one epoch): each (beta, l) trained once,
-// sweep.json holds every encoder's figures, the figures' data files hold exactly those figures in
-// beta and l order, a second invocation reuses the models, and bad arguments are refused.
+// eqbench encoder table and sweep on the tiny dataset (tiny networks, one epoch). Table III of a tiny
+// run: one row per latent objective with its downstream figures from the store, the warnings
+// agreeing with the figures, the paper's values as reference, and each projection figure's data
+// holding the held-out windows and the anchor. The sweep: each (beta, l) trained once, sweep.json
+// holds every encoder's figures, the figures' data files hold exactly those figures in beta and l
+// order, a second invocation reuses the models, and bad arguments are refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <filesystem>
 #include <limits>
 #include <sstream>
@@ -49,7 +55,7 @@ void ExpectSame(double file, const nlohmann::json& json, const std::string& what
   }
 }
 
-class EncoderSweepTest : public ::testing::Test {
+class EncoderCommandsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { dir_ = new fs::path(FreshTempDir("eqbench-encoder-sweep")); }
   static void TearDownTestSuite() {
@@ -69,9 +75,9 @@ class EncoderSweepTest : public ::testing::Test {
   static fs::path* dir_;
 };
 
-fs::path* EncoderSweepTest::dir_ = nullptr;
+fs::path* EncoderCommandsTest::dir_ = nullptr;
 
-TEST_F(EncoderSweepTest, EveryEncoderOnceAndTheFiguresDataAreItsFigures) {
+TEST_F(EncoderCommandsTest, EveryEncoderOnceAndTheFiguresDataAreItsFigures) {
   const fs::path out = *dir_ / "sweep";
   const CliResult run = Cli(Sweep(out, "--test-units 2 --betas 1,0.01 --latent-dims 3,2 --latent-dim 3 --beta 0.01"));
   ASSERT_EQ(run.status, 0) << run.err;
@@ -88,6 +94,9 @@ TEST_F(EncoderSweepTest, EveryEncoderOnceAndTheFiguresDataAreItsFigures) {
     EXPECT_TRUE(fs::exists(e["model"].get<std::string>()));
     EXPECT_FALSE(e["reused"].get<bool>());
     EXPECT_GT(e["windows"].get<int>(), 0);
+    EXPECT_EQ(e["fidelity_pairs"].get<int>(), 2 * 4);  // 2 windows of unit 2, 4 vectors each
+    const double closed = e["fidelity_closed_fraction"].get<double>();
+    EXPECT_TRUE(closed >= 0.0 && closed <= 1.0) << closed;
   }
 
   // information_plane.dat: beta ascending, the l = 3 encoders' bounds.
@@ -124,7 +133,96 @@ TEST_F(EncoderSweepTest, EveryEncoderOnceAndTheFiguresDataAreItsFigures) {
   }
 }
 
-TEST_F(EncoderSweepTest, BadArgumentsAreRefused) {
+TEST_F(EncoderCommandsTest, TableThreeOfATinyRun) {
+  const fs::path experiment = *dir_ / "tiny-table3.toml";
+  std::ofstream(experiment) << fmt::format(R"(name = "tiny_table3"
+master_seed = 3
+repetitions = 1
+equalizers = ["dfe4"]
+budget = 8
+baseline = "Random"
+require_plugins = true
+[dataset]
+path = "{}"
+[windows]
+length = 10000
+stride = 10000
+count = 2
+[[split]]
+label = "tiny"
+train_units = [1]
+test_units = [2]
+[evaluators]
+objective = ["latent:ib", "latent:ae"]
+[evaluators.latent]
+train = {{ ib = "ib", ae = "ae" }}
+mc_samples = 4
+[encoder_training]
+windows_per_unit = 16
+validation_fraction = 0.0
+epochs = 1
+hidden = 16
+latent_dim = 3
+seed = 4
+[[method]]
+plugin = "random"
+label = "Random"
+)",
+                                           TinyDataset().dir().string());
+  const fs::path out = *dir_ / "tiny-table3";
+  const CliResult run = Cli(fmt::format("run {} --out {}", experiment.string(), out.string()));
+  ASSERT_EQ(run.status, 0) << run.out << run.err;
+  const CliResult table = Cli(fmt::format("encoder table {} --windows-per-unit 6 --mc-samples 4 --fidelity-windows 2 "
+                                          "--fidelity-vectors 4",
+                                          out.string()));
+  ASSERT_EQ(table.status, 0) << table.err;
+  const nlohmann::json json = nlohmann::json::parse(Slurp(out / "table3.json"));
+  const std::string md = Slurp(out / "table3.md");
+  ASSERT_EQ(json["rows"].size(), 2u);
+  for (const nlohmann::json& row : json["rows"]) {
+    const std::string objective = row["objective"];
+    EXPECT_EQ(row["trials"], 1) << objective;
+    EXPECT_EQ(row["scored_windows"], 2) << objective;  // count = 2 windows of unit 2
+    EXPECT_NE(md.find("| " + objective + " ("), std::string::npos) << objective;
+    // The warnings name exactly the encoders whose figures call for them.
+    const std::size_t at = md.find("**Fidelity warning:**");
+    const std::string warning = at == std::string::npos ? "" : md.substr(at, md.find('\n', at) - at);
+    EXPECT_EQ(warning.find(objective) != std::string::npos, !row["tracks_the_eye"].get<bool>()) << objective;
+    EXPECT_DOUBLE_EQ(row["majority_accuracy"].get<double>(),
+                     std::max(row["valid_fraction"].get<double>(), 1.0 - row["valid_fraction"].get<double>()));
+
+    // The projection's data: every held-out window once (valid, then invalid), then the anchor.
+    const std::string name = objective.substr(objective.find(':') + 1);
+    const fs::path data = out / "table3-plots" / ("latent_projection_" + name + ".dat");
+    ASSERT_TRUE(fs::exists(data)) << data;
+    const std::string text = Slurp(data);
+    std::vector<std::vector<std::vector<double>>> blocks(1);
+    std::istringstream lines(text);
+    std::string line;
+    while (std::getline(lines, line)) {
+      if (!line.empty() && line[0] == '#') continue;
+      if (line.empty()) {
+        if (!blocks.back().empty()) blocks.emplace_back();
+        continue;
+      }
+      std::istringstream words(line);
+      blocks.back().emplace_back(std::istream_iterator<double>(words), std::istream_iterator<double>());
+    }
+    const std::size_t windows = row["windows"].get<std::size_t>();
+    const std::size_t valid = static_cast<std::size_t>(std::lround(row["valid_fraction"].get<double>() * windows));
+    ASSERT_FALSE(blocks.empty());
+    EXPECT_EQ(blocks.back().size(), 1u) << "the anchor";
+    std::size_t points = 0;
+    for (std::size_t b = 0; b + 1 < blocks.size(); ++b) points += blocks[b].size();
+    EXPECT_EQ(points, windows) << objective;
+    EXPECT_NE(text.find(fmt::format("block 0: {} valid windows", valid)), std::string::npos) << text.substr(0, 300);
+  }
+  EXPECT_NE(md.find("**Reference: the paper's Table III**"), std::string::npos);
+  EXPECT_NE(md.find("| IB Variational (ib) | 41.5 | 38.2 | 0.72 | 0.0234 |"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "table3-plots" / "index.md"));
+}
+
+TEST_F(EncoderCommandsTest, BadArgumentsAreRefused) {
   const fs::path out = *dir_ / "bad";
   CliResult r = Cli(Sweep(out, "--test-units 2 --betas -1 --latent-dims 2"));
   EXPECT_EQ(r.status, 2);
