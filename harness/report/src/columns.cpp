@@ -46,9 +46,9 @@ const std::map<std::string, Kind>& Kinds() {
                                           "across objectives); mean over trials"}},
       {"convergence_rate", {"Conv. rate", "Conv. rate: Epochs to 95% over that of the reference row (above 1: slower)"}},
       {"kl_q_p", {"KL(Q‖P)", "KL(Q‖P): the policy's KL divergence to the PAC-Bayes prior at the last epoch"}},
-      {"return_kl", {"Return KL", "Return KL: at the last epoch, KL(empirical ‖ predicted) of the critic's return "
-                                  "distribution against the rewards drawn at the same validation states (dr-ib-a2c, "
-                                  "docs/learning_plugins.md)"}},
+      {"return_kl", {"Return KL", "Return KL: at the last epoch, KL(empirical ‖ predicted) of the rewards of the epoch's "
+                                  "episodes against the critic's return distribution at the same states and actions, "
+                                  "pooled histograms (dr-ib-a2c, docs/learning_plugins.md)"}},
       {"fgsm_improvement", {"FGSM (obj.)", "FGSM (obj.): validation mean improvement (objective units) of the fitted "
                                            "policy when each state is moved by ε = 0.01 (standardized units) along the "
                                            "sign of the gradient that lowers the critic's risk value"}},
