@@ -289,8 +289,12 @@ struct ActorCritic::Impl final : LearningMethod {
     const auto clean = [&](std::span<const float> state) { return Answer(state); };
     const auto attacked = [&](std::span<const float> state) { return Answer(FgsmState(state)); };
     const double alpha = config.loop.validation_alpha;
-    progress.Record("fgsm_clean_improvement", last_epoch, validator.Run(*training_, view_, calibration_, clean, alpha).mean_improvement);
-    progress.Record("fgsm_improvement", last_epoch, validator.Run(*training_, view_, calibration_, attacked, alpha).mean_improvement);
+    // C51 reads its quantiles off a step-function CDF: no gradient in s, so no FGSM figure.
+    if (RiskValue(torch::zeros({1, static_cast<std::int64_t>(calibration_.state.size())}).set_requires_grad(true))
+            .requires_grad()) {
+      progress.Record("fgsm_clean_improvement", last_epoch, validator.Run(*training_, view_, calibration_, clean, alpha).mean_improvement);
+      progress.Record("fgsm_improvement", last_epoch, validator.Run(*training_, view_, calibration_, attacked, alpha).mean_improvement);
+    }
     // Spectral layers are each at most 1-Lipschitz and the squash has slope <= 1, so the answer moves
     // by at most L ||Δs||_2 per parameter: within tolerance / L it moves by at most the tolerance.
     if (normalization == Normalization::kSpectral) {
@@ -334,12 +338,15 @@ struct ActorCritic::Impl final : LearningMethod {
     }
   }
 
-  std::vector<float> FgsmState(std::span<const float> state) {
+  // ρ(Z(s, answer(s))) summed over the rows of s (evaluation mode).
+  torch::Tensor RiskValue(const torch::Tensor& s) {
     policy->eval();
+    return risk(critic->Quantiles(s, policy->Bound(policy->forward(s).mean))).sum();
+  }
+
+  std::vector<float> FgsmState(std::span<const float> state) {
     torch::Tensor s = RowTensor(state).clone().set_requires_grad(true);
-    const torch::Tensor answer = policy->Bound(policy->forward(s).mean);
-    const torch::Tensor value = risk(critic->Quantiles(s, answer)).sum();
-    const torch::Tensor gradient = torch::autograd::grad({value}, {s})[0];
+    const torch::Tensor gradient = torch::autograd::grad({RiskValue(s)}, {s})[0];
     const torch::Tensor moved = (s - config.robustness_epsilon * gradient.sign()).detach().contiguous();
     return std::vector<float>(moved.data_ptr<float>(), moved.data_ptr<float>() + moved.numel());
   }

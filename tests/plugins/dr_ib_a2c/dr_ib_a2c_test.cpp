@@ -136,6 +136,11 @@ TEST(DrIbA2c, RecordsReturnKlAndRobustnessAfterFit) {
   const FittedRun plain = FitAndAnswer(kPlugin, Quick(3, {{"normalization", std::string("none")}}), problem, 7, 5);
   EXPECT_TRUE(plain.progress.Curve("certified_radius").empty());
   EXPECT_EQ(plain.progress.Curve("fgsm_improvement").size(), 1u);
+  // C51's quantiles have no gradient in the state: no FGSM figure, and the Fit still succeeds.
+  const FittedRun categorical = FitAndAnswer(kPlugin, Quick(3, {{"critic", std::string("categorical")}}), problem, 7, 5);
+  ASSERT_EQ(categorical.fit_error, "");
+  EXPECT_TRUE(categorical.progress.Curve("fgsm_improvement").empty());
+  EXPECT_EQ(categorical.progress.Curve("return_kl").size(), 3u);
 }
 
 // The report's return distribution figure: after Fit, N predicted and N empirical return quantiles
