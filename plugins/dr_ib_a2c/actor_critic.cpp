@@ -45,6 +45,9 @@ Regularizer ParseRegularizer(std::string_view name) {
   throw std::invalid_argument("unknown regularizer '" + std::string(name) + "' (pac, none, l2, dropout)");
 }
 
+// Actions drawn at the state whose return distribution is recorded after Fit (RecordReturnDistribution):
+// enough rewards for the N = 51 empirical quantiles, whatever actions_per_task is (1 by default).
+constexpr std::int64_t kReturnDistributionDraws = 64;
 const std::vector<std::string> kCritics{"quantile", "value", "categorical", "iqn"};
 const std::vector<std::string> kRisks{"cvar", "mean-var", "expectile", "var", "mean"};
 const std::vector<std::string> kRegularizers{"pac", "none", "l2", "dropout"};
@@ -314,7 +317,8 @@ struct ActorCritic::Impl final : LearningMethod {
     torch::NoGradGuard no_grad;
     sdk::Task& task = training_->SampleTask(*rng_);
     const std::vector<float> state = StandardizedObservation(task, view_, calibration_, plugin_);
-    const std::int64_t draws = config.actions_per_task, dim = static_cast<std::int64_t>(calibration_.dim);
+    const std::int64_t draws = std::max<std::int64_t>(config.actions_per_task, kReturnDistributionDraws);
+    const std::int64_t dim = static_cast<std::int64_t>(calibration_.dim);
     const torch::Tensor u = GaussianPolicyImpl::Sample(policy->forward(RowTensor(state)), torch::randn({draws, dim}, generator_));
     const torch::Tensor a = policy->Bound(u);
     std::vector<double> values(static_cast<std::size_t>(draws));

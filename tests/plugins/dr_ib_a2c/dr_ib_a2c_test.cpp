@@ -163,6 +163,8 @@ TEST(DrIbA2c, RecordsTheReturnDistributionOfAStateAfterFit) {
     predicted = p[0];
     empirical = q[0];
   }
+  // Many action draws, not actions_per_task's one: the empirical quantiles spread.
+  EXPECT_GT(empirical, run.progress.Curve("empirical_return_quantile_1")[0]);
 }
 
 TEST(DrIbA2c, StopsEarlyWhenTheValidationCvarStalls) {
