@@ -16,7 +16,7 @@ namespace {
 
 // The non-ASCII characters the report itself writes, as LaTeX (pdflatex's default UTF-8 input
 // does not know the mathematical ones).
-constexpr std::array<std::pair<std::string_view, std::string_view>, 12> kUnicode = {{
+constexpr std::array<std::pair<std::string_view, std::string_view>, 13> kUnicode = {{
     {"µ", "\\textmu{}"},
     {"×", "$\\times$"},
     {"α", "$\\alpha$"},
@@ -29,6 +29,7 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 12> kUnicode
     {"≤", "$\\leq$"},
     {"∞", "$\\infty$"},
     {"±", "$\\pm$"},
+    {"σ", "$\\sigma$"},
 }};
 
 std::string Latex(std::string_view text) {

@@ -222,7 +222,10 @@ TEST(DeploymentReportTest, BuildsTableNineTheClassesAndTheCheckFromTheStore) {
   EXPECT_NE(markdown.find("| A | 20 | 10 (50.0%) | 0 (0.0%) | 10 (50.0%) |"), std::string::npos) << markdown;
   EXPECT_NE(markdown.find("No configuration is Moderate Confidence."), std::string::npos);
   EXPECT_NE(markdown.find("paper, DR-IB-A2C (reference, not ours) | — | 58.3%"), std::string::npos);
-  EXPECT_NE(RenderLatex(report).find("Deployment classification"), std::string::npos);
+  const std::string latex = RenderLatex(report);
+  EXPECT_NE(latex.find("Deployment classification"), std::string::npos);
+  EXPECT_EQ(latex.find("σ"), std::string::npos);  // pdflatex's default input does not know it
+  EXPECT_NE(latex.find("$\\sigma$\\_unc"), std::string::npos);
   const nlohmann::json json = nlohmann::json::parse(RenderJson(report));
   ASSERT_EQ(json.at("deployment").size(), 1u);
   EXPECT_EQ(json.at("deployment")[0].at("rows")[0].at("high_reliability"), 10);
