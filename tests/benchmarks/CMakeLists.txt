@@ -2,6 +2,15 @@
 # scripts/bench.sh, which writes JSON with the machine-context block to results/bench/.
 file(GLOB benchmark_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cpp)
 add_executable(eqbench_benchmarks ${benchmark_sources})
+# Ceres (static, through the Gaussian-process benchmarks) brings ATLAS's Fortran BLAS
+# (libf77blas), which would then answer LibTorch's sgemm_/sgemv_ in this binary and time the
+# latent proxy 2-3x slower than the CLI runs it (the CLI links no Ceres; its workers use OpenBLAS,
+# the BLAS scripts/setup.sh installs for LibTorch). OpenBLAS is linked first so that it wins here too.
+find_library(EQBENCH_OPENBLAS NAMES openblas libopenblas.so.0 REQUIRED)
+# The binary calls no OpenBLAS symbol itself, so the linker's --as-needed (GCC's default here)
+# would drop it: keep it NEEDED.
+target_link_libraries(eqbench_benchmarks PRIVATE "-Wl,--push-state,--no-as-needed" ${EQBENCH_OPENBLAS}
+                      "-Wl,--pop-state")
 target_link_libraries(eqbench_benchmarks PRIVATE eqbench_datasets eqbench_eye eqbench_equalizers eqbench_store eqbench_runner
                       eqbench_gaussian_process
                       benchmark::benchmark benchmark::benchmark_main)
