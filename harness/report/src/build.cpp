@@ -183,7 +183,8 @@ class TableBuilder {
       scored.seeds.insert(cell.repetition);
       const std::vector<int>& train = experiment_.splits[cell.split].train_units;
       const bool columns = experiment_.report.custom();
-      if (columns) scored.columns.trials.push_back({cell.split, store_.TrainingCurve(cell.run_id)});
+      // Every trial's curve: the generalization rows give a learning row's epochs to 95 %.
+      scored.columns.trials.push_back({cell.split, store_.TrainingCurve(cell.run_id)});
       for (const store::WindowRecord& w : store_.WindowResults(cell.run_id)) {
         scored.time_sum_us += w.time_us;
         ++scored.timed_windows;
@@ -308,6 +309,7 @@ class TableBuilder {
       g.train_mean = MeanOf(windows[i].in_sample);
       g.heldout_mean = MeanOf(windows[i].held_out);
       if (g.train_mean && g.heldout_mean) g.gap = *g.train_mean - *g.heldout_mean;
+      g.epochs_to_95 = internal::ColumnValue("epochs_to_95", std::nullopt, windows[i].columns, nullptr);
       any_in_sample = any_in_sample || g.n_train_windows > 0;
       table.generalization.push_back(std::move(g));
     }
@@ -317,7 +319,9 @@ class TableBuilder {
             ? fmt::format("Training units: the windows of units a trial's split fits on (units {}); held-out: the "
                           "others (units {}). Gap = training minus held-out, in percentage points. For a method "
                           "that does not learn (per-window search) the gap only says how much harder the held-out "
-                          "units are; for a learning method it is its generalization gap.",
+                          "units are; for a learning method it is its generalization gap. Epochs to 95%: per trial the first "
+                          "epoch whose validation mean improvement reaches 95 % of the way from the untrained "
+                          "answer to the best epoch, mean over the trials (learning rows only).",
                           UnitList(in_sample), UnitList(held_out))
             : "This experiment scores no training units (every split's test units are disjoint from its training "
               "units), so only the held-out mean exists and no gap can be given; a split whose test units are its "

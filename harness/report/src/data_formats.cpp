@@ -111,6 +111,7 @@ json TableJson(const Table& table) {
                               {"train_mean", Number(g.train_mean)},
                               {"heldout_mean", Number(g.heldout_mean)},
                               {"gap", Number(g.gap)},
+                              {"epochs_to_95", Number(g.epochs_to_95)},
                               {"n_train_windows", g.n_train_windows},
                               {"n_heldout_windows", g.n_heldout_windows}});
   return {{"id", table.id},

@@ -156,7 +156,12 @@ void WriteRun(const fs::path& db, bool with_base = true) {
       below_floor.improvement_percent.reset();
       windows.push_back(below_floor);
     }
-    store.WriteTrial(trial, windows, {});
+    // Better learns: validation mean 0, 5, 9.6, 10 at epochs 0-3 (95 % of the way at epoch 2).
+    std::vector<store::CurvePoint> curve;
+    if (label == "Better")
+      for (const auto& [step, value] : std::vector<std::pair<std::int64_t, double>>{{0, 0.0}, {1, 5.0}, {2, 9.6}, {3, 10.0}})
+        curve.push_back({.step = step, .metric = "validation_mean_improvement", .value = value});
+    store.WriteTrial(trial, windows, curve);
   }
 }
 
@@ -317,6 +322,11 @@ TEST_F(ReportBuildTest, UnitBootstrapIntervalsAndGeneralization) {
   EXPECT_NEAR(*g.heldout_mean, held_out_mean, 1e-12);
   EXPECT_NEAR(*g.gap, train_mean - held_out_mean, 1e-12);
   EXPECT_FALSE(table().generalization[2].train_mean);  // Flaky was only scored on held-out units
+  EXPECT_FALSE(g.epochs_to_95);  // Base records no training curve
+  ASSERT_TRUE(table().generalization[1].epochs_to_95);
+  EXPECT_EQ(*table().generalization[1].epochs_to_95, 2.0);
+  const std::string md = RenderMarkdown(*report_);
+  EXPECT_NE(md.find("| Gap (pp) | Epochs to 95% |"), std::string::npos);
 }
 
 TEST_F(ReportBuildTest, TheSameStoreGivesByteIdenticalFiles) {
