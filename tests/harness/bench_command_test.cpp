@@ -31,11 +31,7 @@ class BenchCommandTest : public ::testing::Test {
     return eqbench::testing::RunCommand(std::string(EQBENCH_CLI) + " bench " + args, *dir_);
   }
   static void ExpectUsageError(const std::string& args, const std::string& what) {
-    const CliResult r = Run(args);
-    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
-    EXPECT_EQ(r.err.rfind("eqbench: error:", 0), 0u) << args << "\n" << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
-    EXPECT_NE(r.err.find(what), std::string::npos) << args << "\nexpected '" << what << "' in: " << r.err;
+    eqbench::testing::ExpectOneLineUsageError(Run(args), args, what);
   }
   static fs::path* dir_;
 };

@@ -42,11 +42,7 @@ class CliTest : public ::testing::Test {
 
   // A bad invocation: exit 2, one line on stderr that starts with "eqbench: error:" and names `what`.
   static void ExpectUsageError(const std::string& args, const std::string& what) {
-    const CliResult r = Run(args);
-    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
-    EXPECT_EQ(r.err.rfind("eqbench: error:", 0), 0u) << args << "\n" << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
-    EXPECT_NE(r.err.find(what), std::string::npos) << args << "\nexpected '" << what << "' in: " << r.err;
+    eqbench::testing::ExpectOneLineUsageError(Run(args), args, what);
   }
 
   static fs::path Path(const std::string& name) { return *dir_ / name; }

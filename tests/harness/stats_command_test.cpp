@@ -61,11 +61,7 @@ class StatsCommandTest : public ::testing::Test {
     return json::parse(r.out);
   }
   static void ExpectError(const std::string& args, const std::string& what) {
-    const CliResult r = Run(args);
-    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
-    EXPECT_EQ(r.err.rfind("eqbench: error:", 0), 0u) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_NE(r.err.find(what), std::string::npos) << "expected '" << what << "' in: " << r.err;
+    eqbench::testing::ExpectOneLineUsageError(Run(args), args, what);
   }
   static fs::path* dir_;
 };

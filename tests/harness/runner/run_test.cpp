@@ -292,11 +292,7 @@ TEST_F(RunTest, BadInputIsOneLineAndExitStatus2) {
       {"merge " + Path("reference") + " --out " + Path("reference"), "results.db"},
   };
   for (const auto& [args, what] : cases) {
-    const CliResult r = Run(args);
-    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
-    EXPECT_EQ(r.err.rfind("eqbench: error:", 0), 0u) << args << "\n" << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
-    EXPECT_NE(r.err.find(what), std::string::npos) << args << "\n" << r.err;
+    eqbench::testing::ExpectOneLineUsageError(Run(args), args, what);
   }
   EXPECT_FALSE(fs::exists(*dir_ / "x"));
 }
