@@ -3,7 +3,8 @@
 # report (JSON + PNG) of one raw and one equalized window, run the smoke experiment (every
 # search plugin on a small generated dataset), then the quick profile of the paper's Tables I and
 # II with every method whose plugin is installed, and write their tables and figures to
-# results/quick/tables/. A second main job resumes every run where it stopped.
+# results/quick/tables/. A second main job resumes every run where it stopped, and reruns the
+# trials an older build of eqbench or of their plugin computed (--rerun-changed, docs/store.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
@@ -14,7 +15,7 @@ if [[ ! -f "$DATA/manifest.toml" ]]; then
 fi
 "$EQBENCH" data info "$DATA" | tee results/data/ddr5-6400-info.txt
 "$EQBENCH" eye-report "$DATA" --unit 7 --offset 0 --eq dfe4 --levels 5 --out results/eye-report
-"$EQBENCH" run harness/experiments/smoke.toml --out results/smoke --jobs "${EQBENCH_JOBS:-2}"
+"$EQBENCH" run harness/experiments/smoke.toml --out results/smoke --jobs "${EQBENCH_JOBS:-2}" --rerun-changed
 "$EQBENCH" status results/smoke
 # Tables I and II, quick profile: rows whose plugin is not installed are listed and skipped. A
 # store belongs to one version of its experiment file, so each version runs in a folder named by
@@ -24,7 +25,7 @@ for table in table1_dfe table2_ctle_dfe; do
   experiment="harness/experiments/${table}.toml"
   out="results/quick/runs/${table}-$(sha256sum "$experiment" | cut -c1-12)"
   "$EQBENCH" run "$experiment" --profile quick --out "$out" --dry-run | grep '^missing plugin' || true
-  "$EQBENCH" run "$experiment" --profile quick --out "$out" --jobs "${EQBENCH_JOBS:-2}"
+  "$EQBENCH" run "$experiment" --profile quick --out "$out" --jobs "${EQBENCH_JOBS:-2}" --rerun-changed
   stores+=("$out")
 done
 "$EQBENCH" report "${stores[@]}" --out results/quick/tables

@@ -7,14 +7,15 @@
 # information plane and the figure against l (results/table3-PROFILE/sweep/sweep.md).
 # Usage: scripts/table3.sh [quick|quick-sorted|full]   (quick: Table III about 4 CPU-minutes, under 15 minutes on 2
 # cores; the sweep about 6 CPU-minutes more; full: days)
-# Running it again resumes: trained encoders and finished trials are reused.
+# Running it again resumes: trained encoders and finished trials are reused; trials computed by
+# an older build of eqbench or of their plugin are rerun (--rerun-changed, docs/store.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 profile="${1:-quick}"
 bash scripts/build.sh
 EQBENCH="${EQBENCH_BUILD_DIR:-build}/bin/eqbench"
 out="results/table3-${profile}"
-"$EQBENCH" run harness/experiments/table3_encoders.toml --profile "$profile" --out "$out" --jobs "${EQBENCH_JOBS:-2}"
+"$EQBENCH" run harness/experiments/table3_encoders.toml --profile "$profile" --out "$out" --jobs "${EQBENCH_JOBS:-2}" --rerun-changed
 "$EQBENCH" encoder table "$out"
 "$EQBENCH" report "$out" --out "$out/tables"
 # The sweep trains its encoders as the profile trains Table III's ([encoder_training] of the TOML).

@@ -21,3 +21,10 @@ target_link_libraries(eqbench PRIVATE eqbench_datasets eqbench_equalizers eqbenc
                       eqbench_latent
                       eqbench_report eqbench_report_plots
                       CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+
+# The worker that runs one trial for `eqbench run` (harness/runner/worker.hpp). Its own program:
+# its SHA-256 is the eqbench build identity stored with every trial (docs/store.md), so it links
+# only what a trial runs.
+add_executable(eqbench-worker worker_main.cpp)
+target_link_libraries(eqbench-worker PRIVATE eqbench_runner fmt::fmt)
+add_dependencies(eqbench eqbench-worker)  # eqbench run starts it from its own folder

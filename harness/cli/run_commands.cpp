@@ -1,4 +1,4 @@
-// eqbench run | status | merge, and the internal `eqbench worker` that runs one trial.
+// eqbench run | status | merge. Each trial runs in build/bin/eqbench-worker (worker_main.cpp).
 #include <csignal>
 #include <filesystem>
 #include <memory>
@@ -11,7 +11,6 @@
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/runner/runner.hpp"
-#include "eqbench/runner/worker.hpp"
 #include "eqbench/store/store.hpp"
 #include "run_progress.hpp"
 
@@ -21,8 +20,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The worker is this very program: /proc/self/exe stays valid even if the file is rebuilt meanwhile.
-constexpr const char* kSelf = "/proc/self/exe";
+// The worker program beside this one (build/bin/eqbench-worker).
+fs::path WorkerExecutable() {
+  std::error_code error;
+  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  if (error) throw std::runtime_error("cannot find this program's folder (/proc/self/exe): " + error.message());
+  return self.parent_path() / "eqbench-worker";
+}
 
 struct RunFlags {
   std::string experiment;
@@ -32,6 +36,7 @@ struct RunFlags {
   std::string shard = "1/1";
   bool dry_run = false;
   double timeout_s = 3600.0;
+  bool rerun_changed = false;
 };
 
 void RunExperiment(const RunFlags& flags) {
@@ -42,7 +47,8 @@ void RunExperiment(const RunFlags& flags) {
   options.jobs = flags.jobs;
   options.shard = experiments::ShardSpec::Parse(flags.shard);
   options.timeout_s = flags.timeout_s;
-  options.worker_executable = kSelf;
+  options.rerun_changed = flags.rerun_changed;
+  options.worker_executable = WorkerExecutable();
   runner::Run run = runner::Run::Prepare(options);
   if (flags.dry_run) {
     fmt::print("{}", run.RenderMatrix());
@@ -52,11 +58,18 @@ void RunExperiment(const RunFlags& flags) {
                                 ? run.experiment().name
                                 : fmt::format("{}, shard {}", run.experiment().name, options.shard.ToString());
   RunDisplay display(label);
-  const runner::RunSummary summary = run.Execute(display);
+  runner::RunSummary summary;
+  try {
+    summary = run.Execute(display);
+  } catch (const runner::ChangedCodeError& e) {
+    for (const std::string& line : e.lines()) fmt::print(stderr, "eqbench: error: {}\n", line);
+    throw ExitStatus{2};
+  }
   display.Finish();
-  fmt::print("{}: {} cells in shard {}: {} already finished, {} ok, {} failed, {} missing plugin{}\n", label,
+  fmt::print("{}: {} cells in shard {}: {} already finished, {} ok, {} failed, {} missing plugin{}{}\n", label,
              summary.shard_cells, options.shard.ToString(), summary.already_finished, summary.ok, summary.failed,
              summary.missing_plugin,
+             summary.rerun_changed == 0 ? "" : fmt::format(" ({} rerun because their code changed)", summary.rerun_changed),
              summary.interrupted == 0 ? "" : fmt::format(", {} interrupted (rerun on resume)", summary.interrupted));
   fmt::print("store: {}\n", runner::StorePath(options.out).string());
   // An interrupted run did not do its job: the shell's convention for death by that signal.
@@ -83,6 +96,10 @@ void PrintStatus(const std::string& dir) {
   }
   fmt::print("{:<{}}  {:>6}  {:>6}  {:>10}  {:>7}\n", total.label, width, total.ok, total.failed, total.incomplete,
              total.missing);
+  // Which code computed each row's stored cells (docs/store.md, "Code identity").
+  fmt::print("code of the stored cells:\n");
+  for (const runner::RowStatus& row : status.rows)
+    for (const auto& [code, cells] : row.code) fmt::print("  {:<{}}  {:>4}  {}\n", row.label, width, cells, code);
   if (!status.failure_reasons.empty()) fmt::print("failures:\n");
   for (const auto& [reason, count] : status.failure_reasons) fmt::print("  {:>4}  {}\n", count, reason);
 }
@@ -103,16 +120,6 @@ void Merge(const std::vector<std::string>& dirs, const std::string& out) {
              merged.string(), summary.trials, summary.duplicates);
 }
 
-void Work(pid_t parent, const std::string& request, const std::string& result) {
-  runner::DieWithParent(parent);
-  try {
-    runner::RunWorker(request, result);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "eqbench worker: error: {}\n", e.what());
-    throw ExitStatus{runner::kWorkerCouldNotRun};
-  }
-}
-
 }  // namespace
 
 void AddRunCommands(CLI::App& app) {
@@ -127,6 +134,9 @@ void AddRunCommands(CLI::App& app) {
   run->add_flag("--dry-run", flags->dry_run, "Print the run matrix and stop");
   run->add_option("--timeout-s", flags->timeout_s, "Wall-clock limit of one trial; its worker is killed after it")
       ->default_val(3600.0);
+  run->add_flag("--rerun-changed", flags->rerun_changed,
+                "Rerun the finished cells whose plugin library, eqbench build or latent backend changed (without it "
+                "such cells stop the run before any trial)");
   run->callback([flags] { RunExperiment(*flags); });
 
   auto* status = app.add_subcommand("status", "Cells ok, failed, incomplete and missing per method of a run folder");
@@ -140,17 +150,6 @@ void AddRunCommands(CLI::App& app) {
   merge->add_option("DIR", *merge_dirs, "Run folders of the shards")->required();
   merge->add_option("--out", *merge_out, "New run folder for the merged store")->required();
   merge->callback([merge_dirs, merge_out] { Merge(*merge_dirs, *merge_out); });
-
-  // Internal: the parent of a run starts one per trial. Not listed in --help.
-  auto* worker = app.add_subcommand("worker", "Run one trial (started by eqbench run)");
-  worker->group("");
-  auto parent = std::make_shared<pid_t>(0);
-  auto request = std::make_shared<std::string>();
-  auto result = std::make_shared<std::string>();
-  worker->add_option("--parent", *parent, "Process id of the run")->required();
-  worker->add_option("--request", *request, "Request file written by the run")->required();
-  worker->add_option("--result", *result, "Result file to write")->required();
-  worker->callback([parent, request, result] { Work(*parent, *request, *result); });
 }
 
 }  // namespace eqbench::cli

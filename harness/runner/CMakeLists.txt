@@ -12,6 +12,7 @@ add_library(eqbench_runner STATIC
   src/plugins.cpp
   src/worker.cpp
   src/worker_process.cpp
+  src/code_identity.cpp
   src/runner.cpp
   src/status.cpp
 )

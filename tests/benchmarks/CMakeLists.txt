@@ -14,10 +14,10 @@ target_link_libraries(eqbench_benchmarks PRIVATE "-Wl,--push-state,--no-as-neede
 target_link_libraries(eqbench_benchmarks PRIVATE eqbench_datasets eqbench_eye eqbench_equalizers eqbench_store eqbench_runner
                       eqbench_gaussian_process
                       benchmark::benchmark benchmark::benchmark_main)
-# The runner's overhead benchmark starts real workers (the CLI) with a real plugin.
-target_compile_definitions(eqbench_benchmarks PRIVATE EQBENCH_CLI="$<TARGET_FILE:eqbench>"
+# The runner's overhead benchmark starts real workers (eqbench-worker) with a real plugin.
+target_compile_definitions(eqbench_benchmarks PRIVATE EQBENCH_WORKER="$<TARGET_FILE:eqbench-worker>"
                                                       EQBENCH_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
-add_dependencies(eqbench_benchmarks eqbench eqbench_plugins)
+add_dependencies(eqbench_benchmarks eqbench-worker eqbench_plugins)
 
 # cmake --build BUILD --target benchmarks-json: every suite, one thread, 5 repetitions
 # (aggregates), JSON with the machine context to results/bench/benchmarks.json (docs/timing.md).

@@ -68,7 +68,7 @@ void BM_HarnessOverheadPerTrial(benchmark::State& state) {
   const fs::path& folder = BenchmarkFolder();
   RunOptions options;
   options.experiment = folder / "overhead.toml";
-  options.worker_executable = EQBENCH_CLI;
+  options.worker_executable = EQBENCH_WORKER;
   options.plugin_folders = {EQBENCH_PLUGIN_DIR};
   std::size_t cells = 0;
   int iteration = 0;

@@ -1,6 +1,6 @@
 // LatentModel and McDropout without LibTorch: every call goes to libeqbench_latent_torch.so,
-// loaded on first use. Where it is looked for: $EQBENCH_LATENT_BACKEND, then lib/ beside the
-// executable's folder (build/bin/eqbench -> build/lib/), then the build tree's lib/ folder.
+// loaded on first use. Where it is looked for (BackendLibraryOf): $EQBENCH_LATENT_BACKEND, then lib/
+// beside the executable's folder (build/bin/eqbench -> build/lib/), then the build tree's lib/ folder.
 #include <dlfcn.h>
 #include <unistd.h>
 
@@ -22,25 +22,25 @@ namespace fs = std::filesystem;
 
 constexpr const char* kBackendFile = "libeqbench_latent_torch.so";
 
-fs::path ExecutableFolder() {
+fs::path ThisExecutable() {
   std::array<char, 4096> buffer{};
   const ssize_t length = readlink("/proc/self/exe", buffer.data(), buffer.size() - 1);
-  return length > 0 ? fs::path(std::string(buffer.data(), static_cast<std::size_t>(length))).parent_path() : fs::path();
+  return length > 0 ? fs::path(std::string(buffer.data(), static_cast<std::size_t>(length))) : fs::path();
 }
 
-std::vector<fs::path> Candidates() {
+std::vector<fs::path> Candidates(const fs::path& executable) {
   std::vector<fs::path> candidates;
   if (const char* path = std::getenv("EQBENCH_LATENT_BACKEND")) candidates.emplace_back(path);
-  if (const fs::path folder = ExecutableFolder(); !folder.empty())
-    candidates.push_back(folder.parent_path() / "lib" / kBackendFile);
+  if (!executable.empty()) candidates.push_back(executable.parent_path().parent_path() / "lib" / kBackendFile);
   candidates.push_back(fs::path(EQBENCH_LATENT_BACKEND_DIR) / kBackendFile);
   return candidates;
 }
 
 // The library stays loaded until the process exits (LibTorch's threads must not be unloaded).
 const Backend& LoadBackend() {
+  const fs::path executable = ThisExecutable();
   std::string tried;
-  for (const fs::path& candidate : Candidates()) {
+  for (const fs::path& candidate : Candidates(executable)) {
     std::error_code ec;
     if (!fs::exists(candidate, ec)) {
       tried += (tried.empty() ? "" : ", ") + candidate.string();
@@ -66,6 +66,14 @@ const Backend& Torch() {
 }
 
 }  // namespace
+
+std::optional<fs::path> BackendLibraryOf(const fs::path& executable) {
+  for (const fs::path& candidate : Candidates(executable)) {
+    std::error_code ec;
+    if (fs::exists(candidate, ec)) return candidate;
+  }
+  return std::nullopt;
+}
 
 void SetTorchThreads(int threads) { Torch().set_threads(threads); }
 

@@ -3,10 +3,13 @@
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <algorithm>
 #include <deque>
+#include <functional>
 #include <list>
 #include <set>
 #include <utility>
@@ -19,6 +22,7 @@
 #include "eqbench/eye/eye_labeler.hpp"
 #include "eqbench/latent/latent_model.hpp"
 #include "eqbench/latent/model_file.hpp"
+#include "eqbench/runner/code_identity.hpp"
 #include "eqbench/runner/plugins.hpp"
 #include "eqbench/runner/worker.hpp"
 #include "eqbench/runner/worker_process.hpp"
@@ -62,19 +66,6 @@ class StopSignals {
   struct sigaction previous_int_ {};
   struct sigaction previous_term_ {};
 };
-
-// The source tree's revision ("<sha>" or "<sha>-dirty"), or "unknown" outside a git checkout.
-std::string GitRevision() {
-  const std::string command = fmt::format("git -C '{}' describe --always --dirty --abbrev=40 2>/dev/null", EQBENCH_GIT_DIR);
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return "unknown";
-  char buffer[128] = {};
-  const bool read = std::fgets(buffer, sizeof buffer, pipe) != nullptr;
-  const int status = pclose(pipe);
-  std::string revision = read && status == 0 ? std::string(buffer) : std::string();
-  while (!revision.empty() && (revision.back() == '\n' || revision.back() == '\r')) revision.pop_back();
-  return revision.empty() ? "unknown" : revision;
-}
 
 // The dataset of a preset, generated into `dir` once and reused by every resume.
 Dataset GeneratedDataset(const fs::path& dir, const experiments::DatasetSpec& spec, RunObserver& observer) {
@@ -253,6 +244,63 @@ struct WorkerFiles {
   }
 };
 
+// Profiles never share a run folder (their run_ids differ anyway; a report reads one profile).
+void CheckProfile(const std::vector<store::SessionRecord>& sessions, const experiments::Experiment& experiment,
+                  const fs::path& out) {
+  auto describe = [](const std::string& profile) { return profile.empty() ? "no profile" : "profile " + profile; };
+  for (const store::SessionRecord& session : sessions) {
+    if (session.provenance.empty()) continue;  // stopped before it recorded anything: ran nothing
+    const auto ran = session.provenance.find("profile");
+    const std::string profile = ran != session.provenance.end() ? ran->second : "";
+    if (profile != experiment.profile)
+      throw InputError(out.string(), fmt::format("holds a run of this experiment with {}, not {}: choose another --out",
+                                                 describe(profile), describe(experiment.profile)));
+  }
+}
+
+// The code a cell runs now.
+store::CodeIdentity CellCode(CodeIdentities& code, plugin_host::PluginHost& host, const experiments::Experiment& experiment,
+                             const experiments::RunCell& cell) {
+  return code.Of(host.Load(cell.row.plugin), experiment.latent.ModelOfCell(cell.objective) != nullptr);
+}
+
+// The finished cells of `cells` whose stored code differs from the current one. Throws
+// ChangedCodeError naming each row with such cells unless `rerun` is set.
+std::set<std::string> ChangedCells(const std::vector<experiments::RunCell>& cells,
+                                   const std::map<std::string, store::TrialRecord>& finished,
+                                   const std::function<store::CodeIdentity(const experiments::RunCell&)>& current,
+                                   bool rerun, const fs::path& out) {
+  struct RowChanges {
+    std::string plugin;
+    std::size_t cells = 0;
+    std::set<std::string> changes;
+  };
+  std::vector<std::pair<std::string, RowChanges>> rows;  // in the matrix's order
+  std::set<std::string> changed;
+  for (const experiments::RunCell& cell : cells) {
+    const auto stored = finished.find(cell.run_id);
+    if (cell.plugin_missing || stored == finished.end()) continue;
+    const std::vector<std::string> changes = CodeChanges(stored->second.code, current(cell));
+    if (changes.empty()) continue;
+    changed.insert(cell.run_id);
+    auto row = std::find_if(rows.begin(), rows.end(), [&](const auto& r) { return r.first == cell.row.label; });
+    if (row == rows.end())
+      row = rows.insert(rows.end(), {cell.row.label, RowChanges{.plugin = cell.row.plugin, .cells = 0, .changes = {}}});
+    ++row->second.cells;
+    row->second.changes.insert(changes.begin(), changes.end());
+  }
+  if (changed.empty() || rerun) return changed;
+  std::vector<std::string> lines;
+  for (const auto& [label, row] : rows)
+    lines.push_back(fmt::format("{}: row '{}' (plugin {}): {} finished cell{} computed by {}", out.string(), label,
+                                row.plugin, row.cells, row.cells == 1 ? " was" : "s were",
+                                fmt::join(row.changes, " and by ")));
+  lines.push_back(fmt::format("{}: rerun exactly these cells with --rerun-changed (the others are kept), or choose "
+                              "another --out",
+                              out.string()));
+  throw ChangedCodeError(std::move(lines));
+}
+
 struct RunningCell {
   const experiments::RunCell* cell;
   store::TrialRecord record;
@@ -262,6 +310,9 @@ struct RunningCell {
 };
 
 }  // namespace
+
+ChangedCodeError::ChangedCodeError(std::vector<std::string> lines)
+    : InputError("", fmt::format("{}", fmt::join(lines, "\n"))), lines_(std::move(lines)) {}
 
 bool RunOptions::IsValid(std::string* error) const {
   auto fail = [error](std::string message) {
@@ -318,28 +369,34 @@ Run Run::Prepare(const RunOptions& options) {
 RunSummary Run::Execute(RunObserver& observer) {
   const RunOptions& options = state_->options;
   const experiments::Experiment& experiment = state_->experiment;
+  if (::access(options.worker_executable.c_str(), X_OK) != 0)
+    throw std::runtime_error(fmt::format("the worker program {} is missing or not executable (build the eqbench-worker "
+                                         "target)",
+                                         options.worker_executable.string()));
   std::error_code created;
   fs::create_directories(options.out, created);
   if (created) throw InputError(options.out.string(), "cannot create the output folder: " + created.message());
   store::Store store = store::Store::Open(StorePath(options.out), store::OpenMode::kReadWrite);
+  CheckProfile(store.Sessions(), experiment, options.out);
+  const std::vector<experiments::RunCell> shard_cells = experiments::CellsOfShard(state_->cells, options.shard);
+  CodeIdentities code(options.worker_executable, SourceRevision());
+  const auto current_code = [&](const experiments::RunCell& cell) {
+    return CellCode(code, *state_->host, experiment, cell);
+  };
+  std::map<std::string, store::TrialRecord> finished;
+  for (store::TrialRecord& trial : store.Trials())
+    if (trial.status != store::TrialStatus::kIncomplete) finished.emplace(trial.run_id, std::move(trial));
+  // Before anything is written: a refused resume leaves the store as it was.
+  const std::set<std::string> changed = ChangedCells(shard_cells, finished, current_code, options.rerun_changed, options.out);
   store.BeginRun(experiment.name, state_->experiment_text);
-  // Profiles never share a run folder (their run_ids differ anyway; a report reads one profile).
-  auto describe = [](const std::string& profile) { return profile.empty() ? "no profile" : "profile " + profile; };
-  for (const store::SessionRecord& session : store.Sessions()) {
-    if (session.provenance.empty()) continue;  // stopped before it recorded anything: ran nothing
-    const auto ran = session.provenance.find("profile");
-    const std::string profile = ran != session.provenance.end() ? ran->second : "";
-    if (profile != experiment.profile)
-      throw InputError(options.out.string(), fmt::format("holds a run of this experiment with {}, not {}: choose "
-                                                         "another --out",
-                                                         describe(profile), describe(experiment.profile)));
-  }
 
   const Dataset dataset = experiment.dataset.generated()
                               ? GeneratedDataset(options.out / "dataset", experiment.dataset, observer)
                               : Dataset::Load(experiment.dataset.path);
   std::map<std::string, std::string> provenance = store::MachineProvenance();
-  provenance["git_revision"] = GitRevision();
+  provenance["git_revision"] = SourceRevision();
+  provenance["eqbench_worker"] = fmt::format("{} {}", code.WorkerSha256(),
+                                             fs::absolute(options.worker_executable).lexically_normal().string());
   provenance["experiment_file"] = fs::absolute(options.experiment).lexically_normal().string();
   provenance["dataset"] = fs::absolute(dataset.dir()).lexically_normal().string();
   provenance["dataset_checksum"] = dataset.manifest().Checksum();
@@ -347,8 +404,7 @@ RunSummary Run::Execute(RunObserver& observer) {
   for (const experiments::LatentModelRef& model : experiment.latent.models)
     if (!model.trained_by_run())
       provenance["latent_model." + model.objective] = model.file_sha256 + " " + fs::absolute(model.path).lexically_normal().string();
-  provenance.merge(TrainRunModels(experiment, dataset, options.out,
-                                  experiments::CellsOfShard(state_->cells, options.shard), observer));
+  provenance.merge(TrainRunModels(experiment, dataset, options.out, shard_cells, observer));
   provenance["jobs"] = std::to_string(options.jobs);
   provenance["threads_per_worker"] = "1";  // the harness gives a trial one thread; a plugin may start more
   provenance["shard"] = options.shard.ToString();
@@ -362,19 +418,18 @@ RunSummary Run::Execute(RunObserver& observer) {
   store.RecordProvenance(provenance);
 
   RunSummary summary;
-  const std::set<std::string> finished = store.FinishedRunIds();
   std::deque<const experiments::RunCell*> queue;
-  const std::vector<experiments::RunCell> shard_cells = experiments::CellsOfShard(state_->cells, options.shard);
   for (const experiments::RunCell& cell : shard_cells) {
     ++summary.shard_cells;
     if (cell.plugin_missing) {
       ++summary.missing_plugin;
-    } else if (finished.count(cell.run_id) != 0) {
+    } else if (finished.count(cell.run_id) != 0 && changed.count(cell.run_id) == 0) {
       ++summary.already_finished;
     } else {
       queue.push_back(&cell);
     }
   }
+  summary.rerun_changed = changed.size();
   const fs::path work = options.out / "work";
   fs::create_directories(work);
 
@@ -382,19 +437,24 @@ RunSummary Run::Execute(RunObserver& observer) {
   observer.Started(progress, summary.already_finished);
   const StopSignals stop_signals;
   std::list<RunningCell> running;
-  const std::vector<std::string> base_arguments = {"worker", "--parent", std::to_string(getpid())};
+  const std::vector<std::string> base_arguments = {"--parent", std::to_string(getpid())};
 
   auto start = [&](const experiments::RunCell& cell) {
     const WorkerFiles files(work, cell.run_id);
     files.Remove(false);  // what an earlier, interrupted attempt left
     store::TrialRecord record = CellRecord(experiment, cell);
+    record.code = current_code(cell);
     const WorkerRequest request{.plugin = cell.row.plugin,
                                 .options = cell.row.options,
                                 .plugin_folders = state_->host->folders(),
                                 .dataset = fs::absolute(dataset.dir()),
                                 .trial = CellTrial(experiment, cell, options.out)};
     WriteFileAtomically(files.request, request.ToJson().dump());
-    store.StartTrial(record);
+    if (changed.count(cell.run_id) != 0) {
+      store.RestartTrial(record);  // --rerun-changed: its old result goes
+    } else {
+      store.StartTrial(record);
+    }
     std::vector<std::string> arguments = base_arguments;
     arguments.insert(arguments.end(), {"--request", files.request.string(), "--result", files.result.string()});
     WorkerProcess process = WorkerProcess::Start(options.worker_executable, arguments, files.log,
@@ -425,6 +485,7 @@ RunSummary Run::Execute(RunObserver& observer) {
     record.fit_time_s = outcome.fit_time_s;
     record.total_time_s = outcome.total_time_s;
     record.evaluations = outcome.evaluations;
+    record.training_windows = outcome.training_windows;
     record.finished_at = store::Now();
     store.WriteTrial(record, outcome.windows, outcome.curve, outcome.deployment);
     done.files.Remove(!outcome.ok);

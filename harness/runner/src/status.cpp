@@ -6,6 +6,7 @@
 #include <set>
 
 #include "eqbench/datasets/input_error.hpp"
+#include "eqbench/runner/code_identity.hpp"
 #include "eqbench/runner/runner.hpp"
 
 namespace eqbench::runner {
@@ -80,6 +81,7 @@ StoreStatus ReadStoreStatus(const fs::path& dir) {
       if (in_run) ++row.missing;
       continue;
     }
+    if (trial->second.status != store::TrialStatus::kIncomplete) ++row.code[DescribeCode(trial->second)];
     switch (trial->second.status) {
       case store::TrialStatus::kOk: ++row.ok; break;
       case store::TrialStatus::kFailed:

@@ -176,6 +176,7 @@ json TrialOutcome::ToJson() const {
           {"fit_time_s", fit_time_s},
           {"total_time_s", total_time_s},
           {"evaluations", evaluations},
+          {"training_windows", training_windows},
           {"windows", std::move(window_list)},
           {"curve", std::move(curve_list)},
           {"deployment", std::move(deployment_list)}};
@@ -189,6 +190,7 @@ TrialOutcome TrialOutcome::FromJson(const json& j) {
     outcome.fit_time_s = j.at("fit_time_s").get<double>();
     outcome.total_time_s = j.at("total_time_s").get<double>();
     outcome.evaluations = j.at("evaluations").get<std::int64_t>();
+    outcome.training_windows = j.at("training_windows").get<std::int64_t>();
     for (const json& w : j.at("windows")) outcome.windows.push_back(WindowFromJson(w));
     for (const json& d : j.at("deployment")) outcome.deployment.push_back(DeploymentFromJson(d));
     for (const json& p : j.at("curve")) {

@@ -16,12 +16,14 @@ namespace fs = std::filesystem;
 namespace {
 
 // Timings and timestamps measure the machine, not the result: a cell rerun elsewhere with the
-// same seed gives the same result in another time.
+// same seed gives the same result in another time. The code identity says what computed it (the
+// shards of one experiment are often built on different machines); the first copy's is kept.
 TrialRecord WithoutMeasurements(TrialRecord trial) {
   trial.fit_time_s = 0.0;
   trial.total_time_s = 0.0;
   trial.started_at = {};
   trial.finished_at.reset();
+  trial.code = {};
   return trial;
 }
 
@@ -108,6 +110,8 @@ MergeSummary Store::Merge(std::span<const fs::path> shards, const fs::path& out)
     RunRecord run = runs.front();
     for (const RunRecord& other : runs) run.created_at = std::min(run.created_at, other.created_at);
     target.InsertRun(run);
+    for (Store& input : inputs)
+      for (const ExperimentVersion& version : input.impl_->ReadExperimentVersions()) target.InsertExperimentVersion(version);
 
     std::map<std::string, std::size_t> source_of;  // run_id -> the shard its stored trial came from
     std::size_t rows = 0;
@@ -121,7 +125,7 @@ MergeSummary Store::Merge(std::span<const fs::path> shards, const fs::path& out)
         auto [entry, inserted] = merged_session.try_emplace(id);
         if (inserted) {
           const SessionRecord& session = sessions.at(id);
-          entry->second = target.InsertSession(session.started_at);
+          entry->second = target.InsertSession(session.started_at, session.experiment_sha256);
           target.InsertProvenance(entry->second, session.provenance);
         }
         return entry->second;

@@ -35,6 +35,7 @@ bool TrialRecord::IsValid(std::string* error) const {
   if (!IsDuration(fit_time_s)) return Fails(error, fmt::format("fit_time_s {} is not a duration", fit_time_s));
   if (!IsDuration(total_time_s)) return Fails(error, fmt::format("total_time_s {} is not a duration", total_time_s));
   if (evaluations < 0) return Fails(error, fmt::format("evaluations {} is negative", evaluations));
+  if (training_windows < 0) return Fails(error, fmt::format("training_windows {} is negative", training_windows));
   if (status == TrialStatus::kFailed && this->error.empty()) return Fails(error, "a failed trial needs an error");
   if (status != TrialStatus::kIncomplete && !finished_at)
     return Fails(error, fmt::format("a trial with status {} needs finished_at", ToString(status)));

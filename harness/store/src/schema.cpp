@@ -24,7 +24,8 @@ constexpr std::string_view kTables = R"sql(CREATE TABLE run (
 );
 CREATE TABLE session (
   session_id INTEGER PRIMARY KEY,
-  started_at TEXT NOT NULL
+  started_at TEXT NOT NULL,
+  experiment_sha256 TEXT NOT NULL DEFAULT ''
 );
 CREATE TABLE provenance (
   session_id INTEGER NOT NULL REFERENCES session (session_id),
@@ -50,7 +51,13 @@ CREATE TABLE trial (
   total_time_s REAL NOT NULL,
   evaluations INTEGER NOT NULL,
   started_at TEXT NOT NULL,
-  finished_at TEXT
+  finished_at TEXT,
+  training_windows INTEGER NOT NULL DEFAULT 0,
+  plugin_version TEXT NOT NULL DEFAULT '',
+  plugin_sha256 TEXT NOT NULL DEFAULT '',
+  eqbench_sha256 TEXT NOT NULL DEFAULT '',
+  eqbench_revision TEXT NOT NULL DEFAULT '',
+  latent_backend_sha256 TEXT NOT NULL DEFAULT ''
 ) WITHOUT ROWID;
 CREATE INDEX trial_by_session ON trial (session_id);
 CREATE TABLE window_result (
@@ -89,9 +96,30 @@ CREATE TABLE training_curve (
   worst_percent REAL,
   mean_percent REAL,
   PRIMARY KEY (run_id, unit, offset)
-) WITHOUT ROWID;)sql";
-// The tables a version-1 store lacks.
+) WITHOUT ROWID;
+)sql"
+    // Version 3 (with the columns of kVersion3Columns): every text of the experiment the store
+    // has run (a migrated store: its one text).
+    R"sql(CREATE TABLE experiment_version (
+  experiment_sha256 TEXT PRIMARY KEY,
+  experiment_text TEXT NOT NULL
+) WITHOUT ROWID;
+INSERT INTO experiment_version SELECT experiment_sha256, experiment_text FROM run;)sql";
+// Where the tables a version-1 (version-2) store lacks begin.
 constexpr std::size_t kVersion2Start = std::string_view(kTables).find("CREATE TABLE deployment_window");
+constexpr std::size_t kVersion3Start = std::string_view(kTables).find("CREATE TABLE experiment_version");
+
+// Version 2 -> 3: the code identity and training windows of every trial (empty and 0 for the
+// trials of older files), the experiment version of every session, and the experiment texts.
+constexpr std::string_view kVersion3Columns = R"sql(ALTER TABLE trial ADD COLUMN training_windows INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE trial ADD COLUMN plugin_version TEXT NOT NULL DEFAULT '';
+ALTER TABLE trial ADD COLUMN plugin_sha256 TEXT NOT NULL DEFAULT '';
+ALTER TABLE trial ADD COLUMN eqbench_sha256 TEXT NOT NULL DEFAULT '';
+ALTER TABLE trial ADD COLUMN eqbench_revision TEXT NOT NULL DEFAULT '';
+ALTER TABLE trial ADD COLUMN latent_backend_sha256 TEXT NOT NULL DEFAULT '';
+ALTER TABLE session ADD COLUMN experiment_sha256 TEXT NOT NULL DEFAULT '';
+UPDATE session SET experiment_sha256 = coalesce((SELECT experiment_sha256 FROM run), '');
+)sql";
 
 std::int64_t QueryInt(Database& db, std::string_view sql) {
   Statement& query = db.Cached(sql).Bind();
@@ -100,11 +128,13 @@ std::int64_t QueryInt(Database& db, std::string_view sql) {
   return value;
 }
 
-// Version 1 -> 2: add the deployment table. A file opened read-only is not changed: it reads as
-// having no deployment rows (HasDeploymentTable).
-void MigrateToCurrent(Database& db) {
+// Version 1 or 2 -> 3, in one transaction. A file opened read-only is not changed: it reads as
+// having no deployment rows (version 1) and trials without code identity (SchemaVersion).
+void MigrateToCurrent(Database& db, std::int64_t version) {
   Transaction transaction(db);
-  db.Execute(kTables.substr(kVersion2Start));
+  if (version < 2) db.Execute(kTables.substr(kVersion2Start, kVersion3Start - kVersion2Start));
+  db.Execute(kVersion3Columns);
+  db.Execute(kTables.substr(kVersion3Start));
   db.Execute(fmt::format("PRAGMA user_version = {};", kSchemaVersion));
   transaction.Commit();
 }
@@ -148,11 +178,9 @@ void PrepareSchema(Database& db, OpenMode mode) {
     throw InputError(where, fmt::format("cannot switch to WAL mode (journal mode stays '{}'); use a local disk",
                                         journal_mode));
   if (empty) CreateTables(db);
-  if (migrate) MigrateToCurrent(db);
+  if (migrate) MigrateToCurrent(db, version);
 }
 
-bool HasDeploymentTable(Database& db) {
-  return QueryInt(db, "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = 'deployment_window'") > 0;
-}
+std::int64_t SchemaVersion(Database& db) { return QueryInt(db, "PRAGMA user_version"); }
 
 }  // namespace eqbench::store::detail

@@ -10,7 +10,8 @@ namespace eqbench::store::detail {
 // creates the tables in a new (empty) file opened for writing and migrates an older one opened
 // for writing. Throws InputError naming the file.
 void PrepareSchema(Database& db, OpenMode mode);
-// False for a version-1 store opened read-only (never migrated).
-bool HasDeploymentTable(Database& db);
+// The file's schema version: below kSchemaVersion only for an older store opened read-only
+// (never migrated), which lacks the tables and columns of the later versions.
+std::int64_t SchemaVersion(Database& db);
 
 }  // namespace eqbench::store::detail

@@ -25,7 +25,19 @@ constexpr int kBusyTimeoutMs = 10'000;
 
 constexpr std::string_view kTrialColumns =
     "run_id, session_id, method_label, plugin, options_json, equalizer, evaluator, scoring_evaluator, data_split, "
-    "repetition, seed, status, error, fit_time_s, total_time_s, evaluations, started_at, finished_at";
+    "repetition, seed, status, error, fit_time_s, total_time_s, evaluations, started_at, finished_at, "
+    "training_windows, plugin_version, plugin_sha256, eqbench_sha256, eqbench_revision, latent_backend_sha256";
+// What a store older than version 3 reads in place of the columns it lacks.
+constexpr std::string_view kVersion3TrialColumns =
+    "training_windows, plugin_version, plugin_sha256, eqbench_sha256, eqbench_revision, latent_backend_sha256";
+constexpr std::string_view kVersion3TrialDefaults = "0, '', '', '', '', ''";
+
+// The trial columns to SELECT from a store of `version`, in the order TrialFromRow reads them.
+std::string TrialSelectColumns(std::int64_t version) {
+  std::string columns(kTrialColumns);
+  if (version < 3) columns.replace(columns.find(kVersion3TrialColumns), kVersion3TrialColumns.size(), kVersion3TrialDefaults);
+  return columns;
+}
 constexpr std::string_view kWindowColumns =
     "unit, offset, raw_area_mv_ps, equalized_area_mv_ps, improvement_percent, raw_mask_pass, equalized_mask_pass, "
     "params, evaluations, time_us";
@@ -117,7 +129,21 @@ StoredTrial TrialFromRow(const detail::Statement& row, const detail::Database& d
   t.evaluations = row.Int(column++);
   t.started_at = TimestampColumn(row, column++, db, t.run_id, "started_at");
   if (!row.IsNull(column)) t.finished_at = TimestampColumn(row, column, db, t.run_id, "finished_at");
+  ++column;
+  t.training_windows = row.Int(column++);
+  t.code.plugin_version = row.Text(column++);
+  t.code.plugin_sha256 = row.Text(column++);
+  t.code.eqbench_sha256 = row.Text(column++);
+  t.code.eqbench_revision = row.Text(column++);
+  t.code.latent_backend_sha256 = row.Text(column++);
   return stored;
+}
+
+// A cell as StartTrial records it.
+TrialRecord InFlight(TrialRecord cell) {
+  cell.status = TrialStatus::kIncomplete;
+  cell.finished_at.reset();
+  return cell;
 }
 
 [[noreturn]] void ThrowInvalid(const fs::path& path, std::string_view what, const std::string& problem) {
@@ -134,7 +160,7 @@ Store::Impl::Impl(const fs::path& path, OpenMode mode)
          kBusyTimeoutMs),
       mode(mode) {
   detail::PrepareSchema(db, mode);
-  deployment_table = detail::HasDeploymentTable(db);
+  version = detail::SchemaVersion(db);
   db.Execute("PRAGMA foreign_keys = ON");
   // Under WAL, NORMAL syncs at checkpoints only: a process crash loses nothing committed; a power
   // loss may lose the last trials (rerun on resume) but never corrupts the file. docs/store.md.
@@ -160,9 +186,18 @@ void Store::Impl::InsertRun(const RunRecord& run) {
       .Run();
 }
 
-std::int64_t Store::Impl::InsertSession(Timestamp started_at) {
+void Store::Impl::InsertExperimentVersion(const ExperimentVersion& version) {
+  db.Cached("INSERT INTO experiment_version (experiment_sha256, experiment_text) VALUES (?, ?) "
+            "ON CONFLICT (experiment_sha256) DO NOTHING")
+      .Bind(version.experiment_sha256, version.experiment_text)
+      .Run();
+}
+
+std::int64_t Store::Impl::InsertSession(Timestamp started_at, std::string_view experiment_sha256) {
   const std::string started = detail::FormatTimestamp(started_at);
-  detail::Statement& insert = db.Cached("INSERT INTO session (started_at) VALUES (?) RETURNING session_id").Bind(started);
+  detail::Statement& insert =
+      db.Cached("INSERT INTO session (started_at, experiment_sha256) VALUES (?, ?) RETURNING session_id")
+          .Bind(started, experiment_sha256);
   std::int64_t id = 0;
   while (insert.Step()) id = insert.Int(0);
   return id;
@@ -176,13 +211,14 @@ void Store::Impl::InsertProvenance(std::int64_t session, const std::map<std::str
 }
 
 void Store::Impl::ReplaceTrial(const TrialRecord& trial, std::int64_t session, std::span<const WindowRecord> windows,
-                               std::span<const CurvePoint> curve, std::span<const DeploymentRecord> deployment) {
+                               std::span<const CurvePoint> curve, std::span<const DeploymentRecord> deployment,
+                               bool replace_finished) {
   const fs::path& path = db.path();
   std::string problem;
   if (!trial.IsValid(&problem)) ThrowInvalid(path, "trial " + trial.run_id, problem);
   detail::Transaction transaction(db);
   if (const std::optional<StoredTrial> existing = ReadTrial(trial.run_id)) {
-    if (existing->record.status != TrialStatus::kIncomplete)
+    if (existing->record.status != TrialStatus::kIncomplete && !replace_finished)
       throw std::logic_error(fmt::format("{}: trial {} has already finished ({}); a resume skips finished trials",
                                          path.string(), trial.run_id, ToString(existing->record.status)));
     db.Cached("DELETE FROM trial WHERE run_id = ?").Bind(trial.run_id).Run();  // cascades to its rows
@@ -193,7 +229,9 @@ void Store::Impl::ReplaceTrial(const TrialRecord& trial, std::int64_t session, s
       .Bind(trial.run_id, session, trial.method_label, trial.plugin, *detail::CanonicalJsonObject(trial.options_json),
             trial.equalizer, trial.evaluator, trial.scoring_evaluator, trial.data_split, trial.repetition,
             std::bit_cast<std::int64_t>(trial.seed), ToString(trial.status), trial.error, trial.fit_time_s,
-            trial.total_time_s, trial.evaluations, detail::FormatTimestamp(trial.started_at), finished_at)
+            trial.total_time_s, trial.evaluations, detail::FormatTimestamp(trial.started_at), finished_at,
+            trial.training_windows, trial.code.plugin_version, trial.code.plugin_sha256, trial.code.eqbench_sha256,
+            trial.code.eqbench_revision, trial.code.latent_backend_sha256)
       .Run();
 
   detail::Statement& insert_window = db.Cached(kInsertWindow);
@@ -240,14 +278,30 @@ std::optional<RunRecord> Store::Impl::ReadRun() {
   return run;
 }
 
+std::vector<ExperimentVersion> Store::Impl::ReadExperimentVersions() {
+  // A store older than version 3 ran the one text of its run row.
+  detail::Statement& query =
+      db.Cached(version < 3 ? "SELECT experiment_sha256, experiment_text FROM run"
+                            : "SELECT v.experiment_sha256, v.experiment_text FROM experiment_version v LEFT JOIN "
+                              "session s USING (experiment_sha256) GROUP BY v.experiment_sha256 "
+                              "ORDER BY min(s.session_id) NULLS LAST, v.experiment_sha256")
+          .Bind();
+  std::vector<ExperimentVersion> versions;
+  while (query.Step()) versions.push_back({query.Text(0), query.Text(1)});
+  return versions;
+}
+
 std::vector<SessionRecord> Store::Impl::ReadSessions() {
   std::map<std::int64_t, SessionRecord> sessions;
-  detail::Statement& query = db.Cached("SELECT session_id, started_at FROM session").Bind();
+  detail::Statement& query =
+      db.Cached(version < 3 ? "SELECT session_id, started_at, (SELECT experiment_sha256 FROM run) FROM session"
+                            : "SELECT session_id, started_at, experiment_sha256 FROM session")
+          .Bind();
   while (query.Step()) {
     const std::string started_at = query.Text(1);
     const std::optional<Timestamp> time = detail::ParseTimestamp(started_at);
     if (!time) throw InputError(db.path().string(), fmt::format("session: unreadable started_at '{}'", started_at));
-    sessions[query.Int(0)] = {query.Int(0), *time, {}};
+    sessions[query.Int(0)] = {query.Int(0), *time, query.IsNull(2) ? std::string() : query.Text(2), {}};
   }
   detail::Statement& entries = db.Cached("SELECT session_id, key, value FROM provenance").Bind();
   while (entries.Step()) sessions[entries.Int(0)].provenance[entries.Text(1)] = entries.Text(2);
@@ -258,13 +312,15 @@ std::vector<SessionRecord> Store::Impl::ReadSessions() {
 
 std::vector<StoredTrial> Store::Impl::ReadTrials() {
   std::vector<StoredTrial> trials;
-  detail::Statement& query = db.Cached(fmt::format("SELECT {} FROM trial ORDER BY run_id", kTrialColumns)).Bind();
+  detail::Statement& query =
+      db.Cached(fmt::format("SELECT {} FROM trial ORDER BY run_id", TrialSelectColumns(version))).Bind();
   while (query.Step()) trials.push_back(TrialFromRow(query, db));
   return trials;
 }
 
 std::optional<StoredTrial> Store::Impl::ReadTrial(std::string_view run_id) {
-  detail::Statement& query = db.Cached(fmt::format("SELECT {} FROM trial WHERE run_id = ?", kTrialColumns)).Bind(run_id);
+  detail::Statement& query =
+      db.Cached(fmt::format("SELECT {} FROM trial WHERE run_id = ?", TrialSelectColumns(version))).Bind(run_id);
   std::optional<StoredTrial> trial;
   while (query.Step()) trial = TrialFromRow(query, db);
   return trial;
@@ -306,7 +362,7 @@ std::vector<CurvePoint> Store::Impl::ReadCurve(std::string_view run_id) {
 
 std::vector<DeploymentRecord> Store::Impl::ReadDeployment(std::string_view run_id) {
   std::vector<DeploymentRecord> rows;
-  if (!deployment_table) return rows;
+  if (version < 2) return rows;
   detail::Statement& query =
       db.Cached(fmt::format("SELECT {} FROM deployment_window WHERE run_id = ? ORDER BY unit, offset", kDeploymentColumns))
           .Bind(run_id);
@@ -342,13 +398,14 @@ RunRecord Store::BeginRun(std::string_view experiment_name, std::string_view exp
   if (!run) {
     run = RunRecord{std::string(experiment_name), std::string(experiment_text), sha256, Now()};
     impl_->InsertRun(*run);
+    impl_->InsertExperimentVersion({sha256, std::string(experiment_text)});
   } else if (run->experiment_sha256 != sha256) {
     throw InputError(path().string(),
                      fmt::format("holds experiment '{}' (sha256 {}), not '{}' (sha256 {}); use another output folder",
                                  run->experiment_name, run->experiment_sha256.substr(0, 12), experiment_name,
                                  sha256.substr(0, 12)));
   }
-  const std::int64_t session = impl_->InsertSession(Now());
+  const std::int64_t session = impl_->InsertSession(Now(), sha256);
   transaction.Commit();
   impl_->session_id = session;
   return *run;
@@ -362,10 +419,11 @@ void Store::RecordProvenance(const std::map<std::string, std::string>& entries) 
 }
 
 void Store::StartTrial(const TrialRecord& cell) {
-  TrialRecord in_flight = cell;
-  in_flight.status = TrialStatus::kIncomplete;
-  in_flight.finished_at.reset();
-  impl_->ReplaceTrial(in_flight, impl_->CurrentSession("StartTrial"), {}, {}, {});
+  impl_->ReplaceTrial(InFlight(cell), impl_->CurrentSession("StartTrial"), {}, {}, {});
+}
+
+void Store::RestartTrial(const TrialRecord& cell) {
+  impl_->ReplaceTrial(InFlight(cell), impl_->CurrentSession("RestartTrial"), {}, {}, {}, /*replace_finished=*/true);
 }
 
 void Store::WriteTrial(const TrialRecord& trial, std::span<const WindowRecord> windows,
@@ -387,6 +445,7 @@ void Store::MarkIncomplete(std::string_view run_id, std::string_view reason) {
 }
 
 std::optional<RunRecord> Store::Run() const { return impl_->ReadRun(); }
+std::vector<ExperimentVersion> Store::ExperimentVersions() const { return impl_->ReadExperimentVersions(); }
 std::vector<SessionRecord> Store::Sessions() const { return impl_->ReadSessions(); }
 
 std::set<std::string> Store::FinishedRunIds() const {

@@ -29,14 +29,19 @@ struct Store::Impl {
   std::int64_t CurrentSession(std::string_view operation) const;
 
   void InsertRun(const RunRecord& run);
-  std::int64_t InsertSession(Timestamp started_at);
+  // Adds `version` to the experiment texts unless the store has it already.
+  void InsertExperimentVersion(const ExperimentVersion& version);
+  std::int64_t InsertSession(Timestamp started_at, std::string_view experiment_sha256);
   void InsertProvenance(std::int64_t session_id, const std::map<std::string, std::string>& entries);
   // Stores `trial` as written by `session_id`, with its windows and curve, in one transaction;
-  // replaces an incomplete record of the same run_id and refuses a finished one.
+  // replaces an incomplete record of the same run_id and refuses a finished one unless
+  // `replace_finished`.
   void ReplaceTrial(const TrialRecord& trial, std::int64_t session_id, std::span<const WindowRecord> windows,
-                    std::span<const CurvePoint> curve, std::span<const DeploymentRecord> deployment);
+                    std::span<const CurvePoint> curve, std::span<const DeploymentRecord> deployment,
+                    bool replace_finished = false);
 
   std::optional<RunRecord> ReadRun();
+  std::vector<ExperimentVersion> ReadExperimentVersions();
   std::vector<SessionRecord> ReadSessions();
   std::vector<StoredTrial> ReadTrials();
   std::optional<StoredTrial> ReadTrial(std::string_view run_id);
@@ -46,7 +51,7 @@ struct Store::Impl {
 
   detail::Database db;
   OpenMode mode;
-  bool deployment_table = true;  // false: a version-1 store opened read-only
+  std::int64_t version = kSchemaVersion;  // lower: an older store opened read-only
   std::optional<std::int64_t> session_id;  // set by BeginRun
 };
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <fmt/format.h>
@@ -91,6 +92,29 @@ options = {{ algorithm = "cmaes" }}
                        TinyDataset().dir().string(), latent_table);
   }
 
+  // A DFE-4 experiment on one window of test unit 2, baseline "Random", up to its [evaluators] table.
+  static std::string DfeExperiment(const std::string& name, int repetitions, int budget) {
+    return fmt::format(R"(name = "{}"
+master_seed = 3
+repetitions = {}
+equalizers = ["dfe4"]
+budget = {}
+baseline = "Random"
+[dataset]
+path = "{}"
+[windows]
+length = 10000
+stride = 10000
+count = 1
+[[split]]
+label = "tiny"
+train_units = [1]
+test_units = [2]
+[evaluators]
+)",
+                       name, repetitions, budget, TinyDataset().dir().string());
+  }
+
   static fs::path WriteExperiment(const std::string& name, const std::string& text) {
     const fs::path file = *dir_ / name;
     std::ofstream(file) << text;
@@ -154,26 +178,9 @@ TEST_F(LatentRunTest, EverySearchPluginRunsOnTheLatentObjective) {
 }
 
 TEST_F(LatentRunTest, TheRunTrainsItsModelsOnceAndReusesThem) {
-  const std::string text = fmt::format(R"(name = "trained"
-master_seed = 3
-repetitions = 2
-equalizers = ["dfe4"]
-budget = 16
-baseline = "Random"
-[dataset]
-path = "{}"
-[windows]
-length = 10000
-stride = 10000
-count = 1
-[[split]]
-label = "tiny"
-train_units = [1]
-test_units = [2]
-[evaluators]
-objective = "latent:small"
+  const std::string text = DfeExperiment("trained", 2, 16) + R"(objective = "latent:small"
 [evaluators.latent]
-train = {{ small = "ib" }}
+train = { small = "ib" }
 mc_samples = 10
 [encoder_training]
 windows_per_unit = 8
@@ -184,8 +191,7 @@ latent_dim = 3
 [[method]]
 plugin = "random"
 label = "Random"
-)",
-                                       TinyDataset().dir().string());
+)";
   const fs::path experiment = WriteExperiment("trained.toml", text);
   const fs::path out = *dir_ / "trained";
   const CliResult first = Cli(fmt::format("run {} --out {}", experiment.string(), out.string()));
@@ -200,6 +206,51 @@ label = "Random"
   EXPECT_EQ(Sha256OfFile(out / "models" / "small-tiny.model"), sha);
   const store::Store store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
   for (const store::TrialRecord& t : store.Trials()) EXPECT_EQ(t.status, store::TrialStatus::kOk) << t.error;
+}
+
+TEST_F(LatentRunTest, AnotherLatentBackendIsNeverSilentlyReused) {
+  // A copy of the LibTorch backend the run's workers load (EQBENCH_LATENT_BACKEND), "rebuilt" below.
+  const fs::path backend = *dir_ / "backend" / "libeqbench_latent_torch.so";
+  fs::create_directories(backend.parent_path());
+  fs::copy_file(fs::path(EQBENCH_CLI).parent_path().parent_path() / "lib" / "libeqbench_latent_torch.so", backend);
+  const fs::path experiment = WriteExperiment("backend.toml", DfeExperiment("backend", 1, 8) + fmt::format(R"(objective = ["eye", "latent"]
+[evaluators.latent]
+model = "{}"
+state = ""
+mc_samples = 10
+[[method]]
+plugin = "random"
+label = "Random"
+)",
+                                                                                                            model_->string()));
+  const fs::path out = *dir_ / "backend-run";
+  const std::string run = fmt::format("EQBENCH_LATENT_BACKEND='{}' exec {} run {} --out {}", backend.string(), EQBENCH_CLI,
+                                      experiment.string(), out.string());
+  const CliResult first = eqbench::testing::RunCommand(run, *dir_);
+  ASSERT_EQ(first.status, 0) << first.err;
+  const std::string old_sha = Sha256OfFile(backend);
+  const auto backend_of = [&](const std::string& objective) {
+    const store::Store store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
+    for (const store::TrialRecord& t : store.Trials())
+      if (t.evaluator == objective) return t.code.latent_backend_sha256;
+    return std::string("no such trial");
+  };
+  EXPECT_EQ(backend_of("latent"), old_sha);
+  EXPECT_EQ(backend_of("eye"), "") << "an eye cell without a state model loads no backend";
+
+  std::ofstream(backend, std::ios::app | std::ios::binary) << '\0';
+  const std::string new_sha = Sha256OfFile(backend);
+  const CliResult refused = eqbench::testing::RunCommand(run, *dir_);
+  EXPECT_EQ(refused.status, 2) << refused.err;
+  EXPECT_NE(refused.err.find(fmt::format("row 'Random' (plugin random): 1 finished cell was computed by another latent "
+                                         "backend (sha256 {}, now {})",
+                                         old_sha.substr(0, 12), new_sha.substr(0, 12))),
+            std::string::npos)
+      << refused.err;
+  const CliResult rerun = eqbench::testing::RunCommand(run + " --rerun-changed", *dir_);
+  ASSERT_EQ(rerun.status, 0) << rerun.err;
+  EXPECT_NE(rerun.out.find("1 already finished, 1 ok"), std::string::npos) << rerun.out;  // the eye cell is kept
+  EXPECT_EQ(backend_of("latent"), new_sha);
 }
 
 TEST_F(LatentRunTest, AModelThatDoesNotFitIsRefusedBeforeAnyTrial) {

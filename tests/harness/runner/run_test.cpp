@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -18,6 +19,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "eqbench/datasets/dataset.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/store/store.hpp"
 #include "../cli_run.hpp"
@@ -97,11 +99,32 @@ class RunTest : public ::testing::Test {
   static std::string Path(const std::string& name) { return (*dir_ / name).string(); }
   static void Write(const std::string& name, const std::string& text) { std::ofstream(*dir_ / name) << text; }
 
-  static std::string Command(const std::string& args) {
-    return fmt::format("EQBENCH_PLUGIN_PATH='{}' exec {} {}", EQBENCH_RUNNER_TEST_PLUGIN_DIR, EQBENCH_CLI, args);
+  // `plugins`: another plugin folder, before the test plugins'; `eqbench`: the program to run.
+  static std::string Command(const std::string& args, const fs::path& plugins = {},
+                             const fs::path& eqbench = EQBENCH_CLI) {
+    const std::string path = plugins.empty() ? std::string(EQBENCH_RUNNER_TEST_PLUGIN_DIR)
+                                             : plugins.string() + ":" + EQBENCH_RUNNER_TEST_PLUGIN_DIR;
+    return fmt::format("EQBENCH_PLUGIN_PATH='{}' exec {} {}", path, eqbench.string(), args);
   }
 
   static CliResult Run(const std::string& args) { return eqbench::testing::RunCommand(Command(args), *dir_); }
+  static CliResult RunWith(const std::string& args, const fs::path& plugins, const fs::path& eqbench = EQBENCH_CLI) {
+    return eqbench::testing::RunCommand(Command(args, plugins, eqbench), *dir_);
+  }
+
+  static std::vector<std::string> Lines(const std::string& text) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    return lines;
+  }
+
+  static std::map<std::string, store::TrialRecord> TrialsByRunId(const fs::path& dir) {
+    const store::Store store = store::Store::Open(dir / "results.db", store::OpenMode::kReadOnly);
+    std::map<std::string, store::TrialRecord> trials;
+    for (store::TrialRecord& t : store.Trials()) trials.emplace(t.run_id, std::move(t));
+    return trials;
+  }
 
   // Starts the CLI without waiting (the shell execs it: the pid is eqbench's).
   static pid_t Start(const std::string& args) {
@@ -260,6 +283,110 @@ TEST_F(RunTest, MergedShardsEqualTheWholeRun) {
   const CliResult merged = Run("merge " + Path("shard1") + " " + Path("shard2") + " --out " + Path("merged"));
   ASSERT_EQ(merged.status, 0) << merged.err;
   EXPECT_EQ(StoredResults(*dir_ / "merged"), *reference_);
+}
+
+TEST_F(RunTest, APluginRebuiltWithOtherCodeIsNeverSilentlyReused) {
+  // runner_rebuilt, version 1.0.0 both times: build a searches, build b answers the centre.
+  const fs::path plugins = *dir_ / "rebuilt-plugins";
+  const fs::path installed = plugins / "runner_rebuilt.so";
+  const auto install = [&](const char* build) {
+    const fs::path built = fs::path(EQBENCH_RUNNER_REBUILT_PLUGIN_DIR) / build / "runner_rebuilt.so";
+    fs::create_directories(plugins);
+    fs::remove(installed);  // as a linker writes it: a new file
+    fs::copy_file(built, installed);
+    return Sha256OfFile(built);
+  };
+  Write("rebuilt.toml", ExperimentText("rebuilt", 2, std::string(kSearch) + R"(
+[[method]]
+plugin = "runner_rebuilt"
+label = "Rebuilt"
+)"));
+  const fs::path out = *dir_ / "rebuilt";
+  const std::string run = "run " + Path("rebuilt.toml") + " --out " + out.string();
+  const std::string sha_a = install("a");
+  const CliResult first = RunWith(run, plugins);
+  ASSERT_EQ(first.status, 0) << first.err;
+  const std::map<std::string, store::TrialRecord> before = TrialsByRunId(out);
+  ASSERT_EQ(before.size(), 4u);
+  for (const auto& [run_id, t] : before) {
+    EXPECT_EQ(t.code.plugin_version, "1.0.0") << t.method_label;
+    EXPECT_EQ(t.code.eqbench_sha256.size(), 64u);
+    EXPECT_TRUE(t.code.latent_backend_sha256.empty()) << "no latent model in these cells";
+    if (t.method_label == "Rebuilt") EXPECT_EQ(t.code.plugin_sha256, sha_a);
+  }
+  const std::size_t sessions = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly).Sessions().size();
+
+  const std::string sha_b = install("b");
+  ASSERT_NE(sha_a, sha_b);
+  const CliResult refused = RunWith(run, plugins);
+  EXPECT_EQ(refused.status, 2) << refused.err;
+  const std::vector<std::string> lines = Lines(refused.err);
+  ASSERT_EQ(lines.size(), 2u) << refused.err;
+  EXPECT_EQ(lines[0], fmt::format("eqbench: error: {}: row 'Rebuilt' (plugin runner_rebuilt): 2 finished cells were "
+                                  "computed by another plugin library (sha256 {}, now {})",
+                                  out.string(), sha_a.substr(0, 12), sha_b.substr(0, 12)));
+  EXPECT_NE(lines[1].find("--rerun-changed"), std::string::npos) << lines[1];
+  // Refused before anything was written.
+  EXPECT_EQ(TrialsByRunId(out), before);
+  EXPECT_EQ(store::Store::Open(out / "results.db", store::OpenMode::kReadOnly).Sessions().size(), sessions);
+
+  const CliResult rerun = RunWith(run + " --rerun-changed", plugins);
+  ASSERT_EQ(rerun.status, 0) << rerun.err;
+  EXPECT_NE(rerun.out.find("2 already finished, 2 ok, 0 failed, 0 missing plugin (2 rerun because their code changed)"),
+            std::string::npos)
+      << rerun.out;
+  const store::Store store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
+  for (const auto& [run_id, t] : TrialsByRunId(out)) {
+    if (t.method_label == "Search") {
+      EXPECT_EQ(t, before.at(run_id)) << "a cell whose code did not change is kept as it was";
+      continue;
+    }
+    EXPECT_EQ(t.status, store::TrialStatus::kOk);
+    EXPECT_EQ(t.code.plugin_sha256, sha_b);
+    for (const store::WindowRecord& w : store.WindowResults(run_id))
+      EXPECT_EQ(w.params, std::vector<double>(w.params.size(), 0.5)) << "computed by build b";
+  }
+
+  const CliResult again = RunWith(run, plugins);
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_NE(again.out.find("4 already finished, 0 ok"), std::string::npos) << again.out;
+  const CliResult status = RunWith("status " + out.string(), plugins);
+  ASSERT_EQ(status.status, 0) << status.err;
+  EXPECT_NE(status.out.find("runner_rebuilt 1.0.0 " + sha_b.substr(0, 12)), std::string::npos) << status.out;
+  EXPECT_EQ(status.out.find(sha_a.substr(0, 12)), std::string::npos) << status.out;
+}
+
+TEST_F(RunTest, AnotherEqbenchBuildIsNeverSilentlyReused) {
+  // A copy of eqbench and its worker, as another build in another folder would be.
+  const fs::path bin = *dir_ / "other-build" / "bin";
+  fs::create_directories(bin);
+  const fs::path eqbench = bin / "eqbench";
+  fs::copy_file(EQBENCH_CLI, eqbench);
+  fs::copy_file(fs::path(EQBENCH_CLI).parent_path() / "eqbench-worker", bin / "eqbench-worker");
+  Write("build.toml", ExperimentText("build", 2, kSearch));
+  const fs::path out = *dir_ / "build";
+  const std::string run = "run " + Path("build.toml") + " --out " + out.string();
+  const CliResult first = RunWith(run, {}, eqbench);
+  ASSERT_EQ(first.status, 0) << first.err;
+  const std::string old_sha = Sha256OfFile(bin / "eqbench-worker");
+  for (const auto& [run_id, t] : TrialsByRunId(out)) EXPECT_EQ(t.code.eqbench_sha256, old_sha);
+
+  std::ofstream(bin / "eqbench-worker", std::ios::app | std::ios::binary) << '\0';  // the worker rebuilt otherwise
+  const std::string new_sha = Sha256OfFile(bin / "eqbench-worker");
+  const CliResult refused = RunWith(run, {}, eqbench);
+  EXPECT_EQ(refused.status, 2) << refused.err;
+  const std::vector<std::string> lines = Lines(refused.err);
+  ASSERT_EQ(lines.size(), 2u) << refused.err;
+  EXPECT_NE(lines[0].find("row 'Search' (plugin runner_search): 2 finished cells were computed by another eqbench "
+                          "build (worker sha256 " + old_sha.substr(0, 12)),
+            std::string::npos)
+      << lines[0];
+  EXPECT_NE(lines[0].find("now " + new_sha.substr(0, 12)), std::string::npos) << lines[0];
+
+  const CliResult rerun = RunWith(run + " --rerun-changed", {}, eqbench);
+  ASSERT_EQ(rerun.status, 0) << rerun.err;
+  EXPECT_NE(rerun.out.find("0 already finished, 2 ok"), std::string::npos) << rerun.out;
+  for (const auto& [run_id, t] : TrialsByRunId(out)) EXPECT_EQ(t.code.eqbench_sha256, new_sha);
 }
 
 TEST_F(RunTest, DryRunPrintsTheMatrixAndWritesNothing) {

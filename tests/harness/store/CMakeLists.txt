@@ -10,3 +10,6 @@ add_dependencies(store_tests store_crash_writer)
 # Crafts a version-1 store with SQLite directly (the migration test).
 eqbench_add_test(store_deployment_tests SOURCES store_deployment_test.cpp LIBS eqbench_store SQLite::SQLite3)
 target_include_directories(store_deployment_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/datasets)
+
+# Schema version 3 and the migration of version-1 and -2 files (made with SQLite directly).
+eqbench_add_test(store_schema_tests SOURCES store_schema_test.cpp LIBS eqbench_store SQLite::SQLite3)

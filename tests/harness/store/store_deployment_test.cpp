@@ -1,7 +1,6 @@
 // The deployment table: round trip, checks, merge rules, and the migration of a version-1 store
-// (a file written before the table existed, made here by dropping it with SQLite directly).
+// (a file written before the table existed, made with SQLite directly: old_store.hpp).
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
 #include <random>
 #include <string>
@@ -9,6 +8,7 @@
 
 #include "eqbench/store/store.hpp"
 #include "input_error_of.hpp"
+#include "old_store.hpp"
 #include "store_records.hpp"
 
 namespace eqbench::store {
@@ -33,17 +33,6 @@ std::vector<DeploymentRecord> MakeDeployment(int count) {
     rows.push_back(d);
   }
   return rows;
-}
-
-void Exec(const fs::path& file, const char* sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
-  char* message = nullptr;
-  const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &message);
-  const std::string error = message != nullptr ? message : "";
-  sqlite3_free(message);
-  sqlite3_close(db);
-  ASSERT_EQ(rc, SQLITE_OK) << error;
 }
 
 class StoreDeploymentTest : public ::testing::Test {
@@ -110,7 +99,7 @@ TEST_F(StoreDeploymentTest, MergeCopiesRowsAndRefusesDifferentOnes) {
 
 TEST_F(StoreDeploymentTest, AVersion1StoreIsReadAsItIsAndMigratedWhenWritten) {
   Write("results.db", {});
-  Exec(Path("results.db"), "DROP TABLE deployment_window; PRAGMA user_version = 1;");
+  testing::MakeOldStore(Path("results.db"), 1);
   {
     const Store old = Store::Open(Path("results.db"), OpenMode::kReadOnly);
     EXPECT_EQ(old.Trials().size(), 2u);

@@ -1,6 +1,7 @@
 // Test-only plugins of the runner, one source built once per behaviour (RUNNER_TEST_BEHAVIOUR):
 // "search" is a working random search; "segfault", "hang", "throw" and "nan" do what they say
-// after searching, the faults a run must turn into failed trials.
+// after searching, the faults a run must turn into failed trials; "centre" searches but answers the
+// box's centre (another build of "search", for the code-identity tests).
 #include <chrono>
 #include <csignal>
 #include <limits>
@@ -46,6 +47,8 @@ class RandomSearch final : public Optimizer {
       throw std::runtime_error("deliberate failure of the test plugin");
     } else if constexpr (kBehaviour == "nan") {
       answer[1] = std::numeric_limits<double>::quiet_NaN();
+    } else if constexpr (kBehaviour == "centre") {
+      answer.assign(answer.size(), 0.5);
     }
     return {answer, Status::kBudgetSpent, 0, "best of random points"};
   }

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -18,6 +19,11 @@
 #include "eqbench/latent/training_data.hpp"
 
 namespace eqbench::latent {
+
+// The LibTorch backend library (libeqbench_latent_torch.so) that the program `executable` loads on
+// first use: the first that exists of $EQBENCH_LATENT_BACKEND, lib/ beside the executable's folder
+// and the build tree's lib/; nullopt when none does.
+std::optional<std::filesystem::path> BackendLibraryOf(const std::filesystem::path& executable);
 
 // Sets LibTorch's intra-op thread count (and, once per process, its inter-op pool to one thread).
 void SetTorchThreads(int threads);

@@ -27,7 +27,8 @@ struct RunOptions {
   int jobs = 1;                             // workers at a time
   experiments::ShardSpec shard;             // the cells this process runs
   double timeout_s = 3600.0;                // wall-clock limit of one trial (its worker is killed)
-  std::filesystem::path worker_executable;  // a program whose `worker` command runs a trial (eqbench)
+  bool rerun_changed = false;               // rerun the finished cells whose code changed (else refuse them)
+  std::filesystem::path worker_executable;  // the program that runs one trial (eqbench-worker)
   std::vector<std::filesystem::path> plugin_folders = plugin_host::PluginHost::DefaultFolders();
 
   // True when usable; otherwise false with a one-line reason naming the flag.
@@ -71,7 +72,21 @@ struct RunSummary {
   std::size_t ok = 0;                // run now
   std::size_t failed = 0;            // run now, failed (a result)
   std::size_t interrupted = 0;       // stopped by a signal, stored as incomplete
+  std::size_t rerun_changed = 0;     // of the cells run now: finished before, rerun because their code changed
   int stop_signal = 0;               // SIGINT or SIGTERM when the run was stopped, else 0
+};
+
+// Thrown by Execute before any trial when finished cells of the shard were computed by other code
+// than the current (docs/store.md, "Code identity") and RunOptions::rerun_changed is not set. Each
+// of lines() names the run folder and is one line: one per changed row (its label, its plugin and
+// what changed), then how to go on. what() is the lines joined by newlines.
+class ChangedCodeError : public InputError {
+ public:
+  explicit ChangedCodeError(std::vector<std::string> lines);
+  const std::vector<std::string>& lines() const { return lines_; }
+
+ private:
+  std::vector<std::string> lines_;
 };
 
 // A validated run, ready to print its matrix or to execute.
@@ -89,7 +104,8 @@ class Run {
   const std::vector<experiments::RunCell>& cells() const;  // the whole matrix, canonical order
   std::string RenderMatrix() const;                       // the --dry-run table
 
-  // Opens DIR/results.db (refusing a DIR that holds another experiment), generates or reuses the
+  // Opens DIR/results.db (refusing a DIR that holds another experiment), refuses finished cells
+  // whose code changed (ChangedCodeError) unless they are to be rerun, generates or reuses the
   // dataset, records the provenance, and runs every cell of the shard that is not finished,
   // `jobs` at a time. SIGINT and SIGTERM stop it: running workers are killed and their cells
   // marked incomplete. Throws InputError for a DIR that cannot be used, and other exceptions when
@@ -109,6 +125,7 @@ struct RowStatus {
   std::size_t failed = 0;
   std::size_t incomplete = 0;  // started and stopped (interrupted, or the run was killed)
   std::size_t missing = 0;     // in the matrix of the run's shards, never started
+  std::map<std::string, std::size_t> code;  // cells stored, by the code that computed them (DescribeCode)
 };
 
 struct StoreStatus {

@@ -65,6 +65,7 @@ struct TrialOutcome {
   double fit_time_s = 0.0;
   double total_time_s = 0.0;
   std::int64_t evaluations = 0;             // fit and every window, as the objectives counted them
+  std::int64_t training_windows = 0;        // distinct training windows the Fit drew; 0 without a Fit
   std::vector<store::WindowRecord> windows;  // every window when ok, none when failed
   std::vector<store::CurvePoint> curve;      // the Fit's training curve (learning methods), none when failed
   std::vector<store::DeploymentRecord> deployment;  // one per window when the spec asks for it and ok

@@ -28,9 +28,11 @@
 namespace eqbench::store {
 
 // The layout version in the file's `PRAGMA user_version`; a store of another version is refused.
-// Version 2 added table deployment_window; a version-1 file opened for writing is migrated (the
-// table is added), one opened read-only reads as having no deployment rows.
-inline constexpr int kSchemaVersion = 2;
+// Version 2 added table deployment_window; version 3 the code identity and training windows of
+// every trial, the experiment text of every session and table experiment_version. A version-1 or
+// -2 file opened for writing is migrated; one opened read-only reads as having no deployment rows
+// (version 1) and trials with an empty CodeIdentity and 0 training windows.
+inline constexpr int kSchemaVersion = 3;
 
 // Wall-clock times, stored as ISO 8601 UTC text with milliseconds ("2024-05-01T12:34:56.789Z").
 using Timestamp = std::chrono::sys_time<std::chrono::milliseconds>;
@@ -43,6 +45,18 @@ enum class TrialStatus {
 };
 // "ok", "failed", "incomplete": the values of the trial.status column.
 std::string_view ToString(TrialStatus status);
+
+// What computed a trial's result (docs/store.md, "Code identity"): recorded beside it, compared on
+// resume, never part of its run_id. Empty in the trials of a store written before version 3.
+struct CodeIdentity {
+  std::string plugin_version;         // the version the plugin declares
+  std::string plugin_sha256;          // hex SHA-256 of the plugin's library file
+  std::string eqbench_sha256;         // hex SHA-256 of eqbench's worker executable (its build)
+  std::string eqbench_revision;       // the git revision of that build's source tree; informative only
+  std::string latent_backend_sha256;  // of the LibTorch backend library, for a cell with a latent model; else empty
+
+  bool operator==(const CodeIdentity&) const = default;
+};
 
 // One cell of the run matrix and its outcome (table `trial`).
 struct TrialRecord {
@@ -61,8 +75,10 @@ struct TrialRecord {
   double fit_time_s = 0.0;        // fit on the training units (0 for per-window search)
   double total_time_s = 0.0;      // the whole trial
   std::int64_t evaluations = 0;   // objective evaluations, fit and every window
+  std::int64_t training_windows = 0;  // distinct training windows the method's Fit drew; 0 without a Fit
   Timestamp started_at{};
   std::optional<Timestamp> finished_at;  // empty while in flight
+  CodeIdentity code;              // what computed it
 
   // True when the record can be stored; otherwise false with a one-line reason naming the field.
   bool IsValid(std::string* error) const;
@@ -118,17 +134,26 @@ struct CurvePoint {
 // The experiment a store belongs to (table `run`, one row).
 struct RunRecord {
   std::string experiment_name;
-  std::string experiment_text;    // the experiment file as given to BeginRun
-  std::string experiment_sha256;  // hex SHA-256 of experiment_text: the experiment's identity
+  std::string experiment_text;    // the experiment file as given to the latest BeginRun
+  std::string experiment_sha256;  // hex SHA-256 of experiment_text
   Timestamp created_at{};
 
   bool operator==(const RunRecord&) const = default;
+};
+
+// One text of the experiment that a session of the store ran (table `experiment_version`).
+struct ExperimentVersion {
+  std::string experiment_sha256;
+  std::string experiment_text;
+
+  bool operator==(const ExperimentVersion&) const = default;
 };
 
 // One process that wrote the store (a run, each resume, each shard), with its provenance.
 struct SessionRecord {
   std::int64_t session_id = 0;
   Timestamp started_at{};
+  std::string experiment_sha256;  // the experiment text it ran
   std::map<std::string, std::string> provenance;
 
   bool operator==(const SessionRecord&) const = default;
@@ -173,6 +198,9 @@ class Store {
   // Records a cell as in flight (status incomplete, no finish time), replacing an incomplete
   // record of the same run_id. Throws std::logic_error when run_id has already finished.
   void StartTrial(const TrialRecord& cell);
+  // As StartTrial, also for a finished cell, whose results are deleted: a cell rerun because the
+  // code that computed it changed (eqbench run --rerun-changed).
+  void RestartTrial(const TrialRecord& cell);
   // Stores a trial with its windows and training curve in one transaction: all or nothing.
   // Replaces an incomplete record of the same run_id; throws std::logic_error when run_id has
   // already finished (a resume skips finished trials) and std::invalid_argument for an invalid
@@ -186,6 +214,8 @@ class Store {
 
   // The experiment, or nothing before the first BeginRun.
   std::optional<RunRecord> Run() const;
+  // Every text of the experiment the store's sessions ran, in the order they first ran them.
+  std::vector<ExperimentVersion> ExperimentVersions() const;
   // Every session in the order they started.
   std::vector<SessionRecord> Sessions() const;
   // run_ids whose status is ok or failed: a resume skips these and reruns the rest.
