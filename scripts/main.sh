@@ -17,13 +17,13 @@ fi
 "$EQBENCH" eye-report "$DATA" --unit 7 --offset 0 --eq dfe4 --levels 5 --out results/eye-report
 "$EQBENCH" run harness/experiments/smoke.toml --out results/smoke --jobs "${EQBENCH_JOBS:-2}" --rerun-changed
 "$EQBENCH" status results/smoke
-# Tables I and II, quick profile: rows whose plugin is not installed are listed and skipped. A
-# store belongs to one version of its experiment file, so each version runs in a folder named by
-# the file's SHA-256: an unchanged file resumes, a changed one starts anew (the old folder stays).
+# Tables I and II, quick profile: rows whose plugin is not installed are listed and skipped. One
+# folder per table: the store is keyed by cell, so an edited file reuses every unchanged cell and
+# runs only the new ones (docs/store.md, "Growing experiments").
 stores=()
 for table in table1_dfe table2_ctle_dfe; do
   experiment="harness/experiments/${table}.toml"
-  out="results/quick/runs/${table}-$(sha256sum "$experiment" | cut -c1-12)"
+  out="results/quick/runs/${table}"
   "$EQBENCH" run "$experiment" --profile quick --out "$out" --dry-run | grep '^missing plugin' || true
   "$EQBENCH" run "$experiment" --profile quick --out "$out" --jobs "${EQBENCH_JOBS:-2}" --rerun-changed
   stores+=("$out")

@@ -83,7 +83,8 @@ void PrintStatus(const std::string& dir) {
   fmt::print("experiment '{}' in {} (shards: {})\n", status.experiment_name, runner::StorePath(dir).string(),
              shards.empty() ? "merged" : shards);
   std::size_t width = 6;
-  for (const runner::RowStatus& row : status.rows) width = std::max(width, row.label.size());
+  for (const auto* rows : {&status.rows, &status.not_in_file})
+    for (const runner::RowStatus& row : *rows) width = std::max(width, row.label.size());
   fmt::print("{:<{}}  {:>6}  {:>6}  {:>10}  {:>7}\n", "method", width, "ok", "failed", "incomplete", "missing");
   runner::RowStatus total{.label = "total"};
   for (const runner::RowStatus& row : status.rows) {
@@ -96,6 +97,10 @@ void PrintStatus(const std::string& dir) {
   }
   fmt::print("{:<{}}  {:>6}  {:>6}  {:>10}  {:>7}\n", total.label, width, total.ok, total.failed, total.incomplete,
              total.missing);
+  // Cells of rows an edited experiment file no longer has (docs/store.md, "Growing experiments").
+  if (!status.not_in_file.empty()) fmt::print("not in the current file (kept in the store, not reported):\n");
+  for (const runner::RowStatus& row : status.not_in_file)
+    fmt::print("  {:<{}}  {:>6}  {:>6}  {:>10}\n", row.label, width, row.ok, row.failed, row.incomplete);
   // Which code computed each row's stored cells (docs/store.md, "Code identity").
   fmt::print("code of the stored cells:\n");
   for (const runner::RowStatus& row : status.rows)

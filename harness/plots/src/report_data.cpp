@@ -6,10 +6,13 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <set>
+#include <string>
 #include <tuple>
 
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/equalizers/equalizer.hpp"
+#include "eqbench/experiments/run_matrix.hpp"
 #include "report_figures.hpp"
 
 namespace eqbench::plots {
@@ -80,7 +83,12 @@ double RunningMoments::SampleStd() const {
 
 EqualizerRun ReadEqualizerRun(const store::Store& store, const experiments::Experiment& experiment,
                               const std::string& equalizer, const ReportPlotOptions& options) {
+  // Only the cells of the stored experiment's current text: a store of an edited file keeps the
+  // cells of rows it no longer has, or had with other options (docs/store.md).
+  std::set<std::string> current;
+  for (const experiments::RunCell& cell : experiments::BuildRunMatrix(experiment)) current.insert(cell.run_id);
   std::vector<store::TrialRecord> trials = store.Trials();
+  std::erase_if(trials, [&](const store::TrialRecord& trial) { return !current.contains(trial.run_id); });
   std::stable_sort(trials.begin(), trials.end(), [](const store::TrialRecord& a, const store::TrialRecord& b) {
     return std::tie(a.repetition, a.run_id) < std::tie(b.repetition, b.run_id);
   });

@@ -71,6 +71,14 @@ StoreStatus ReadStoreStatus(const fs::path& dir) {
   auto row_of = [&](const std::string& label) -> RowStatus& {
     return *std::find_if(status.rows.begin(), status.rows.end(), [&](const RowStatus& r) { return r.label == label; });
   };
+  const auto count = [&](RowStatus& row, const store::TrialRecord& trial) {
+    if (trial.status != store::TrialStatus::kIncomplete) ++row.code[DescribeCode(trial)];
+    switch (trial.status) {
+      case store::TrialStatus::kOk: ++row.ok; break;
+      case store::TrialStatus::kFailed: ++row.failed; break;
+      case store::TrialStatus::kIncomplete: ++row.incomplete; break;
+    }
+  };
   for (const experiments::RunCell& cell : experiments::BuildRunMatrix(experiment)) {
     const bool in_run = whole_matrix || std::any_of(shards.begin(), shards.end(), [&](const experiments::ShardSpec& s) {
                           return s.Takes(cell.index);
@@ -81,15 +89,15 @@ StoreStatus ReadStoreStatus(const fs::path& dir) {
       if (in_run) ++row.missing;
       continue;
     }
-    if (trial->second.status != store::TrialStatus::kIncomplete) ++row.code[DescribeCode(trial->second)];
-    switch (trial->second.status) {
-      case store::TrialStatus::kOk: ++row.ok; break;
-      case store::TrialStatus::kFailed:
-        ++row.failed;
-        ++status.failure_reasons[trial->second.error];
-        break;
-      case store::TrialStatus::kIncomplete: ++row.incomplete; break;
-    }
+    count(row, trial->second);
+    if (trial->second.status == store::TrialStatus::kFailed) ++status.failure_reasons[trial->second.error];
+    trials.erase(trial);
+  }
+  for (const auto& [run_id, trial] : trials) {
+    auto row = std::find_if(status.not_in_file.begin(), status.not_in_file.end(),
+                            [&](const RowStatus& r) { return r.label == trial.method_label; });
+    if (row == status.not_in_file.end()) row = status.not_in_file.insert(row, {.label = trial.method_label});
+    count(*row, trial);
   }
   return status;
 }

@@ -94,10 +94,16 @@ MergeSummary Store::Merge(std::span<const fs::path> shards, const fs::path& out)
     inputs.push_back(Open(shard, OpenMode::kReadOnly));
     std::optional<RunRecord> run = inputs.back().Run();
     if (!run) throw InputError(shard.string(), "holds no experiment (no run was ever started in it)");
+    if (!runs.empty() && run->experiment_name != runs.front().experiment_name)
+      throw InputError("merge", fmt::format("{} and {} hold different experiments ('{}', '{}')", shards.front().string(),
+                                            shard.string(), runs.front().experiment_name, run->experiment_name));
+    // The merged store has one current text: the shards' must agree (an edited file is run into
+    // every shard before they are merged).
     if (!runs.empty() && run->experiment_sha256 != runs.front().experiment_sha256)
-      throw InputError("merge", fmt::format("{} and {} hold different experiments ('{}' sha256 {}, '{}' sha256 {})",
-                                            shards.front().string(), shard.string(), runs.front().experiment_name,
-                                            runs.front().experiment_sha256.substr(0, 12), run->experiment_name,
+      throw InputError("merge", fmt::format("{} and {} hold different versions of experiment '{}' (sha256 {}, {}): "
+                                            "run the same file into every shard before merging",
+                                            shards.front().string(), shard.string(), run->experiment_name,
+                                            runs.front().experiment_sha256.substr(0, 12),
                                             run->experiment_sha256.substr(0, 12)));
     runs.push_back(std::move(*run));
   }

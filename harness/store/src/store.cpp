@@ -398,13 +398,19 @@ RunRecord Store::BeginRun(std::string_view experiment_name, std::string_view exp
   if (!run) {
     run = RunRecord{std::string(experiment_name), std::string(experiment_text), sha256, Now()};
     impl_->InsertRun(*run);
-    impl_->InsertExperimentVersion({sha256, std::string(experiment_text)});
+  } else if (run->experiment_name != experiment_name) {
+    throw InputError(path().string(), fmt::format("holds experiment '{}', not '{}'; use another output folder",
+                                                  run->experiment_name, experiment_name));
   } else if (run->experiment_sha256 != sha256) {
-    throw InputError(path().string(),
-                     fmt::format("holds experiment '{}' (sha256 {}), not '{}' (sha256 {}); use another output folder",
-                                 run->experiment_name, run->experiment_sha256.substr(0, 12), experiment_name,
-                                 sha256.substr(0, 12)));
+    // An edited file of the same experiment: its text becomes the current one (cells are keyed by
+    // run_id, so the unchanged ones are reused and the others stay in the store).
+    run->experiment_text = experiment_text;
+    run->experiment_sha256 = sha256;
+    impl_->db.Cached("UPDATE run SET experiment_text = ?, experiment_sha256 = ?")
+        .Bind(run->experiment_text, run->experiment_sha256)
+        .Run();
   }
+  impl_->InsertExperimentVersion({sha256, std::string(experiment_text)});
   const std::int64_t session = impl_->InsertSession(Now(), sha256);
   transaction.Commit();
   impl_->session_id = session;

@@ -20,8 +20,10 @@
 #include <fmt/format.h>
 
 #include "eqbench/datasets/input_error.hpp"
+#include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/runner/eye_objective.hpp"
+#include "eqbench/runner/runner.hpp"
 #include "eqbench/runner/trial.hpp"
 #include "eqbench/sdk/best_point.hpp"
 #include "eqbench/stats/descriptive.hpp"
@@ -102,12 +104,12 @@ label = "Narrow"
 plugin = "learner"
 label = "Learner"
 )",
-                     kRepetitions, TinyDataset().dir().string(), kWindowsPerTrial);
+                     kRepetitions + 1, TinyDataset().dir().string(), kWindowsPerTrial);
 }
 
-store::TrialRecord TrialRecordOf(const std::string& label, int repetition) {
+store::TrialRecord TrialRecordOf(const std::string& label, int repetition, const std::string& run_id) {
   store::TrialRecord record;
-  record.run_id = fmt::format("{}-{}", label, repetition);
+  record.run_id = run_id;
   record.method_label = label;
   record.plugin = label;
   record.options_json = "{}";
@@ -123,8 +125,17 @@ store::TrialRecord TrialRecordOf(const std::string& label, int repetition) {
   return record;
 }
 
+// The run_ids of the cells of the experiment stored in `store`, by (row label, repetition).
+std::map<std::pair<std::string, int>, std::string> CellRunIds(const store::Store& store) {
+  std::map<std::pair<std::string, int>, std::string> run_ids;
+  for (const experiments::RunCell& cell : experiments::BuildRunMatrix(runner::StoredExperiment(*store.Run(), store.Sessions())))
+    run_ids[{cell.row.label, static_cast<int>(cell.repetition)}] = cell.run_id;
+  return run_ids;
+}
+
 // A run folder with results.db: Wide, Narrow and Learner for two repetitions each (Learner also
-// records a training curve), plus a failed Narrow trial that no figure may draw.
+// records a training curve), plus a failed Narrow trial in the third repetition that no figure may
+// draw, and an ok trial of a row the experiment does not have (a removed row: not drawn either).
 void WriteTinyRun(const fs::path& dir, const std::string& provenance_dataset) {
   fs::create_directories(dir);
   store::Store store = store::Store::Open(dir / "results.db", store::OpenMode::kReadWrite);
@@ -132,6 +143,7 @@ void WriteTinyRun(const fs::path& dir, const std::string& provenance_dataset) {
   store.RecordProvenance({{"dataset", provenance_dataset},
                           {"dataset_checksum", TinyDataset().manifest().Checksum()},
                           {"experiment_file", (dir / "tiny_plots.toml").string()}});
+  const std::map<std::pair<std::string, int>, std::string> run_ids = CellRunIds(store);
   const std::map<std::string, std::pair<double, double>> boxes = {
       {"Wide", {0.5, 0.5}}, {"Narrow", {0.55, 0.08}}, {"Learner", {0.45, 0.2}}};
   for (const auto& [label, box] : boxes) {
@@ -147,10 +159,12 @@ void WriteTinyRun(const fs::path& dir, const std::string& provenance_dataset) {
       spec.seed = static_cast<std::uint64_t>(17 * repetition + label.size());
       const runner::TrialOutcome outcome = runner::RunTrial(spec, TinyDataset(), search);
       ASSERT_TRUE(outcome.ok) << outcome.error;
-      store.WriteTrial(TrialRecordOf(label, repetition), outcome.windows, outcome.curve);
+      store.WriteTrial(TrialRecordOf(label, repetition, run_ids.at({label, repetition})), outcome.windows, outcome.curve);
+      if (label == "Wide" && repetition == 1)
+        store.WriteTrial(TrialRecordOf(label, repetition, "removed-row"), outcome.windows, outcome.curve);
     }
   }
-  store::TrialRecord failed = TrialRecordOf("Narrow", 3);
+  store::TrialRecord failed = TrialRecordOf("Narrow", 3, run_ids.at({"Narrow", 3}));
   failed.status = store::TrialStatus::kFailed;
   failed.error = "worker signal 11 (Segmentation fault)";
   store.WriteTrial(failed, {}, {});
@@ -279,7 +293,7 @@ TEST_F(ReportPlotsTest, HistogramCountsEveryWindowAndTheCvarIsTheStatsLibrarys) 
     std::vector<double> improvements;
     std::size_t excluded = 0;
     for (int repetition = 1; repetition <= kRepetitions; ++repetition) {
-      for (const store::WindowRecord& w : store.WindowResults(fmt::format("{}-{}", labels[k], repetition))) {
+      for (const store::WindowRecord& w : store.WindowResults(CellRunIds(store).at({labels[k], repetition}))) {
         if (w.improvement_percent) {
           improvements.push_back(*w.improvement_percent);
         } else {
@@ -318,7 +332,7 @@ TEST_F(ReportPlotsTest, EyePanelsReproduceTheStoredAreasOfTheMedianWindow) {
   WithoutGnuplot(out);
   const store::Store store = OpenRun();
   // The window of median raw area among the first series' (Wide's) first trial.
-  std::vector<store::WindowRecord> windows = store.WindowResults("Wide-1");
+  std::vector<store::WindowRecord> windows = store.WindowResults(CellRunIds(store).at({"Wide", 1}));
   std::sort(windows.begin(), windows.end(),
             [](const auto& a, const auto& b) { return a.raw_area_mv_ps < b.raw_area_mv_ps; });
   const store::WindowRecord& median = windows[(windows.size() - 1) / 2];
@@ -366,7 +380,7 @@ TEST_F(ReportPlotsTest, ParametersAreMeansPerUnitAndCurvesAreOverSeeds) {
     for (std::size_t p = 0; p < 4; ++p) {
       std::vector<double> values;
       for (int repetition = 1; repetition <= kRepetitions; ++repetition)
-        for (const store::WindowRecord& w : store.WindowResults(fmt::format("{}-{}", labels[k], repetition)))
+        for (const store::WindowRecord& w : store.WindowResults(CellRunIds(store).at({labels[k], repetition})))
           values.push_back(w.params[p]);
       EXPECT_NEAR(Number(row[3 + 2 * p]), stats::Mean(values), 1e-12) << labels[k] << " t" << p + 1;
       EXPECT_NEAR(Number(row[4 + 2 * p]), stats::SampleStd(values), 1e-12) << labels[k] << " t" << p + 1;
@@ -382,9 +396,9 @@ TEST_F(ReportPlotsTest, ParametersAreMeansPerUnitAndCurvesAreOverSeeds) {
   const auto check_over_seeds = [&](const std::vector<std::vector<std::string>>& block, const std::string& label,
                                     const std::string& metric, std::int64_t first_step) {
     std::vector<store::CurvePoint> first, second;
-    for (const store::CurvePoint& p : store.TrainingCurve(label + "-1"))
+    for (const store::CurvePoint& p : store.TrainingCurve(CellRunIds(store).at({label, 1})))
       if (p.metric == metric) first.push_back(p);
-    for (const store::CurvePoint& p : store.TrainingCurve(label + "-2"))
+    for (const store::CurvePoint& p : store.TrainingCurve(CellRunIds(store).at({label, 2})))
       if (p.metric == metric) second.push_back(p);
     ASSERT_EQ(block.size(), first.size()) << label << " " << metric;
     ASSERT_EQ(block.size(), second.size()) << label << " " << metric;

@@ -389,6 +389,52 @@ TEST_F(RunTest, AnotherEqbenchBuildIsNeverSilentlyReused) {
   for (const auto& [run_id, t] : TrialsByRunId(out)) EXPECT_EQ(t.code.eqbench_sha256, new_sha);
 }
 
+TEST_F(RunTest, AnExperimentGrownByARowReusesItsCellsAndReportsExactlyTheCurrentFile) {
+  const auto row = [](const char* label, int batch) {
+    return fmt::format("\n[[method]]\nplugin = \"runner_search\"\nlabel = \"{}\"\noptions = {{ batch = {} }}\n", label,
+                       batch);
+  };
+  const fs::path out = *dir_ / "grown";
+  const auto run = [&](const std::string& methods) {
+    Write("grown.toml", ExperimentText("grown", 2, std::string(kSearch) + methods));
+    return Run("run " + Path("grown.toml") + " --out " + out.string());
+  };
+  const CliResult first = run(row("Batch5", 5));
+  ASSERT_EQ(first.status, 0) << first.err;
+  const std::map<std::string, store::TrialRecord> before = TrialsByRunId(out);
+  ASSERT_EQ(before.size(), 4u);
+
+  // Grown by a row: the four cells are reused as they are, the two new ones run.
+  const CliResult grown = run(row("Batch5", 5) + row("Batch3", 3));
+  ASSERT_EQ(grown.status, 0) << grown.err;
+  EXPECT_NE(grown.out.find("6 cells in shard 1/1: 4 already finished, 2 ok"), std::string::npos) << grown.out;
+  std::map<std::string, store::TrialRecord> after = TrialsByRunId(out);
+  ASSERT_EQ(after.size(), 6u);
+  for (const auto& [run_id, t] : before) EXPECT_EQ(after.at(run_id), t) << t.method_label;
+
+  // A row removed: its cells stay in the store, status lists them apart, the report leaves them out.
+  const CliResult shrunk = run(row("Batch3", 3));
+  ASSERT_EQ(shrunk.status, 0) << shrunk.err;
+  EXPECT_NE(shrunk.out.find("4 cells in shard 1/1: 4 already finished, 0 ok"), std::string::npos) << shrunk.out;
+  EXPECT_EQ(TrialsByRunId(out).size(), 6u);
+  const CliResult status = Run("status " + out.string());
+  ASSERT_EQ(status.status, 0) << status.err;
+  const std::string not_in_file = "not in the current file (kept in the store, not reported):\n  Batch5";
+  EXPECT_NE(status.out.find(not_in_file), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("Batch3  ", status.out.find("method")), std::string::npos) << status.out;
+  const CliResult report = Run("report " + out.string() + " --no-plots --format json --out " + Path("grown-tables"));
+  ASSERT_EQ(report.status, 0) << report.err;
+  const nlohmann::json tables = nlohmann::json::parse(Slurp(*dir_ / "grown-tables" / "grown.json"));
+  std::vector<std::string> reported;
+  for (const nlohmann::json& r : tables.at("rows")) reported.push_back(r.at("method"));
+  EXPECT_EQ(reported, (std::vector<std::string>{"Search", "Batch3"})) << tables.dump(1);
+
+  // The store keeps every text it ran; the current one is the last.
+  const store::Store store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
+  EXPECT_EQ(store.ExperimentVersions().size(), 3u);
+  EXPECT_EQ(store.Run()->experiment_text, Slurp(*dir_ / "grown.toml"));
+}
+
 TEST_F(RunTest, DryRunPrintsTheMatrixAndWritesNothing) {
   const CliResult r = Run("run " + Path("slow.toml") + " --out " + Path("dry") + " --dry-run --shard 2/3");
   ASSERT_EQ(r.status, 0) << r.err;

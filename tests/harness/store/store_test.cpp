@@ -323,6 +323,29 @@ TEST_F(StoreTest, RefusesAFolderHoldingAnotherExperiment) {
   EXPECT_EQ(store.FinishedRunIds().size(), 1u);
 }
 
+TEST_F(StoreTest, AnEditedExperimentBecomesTheCurrentTextAndKeepsItsHistory) {
+  const std::string grown = std::string(testing::kExperimentText) + "budget = 10\n";
+  {
+    Store store = Shard("results.db", {0});
+    const RunRecord run = store.BeginRun(testing::kExperimentName, grown);
+    EXPECT_EQ(run.experiment_text, grown);
+    store.WriteTrial(MakeTrial(1), MakeWindows(1, 3), {});
+    store.BeginRun(testing::kExperimentName, testing::kExperimentText);  // back to the first text
+  }
+  const Store store = Store::Open(Path("results.db"), OpenMode::kReadOnly);
+  EXPECT_EQ(store.Run()->experiment_text, testing::kExperimentText);
+  EXPECT_EQ(store.FinishedRunIds(), (std::set<std::string>{RunIdOf(0), RunIdOf(1)}));  // keyed by run_id
+  const std::vector<ExperimentVersion> versions = store.ExperimentVersions();
+  ASSERT_EQ(versions.size(), 2u);  // once each, in the order they were first run
+  EXPECT_EQ(versions[0].experiment_text, testing::kExperimentText);
+  EXPECT_EQ(versions[1].experiment_text, grown);
+  const std::vector<SessionRecord> sessions = store.Sessions();
+  ASSERT_EQ(sessions.size(), 3u);
+  EXPECT_EQ(sessions[0].experiment_sha256, versions[0].experiment_sha256);
+  EXPECT_EQ(sessions[1].experiment_sha256, versions[1].experiment_sha256);
+  EXPECT_EQ(sessions[2].experiment_sha256, versions[0].experiment_sha256);
+}
+
 TEST_F(StoreTest, MergeCombinesShards) {
   {
     Store first = Shard("a.db", {0, 2});
@@ -413,10 +436,17 @@ TEST_F(StoreTest, MergeRefusesShardsOfDifferentExperiments) {
     Store other = Store::Open(Path("b.db"), OpenMode::kReadWrite);
     other.BeginRun(testing::kExperimentName, "name = \"store-test\"\nseeds = [3]\n");
   }
+  {
+    Store other = Store::Open(Path("c.db"), OpenMode::kReadWrite);
+    other.BeginRun("table1-dfe", "name = \"table1-dfe\"\n");
+  }
   const std::vector<fs::path> shards = {Path("a.db"), Path("b.db")};
   const std::string error = InputErrorOf([&] { Store::Merge(shards, Path("merged.db")); });
-  EXPECT_NE(error.find("different experiments"), std::string::npos) << error;
+  EXPECT_NE(error.find("different versions of experiment 'store-test'"), std::string::npos) << error;
   EXPECT_NE(error.find(Path("b.db").string()), std::string::npos) << error;
+  const std::vector<fs::path> others = {Path("a.db"), Path("c.db")};
+  const std::string other_error = InputErrorOf([&] { Store::Merge(others, Path("merged.db")); });
+  EXPECT_NE(other_error.find("different experiments ('store-test', 'table1-dfe')"), std::string::npos) << other_error;
   EXPECT_FALSE(fs::exists(Path("merged.db")));
 }
 

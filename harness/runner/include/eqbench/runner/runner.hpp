@@ -125,13 +125,16 @@ struct RowStatus {
   std::size_t failed = 0;
   std::size_t incomplete = 0;  // started and stopped (interrupted, or the run was killed)
   std::size_t missing = 0;     // in the matrix of the run's shards, never started
-  std::map<std::string, std::size_t> code;  // cells stored, by the code that computed them (DescribeCode)
+  std::map<std::string, std::size_t> code = {};  // cells stored, by the code that computed them (DescribeCode)
 };
 
 struct StoreStatus {
   std::string experiment_name;
   std::vector<std::string> shards;  // the shards that wrote the store ("1/1" for a whole run)
   std::vector<RowStatus> rows;      // in the experiment's row order
+  // The stored cells that the current experiment text no longer has (a row removed or changed in
+  // an edited file), by their stored row label: kept, never reported.
+  std::vector<RowStatus> not_in_file;
   std::map<std::string, std::size_t> failure_reasons;  // failed trials by error, for a glance
 };
 

@@ -131,7 +131,7 @@ struct CurvePoint {
   bool IsValid(std::string* error) const;
 };
 
-// The experiment a store belongs to (table `run`, one row).
+// The experiment a store belongs to (table `run`, one row): its name and current text.
 struct RunRecord {
   std::string experiment_name;
   std::string experiment_text;    // the experiment file as given to the latest BeginRun
@@ -189,8 +189,9 @@ class Store {
   const std::filesystem::path& path() const;
 
   // Starts a session writing `experiment_text`: records the experiment in a new store, or checks
-  // that an existing store holds the same one (same SHA-256; throws InputError otherwise, so a
-  // resume never mixes experiments). Returns the stored experiment.
+  // that an existing store holds the same experiment (same name; throws InputError otherwise, so a
+  // resume never mixes experiments). An edited text of it becomes the stored experiment's current
+  // text (Run()); every text run stays in ExperimentVersions(). Returns the stored experiment.
   RunRecord BeginRun(std::string_view experiment_name, std::string_view experiment_text);
   // Adds key/value provenance to the current session (a key given twice keeps the last value).
   void RecordProvenance(const std::map<std::string, std::string>& entries);
