@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
+#include "eqbench/runner/folder_lock.hpp"
 #include "eqbench/runner/runner.hpp"
 #include "eqbench/store/store.hpp"
 #include "run_progress.hpp"
@@ -119,6 +120,7 @@ void Merge(const std::vector<std::string>& dirs, const std::string& out) {
   std::error_code created;
   fs::create_directories(out, created);
   if (created) throw InputError(out, "cannot create the output folder: " + created.message());
+  const runner::FolderLock lock = runner::FolderLock::Acquire(out);  // one writer per run folder
   const fs::path merged = runner::StorePath(out);
   const store::MergeSummary summary = store::Store::Merge(shards, merged);
   fmt::print("merged {} stores into {}: {} trials ({} found in more than one store, stored once)\n", shards.size(),

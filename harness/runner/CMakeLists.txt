@@ -13,6 +13,7 @@ add_library(eqbench_runner STATIC
   src/worker.cpp
   src/worker_process.cpp
   src/code_identity.cpp
+  src/folder_lock.cpp
   src/runner.cpp
   src/status.cpp
 )

@@ -23,6 +23,7 @@
 #include "eqbench/latent/latent_model.hpp"
 #include "eqbench/latent/model_file.hpp"
 #include "eqbench/runner/code_identity.hpp"
+#include "eqbench/runner/folder_lock.hpp"
 #include "eqbench/runner/plugins.hpp"
 #include "eqbench/runner/worker.hpp"
 #include "eqbench/runner/worker_process.hpp"
@@ -244,6 +245,19 @@ struct WorkerFiles {
   }
 };
 
+// What killed runs left in DIR/work: requests and results, with the temporary files of a result
+// being written. Logs stay (a failed trial's log says why). Only the folder's lock holder calls it.
+void RemoveLeftoverWorkFiles(const fs::path& work) {
+  std::error_code error;
+  std::vector<fs::path> leftovers;
+  for (const fs::directory_entry& entry : fs::directory_iterator(work, error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".request.json") != std::string::npos || name.find(".result.json") != std::string::npos)
+      leftovers.push_back(entry.path());
+  }
+  for (const fs::path& file : leftovers) fs::remove(file, error);
+}
+
 // Profiles never share a run folder (their run_ids differ anyway; a report reads one profile).
 void CheckProfile(const std::vector<store::SessionRecord>& sessions, const experiments::Experiment& experiment,
                   const fs::path& out) {
@@ -376,6 +390,9 @@ RunSummary Run::Execute(RunObserver& observer) {
   std::error_code created;
   fs::create_directories(options.out, created);
   if (created) throw InputError(options.out.string(), "cannot create the output folder: " + created.message());
+  const FolderLock lock = FolderLock::Acquire(options.out);  // held until the run ends
+  const fs::path work = options.out / "work";
+  RemoveLeftoverWorkFiles(work);
   store::Store store = store::Store::Open(StorePath(options.out), store::OpenMode::kReadWrite);
   CheckProfile(store.Sessions(), experiment, options.out);
   const std::vector<experiments::RunCell> shard_cells = experiments::CellsOfShard(state_->cells, options.shard);
@@ -430,7 +447,6 @@ RunSummary Run::Execute(RunObserver& observer) {
     }
   }
   summary.rerun_changed = changed.size();
-  const fs::path work = options.out / "work";
   fs::create_directories(work);
 
   RunProgress progress{.cells = queue.size()};

@@ -236,9 +236,59 @@ TEST_F(RunTest, KilledRunResumesToTheSameResults) {
     const store::Store store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
     EXPECT_LT(store.FinishedRunIds().size(), 6u) << "the run finished before the kill: the test proves nothing";
   }
+  // What a killed run can leave in its work folder (a result half-written by its worker too).
+  const std::vector<fs::path> leftovers = {out / "work" / "0123456789abcdef.request.json",
+                                           out / "work" / "0123456789abcdef.result.json",
+                                           out / "work" / "0123456789abcdef.result.json.tmp-42"};
+  for (const fs::path& file : leftovers) std::ofstream(file) << "{";
+  std::ofstream(out / "work" / "0123456789abcdef.log") << "what the plugin said\n";
+  // The kernel released the killed run's lock: the resume takes it at once.
   const CliResult resumed = Run("run " + Path("slow.toml") + " --out " + out.string());
   ASSERT_EQ(resumed.status, 0) << resumed.err;
   EXPECT_NE(resumed.err.find("resuming"), std::string::npos) << resumed.err;
+  EXPECT_EQ(StoredResults(out), *reference_);
+  for (const fs::path& file : leftovers) EXPECT_FALSE(fs::exists(file)) << file;
+  EXPECT_TRUE(fs::exists(out / "work" / "0123456789abcdef.log")) << "logs are kept";
+}
+
+TEST_F(RunTest, OneWriterPerRunFolderWhileReadersGoOn) {
+  const fs::path out = *dir_ / "locked";
+  const pid_t pid = Start("run " + Path("slow.toml") + " --out " + out.string());
+  ASSERT_TRUE(WaitForTrial(out, store::TrialStatus::kIncomplete));
+  const std::string holder = fmt::format("is in use by another eqbench run or merge (pid {})", pid);
+
+  // A second writer, run or merge, is refused at once, naming the folder and the holder.
+  const auto start = std::chrono::steady_clock::now();
+  const std::string second = "run " + Path("slow.toml") + " --out " + out.string();
+  eqbench::testing::ExpectOneLineUsageError(Run(second), second, out.string() + ": " + holder);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  const std::string merge = "merge " + Path("reference") + " --out " + out.string();
+  eqbench::testing::ExpectOneLineUsageError(Run(merge), merge, holder);
+
+  // Readers work meanwhile.
+  const CliResult status = Run("status " + out.string());
+  EXPECT_EQ(status.status, 0) << status.err;
+  const CliResult report = Run("report " + out.string() + " --no-plots --format json --out " + Path("locked-tables"));
+  EXPECT_EQ(report.status, 0) << report.err;
+
+  // The workers do not inherit the lock file: after a SIGKILL of the run nothing would hold it.
+  const auto lock_fds = [&](pid_t process) {
+    std::size_t count = 0;
+    std::error_code error;
+    for (const fs::directory_entry& fd : fs::directory_iterator(fmt::format("/proc/{}/fd", process), error))
+      if (fs::read_symlink(fd.path(), error) == out / "eqbench.lock") ++count;
+    return count;
+  };
+  EXPECT_EQ(lock_fds(pid), 1u);
+  std::size_t workers = 0;
+  for (int attempt = 0; attempt < 200 && workers == 0; ++attempt) {
+    std::istringstream children(Slurp(fmt::format("/proc/{0}/task/{0}/children", pid)));
+    for (pid_t child; children >> child; ++workers) EXPECT_EQ(lock_fds(child), 0u) << "worker " << child;
+    if (workers == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_GE(workers, 1u) << "no worker seen: the test proves nothing";
+
+  EXPECT_EQ(Wait(pid), 0);
   EXPECT_EQ(StoredResults(out), *reference_);
 }
 
