@@ -6,6 +6,7 @@
 // plugin host, the evaluators, scoring), so its SHA-256 is the eqbench build identity stored with
 // every trial (docs/store.md, "Code identity"), and a change to the CLI, the report or the
 // statistics leaves the stored results current.
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <string>
@@ -43,11 +44,14 @@ int main(int argc, char** argv) {
   if (*end != '\0' || parent_pid <= 0) Usage(fmt::format("--parent: '{}' is not a process id", parent));
 
   eqbench::runner::DieWithParent(static_cast<pid_t>(parent_pid));
+  int status = eqbench::runner::kWorkerCouldNotRun;
   try {
-    eqbench::runner::RunWorker(request, result);
-  } catch (const std::exception& e) {
+    status = eqbench::runner::RunWorker(request, result);
+  } catch (const std::exception& e) {  // the result file cannot be written
     fmt::print(stderr, "eqbench worker: error: {}\n", e.what());
-    return eqbench::runner::kWorkerCouldNotRun;
   }
-  return 0;
+  // The report is written: end now, without running the plugin's static destructors or atexit
+  // handlers (a crash or an exit there would only blur the exit status the parent checks).
+  std::fflush(nullptr);
+  std::_Exit(status);
 }

@@ -315,9 +315,19 @@ std::set<std::string> ChangedCells(const std::vector<experiments::RunCell>& cell
   throw ChangedCodeError(std::move(lines));
 }
 
+// The windows a trial scores, for checking that a worker's answer is complete.
+std::size_t ScoredWindows(const TrialSpec& spec, const Dataset& dataset) {
+  std::size_t windows = 0;
+  for (int unit : spec.test_units) windows += spec.windows.Offsets(dataset.manifest().units.at(unit - 1).samples).size();
+  return windows;
+}
+
 struct RunningCell {
   const experiments::RunCell* cell;
   store::TrialRecord record;
+  std::string token;              // of this attempt: a report with another is not its
+  std::size_t expected_windows;   // a complete answer scores these
+  bool deployment;                // with a deployment row each
   WorkerFiles files;
   Clock::time_point start;
   WorkerProcess process;
@@ -464,7 +474,8 @@ RunSummary Run::Execute(RunObserver& observer) {
                                 .options = cell.row.options,
                                 .plugin_folders = state_->host->folders(),
                                 .dataset = fs::absolute(dataset.dir()),
-                                .trial = CellTrial(experiment, cell, options.out)};
+                                .trial = CellTrial(experiment, cell, options.out),
+                                .token = NewAttemptToken()};
     WriteFileAtomically(files.request, request.ToJson().dump());
     if (changed.count(cell.run_id) != 0) {
       store.RestartTrial(record);  // --rerun-changed: its old result goes
@@ -475,26 +486,22 @@ RunSummary Run::Execute(RunObserver& observer) {
     arguments.insert(arguments.end(), {"--request", files.request.string(), "--result", files.result.string()});
     WorkerProcess process = WorkerProcess::Start(options.worker_executable, arguments, files.log,
                                                  std::chrono::duration<double>(options.timeout_s));
-    running.push_back(RunningCell{&cell, std::move(record), files, Clock::now(), std::move(process)});
+    running.push_back(RunningCell{&cell, std::move(record), request.token, ScoredWindows(request.trial, dataset),
+                                  request.trial.deployment.has_value(), files, Clock::now(), std::move(process)});
   };
 
   auto finish = [&](RunningCell& done, const WorkerExit& exit) {
     const double seconds = std::chrono::duration<double>(Clock::now() - done.start).count();
-    if (exit.exited && exit.status == kWorkerCouldNotRun) {
-      const std::string reason = LastLogLine(done.files.log);
-      store.MarkIncomplete(done.cell->run_id, "the worker could not run: " + reason);
+    // Never the exit status alone: the plugin can exit with any (docs/running.md, "Isolation").
+    WorkerVerdict verdict = JudgeWorker(exit, ReadWorkerReport(done.files.result, done.token), done.expected_windows,
+                                        done.deployment, LastLogLine(done.files.log), options.timeout_s);
+    if (verdict.harness_failure) {
+      store.MarkIncomplete(done.cell->run_id, "the worker could not run: " + verdict.reason);
       throw std::runtime_error(fmt::format("the worker of cell {} ({}) could not run the trial: {}", done.cell->index,
-                                           done.cell->run_id, reason));
+                                           done.cell->run_id, verdict.reason));
     }
-    TrialOutcome outcome;
-    if (exit.exited && exit.status == 0 && fs::exists(done.files.result)) {
-      outcome = TrialOutcome::FromJson(nlohmann::json::parse(ReadFileBytes(done.files.result)));
-    } else {
-      const std::string last_line = LastLogLine(done.files.log);
-      outcome.error = fmt::format("worker {}{}", exit.Describe(options.timeout_s),
-                                  last_line.empty() ? "" : ": " + last_line);
-      outcome.total_time_s = seconds;
-    }
+    TrialOutcome& outcome = verdict.outcome;
+    if (!outcome.ok && outcome.total_time_s == 0.0) outcome.total_time_s = seconds;  // ended without an answer
     store::TrialRecord& record = done.record;
     record.status = outcome.ok ? store::TrialStatus::kOk : store::TrialStatus::kFailed;
     record.error = outcome.error;

@@ -1,8 +1,8 @@
 # The runner: the eye objective and trials in process; runs end to end through the CLI with
-# test-only plugins (a working search, and ones that crash, hang, throw or answer NaN).
+# test-only plugins (a working search, and ones that crash, hang, throw, answer NaN, exit or are killed).
 set(EQBENCH_RUNNER_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/test-plugins/runner)
 set(runner_test_plugins)
-foreach(behaviour search segfault hang throw nan)
+foreach(behaviour search segfault hang throw nan exit0 exit3 exit255 sigkill)
   eqbench_add_plugin(NAME runner_${behaviour} SOURCES test_plugins/runner_plugin.cpp
                      OUTPUT_DIRECTORY ${EQBENCH_RUNNER_TEST_PLUGIN_DIR})
   target_compile_definitions(runner_${behaviour}_plugin PRIVATE
@@ -27,7 +27,7 @@ foreach(variant a b)
 endforeach()
 
 eqbench_add_test(runner_tests SOURCES eye_objective_test.cpp trial_test.cpp window_model_test.cpp run_test.cpp
-                 observed_window_test.cpp
+                 observed_window_test.cpp worker_test.cpp
                  LIBS eqbench_runner eqbench_store eqbench_datasets eqbench_eye nlohmann_json::nlohmann_json)
 target_compile_definitions(runner_tests PRIVATE EQBENCH_RUNNER_TEST_PLUGIN_DIR="${EQBENCH_RUNNER_TEST_PLUGIN_DIR}"
                                                 EQBENCH_RUNNER_REBUILT_PLUGIN_DIR="${EQBENCH_RUNNER_REBUILT_PLUGIN_DIR}"

@@ -191,23 +191,30 @@ TEST_F(RunTest, ReferenceRunStoresEveryCell) {
 
 TEST_F(RunTest, FaultsBecomeFailedTrialsAndTheRunGoesOn) {
   std::string methods = kSearch;
-  for (const char* fault : {"segfault", "hang", "throw", "nan"})
+  for (const char* fault : {"segfault", "hang", "throw", "nan", "exit0", "exit3", "exit255", "sigkill"})
     methods += fmt::format("\n[[method]]\nplugin = \"runner_{0}\"\nlabel = \"{0}\"\n", fault);
   Write("faults.toml", ExperimentText("faults", 1, methods));
   const CliResult r = Run("run " + Path("faults.toml") + " --out " + Path("faults") + " --jobs 2 --timeout-s 3");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("1 ok, 4 failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 ok, 8 failed"), std::string::npos) << r.out;
 
   const store::Store store = store::Store::Open(*dir_ / "faults" / "results.db", store::OpenMode::kReadOnly);
   std::map<std::string, store::TrialRecord> by_label;
   for (const store::TrialRecord& t : store.Trials()) by_label[t.method_label] = t;
-  ASSERT_EQ(by_label.size(), 5u);
+  ASSERT_EQ(by_label.size(), 9u);
   EXPECT_EQ(by_label["Search"].status, store::TrialStatus::kOk);
   EXPECT_EQ(store.WindowResults(by_label["Search"].run_id).size(), 2u);
-  const std::map<std::string, std::string> reasons = {{"segfault", "worker signal 11 (Segmentation fault)"},
-                                                      {"hang", "worker timed out after 3 s"},
-                                                      {"throw", "deliberate failure of the test plugin"},
-                                                      {"nan", "nan"}};
+  // Whatever status the plugin's process ends with, 3 (the worker's own "could not run") and 0
+  // included, a trial without an answer is the plugin's failure, never the harness's.
+  const std::map<std::string, std::string> reasons = {
+      {"segfault", "the worker was killed by signal 11 (Segmentation fault) before answering"},
+      {"hang", "worker timed out after 3 s"},
+      {"throw", "deliberate failure of the test plugin"},
+      {"nan", "nan"},
+      {"exit0", "the plugin exited with status 0 before answering"},
+      {"exit3", "the plugin exited with status 3 before answering"},
+      {"exit255", "the plugin exited with status 255 before answering"},
+      {"sigkill", "the worker was killed by signal 9 (Killed) before answering"}};
   for (const auto& [label, reason] : reasons) {
     const store::TrialRecord& t = by_label[label];
     EXPECT_EQ(t.status, store::TrialStatus::kFailed) << label;
@@ -218,12 +225,12 @@ TEST_F(RunTest, FaultsBecomeFailedTrialsAndTheRunGoesOn) {
   const CliResult status = Run("status " + Path("faults"));
   ASSERT_EQ(status.status, 0) << status.err;
   EXPECT_NE(status.out.find("total"), std::string::npos) << status.out;
-  EXPECT_NE(status.out.find("worker signal 11"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("killed by signal 11"), std::string::npos) << status.out;
 
   // Failed trials are results: a second run skips every cell.
   const CliResult again = Run("run " + Path("faults.toml") + " --out " + Path("faults") + " --timeout-s 3");
   ASSERT_EQ(again.status, 0) << again.err;
-  EXPECT_NE(again.out.find("5 already finished, 0 ok, 0 failed"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("9 already finished, 0 ok, 0 failed"), std::string::npos) << again.out;
 }
 
 TEST_F(RunTest, KilledRunResumesToTheSameResults) {
@@ -362,7 +369,9 @@ label = "Rebuilt"
     EXPECT_EQ(t.code.plugin_version, "1.0.0") << t.method_label;
     EXPECT_EQ(t.code.eqbench_sha256.size(), 64u);
     EXPECT_TRUE(t.code.latent_backend_sha256.empty()) << "no latent model in these cells";
-    if (t.method_label == "Rebuilt") EXPECT_EQ(t.code.plugin_sha256, sha_a);
+    if (t.method_label == "Rebuilt") {
+      EXPECT_EQ(t.code.plugin_sha256, sha_a);
+    }
   }
   const std::size_t sessions = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly).Sessions().size();
 

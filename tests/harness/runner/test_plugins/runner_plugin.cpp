@@ -1,9 +1,11 @@
 // Test-only plugins of the runner, one source built once per behaviour (RUNNER_TEST_BEHAVIOUR):
 // "search" is a working random search; "segfault", "hang", "throw" and "nan" do what they say
-// after searching, the faults a run must turn into failed trials; "centre" searches but answers the
-// box's centre (another build of "search", for the code-identity tests).
+// after searching, "exit0", "exit3" and "exit255" call std::exit with that status and "sigkill"
+// kills its own process: the faults a run must turn into failed trials. "centre" searches but
+// answers the box's centre (another build of "search", for the code-identity tests).
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string_view>
@@ -47,6 +49,14 @@ class RandomSearch final : public Optimizer {
       throw std::runtime_error("deliberate failure of the test plugin");
     } else if constexpr (kBehaviour == "nan") {
       answer[1] = std::numeric_limits<double>::quiet_NaN();
+    } else if constexpr (kBehaviour == "exit0") {
+      std::exit(0);
+    } else if constexpr (kBehaviour == "exit3") {
+      std::exit(3);  // the worker's own "could not run" status: still the plugin's failure
+    } else if constexpr (kBehaviour == "exit255") {
+      std::exit(255);
+    } else if constexpr (kBehaviour == "sigkill") {
+      std::raise(SIGKILL);
     } else if constexpr (kBehaviour == "centre") {
       answer.assign(answer.size(), 0.5);
     }
