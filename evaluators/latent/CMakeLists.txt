@@ -5,6 +5,7 @@
 #   eqbench_latent_torch  libeqbench_latent_torch.so: training and inference (network.cpp, training.cpp)
 add_library(eqbench_latent_core STATIC
   src/encoder_config.cpp
+  src/input_features.cpp
   src/geometry.cpp
   src/reward.cpp
   src/model_file.cpp

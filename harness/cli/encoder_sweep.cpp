@@ -36,7 +36,7 @@ struct SweepArguments {
   std::string out;
   std::string units = "1-6";
   std::string test_units = "7-8";
-  std::string input = "raw";
+  std::string input{latent::InputTransformName(latent::EncoderConfig{}.input)};
   std::vector<double> betas = {0.001, 0.01, 0.1, 1.0};  // the information plane, at latent_dim
   std::vector<std::size_t> latent_dims = {2, 4, 8, 11, 16, 20};  // the dimension figure, at beta
   latent::WindowSetOptions windows;
@@ -113,7 +113,8 @@ void Sweep(SweepArguments args) {
     if (std::find(args.windows.units.begin(), args.windows.units.end(), unit) != args.windows.units.end())
       throw InputError("--test-units", fmt::format("unit {} is also a training unit", unit));
   const std::optional<latent::InputTransform> input = latent::InputTransformFromName(args.input);
-  if (!input) throw InputError("--input", fmt::format("'{}' is not raw or sorted", args.input));
+  if (!input)
+    throw InputError("--input", fmt::format("'{}' is not one of {}", args.input, fmt::join(latent::InputTransformNames(), ", ")));
   args.config.input = *input;
   args.config.input_length = args.windows.length;
   args.config.hidden2 = std::max<std::size_t>(1, args.config.hidden1 / 2);
@@ -161,6 +162,7 @@ void Sweep(SweepArguments args) {
                          {"equalized_per_window", args.windows.equalized_per_window},
                          {"epochs", args.config.epochs},
                          {"input", args.input},
+                         {"lambda_area", args.config.lambda_area},
                          {"seed", args.config.seed},
                          {"plane_latent_dim", args.config.latent_dim},
                          {"dimension_beta", args.config.beta},
@@ -234,7 +236,9 @@ void AddEncoderSweepCommand(CLI::App& encoder) {
   sweep->add_option("--train-equalized-per-window", w.equalized_per_window, "Equalized training copies per raw window")
       ->default_val(1);
   sweep->add_option("--epochs", c.epochs, "Training epochs")->default_val(8);
-  sweep->add_option("--input", args->input, "raw or sorted (docs/latent.md, \"Input\")")->default_val("raw");
+  sweep->add_option("--input", args->input, "raw, sorted or envelopes (docs/latent.md, \"Input\")")
+      ->default_val(args->input);
+  sweep->add_option("--lambda-area", c.lambda_area, "Weight of the eye-area head (0: none)")->default_val(c.lambda_area);
   sweep->add_option("--hidden", c.hidden1, "Width of the first hidden layer (the second is half of it)")->default_val(512);
   sweep->add_option("--train-seed", c.seed, "Seed of the weights, batches, dropout, copies and projections")
       ->default_val(1);

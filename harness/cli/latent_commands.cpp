@@ -36,7 +36,7 @@ struct TrainArguments {
   std::string out;
   std::string units = "1-6";
   std::string kind = "ib";
-  std::string input = "raw";
+  std::string input{latent::InputTransformName(latent::EncoderConfig{}.input)};
   latent::WindowSetOptions windows;
   latent::EncoderConfig config;
   bool no_spectral_norm = false;
@@ -64,7 +64,8 @@ void Train(TrainArguments args) {
   if (!kind) throw InputError("--kind", fmt::format("'{}' is not one of {}", args.kind, fmt::join(latent::KindNames(), ", ")));
   args.config.kind = *kind;
   const std::optional<latent::InputTransform> input = latent::InputTransformFromName(args.input);
-  if (!input) throw InputError("--input", fmt::format("'{}' is not raw or sorted", args.input));
+  if (!input)
+    throw InputError("--input", fmt::format("'{}' is not one of {}", args.input, fmt::join(latent::InputTransformNames(), ", ")));
   args.config.input = *input;
   args.windows.seed = args.config.seed;
   std::string error;
@@ -176,9 +177,11 @@ void AddLatentCommands(CLI::App& app) {
   train->add_option("--latent-dim", c.latent_dim, "Latent dimension l")->default_val(11);
   train->add_option("--beta", c.beta, "Weight of the KL term (ib)")->default_val(0.01);
   train->add_option("--kind", args->kind, "Encoder kind: ib, ae, ae-cls, cae")->default_val("ib");
-  train->add_option("--input", args->input, "What the encoder sees: raw (the samples, as the paper) or sorted "
-                                            "(the amplitude quantiles)")
-      ->default_val("raw");
+  train->add_option("--input", args->input, "What the encoder sees: raw (the samples, as the paper), sorted "
+                                            "(the amplitude quantiles) or envelopes (the eye's column bounds)")
+      ->default_val(args->input);
+  train->add_option("--lambda-area", c.lambda_area, "Weight of the eye-area regression head (0: none)")
+      ->default_val(c.lambda_area);
   train->add_option("--seed", c.seed, "Seed of the weights, batches, dropout, copies and projections")->default_val(1);
   train->add_option("--lr", c.learning_rate, "Adam learning rate")->default_val(1e-3);
   train->add_option("--batch", c.batch_size, "Batch size")->default_val(256);

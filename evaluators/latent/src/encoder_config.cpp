@@ -9,14 +9,28 @@ namespace eqbench::latent {
 
 namespace {
 constexpr EncoderKind kKinds[] = {EncoderKind::kIb, EncoderKind::kAe, EncoderKind::kAeCls, EncoderKind::kCae};
+constexpr InputTransform kInputs[] = {InputTransform::kRaw, InputTransform::kSorted, InputTransform::kEnvelopes};
 }  // namespace
 
-std::string_view InputTransformName(InputTransform input) { return input == InputTransform::kRaw ? "raw" : "sorted"; }
+std::string_view InputTransformName(InputTransform input) {
+  switch (input) {
+    case InputTransform::kRaw: return "raw";
+    case InputTransform::kSorted: return "sorted";
+    case InputTransform::kEnvelopes: return "envelopes";
+  }
+  return "?";
+}
 
 std::optional<InputTransform> InputTransformFromName(std::string_view name) {
-  for (InputTransform input : {InputTransform::kRaw, InputTransform::kSorted})
+  for (InputTransform input : kInputs)
     if (InputTransformName(input) == name) return input;
   return std::nullopt;
+}
+
+std::vector<std::string> InputTransformNames() {
+  std::vector<std::string> names;
+  for (InputTransform input : kInputs) names.emplace_back(InputTransformName(input));
+  return names;
 }
 
 std::string_view KindName(EncoderKind kind) {
@@ -54,6 +68,7 @@ bool EncoderConfig::IsValid(std::string* error) const {
   if (!finite_at_least(lambda_rec, 0.0)) return fail(fmt::format("lambda_rec: {} is not a finite number >= 0", lambda_rec));
   if (!finite_at_least(lambda_contractive, 0.0))
     return fail(fmt::format("lambda_contractive: {} is not a finite number >= 0", lambda_contractive));
+  if (!finite_at_least(lambda_area, 0.0)) return fail(fmt::format("lambda_area: {} is not a finite number >= 0", lambda_area));
   if (!(dropout >= 0.0 && dropout < 1.0)) return fail(fmt::format("dropout: {} is not in [0, 1)", dropout));
   if (spectral_norm_every < 1) return fail(fmt::format("spectral_norm_every: {} steps, at least 1", spectral_norm_every));
   if (!(std::isfinite(learning_rate) && learning_rate > 0.0))

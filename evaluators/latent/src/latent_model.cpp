@@ -140,7 +140,7 @@ bool TrainedWith(const ModelHeader& header, const Dataset& dataset, const Window
   return header.training_version == kTrainingVersion && c.kind == config.kind && c.input == config.input && c.input_length == config.input_length &&
          c.latent_dim == config.latent_dim && c.hidden1 == config.hidden1 && c.hidden2 == config.hidden2 &&
          c.classifier_hidden == config.classifier_hidden && c.beta == config.beta && c.lambda_rec == config.lambda_rec &&
-         c.lambda_contractive == config.lambda_contractive && c.dropout == config.dropout &&
+         c.lambda_contractive == config.lambda_contractive && c.lambda_area == config.lambda_area && c.dropout == config.dropout &&
          c.spectral_norm == config.spectral_norm && c.spectral_norm_every == config.spectral_norm_every &&
          c.learning_rate == config.learning_rate && c.batch_size == config.batch_size && c.epochs == config.epochs &&
          c.seed == config.seed && c.projections == config.projections && c.mmd_reference == config.mmd_reference &&

@@ -55,6 +55,7 @@ json ConfigJson(const EncoderConfig& c) {
           {"beta", c.beta},
           {"lambda_rec", c.lambda_rec},
           {"lambda_contractive", c.lambda_contractive},
+          {"lambda_area", c.lambda_area},
           {"dropout", c.dropout},
           {"spectral_norm", c.spectral_norm},
           {"spectral_norm_every", c.spectral_norm_every},
@@ -85,6 +86,7 @@ EncoderConfig ConfigFromJson(const json& j, const std::string& where) {
   c.beta = Get<double>(j, "beta", where);
   c.lambda_rec = Get<double>(j, "lambda_rec", where);
   c.lambda_contractive = Get<double>(j, "lambda_contractive", where);
+  c.lambda_area = Get<double>(j, "lambda_area", where);
   c.dropout = Get<double>(j, "dropout", where);
   c.spectral_norm = Get<bool>(j, "spectral_norm", where);
   c.spectral_norm_every = Get<int>(j, "spectral_norm_every", where);
@@ -122,6 +124,7 @@ EpochMetrics MetricsFromJson(const json& j, const std::string& where) {
   m.kl = number("kl");
   m.reconstruction = number("reconstruction");
   m.contractive = number("contractive");
+  m.area = number("area");
   m.validation_bce = number("validation_bce");
   m.validation_accuracy = number("validation_accuracy");
   m.validation_reconstruction = number("validation_reconstruction");
@@ -213,13 +216,13 @@ FramedHeader ReadFramedHeader(const std::filesystem::path& file) {
 }  // namespace
 
 std::vector<std::string> EpochMetrics::CsvColumns() {
-  return {"epoch", "loss", "bce", "kl", "reconstruction", "contractive", "validation_bce", "validation_accuracy",
+  return {"epoch", "loss", "bce", "kl", "reconstruction", "contractive", "area", "validation_bce", "validation_accuracy",
           "validation_reconstruction", "seconds", "diverged"};
 }
 
 std::vector<double> EpochMetrics::CsvValues() const {
-  return {static_cast<double>(epoch), loss, bce, kl, reconstruction, contractive, validation_bce, validation_accuracy,
-          validation_reconstruction, seconds, diverged ? 1.0 : 0.0};
+  return {static_cast<double>(epoch), loss, bce, kl, reconstruction, contractive, area, validation_bce,
+          validation_accuracy, validation_reconstruction, seconds, diverged ? 1.0 : 0.0};
 }
 
 std::size_t TensorEntry::elements() const {

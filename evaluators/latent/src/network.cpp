@@ -27,6 +27,12 @@ using torch::indexing::Slice;
 
 std::int64_t I64(std::size_t x) { return static_cast<std::int64_t>(x); }
 
+// Windows [start, start + rows) of a whole number of windows of `length` samples (fewer at the end).
+std::span<const float> Rows(std::span<const float> windows, std::size_t length, std::int64_t start, std::int64_t rows) {
+  const std::size_t first = static_cast<std::size_t>(start) * length;
+  return windows.subspan(first, std::min(static_cast<std::size_t>(rows) * length, windows.size() - first));
+}
+
 FrozenLinear Layer(std::vector<torch::Tensor>& tensors, std::size_t& next) {
   FrozenLinear layer{tensors[next], tensors[next + 1]};
   next += 2;
@@ -46,8 +52,8 @@ void SetThreads(int threads) {
   });
 }
 
-std::vector<TensorEntry> ArchitectureTensors(const EncoderConfig& c) {
-  const auto n = I64(c.input_length), l = I64(c.latent_dim), h1 = I64(c.hidden1), h2 = I64(c.hidden2),
+std::vector<TensorEntry> ArchitectureTensors(const EncoderConfig& c, std::size_t input_width) {
+  const auto n = I64(input_width), l = I64(c.latent_dim), h1 = I64(c.hidden1), h2 = I64(c.hidden2),
              ch = I64(c.classifier_hidden), out = I64(c.encoder_outputs());
   std::vector<TensorEntry> tensors;
   auto linear = [&](const std::string& name, std::int64_t outputs, std::int64_t inputs) {
@@ -62,10 +68,19 @@ std::vector<TensorEntry> ArchitectureTensors(const EncoderConfig& c) {
   linear("decoder.1", h2, l);
   linear("decoder.2", h1, h2);
   linear("decoder.3", n, h1);
+  if (c.lambda_area > 0.0) {
+    linear("area.1", ch, l);
+    linear("area.2", 1, ch);
+  }
   return tensors;
 }
 
-LatentModel::Impl::Impl(ModelHeader model_header, std::vector<torch::Tensor> tensors) : header(std::move(model_header)) {
+InputFeatures FeaturesOf(const ModelHeader& header) {
+  return InputFeatures(header.config.input, header.config.input_length, header.dataset.dt_ps, header.dataset.ui_ps);
+}
+
+LatentModel::Impl::Impl(ModelHeader model_header, std::vector<torch::Tensor> tensors)
+    : header(std::move(model_header)), features(FeaturesOf(header)) {
   std::size_t next = 0;
   encoder1 = Layer(tensors, next);
   encoder2 = Layer(tensors, next);
@@ -75,23 +90,32 @@ LatentModel::Impl::Impl(ModelHeader model_header, std::vector<torch::Tensor> ten
   decoder1 = Layer(tensors, next);
   decoder2 = Layer(tensors, next);
   decoder3 = Layer(tensors, next);
+  if (next < tensors.size()) {
+    area1 = Layer(tensors, next);
+    area2 = Layer(tensors, next);
+  }
   const auto l = I64(header.config.latent_dim);
   encoder_mean = {encoder3.weight.index({Slice(0, l)}).contiguous(), encoder3.bias.index({Slice(0, l)}).contiguous()};
 }
 
 std::vector<torch::Tensor> LatentModel::Impl::Tensors() const {
-  return {encoder1.weight,    encoder1.bias,    encoder2.weight, encoder2.bias, encoder3.weight, encoder3.bias,
-          classifier1.weight, classifier1.bias, classifier2.weight, classifier2.bias, decoder1.weight, decoder1.bias,
-          decoder2.weight,    decoder2.bias,    decoder3.weight, decoder3.bias};
+  std::vector<torch::Tensor> tensors = {
+      encoder1.weight,    encoder1.bias,    encoder2.weight,    encoder2.bias,    encoder3.weight, encoder3.bias,
+      classifier1.weight, classifier1.bias, classifier2.weight, classifier2.bias, decoder1.weight, decoder1.bias,
+      decoder2.weight,    decoder2.bias,    decoder3.weight,    decoder3.bias};
+  if (area1.weight.defined()) tensors.insert(tensors.end(), {area1.weight, area1.bias, area2.weight, area2.bias});
+  return tensors;
 }
 
-torch::Tensor PrepareInput(const torch::Tensor& windows, InputTransform input, double mean, double std) {
-  const torch::Tensor x = input == InputTransform::kSorted ? std::get<0>(torch::sort(windows, 1)) : windows;
-  return (x - mean) / std;
+torch::Tensor FeatureTensor(const InputFeatures& features, std::span<const float> windows) {
+  if (features.input() == InputTransform::kRaw) return WindowsTensor(windows, features.input_length());
+  std::vector<float> values = features.Compute(windows);
+  return torch::from_blob(values.data(), {I64(values.size() / features.width()), I64(features.width())}, torch::kFloat32)
+      .clone();
 }
 
-torch::Tensor LatentModel::Impl::Normalize(const torch::Tensor& windows) const {
-  return PrepareInput(windows, header.config.input, header.input_mean, header.input_std);
+torch::Tensor LatentModel::Impl::Input(std::span<const float> windows) const {
+  return (FeatureTensor(features, windows) - header.input_mean) / header.input_std;
 }
 
 torch::Tensor WindowsTensor(std::span<const float> windows, std::size_t length) {
@@ -111,7 +135,14 @@ const ModelHeader& Header(const LatentModel::Impl& model) { return model.header;
 std::shared_ptr<const LatentModel::Impl> Load(const std::filesystem::path& file, const ModelExpectations& expected) {
   const std::string where = file.string();
   ModelHeader header = ReadModelHeader(file, expected);
-  const std::vector<TensorEntry> architecture = ArchitectureTensors(header.config);
+  std::size_t width = 0;
+  try {
+    width = FeaturesOf(header).width();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(where, fmt::format("model header: the {} input cannot fold its windows: {}",
+                                        InputTransformName(header.config.input), e.what()));
+  }
+  const std::vector<TensorEntry> architecture = ArchitectureTensors(header.config, width);
   if (header.tensors.size() != architecture.size())
     throw InputError(where, fmt::format("{} tensors, the '{}' architecture has {}", header.tensors.size(),
                                         KindName(header.config.kind), architecture.size()));
@@ -134,7 +165,7 @@ std::shared_ptr<const LatentModel::Impl> Load(const std::filesystem::path& file,
 
 void Save(const LatentModel::Impl& model, const std::filesystem::path& file) {
   ModelHeader header = model.header;
-  header.tensors = ArchitectureTensors(header.config);
+  header.tensors = ArchitectureTensors(header.config, model.features.width());
   std::vector<float> payload;
   for (const torch::Tensor& t : model.Tensors()) {
     const std::vector<float> values = ToVector(t);
@@ -150,11 +181,10 @@ void EncodeGaussian(const LatentModel::Impl& m, std::span<const float> windows, 
   const std::size_t n = m.header.config.input_length;
   const std::size_t count = WindowCount(windows, n);
   torch::NoGradGuard no_grad;
-  const torch::Tensor x = WindowsTensor(windows, n);
   const auto l = I64(m.header.config.latent_dim);
   std::vector<torch::Tensor> means, log_variances;
   for (std::int64_t start = 0; start < I64(count); start += kWindowsPerChunk) {
-    const torch::Tensor out = m.EncoderOutput(m.FirstLayer(m.Normalize(x.index({Slice(start, start + kWindowsPerChunk)}))));
+    const torch::Tensor out = m.EncoderOutput(m.FirstLayer(m.Input(Rows(windows, n, start, kWindowsPerChunk))));
     means.push_back(out.index({Slice(), Slice(0, l)}));
     if (out.size(1) > l) log_variances.push_back(out.index({Slice(), Slice(l, 2 * l)}));
   }
@@ -177,11 +207,10 @@ std::vector<double> ReconstructionError(const LatentModel::Impl& m, std::span<co
   const std::size_t n = m.header.config.input_length;
   const std::size_t count = WindowCount(windows, n);
   torch::NoGradGuard no_grad;
-  const torch::Tensor x = WindowsTensor(windows, n);
   const auto l = I64(m.header.config.latent_dim);
   std::vector<double> errors;
   for (std::int64_t start = 0; start < I64(count); start += kWindowsPerChunk) {
-    const torch::Tensor normalized = m.Normalize(x.index({Slice(start, start + kWindowsPerChunk)}));
+    const torch::Tensor normalized = m.Input(Rows(windows, n, start, kWindowsPerChunk));
     const torch::Tensor mu = m.EncoderOutput(m.FirstLayer(normalized)).index({Slice(), Slice(0, l)});
     const torch::Tensor mse = (m.Decode(mu) - normalized).pow(2).mean(1).to(torch::kFloat64).contiguous();
     errors.insert(errors.end(), mse.data_ptr<double>(), mse.data_ptr<double>() + mse.numel());
@@ -229,7 +258,6 @@ McStats Encode(const LatentModel::Impl& m, const Masks& masks, std::span<const f
   const EncoderConfig& c = m.header.config;
   const std::size_t count = WindowCount(windows, c.input_length);
   torch::NoGradGuard no_grad;
-  const torch::Tensor x = WindowsTensor(windows, c.input_length);
   const std::int64_t passes = masks.samples;
   const auto h1 = I64(c.hidden1), h2 = I64(c.hidden2), l = I64(c.latent_dim);
   const std::int64_t chunk = std::max<std::int64_t>(1, kMcRowsPerChunk / passes);
@@ -238,7 +266,7 @@ McStats Encode(const LatentModel::Impl& m, const Masks& masks, std::span<const f
   stats.dim = c.latent_dim;
   std::vector<torch::Tensor> samples;
   for (std::int64_t start = 0; start < I64(count); start += chunk) {
-    const torch::Tensor first = m.FirstLayer(m.Normalize(x.index({Slice(start, start + chunk)})));  // B x h1, once
+    const torch::Tensor first = m.FirstLayer(m.Input(Rows(windows, c.input_length, start, chunk)));  // B x h1, once
     const std::int64_t b = first.size(0);
     // Every pass of every window in one product per layer: rows (pass, window).
     const torch::Tensor dropped1 = (first.unsqueeze(0) * masks.first).reshape({passes * b, h1});
@@ -254,14 +282,14 @@ McStats EncodeNaive(const LatentModel::Impl& m, const Masks& masks, std::span<co
   const EncoderConfig& c = m.header.config;
   const std::size_t count = WindowCount(windows, c.input_length);
   torch::NoGradGuard no_grad;
-  const torch::Tensor x = WindowsTensor(windows, c.input_length);
+  const torch::Tensor input = m.Input(windows);
   McStats stats;
   stats.count = count;
   stats.dim = c.latent_dim;
   std::vector<torch::Tensor> samples;
   std::vector<torch::Tensor> passes;
   for (std::int64_t pass = 0; pass < masks.samples; ++pass) {
-    const torch::Tensor first = m.FirstLayer(m.Normalize(x)) * masks.first[pass];
+    const torch::Tensor first = m.FirstLayer(input) * masks.first[pass];
     passes.push_back(m.encoder_mean(torch::relu(m.encoder2(first)) * masks.second[pass]));
   }
   AppendStatistics(torch::stack(passes), keep_samples, samples, stats);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "eqbench/latent/input_features.hpp"
 #include "eqbench/latent/latent_model.hpp"
 
 namespace eqbench::latent {
@@ -23,23 +24,29 @@ struct FrozenLinear {
   }
 };
 
-// The names and shapes of a config's tensors, in the model file's order.
-std::vector<TensorEntry> ArchitectureTensors(const EncoderConfig& config);
+// The names and shapes of a config's tensors, in the model file's order, for an input of
+// `input_width` features per window.
+std::vector<TensorEntry> ArchitectureTensors(const EncoderConfig& config, std::size_t input_width);
+
+// What the first layer of a model with this header sees (its input transform on its windows' time base).
+InputFeatures FeaturesOf(const ModelHeader& header);
 
 struct LatentModel::Impl {
   ModelHeader header;
+  InputFeatures features;
   FrozenLinear encoder1, encoder2, encoder3;  // n_x -> hidden1 -> hidden2 -> outputs (2l or l)
   FrozenLinear encoder_mean;                  // the mean rows of encoder3 (all of it for the autoencoders)
   FrozenLinear classifier1, classifier2;      // l -> classifier_hidden -> 1
-  FrozenLinear decoder1, decoder2, decoder3;  // l -> hidden2 -> hidden1 -> n_x
+  FrozenLinear decoder1, decoder2, decoder3;  // l -> hidden2 -> hidden1 -> input width
+  FrozenLinear area1, area2;                  // l -> classifier_hidden -> 1 (only when lambda_area > 0)
 
   // Builds the network from tensors in ArchitectureTensors order (checked by the caller).
   Impl(ModelHeader header, std::vector<torch::Tensor> tensors);
 
   std::vector<torch::Tensor> Tensors() const;  // in ArchitectureTensors order
 
-  // (d - mean) / std of windows given as a count x n_x tensor.
-  torch::Tensor Normalize(const torch::Tensor& windows) const;
+  // (features(d) - mean) / std of a whole number of windows: count x input width.
+  torch::Tensor Input(std::span<const float> windows) const;
   // relu(encoder1(normalized)): the deterministic first layer, before any dropout.
   torch::Tensor FirstLayer(const torch::Tensor& normalized) const { return torch::relu(encoder1(normalized)); }
   // The encoder's full output from the first layer's output, dropout off.
@@ -60,8 +67,9 @@ std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config,
                                                     const DatasetProvenance& dataset, const TrainingCallbacks& callbacks,
                                                     std::vector<EpochMetrics>* epochs, bool* diverged);
 
-// What the first layer sees of count x n windows: (transform(d) - mean) / std.
-torch::Tensor PrepareInput(const torch::Tensor& windows, InputTransform input, double mean, double std);
+// The features of `windows` as a count x width tensor; raw windows are not copied (a read-only
+// view of the caller's memory), the other transforms are computed into a new tensor.
+torch::Tensor FeatureTensor(const InputFeatures& features, std::span<const float> windows);
 
 // A read-only count x n tensor over caller memory (not copied; never written).
 torch::Tensor WindowsTensor(std::span<const float> windows, std::size_t length);

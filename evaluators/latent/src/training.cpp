@@ -91,14 +91,21 @@ struct Forward {
 
 // The losses of one batch, each a 0-d tensor.
 struct Losses {
-  torch::Tensor total, bce, kl, reconstruction, contractive;
+  torch::Tensor total, bce, kl, reconstruction, contractive, area;
+};
+
+// A batch: the normalized features, the labels (count x 1) and the standardized eye areas (count x
+// 1; undefined without an area head).
+struct Batch {
+  torch::Tensor input, labels, area;
 };
 
 class Trainer {
  public:
-  Trainer(const EncoderConfig& config, const WindowSet& train) : c_(config) {
+  // `features`: the training windows' input features (count x width), before normalization.
+  Trainer(const EncoderConfig& config, const torch::Tensor& features) : c_(config) {
     const bool sn = c_.spectral_norm;
-    const auto n = I64(c_.input_length), l = I64(c_.latent_dim), h1 = I64(c_.hidden1), h2 = I64(c_.hidden2),
+    const auto n = features.size(1), l = I64(c_.latent_dim), h1 = I64(c_.hidden1), h2 = I64(c_.hidden2),
                ch = I64(c_.classifier_hidden);
     layers_.emplace_back(n, h1, sn);
     layers_.emplace_back(h1, h2, sn);
@@ -113,8 +120,12 @@ class Trainer {
     layers_.emplace_back(l, h2, false);  // the decoder is not part of the proxy: no Lipschitz bound
     layers_.emplace_back(h2, h1, false);
     layers_.emplace_back(h1, n, false);
-    // Normalization statistics of the training windows (all samples, in double).
-    const torch::Tensor x = WindowsTensor(train.samples, c_.input_length).to(torch::kFloat64);
+    if (c_.lambda_area > 0.0) {  // the eye-area head, normalized like the classifier: it shapes the latent too
+      layers_.emplace_back(l, ch, sn);
+      layers_.emplace_back(ch, 1, sn);
+    }
+    // Normalization statistics of the training windows' features (all values, in double).
+    const torch::Tensor x = features.to(torch::kFloat64);
     mean_ = x.mean().item<double>();
     std_ = x.std().item<double>();
     if (!(std_ > 1e-12)) std_ = 1.0;  // a constant training set: nothing to scale
@@ -177,48 +188,52 @@ class Trainer {
   }
 
   torch::Tensor ClassifierLogits(const torch::Tensor& z) const { return layers_[4](torch::relu(layers_[3](z))); }
+  torch::Tensor PredictedArea(const torch::Tensor& z) const { return layers_[9](torch::relu(layers_[8](z))); }
   torch::Tensor Decode(const torch::Tensor& z) const {
     return layers_[7](torch::relu(layers_[6](torch::relu(layers_[5](z)))));
   }
 
   // The loss of each kind (docs/latent.md, "Losses").
-  Losses Loss(const torch::Tensor& normalized, const torch::Tensor& labels, bool train) const {
+  Losses Loss(const Batch& batch, bool train) const {
+    const torch::Tensor& normalized = batch.input;
     const Forward f = Encode(normalized, train);
     const torch::Tensor zero = torch::zeros({}, normalized.options());
-    Losses losses{zero, zero, zero, zero, zero};
+    Losses losses{zero, zero, zero, zero, zero, zero};
     losses.reconstruction = torch::mse_loss(Decode(f.z), normalized);
-    // ae and cae learn nothing from the labels: their validity probe sees the latents detached.
+    // ae and cae learn nothing from the labels: their validity probe (and area probe) see the latents detached.
     const bool supervised = c_.kind == EncoderKind::kIb || c_.kind == EncoderKind::kAeCls;
-    losses.bce = torch::binary_cross_entropy_with_logits(ClassifierLogits(supervised ? f.z : f.z.detach()), labels);
+    const torch::Tensor z_heads = supervised ? f.z : f.z.detach();
+    losses.bce = torch::binary_cross_entropy_with_logits(ClassifierLogits(z_heads), batch.labels);
+    if (c_.lambda_area > 0.0) losses.area = torch::mse_loss(PredictedArea(z_heads), batch.area);
     switch (c_.kind) {
       case EncoderKind::kIb:
         losses.kl = (0.5 * (f.mean.pow(2) + f.log_variance.exp() - 1.0 - f.log_variance).sum(1)).mean();
-        losses.total = losses.bce + c_.beta * losses.kl + c_.lambda_rec * losses.reconstruction;
+        losses.total = losses.bce + c_.beta * losses.kl + c_.lambda_rec * losses.reconstruction + c_.lambda_area * losses.area;
         break;
       case EncoderKind::kAeCls:
-        losses.total = losses.bce + c_.lambda_rec * losses.reconstruction;
+        losses.total = losses.bce + c_.lambda_rec * losses.reconstruction + c_.lambda_area * losses.area;
         break;
       case EncoderKind::kCae: {
         const torch::Tensor clean = Encode(normalized, false).mean;
         const torch::Tensor shifted = Encode(normalized + kContractiveStep * torch::randn_like(normalized), false).mean;
         losses.contractive = (shifted - clean).pow(2).sum(1).mean() / (kContractiveStep * kContractiveStep);
-        losses.total = losses.reconstruction + c_.lambda_contractive * losses.contractive + losses.bce;
+        losses.total = losses.reconstruction + c_.lambda_contractive * losses.contractive + losses.bce + losses.area;
         break;
       }
       case EncoderKind::kAe:
-        losses.total = losses.reconstruction + losses.bce;
+        losses.total = losses.reconstruction + losses.bce + losses.area;
         break;
     }
     return losses;
   }
 
   // Validation figures of the deterministic network (dropout off).
-  void Validate(const WindowSet& validation, EpochMetrics& metrics) const {
+  void Validate(const WindowSet& validation, const torch::Tensor& features, EpochMetrics& metrics) const {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     metrics.validation_bce = metrics.validation_accuracy = metrics.validation_reconstruction = nan;
     if (validation.count() == 0) return;
     torch::NoGradGuard no_grad;
-    const torch::Tensor x = WindowsTensor(validation.samples, c_.input_length);
+    const torch::Tensor& x = features;
     const torch::Tensor y = Labels(validation);
     double bce = 0.0, correct = 0.0, reconstruction = 0.0;
     for (std::int64_t start = 0; start < x.size(0); start += kEvaluationChunk) {
@@ -237,11 +252,20 @@ class Trainer {
     metrics.validation_reconstruction = reconstruction / count;
   }
 
-  torch::Tensor Normalize(const torch::Tensor& x) const { return PrepareInput(x, c_.input, mean_, std_); }
+  torch::Tensor Normalize(const torch::Tensor& features) const { return (features - mean_) / std_; }
 
   static torch::Tensor Labels(const WindowSet& set) {
     std::vector<float> labels(set.valid.begin(), set.valid.end());
     return torch::tensor(labels, torch::kFloat32).reshape({-1, 1});
+  }
+
+  // The eye areas standardized by the training windows' mean and standard deviation (count x 1).
+  static torch::Tensor StandardizedAreas(const WindowSet& set, const WindowSet& train) {
+    const torch::Tensor reference = torch::tensor(train.area_mv_ps, torch::kFloat64);
+    const double mean = reference.mean().item<double>();
+    double std = reference.std().item<double>();
+    if (!(std > 1e-12)) std = 1.0;
+    return ((torch::tensor(set.area_mv_ps, torch::kFloat64) - mean) / std).to(torch::kFloat32).reshape({-1, 1});
   }
 
   std::vector<torch::Tensor> FrozenTensors() const {
@@ -255,7 +279,7 @@ class Trainer {
 
  private:
   EncoderConfig c_;
-  std::vector<TrainableLinear> layers_;  // encoder 1-3, classifier 1-2, decoder 1-3
+  std::vector<TrainableLinear> layers_;  // encoder 1-3, classifier 1-2, decoder 1-3, area head 1-2 (if any)
   double mean_ = 0.0;
   double std_ = 1.0;
 };
@@ -270,6 +294,8 @@ void CheckTrainingInput(const EncoderConfig& config, const TrainingWindows& wind
     if (set->samples.size() != set->count() * set->length)
       throw std::invalid_argument("training windows: samples and labels disagree");
   }
+  if (config.lambda_area > 0.0 && windows.train.area_mv_ps.size() != windows.train.count())
+    throw std::invalid_argument("training windows: an area head needs every window's eye area");
   if (windows.train.count() == 0) throw std::invalid_argument("no training windows");
   if (windows.train.valid_fraction() == 0.0)
     throw std::invalid_argument("no training window is valid: the anchor needs valid windows");
@@ -284,11 +310,16 @@ std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config,
   SetThreads(config.threads);
   torch::manual_seed(config.seed);
   const WindowSet& train = windows.train;
-  Trainer trainer(config, train);
+  // Every window's features once (a view of the samples for the raw input).
+  const InputFeatures features(config.input, config.input_length, dataset.dt_ps, dataset.ui_ps);
+  const torch::Tensor x = FeatureTensor(features, train.samples);
+  const torch::Tensor validation_x =
+      windows.validation.count() > 0 ? FeatureTensor(features, windows.validation.samples) : torch::Tensor();
+  Trainer trainer(config, x);
   torch::optim::Adam adam(trainer.Parameters(), torch::optim::AdamOptions(config.learning_rate));
 
-  const torch::Tensor x = WindowsTensor(train.samples, config.input_length);
   const torch::Tensor y = Trainer::Labels(train);
+  const torch::Tensor area = config.lambda_area > 0.0 ? Trainer::StandardizedAreas(train, train) : torch::Tensor();
   const auto count = I64(train.count());
   const auto batch = I64(config.batch_size);
   const std::size_t batches = static_cast<std::size_t>((count + batch - 1) / batch);
@@ -303,11 +334,13 @@ std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config,
     EpochMetrics metrics;
     metrics.epoch = epoch;
     const torch::Tensor order = torch::randperm(count, torch::kInt64);
-    double loss = 0.0, bce = 0.0, kl = 0.0, reconstruction = 0.0, contractive = 0.0;
+    double loss = 0.0, bce = 0.0, kl = 0.0, reconstruction = 0.0, contractive = 0.0, area_mse = 0.0;
     for (std::size_t b = 0; b < batches; ++b) {
       const torch::Tensor rows = order.index({Slice(I64(b) * batch, (I64(b) + 1) * batch)});
       if (config.spectral_norm && step % config.spectral_norm_every == 0) trainer.PowerIterations();
-      const Losses losses = trainer.Loss(trainer.Normalize(x.index_select(0, rows)), y.index_select(0, rows), true);
+      const Batch data{trainer.Normalize(x.index_select(0, rows)), y.index_select(0, rows),
+                       area.defined() ? area.index_select(0, rows) : torch::Tensor()};
+      const Losses losses = trainer.Loss(data, true);
       const double value = losses.total.item<double>();
       if (!std::isfinite(value)) {
         diverged = true;
@@ -323,11 +356,12 @@ std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config,
       kl += weight * losses.kl.item<double>();
       reconstruction += weight * losses.reconstruction.item<double>();
       contractive += weight * losses.contractive.item<double>();
+      area_mse += weight * losses.area.item<double>();
       if (callbacks.batch_done) callbacks.batch_done(epoch, b + 1, batches);
     }
     if (diverged) {
       const double nan = std::numeric_limits<double>::quiet_NaN();
-      metrics.loss = metrics.bce = metrics.kl = metrics.reconstruction = metrics.contractive = nan;
+      metrics.loss = metrics.bce = metrics.kl = metrics.reconstruction = metrics.contractive = metrics.area = nan;
       metrics.validation_bce = metrics.validation_accuracy = metrics.validation_reconstruction = nan;
       metrics.diverged = true;
       trainer.Restore(checkpoint);
@@ -337,7 +371,8 @@ std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config,
       metrics.kl = kl;
       metrics.reconstruction = reconstruction;
       metrics.contractive = contractive;
-      trainer.Validate(windows.validation, metrics);
+      metrics.area = area_mse;
+      trainer.Validate(windows.validation, validation_x, metrics);
       checkpoint = trainer.Snapshot();
       completed = epoch;
     }
@@ -360,7 +395,7 @@ std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config,
       header.last_epoch = *it;
       break;
     }
-  header.tensors = ArchitectureTensors(config);
+  header.tensors = ArchitectureTensors(config, features.width());
   // The anchor and the distances' geometry from the frozen network's deterministic latents.
   auto model = std::make_shared<LatentModel::Impl>(header, trainer.FrozenTensors());
   std::vector<float> latents;

@@ -42,7 +42,9 @@ class CopyMaker {
       for (double& p : params) p = rng.Uniform();
       eq.Apply(raw, params, out);
       set.samples.insert(set.samples.end(), out.begin(), out.end());
-      set.valid.push_back(labeler_.label(out).valid ? 1 : 0);
+      const WindowLabel label = labeler_.label(out);
+      set.valid.push_back(label.valid ? 1 : 0);
+      set.area_mv_ps.push_back(label.raw_area_mv_ps);
       set.unit.push_back(unit);
       set.offset.push_back(offset);
       set.equalizer.emplace_back(eq.name());
@@ -54,9 +56,10 @@ class CopyMaker {
   std::vector<std::unique_ptr<equalizers::Equalizer>> equalizers_;
 };
 
-void AppendRaw(std::span<const float> window, bool valid, int unit, std::size_t offset, WindowSet& set) {
+void AppendRaw(std::span<const float> window, bool valid, float area_mv_ps, int unit, std::size_t offset, WindowSet& set) {
   set.samples.insert(set.samples.end(), window.begin(), window.end());
   set.valid.push_back(valid ? 1 : 0);
+  set.area_mv_ps.push_back(area_mv_ps);
   set.unit.push_back(unit);
   set.offset.push_back(offset);
   set.equalizer.emplace_back();
@@ -73,6 +76,7 @@ void WindowSet::Append(const WindowSet& other, std::size_t i) {
   const std::span<const float> w = other.window(i);
   samples.insert(samples.end(), w.begin(), w.end());
   valid.push_back(other.valid[i]);
+  if (other.area_mv_ps.size() == other.count()) area_mv_ps.push_back(other.area_mv_ps[i]);
   unit.push_back(other.unit[i]);
   offset.push_back(other.offset[i]);
   equalizer.push_back(other.equalizer[i]);
@@ -126,7 +130,7 @@ TrainingWindows BuildTrainingWindows(const Dataset& dataset, const WindowSetOpti
       if (!validation && options.validation_fraction > 0.0 && offset + options.length > boundary) continue;
       WindowSet& set = validation ? result.validation : result.train;
       const std::span<const float> window = dataset.Window(unit, offset, options.length);
-      AppendRaw(window, labels.valid[i] != 0, unit, offset, set);
+      AppendRaw(window, labels.valid[i] != 0, labels.raw_area_mv_ps[i], unit, offset, set);
       copies.Append(window, options.equalized_per_window, i, rng, unit, offset, set);
     }
     if (progress) progress(u + 1, options.units.size());

@@ -456,7 +456,23 @@ class ExperimentParser {
         if (latent.Find(objective) != nullptr) reader_.Fail(node, at, fmt::format("'{}' is also in models", name.str()));
         LatentModelRef ref;
         ref.objective = objective;
-        ref.train_kind = reader_.StringElement(node, at);
+        // A kind, or a table { kind = "...", input = "...", lambda_area = x } overriding [encoder_training].
+        const toml::table* own = node.as_table();
+        if (own != nullptr) {
+          reader_.RefuseUnknownKeys(*own, at, {"kind", "input", "lambda_area"});
+          const std::optional<std::string> kind = reader_.OptionalString(*own, at, "kind");
+          if (!kind) reader_.Fail(node, at.Key("kind"), "missing: the encoder kind");
+          ref.train_kind = *kind;
+          if (own->get("input") != nullptr)
+            ref.train_input = ReadChoice(*own, at, "input", "", latent::InputTransformNames());
+          if (const std::optional<double> lambda = reader_.OptionalNumber(*own, at, "lambda_area")) {
+            if (!(std::isfinite(*lambda) && *lambda >= 0.0 && *lambda < 1e6))
+              reader_.Fail(*own->get("lambda_area"), at.Key("lambda_area"), "must be in [0, 1e+06)");
+            ref.train_lambda_area = *lambda;
+          }
+        } else {
+          ref.train_kind = reader_.StringElement(node, at);
+        }
         if (!latent::KindFromName(ref.train_kind))
           reader_.Fail(node, at, fmt::format("'{}' is not an encoder kind ({})", ref.train_kind,
                                              fmt::join(latent::KindNames(), ", ")));
@@ -506,7 +522,7 @@ class ExperimentParser {
     const toml::table* found = reader_.OptionalTable(root_, {}, "encoder_training");
     const toml::table& table = found != nullptr ? *found : empty;
     reader_.RefuseUnknownKeys(table, path, {"windows_per_unit", "equalized_per_window", "validation_fraction", "epochs",
-                                            "latent_dim", "hidden", "beta", "input", "seed"});
+                                            "latent_dim", "hidden", "beta", "input", "lambda_area", "seed"});
     EncoderTraining& t = experiment_.encoder_training;
     t.windows_per_unit = reader_.IntegerInRange(table, path, "windows_per_unit", 1, kInt64Max, t.windows_per_unit);
     t.equalized_per_window = reader_.IntegerInRange(table, path, "equalized_per_window", 0, 16, t.equalized_per_window);
@@ -514,7 +530,7 @@ class ExperimentParser {
     t.latent_dim = reader_.IntegerInRange(table, path, "latent_dim", 1, 1024, t.latent_dim);
     t.hidden = reader_.IntegerInRange(table, path, "hidden", 2, 65536, t.hidden);
     t.seed = reader_.IntegerInRange(table, path, "seed", 0, kInt64Max, t.seed);
-    t.input = ReadChoice(table, path, "input", t.input, {"raw", "sorted"});
+    t.input = ReadChoice(table, path, "input", t.input, latent::InputTransformNames());
     auto number = [&](std::string_view key, double lo, double hi, double fallback) {
       const std::optional<double> value = reader_.OptionalNumber(table, path, key);
       if (!value) return fallback;
@@ -524,6 +540,7 @@ class ExperimentParser {
     };
     t.validation_fraction = number("validation_fraction", 0.0, 0.5, t.validation_fraction);
     t.beta = number("beta", 0.0, 1e6, t.beta);
+    t.lambda_area = number("lambda_area", 0.0, 1e6, t.lambda_area);
   }
 
   std::string ReadChoice(const toml::table& table, const KeyPath& path, std::string_view key, const std::string& fallback,
@@ -733,7 +750,14 @@ std::filesystem::path LatentModelRef::TrainedFile(const std::filesystem::path& r
 nlohmann::json EncoderTraining::ToJson() const {
   return {{"windows_per_unit", windows_per_unit}, {"equalized_per_window", equalized_per_window},
           {"validation_fraction", validation_fraction}, {"epochs", epochs}, {"latent_dim", latent_dim}, {"hidden", hidden},
-          {"beta", beta}, {"input", input}, {"seed", seed}};
+          {"beta", beta}, {"input", input}, {"lambda_area", lambda_area}, {"seed", seed}};
+}
+
+EncoderTraining EncoderTraining::For(const LatentModelRef& model) const {
+  EncoderTraining t = *this;
+  if (model.train_input) t.input = *model.train_input;
+  if (model.train_lambda_area) t.lambda_area = *model.train_lambda_area;
+  return t;
 }
 
 bool IsLatentObjective(std::string_view objective) {

@@ -69,7 +69,7 @@ std::string RunId(const Experiment& experiment, const RunCell& cell) {
     const LatentSettings& latent = experiment.latent;
     json settings = {{"mc_samples", latent.mc_samples}};
     if (model->trained_by_run()) {
-      settings["train"] = experiment.encoder_training.ToJson();  // the split's units are in the identity
+      settings["train"] = experiment.encoder_training.For(*model).ToJson();  // the split's units are in the identity
       settings["train"]["kind"] = model->train_kind;
       settings["train"]["training_version"] = latent::kTrainingVersion;  // new training code, new trials
     } else {

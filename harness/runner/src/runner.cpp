@@ -140,7 +140,7 @@ void CheckLatentModels(const experiments::Experiment& experiment, const Dataset&
 std::pair<latent::EncoderConfig, latent::WindowSetOptions> TrainingOf(const experiments::Experiment& experiment,
                                                                       const experiments::LatentModelRef& model,
                                                                       const experiments::DataSplit& split) {
-  const experiments::EncoderTraining& t = experiment.encoder_training;
+  const experiments::EncoderTraining t = experiment.encoder_training.For(model);
   latent::EncoderConfig config;
   config.kind = *latent::KindFromName(model.train_kind);
   config.input = *latent::InputTransformFromName(t.input);
@@ -149,6 +149,7 @@ std::pair<latent::EncoderConfig, latent::WindowSetOptions> TrainingOf(const expe
   config.hidden1 = static_cast<std::size_t>(t.hidden);
   config.hidden2 = config.hidden1 / 2;
   config.beta = t.beta;
+  config.lambda_area = t.lambda_area;
   config.epochs = static_cast<int>(t.epochs);
   config.seed = static_cast<std::uint64_t>(t.seed);
   latent::WindowSetOptions windows;

@@ -47,9 +47,12 @@ WindowSet SyntheticWindows(std::size_t count, std::uint64_t seed) {
   return set;
 }
 
+// The raw input and no area head: these tests are of the network's machinery, whatever it sees.
 EncoderConfig TinyConfig(EncoderKind kind = EncoderKind::kIb) {
   EncoderConfig c;
   c.kind = kind;
+  c.input = InputTransform::kRaw;
+  c.lambda_area = 0.0;
   c.input_length = kLength;
   c.latent_dim = 3;
   c.hidden1 = 32;

@@ -112,12 +112,12 @@ TEST_F(ModelFileTest, AnotherFileOrFormatIsRefused) {
   const fs::path file = dir_ / "x.model";
   Overwrite(file, "PK\x03\x04 a zip");
   EXPECT_NE(Refusal(file).find("not an eqbench latent model"), std::string::npos);
-  Overwrite(file, "eqbench-latent-model 2\n10\n{}");
-  EXPECT_NE(Refusal(file).find("model format 'eqbench-latent-model 2', this eqbench reads 'eqbench-latent-model 1'"),
+  Overwrite(file, "eqbench-latent-model 1\n10\n{}");  // a model of the format before the envelope input
+  EXPECT_NE(Refusal(file).find("model format 'eqbench-latent-model 1', this eqbench reads 'eqbench-latent-model 2'"),
             std::string::npos);
-  Overwrite(file, "eqbench-latent-model 1\nten\n{}");
+  Overwrite(file, "eqbench-latent-model 2\nten\n{}");
   EXPECT_NE(Refusal(file).find("line 2: 'ten' is not the header's length"), std::string::npos);
-  Overwrite(file, "eqbench-latent-model 1\n2\n{}");
+  Overwrite(file, "eqbench-latent-model 2\n2\n{}");
   EXPECT_NE(Refusal(file).find("model header: 'config' is missing or not an object"), std::string::npos);
   EXPECT_NE(Refusal(dir_ / "missing.model").find("cannot open the model file"), std::string::npos);
 }

@@ -75,6 +75,7 @@ class EyeAnalyzer {
   std::span<const float> upper() const { return upper_; }
   std::span<const float> lower() const { return lower_; }
   const EyeOptions& options() const { return options_; }
+  int n_columns() const { return n_columns_; }  // N = ceil(UI / r), known before any window
 
  private:
   // Where every interpolated point of a window of one length lands. The window's segments

@@ -3,7 +3,7 @@
 // the network's weights as raw little-endian float32 arrays with their SHA-256. Reading it checks
 // everything; a bad file is refused with one line naming the file. Plain C++: no LibTorch.
 //
-//   line 1  "eqbench-latent-model 1"
+//   line 1  "eqbench-latent-model 2"
 //   line 2  the header's length in bytes
 //   header  JSON (docs/latent.md, "Model file")
 //   payload the tensors of header.tensors in order, float32 little-endian, row-major
@@ -24,10 +24,10 @@
 namespace eqbench::latent {
 
 inline constexpr const char* kModelMagic = "eqbench-latent-model";
-inline constexpr int kModelFormatVersion = 1;
+inline constexpr int kModelFormatVersion = 2;  // 2: the envelope input, the area head
 // The version of the training code (initialization, losses, schedule): raised whenever the same
 // settings would train different weights, so that a run retrains the models it trained before.
-inline constexpr int kTrainingVersion = 2;
+inline constexpr int kTrainingVersion = 3;
 
 // One epoch of training: mean losses over the training batches, and the validation figures of the
 // deterministic network (dropout off) at the epoch's end. A NaN loss marks a diverged epoch.
@@ -38,6 +38,7 @@ struct EpochMetrics {
   double kl = 0.0;           // KL(q(z|d) || N(0, I)), nats (ib; 0 otherwise)
   double reconstruction = 0.0;  // MSE per sample of the normalized window
   double contractive = 0.0;  // ||J||_F^2 estimate (cae; 0 otherwise)
+  double area = 0.0;         // MSE of the area head on the standardized eye areas (0 without one)
   double validation_bce = 0.0;
   double validation_accuracy = 0.0;  // fraction of validation windows whose predicted validity is right
   double validation_reconstruction = 0.0;

@@ -20,6 +20,7 @@ struct WindowSet {
   std::size_t length = 0;
   std::vector<float> samples;          // count() x length, volts
   std::vector<unsigned char> valid;    // the eye mask verdict of each window (1: passes)
+  std::vector<float> area_mv_ps;       // its true eye's window area (may be empty when no one needs it)
   std::vector<int> unit;
   std::vector<std::size_t> offset;
   std::vector<std::string> equalizer;  // "" for a raw window, else "dfe4" or "ctle-dfe4"

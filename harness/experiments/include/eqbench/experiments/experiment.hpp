@@ -121,6 +121,8 @@ struct LatentModelRef {
   std::string file_sha256;        // the file's SHA-256: it enters the run_id
   std::vector<int> train_units;   // the units it was trained on: never a split's test unit
   std::string train_kind;         // non-empty: the encoder kind the run trains (path, sha and units unused)
+  std::optional<std::string> train_input;  // this model's [encoder_training] input, when it has its own
+  std::optional<double> train_lambda_area;  // this model's [encoder_training] lambda_area, when it has its own
   std::string distance;           // [evaluators.latent] distances.<name>; empty: LatentSettings::distance
 
   bool trained_by_run() const { return !train_kind.empty(); }
@@ -138,10 +140,13 @@ struct EncoderTraining {
   std::int64_t latent_dim = 11;
   std::int64_t hidden = 512;     // the first hidden layer; the second has half as many units
   double beta = 0.01;
-  std::string input = "raw";
+  std::string input = "envelopes";  // raw (the paper), sorted, envelopes (docs/latent.md, "Input")
+  double lambda_area = 1.0;         // the eye-area head's weight (0: none, as the paper)
   std::int64_t seed = 1;
 
   nlohmann::json ToJson() const;  // every field: it enters the run_id of the cells that use such a model
+  // These settings with a trained model's own input and lambda_area, where it has them.
+  EncoderTraining For(const LatentModelRef& model) const;
 };
 
 // [evaluators.latent]: the latent models and how a latent objective turns their statistics into a value.
