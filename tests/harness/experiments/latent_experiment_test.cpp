@@ -12,7 +12,9 @@
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/experiment.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
+#include "eqbench/latent/encoder_config.hpp"
 #include "eqbench/latent/model_file.hpp"
+#include "eqbench/latent/training_data.hpp"
 
 namespace eqbench::experiments {
 namespace {
@@ -229,6 +231,52 @@ train = { ib = "ib", cae = "cae" })");
             std::string::npos);
 }
 
+// A model of train may have its own input and lambda_area (the paper-literal row of Table III):
+// they override [encoder_training] for it alone and enter its cells' run_ids.
+TEST_F(LatentExperimentTest, ATrainedModelMayHaveItsOwnInputAndAreaWeight) {
+  const std::string text = Text(R"(["latent:ib", "latent:ib-paper"])", R"([evaluators.latent]
+train = { ib = "ib", ib-paper = { kind = "ib", input = "raw", lambda_area = 0 } })");
+  const Experiment e = Parse(text);
+  const LatentModelRef& own = *e.latent.Find("latent:ib-paper");
+  EXPECT_EQ(own.train_kind, "ib");
+  EXPECT_EQ(e.encoder_training.For(own).input, "raw");
+  EXPECT_EQ(e.encoder_training.For(own).lambda_area, 0.0);
+  const LatentModelRef& shared = *e.latent.Find("latent:ib");
+  EXPECT_EQ(e.encoder_training.For(shared).input, "envelopes");  // the defaults
+  EXPECT_EQ(e.encoder_training.For(shared).lambda_area, 1.0);
+  // The same cells with ib-paper trained on the shared settings: only its cells change run_id.
+  const std::vector<RunCell> own_cells = BuildRunMatrix(e);
+  const std::vector<RunCell> shared_cells = BuildRunMatrix(Parse(Text(R"(["latent:ib", "latent:ib-paper"])", R"([evaluators.latent]
+train = { ib = "ib", ib-paper = "ib" })")));
+  ASSERT_EQ(own_cells.size(), shared_cells.size());
+  for (std::size_t i = 0; i < own_cells.size(); ++i)
+    EXPECT_EQ(own_cells[i].run_id == shared_cells[i].run_id, own_cells[i].objective == "latent:ib") << i;
+  EXPECT_EQ(ErrorOf(Text(R"("latent:ib")", "[evaluators.latent]\ntrain = { ib = { input = \"raw\" } }")),
+            Where(16) + "evaluators.latent.train.ib.kind: missing: the encoder kind");
+  EXPECT_NE(ErrorOf(Text(R"("latent:ib")", "[evaluators.latent]\ntrain = { ib = { kind = \"ib\", input = \"fold\" } }"))
+                .find("evaluators.latent.train.ib.input: 'fold' is not one of raw, sorted, envelopes"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Text(R"("latent:ib")", "[evaluators.latent]\ntrain = { ib = { kind = \"ib\", beta = 1 } }"))
+                .find("evaluators.latent.train.ib.beta: unknown key"),
+            std::string::npos);
+}
+
+// The experiment's training defaults are the encoder's (one model, whichever way it is trained).
+TEST(EncoderTrainingDefaultsTest, AreTheEncodersDefaults) {
+  const EncoderTraining t;
+  const latent::EncoderConfig c;
+  const latent::WindowSetOptions w;
+  EXPECT_EQ(t.input, latent::InputTransformName(c.input));
+  EXPECT_EQ(t.lambda_area, c.lambda_area);
+  EXPECT_EQ(t.beta, c.beta);
+  EXPECT_EQ(t.epochs, c.epochs);
+  EXPECT_EQ(static_cast<std::size_t>(t.latent_dim), c.latent_dim);
+  EXPECT_EQ(static_cast<std::size_t>(t.hidden), c.hidden1);
+  EXPECT_EQ(static_cast<std::size_t>(t.windows_per_unit), w.windows_per_unit);
+  EXPECT_EQ(static_cast<std::size_t>(t.equalized_per_window), w.equalized_per_window);
+  EXPECT_EQ(t.validation_fraction, w.validation_fraction);
+}
+
 TEST(ShippedLatentExperimentTest, TableThreeParsesWithBothProfiles) {
   LoadOptions options;  // any plugin with any options (the plugins' schemas are checked by experiments_test)
   options.find_plugin = [](std::string_view) -> std::optional<InstalledPlugin> {
@@ -238,18 +286,24 @@ TEST(ShippedLatentExperimentTest, TableThreeParsesWithBothProfiles) {
   const fs::path file = fs::path(EQBENCH_SOURCE_DIR) / "harness" / "experiments" / "table3_encoders.toml";
   options.profile = "quick";
   const Experiment quick = LoadExperiment(file, options);
-  EXPECT_EQ(quick.objectives, (std::vector<std::string>{"latent:ib", "latent:ae", "latent:ae-cls", "latent:cae"}));
+  EXPECT_EQ(quick.objectives,
+            (std::vector<std::string>{"latent:ib", "latent:ae", "latent:ae-cls", "latent:cae", "latent:ib-paper"}));
   for (const std::string& objective : quick.objectives) {
     ASSERT_NE(quick.latent.Find(objective), nullptr) << objective;
-    EXPECT_EQ("latent:" + quick.latent.Find(objective)->train_kind, objective);
+    if (objective != "latent:ib-paper") EXPECT_EQ("latent:" + quick.latent.Find(objective)->train_kind, objective);
   }
+  // The paper's encoder as written: raw samples, no area head.
+  const LatentModelRef& paper = *quick.latent.Find("latent:ib-paper");
+  EXPECT_EQ(paper.train_kind, "ib");
+  EXPECT_EQ(quick.encoder_training.For(paper).input, "raw");
+  EXPECT_EQ(quick.encoder_training.For(paper).lambda_area, 0.0);
   EXPECT_EQ(quick.encoder_training.epochs, 8);
   EXPECT_EQ(quick.encoder_training.windows_per_unit, 150);
   EXPECT_EQ(quick.windows.count, 10u);
   options.profile = "full";
   const Experiment full = LoadExperiment(file, options);
   EXPECT_EQ(full.encoder_training.epochs, 200);
-  EXPECT_EQ(BuildRunMatrix(full).size(), 4u * 5u);
+  EXPECT_EQ(BuildRunMatrix(full).size(), 5u * 5u);
 }
 
 // [evaluators.deployment]: defaults, every problem at its line, and the run_ids it changes.
