@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# The paper's Table III (docs/latent.md): trains the four encoders (ib, ae, ae-cls, cae) on units
-# 1-6, runs PSO against each encoder's latent proxy on the held-out units 7-8 (scored by the true
-# eye), then writes Table III with each encoder's figures, the proxy's fidelity check, the latent
-# projection figures and the paper's values as reference (results/table3-PROFILE/table3.md) and the
-# usual report tables; last, the ib encoder sweep over beta and the latent dimension with the
-# information plane and the figure against l (results/table3-PROFILE/sweep/sweep.md).
+# The paper's Table III (docs/latent.md): trains the five encoders (ib, ae, ae-cls and cae on the
+# eye's envelopes, and ib-paper, the paper's raw-sample encoder) on units 1-6, runs PSO against
+# each encoder's latent proxy on the held-out units 7-8 (scored by the true eye), then writes
+# Table III with each encoder's figures, the proxy's fidelity check, the latent projection figures
+# and the paper's values as reference (results/table3-PROFILE/table3.md) and the usual report
+# tables; last, the ib encoder sweep over beta and the latent dimension with the information plane
+# and the figure against l (results/table3-PROFILE/sweep/sweep.md).
 # Usage: scripts/table3.sh [quick|quick-sorted|full]   (quick: Table III about 4 CPU-minutes, under 15 minutes on 2
 # cores; the sweep about 6 CPU-minutes more; full: days)
 # Running it again resumes: trained encoders and finished trials are reused; trials computed by
