@@ -1,7 +1,9 @@
 // eqbench run | status | merge. Each trial runs in build/bin/eqbench-worker (worker_main.cpp).
 #include <csignal>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,7 @@ struct RunFlags {
   bool dry_run = false;
   double timeout_s = 3600.0;
   bool rerun_changed = false;
+  std::optional<std::int64_t> memory_limit_mb;
 };
 
 void RunExperiment(const RunFlags& flags) {
@@ -49,6 +52,7 @@ void RunExperiment(const RunFlags& flags) {
   options.shard = experiments::ShardSpec::Parse(flags.shard);
   options.timeout_s = flags.timeout_s;
   options.rerun_changed = flags.rerun_changed;
+  options.memory_limit_mb = flags.memory_limit_mb;
   options.worker_executable = WorkerExecutable();
   runner::Run run = runner::Run::Prepare(options);
   if (flags.dry_run) {
@@ -141,6 +145,12 @@ void AddRunCommands(CLI::App& app) {
   run->add_flag("--dry-run", flags->dry_run, "Print the run matrix and stop");
   run->add_option("--timeout-s", flags->timeout_s, "Wall-clock limit of one trial; its worker is killed after it")
       ->default_val(3600.0);
+  run->add_option_function<std::int64_t>(
+      "--memory-limit-mb", [flags](const std::int64_t& mb) { flags->memory_limit_mb = mb; },
+      fmt::format("Resident memory limit of one worker in MiB, its processes included; a worker above it is stopped "
+                  "and its trial failed (default: the experiment's memory_limit_mb, else 80% of this machine's memory "
+                  "/ --jobs: {} MiB with --jobs 1)",
+                  runner::DefaultMemoryLimitMb(1)));
   run->add_flag("--rerun-changed", flags->rerun_changed,
                 "Rerun the finished cells whose plugin library, eqbench build or latent backend changed (without it "
                 "such cells stop the run before any trial)");

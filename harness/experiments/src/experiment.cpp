@@ -71,7 +71,7 @@ std::string Quoted(const std::string& text) { return fmt::format("'{}'", text); 
 // What a profile may set: how much data is run and how often, never what is compared (methods,
 // equalizers, evaluators, baseline and references stay those of the file).
 const std::initializer_list<std::string_view> kProfileKeys = {"repetitions", "seeds", "budget", "windows", "dataset",
-                                                               "split", "encoder_training"};
+                                                               "split", "encoder_training", "memory_limit_mb"};
 // Profile tables merged into the file's table key by key; every other profile key replaces the file's.
 constexpr std::string_view kMergedProfileTables[] = {"windows", "dataset", "encoder_training"};
 
@@ -136,11 +136,14 @@ class ExperimentParser {
     reader_.RefuseUnknownKeys(root_, {},
                               {"name", "description", "master_seed", "repetitions", "seeds", "equalizers", "budget",
                                "baseline", "require_plugins", "dataset", "split", "windows", "evaluators", "method",
-                               "reference", "encoder_training", "report"});
+                               "reference", "encoder_training", "report", "memory_limit_mb"});
     experiment_.file = file_;
     experiment_.name = reader_.RequiredText(root_, {}, "name");
     experiment_.description = reader_.OptionalString(root_, {}, "description").value_or("");
     experiment_.require_plugins = reader_.OptionalBoolean(root_, {}, "require_plugins").value_or(false);
+    if (root_.contains("memory_limit_mb"))
+      experiment_.memory_limit_mb =
+          reader_.IntegerInRange(root_, {}, "memory_limit_mb", kMinMemoryLimitMb, kMaxMemoryLimitMb, std::nullopt);
     ReadDataset();
     ReadWindows();
     ReadSplits();

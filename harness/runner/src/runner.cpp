@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <algorithm>
 #include <deque>
+#include <fstream>
+#include <limits>
 #include <functional>
 #include <list>
 #include <set>
@@ -246,6 +248,35 @@ struct WorkerFiles {
   }
 };
 
+// The memory this process may use: MemTotal, or the lowest limit of its memory cgroup and the
+// cgroup's ancestors when lower (v2 memory.max, where "max" reads as no limit; v1
+// memory.limit_in_bytes). 8 GiB when /proc tells nothing.
+std::uint64_t MachineMemoryBytes() {
+  std::uint64_t memory = std::numeric_limits<std::uint64_t>::max();
+  std::ifstream meminfo("/proc/meminfo");
+  for (std::string key; meminfo >> key;) {
+    std::uint64_t kib = 0;
+    if (key == "MemTotal:" && meminfo >> kib) memory = kib * 1024;
+    meminfo.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+  }
+  std::ifstream cgroup("/proc/self/cgroup");  // lines "0::/path" (v2) and "4:memory:/path" (v1)
+  for (std::string line; std::getline(cgroup, line);) {
+    const bool v2 = line.starts_with("0::");
+    const std::size_t v1 = line.find(":memory:");
+    if (!v2 && v1 == std::string::npos) continue;
+    const fs::path root = v2 ? "/sys/fs/cgroup" : "/sys/fs/cgroup/memory";
+    const std::string path = v2 ? line.substr(3) : line.substr(v1 + 8);
+    for (fs::path group = (root / fs::path(path).relative_path()).lexically_normal();
+         group.string().size() >= root.string().size(); group = group.parent_path()) {
+      std::ifstream max(group / (v2 ? "memory.max" : "memory.limit_in_bytes"));
+      std::uint64_t limit = 0;
+      if (max >> limit && limit > 0) memory = std::min(memory, limit);
+      if (group == root) break;
+    }
+  }
+  return memory == std::numeric_limits<std::uint64_t>::max() ? std::uint64_t{8} << 30 : memory;
+}
+
 // What killed runs left in DIR/work: requests and results, with the temporary files of a result
 // being written. Logs stay (a failed trial's log says why). Only the folder's lock holder calls it.
 void RemoveLeftoverWorkFiles(const fs::path& work) {
@@ -336,6 +367,13 @@ struct RunningCell {
 
 }  // namespace
 
+std::int64_t DefaultMemoryLimitMb(int jobs) {
+  constexpr std::int64_t kFloorMb = 512;
+  const std::uint64_t memory = MachineMemoryBytes();
+  const auto share = static_cast<std::int64_t>(0.8 * static_cast<double>(memory) / (1024.0 * 1024.0) / std::max(jobs, 1));
+  return std::clamp(share, kFloorMb, experiments::kMaxMemoryLimitMb);
+}
+
 ChangedCodeError::ChangedCodeError(std::vector<std::string> lines)
     : InputError("", fmt::format("{}", fmt::join(lines, "\n"))), lines_(std::move(lines)) {}
 
@@ -351,6 +389,9 @@ bool RunOptions::IsValid(std::string* error) const {
   std::string shard_error;
   if (!shard.IsValid(&shard_error)) return fail("--shard: " + shard_error);
   if (worker_executable.empty()) return fail("the worker executable is not set");
+  if (memory_limit_mb && (*memory_limit_mb < experiments::kMinMemoryLimitMb || *memory_limit_mb > experiments::kMaxMemoryLimitMb))
+    return fail(fmt::format("--memory-limit-mb: {} is not between {} and {} MiB", *memory_limit_mb,
+                            experiments::kMinMemoryLimitMb, experiments::kMaxMemoryLimitMb));
   return true;
 }
 
@@ -438,6 +479,12 @@ RunSummary Run::Execute(RunObserver& observer) {
   provenance["shard"] = options.shard.ToString();
   provenance["profile"] = experiment.profile;
   provenance["timeout_s"] = sdk::NumberText(options.timeout_s);
+  const std::int64_t memory_limit_mb =
+      options.memory_limit_mb.value_or(experiment.memory_limit_mb.value_or(DefaultMemoryLimitMb(options.jobs)));
+  provenance["memory_limit_mb"] = fmt::format("{} ({})", memory_limit_mb,
+                                              options.memory_limit_mb       ? "--memory-limit-mb"
+                                              : experiment.memory_limit_mb ? "memory_limit_mb"
+                                                                           : "default");
   for (const experiments::MethodRow& row : experiment.Rows()) {
     if (experiment.IsMissing(row.plugin)) continue;
     const plugin_host::PluginInfo& plugin = state_->host->Load(row.plugin);
@@ -486,7 +533,8 @@ RunSummary Run::Execute(RunObserver& observer) {
     std::vector<std::string> arguments = base_arguments;
     arguments.insert(arguments.end(), {"--request", files.request.string(), "--result", files.result.string()});
     WorkerProcess process = WorkerProcess::Start(options.worker_executable, arguments, files.log,
-                                                 std::chrono::duration<double>(options.timeout_s));
+                                                 std::chrono::duration<double>(options.timeout_s),
+                                                 static_cast<std::uint64_t>(memory_limit_mb) << 20);
     running.push_back(RunningCell{&cell, std::move(record), request.token, ScoredWindows(request.trial, dataset),
                                   request.trial.deployment.has_value(), files, Clock::now(), std::move(process)});
   };

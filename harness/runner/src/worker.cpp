@@ -142,6 +142,9 @@ WorkerVerdict JudgeWorker(const WorkerExit& exit, const WorkerReport& report, st
     return WorkerVerdict{.harness_failure = true, .outcome = {}, .reason = sdk::OneLine(reason)};
   };
   if (exit.timed_out) return failed("worker " + exit.Describe(timeout_s));
+  if (exit.memory_limit_bytes > 0)
+    return failed(fmt::format("worker stopped: it {}; raise it with --memory-limit-mb or memory_limit_mb",
+                              exit.Describe(timeout_s)));
   switch (report.state) {
     case WorkerReport::State::kMissing:
       return harness_failure(fmt::format("the worker ended ({}) before loading the plugin{}", exit.Describe(timeout_s),

@@ -21,6 +21,7 @@
 
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/datasets/input_error.hpp"
+#include "eqbench/runner/runner.hpp"
 #include "eqbench/store/store.hpp"
 #include "../cli_run.hpp"
 #include "tiny_dataset.hpp"
@@ -494,6 +495,75 @@ TEST_F(RunTest, AnExperimentGrownByARowReusesItsCellsAndReportsExactlyTheCurrent
   EXPECT_EQ(store.Run()->experiment_text, Slurp(*dir_ / "grown.toml"));
 }
 
+TEST_F(RunTest, AWorkerAboveTheMemoryLimitIsStoppedAndItsTrialFailed) {
+  const auto hog = [](const char* plugin, const char* label, int mb) {
+    return fmt::format("\n[[method]]\nplugin = \"{}\"\nlabel = \"{}\"\noptions = {{ memory_mb = {} }}\n", plugin,
+                       label, mb);
+  };
+  const std::string methods = std::string(kSearch) + hog("runner_hog", "Small", 64) + hog("runner_hog", "Hog", 600) +
+                              hog("runner_hog_child", "Child", 600);
+  Write("memory.toml", ExperimentText("memory", 1, methods));
+  const fs::path out = *dir_ / "memory";
+  const CliResult r = Run("run " + Path("memory.toml") + " --out " + out.string() +
+                          " --jobs 2 --timeout-s 60 --memory-limit-mb 256");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("2 ok, 2 failed"), std::string::npos) << r.out;
+  const store::Store store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
+  for (const store::TrialRecord& t : store.Trials()) {
+    if (t.method_label == "Search" || t.method_label == "Small") {
+      EXPECT_EQ(t.status, store::TrialStatus::kOk) << t.method_label << ": " << t.error;
+      continue;
+    }
+    // The worker and the process it started count together; the kill comes before the hog is whole.
+    EXPECT_EQ(t.status, store::TrialStatus::kFailed) << t.method_label;
+    const std::string reason = "worker stopped: it exceeded the memory limit of 256 MiB (resident ";
+    ASSERT_EQ(t.error.rfind(reason, 0), 0u) << t.method_label << ": " << t.error;
+    const double resident = std::stod(t.error.substr(reason.size()));
+    EXPECT_GT(resident, 256.0) << t.error;
+    EXPECT_LT(resident, 600) << t.error;
+    EXPECT_LT(t.total_time_s, 30.0) << "stopped by the limit, not by the timeout";
+  }
+  EXPECT_EQ(store.Sessions().back().provenance.at("memory_limit_mb"), "256 (--memory-limit-mb)");
+}
+
+TEST_F(RunTest, TheExperimentsMemoryLimitAppliesAndIsNotPartOfTheRunIds) {
+  const std::string methods =
+      std::string(kSearch) + "\n[[method]]\nplugin = \"runner_hog\"\nlabel = \"Hog\"\noptions = { memory_mb = 600 }\n";
+  Write("unlimited.toml", ExperimentText("limited", 1, methods));
+  Write("limited.toml", "memory_limit_mb = 256\n" + ExperimentText("limited", 1, methods));
+  const auto run_ids = [&](const std::string& file) {
+    const CliResult dry = Run("run " + Path(file) + " --out " + Path("limited") + " --dry-run");
+    EXPECT_EQ(dry.status, 0) << dry.err;
+    std::vector<std::string> ids;
+    for (const std::string& line : Lines(dry.out)) {  // a cell's line: index, run_id, ...
+      std::istringstream words(line);
+      std::string index;
+      std::string run_id;
+      if (words >> index >> run_id && run_id.size() == 16 &&
+          run_id.find_first_not_of("0123456789abcdef") == std::string::npos)
+        ids.push_back(run_id);
+    }
+    return ids;
+  };
+  EXPECT_EQ(run_ids("limited.toml"), run_ids("unlimited.toml"));
+  EXPECT_EQ(run_ids("limited.toml").size(), 2u);
+
+  const CliResult r = Run("run " + Path("limited.toml") + " --out " + Path("limited"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("1 ok, 1 failed"), std::string::npos) << r.out;
+  const store::Store store = store::Store::Open(*dir_ / "limited" / "results.db", store::OpenMode::kReadOnly);
+  EXPECT_EQ(store.Sessions().back().provenance.at("memory_limit_mb"), "256 (memory_limit_mb)");
+  // The flag wins over the file; a file without either gets the machine's default.
+  const CliResult flag = Run("run " + Path("limited.toml") + " --out " + Path("limited-flag") + " --memory-limit-mb 2048");
+  ASSERT_EQ(flag.status, 0) << flag.err;
+  EXPECT_NE(flag.out.find("2 ok, 0 failed"), std::string::npos) << flag.out;
+  const CliResult unlimited = Run("run " + Path("unlimited.toml") + " --out " + Path("limited-default"));
+  ASSERT_EQ(unlimited.status, 0) << unlimited.err;
+  const store::Store defaulted = store::Store::Open(*dir_ / "limited-default" / "results.db", store::OpenMode::kReadOnly);
+  EXPECT_EQ(defaulted.Sessions().back().provenance.at("memory_limit_mb"),
+            fmt::format("{} (default)", DefaultMemoryLimitMb(1)));
+}
+
 TEST_F(RunTest, DryRunPrintsTheMatrixAndWritesNothing) {
   const CliResult r = Run("run " + Path("slow.toml") + " --out " + Path("dry") + " --dry-run --shard 2/3");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -510,6 +580,7 @@ TEST_F(RunTest, BadInputIsOneLineAndExitStatus2) {
   Write("unknown.toml", "require_plugins = true\n" +
                             ExperimentText("unknown", 1, "[[method]]\nplugin = \"no_such\"\nlabel = \"Search\"\n"));
   Write("a_file", "x");
+  Write("small_limit.toml", "memory_limit_mb = 8\n" + ExperimentText("small_limit", 1, kSearch));
 
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"run " + Path("broken.toml") + " --out " + Path("x"), "broken.toml:2"},
@@ -519,6 +590,8 @@ TEST_F(RunTest, BadInputIsOneLineAndExitStatus2) {
       {"run " + Path("slow.toml") + " --out " + Path("a_file") + "/run", "a_file"},
       {"run " + Path("slow.toml") + " --out " + Path("x") + " --shard 3/2", "--shard"},
       {"run " + Path("slow.toml") + " --out " + Path("x") + " --jobs 0", "--jobs"},
+      {"run " + Path("slow.toml") + " --out " + Path("x") + " --memory-limit-mb 10", "--memory-limit-mb: 10 is not between 64"},
+      {"run " + Path("small_limit.toml") + " --out " + Path("x"), "small_limit.toml:1: memory_limit_mb: must be between 64"},
       {"run " + Path("other.toml") + " --out " + Path("reference"), "holds experiment 'slow'"},
       {"status " + Path("nowhere"), "nowhere"},
       {"merge " + Path("reference") + " --out " + Path("reference"), "results.db"},

@@ -110,6 +110,19 @@ TEST(JudgeWorker, ATimeoutIsAFailedTrialWhateverTheReport) {
   }
 }
 
+TEST(JudgeWorker, AWorkerStoppedForItsMemoryIsAFailedTrialNamingTheLimit) {
+  WorkerExit stopped = Killed(SIGKILL);
+  stopped.memory_limit_bytes = std::uint64_t{512} << 20;
+  stopped.resident_bytes = (std::uint64_t{5125} << 20) / 10;
+  for (State state : {State::kMissing, State::kPlugin, State::kAnswered}) {
+    const WorkerVerdict verdict = Judge(stopped, Report(state));
+    EXPECT_FALSE(verdict.harness_failure);
+    EXPECT_EQ(verdict.outcome.error,
+              "worker stopped: it exceeded the memory limit of 512 MiB (resident 512.5 MiB); raise it with "
+              "--memory-limit-mb or memory_limit_mb: plugin: bye");
+  }
+}
+
 class WorkerReportTest : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = testing::FreshTempDir("eqbench-worker-report"); }

@@ -1,16 +1,21 @@
 // Test-only plugins of the runner, one source built once per behaviour (RUNNER_TEST_BEHAVIOUR):
 // "search" is a working random search; "segfault", "hang", "throw" and "nan" do what they say
 // after searching, "exit0", "exit3" and "exit255" call std::exit with that status and "sigkill"
-// kills its own process: the faults a run must turn into failed trials. "centre" searches but
-// answers the box's centre (another build of "search", for the code-identity tests).
+// kills its own process: the faults a run must turn into failed trials. "hog" touches
+// `memory_mb` MiB before it answers; "hog_child" starts a child process that does, and waits (the
+// memory-limit tests). "centre" searches but answers the box's centre (another build of "search",
+// for the code-identity tests).
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string_view>
 #include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 #include "eqbench/sdk/plugin.hpp"
 
@@ -22,13 +27,16 @@ constexpr std::string_view kBehaviour = RUNNER_TEST_BEHAVIOUR;
 
 OptionsSchema Schema() {
   return {IntOption("batch", 10, 1, 1000, "points per objective call"),
-          IntOption("delay_ms", 0, 0, 60000, "wait this long before each answer, in ms (slow cells for interrupt tests)")};
+          IntOption("delay_ms", 0, 0, 60000, "wait this long before each answer, in ms (slow cells for interrupt tests)"),
+          IntOption("memory_mb", 0, 0, 1 << 20, "hog, hog_child: MiB of memory to fill")};
 }
 
 class RandomSearch final : public Optimizer {
  public:
   explicit RandomSearch(const Options& options)
-      : batch_(static_cast<std::size_t>(options.GetInt("batch"))), delay_ms_(options.GetInt("delay_ms")) {}
+      : batch_(static_cast<std::size_t>(options.GetInt("batch"))),
+        delay_ms_(options.GetInt("delay_ms")),
+        memory_bytes_(static_cast<std::size_t>(options.GetInt("memory_mb")) << 20) {}
 
   OptimizeResult Optimize(Task& task) override {
     Objective& objective = task.objective;
@@ -57,6 +65,18 @@ class RandomSearch final : public Optimizer {
       std::exit(255);
     } else if constexpr (kBehaviour == "sigkill") {
       std::raise(SIGKILL);
+    } else if constexpr (kBehaviour == "hog") {
+      std::vector<char> block(memory_bytes_);
+      std::memset(block.data(), 1, block.size());  // resident, not just reserved
+      asm volatile("" : : "r"(block.data()) : "memory");  // the stores happen
+    } else if constexpr (kBehaviour == "hog_child") {
+      if (fork() == 0) {
+        std::vector<char> block(memory_bytes_);
+        std::memset(block.data(), 1, block.size());
+        asm volatile("" : : "r"(block.data()) : "memory");
+        for (;;) pause();
+      }
+      for (;;) pause();  // until the run stops the worker's process group
     } else if constexpr (kBehaviour == "centre") {
       answer.assign(answer.size(), 0.5);
     }
@@ -66,6 +86,7 @@ class RandomSearch final : public Optimizer {
  private:
   std::size_t batch_;
   std::int64_t delay_ms_;
+  std::size_t memory_bytes_;
 };
 
 }  // namespace runner_test

@@ -188,6 +188,10 @@ struct DeploymentSettings {
 // "latent" and "latent:<name>" are latent objectives.
 bool IsLatentObjective(std::string_view objective);
 
+// The range of a worker's memory limit in MiB (`memory_limit_mb`, `eqbench run --memory-limit-mb`).
+inline constexpr std::int64_t kMinMemoryLimitMb = 64;
+inline constexpr std::int64_t kMaxMemoryLimitMb = std::int64_t{1} << 24;  // 16 TiB
+
 struct Experiment {
   std::filesystem::path file;
   std::string name;
@@ -209,6 +213,8 @@ struct Experiment {
   std::vector<Method> methods;
   std::string baseline;                   // a row label
   bool require_plugins = false;           // a missing plugin is an error
+  std::optional<std::int64_t> memory_limit_mb;  // a worker's memory limit (MiB); empty: the run's default.
+                                                // How a cell is run, not what it computes: not in the run_id
   References references;
   ReportSettings report;                  // [report]
   std::vector<MissingPlugin> missing;     // filled against the caller's plugin lookup

@@ -6,10 +6,12 @@
 #include <chrono>
 #include <csignal>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,12 +30,19 @@ struct RunOptions {
   experiments::ShardSpec shard;             // the cells this process runs
   double timeout_s = 3600.0;                // wall-clock limit of one trial (its worker is killed)
   bool rerun_changed = false;               // rerun the finished cells whose code changed (else refuse them)
+  std::optional<std::int64_t> memory_limit_mb;  // a worker's resident memory limit (MiB); empty: the
+                                                // experiment's memory_limit_mb, else DefaultMemoryLimitMb(jobs)
   std::filesystem::path worker_executable;  // the program that runs one trial (eqbench-worker)
   std::vector<std::filesystem::path> plugin_folders = plugin_host::PluginHost::DefaultFolders();
 
   // True when usable; otherwise false with a one-line reason naming the flag.
   bool IsValid(std::string* error) const;
 };
+
+// The memory limit of one worker when neither the flag nor the experiment sets one: 80 % of the
+// machine's memory (MemTotal, or the memory.max of the cgroup eqbench runs in when lower) shared
+// by `jobs` workers, at least 512 MiB.
+std::int64_t DefaultMemoryLimitMb(int jobs);
 
 // Where a run stands, for a progress display.
 struct RunProgress {
