@@ -173,7 +173,7 @@ void AddLatentCommands(CLI::App& app) {
   train->add_option("--validation-fraction", w.validation_fraction, "Tail of each record held out for validation")
       ->default_val(0.1);
   train->add_option("--length", w.length, "Window length in samples")->default_val(kWindowSamples);
-  train->add_option("--epochs", c.epochs, "Training epochs (the paper: 200)")->default_val(20);
+  train->add_option("--epochs", c.epochs, "Training epochs (the paper: 200)")->default_val(c.epochs);
   train->add_option("--latent-dim", c.latent_dim, "Latent dimension l")->default_val(11);
   train->add_option("--beta", c.beta, "Weight of the KL term (ib)")->default_val(0.01);
   train->add_option("--kind", args->kind, "Encoder kind: ib, ae, ae-cls, cae")->default_val("ib");

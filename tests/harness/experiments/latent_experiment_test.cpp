@@ -210,7 +210,7 @@ train = { ib = "ib", cae = "cae" })");
   EXPECT_TRUE(e.latent.Find("latent:ib")->trained_by_run());
   EXPECT_EQ(e.latent.Find("latent:cae")->train_kind, "cae");
   EXPECT_EQ(e.latent.Find("latent:ib")->TrainedFile("/run", "s"), fs::path("/run/models/ib-s.model"));
-  EXPECT_EQ(e.encoder_training.epochs, 20);
+  EXPECT_EQ(e.encoder_training.epochs, 60);
   // The training settings enter the run_ids of the cells that use the models (and a profile may set them).
   const std::string profiled = text + "[encoder_training]\nepochs = 5\n[profile.quick.encoder_training]\nepochs = 2\n"
                                       "[profile.full]\n";

@@ -58,7 +58,7 @@ struct EncoderConfig {
   int spectral_norm_every = 5;             // training steps between power iterations (the paper: 5)
   double learning_rate = 1e-3;             // Adam
   std::size_t batch_size = 256;
-  int epochs = 20;                         // the paper trains 200
+  int epochs = 60;                         // the paper trains 200 (docs/latent.md: why 60)
   std::uint64_t seed = 1;                  // torch::manual_seed, projections, reference sample
   std::size_t projections = 50;            // L: sliced-Wasserstein directions
   std::size_t mmd_reference = 256;         // valid training latents kept for the MMD distance

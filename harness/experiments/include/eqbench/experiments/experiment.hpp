@@ -136,7 +136,7 @@ struct EncoderTraining {
   std::int64_t windows_per_unit = 500;
   std::int64_t equalized_per_window = 1;
   double validation_fraction = 0.1;
-  std::int64_t epochs = 20;
+  std::int64_t epochs = 60;
   std::int64_t latent_dim = 11;
   std::int64_t hidden = 512;     // the first hidden layer; the second has half as many units
   double beta = 0.01;
