@@ -1,19 +1,16 @@
 // Deterministic A2C, the paper's baseline (vi): advantage actor-critic with a Gaussian policy and a
-// scalar state-value critic V(s), learning the mean reward on-policy (this epoch's episodes), on
-// the latent mean alone (the deterministic encoding: no uncertainty half, no MC-dropout spread), with
+// scalar state-value critic V(s), learning the mean reward on-policy (this epoch's episodes), with
 // no distributional critic, no risk measure, no PAC-Bayes penalty and no spectral normalization.
+// It sees the state every learning row sees (state = "full"); the paper's deterministic encoding,
+// the latent mean alone, is state = "mean" (an ablation row: docs/learning_plugins.md).
 // It is DR-IB-A2C's loop (dr_ib_a2c/actor_critic.cpp) with those parts switched off.
 #include "actor_critic.hpp"
 #include "eqbench/sdk/plugin.hpp"
 
 namespace eqbench::plugins {
 
-// Hyperparameters: rl::A2cBaseline() (actor_critic.hpp) on the latent mean alone.
-rl::ActorCriticConfig A2cDefaults() {
-  rl::ActorCriticConfig config = rl::A2cBaseline();
-  config.state_view = rl::StateView::kMean;  // s = latent mean ∈ R^11
-  return config;
-}
+// Hyperparameters: rl::A2cBaseline() (actor_critic.hpp).
+rl::ActorCriticConfig A2cDefaults() { return rl::A2cBaseline(); }
 
 sdk::OptionsSchema A2cSchema() { return rl::ActorCriticSchema(A2cDefaults(), rl::ActorCriticOptions::kBaseline); }
 
@@ -26,5 +23,5 @@ class A2c final : public rl::ActorCriticOptimizer {
 }  // namespace eqbench::plugins
 
 EQBENCH_PLUGIN(eqbench::plugins::A2c, "a2c", "1.0.0",
-               "Deterministic A2C: Gaussian policy and state-value critic on the latent mean, mean reward, on-policy",
+               "Deterministic A2C: Gaussian policy and state-value critic, mean reward, on-policy",
                eqbench::plugins::A2cSchema)

@@ -9,10 +9,9 @@
 
 namespace eqbench::plugins {
 
-// Hyperparameters: rl::A2cBaseline() (actor_critic.hpp) on the full state, with the mean-variance reward.
+// Hyperparameters: rl::A2cBaseline() (actor_critic.hpp) with the mean-variance reward.
 rl::ActorCriticConfig BayesianA2cDefaults() {
   rl::ActorCriticConfig config = rl::A2cBaseline();
-  config.state_view = rl::StateView::kFull;  // s = [latent mean, latent spread] ∈ R^22
   config.variance_penalty = 0.1;             // λ of the mean-variance reward (ours: the first of the paper's Table V values)
   return config;
 }

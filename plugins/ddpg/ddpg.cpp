@@ -16,8 +16,9 @@
 // parameters): a value 2 spreads above the random mean gives BER 0.023. It is a monotone stand-in
 // for the error rate, not a physical BER (docs/learning_plugins.md). The network learns R / 100.
 //
-// As in the appendix the state holds no window information, so the policy answers every window
-// alike; observe_window = true appends the window's state (latent or features) to s_j.
+// By default s_j also holds the window's state (the state every learning row sees: the latent state or
+// the 22 window features); observe_window = false is the appendix's state, which holds no window
+// information, so the policy then answers every window alike.
 #include <torch/torch.h>
 
 #include <cmath>
@@ -45,7 +46,7 @@ struct DdpgConfig {
   double target_tau = 0.005;
   double noise_std = 0.075;
   double noise_clip = 0.025;
-  bool observe_window = false;
+  bool observe_window = true;  // ours: the appendix's state has no window information (false)
 };
 
 sdk::OptionsSchema DdpgSchema() {
@@ -57,7 +58,7 @@ sdk::OptionsSchema DdpgSchema() {
       sdk::DoubleOption("target_tau", d.target_tau, 0.0, 1.0, "soft target update rate per training step"),
       sdk::DoubleOption("noise_std", d.noise_std, 0.0, 1.0, "standard deviation of the exploration noise"),
       sdk::DoubleOption("noise_clip", d.noise_clip, 0.0, 1.0, "the exploration noise is clipped to [-noise_clip, noise_clip]"),
-      sdk::BoolOption("observe_window", d.observe_window, "append the window's state to the parameters so far (not in the paper)"),
+      sdk::BoolOption("observe_window", d.observe_window, "append the window's state to the parameters so far (false: the appendix's state, blind to the window)"),
   };
   schema.insert(schema.end(), own.begin(), own.end());
   return schema;
@@ -76,7 +77,7 @@ DdpgConfig ReadDdpgOptions(const sdk::Options& options) {
 class Ddpg final : public rl::LearningMethod {
  public:
   explicit Ddpg(const DdpgConfig& config)
-      : LearningMethod("ddpg", config.loop, rl::StateView::kFull, 0.0, "actor's parameters"), config_(config) {}
+      : LearningMethod("ddpg", config.loop, 0.0, "actor's parameters"), config_(config) {}
 
  private:
   void Build() override {
@@ -212,5 +213,5 @@ class DdpgOptimizer final : public rl::LearningPlugin<Ddpg> {
 }  // namespace eqbench::plugins
 
 EQBENCH_PLUGIN(eqbench::plugins::DdpgOptimizer, "ddpg", "1.0.0",
-               "DDPG choosing the parameters one at a time (state: the parameters so far), reward 100 (1 - BER)",
+               "DDPG choosing the parameters one at a time (state: the window's state and the parameters so far), reward 100 (1 - BER)",
                eqbench::plugins::DdpgSchema)

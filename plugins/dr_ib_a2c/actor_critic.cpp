@@ -95,7 +95,6 @@ sdk::OptionsSchema ActorCriticSchema(const ActorCriticConfig& d, ActorCriticOpti
       sdk::DoubleOption("l2_weight", d.l2_weight, 0.0, {}, "weight of ||theta||^2 with regularizer l2"),
       sdk::DoubleOption("dropout", d.dropout, 0.0, 0.95, "dropout rate of the policy's hidden layers with regularizer dropout"),
       sdk::StringOption("normalization", d.normalization, kNormalizations, "policy layer normalization: spectral (Lipschitz 1), none, batchnorm, layernorm"),
-      sdk::StringOption("state", d.state_view == StateView::kFull ? "full" : "mean", {"full", "mean"}, "state fed to the networks: full [mean, spread] or the mean half"),
       sdk::DoubleOption("robustness_epsilon", d.robustness_epsilon, 0.0, {}, "FGSM step on the standardized state after Fit (curve fgsm_improvement)"),
       sdk::DoubleOption("certified_tolerance", d.certified_tolerance, 1e-9, 1.0, "answer move per parameter the certified radius guarantees (spectral only)"),
   };
@@ -127,7 +126,6 @@ ActorCriticConfig ReadActorCriticOptions(const sdk::Options& options, ActorCriti
   c.l2_weight = options.GetDouble("l2_weight");
   c.dropout = options.GetDouble("dropout");
   c.normalization = options.GetString("normalization");
-  c.state_view = ParseStateView(options.GetString("state"));
   c.robustness_epsilon = options.GetDouble("robustness_epsilon");
   c.certified_tolerance = options.GetDouble("certified_tolerance");
   return c;
@@ -135,7 +133,7 @@ ActorCriticConfig ReadActorCriticOptions(const sdk::Options& options, ActorCriti
 
 struct ActorCritic::Impl final : LearningMethod {
   Impl(std::string plugin_name, const ActorCriticConfig& c)
-      : LearningMethod(std::move(plugin_name), c.loop, c.state_view, c.variance_penalty, "policy mean"),
+      : LearningMethod(std::move(plugin_name), c.loop, c.variance_penalty, "policy mean"),
         config(c),
         critic_kind(ParseCriticKind(c.critic)),
         risk{ParseRiskKind(c.risk), c.risk_parameter},
@@ -183,8 +181,10 @@ struct ActorCritic::Impl final : LearningMethod {
       const float reward = static_cast<float>(episode.reward);
       replay->Add({episode.state, action, action, std::span(&reward, 1)});
     }
-    // The actor follows the critic: a critic that has seen the calibration episodes first keeps it
-    // from chasing an untrained one (without this the validation dips for the first ~20 epochs).
+    // The actor climbs the critic's risk value at actions the critic may not have seen: fitted first on
+    // the random calibration episodes, the critic is accurate there from the first epoch on (with 200
+    // updates on 256 episodes it overestimated the actions the policy moved to by 1-1.6 reward
+    // standard deviations, and the validation collapsed: docs/learning_plugins.md).
     for (int update = 0; update < config.critic_warmup; ++update) CriticStep(Sample(0).first);
   }
 

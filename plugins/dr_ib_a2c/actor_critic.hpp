@@ -17,8 +17,8 @@ namespace eqbench::rl {
 struct ActorCriticConfig {
   // epochs 300, early stop after 20 epochs without a better validation CVaR, batch 64, γ 0.98,
   // replay 50,000 (ours: the paper gives no size), K = 64 episodes and 16 updates per epoch (ours).
+  // The state is loop.state: s = [latent mean, latent spread] ∈ R^22 (or the 22 window features).
   LoopSettings loop;
-  StateView state_view = StateView::kFull;  // s = [latent mean, latent spread] ∈ R^22
   // Policy 22 -> 128 -> 64 -> 2d (mean, log std), ReLU; the critic 22 + d -> 128 -> 64 -> N.
   std::string normalization = "spectral";  // of the policy's layers: spectral | none | batchnorm | layernorm
   std::string action_bound = "squash";     // squash: a = sigmoid(4 (u - 1/2)) (ours); clip: the Gaussian on a, clamped to [0,1]
@@ -27,7 +27,7 @@ struct ActorCriticConfig {
   double huber_kappa = 1.0;                // κ of the quantile Huber loss
   double categorical_support = 5.0;        // C51 atoms on [-support, support] (standardized reward units; ours)
   double target_tau = 0.005;               // EMA rate of the target critic per update (ours)
-  int critic_warmup = 200;                 // critic updates on the calibration episodes before the first epoch (ours)
+  int critic_warmup = 2000;                // critic updates on the calibration episodes before the first epoch (ours)
   std::string risk = "cvar";               // cvar | mean-var | expectile | var | mean
   double risk_parameter = 0.1;             // α (cvar, var), λ (mean-var), τ (expectile)
   int actor_samples = 8;                   // action draws per state in the policy gradient (ours)

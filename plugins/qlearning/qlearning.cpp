@@ -2,10 +2,12 @@
 // (after Usama et al.): each of the d parameters is one decision step j = 1..d with k = 16 levels
 // {0, 1/15, ..., 1} and its own Q network
 //
-//   Q_j : [ℓ(d_o), t_1, ..., t_{j-1}] ∈ R^{11 + j - 1}  ->  128 -> 64 -> k   (ReLU)
+//   Q_j : [s, t_1, ..., t_{j-1}] ∈ R^{22 + j - 1}  ->  128 -> 64 -> k   (ReLU)
 //
-// ℓ(d_o) the latent mean (the first half of the state). An episode picks t_1..t_d ε-greedily, the
-// objective scores them, and the reward R comes after the last step. TD targets across steps:
+// s the state every learning row sees (state = "full": the latent state or the 22 window features);
+// the appendix's ℓ(d_o), the latent mean alone, is state = "mean". An episode picks t_1..t_d
+// ε-greedily, the objective scores them, and the reward R comes after the last step. TD targets
+// across steps:
 //
 //   y_j = γ max_a' Q'_{j+1}(s_{j+1}, a')   (j < d),      y_d = R,
 //   L   = Σ_j (Q_j(s_j, t_j) - y_j)²  (mean over a minibatch of episodes)
@@ -36,7 +38,7 @@ struct QLearningConfig {
     loop.batch = 256;
     loop.replay_capacity = 50'000;
     loop.early_stopping = rl::EarlyStopping::kMean;  // it maximizes the mean return
-    loop.min_epochs = 200;  // ours: no early stop before ε has fallen to its floor
+    loop.min_epochs = 200;  // ours: no policy is kept before ε has fallen to its floor (DecayEpochs)
     return loop;  // epochs 300, patience 20, K = 64 episodes, 16 updates, γ 0.98: ours (the appendix gives none)
   }();
   int levels = 16;                 // k per parameter
@@ -75,10 +77,23 @@ QLearningConfig ReadQLearningOptions(const sdk::Options& options) {
           .target_every = static_cast<int>(options.GetInt("target_every"))};
 }
 
+// The epochs over which ε falls: epsilon_epochs, but at most two thirds of the epochs, so that a
+// shorter run does not answer from Q values learned on mostly random actions.
+int DecayEpochs(const QLearningConfig& config) {
+  return std::max(1, std::min(config.epsilon_epochs, 2 * config.loop.epochs / 3));
+}
+
+// min_epochs shrinks with the ε schedule: the first policy that may be kept is the first at ε's floor.
+rl::LoopSettings QLearningLoop(const QLearningConfig& config) {
+  rl::LoopSettings loop = config.loop;
+  loop.min_epochs = std::min(loop.min_epochs, DecayEpochs(config));
+  return loop;
+}
+
 class QLearning final : public rl::LearningMethod {
  public:
   explicit QLearning(const QLearningConfig& config)
-      : LearningMethod("qlearning", config.loop, rl::StateView::kMean, 0.0, "greedy levels"), config_(config) {}
+      : LearningMethod("qlearning", QLearningLoop(config), 0.0, "greedy levels"), config_(config) {}
 
  private:
   void Build() override {
@@ -128,10 +143,7 @@ class QLearning final : public rl::LearningMethod {
   }
 
   std::vector<std::pair<std::string, double>> Epoch(int epoch) override {
-    // ε reaches its floor by two thirds of the epochs at the latest (at the defaults, 200 of 300): a
-    // shorter run would otherwise answer from Q values learned on mostly random actions.
-    const int decay_epochs = std::max(1, std::min(config_.epsilon_epochs, 2 * loop_.epochs / 3));
-    const double progress = std::min(1.0, static_cast<double>(epoch - 1) / decay_epochs);
+    const double progress = std::min(1.0, static_cast<double>(epoch - 1) / DecayEpochs(config_));
     const double epsilon = config_.epsilon_start + (config_.epsilon_end - config_.epsilon_start) * progress;
     double reward_sum = 0.0;
     std::size_t stored = 0;

@@ -549,9 +549,8 @@ std::vector<double> ToDoubles(const torch::Tensor& row) {
 
 // ---------------------------------------------------------------------------------------------
 
-LearningMethod::LearningMethod(std::string plugin, const LoopSettings& loop, StateView view, double variance_penalty,
-                               std::string answer)
-    : plugin_(std::move(plugin)), loop_(loop), view_(view), variance_penalty_(variance_penalty), answer_(std::move(answer)) {}
+LearningMethod::LearningMethod(std::string plugin, const LoopSettings& loop, double variance_penalty, std::string answer)
+    : plugin_(std::move(plugin)), loop_(loop), view_(loop.state), variance_penalty_(variance_penalty), answer_(std::move(answer)) {}
 
 namespace {
 // LibTorch's errors carry a backtrace of dozens of frames: the message alone is the one line.

@@ -252,10 +252,11 @@ Validator::Result Validator::Run(sdk::TrainingSet& training, StateView view, con
 
 std::vector<sdk::OptionSpec> LoopOptions(const LoopSettings& d) {
   return {
+      sdk::StringOption("state", d.state == StateView::kFull ? "full" : "mean", {"full", "mean"}, "state fed to the networks: full [mean, spread] (latent state or the 22 window features) or the mean half"),
       sdk::IntOption("epochs", d.epochs, 1, 100'000, "training epochs at most (early stopping may end sooner)"),
       sdk::StringOption("early_stopping", d.early_stopping == EarlyStopping::kCvar ? "cvar" : "mean", {"cvar", "mean"}, "validation statistic early stopping watches: CVaR at validation_alpha or mean"),
       sdk::IntOption("patience", d.patience, 1, 100'000, "stop after this many epochs without a better validation statistic"),
-      sdk::IntOption("min_epochs", d.min_epochs, 0, 100'000, "no early stop before this epoch"),
+      sdk::IntOption("min_epochs", d.min_epochs, 0, 100'000, "the first epoch whose policy may be kept (none earlier, however it validates); the earliest stop is min_epochs + patience"),
       sdk::DoubleOption("min_delta", d.min_delta, 0.0, {}, "a validation statistic counts as better when above the best by this x the reward scale"),
       sdk::IntOption("episodes_per_epoch", d.episodes_per_epoch, 1, 1'000'000, "episodes (training windows) per epoch: K of Algorithm 1"),
       sdk::IntOption("updates_per_epoch", d.updates_per_epoch, 1, 1'000'000, "minibatch updates after each epoch's episodes"),
@@ -271,7 +272,8 @@ std::vector<sdk::OptionSpec> LoopOptions(const LoopSettings& d) {
 }
 
 LoopSettings ReadLoopOptions(const sdk::Options& options) {
-  return {.epochs = static_cast<int>(options.GetInt("epochs")),
+  return {.state = ParseStateView(options.GetString("state")),
+          .epochs = static_cast<int>(options.GetInt("epochs")),
           .early_stopping = options.GetString("early_stopping") == "cvar" ? EarlyStopping::kCvar : EarlyStopping::kMean,
           .patience = static_cast<int>(options.GetInt("patience")),
           .min_epochs = static_cast<int>(options.GetInt("min_epochs")),
@@ -308,6 +310,8 @@ LoopSummary RunEpochs(sdk::TrainingSet& training, sdk::Progress& progress, const
   LoopSummary summary;
   summary.statistic = settings.early_stopping;
   record_validation(0, validator.Run(training, view, calibration, answer, settings.validation_alpha));
+  // Only epochs from `first_candidate` on can be kept (a min_epochs beyond the last epoch keeps the last).
+  const int first_candidate = std::clamp(settings.min_epochs, 1, settings.epochs);
   double best = -std::numeric_limits<double>::infinity();
   int stalled = 0;
   for (int epoch = 1; epoch <= settings.epochs; ++epoch) {
@@ -319,13 +323,15 @@ LoopSummary RunEpochs(sdk::TrainingSet& training, sdk::Progress& progress, const
     summary.epochs_run = epoch;
     const double statistic =
         settings.early_stopping == EarlyStopping::kCvar ? result.cvar_improvement : result.mean_improvement;
-    if (epoch == 1 || statistic > best + settings.min_delta * calibration.reward.scale) {
+    if (epoch < first_candidate) {
+      // the policy of an epoch before min_epochs is never kept, however it validates
+    } else if (epoch == first_candidate || statistic > best + settings.min_delta * calibration.reward.scale) {
       best = std::isnan(statistic) ? -std::numeric_limits<double>::infinity() : statistic;
       summary.best_epoch = epoch;
       summary.best_statistic = statistic;
       stalled = 0;
       learner.SaveBest();
-    } else if (++stalled >= settings.patience && epoch >= settings.min_epochs) {
+    } else if (++stalled >= settings.patience) {
       summary.stopped_early = true;
     }
     progress.Report(static_cast<double>(epoch) / settings.epochs,

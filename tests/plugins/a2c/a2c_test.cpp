@@ -1,5 +1,5 @@
-// a2c: it learns a state-dependent optimum from the latent mean, sees nothing of the spread half,
-// a seed gives the same policy, and it records its training curves.
+// a2c: it learns a state-dependent optimum from the latent state, sees the whole state unless told
+// to see the mean half, a seed gives the same policy, and it records its training curves.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -11,18 +11,14 @@ namespace {
 
 const std::string kPlugin = "a2c";
 
-TEST(A2c, LearnsAStateDependentOptimumFromTheLatentMean) {
+TEST(A2c, LearnsAStateDependentOptimumFromTheLatentState) {
   const SyntheticProblem problem(ProblemKind::kLatentState, 4);  // its optimum depends on the mean half only
   ExpectClosesHalfTheGap(FitAndAnswer(kPlugin, {{"epochs", std::int64_t{40}}}, problem, 1), problem);
 }
 
-TEST(A2c, SeesOnlyTheMeanHalfOfTheState) {
-  const SyntheticProblem problem(ProblemKind::kLatentState, 4);
-  std::vector<float> state(22, 0.5f), other_spread = state;
-  for (std::size_t j = 11; j < 22; ++j) other_spread[j] = 3.0f;
-  const auto answers = FitAndAnswerStates(kPlugin, {{"epochs", std::int64_t{2}}}, problem, {state, other_spread});
-  EXPECT_EQ(answers[0], answers[1]);
-}
+// The state every learning row sees by default; the paper's deterministic encoding (the latent mean
+// alone) with state = "mean".
+TEST(A2c, SeesTheWholeStateUnlessToldToSeeTheMeanHalf) { ExpectSeesTheSpreadHalfUnlessStateMean(kPlugin); }
 
 TEST(A2c, TheSameSeedGivesTheSamePolicy) {
   ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 8),

@@ -16,13 +16,7 @@ TEST(BayesianA2c, LearnsAStateDependentOptimum) {
   ExpectClosesHalfTheGap(FitAndAnswer(kPlugin, {{"epochs", std::int64_t{40}}}, problem, 1), problem);
 }
 
-TEST(BayesianA2c, SeesTheSpreadHalfOfTheState) {
-  const SyntheticProblem problem(ProblemKind::kLatentState, 4);
-  std::vector<float> state(22, 0.5f), other_spread = state;
-  for (std::size_t j = 11; j < 22; ++j) other_spread[j] = 3.0f;
-  const auto answers = FitAndAnswerStates(kPlugin, {{"epochs", std::int64_t{2}}}, problem, {state, other_spread});
-  EXPECT_NE(answers[0], answers[1]);
-}
+TEST(BayesianA2c, SeesTheWholeStateUnlessToldToSeeTheMeanHalf) { ExpectSeesTheSpreadHalfUnlessStateMean(kPlugin); }
 
 // The value peaks at a = 0.8 while its uncertainty grows with a: with λ = 1 / scale the
 // mean-variance reward peaks at a = 0.4; a2c, which sees no uncertainty, goes for the value.

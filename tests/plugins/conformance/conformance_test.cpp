@@ -39,9 +39,10 @@ using namespace eqbench::sdk;
 
 constexpr std::size_t kModerateBudget = 400;
 constexpr std::uint64_t kSeed = 20240607;
-// Epochs of a learning method fitted here: 30 left Q-learning (epsilon still 0.5 at its end)
-// answering the lossy window worse than no equalization.
-constexpr std::int64_t kLearningEpochs = 60;
+// Epochs of a learning method fitted here: Q-learning on the full state validates below no
+// equalization on this unit until ~epoch 110 of 150 (its ε floor, from which it keeps a policy, is
+// at epoch 100); at 60 it answered the lossy window worse than no equalization.
+constexpr std::int64_t kLearningEpochs = 150;
 
 // f(p) = -sum_k (p_k - c_k)^2 with c_k alternating 0.2 and 0.8: smooth, maximal (0) at c, and
 // -0.09 d at the centre of the box. Counts what reaches the evaluator, beside the SDK's count.

@@ -1,6 +1,5 @@
-// ddpg: it learns an optimum away from the centre one parameter at a time, answers every window
-// alike as the appendix's state holds no window information (unless observe_window), and a seed
-// gives the same actor.
+// ddpg: it learns an optimum away from the centre one parameter at a time, sees the window's whole
+// state (and none with the appendix's observe_window = false), and a seed gives the same actor.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -17,18 +16,18 @@ TEST(Ddpg, LearnsAnOptimumAwayFromTheCentre) {
   ExpectClosesHalfTheGap(FitAndAnswer(kPlugin, {{"epochs", std::int64_t{80}}}, problem, 1, 50), problem);
 }
 
-TEST(Ddpg, AnswersEveryWindowAlikeUnlessItObservesThem) {
+// By default s_j holds the window's whole state, as every learning row's does; the appendix's state
+// (observe_window = false) holds none, so every window gets the same answer.
+TEST(Ddpg, SeesTheWholeWindowStateUnlessToldOtherwise) {
+  ExpectSeesTheSpreadHalfUnlessStateMean(kPlugin);
   const SyntheticProblem problem(ProblemKind::kLatentState, 4);
   const std::vector<float> one(22, 0.5f), other(22, -1.0f);
-  const auto blind = FitAndAnswerStates(kPlugin, {{"epochs", std::int64_t{2}}}, problem, {one, other});
+  const auto blind = FitAndAnswerStates(kPlugin, {{"epochs", std::int64_t{2}}, {"observe_window", false}}, problem, {one, other});
   EXPECT_EQ(blind[0], blind[1]);
-  const auto seeing =
-      FitAndAnswerStates(kPlugin, {{"epochs", std::int64_t{2}}, {"observe_window", true}}, problem, {one, other});
-  EXPECT_NE(seeing[0], seeing[1]);
 }
 
 TEST(Ddpg, TheSameSeedGivesTheSamePolicy) {
-  ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}, {"observe_window", true}},
+  ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}},
                            SyntheticProblem(ProblemKind::kLatentState, 8), {"actor_loss", "critic_loss"});
 }
 

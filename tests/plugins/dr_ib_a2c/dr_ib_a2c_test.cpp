@@ -1,5 +1,6 @@
 // dr-ib-a2c: it learns a state-dependent optimum from the latent state and from the window
-// features when there is no state, its CVaR actor avoids a rare bad tail that the mean accepts,
+// features when there is no state, its CVaR actor chooses the risk bandit's safe action where the
+// mean chooses the risky one,
 // every ablation variant fits, a seed gives the same policy, the training curves are recorded,
 // and it refuses what it cannot do.
 #include <gtest/gtest.h>
@@ -38,23 +39,25 @@ TEST(DrIbA2c, LearnsFromTheWindowFeaturesWhenThereIsNoState) {
   EXPECT_NE(run.answers.front().message.find("window features"), std::string::npos) << run.answers.front().message;
 }
 
-// 10 % of the windows punish large actions five times as much as the others reward them, and the
-// state does not tell them apart: the mean return 0.4 a is best at a = 1, the CVaR at 10 % (the
-// bad windows alone) at a = 0. No early stopping (the validation statistic is over improvements on
-// the centre, where this problem's tail is another one) and a faster actor, to keep it short.
-TEST(DrIbA2c, CvarAvoidsTheBadTailTheMeanAccepts) {
-  const SyntheticProblem problem(ProblemKind::kRiskTrap, 1);
-  const sdk::OptionValues options{{"epochs", std::int64_t{60}}, {"patience", std::int64_t{1000}}, {"actor_lr", 3e-3}};
-  sdk::OptionValues mean_options = options;
-  mean_options["risk"] = std::string("mean");
-  const FittedRun cvar = FitAndAnswer(kPlugin, options, problem, 3, 5);
-  const FittedRun mean = FitAndAnswer(kPlugin, mean_options, problem, 3, 5);
-  ASSERT_EQ(cvar.fit_error, "");
-  ASSERT_EQ(mean.fit_error, "");
-  const double cautious = cvar.answers.front().params[0], bold = mean.answers.front().params[0];
-  EXPECT_LT(cautious, 0.4) << cvar.answers.front().message;
-  EXPECT_GT(bold, 0.6) << mean.answers.front().message;
-  EXPECT_GT(bold - cautious, 0.3);
+// The risk bandit (learning_test_support.hpp): every window has the same state, the safe action
+// a = 0.25 returns 0.9..1.1 (mean 1.0, CVaR_0.1 0.91), the risky a = 0.75 a higher mean (1.94) with
+// a heavy lower tail (10 % of the windows -5..-3, CVaR_0.1 -4). At dr-ib-a2c's defaults (risk =
+// cvar, α = 0.1, the quantile critic) the answer is the safe action; with the mean instead, from
+// the quantile critic or from A2C's value critic, the risky one, each within 0.05 (measured within
+// 0.003 after 20 epochs). 10 epochs: the critic knows both arms from its warm-up on the random
+// calibration episodes, and the policy leaves the centre within a few epochs.
+TEST(DrIbA2c, OnTheRiskBanditTheCvarChoosesTheSafeActionAndTheMeanTheRiskyOne) {
+  const SyntheticProblem problem(ProblemKind::kRiskBandit, 1);
+  const auto answer = [&](sdk::OptionValues options) {
+    options["epochs"] = std::int64_t{10};
+    const FittedRun run = FitAndAnswer(kPlugin, options, problem, 3, 5);
+    EXPECT_EQ(run.fit_error, "");
+    return run.answers.empty() ? -1.0 : run.answers.front().params[0];
+  };
+  EXPECT_NEAR(answer({}), kSafeAction, 0.05);
+  EXPECT_NEAR(answer({{"risk", std::string("mean")}, {"early_stopping", std::string("mean")}}), kRiskyAction, 0.05);
+  EXPECT_NEAR(answer({{"critic", std::string("value")}, {"risk", std::string("mean")}, {"early_stopping", std::string("mean")}}),
+              kRiskyAction, 0.05);
 }
 
 TEST(DrIbA2c, EveryVariantFitsAndAnswersInTheBox) {
@@ -94,6 +97,8 @@ TEST(DrIbA2c, EveryVariantFitsAndAnswersInTheBox) {
     EXPECT_GT(run.mean_value, random);
   }
 }
+
+TEST(DrIbA2c, SeesTheWholeStateUnlessToldToSeeTheMeanHalf) { ExpectSeesTheSpreadHalfUnlessStateMean(kPlugin); }
 
 TEST(DrIbA2c, TheSameSeedGivesTheSamePolicy) {
   ExpectSameSeedSamePolicy(kPlugin, Quick(4), SyntheticProblem(ProblemKind::kLatentState, 8),
@@ -169,13 +174,18 @@ TEST(DrIbA2c, RecordsTheReturnDistributionOfAStateAfterFit) {
 
 TEST(DrIbA2c, StopsEarlyWhenTheValidationCvarStalls) {
   const SyntheticProblem problem(ProblemKind::kLatentState, 4);
-  // A policy that never changes (learning rate 0) never beats its first epoch: the loop stops
-  // `patience` epochs later.
+  // A policy that never changes (learning rate 0) never beats the first epoch that may be kept
+  // (min_epochs, 20 by default): the loop stops `patience` epochs later.
   const FittedRun run = FitAndAnswer(
       kPlugin, Quick(100, {{"actor_lr", 0.0}, {"patience", std::int64_t{3}}, {"normalization", std::string("none")}}),
       problem, 8, 5);
   ASSERT_EQ(run.fit_error, "");
-  EXPECT_EQ(run.progress.Curve("actor_loss").size(), 4u);
+  EXPECT_EQ(run.progress.Curve("actor_loss").size(), 23u);
+  const FittedRun sooner = FitAndAnswer(
+      kPlugin,
+      Quick(100, {{"actor_lr", 0.0}, {"patience", std::int64_t{3}}, {"min_epochs", std::int64_t{2}}, {"normalization", std::string("none")}}),
+      problem, 8, 5);
+  EXPECT_EQ(sooner.progress.Curve("actor_loss").size(), 5u);
 }
 
 TEST(DrIbA2c, RefusesWhatItCannotDo) {

@@ -1,5 +1,6 @@
-// qlearning: it learns an optimum away from the centre, answers on its level grid, decays ε as
-// the appendix says, and a seed gives the same Q networks.
+// qlearning: it learns an optimum away from the centre, answers on its level grid, sees the whole
+// state unless told to see the mean half, decays ε as the appendix says, and a seed gives the same
+// Q networks.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,11 +15,16 @@ const std::string kPlugin = "qlearning";
 
 TEST(QLearning, LearnsAnOptimumAwayFromTheCentre) {
   const SyntheticProblem problem(ProblemKind::kFixedOptimum, 4);  // best (0.25, 0.75, 0.25, 0.75)
-  const FittedRun run = FitAndAnswer(kPlugin, {{"epochs", std::int64_t{60}}}, problem, 1, 50);
+  // 100 epochs: ε reaches its floor at epoch 66, from which the kept policy is chosen (at 60 epochs,
+  // from epoch 40, two fit seeds of three fell short of half the gap).
+  const FittedRun run = FitAndAnswer(kPlugin, {{"epochs", std::int64_t{100}}}, problem, 1, 50);
   ExpectClosesHalfTheGap(run, problem);
   for (const sdk::OptimizeResult& answer : run.answers)
     for (double p : answer.params) EXPECT_NEAR(p * 15.0, std::round(p * 15.0), 1e-12) << "k = 16 levels";
 }
+
+// The state every learning row sees by default; the appendix's latent mean alone with state = "mean".
+TEST(QLearning, SeesTheWholeStateUnlessToldToSeeTheMeanHalf) { ExpectSeesTheSpreadHalfUnlessStateMean(kPlugin); }
 
 TEST(QLearning, EpsilonFallsLinearlyToItsFloor) {
   const FittedRun run = FitAndAnswer(kPlugin, {{"epochs", std::int64_t{5}}, {"epsilon_epochs", std::int64_t{3}}},

@@ -20,11 +20,6 @@ constexpr std::uint64_t kTestSeed = 777;
 constexpr double kDtPs = 10.0;
 constexpr double kUiPs = 156.25;
 
-const plugin_host::PluginHost& Host() {
-  static const plugin_host::PluginHost host({EQBENCH_PLUGIN_DIR});
-  return host;
-}
-
 sdk::Task MakeTask(SyntheticWindow& window, sdk::Objective& objective, sdk::Rng& rng) {
   return sdk::Task{.window_v = window.window, .input_v = {}, .dt_ps = kDtPs, .ui_ps = kUiPs, .state = window.state,
                    .objective = objective, .rng = rng};
@@ -43,8 +38,29 @@ double MeanOverTestWindows(const SyntheticProblem& problem, std::size_t count, A
 
 }  // namespace
 
+const plugin_host::PluginHost& Host() {
+  static const plugin_host::PluginHost host({EQBENCH_PLUGIN_DIR});
+  return host;
+}
+
+double BanditReturn(BanditArm arm, double u) {
+  if (arm == BanditArm::kSafe) return 0.9 + 0.2 * u;
+  return u < 0.1 ? -5.0 + 20.0 * u : 2.2 + 0.8 * (u - 0.1) / 0.9;
+}
+
+double BanditMean(BanditArm arm) { return arm == BanditArm::kSafe ? 1.0 : 0.1 * -4.0 + 0.9 * 2.6; }
+
+double BanditCvar(BanditArm arm, double alpha) {
+  // The mean of the quantile function over [0, α]: both arms are piecewise linear in u.
+  if (arm == BanditArm::kSafe) return 0.9 + 0.1 * alpha;
+  if (alpha <= 0.1) return -5.0 + 10.0 * alpha;
+  return (0.1 * -4.0 + (alpha - 0.1) * (2.2 + 0.4 * (alpha - 0.1) / 0.9)) / alpha;
+}
+
 SyntheticProblem::SyntheticProblem(ProblemKind kind, std::size_t dim, double scale)
-    : kind_(kind), dim_(kind == ProblemKind::kRiskTrap || kind == ProblemKind::kUncertainOptimum ? 1 : dim), scale_(scale) {
+    : kind_(kind),
+      dim_(kind == ProblemKind::kUncertainOptimum || kind == ProblemKind::kRiskBandit ? 1 : dim),
+      scale_(scale) {
   sdk::Rng rng(4242);
   weights_.assign(dim_ * kStateSize, 0.0);
   for (std::size_t k = 0; k < dim_; ++k)
@@ -74,10 +90,10 @@ SyntheticWindow SyntheticProblem::Draw(sdk::Rng& rng) const {
     w.best[0] = 0.8;
     return w;
   }
-  if (kind_ == ProblemKind::kRiskTrap) {  // the state says nothing: the same for every window
+  if (kind_ == ProblemKind::kRiskBandit) {  // the state says nothing: the same for every window
     w.state.assign(kStateSize, 0.0f);
-    w.bad_tail = rng.Uniform() < 0.1;
-    w.best[0] = w.bad_tail ? 0.0 : 1.0;
+    w.rank = rng.Uniform();
+    w.best[0] = BanditReturn(BanditArm::kSafe, w.rank) > BanditReturn(BanditArm::kRisky, w.rank) ? kSafeAction : kRiskyAction;
     return w;
   }
   for (std::size_t j = 0; j < kStateSize; ++j)
@@ -93,7 +109,11 @@ SyntheticWindow SyntheticProblem::Draw(sdk::Rng& rng) const {
 double SyntheticProblem::Value(const SyntheticWindow& window, std::span<const double> params) const {
   if (params.size() != dim_) return std::numeric_limits<double>::quiet_NaN();
   if (kind_ == ProblemKind::kUncertainOptimum) return scale_ * (1.0 - (params[0] - 0.8) * (params[0] - 0.8));
-  if (kind_ == ProblemKind::kRiskTrap) return scale_ * (window.bad_tail ? -5.0 * params[0] : params[0]);
+  if (kind_ == ProblemKind::kRiskBandit) {
+    const auto bump = [](double x) { return std::max(0.0, 1.0 - x * x); };
+    return scale_ * (bump((params[0] - kSafeAction) / 0.25) * BanditReturn(BanditArm::kSafe, window.rank) +
+                     bump((params[0] - kRiskyAction) / 0.25) * BanditReturn(BanditArm::kRisky, window.rank));
+  }
   double squared = 0.0;
   for (std::size_t k = 0; k < dim_; ++k) squared += (params[k] - window.best[k]) * (params[k] - window.best[k]);
   return scale_ * (1.0 - squared / static_cast<double>(dim_));
@@ -213,6 +233,24 @@ std::vector<std::vector<double>> FitAndAnswerStates(const std::string& plugin, c
     answers.push_back(optimizer.Optimize(task).params);
   }
   return answers;
+}
+
+void ExpectSeesTheSpreadHalfUnlessStateMean(const std::string& plugin, sdk::OptionValues options) {
+  const SyntheticProblem problem(ProblemKind::kLatentState, 4);
+  // The problem's spread half is 0.02 |N(0, 1)|: 0.02 is typical, the other spread 0 or 0.06 (-1.3
+  // and +3.7 standard deviations) in turn, so that the two states point in different directions
+  // (a greedy argmax does not change with a state's scale).
+  std::vector<float> state(kStateSize, 0.5f), other_spread = state;
+  for (std::size_t j = kStateSize / 2; j < kStateSize; ++j) {
+    state[j] = 0.02f;
+    other_spread[j] = j % 2 == 0 ? 0.0f : 0.06f;
+  }
+  options["epochs"] = std::int64_t{2};
+  const auto full = FitAndAnswerStates(plugin, options, problem, {state, other_spread});
+  EXPECT_NE(full[0], full[1]) << plugin << " ignores the spread half by default";
+  options["state"] = std::string("mean");
+  const auto mean = FitAndAnswerStates(plugin, options, problem, {state, other_spread});
+  EXPECT_EQ(mean[0], mean[1]) << plugin << " sees the spread half with state = mean";
 }
 
 void ExpectClosesHalfTheGap(const FittedRun& run, const SyntheticProblem& problem) {

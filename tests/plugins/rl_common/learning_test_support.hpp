@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "eqbench/plugin_host/plugin_host.hpp"
 #include "eqbench/sdk/objective.hpp"
 #include "eqbench/sdk/optimizer.hpp"
 #include "eqbench/sdk/options.hpp"
@@ -18,13 +19,29 @@
 
 namespace eqbench::learning_test {
 
+// The plugins of the build tree (build/plugins).
+const plugin_host::PluginHost& Host();
+
 // One synthetic window: a fake latent state, a raw window, and the best parameters for it.
 struct SyntheticWindow {
   std::vector<float> state;   // 22 values ([mean, spread]), empty in kWindowOnly problems
   std::vector<float> window;  // 2,000 samples
   std::vector<double> best;   // argmax of the objective, in [0.15, 0.85]^d
-  bool bad_tail = false;      // kRiskTrap: the rare kind of window whose objective punishes large actions
+  double rank = 0.0;          // kRiskBandit: the window's hidden rank u in [0, 1] (not in its state)
 };
+
+// kRiskBandit's two arms. On a window of hidden rank u ~ U(0, 1) an arm returns its quantile
+// function at u (in units of the problem's scale), so the return distribution of an arm over the
+// windows is known exactly: the τ-quantile of arm A is BanditReturn(A, τ).
+//   safe  (a = 0.25): 0.9 + 0.2 u, uniform on [0.9, 1.1]: mean 1.0, CVaR_0.1 0.91, no tail;
+//   risky (a = 0.75): -5 + 20 u below u = 0.1 (a heavy lower tail on [-5, -3]), else
+//                     2.2 + 0.8 (u - 0.1) / 0.9 (on [2.2, 3.0]): mean 1.94, CVaR_0.1 -4.
+enum class BanditArm { kSafe, kRisky };
+inline constexpr double kSafeAction = 0.25;
+inline constexpr double kRiskyAction = 0.75;
+double BanditReturn(BanditArm arm, double u);
+double BanditMean(BanditArm arm);
+double BanditCvar(BanditArm arm, double alpha);  // lower-tail CVaR: the mean of the returns below the α-quantile
 
 enum class ProblemKind {
   // best_k = 0.5 + 0.35 tanh(w_k · state) with a fixed random w: a state-dependent optimum the
@@ -39,9 +56,13 @@ enum class ProblemKind {
   // d = 1, no state information: value = scale (1 - (a - 0.8)²) with an uncertainty u = scale a
   // (so a mean-variance reward v - λ u² with λ = 1 / scale is best at a = 0.4, the value at 0.8).
   kUncertainOptimum,
-  // d = 1, the state is all zeros: value = a for 90% of windows and -5 a for 10% (bad_tail),
-  // so the mean is maximized at a = 1 (0.4 a) and the CVaR at 10% at a = 0.
-  kRiskTrap,
+  // A risk bandit: d = 1, the state is all zeros for every window, and each window has a hidden
+  // rank u (SyntheticWindow::rank). Value = scale [K((a - 0.25) / 0.25) safe(u) + K((a - 0.75) / 0.25)
+  // risky(u)] with K(x) = max(0, 1 - x²) (BanditReturn): around a = 0.25 the safe arm, around
+  // a = 0.75 the risky one, 0 at a = 0.5 between them. The mean is maximized at a = 0.75 (1.94
+  // against 1.0), the CVaR at 10 % at a = 0.25 (0.91 against -4, and every CVaR right of 0.5 is
+  // below 0).
+  kRiskBandit,
 };
 
 class SyntheticProblem {
@@ -145,6 +166,10 @@ std::vector<std::vector<double>> FitAndAnswerStates(const std::string& plugin, c
                                                     const std::vector<std::vector<float>>& states);
 
 // gtest expectations shared by the plugins' tests.
+// Fitted with `options` for 2 epochs on a kLatentState problem, `plugin` answers two states that
+// differ only in their spread half differently (every learning plugin sees the whole state by
+// default), and alike with state = "mean" added to the options.
+void ExpectSeesTheSpreadHalfUnlessStateMean(const std::string& plugin, sdk::OptionValues options = {});
 // The fit succeeded, beats a random policy, and closes at least half of the gap between the best
 // constant answer (all 0.5, where an untrained policy starts) and the optimum.
 void ExpectClosesHalfTheGap(const FittedRun& run, const SyntheticProblem& problem);

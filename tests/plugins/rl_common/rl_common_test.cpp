@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <numbers>
 #include <numeric>
+#include <tuple>
 
 #include "eqbench/rl_common/blocks.hpp"
 #include "eqbench/rl_common/training.hpp"
@@ -25,6 +26,10 @@ using learning_test::SyntheticProblem;
 using learning_test::SyntheticTrainingSet;
 
 torch::Tensor Row(std::vector<double> values) { return torch::tensor(values, torch::kDouble).unsqueeze(0); }
+
+double Risk(RiskKind kind, double parameter, const torch::Tensor& quantiles) {
+  return RiskMeasure{kind, parameter}(quantiles).item<double>();
+}
 
 TEST(QuantileMidpoints, AreTheCentresOfNEqualBins) {
   const torch::Tensor taus = QuantileMidpoints(51, torch::kDouble);
@@ -98,6 +103,114 @@ TEST(ReturnCritics, LearnTheQuantilesOfAUniformReturn) {
   EXPECT_NEAR(value[0].item<double>(), 0.5, 0.05);
 }
 
+// --- The risk bandit (learning_test_support.hpp): known return distributions of two actions. ---
+
+// The τ_i-quantiles of an arm at the midpoints τ_i = (2i - 1) / 2N, from its quantile function.
+torch::Tensor AnalyticQuantiles(learning_test::BanditArm arm, std::int64_t n) {
+  const torch::Tensor taus = QuantileMidpoints(n, torch::kDouble);
+  std::vector<double> q;
+  for (std::int64_t i = 0; i < n; ++i) q.push_back(learning_test::BanditReturn(arm, taus[i].item<double>()));
+  return torch::tensor(q, torch::kDouble);
+}
+
+// The quantile loss alone, level by level in its output order (no network, no sorting): over a fine
+// deterministic grid of an arm's returns (its quantile function at (j - 1/2) / M), the loss of level
+// τ_i is larger 0.02 below and 0.02 above the analytic τ_i-quantile than at it, so its minimizer is
+// within 0.02 of it, for each of the N = 51 levels. A flipped loss sign would put level i at the
+// (1 - τ_i)-quantile (5 or more away in the risky arm's tail), a grid i/N instead of (2i - 1)/2N
+// would move the risky tail's levels by 0.2. κ = 1e-3: a quantile regression (with a large κ the
+// minimizer is a Huber quantile, pulled towards the mean: the next test).
+TEST(RiskBandit, TheQuantileLossIsMinimizedAtTheAnalyticQuantiles) {
+  constexpr std::int64_t kLevels = 51, kGrid = 20000;
+  constexpr double kStep = 0.02, kKappa = 1e-3;
+  const torch::Tensor taus = QuantileMidpoints(kLevels, torch::kDouble);
+  for (const learning_test::BanditArm arm : {learning_test::BanditArm::kSafe, learning_test::BanditArm::kRisky}) {
+    std::vector<double> grid;
+    for (std::int64_t j = 0; j < kGrid; ++j) grid.push_back(learning_test::BanditReturn(arm, (j + 0.5) / kGrid));
+    const torch::Tensor targets = torch::tensor(grid, torch::kDouble).unsqueeze(0);
+    const torch::Tensor expected = AnalyticQuantiles(arm, kLevels);
+    for (std::int64_t i = 0; i < kLevels; ++i) {
+      const torch::Tensor level = taus.narrow(0, i, 1);
+      const auto loss = [&](double theta) { return QuantileHuberLoss(Row({theta}), level, targets, kKappa).item<double>(); };
+      const double q = expected[i].item<double>();
+      EXPECT_LT(loss(q), loss(q - kStep)) << "arm " << static_cast<int>(arm) << ", level " << i + 1;
+      EXPECT_LT(loss(q), loss(q + kStep)) << "arm " << static_cast<int>(arm) << ", level " << i + 1;
+    }
+  }
+}
+
+// A critic trained as dr-ib-a2c trains it (Adam at its critic_lr 1e-3, minibatches of 64 terminal
+// transitions, N = 51, 22 + 1 -> 128 -> 64 -> N) on the risk bandit: one shared state, the two
+// arms' actions, each transition's reward the arm's return on a fresh window. Returns its
+// quantiles at the safe and the risky action.
+std::pair<torch::Tensor, torch::Tensor> LearnBanditQuantiles(CriticKind kind, double kappa, int steps) {
+  torch::manual_seed(7);
+  at::Generator generator = at::detail::createCPUGenerator(8);
+  const CriticOptions options{.kind = kind, .states = 22, .actions = 1, .quantiles = 51, .huber_kappa = kappa};
+  std::shared_ptr<ReturnCriticImpl> critic = MakeCritic(options), target = MakeCritic(options);
+  torch::optim::Adam adam(critic->parameters(), torch::optim::AdamOptions(1e-3));
+  constexpr std::int64_t kBatch = 64;
+  const torch::Tensor states = torch::zeros({kBatch, 22});
+  const torch::Tensor risky = torch::arange(kBatch) % 2 == 1;  // alternate rows: safe, risky
+  const torch::Tensor actions = torch::where(risky, learning_test::kRiskyAction, learning_test::kSafeAction).unsqueeze(1).to(torch::kFloat);
+  for (int step = 0; step < steps; ++step) {
+    const torch::Tensor u = torch::rand({kBatch}, generator, torch::kDouble);
+    const torch::Tensor safe_return = 0.9 + 0.2 * u;
+    const torch::Tensor risky_return = torch::where(u < 0.1, -5.0 + 20.0 * u, 2.2 + 0.8 * (u - 0.1) / 0.9);
+    const Transitions batch{.states = states, .actions = actions,
+                            .rewards = torch::where(risky, risky_return, safe_return).to(torch::kFloat), .next_states = {},
+                            .done = torch::ones({kBatch})};
+    const torch::Tensor loss = critic->Loss(batch, {}, *target, 0.98, generator);
+    adam.zero_grad();
+    loss.backward();
+    adam.step();
+  }
+  torch::NoGradGuard no_grad;
+  const torch::Tensor one = torch::zeros({1, 22});
+  const auto at = [&](double action) { return critic->Quantiles(one, torch::full({1, 1}, action)).squeeze(0).to(torch::kDouble); };
+  return {at(learning_test::kSafeAction), at(learning_test::kRiskyAction)};
+}
+
+// The rewards here are BanditReturn itself (no standardization): the safe arm on [0.9, 1.1], the
+// risky one on [-5, -3] (10 %) and [2.2, 3]. With κ = 0.1 the quantile critic recovers every one of
+// the 51 quantiles of both arms within 0.2 (mean error within 0.05; measured 0.07 and 0.03); the CVaR at 10 % of its
+// quantiles (the 5 lowest) prefers the safe arm and the mean the risky one, each within 0.15 of the
+// analytic value. A CVaR reading the upper tail, or the quantiles of the wrong action, fails here.
+TEST(RiskBandit, TheQuantileCriticRecoversEachActionsQuantiles) {
+  const auto [safe, risky] = LearnBanditQuantiles(CriticKind::kQuantile, 0.1, 3000);
+  using learning_test::BanditArm;
+  for (const auto& [name, learned, arm] : {std::tuple("safe", safe, BanditArm::kSafe), std::tuple("risky", risky, BanditArm::kRisky)}) {
+    SCOPED_TRACE(name);
+    const torch::Tensor expected = AnalyticQuantiles(arm, 51);
+    const torch::Tensor error = (learned - expected).abs();
+    std::printf("%s arm: quantile error max %.3f, mean %.3f; CVaR_0.1 %.3f (analytic %.3f), mean %.3f (analytic %.3f)\n", name,
+                error.max().item<double>(), error.mean().item<double>(), Risk(RiskKind::kCvar, 0.1, learned.unsqueeze(0)),
+                learning_test::BanditCvar(arm, 0.1), Risk(RiskKind::kMean, 0.0, learned.unsqueeze(0)), learning_test::BanditMean(arm));
+    EXPECT_LT(error.max().item<double>(), 0.2) << learned;
+    EXPECT_LT(error.mean().item<double>(), 0.05) << learned;
+    // The CVaR at α = 0.1 of N = 51 quantiles averages the 5 lowest, τ = 0.0098..0.088: the mean of the
+    // quantile function over [0, 0.098] (the 5/51 lowest tenth), not quite BanditCvar(0.1).
+    EXPECT_NEAR(Risk(RiskKind::kCvar, 0.1, learned.unsqueeze(0)), expected.narrow(0, 0, 5).mean().item<double>(), 0.15);
+    EXPECT_NEAR(Risk(RiskKind::kMean, 0.0, learned.unsqueeze(0)), learning_test::BanditMean(arm), 0.15);
+  }
+  EXPECT_GT(Risk(RiskKind::kCvar, 0.1, safe.unsqueeze(0)), Risk(RiskKind::kCvar, 0.1, risky.unsqueeze(0)));
+  EXPECT_GT(Risk(RiskKind::kMean, 0.0, risky.unsqueeze(0)), Risk(RiskKind::kMean, 0.0, safe.unsqueeze(0)));
+}
+
+// With the paper's κ = 1 (dr-ib-a2c's default, on rewards of about this spread once standardized)
+// the loss is quadratic for errors below 1: the levels are Huber quantiles, the tail ones pulled
+// towards the mean (the analytic minimizers of the risky arm's 5 lowest levels average -3.56, not
+// -4.02). The CVaR still ranks the arms as the analytic one does.
+TEST(RiskBandit, WithThePapersKappaTheCvarStillPrefersTheSafeArm) {
+  const auto [safe, risky] = LearnBanditQuantiles(CriticKind::kQuantile, 1.0, 3000);
+  const double cvar_safe = Risk(RiskKind::kCvar, 0.1, safe.unsqueeze(0)), cvar_risky = Risk(RiskKind::kCvar, 0.1, risky.unsqueeze(0));
+  std::printf("kappa 1: CVaR_0.1 safe %.3f, risky %.3f (analytic quantiles: %.3f, %.3f)\n", cvar_safe, cvar_risky,
+              AnalyticQuantiles(learning_test::BanditArm::kSafe, 51).narrow(0, 0, 5).mean().item<double>(),
+              AnalyticQuantiles(learning_test::BanditArm::kRisky, 51).narrow(0, 0, 5).mean().item<double>());
+  EXPECT_GT(cvar_safe, cvar_risky + 2.0);
+  EXPECT_GT(Risk(RiskKind::kMean, 0.0, risky.unsqueeze(0)), Risk(RiskKind::kMean, 0.0, safe.unsqueeze(0)) + 0.5);
+}
+
 TEST(ReturnCritics, BootstrapOnlyThroughNonTerminalTransitions) {
   torch::manual_seed(4);
   at::Generator generator = at::detail::createCPUGenerator(1);
@@ -115,10 +228,6 @@ TEST(ReturnCritics, BootstrapOnlyThroughNonTerminalTransitions) {
     EXPECT_NEAR(critic->Loss(bootstrapped, next_actions, *target, 0.0, generator).item<double>(), without, 1e-6);
     EXPECT_GT(std::abs(critic->Loss(bootstrapped, next_actions, *target, 0.98, generator).item<double>() - without), 1e-4);
   }
-}
-
-double Risk(RiskKind kind, double parameter, const torch::Tensor& quantiles) {
-  return RiskMeasure{kind, parameter}(quantiles).item<double>();
 }
 
 TEST(RiskMeasure, OnKnownQuantiles) {
@@ -366,39 +475,68 @@ class ScriptedLearner final : public Learner {
   double best_ = 0.5;
 };
 
-TEST(RunEpochs, ValidatesRecordsStopsEarlyAndRestoresTheBest) {
-  const SyntheticProblem problem(ProblemKind::kFixedOptimum, 2);  // best (0.25, 0.75)
+// The improvement of (l, l) over the centre (0.5, 0.5) on kFixedOptimum (best (0.25, 0.75)) is
+// 1000 (0.125 - (l - 0.25)² - (l - 0.75)²) / 2: -2.5 at 0.45, -10 at 0.4, 0 at 0.5, -0.1 at 0.49.
+const std::vector<double> kScriptedPath{0.45, 0.4, 0.5, 0.45, 0.49, 0.45, 0.5, 0.5, 0.5, 0.5};
+
+struct ScriptedRun {
+  LoopSummary summary;
+  double kept_level = 0.0;
+  RecordingProgress progress;
+};
+
+ScriptedRun RunScripted(int min_epochs, int epochs, std::vector<double> path = kScriptedPath) {
+  const SyntheticProblem problem(ProblemKind::kFixedOptimum, 2);
   SyntheticTrainingSet training(problem, 3);
   const Calibration calibration = Calibrate(training, 50, StateView::kFull, 0.0, false);
-  // The improvement of (l, l) over the centre (0.5, 0.5) is 1000 (0.125 - (l - 0.25)² - (l - 0.75)²) / 2:
-  // -2.5 at 0.45, -10 at 0.4, 0 at 0.5, -0.1 at 0.49. The best is epoch 3's; three more epochs
-  // without a better one end the loop at epoch 6, and epoch 3's answer comes back.
-  ScriptedLearner learner({0.45, 0.4, 0.5, 0.45, 0.49, 0.45, 0.5, 0.5, 0.5, 0.5});
+  ScriptedLearner learner(std::move(path));
   LoopSettings settings;
-  settings.epochs = 10;
+  settings.epochs = epochs;
   settings.patience = 3;
+  settings.min_epochs = min_epochs;
   settings.validation_tasks = 8;
   Validator validator(8, training.rng());
-  RecordingProgress progress;
-  const LoopSummary summary = RunEpochs(training, progress, settings, validator, StateView::kFull, calibration, learner, "test");
-  const std::vector<double> cvar = progress.Curve("validation_cvar_improvement");
-  ASSERT_EQ(cvar.size(), static_cast<std::size_t>(summary.epochs_run) + 1);
+  ScriptedRun run;
+  run.summary = RunEpochs(training, run.progress, settings, validator, StateView::kFull, calibration, learner, "test");
+  run.kept_level = learner.level();
+  return run;
+}
+
+// Without a minimum every epoch is a candidate: epoch 3's 0.5 is the best, three more epochs
+// without a better one end the loop at epoch 6, and epoch 3's answer comes back.
+TEST(RunEpochs, ValidatesRecordsStopsEarlyAndRestoresTheBest) {
+  const ScriptedRun run = RunScripted(0, 10);
+  const std::vector<double> cvar = run.progress.Curve("validation_cvar_improvement");
+  ASSERT_EQ(cvar.size(), static_cast<std::size_t>(run.summary.epochs_run) + 1);
   EXPECT_NEAR(cvar[0], 0.0, 1e-9);  // step 0: the untrained answer, the centre itself
   EXPECT_NEAR(cvar[1], -2.5, 1e-6);
   EXPECT_NEAR(cvar[2], -10.0, 1e-6);
-  EXPECT_TRUE(summary.stopped_early);
-  EXPECT_EQ(summary.best_epoch, 3);
-  EXPECT_EQ(summary.epochs_run, 6);
-  EXPECT_EQ(learner.level(), 0.5);  // restored
-  settings.min_epochs = 8;  // no early stop before epoch 8
-  ScriptedLearner patient({0.45, 0.4, 0.5, 0.45, 0.49, 0.45, 0.45, 0.45, 0.45, 0.45});
-  EXPECT_EQ(RunEpochs(training, progress, settings, validator, StateView::kFull, calibration, patient, "test").epochs_run, 8);
-  RecordingProgress first;
-  ScriptedLearner again({0.45, 0.4, 0.5, 0.45, 0.49, 0.45, 0.5, 0.5, 0.5, 0.5});
-  settings.min_epochs = 0;
-  RunEpochs(training, first, settings, validator, StateView::kFull, calibration, again, "test");
-  EXPECT_EQ(first.Curve("level").size(), 6u);
-  EXPECT_EQ(first.Curve("elapsed_s").size(), 6u);
+  EXPECT_TRUE(run.summary.stopped_early);
+  EXPECT_EQ(run.summary.best_epoch, 3);
+  EXPECT_EQ(run.summary.epochs_run, 6);
+  EXPECT_EQ(run.kept_level, 0.5);  // restored
+  EXPECT_EQ(run.progress.Curve("level").size(), 6u);
+  EXPECT_EQ(run.progress.Curve("elapsed_s").size(), 6u);
+}
+
+// The best-epoch rule with a minimum: epochs before min_epochs are never kept, however they
+// validate (epoch 3's 0.5 here); the first candidate is kept first, a later one replaces it when
+// better, and patience counts the candidates after the kept one.
+TEST(RunEpochs, KeepsTheBestEpochFromTheMinimumOn) {
+  const ScriptedRun run = RunScripted(4, 10, {0.45, 0.4, 0.5, 0.45, 0.49, 0.45, 0.45, 0.45, 0.45, 0.45});
+  EXPECT_EQ(run.summary.best_epoch, 5);  // 0.49 (-0.1) beats epoch 4's 0.45 (-2.5)
+  EXPECT_EQ(run.kept_level, 0.49);
+  EXPECT_TRUE(run.summary.stopped_early);
+  EXPECT_EQ(run.summary.epochs_run, 8);  // 6, 7 and 8 (-2.5 each) do not beat it
+}
+
+// A minimum beyond the last epoch keeps the last epoch's policy (and never stops early).
+TEST(RunEpochs, AMinimumBeyondTheEpochsKeepsTheLastEpoch) {
+  const ScriptedRun run = RunScripted(50, 5);
+  EXPECT_EQ(run.summary.best_epoch, 5);
+  EXPECT_EQ(run.kept_level, 0.49);
+  EXPECT_FALSE(run.summary.stopped_early);
+  EXPECT_EQ(run.summary.epochs_run, 5);
 }
 
 // Two bins over [0, 1]: empirical {0, 0, 1} -> (2.5, 1.5) / 4, predicted {1, 1, 1} -> (0.5, 3.5) / 4.

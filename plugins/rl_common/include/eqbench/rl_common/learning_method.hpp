@@ -23,8 +23,8 @@ class LearningMethod : public Learner {
 
  protected:
   // `answer` names the answer in Optimize's message ("policy mean", "greedy levels").
-  LearningMethod(std::string plugin, const LoopSettings& loop, StateView view, double variance_penalty,
-                 std::string answer);
+  // The state the networks see is loop.state.
+  LearningMethod(std::string plugin, const LoopSettings& loop, double variance_penalty, std::string answer);
 
   // Builds the networks, optimizers and replay buffer once the calibration has fixed the state size
   // and the dimension (calibration_, generator_, training_ and rng_ are set).
@@ -41,7 +41,7 @@ class LearningMethod : public Learner {
 
   std::string plugin_;
   LoopSettings loop_;
-  StateView view_;
+  StateView view_;  // loop_.state
   double variance_penalty_;
   std::string answer_;
 

@@ -178,18 +178,20 @@ enum class EarlyStopping {
   kMean,  // their mean (for methods and variants that maximize the mean)
 };
 
-// The options every learning plugin declares (a plugin picks the defaults).
+// The options every learning plugin declares (a plugin picks the defaults; docs/learning_plugins.md
+// says why each default is what it is).
 struct LoopSettings {
+  StateView state = StateView::kFull;  // every plugin observes the whole state unless told otherwise
   int epochs = 300;                 // at most
   EarlyStopping early_stopping = EarlyStopping::kCvar;
   int patience = 20;                // stop after this many epochs without a better validation statistic
-  int min_epochs = 0;               // ... but never before this epoch
+  int min_epochs = 20;              // the first epoch whose policy may be kept (so the earliest stop is min_epochs + patience)
   double min_delta = 1e-3;          // an improvement counts when above min_delta x the reward scale
   int episodes_per_epoch = 64;      // K of Algorithm 1
   int updates_per_epoch = 16;       // minibatch updates after the episodes
   int batch = 64;
   int replay_capacity = 50'000;
-  int calibration_episodes = 256;
+  int calibration_episodes = 2048;  // random episodes: the standardization and the critics' warm-up data
   int validation_tasks = 32;
   double validation_alpha = 0.1;
   bool reward_clip = false;
@@ -212,9 +214,11 @@ struct LoopSummary {
 
 // Runs up to settings.epochs epochs of `learner`. It validates the untrained answer (step 0) and
 // the answer after each epoch, records the epoch's points plus validation_mean_improvement,
-// validation_cvar_improvement and elapsed_s with progress.Record (step = epoch), keeps the
-// networks of the epoch with the best validation statistic, and stops after `patience` epochs
-// without a better one (not before min_epochs); the best epoch's networks are restored at the end.
+// validation_cvar_improvement and elapsed_s with progress.Record (step = epoch). The best-epoch
+// rule: the candidates are the epochs from m = min(max(min_epochs, 1), epochs) on; epoch m is kept
+// first, and a later epoch replaces the kept one when its validation statistic is above the kept
+// one's by more than min_delta x the reward scale; the loop stops after `patience` candidates in a
+// row without such an improvement, and the kept epoch's networks are restored at the end.
 LoopSummary RunEpochs(sdk::TrainingSet& training, sdk::Progress& progress, const LoopSettings& settings,
                       Validator& validator, StateView view, const Calibration& calibration, Learner& learner,
                       std::string_view plugin);
