@@ -117,8 +117,14 @@ DatasetManifest ManifestFromToml(const toml::table& root, const ManifestReader& 
   m.seed = static_cast<std::uint64_t>(r.Get<std::int64_t>(root, "seed"));
   m.dt_ps = r.Get<double>(root, "dt_ps");
   m.ui_ps = r.Get<double>(root, "ui_ps");
-  if (!(m.dt_ps > 0.0)) throw InputError::AtLine(r.file(), r.Line(*root.get("dt_ps")), "dt_ps must be positive");
-  if (!(m.ui_ps > 0.0)) throw InputError::AtLine(r.file(), r.Line(*root.get("ui_ps")), "ui_ps must be positive");
+  // The ranges of every signal eqbench reads (signal.hpp): an edited manifest is input too.
+  const auto check_range = [&](const char* key, double value, double lo, double hi) {
+    if (!(value >= lo && value <= hi))
+      throw InputError::AtLine(r.file(), r.Line(*root.get(key)),
+                               fmt::format("{} = {} is outside [{}, {}] ps", key, value, lo, hi));
+  };
+  check_range("dt_ps", m.dt_ps, kMinDtPs, kMaxDtPs);
+  check_range("ui_ps", m.ui_ps, kMinUiPs, kMaxUiPs);
   m.channel_file = r.Get<std::string>(root, "channel_file");
   const toml::array* units = root.get_as<toml::array>("unit");
   if (units == nullptr || units->empty()) throw InputError::AtLine(r.file(), r.Line(root), "no [[unit]] tables");

@@ -238,6 +238,10 @@ double ChannelParams::LineLossDb(double f_hz) const {
   return nepers / kNepersPerDb;
 }
 
+std::size_t GeneratorConfig::MinSamplesPerUnit() const {
+  return static_cast<std::size_t>(std::ceil(2.0 * ui_ps / dt_ps)) + 1;
+}
+
 bool GeneratorConfig::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {
     if (error != nullptr) *error = why;
@@ -249,12 +253,11 @@ bool GeneratorConfig::IsValid(std::string* error) const {
   if (units < 1 || units > 64) return fail("--units: must be between 1 and 64, got " + std::to_string(units));
   if (!(dt_ps > 0.0) || !std::isfinite(dt_ps)) return fail("dt_ps must be positive");
   if (!(ui_ps > 0.0) || !std::isfinite(ui_ps)) return fail("ui_ps must be positive");
-  const auto min_samples = static_cast<std::size_t>(std::ceil(2.0 * ui_ps / dt_ps)) + 1;
-  if (samples_per_unit < min_samples)
-    return fail("--samples-per-unit: must be at least " + std::to_string(min_samples) + " (two UIs)");
+  const std::size_t min_samples = MinSamplesPerUnit();
+  if (samples_per_unit < min_samples || samples_per_unit > kMaxWaveformSamples)
+    return fail("--samples-per-unit: must be between " + std::to_string(min_samples) + " (two UIs) and " +
+                std::to_string(kMaxWaveformSamples) + ", got " + std::to_string(samples_per_unit));
   if (!mask_margin_probe) return fail("no mask-margin probe for the drive-strength training");
-  if (samples_per_unit > (std::size_t{1} << 26))
-    return fail("--samples-per-unit: at most 67108864 per unit");
   return true;
 }
 

@@ -41,8 +41,8 @@ bool ReadCache(const fs::path& area_file, const fs::path& valid_file, UnitLabels
   std::error_code ec;
   if (!fs::exists(area_file, ec) || !fs::exists(valid_file, ec)) return false;
   try {
-    std::vector<float> area = ReadWaveform(area_file).samples_v;
-    std::vector<float> valid = ReadWaveform(valid_file).samples_v;
+    std::vector<float> area = ReadNpy(area_file);
+    std::vector<float> valid = ReadNpy(valid_file);
     if (area.size() != labels.offsets.size() || valid.size() != labels.offsets.size()) return false;
     labels.raw_area_mv_ps = std::move(area);
     labels.valid.assign(valid.begin(), valid.end());

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <system_error>
 
@@ -17,6 +18,7 @@
 
 #include "eqbench/datasets/atomic_file.hpp"
 #include "eqbench/datasets/input_error.hpp"
+#include "eqbench/datasets/signal.hpp"
 
 namespace eqbench {
 
@@ -303,32 +305,71 @@ std::vector<std::string_view> SplitFields(std::string_view row) {
   return fields;
 }
 
-// Picoseconds per unit of a time column, named by a unit suffix of its header: "time_ps",
-// "t[ns]", "time (us)", "t/s". A name without a unit suffix means seconds.
-double PicosecondsPerTimeUnit(std::string_view column, const std::string& name, std::size_t line) {
-  static const std::pair<std::string_view, double> kUnits[] = {
-      {"s", 1e12}, {"ms", 1e9}, {"us", 1e6}, {"\xc2\xb5s", 1e6}, {"\xce\xbcs", 1e6}, {"ns", 1e3}, {"ps", 1.0}, {"fs", 1e-3}};
-  auto scale_of = [&](std::string_view unit) -> std::optional<double> {
-    for (const auto& [symbol, scale] : kUnits) {
-      if (unit == symbol) return scale;
-    }
-    return std::nullopt;
-  };
+// What a CSV column holds, and the units a header may name for it (matched without regard to
+// case, so "MV" is millivolts: no signal is in megavolts).
+enum class Quantity { kTime, kVoltage };
+
+struct Unit {
+  std::string_view symbol;  // lower case, as matched
+  Quantity quantity;
+  double scale;  // picoseconds or volts per unit
+};
+
+constexpr Unit kUnits[] = {
+    {"s", Quantity::kTime, 1e12},          {"ms", Quantity::kTime, 1e9},          {"us", Quantity::kTime, 1e6},
+    {"\xc2\xb5s", Quantity::kTime, 1e6},   {"\xce\xbcs", Quantity::kTime, 1e6},   {"ns", Quantity::kTime, 1e3},
+    {"ps", Quantity::kTime, 1.0},          {"fs", Quantity::kTime, 1e-3},         {"v", Quantity::kVoltage, 1.0},
+    {"mv", Quantity::kVoltage, 1e-3},
+};
+
+const Unit* FindUnit(std::string_view symbol) {
+  for (const Unit& unit : kUnits) {
+    if (unit.symbol == symbol) return &unit;
+  }
+  return nullptr;
+}
+
+std::string_view QuantityName(Quantity quantity) { return quantity == Quantity::kTime ? "time" : "voltage"; }
+std::string_view UnitChoices(Quantity quantity) {
+  return quantity == Quantity::kTime ? "s, ms, us, ns, ps or fs" : "V or mV";
+}
+
+// The unit a header names for a column that holds `quantity`, nullptr when it names none:
+// "time_ps", "t[ns]", "time (us)", "t/s", "v mV", or a bare unit ("V", "ps"). A bracketed unit must
+// be known; a suffix that is no unit ("v_out") is part of the name. A unit of the other quantity
+// (a time unit on the value column) is refused: the columns are time, then value.
+const Unit* HeaderUnit(std::string_view column, Quantity quantity, const std::string& name, std::size_t line) {
   const std::string lower = Lowercase(Trim(column));
+  std::optional<std::string_view> symbol;
+  bool bracketed = false;
   if (!lower.empty() && (lower.back() == ']' || lower.back() == ')')) {
     const std::size_t open = lower.find_last_of(lower.back() == ']' ? '[' : '(');
     if (open != std::string::npos) {
-      const std::string_view unit = Trim(std::string_view(lower).substr(open + 1, lower.size() - open - 2));
-      if (auto scale = scale_of(unit)) return *scale;
-      throw InputError::AtLine(name, line, "unknown time unit '" + std::string(unit) + "' (expected s, ms, us, ns, ps or fs)");
+      symbol = Trim(std::string_view(lower).substr(open + 1, lower.size() - open - 2));
+      bracketed = true;
     }
   }
-  const std::size_t separator = lower.find_last_of("_ /");
-  if (separator != std::string::npos) {
-    if (auto scale = scale_of(std::string_view(lower).substr(separator + 1))) return *scale;
+  if (!symbol) {
+    const std::size_t separator = lower.find_last_of("_ /");
+    symbol = separator == std::string::npos ? std::string_view(lower) : std::string_view(lower).substr(separator + 1);
   }
-  return 1e12;
+  const Unit* unit = FindUnit(*symbol);
+  if (unit == nullptr) {
+    if (!bracketed) return nullptr;
+    throw InputError::AtLine(name, line, fmt::format("unknown {} unit '{}' in column '{}' (expected {})",
+                                                     QuantityName(quantity), *symbol, Trim(column),
+                                                     UnitChoices(quantity)));
+  }
+  if (unit->quantity != quantity) {
+    throw InputError::AtLine(
+        name, line,
+        fmt::format("column '{}' names a {} unit where the {} is expected (the columns are time, value; or value)",
+                    Trim(column), QuantityName(unit->quantity), QuantityName(quantity)));
+  }
+  return unit;
 }
+
+std::string NumberText(double value) { return fmt::format("{:.6g}", value); }
 
 }  // namespace
 
@@ -425,13 +466,11 @@ Waveform ParseCsv(std::string_view text, const std::string& name) {
   constexpr std::string_view kUtf8ByteOrderMark = "\xef\xbb\xbf";
   if (text.substr(0, kUtf8ByteOrderMark.size()) == kUtf8ByteOrderMark) text.remove_prefix(kUtf8ByteOrderMark.size());
 
-  Waveform waveform;
-  std::vector<double> times;
-  std::vector<std::size_t> time_lines;  // file line of each time, for messages
-  double picoseconds_per_time_unit = 1e12;
-  std::size_t columns = 0;                 // fixed by the first data row
-  std::size_t header_columns = 0, header_line = 0;
-  bool first_row = true;
+  std::vector<double> times, values;
+  std::vector<std::size_t> lines_of;  // file line of each row, for messages
+  std::vector<std::string_view> header;
+  std::size_t columns = 0;  // fixed by the first data row
+  std::size_t header_line = 0;
 
   const auto lines = SplitLines(text);
   for (std::size_t index = 0; index < lines.size(); ++index) {
@@ -441,26 +480,27 @@ Waveform ParseCsv(std::string_view text, const std::string& name) {
     if (row.empty() || row.front() == '#') continue;
     const auto fields = SplitFields(row);
 
-    if (first_row) {
-      first_row = false;
+    if (header_line == 0 && columns == 0) {
       // A header names its columns; a first row that merely fails to parse is an error below.
       const bool names_columns = std::isalpha(static_cast<unsigned char>(fields.front().empty() ? '0' : fields.front()[0]));
       if (names_columns && !ParseNumber(fields.front())) {
-        header_columns = fields.size();
+        header = fields;
         header_line = line;
-        picoseconds_per_time_unit = PicosecondsPerTimeUnit(fields.front(), name, line);
         continue;
       }
     }
     if (columns == 0) {
       columns = fields.size();
       if (columns > 2) throw fail(std::to_string(columns) + " columns (expected value, or time,value)");
-      if (header_columns != 0 && header_columns != columns) {
-        throw InputError::AtLine(name, header_line, "header has " + std::to_string(header_columns) +
+      if (header_line != 0 && header.size() != columns) {
+        throw InputError::AtLine(name, header_line, "header has " + std::to_string(header.size()) +
                                                        " columns but the data have " + std::to_string(columns));
       }
     } else if (fields.size() != columns) {
       throw fail(std::to_string(fields.size()) + " fields where the rows above have " + std::to_string(columns));
+    }
+    if (values.size() == kMaxWaveformSamples) {
+      throw fail(fmt::format("more than {} samples (the longest waveform eqbench reads)", kMaxWaveformSamples));
     }
 
     std::array<double, 2> numbers{};
@@ -472,24 +512,46 @@ Waveform ParseCsv(std::string_view text, const std::string& name) {
     }
     const bool has_time = columns == 2;
     const double value = numbers[has_time ? 1 : 0];
-    auto sample = [&] { return "sample " + std::to_string(waveform.samples_v.size()); };
+    auto sample = [&] { return "sample " + std::to_string(values.size()); };
     if (!std::isfinite(value)) throw fail(sample() + " is " + NonFiniteName(value));
-    if (!FitsFloat(value)) throw fail(sample() + " does not fit in float32");
     if (has_time) {
       if (!std::isfinite(numbers[0])) throw fail("time of " + sample() + " is " + NonFiniteName(numbers[0]));
       times.push_back(numbers[0]);
-      time_lines.push_back(line);
     }
-    waveform.samples_v.push_back(static_cast<float>(value));
+    values.push_back(value);
+    lines_of.push_back(line);
+  }
+  if (values.empty()) throw InputError(name, "no data");
+
+  // The units: the header's, else seconds and volts.
+  const bool has_time = columns == 2;
+  const bool has_header = header_line != 0;
+  const Unit* time_unit = has_time && has_header ? HeaderUnit(header[0], Quantity::kTime, name, header_line) : nullptr;
+  const Unit* value_unit = has_header ? HeaderUnit(header.back(), Quantity::kVoltage, name, header_line) : nullptr;
+  const double volts_per_unit = value_unit ? value_unit->scale : 1.0;
+
+  Waveform waveform;
+  waveform.samples_v.resize(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const double volts = values[i] * volts_per_unit;
+    auto fail = [&](const std::string& problem) { return InputError::AtLine(name, lines_of[i], problem); };
+    if (!(std::abs(volts) <= kMaxAbsSignalV)) {
+      throw fail(fmt::format("sample {} is {} V, beyond the {} V a signal may reach{}", i, NumberText(volts),
+                             NumberText(kMaxAbsSignalV),
+                             value_unit ? std::string()
+                                        : std::string(": a value column without a unit is read as volts; name the "
+                                                      "unit in the header if it is another, e.g. v_mV")));
+    }
+    waveform.samples_v[i] = static_cast<float>(volts);
   }
 
-  if (waveform.samples_v.empty()) throw InputError(name, "no data");
-  if (columns == 2) {
-    if (times.size() < 2) throw InputError::AtLine(name, time_lines.front(), "a time,value file needs two rows to define the time step");
+  if (has_time) {
+    if (times.size() < 2)
+      throw InputError::AtLine(name, lines_of.front(), "a time,value file needs two rows to define the time step");
     const double mean_step = (times.back() - times.front()) / static_cast<double>(times.size() - 1);
     std::size_t worst = 1;  // the step farthest from the mean
     for (std::size_t i = 1; i < times.size(); ++i) {
-      if (!(times[i] > times[i - 1])) throw InputError::AtLine(name, time_lines[i], "time does not increase");
+      if (!(times[i] > times[i - 1])) throw InputError::AtLine(name, lines_of[i], "time does not increase");
       const double step = times[i] - times[i - 1], worst_step = times[worst] - times[worst - 1];
       if (std::abs(step - mean_step) > std::abs(worst_step - mean_step)) worst = i;
     }
@@ -497,11 +559,34 @@ Waveform ParseCsv(std::string_view text, const std::string& name) {
     // missing or doubled sample (a step off by 100%) is caught.
     const double kUniformityTolerance = 1e-2;
     const double deviation = std::abs((times[worst] - times[worst - 1]) / mean_step - 1);
-    if (deviation > kUniformityTolerance) {
-      throw InputError::AtLine(name, time_lines[worst], fmt::format("non-uniform time step: {:.3g} of the mean step "
-                                                                    "off (the tolerance is 1%)", deviation));
+    if (!(deviation <= kUniformityTolerance)) {
+      throw InputError::AtLine(name, lines_of[worst], fmt::format("non-uniform time step: {:.3g} of the mean step "
+                                                                  "off (the tolerance is 1%)", deviation));
     }
-    waveform.dt_ps = mean_step * picoseconds_per_time_unit;
+    // A time column without a unit is in seconds only if its step is one eqbench handles: a file
+    // in picoseconds read as seconds would ask for a UI of 10^12 steps.
+    double dt_ps = mean_step * (time_unit ? time_unit->scale : 1e12);
+    // The step is known to the rounding of the printed times: one within 1e-9 of a bound is on it
+    // (1e-9 s is 1000.0000000000001 ps).
+    constexpr double kBoundTolerance = 1e-9;
+    if (std::abs(dt_ps / kMinDtPs - 1) <= kBoundTolerance) dt_ps = kMinDtPs;
+    if (std::abs(dt_ps / kMaxDtPs - 1) <= kBoundTolerance) dt_ps = kMaxDtPs;
+    if (!(dt_ps >= kMinDtPs && dt_ps <= kMaxDtPs)) {
+      const std::size_t line = header_line != 0 ? header_line : lines_of[1];
+      const std::string range = fmt::format("{} ps to {} ps", NumberText(kMinDtPs), NumberText(kMaxDtPs));
+      if (time_unit) {
+        throw InputError::AtLine(name, line, fmt::format("time step of {} ps is outside the sample spacings eqbench "
+                                                         "handles ({})", NumberText(dt_ps), range));
+      }
+      throw InputError::AtLine(
+          name, line,
+          fmt::format("the time column has no unit, so it is read in seconds, but a step of {} s is no sample "
+                      "spacing eqbench handles ({}): {}",
+                      NumberText(mean_step), range,
+                      header_line != 0 ? "name the unit in the header, e.g. time_ps"
+                                       : "add a header naming the units, e.g. time_ps,v_V"));
+    }
+    waveform.dt_ps = dt_ps;
   }
   return waveform;
 }
@@ -509,14 +594,73 @@ Waveform ParseCsv(std::string_view text, const std::string& name) {
 // ---------------------------------------------------------------------------------------------
 // By extension
 
-Waveform ReadWaveform(const fs::path& path) {
+namespace {
+
+enum class WaveformFormat { kNpy, kCsv };
+
+// The format of a waveform file by its extension (any case): .npy, or .csv and .txt for CSV.
+std::optional<WaveformFormat> FormatOf(const fs::path& path) {
   const std::string extension = Lowercase(path.extension().string());
-  if (extension != ".npy" && extension != ".csv" && extension != ".txt") {
-    throw InputError(path.string(), "unknown waveform extension '" + path.extension().string() + "' (expected .npy, .csv or .txt)");
+  if (extension == ".npy") return WaveformFormat::kNpy;
+  if (extension == ".csv" || extension == ".txt") return WaveformFormat::kCsv;
+  return std::nullopt;
+}
+
+// The largest waveform file read: a CSV of kMaxWaveformSamples rows of 32 characters.
+constexpr std::uintmax_t kMaxWaveformFileBytes = std::uintmax_t{32} * kMaxWaveformSamples;
+
+}  // namespace
+
+void CheckWaveformExtension(const fs::path& path) {
+  if (!FormatOf(path)) {
+    throw InputError(path.string(), "unknown waveform extension '" + path.extension().string() +
+                                        "' (expected .npy, .csv or .txt)");
+  }
+}
+
+Waveform ReadWaveform(const fs::path& path) {
+  CheckWaveformExtension(path);
+  std::error_code error;
+  if (const std::uintmax_t size = fs::file_size(path, error); !error && size > kMaxWaveformFileBytes) {
+    throw InputError(path.string(), fmt::format("{} bytes: larger than the {} bytes of the longest waveform eqbench "
+                                                "reads ({} samples)", size, kMaxWaveformFileBytes, kMaxWaveformSamples));
   }
   const std::string bytes = ReadFileBytes(path);
-  if (extension == ".npy") return ParseNpy(std::as_bytes(std::span(bytes)), path.string());
-  return ParseCsv(bytes, path.string());
+  if (FormatOf(path) == WaveformFormat::kCsv) return ParseCsv(bytes, path.string());
+  Waveform waveform = ParseNpy(std::as_bytes(std::span(bytes)), path.string());
+  // .npy samples are volts: the same bounds as a CSV's.
+  if (waveform.samples_v.size() > kMaxWaveformSamples) {
+    throw InputError(path.string(), fmt::format("{} samples: more than the {} of the longest waveform eqbench reads",
+                                                waveform.samples_v.size(), kMaxWaveformSamples));
+  }
+  for (std::size_t i = 0; i < waveform.samples_v.size(); ++i) {
+    if (!(std::abs(waveform.samples_v[i]) <= kMaxAbsSignalV)) {
+      throw InputError(path.string(), fmt::format("sample {} is {} V, beyond the {} V a signal may reach (.npy samples "
+                                                  "are volts)", i, NumberText(waveform.samples_v[i]),
+                                                  NumberText(kMaxAbsSignalV)));
+    }
+  }
+  return waveform;
+}
+
+std::vector<float> ReadNpy(const fs::path& path) {
+  const std::string bytes = ReadFileBytes(path);
+  return ParseNpy(std::as_bytes(std::span(bytes)), path.string()).samples_v;
+}
+
+std::string EncodeCsv(std::span<const float> samples, double dt_ps) {
+  std::string text = "time_ps,v_V\n";
+  text.reserve(text.size() + samples.size() * 24);
+  // Times at full double precision, samples with the 9 significant digits that make every float
+  // read back bit for bit.
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    fmt::format_to(std::back_inserter(text), "{},{:.9g}\n", static_cast<double>(i) * dt_ps, samples[i]);
+  return text;
+}
+
+void WriteWaveform(const fs::path& path, std::span<const float> samples, double dt_ps) {
+  CheckWaveformExtension(path);
+  WriteFileAtomically(path, FormatOf(path) == WaveformFormat::kCsv ? EncodeCsv(samples, dt_ps) : EncodeNpy(samples));
 }
 
 }  // namespace eqbench

@@ -84,8 +84,9 @@ void Info(const std::string& dir, const WindowSpec& spec, bool json) {
 }
 
 void ExtractWindow(const std::string& dir, int unit, std::size_t offset, std::size_t length, const std::string& out) {
+  CheckWaveformOutput("--out", out);
   const Dataset dataset = Dataset::Load(dir);
-  WriteNpy(out, dataset.Window(unit, offset, length));
+  WriteWaveform(out, dataset.Window(unit, offset, length), dataset.manifest().dt_ps);
   fmt::print("wrote {} ({} samples of unit {} from offset {})\n", out, length, unit, offset);
 }
 
@@ -104,7 +105,8 @@ void AddDataCommands(CLI::App& app) {
   generate->add_option("--units", config->units, "Number of units (the last quarter is the shifted corner)")
       ->default_val(8);
   generate->add_option("--samples-per-unit", config->samples_per_unit, "Samples per record (10 ps each)")
-      ->default_val(310000);
+      ->default_val(310000)
+      ->check(CLI::Range(config->MinSamplesPerUnit(), kMaxWaveformSamples));
   generate->add_option("--seed", config->seed, "Master seed")->default_val(1);
   generate->add_option("--channel", *channel, "Touchstone .s2p/.s4p file replacing the synthetic line");
   generate->callback([config, out, channel] {
@@ -127,7 +129,7 @@ void AddDataCommands(CLI::App& app) {
     Info(*dir, *spec, *json);
   });
 
-  auto* window = data->add_subcommand("window", "Write one window of a unit's d_o as .npy");
+  auto* window = data->add_subcommand("window", "Write one window of a unit's d_o as .npy or CSV");
   auto unit = std::make_shared<int>(1);
   auto offset = std::make_shared<std::size_t>(0);
   auto length = std::make_shared<std::size_t>(kWindowSamples);
@@ -136,7 +138,7 @@ void AddDataCommands(CLI::App& app) {
   window->add_option("--unit", *unit, "Unit (1-based)")->required();
   window->add_option("--offset", *offset, "First sample of the window")->required();
   window->add_option("--length", *length, "Window length in samples")->default_val(kWindowSamples);
-  window->add_option("--out", *window_out, "Output .npy")->required();
+  window->add_option("--out", *window_out, "Output: .npy, or .csv/.txt (a CSV with the header time_ps,v_V)")->required();
   window->callback([dir, unit, offset, length, window_out] { ExtractWindow(*dir, *unit, *offset, *length, *window_out); });
 }
 

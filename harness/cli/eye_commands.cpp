@@ -1,4 +1,6 @@
 // eqbench eye | equalize | eye-report
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -23,6 +25,22 @@
 namespace eqbench::cli {
 
 namespace fs = std::filesystem;
+
+InputError FieldError(const std::string& message, std::span<const FieldFlag> flags, const std::string& where) {
+  for (const FieldFlag& f : flags) {
+    const std::string prefix = std::string(f.field) + ": ";
+    if (message.rfind(prefix, 0) == 0) return InputError(std::string(f.flag), message.substr(prefix.size()));
+  }
+  return InputError(where, message);
+}
+
+void CheckWaveformOutput(const std::string& flag, const std::string& path) {
+  try {
+    CheckWaveformExtension(path);
+  } catch (const InputError& e) {
+    throw InputError(flag, e.what());
+  }
+}
 
 namespace {
 
@@ -52,15 +70,22 @@ auto AboutFile(const std::string& file, F&& f) {
   }
 }
 
+// A sample spacing and what the user knows it as, for messages.
+struct SampleSpacing {
+  double dt_ps;
+  std::string name;  // "--dt-ps", "the time step of w.csv"
+};
+
 // The time base: --dt-ps, or the file's own (a CSV time column); both must agree.
-double ResolveDt(const Waveform& wave, const std::string& file, std::optional<double> flag_dt_ps) {
-  if (flag_dt_ps && wave.dt_ps && std::abs(*flag_dt_ps - *wave.dt_ps) > 1e-6 * *wave.dt_ps)
+SampleSpacing ResolveDt(const Waveform& wave, const std::string& file, std::optional<double> flag_dt_ps) {
+  if (flag_dt_ps && wave.dt_ps && !(std::abs(*flag_dt_ps - *wave.dt_ps) <= 1e-6 * *wave.dt_ps))
     throw InputError("--dt-ps", fmt::format("{} ps contradicts the time column of {} (dt = {} ps)", *flag_dt_ps, file,
                                             *wave.dt_ps));
-  const double dt = flag_dt_ps ? *flag_dt_ps : wave.dt_ps.value_or(kDefaultDtPs);
-  if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("--dt-ps", "must be positive");
-  return dt;
+  if (flag_dt_ps) return {*flag_dt_ps, "--dt-ps"};
+  if (wave.dt_ps) return {*wave.dt_ps, "the time step of " + file};
+  return {kDefaultDtPs, "--dt-ps"};
 }
+
 
 std::vector<double> ParseParams(const std::string& text, int expected, const std::vector<std::string>& names) {
   std::vector<double> params;
@@ -88,17 +113,21 @@ std::vector<double> ParseParams(const std::string& text, int expected, const std
 }
 
 std::unique_ptr<equalizers::Equalizer> MakeEqualizerFromFlags(const std::string& eq, const std::string& dfe_mode,
-                                                               double dt_ps, double ui_ps) {
-  equalizers::DfeOptions dfe{.dt_ps = dt_ps, .ui_ps = ui_ps};
+                                                               const SampleSpacing& dt, double ui_ps) {
+  equalizers::DfeOptions dfe{.dt_ps = dt.dt_ps, .ui_ps = ui_ps};
   if (dfe_mode == "paper") {
     dfe.mode = equalizers::DfeMode::kPaper;
   } else if (dfe_mode != "physical") {
     throw InputError("--dfe-mode", fmt::format("unknown mode '{}' (known: physical, paper)", dfe_mode));
   }
+  const std::vector<std::string> known = equalizers::EqualizerNames();
+  if (std::find(known.begin(), known.end(), eq) == known.end())
+    throw InputError("--eq", fmt::format("unknown equalizer '{}' (known: {})", eq, fmt::join(known, ", ")));
   try {
-    return equalizers::MakeEqualizer(eq, dfe, equalizers::CtleOptions{.dt_ps = dt_ps});
-  } catch (const std::invalid_argument& e) {
-    throw InputError("--eq", e.what());
+    return equalizers::MakeEqualizer(eq, dfe, equalizers::CtleOptions{.dt_ps = dt.dt_ps});
+  } catch (const std::invalid_argument& e) {  // a known equalizer refuses the time base
+    throw InputError(fmt::format("--eq {}", eq), fmt::format("cannot equalize at {} = {} ps with a UI of {} ps: {}",
+                                                             dt.name, dt.dt_ps, ui_ps, e.what()));
   }
 }
 
@@ -108,24 +137,53 @@ struct EyeFlags {
   double resolution_ps = 1.0;
   std::optional<double> vref_mv;
 
-  eye::EyeOptions Options(double dt) const {
-    eye::EyeOptions o = EyeTiming(dt, ui_ps);
+  eye::EyeOptions Options(const SampleSpacing& dt) const {
+    eye::EyeOptions o = EyeTiming(dt.dt_ps, ui_ps);
     o.resolution_ps = resolution_ps;
     if (vref_mv) o.vref_v = *vref_mv * 1e-3;
+    const eye::EyeOptionNames names{.dt_ps = dt.name,
+                                    .ui_ps = "--ui-ps",
+                                    .resolution_ps = "--resolution-ps",
+                                    .vref = "--vref-mv",
+                                    .mask_width_ps = "the mask width",
+                                    .mask_half_height_v = "the mask's half height"};
     std::string error;
-    if (!o.IsValid(&error)) throw InputError("", error);
+    if (!o.IsValid(&error, names)) throw InputError("", error);
     return o;
   }
 };
 
+// The waveform files the eye commands read, for their --help.
+const std::string kWaveformFilesHelp = fmt::format(
+    "Waveform files: .npy (1-D float32 or float64, volts) or CSV (.csv, .txt): one value per line, or two\n"
+    "columns time,value separated by ',', ';' or spaces. An optional header line names the columns and their\n"
+    "units, as a suffix after '_', ' ' or '/', in brackets, or as the whole name: time_ns,v_mV or\n"
+    "t[ps];value[V]. Time units: s, ms, us, ns, ps, fs; voltage units: V, mV (any case). A column without a\n"
+    "unit holds volts or seconds, but a time column without a unit is read as seconds only when its step is\n"
+    "a sample spacing eqbench handles ({} ps to {} ps); otherwise name the unit (time_ps). Samples within\n"
+    "+-{} V, at most {} of them; times uniformly spaced (within 1%). docs/datasets.md has the details.",
+    kMinDtPs, kMaxDtPs, kMaxAbsSignalV, kMaxWaveformSamples);
+
 void AddEyeFlags(CLI::App* cmd, EyeFlags& flags) {
-  cmd->add_option("--dt-ps", flags.dt_ps, "Sample spacing in ps (default: the file's time column, else 10)");
-  cmd->add_option("--ui-ps", flags.ui_ps, "Unit interval in ps")->default_val(kDdr5UiPs);
-  cmd->add_option("--resolution-ps", flags.resolution_ps, "Interpolation grid in ps")->default_val(1.0);
+  cmd->add_option("--dt-ps", flags.dt_ps,
+                  fmt::format("Sample spacing in ps, {} to {} (default: the file's time column, else 10)", kMinDtPs,
+                              kMaxDtPs));
+  cmd->add_option("--ui-ps", flags.ui_ps, fmt::format("Unit interval in ps, {} to {}", kMinUiPs, kMaxUiPs))
+      ->default_val(kDdr5UiPs);
+  cmd->add_option("--resolution-ps", flags.resolution_ps,
+                  fmt::format("Interpolation grid in ps, at least {} ps and UI/{} (docs/physics.md 4.6), at most the UI",
+                              kMinEyeResolutionPs, eye::kMaxEyeColumns))
+      ->default_val(1.0);
   cmd->add_option("--vref-mv", flags.vref_mv, "Decision threshold in mV (default: from the window)");
+  cmd->footer(kWaveformFilesHelp);
 }
 
 void Eye(const std::string& file, const EyeFlags& flags, bool json, const std::string& png) {
+  std::string png_extension = fs::path(png).extension().string();
+  std::transform(png_extension.begin(), png_extension.end(), png_extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (!png.empty() && png_extension != ".png")
+    throw InputError("--png", fmt::format("{} does not end in .png", png));
   const Waveform wave = ReadWaveform(file);
   const eye::EyeOptions options = flags.Options(ResolveDt(wave, file, flags.dt_ps));
   const eye::EyeResult r = AboutFile(file, [&] { return eye::AnalyzeEye(wave.samples_v, options); });
@@ -172,9 +230,11 @@ struct EqualizeFlags {
 
 void Equalize(const std::string& file, const EyeFlags& eye_flags, const EqualizeFlags& flags, const std::string& out,
               bool json) {
+  CheckWaveformOutput("--out", out);
   const Waveform wave = ReadWaveform(file);
-  const eye::EyeOptions options = eye_flags.Options(ResolveDt(wave, file, eye_flags.dt_ps));
-  auto equalizer = MakeEqualizerFromFlags(flags.eq, flags.dfe_mode, options.dt_ps, options.ui_ps);
+  const SampleSpacing dt = ResolveDt(wave, file, eye_flags.dt_ps);
+  const eye::EyeOptions options = eye_flags.Options(dt);
+  auto equalizer = MakeEqualizerFromFlags(flags.eq, flags.dfe_mode, dt, options.ui_ps);
   const std::vector<double> params = ParseParams(flags.params, equalizer->num_params(), equalizer->param_names());
   std::vector<float> equalized(wave.samples_v.size());
   eye::EyeAnalyzer analyzer(options);
@@ -183,7 +243,7 @@ void Equalize(const std::string& file, const EyeFlags& eye_flags, const Equalize
     const eye::EyeResult raw_eye = analyzer.Analyze(wave.samples_v);
     return std::pair(raw_eye, analyzer.Analyze(equalized));
   });
-  WriteNpy(out, equalized);
+  WriteWaveform(out, equalized, options.dt_ps);
   nlohmann::json c = ComparisonJson(raw, eq);
   c["equalizer"] = flags.eq;
   c["params"] = params;
@@ -210,7 +270,7 @@ void EyeReport(const ReportFlags& flags) {
   const Dataset dataset = Dataset::Load(flags.data);
   const std::span<const float> window = dataset.Window(flags.unit, flags.offset);
   const eye::EyeOptions options = EyeTiming(dataset.manifest().dt_ps, dataset.manifest().ui_ps);
-  auto equalizer = MakeEqualizerFromFlags(flags.eq, "physical", options.dt_ps, options.ui_ps);
+  auto equalizer = MakeEqualizerFromFlags(flags.eq, "physical", {options.dt_ps, "the dataset's dt_ps"}, options.ui_ps);
   eye::EyeAnalyzer analyzer(options);
   if (flags.levels < 2 || std::pow(flags.levels, equalizer->num_params()) > 1e6)
     throw InputError("--levels", fmt::format("{} levels per parameter is outside 2..{}", flags.levels,
@@ -264,7 +324,8 @@ void AddEyeCommands(CLI::App& app) {
   equalize->add_option("FILE", *file, "Waveform in volts")->required();
   equalize->add_option("--eq", eq_flags->eq, "Equalizer: dfe4 or ctle-dfe4")->required();
   equalize->add_option("--params", eq_flags->params, "Normalized parameters p1,...,pd in [0,1]")->required();
-  equalize->add_option("--out", *out, "Equalized waveform (.npy)")->required();
+  equalize->add_option("--out", *out, "Equalized waveform: .npy, or .csv/.txt (a CSV with the header time_ps,v_V)")
+      ->required();
   equalize->add_option("--dfe-mode", eq_flags->dfe_mode, "physical (symbol-spaced) or paper (literal formula)")
       ->default_val("physical");
   AddEyeFlags(equalize, *eye_flags);

@@ -133,6 +133,9 @@ TEST_F(DatasetTest, ManifestErrorsNameFileLineAndKey) {
   ExpectManifestError("format_version = 1", "format_version = 2", "format_version 2");
   ExpectManifestError("preset = ", "colour = 'red'\npreset = ", "unknown key 'colour'");
   ExpectManifestError("dt_ps = 10.0", "dt_ps = 'ten'", "'dt_ps' has the wrong type");
+  // The ranges of every signal (an edited manifest must not ask the eye for 10^12 points a sample).
+  ExpectManifestError("dt_ps = 10.0", "dt_ps = 1e13", "dt_ps = 10000000000000 is outside [0.1, 1000] ps");
+  ExpectManifestError("ui_ps = 156.25", "ui_ps = 0.0", "ui_ps = 0 is outside [1, 100000] ps");
   ExpectManifestError("ui_ps = 156.25\n", "\n", "missing key 'ui_ps'");
   ExpectManifestError("samples = 30000", "samples = 29999", "manifest.toml says 29999");
   ExpectManifestError("preset = 'ddr5-6400'", "preset = 'ddr5-6400", "manifest.toml:");

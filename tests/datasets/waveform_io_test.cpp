@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <random>
 
 #include "eqbench/datasets/input_error.hpp"
 #include "input_error_of.hpp"
@@ -252,7 +253,7 @@ TEST(CsvTest, RefusesBadInputNamingTheLine) {
       {"1\n\nnan\n", "c.csv:3: ", "sample 1 is NaN"},
       {"0,1\n1e-11,-inf\n", "c.csv:2: ", "sample 1 is -Inf"},
       {"0,1\ninf,1\n", "c.csv:2: ", "time of sample 1 is +Inf"},
-      {"1e40\n", "c.csv:1: ", "sample 0 does not fit in float32"},
+      {"1e40\n", "c.csv:1: ", "sample 0 is 1e+40 V, beyond the 100 V"},
       {"0,1\n1,2\n2,3\n4,3\n", "c.csv:4: ", "non-uniform time step"},    // the worst step is named
       {"0,1\n1,2\n2,3\n3.05,4\n", "c.csv:4: ", "non-uniform time step"},  // 5% off
       {"2,1\n1,1\n", "c.csv:2: ", "time does not increase"},
@@ -271,6 +272,152 @@ TEST(CsvTest, RefusesBadInputNamingTheLine) {
     EXPECT_EQ(message.substr(0, c.where.size()), c.where) << message;
     EXPECT_NE(message.find(c.problem), std::string::npos) << message;
   }
+}
+
+// The time and voltage units a header may name, with what one unit is in ps or V.
+struct NamedUnit {
+  std::string symbol;
+  double scale;
+};
+const NamedUnit kTimeUnits[] = {{"s", 1e12}, {"ms", 1e9}, {"us", 1e6}, {"ns", 1e3}, {"ps", 1.0}};
+const NamedUnit kVoltageUnits[] = {{"V", 1.0}, {"mV", 1e-3}};
+
+// Samples that are exact in float32, written in `unit` with 17 digits (exact for the double).
+const std::vector<float> kUnitSamples = {0.93980753f, -0.0421875f, 1.1f, 0.0f, 0.5000001f};
+
+std::string CsvIn(const NamedUnit& time, const NamedUnit& voltage, std::string_view header, double dt_ps) {
+  std::string text = std::string(header) + "\n";
+  for (std::size_t i = 0; i < kUnitSamples.size(); ++i)
+    text += fmt::format("{:.17g},{:.17g}\n", static_cast<double>(i) * dt_ps / time.scale,
+                        static_cast<double>(kUnitSamples[i]) / voltage.scale);
+  return text;
+}
+
+TEST(CsvUnitsTest, EveryTimeAndVoltageUnitGivesTheSameSamplesAndStep) {
+  for (const NamedUnit& time : kTimeUnits) {
+    for (const NamedUnit& voltage : kVoltageUnits) {
+      // Every documented spelling of the pair.
+      for (const std::string& header :
+           {fmt::format("time_{},v_{}", time.symbol, voltage.symbol), fmt::format("t[{}];value[{}]", time.symbol, voltage.symbol),
+            fmt::format("\"time ({})\",\"v ({})\"", time.symbol, voltage.symbol),
+            fmt::format("t/{},v/{}", time.symbol, voltage.symbol), fmt::format("{},{}", time.symbol, voltage.symbol),
+            fmt::format("TIME_{},V_{}", time.symbol, voltage.symbol)}) {
+        SCOPED_TRACE(header);
+        const Waveform waveform = ParseCsv(CsvIn(time, voltage, header, 10.0), "c.csv");
+        EXPECT_EQ(waveform.samples_v, kUnitSamples);  // bit for bit: float == on exact values
+        ASSERT_TRUE(waveform.dt_ps.has_value());
+        EXPECT_NEAR(*waveform.dt_ps, 10.0, 1e-12);
+      }
+    }
+  }
+}
+
+TEST(CsvUnitsTest, OneColumnHonoursAVoltageUnit) {
+  EXPECT_EQ(ParseCsv("v_mV\n500\n-250\n", "c.csv").samples_v, (std::vector<float>{0.5f, -0.25f}));
+  EXPECT_EQ(ParseCsv("value[V]\n0.5\n-0.25\n", "c.csv").samples_v, (std::vector<float>{0.5f, -0.25f}));
+  EXPECT_EQ(ParseCsv("mv\n500\n", "c.csv").samples_v, (std::vector<float>{0.5f}));
+  EXPECT_FALSE(ParseCsv("v_mV\n500\n", "c.csv").dt_ps.has_value());
+  // A suffix that is no unit is part of the name: volts.
+  EXPECT_EQ(ParseCsv("v_out\n0.5\n", "c.csv").samples_v, (std::vector<float>{0.5f}));
+}
+
+TEST(CsvUnitsTest, MicroSignSpellingsAreMicroseconds) {
+  for (const char* header : {"t[\xc2\xb5s],v", "t[\xce\xbcs],v", "t_us,v"}) {
+    SCOPED_TRACE(header);
+    EXPECT_NEAR(ParseCsv(std::string(header) + "\n0,1\n0.00001,1\n", "c.csv").dt_ps.value(), 10.0, 1e-9);
+  }
+}
+
+TEST(CsvUnitsTest, ATimeColumnWithoutAUnitIsSecondsOnlyWhenItsStepIsPlausible) {
+  // Plausible as seconds: 0.1 ps to 1000 ps, with or without a header.
+  for (const double step_s : {1e-13, 1e-11, 1e-9}) {
+    SCOPED_TRACE(step_s);
+    const std::string rows = fmt::format("0,0.1\n{:.17g},0.2\n{:.17g},0.3\n", step_s, 2 * step_s);
+    EXPECT_NEAR(ParseCsv("time,value\n" + rows, "c.csv").dt_ps.value(), step_s * 1e12, 1e-9 * step_s * 1e12);
+    EXPECT_NEAR(ParseCsv(rows, "c.csv").dt_ps.value(), step_s * 1e12, 1e-9 * step_s * 1e12);
+  }
+  // Not plausible: times in ps (step 10 "s"), in ns, or a step finer than 0.1 ps.
+  for (const double step : {10.0, 0.01, 9e-14, 1.1e-9}) {
+    SCOPED_TRACE(step);
+    const std::string rows = fmt::format("0,0.1\n{:.17g},0.2\n{:.17g},0.3\n", step, 2 * step);
+    const std::string with_header = InputErrorOf([&] { ParseCsv("time,value\n" + rows, "c.csv"); });
+    EXPECT_EQ(with_header.rfind("c.csv:1: the time column has no unit", 0), 0u) << with_header;
+    EXPECT_NE(with_header.find("name the unit in the header, e.g. time_ps"), std::string::npos) << with_header;
+    EXPECT_NE(with_header.find("0.1 ps to 1000 ps"), std::string::npos) << with_header;
+    const std::string without = InputErrorOf([&] { ParseCsv(rows, "c.csv"); });
+    EXPECT_EQ(without.rfind("c.csv:2: ", 0), 0u) << without;
+    EXPECT_NE(without.find("add a header naming the units, e.g. time_ps,v_V"), std::string::npos) << without;
+  }
+}
+
+TEST(CsvUnitsTest, RefusesAbsurdStepsValuesAndUnits) {
+  struct Case {
+    std::string text, where, problem;
+  };
+  const Case cases[] = {
+      {"time_s,v\n0,1\n1,1\n2,1\n", "c.csv:1: ", "time step of 1e+12 ps is outside the sample spacings eqbench handles (0.1 ps to 1000 ps)"},
+      {"time_ps,v\n0,1\n1e300,1\n2e300,1\n", "c.csv:1: ", "is outside the sample spacings"},
+      {"time_fs,v\n0,1\n0.001,1\n0.002,1\n", "c.csv:1: ", "time step of 1e-06 ps is outside"},
+      {"time_ps,v\n0,1\n10,1e6\n", "c.csv:3: ", "sample 1 is 1e+06 V, beyond the 100 V a signal may reach"},
+      {"time_ps,v_mV\n0,1\n10,2e5\n", "c.csv:3: ", "sample 1 is 200 V, beyond the 100 V"},
+      {"value\n0.5\n400\n", "c.csv:3: ", "a value column without a unit is read as volts; name the unit in the header"},
+      {"1e300\n", "c.csv:1: ", "sample 0 is 1e+300 V"},
+      {"t[min],v\n0,1\n1,2\n", "c.csv:1: ", "unknown time unit 'min' in column 't[min]' (expected s, ms, us, ns, ps or fs)"},
+      {"t[ps],v[kV]\n0,1\n1,2\n", "c.csv:1: ", "unknown voltage unit 'kv' in column 'v[kV]' (expected V or mV)"},
+      {"v_mV,time_ps\n0,1\n1,2\n", "c.csv:1: ", "column 'v_mV' names a voltage unit where the time is expected"},
+      {"time_ps,t_ns\n0,1\n1,2\n", "c.csv:1: ", "column 't_ns' names a time unit where the voltage is expected"},
+      {"time_ps\n0\n10\n", "c.csv:1: ", "column 'time_ps' names a time unit where the voltage is expected"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.text);
+    const std::string message = InputErrorOf([&] { ParseCsv(c.text, "c.csv"); });
+    EXPECT_EQ(message.substr(0, c.where.size()), c.where) << message;
+    EXPECT_NE(message.find(c.problem), std::string::npos) << message;
+  }
+}
+
+TEST(CsvUnitsTest, EncodeCsvReadsBackBitForBit) {
+  std::vector<float> samples = {0.0f, -0.0f, 1e-42f /* subnormal */, 99.99999f, -100.0f, 0.1f, 1.0f / 3.0f};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> uniform(-2.0f, 2.0f);
+  for (int i = 0; i < 5000; ++i) samples.push_back(uniform(rng));
+  for (const double dt_ps : {10.0, 0.1, 1000.0, 7.3}) {
+    SCOPED_TRACE(dt_ps);
+    const std::string text = EncodeCsv(samples, dt_ps);
+    EXPECT_EQ(text.rfind("time_ps,v_V\n", 0), 0u);
+    const Waveform back = ParseCsv(text, "c.csv");
+    ASSERT_EQ(back.samples_v.size(), samples.size());
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(back.samples_v[i]), std::bit_cast<std::uint32_t>(samples[i])) << i;
+    EXPECT_NEAR(back.dt_ps.value(), dt_ps, 1e-12 * dt_ps);
+  }
+}
+
+TEST(WaveformTest, WritesByExtensionAndRefusesAnUnknownOneBeforeWriting) {
+  const fs::path folder = ScratchFolder();
+  const std::vector<float> samples = {0.5f, -0.25f, 0.125f};
+  WriteWaveform(folder / "a.npy", samples, 10.0);
+  WriteWaveform(folder / "b.CSV", samples, 10.0);
+  EXPECT_EQ(ReadWaveform(folder / "a.npy").samples_v, samples);
+  EXPECT_FALSE(ReadWaveform(folder / "a.npy").dt_ps.has_value());
+  const Waveform csv = ReadWaveform(folder / "b.CSV");
+  EXPECT_EQ(csv.samples_v, samples);
+  EXPECT_EQ(csv.dt_ps, 10.0);
+  EXPECT_EQ(ReadFileBytes(folder / "a.npy"), EncodeNpy(samples));
+  const std::string wav = (folder / "c.wav").string();
+  EXPECT_EQ(InputErrorOf([&] { WriteWaveform(wav, samples, 10.0); }),
+            wav + ": unknown waveform extension '.wav' (expected .npy, .csv or .txt)");
+  EXPECT_FALSE(fs::exists(wav));
+  EXPECT_EQ(std::distance(fs::directory_iterator(folder), fs::directory_iterator()), 2);
+}
+
+TEST(WaveformTest, ReadWaveformHoldsNpySamplesToTheSignalBound) {
+  const fs::path folder = ScratchFolder();
+  WriteNpy(folder / "mv.npy", std::vector<float>{939.8f, 0.0f});
+  EXPECT_EQ(InputErrorOf([&] { ReadWaveform(folder / "mv.npy"); }),
+            (folder / "mv.npy").string() + ": sample 0 is 939.8 V, beyond the 100 V a signal may reach (.npy samples are volts)");
+  // ReadNpy reads any array (the label caches hold areas in mV.ps).
+  EXPECT_EQ(ReadNpy(folder / "mv.npy"), (std::vector<float>{939.8f, 0.0f}));
 }
 
 // ---------------------------------------------------------------------------------------------

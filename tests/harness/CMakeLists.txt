@@ -1,5 +1,5 @@
-eqbench_add_test(harness_tests SOURCES eye_plot_test.cpp cli_test.cpp
-                 LIBS eqbench_plots eqbench_datasets nlohmann_json::nlohmann_json)
+eqbench_add_test(harness_tests SOURCES eye_plot_test.cpp cli_test.cpp eye_commands_test.cpp
+                 LIBS eqbench_plots eqbench_datasets nlohmann_json::nlohmann_json fmt::fmt)
 add_dependencies(harness_tests eqbench)
 # eqbench stats paired against the reference vectors (the library itself: tests/harness/stats).
 eqbench_add_test(stats_command_tests SOURCES stats_command_test.cpp LIBS nlohmann_json::nlohmann_json)

@@ -130,7 +130,7 @@ TEST_F(CliTest, BadInputGetsOneLineAndExitTwo) {
   const std::string w = Path("wbad.npy").string();
   ASSERT_EQ(Run("data window " + Data() + " --unit 1 --offset 0 --out " + w).status, 0);
   ExpectUsageError("eye " + Path("missing.npy").string(), "missing.npy");
-  ExpectUsageError("eye " + w + " --ui-ps 0", "ui_ps");
+  ExpectUsageError("eye " + w + " --ui-ps 0", "--ui-ps = 0 is outside [1, 100000] ps");
   ExpectUsageError("eye " + w + " --dt-ps -1", "dt");
   ExpectUsageError("equalize " + w + " --eq dfe4 --params 0.5,0.5,0.5 --out " + Path("x.npy").string(), "expected 4");
   ExpectUsageError("equalize " + w + " --eq dfe4 --params 0.5,0.5,0.5,1.5 --out " + Path("x.npy").string(),

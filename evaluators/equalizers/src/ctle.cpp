@@ -72,8 +72,8 @@ CtleOptions CheckedOptions(const CtleOptions& options) {
 bool CtleOptions::IsValid(std::string* error) const {
   const double max_dt_ps = 0.5 / kMatchedBandHz / kPsToS;
   if (!(dt_ps > 0.0 && dt_ps < max_dt_ps)) {
-    *error = fmt::format("dt_ps = {} must be in (0, {}) so that {} GHz lies below Nyquist", dt_ps, max_dt_ps,
-                         kMatchedBandHz * 1e-9);
+    *error = fmt::format("the sample spacing of {} ps must be in (0, {}) ps so that the CTLE's {} GHz band lies "
+                         "below Nyquist", dt_ps, max_dt_ps, kMatchedBandHz * 1e-9);
     return false;
   }
   return true;

@@ -121,11 +121,11 @@ eye::EyeOptions TimingEyeOptions(const DfeOptions& options) {
 
 bool DfeOptions::IsValid(std::string* error) const {
   if (!(dt_ps > 0.0 && std::isfinite(dt_ps))) {
-    *error = fmt::format("dt_ps = {} must be positive and finite", dt_ps);
+    *error = fmt::format("the sample spacing of {} ps must be positive and finite", dt_ps);
     return false;
   }
   if (!(ui_ps > 2.0 * dt_ps && std::isfinite(ui_ps))) {
-    *error = fmt::format("ui_ps = {} must be finite and more than two samples (2 dt_ps = {})", ui_ps, 2.0 * dt_ps);
+    *error = fmt::format("the UI of {} ps must be finite and span more than two samples (2 x {} ps)", ui_ps, dt_ps);
     return false;
   }
   if (!(timing_steps_per_ui >= kMinTimingSteps && timing_steps_per_ui <= kMaxTimingSteps)) {

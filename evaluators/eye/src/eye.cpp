@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
@@ -20,7 +21,6 @@
 #include <immintrin.h>
 #include <limits>
 #include <numeric>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -33,15 +33,18 @@ __extension__ using Int128 = __int128;  // products of tick counts, only while p
 constexpr double kTimeRelativeTolerance = 1e-12;
 constexpr std::int64_t kMaxDenominator = 1'000'000'000;
 constexpr std::int64_t kMaxTicks = std::int64_t{1} << 62;
-constexpr std::int64_t kMaxColumns = std::int64_t{1} << 22;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr double kMilli = 1000.0;  // volts to millivolts
 
+// The shortest text that reads back as `value`, without an exponent from 1e-4 to 1e16 ("0.1",
+// "100000", "1e+30", "nan").
 std::string Describe(double value) {
-  std::ostringstream text;
-  text.precision(17);
-  text << value;
-  return text.str();
+  std::array<char, 400> text{};  // the longest fixed text of a double below 1e16 fits
+  const double magnitude = std::abs(value);
+  const bool fixed = magnitude == 0.0 || (magnitude >= 1e-4 && magnitude < 1e16);
+  const auto end = fixed ? std::to_chars(text.data(), text.data() + text.size(), value, std::chars_format::fixed).ptr
+                         : std::to_chars(text.data(), text.data() + text.size(), value).ptr;
+  return std::string(text.data(), end);
 }
 
 struct Fraction {
@@ -84,17 +87,18 @@ Int128 CeilDiv(Int128 a, Int128 b) { return (a + b - 1) / b; }
 
 // Expresses r, dt, UI and the mask width as integers of one tick (1/D ps, D the least common
 // denominator of their SimplestFraction), or explains why that is impossible.
-std::optional<detail::TimeBase> MakeTimeBase(const EyeOptions& options, std::string* error) {
-  const std::array<std::pair<const char*, double>, 4> fields = {{{"resolution_ps", options.resolution_ps},
-                                                                 {"dt_ps", options.dt_ps},
-                                                                 {"ui_ps", options.ui_ps},
-                                                                 {"mask_width_ps", options.mask_width_ps}}};
+std::optional<detail::TimeBase> MakeTimeBase(const EyeOptions& options, const EyeOptionNames& names,
+                                             std::string* error) {
+  const std::array<std::pair<const std::string*, double>, 4> fields = {{{&names.resolution_ps, options.resolution_ps},
+                                                                        {&names.dt_ps, options.dt_ps},
+                                                                        {&names.ui_ps, options.ui_ps},
+                                                                        {&names.mask_width_ps, options.mask_width_ps}}};
   std::array<Fraction, 4> fractions;
   Int128 ticks_per_ps = 1;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::optional<Fraction> fraction = SimplestFraction(fields[i].second);
     if (!fraction) {
-      *error = std::string("EyeOptions.") + fields[i].first + " = " + Describe(fields[i].second) +
+      *error = *fields[i].first + " = " + Describe(fields[i].second) +
                " is not a fraction p/q with q <= 1e9 and p <= 2^62 (to 12 digits)";
       return std::nullopt;
     }
@@ -109,8 +113,8 @@ std::optional<detail::TimeBase> MakeTimeBase(const EyeOptions& options, std::str
     ticks[i] = static_cast<std::int64_t>(value);
   }
   if (ticks_per_ps > kMaxTicks) {
-    *error = "EyeOptions: resolution_ps, dt_ps, ui_ps and mask_width_ps have no common time step "
-             "below 2^62 ticks";
+    *error = names.resolution_ps + ", " + names.dt_ps + ", " + names.ui_ps + " and " + names.mask_width_ps +
+             " have no common time step below 2^62 ticks";
     return std::nullopt;
   }
   return detail::TimeBase{ticks[0], ticks[1], ticks[2], ticks[3]};
@@ -527,35 +531,39 @@ Run FindMaximalRun(std::span<const double> upper, std::span<const double> lower,
 
 }  // namespace
 
-bool EyeOptions::IsValid(std::string* error) const {
-  const std::array<std::pair<const char*, double>, 5> positive = {{{"dt_ps", dt_ps},
-                                                                   {"ui_ps", ui_ps},
-                                                                   {"resolution_ps", resolution_ps},
-                                                                   {"mask_width_ps", mask_width_ps},
-                                                                   {"mask_half_height_v", mask_half_height_v}}};
-  for (const auto& [name, value] : positive) {
-    if (!std::isfinite(value) || value <= 0.0) {
-      *error = std::string("EyeOptions.") + name + " must be a positive finite number, got " + Describe(value);
-      return false;
-    }
-  }
-  if (vref_v && !std::isfinite(*vref_v)) {
-    *error = "EyeOptions.vref_v must be finite, got " + Describe(*vref_v);
+bool EyeOptions::IsValid(std::string* error, const EyeOptionNames& names) const {
+  const auto fail = [&](const std::string& problem) {
+    *error = problem;
     return false;
+  };
+  const auto outside = [](const std::string& name, double value, double lo, double hi, const std::string& why) {
+    return name + " = " + Describe(value) + " is outside [" + Describe(lo) + ", " + Describe(hi) + "] ps" + why;
+  };
+  // Negated comparisons: NaN is outside every range.
+  if (!(dt_ps >= kMinDtPs && dt_ps <= kMaxDtPs)) return fail(outside(names.dt_ps, dt_ps, kMinDtPs, kMaxDtPs, ""));
+  if (!(ui_ps >= kMinUiPs && ui_ps <= kMaxUiPs)) return fail(outside(names.ui_ps, ui_ps, kMinUiPs, kMaxUiPs, ""));
+  if (!(resolution_ps >= kMinEyeResolutionPs && resolution_ps <= ui_ps)) {
+    return fail(outside(names.resolution_ps, resolution_ps, kMinEyeResolutionPs, ui_ps,
+                        resolution_ps < kMinEyeResolutionPs ? " (the eye's floor, docs/physics.md 4.6)"
+                                                            : " (at most " + names.ui_ps + ")"));
   }
-  if (resolution_ps > ui_ps) {
-    *error = "EyeOptions.resolution_ps = " + Describe(resolution_ps) + " exceeds ui_ps = " + Describe(ui_ps);
-    return false;
+  if (!(mask_width_ps > 0.0 && std::isfinite(mask_width_ps))) {
+    return fail(names.mask_width_ps + " must be a positive finite number, got " + Describe(mask_width_ps));
   }
   if (mask_width_ps > ui_ps) {
-    *error = "EyeOptions.mask_width_ps = " + Describe(mask_width_ps) + " exceeds ui_ps = " + Describe(ui_ps);
-    return false;
+    return fail(names.ui_ps + " = " + Describe(ui_ps) + " ps is narrower than " + names.mask_width_ps + " (" +
+                Describe(mask_width_ps) + " ps): the UI must be at least the mask width");
   }
-  const std::optional<detail::TimeBase> base = MakeTimeBase(*this, error);
+  if (!(mask_half_height_v > 0.0 && std::isfinite(mask_half_height_v))) {
+    return fail(names.mask_half_height_v + " must be a positive finite number, got " + Describe(mask_half_height_v));
+  }
+  if (vref_v && !std::isfinite(*vref_v)) return fail(names.vref + " must be finite, got " + Describe(*vref_v));
+  const std::optional<detail::TimeBase> base = MakeTimeBase(*this, names, error);
   if (!base) return false;
-  if (CeilDiv(base->ui, base->resolution) > kMaxColumns) {
-    *error = "EyeOptions: ui_ps / resolution_ps gives more than " + std::to_string(kMaxColumns) + " columns";
-    return false;
+  if (CeilDiv(base->ui, base->resolution) > kMaxEyeColumns) {
+    return fail(names.ui_ps + " / " + names.resolution_ps + " = " + Describe(ui_ps) + " / " + Describe(resolution_ps) +
+                " gives more than " + std::to_string(kMaxEyeColumns) + " columns: the resolution must be at least " +
+                Describe(ui_ps / kMaxEyeColumns) + " ps");
   }
   return true;
 }
@@ -564,7 +572,7 @@ EyeAnalyzer::EyeAnalyzer(const EyeOptions& options) : options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument(error);
   std::string unused;
-  ticks_ = *MakeTimeBase(options_, &unused);
+  ticks_ = *MakeTimeBase(options_, {}, &unused);
   n_columns_ = static_cast<int>(CeilDiv(ticks_.ui, ticks_.resolution));
   // k = ceil(mask width / w) with w = UI / N.
   mask_columns_ = static_cast<int>(CeilDiv(Int128{ticks_.mask_width} * n_columns_, ticks_.ui));
@@ -588,6 +596,16 @@ void EyeAnalyzer::BuildFoldPlan(std::size_t window_samples) {
   plan.segments_per_row = period > Int128(segments) * dt ? segments : static_cast<std::size_t>(period / dt);
   plan.padded_segments = (plan.segments_per_row + kMaxLanes - 1) / kMaxLanes * kMaxLanes;
   plan.points_per_segment = static_cast<std::size_t>(CeilDiv(dt, r));
+  // Refused before anything is allocated: a long window whose grid pattern never repeats.
+  const Int128 n_slots_needed = Int128(plan.points_per_segment) * Int128(plan.padded_segments);
+  if (n_slots_needed > Int128(kMaxFoldSlots)) {
+    plan = FoldPlan{};
+    throw std::invalid_argument(
+        "eye: a window of " + std::to_string(window_samples) + " samples at dt = " + Describe(options_.dt_ps) +
+        " ps needs " + Describe(static_cast<double>(n_slots_needed)) + " interpolation slots on the " +
+        Describe(options_.resolution_ps) + " ps grid, more than " + std::to_string(kMaxFoldSlots) +
+        ": use a shorter window or a coarser resolution");
+  }
   // Rows whose padded reads stay inside the window are folded in place; the rest (the last full
   // rows and the partial row) from a copy of the window's end padded with NaN.
   const std::size_t rows = (segments + plan.segments_per_row - 1) / plan.segments_per_row;

@@ -191,7 +191,7 @@ TEST(Ctle, WithoutPeakingIsAPureGain) {
 }
 
 TEST(Ctle, RefusesBadOptionsParametersAndBuffers) {
-  ExpectInvalid([] { Ctle bad(CtleOptions{.dt_ps = 60.0}); }, "dt_ps = 60");
+  ExpectInvalid([] { Ctle bad(CtleOptions{.dt_ps = 60.0}); }, "sample spacing of 60 ps");
   ExpectInvalid([] { Ctle::MapParams(std::array{0.5, std::nan(""), 0.5, 0.5}); },
                 "ctle: parameter f_z (index 1) = nan");
   ExpectInvalid([] { Ctle::MapParams(std::array{0.5, 0.5, 0.5}); },

@@ -339,7 +339,7 @@ TEST(Dfe4, RefusesBadParametersBuffersAndTimingWithOneLineMessages) {
   ExpectInvalid([&] { dfe.ApplyWithTiming(in, ok, {.center_ps = 10, .vref_v = 0, .swing_v = -1}, out); },
                 "swing_v = -1");
   EXPECT_NO_THROW(dfe.ApplyWithTiming(in, ok, timing, out));
-  ExpectInvalid([] { Dfe4 bad(DfeOptions{.dt_ps = 10.0, .ui_ps = 15.0}); }, "ui_ps = 15");
+  ExpectInvalid([] { Dfe4 bad(DfeOptions{.dt_ps = 10.0, .ui_ps = 15.0}); }, "the UI of 15 ps");
   ExpectInvalid([] { Dfe4 bad(DfeOptions{.max_tap_fraction_of_swing = {0.3, 0.2, 1.5, 0.1}}); },
                 "max_tap_fraction_of_swing[2] = 1.5");
   ExpectInvalid([] { MakeEqualizer("dfe5"); }, "unknown equalizer 'dfe5' (known: dfe4, ctle-dfe4)");

@@ -644,19 +644,27 @@ TEST(EyeValidation, RejectsBadOptions) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EyeOptions options;
   options.dt_ps = 0.0;
-  ExpectInvalid(options, "dt_ps");
+  ExpectInvalid(options, "EyeOptions.dt_ps = 0 is outside [0.1, 1000] ps");
+  options.dt_ps = 1001.0;
+  ExpectInvalid(options, "EyeOptions.dt_ps = 1001 is outside");
   options = {};
   options.ui_ps = nan;
-  ExpectInvalid(options, "ui_ps");
+  ExpectInvalid(options, "EyeOptions.ui_ps = nan is outside [1, 100000] ps");
+  options = {};
+  options.ui_ps = 1e30;
+  ExpectInvalid(options, "EyeOptions.ui_ps = 1e+30 is outside");
   options = {};
   options.resolution_ps = -1.0;
   ExpectInvalid(options, "resolution_ps");
   options = {};
   options.resolution_ps = 200.0;
-  ExpectInvalid(options, "exceeds ui_ps");
+  ExpectInvalid(options, "EyeOptions.resolution_ps = 200 is outside [0.01, 156.25] ps (at most EyeOptions.ui_ps)");
   options = {};
   options.mask_width_ps = 157.0;
-  ExpectInvalid(options, "mask_width_ps");
+  ExpectInvalid(options, "EyeOptions.ui_ps = 156.25 ps is narrower than EyeOptions.mask_width_ps (157 ps)");
+  options = {};
+  options.mask_width_ps = 0.0;
+  ExpectInvalid(options, "EyeOptions.mask_width_ps must be a positive finite number");
   options = {};
   options.mask_half_height_v = 0.0;
   ExpectInvalid(options, "mask_half_height_v");
@@ -669,13 +677,43 @@ TEST(EyeValidation, RejectsBadOptions) {
   options.resolution_ps = std::numbers::sqrt2 / 2.0;
   options.mask_width_ps = std::numbers::ln2 * 40.0;
   ExpectInvalid(options, "common time step");
+  // The resolution floor, and the column bound above it.
   options = {};
-  options.resolution_ps = 1e-5;
-  ExpectInvalid(options, "columns");
+  options.resolution_ps = 0.0099;
+  ExpectInvalid(options, "EyeOptions.resolution_ps = 0.0099 is outside [0.01, 156.25] ps (the eye's floor");
+  options.resolution_ps = 0.01;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
+  options.ui_ps = 1000.0;
+  ExpectInvalid(options, "gives more than 65536 columns: the resolution must be at least 0.0152587890625 ps");
+  options.resolution_ps = 1000.0 / 65536;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
   options = {};
-  options.ui_ps = 1e30;  // too many ticks
-  options.resolution_ps = 1e29;
+  options.mask_width_ps = 1.0 / (1e9 + 1.0);  // its continued fraction needs a term above 1e9
   ExpectInvalid(options, "is not a fraction");
+  // Callers name the fields as their users know them.
+  options = {};
+  options.ui_ps = 0.0;
+  EXPECT_FALSE(options.IsValid(&error, {.dt_ps = "--dt-ps", .ui_ps = "--ui-ps"}));
+  EXPECT_EQ(error, "--ui-ps = 0 is outside [1, 100000] ps");
+}
+
+TEST(EyeValidation, RefusesAWindowWhoseFoldPlanWouldNeedTooManySlots) {
+  EyeOptions options;
+  options.dt_ps = 9.99997;  // with the 156.25 ps UI the grid repeats only every 10^5 samples
+  options.resolution_ps = 0.1;
+  EyeAnalyzer analyzer(options);
+  std::vector<float> window(200000);
+  for (std::size_t i = 0; i < window.size(); ++i) window[i] = (i / 16) % 2 ? 0.9F : 0.1F;
+  try {
+    analyzer.Analyze(window);
+    ADD_FAILURE() << "a 2e7-slot plan accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("interpolation slots on the 0.1 ps grid, more than 16777216"),
+              std::string::npos)
+        << e.what();
+  }
+  // The analyzer still works on a window it can fold.
+  EXPECT_GT(analyzer.Analyze(std::span(window).first(20000)).window_area_mv_ps, 0.0);
 }
 
 TEST(EyeValidation, RejectsShortAndNonFiniteWindows) {

@@ -87,7 +87,11 @@ struct GeneratorConfig {
   double ui_ps = kDdr5UiPs;
   MaskMarginProbe mask_margin_probe;  // required
 
-  // True when usable; otherwise false with a one-line reason naming the field.
+  // The range of samples_per_unit: two UIs, up to kMaxWaveformSamples.
+  std::size_t MinSamplesPerUnit() const;
+
+  // True when usable; otherwise false with a one-line reason naming the field (its flag) and,
+  // for a number, its range.
   bool IsValid(std::string* error) const;
 };
 

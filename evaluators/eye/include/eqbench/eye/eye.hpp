@@ -3,6 +3,7 @@
 // only what a caller needs.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -13,16 +14,37 @@
 
 namespace eqbench::eye {
 
+// The most columns N = ceil(UI / r) of an eye: the run search grows faster than N (0.16 s for a
+// 10,000-sample window at N = 15,625, 6 s at N = 156,250), and 2^16 columns resolve even a 100 ns
+// UI to 1.5 ps.
+inline constexpr int kMaxEyeColumns = 1 << 16;
+// The most interpolation slots of a window's fold plan (about 20 bytes each): a window whose grid
+// pattern does not repeat within it needs (n - 1) dt / r of them.
+inline constexpr std::size_t kMaxFoldSlots = std::size_t{1} << 24;
+
+// What EyeOptions' fields are called in messages. A caller whose user sets them by flags or keys
+// passes those names ("--ui-ps", "the time step of w.csv"); the defaults are the fields' own.
+struct EyeOptionNames {
+  std::string dt_ps = "EyeOptions.dt_ps";
+  std::string ui_ps = "EyeOptions.ui_ps";
+  std::string resolution_ps = "EyeOptions.resolution_ps";
+  std::string vref = "EyeOptions.vref_v";
+  std::string mask_width_ps = "EyeOptions.mask_width_ps";
+  std::string mask_half_height_v = "EyeOptions.mask_half_height_v";
+};
+
 struct EyeOptions {
-  double dt_ps = kDefaultDtPs;          // sample spacing of the window
-  double ui_ps = kDdr5UiPs;             // unit interval
-  double resolution_ps = 1.0;           // interpolation grid r
+  double dt_ps = kDefaultDtPs;          // sample spacing of the window, in [kMinDtPs, kMaxDtPs]
+  double ui_ps = kDdr5UiPs;             // unit interval, in [kMinUiPs, kMaxUiPs]
+  double resolution_ps = 1.0;           // interpolation grid r, in [kMinEyeResolutionPs, ui_ps]
   std::optional<double> vref_v;         // decision threshold; computed from the window when empty
-  double mask_width_ps = 35.0;          // mask aperture width (paper: 80 mV x 35 ps)
+  double mask_width_ps = 35.0;          // mask aperture width (paper: 80 mV x 35 ps), at most ui_ps
   double mask_half_height_v = 0.040;    // half of the mask aperture height
 
-  // True when every field is usable; otherwise false with a one-line reason naming the field.
-  bool IsValid(std::string* error) const;
+  // True when every field is usable (in its range above, and ceil(ui_ps / resolution_ps) <=
+  // kMaxEyeColumns); otherwise false with a one-line reason naming the field as `names` does and
+  // stating its range.
+  bool IsValid(std::string* error, const EyeOptionNames& names = {}) const;
 };
 
 // The threshold of step 1 of the definition: ½(mean of samples ≥ m + mean of samples < m),
@@ -68,7 +90,8 @@ class EyeAnalyzer {
   explicit EyeAnalyzer(const EyeOptions& options = {});
 
   // Analyzes a window in volts. Throws std::invalid_argument when the window is shorter than two
-  // UIs or holds a non-finite sample. A constant window has area 0 and fails the mask.
+  // UIs, holds a non-finite sample, or would need more than kMaxFoldSlots interpolation slots
+  // (before allocating them). A constant window has area 0 and fails the mask.
   EyeResult Analyze(std::span<const float> window_v);
 
   // Per-column U_j and L_j (volts) of the last Analyze call.
