@@ -210,8 +210,14 @@ void AddMetricsOptions(CLI::App* command, EncoderMetricsOptions& o) {
   command->add_option("--fidelity-equalizer", o.fidelity_equalizer, "dfe4 or ctle-dfe4")->default_val("ctle-dfe4");
 }
 
+void CheckMcSamples(std::size_t passes) {
+  if (passes < 2 || passes > latent::kMaxMcDropoutPasses)
+    throw InputError("--mc-samples", fmt::format("{} passes is outside [2, {}] (at least 2: a covariance)", passes,
+                                                 latent::kMaxMcDropoutPasses));
+}
+
 void CheckMetricsOptions(const EncoderMetricsOptions& o) {
-  if (o.mc_samples < 2) throw InputError("--mc-samples", "at least 2 passes");
+  CheckMcSamples(o.mc_samples);
   if (o.windows_per_unit < 1) throw InputError("--windows-per-unit", "at least 1");
   if (o.fidelity_windows_per_unit < 1 || o.fidelity_vectors < 3)
     throw InputError("--fidelity-vectors", "at least 1 window and 3 vectors (a rank correlation)");

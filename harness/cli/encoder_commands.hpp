@@ -1,6 +1,8 @@
 // eqbench encoder evaluate | table | sweep, added to the `encoder` command by AddLatentCommands.
 #pragma once
 
+#include <cstddef>
+
 #include <CLI/CLI.hpp>
 
 #include "encoder_metrics.hpp"
@@ -14,5 +16,8 @@ void AddEncoderSweepCommand(CLI::App& encoder);  // encoder_sweep.cpp
 // their check (InputError naming the flag).
 void AddMetricsOptions(CLI::App* command, EncoderMetricsOptions& options);
 void CheckMetricsOptions(const EncoderMetricsOptions& options);
+
+// --mc-samples in [2, latent::kMaxMcDropoutPasses], else InputError naming the flag and the range.
+void CheckMcSamples(std::size_t passes);
 
 }  // namespace eqbench::cli

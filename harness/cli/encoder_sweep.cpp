@@ -128,8 +128,16 @@ void Sweep(SweepArguments args) {
     probe.latent_dim = l;
     if (!probe.IsValid(&error)) throw InputError("--latent-dims", error);
   }
-  if (!args.config.IsValid(&error)) throw InputError("encoder sweep", error);
-  if (!args.windows.IsValid(&error)) throw InputError("encoder sweep", error);
+  // The fields the flags of `encoder sweep` set.
+  constexpr FieldFlag kFlags[] = {{"latent_dim", "--latent-dim"},
+                                  {"beta", "--beta"},
+                                  {"epochs", "--epochs"},
+                                  {"hidden1", "--hidden"},
+                                  {"units", "--units"},
+                                  {"windows_per_unit", "--train-windows-per-unit"},
+                                  {"equalized_per_window", "--train-equalized-per-window"}};
+  if (!args.config.IsValid(&error)) throw FieldError(error, kFlags, "encoder sweep");
+  if (!args.windows.IsValid(&error)) throw FieldError(error, kFlags, "encoder sweep");
   CheckMetricsOptions(args.metrics);
   latent::SetTorchThreads(args.config.threads);
 

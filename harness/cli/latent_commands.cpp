@@ -68,9 +68,24 @@ void Train(TrainArguments args) {
     throw InputError("--input", fmt::format("'{}' is not one of {}", args.input, fmt::join(latent::InputTransformNames(), ", ")));
   args.config.input = *input;
   args.windows.seed = args.config.seed;
+  // The fields the flags of `encoder train` set.
+  constexpr FieldFlag kFlags[] = {{"latent_dim", "--latent-dim"},
+                                  {"beta", "--beta"},
+                                  {"dropout", "--dropout"},
+                                  {"learning_rate", "--lr"},
+                                  {"batch_size", "--batch"},
+                                  {"epochs", "--epochs"},
+                                  {"threads", "--threads"},
+                                  {"hidden1", "--hidden"},
+                                  {"input_length", "--length"},
+                                  {"units", "--units"},
+                                  {"windows_per_unit", "--windows-per-unit"},
+                                  {"length", "--length"},
+                                  {"equalized_per_window", "--equalized-per-window"},
+                                  {"validation_fraction", "--validation-fraction"}};
   std::string error;
-  if (!args.config.IsValid(&error)) throw InputError("encoder train", error);
-  if (!args.windows.IsValid(&error)) throw InputError("encoder train", error);
+  if (!args.config.IsValid(&error)) throw FieldError(error, kFlags, "encoder train");
+  if (!args.windows.IsValid(&error)) throw FieldError(error, kFlags, "encoder train");
   if (fs::is_directory(args.out)) throw InputError("--out", fmt::format("{} is a folder, not a model file", args.out));
 
   const fs::path metrics_file = MetricsPath(args.out);
@@ -205,7 +220,7 @@ void AddLatentCommands(CLI::App& app) {
   ask->add_option("--seed", *seed, "Seed of the dropout masks")->default_val(1);
   ask->add_flag("--json", *json, "Print one JSON object");
   ask->callback([=] {
-    if (*samples < 2) throw InputError("--mc-samples", "at least 2 passes (a covariance)");
+    CheckMcSamples(*samples);
     AskLatent(*file, *model, *samples, *seed, *json);
   });
 }

@@ -163,6 +163,39 @@ TEST_F(CliTest, BadInputGetsOneLineAndExitTwo) {
   ExpectUsageError("eye " + Path("nan.npy").string(), "417");
 }
 
+TEST_F(CliTest, ABareCommandPointsToHelp) {
+  const CliResult bare = Run("");
+  eqbench::testing::ExpectOneLineUsageError(bare, "(no arguments)", "usage: eqbench COMMAND [OPTIONS]");
+  EXPECT_NE(bare.err.find("'eqbench --help' explains them"), std::string::npos) << bare.err;
+  EXPECT_NE(bare.err.find("data, eye, equalize, eye-report, run"), std::string::npos) << bare.err;
+  EXPECT_EQ(bare.err.find("worker"), std::string::npos) << "the internal worker is not offered: " << bare.err;
+  const CliResult data = Run("data");
+  eqbench::testing::ExpectOneLineUsageError(data, "data", "usage: eqbench data COMMAND [OPTIONS], COMMAND one of "
+                                                          "generate, info, window; 'eqbench data --help'");
+}
+
+TEST_F(CliTest, RangeErrorsStateTheRangeAndNegativeCountsAreRefused) {
+  ExpectUsageError("data generate --out " + Path("g1").string() + " --samples-per-unit -5",
+                   "--samples-per-unit: Value -5 not in range 33 to 67108864");
+  ExpectUsageError("data generate --out " + Path("g1").string() + " --samples-per-unit 100000000",
+                   "not in range 33 to 67108864");
+  ExpectUsageError("data generate --out " + Path("g1").string() + " --units 65", "--units: must be between 1 and 64");
+  EXPECT_FALSE(fs::exists(Path("g1")));
+  // Unsigned flags that strtoull would wrap to 2^64 - 3.
+  ExpectUsageError("data info " + Data() + " --stride -3", "--stride: '-3' is negative");
+  ExpectUsageError("data window " + Data() + " --unit 1 --offset -1 --out " + Path("n.npy").string(),
+                   "--offset: '-1' is negative");
+  EXPECT_FALSE(fs::exists(Path("n.npy")));
+  ExpectUsageError("latent " + Path("none.npy").string() + " --model none.pt --mc-samples 1",
+                   "--mc-samples: 1 passes is outside [2, 100000]");
+  ExpectUsageError("latent " + Path("none.npy").string() + " --model none.pt --mc-samples 1000000",
+                   "--mc-samples: 1000000 passes is outside [2, 100000]");
+  // Fields of the encoder's options are named by their flags.
+  const std::string train = "encoder train --data " + Data() + " --out " + Path("m.pt").string() + " --units 1,2";
+  ExpectUsageError(train + " --latent-dim 2000", "--latent-dim: 2000 is not in [1, 1024]");
+  ExpectUsageError(train + " --equalized-per-window 20", "--equalized-per-window: 20 is outside [0, 16]");
+}
+
 TEST_F(CliTest, HelpAndVersionExitZero) {
   EXPECT_EQ(Run("--help").status, 0);
   EXPECT_EQ(Run("--version").status, 0);

@@ -63,7 +63,8 @@ bool EncoderConfig::IsValid(std::string* error) const {
   auto finite_at_least = [](double x, double lo) { return std::isfinite(x) && x >= lo; };
   if (input_length < 2) return fail(fmt::format("input_length: {} samples, at least 2", input_length));
   if (latent_dim < 1 || latent_dim > 1024) return fail(fmt::format("latent_dim: {} is not in [1, 1024]", latent_dim));
-  if (hidden1 < 1 || hidden2 < 1 || classifier_hidden < 1) return fail("hidden widths must be at least 1");
+  if (hidden1 < 1) return fail("hidden1: 0, at least 1");
+  if (hidden2 < 1 || classifier_hidden < 1) return fail("hidden widths must be at least 1");
   if (!finite_at_least(beta, 0.0)) return fail(fmt::format("beta: {} is not a finite number >= 0", beta));
   if (!finite_at_least(lambda_rec, 0.0)) return fail(fmt::format("lambda_rec: {} is not a finite number >= 0", lambda_rec));
   if (!finite_at_least(lambda_contractive, 0.0))

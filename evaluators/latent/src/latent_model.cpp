@@ -150,7 +150,9 @@ bool TrainedWith(const ModelHeader& header, const Dataset& dataset, const Window
 }
 
 McDropout::McDropout(const LatentModel& model, std::size_t samples, std::uint64_t seed) : model_(model) {
-  if (samples < 2) throw std::invalid_argument(fmt::format("MC dropout: {} passes, at least 2 (a covariance)", samples));
+  if (samples < 2 || samples > kMaxMcDropoutPasses)
+    throw std::invalid_argument(
+        fmt::format("MC dropout: {} passes is outside [2, {}] (at least 2: a covariance)", samples, kMaxMcDropoutPasses));
   masks_ = Torch().make_masks(model_.impl(), samples, seed);
   samples_ = samples;
 }

@@ -87,12 +87,15 @@ bool WindowSetOptions::IsValid(std::string* error) const {
     if (error) *error = std::move(message);
     return false;
   };
-  if (units.empty()) return fail("no units");
-  if (windows_per_unit < 1) return fail("windows per unit: at least 1");
-  if (length < 2) return fail(fmt::format("window length {}: at least 2 samples", length));
-  if (equalized_per_window > 16) return fail(fmt::format("equalized copies per window: {} is more than 16", equalized_per_window));
+  // Each message begins with the field it is about (the CLI names the flag instead).
+  if (units.empty()) return fail("units: none");
+  if (windows_per_unit < 1) return fail("windows_per_unit: 0, at least 1");
+  if (length < 2 || length > kMaxWaveformSamples)
+    return fail(fmt::format("length: {} samples is outside [2, {}]", length, kMaxWaveformSamples));
+  if (equalized_per_window > 16)
+    return fail(fmt::format("equalized_per_window: {} is outside [0, 16]", equalized_per_window));
   if (!(validation_fraction >= 0.0 && validation_fraction < 0.5))
-    return fail(fmt::format("validation fraction {} is not in [0, 0.5)", validation_fraction));
+    return fail(fmt::format("validation_fraction: {} is not in [0, 0.5)", validation_fraction));
   return true;
 }
 

@@ -119,9 +119,13 @@ struct McStats {
 // function of the window. The encoder's first layer is deterministic (dropout acts on its output),
 // so it is computed once per window; only the layers after a dropout run M times, all windows and
 // passes of a batch in one matrix product per layer.
+// The most MC-dropout passes: the masks take passes x (hidden widths) floats (300 MB at the
+// default widths), and 10^5 passes estimate a spread far beyond any use.
+inline constexpr std::size_t kMaxMcDropoutPasses = 100000;
+
 class McDropout {
  public:
-  // `samples` >= 2 passes. Throws std::invalid_argument otherwise.
+  // 2 <= `samples` <= kMaxMcDropoutPasses passes. Throws std::invalid_argument otherwise.
   McDropout(const LatentModel& model, std::size_t samples, std::uint64_t seed);
   ~McDropout();
   McDropout(McDropout&&) noexcept;
