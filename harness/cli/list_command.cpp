@@ -74,16 +74,21 @@ void PrintOptions(const sdk::OptionsSchema& options) {
                sdk::OptionValueText(spec.default_value), default_width, AllowedText(spec), allowed_width, spec.doc);
 }
 
-void List(bool json) {
+void List(bool json, bool strict) {
   const plugin_host::PluginHost host(plugin_host::PluginHost::DefaultFolders());
-  const std::vector<const plugin_host::PluginInfo*> plugins = host.LoadAll();
+  const plugin_host::PluginScan scan = host.LoadEach();
+  // A bad file does not hide the good plugins: one warning line each, or with --strict an error.
+  for (const plugin_host::PluginProblem& problem : scan.problems)
+    fmt::print(stderr, "eqbench{}: {}: {}\n", strict ? ": error" : " list: warning", problem.file.string(), problem.reason);
+  if (strict && !scan.problems.empty()) throw ExitStatus{2};
   std::vector<std::string> folders;
   for (const auto& folder : host.folders()) folders.push_back(folder.string());
   if (json) {
     nlohmann::json out = {{"plugins", nlohmann::json::array()},
                           {"evaluators", nlohmann::json::array()},
-                          {"plugin_folders", folders}};
-    for (const plugin_host::PluginInfo* plugin : plugins) {
+                          {"plugin_folders", folders},
+                          {"problems", nlohmann::json::array()}};
+    for (const plugin_host::PluginInfo* plugin : scan.plugins) {
       nlohmann::json options = nlohmann::json::array();
       for (const sdk::OptionSpec& spec : plugin->options) options.push_back(OptionJson(spec));
       out["plugins"].push_back({{"name", plugin->name},
@@ -93,14 +98,17 @@ void List(bool json) {
                                 {"options", options},
                                 {"file", plugin->file.string()}});
     }
+    for (const plugin_host::PluginProblem& problem : scan.problems)
+      out["problems"].push_back({{"file", problem.file.string()}, {"reason", problem.reason}});
     for (const EvaluatorInfo& evaluator : kEvaluators)
       out["evaluators"].push_back({{"name", evaluator.name}, {"summary", evaluator.summary}});
     fmt::print("{}\n", out.dump(2));
     return;
   }
-  fmt::print("plugins ({} in {}):\n", plugins.size(),
-             folders.empty() ? "no plugin folder" : fmt::format("{}", fmt::join(folders, ", ")));
-  for (const plugin_host::PluginInfo* plugin : plugins) {
+  fmt::print("plugins ({} in {}{}):\n", scan.plugins.size(),
+             folders.empty() ? "no plugin folder" : fmt::format("{}", fmt::join(folders, ", ")),
+             scan.problems.empty() ? "" : fmt::format("; {} file(s) refused, see above", scan.problems.size()));
+  for (const plugin_host::PluginInfo* plugin : scan.plugins) {
     fmt::print("  {} {} ({}): {}\n", plugin->name, plugin->version, sdk::MethodKindName(plugin->kind), plugin->summary);
     PrintOptions(plugin->options);
   }
@@ -113,8 +121,11 @@ void List(bool json) {
 void AddListCommand(CLI::App& app) {
   auto* list = app.add_subcommand("list", "The optimizer plugins (with their options) and the evaluators");
   auto json = std::make_shared<bool>(false);
+  auto strict = std::make_shared<bool>(false);
   list->add_flag("--json", *json, "Print one JSON object");
-  list->callback([=] { List(*json); });
+  list->add_flag("--strict", *strict,
+                 "A file on the plugin path that cannot be used is an error (exit 2), not a warning");
+  list->callback([=] { List(*json, *strict); });
 }
 
 }  // namespace eqbench::cli

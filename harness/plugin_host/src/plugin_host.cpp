@@ -126,7 +126,11 @@ LoadedLibrary LoadedLibraries::Open(const fs::path& path) {
 }
 
 // The usable library of plugin `name`, loading it on first use.
-const LoadedLibrary& LoadUsable(const std::map<std::string, fs::path, std::less<>>& files, std::string_view name) {
+const LoadedLibrary& LoadUsable(const std::map<std::string, fs::path, std::less<>>& files,
+                                const std::map<std::string, PluginProblem, std::less<>>& duplicates,
+                                std::string_view name) {
+  if (const auto duplicate = duplicates.find(name); duplicate != duplicates.end())
+    throw PluginError(duplicate->second.file.string(), duplicate->second.reason);
   const auto file = files.find(name);
   if (file == files.end()) {
     std::string known;
@@ -170,8 +174,9 @@ PluginHost::PluginHost(const std::vector<fs::path>& folders) {
       if (entry.path().extension() != ".so" || !entry.is_regular_file()) continue;
       const auto [same, added] = files_.emplace(entry.path().stem().string(), entry.path());
       if (!added)
-        throw PluginError(entry.path().string(), fmt::format("plugin '{}' is also in {}: remove one of them",
-                                                             same->first, same->second.string()));
+        duplicates_.emplace(same->first, PluginProblem{entry.path(), fmt::format("plugin '{}' is also in {}: remove one "
+                                                                                 "of them", same->first,
+                                                                                 same->second.string())});
     }
   }
 }
@@ -199,16 +204,27 @@ std::vector<std::string> PluginHost::names() const {
   return names;
 }
 
-const PluginInfo& PluginHost::Load(std::string_view name) const { return LoadUsable(files_, name).info; }
+const PluginInfo& PluginHost::Load(std::string_view name) const { return LoadUsable(files_, duplicates_, name).info; }
 
-std::vector<const PluginInfo*> PluginHost::LoadAll() const {
-  std::vector<const PluginInfo*> plugins;
-  for (const auto& [name, path] : files_) plugins.push_back(&Load(name));
-  return plugins;
+PluginScan PluginHost::LoadEach() const {
+  PluginScan scan;
+  for (const auto& [name, path] : files_) {
+    if (const auto duplicate = duplicates_.find(name); duplicate != duplicates_.end()) {
+      scan.problems.push_back(duplicate->second);
+      continue;
+    }
+    const LoadedLibrary& loaded = LoadedLibraries::Instance().Load(path);
+    if (loaded.error.empty()) {
+      scan.plugins.push_back(&loaded.info);
+    } else {
+      scan.problems.push_back({path, loaded.error});
+    }
+  }
+  return scan;
 }
 
 HostedOptimizer PluginHost::Create(std::string_view name, const sdk::OptionValues& options) const {
-  const LoadedLibrary& loaded = LoadUsable(files_, name);
+  const LoadedLibrary& loaded = LoadUsable(files_, duplicates_, name);
   const std::string where = fmt::format("plugin '{}'", name);
   std::string problem;
   const std::optional<sdk::Options> validated = sdk::ValidateOptions(loaded.info.options, options, &problem);

@@ -110,8 +110,57 @@ void ExpectOneLineError(const ListRun& run, const std::string& what) {
   EXPECT_NE(run.err.find(what), std::string::npos) << "expected '" << what << "' in: " << run.err;
 }
 
-TEST(ListCommandTest, APluginOfAnotherAbiIsAOneLineError) {
-  ExpectOneLineError(List("--json", (kTestPluginDir / "wrong_abi").string()), "wrong_abi.so: built for eqbench plugin ABI");
+// A folder on EQBENCH_PLUGIN_PATH with one bad file: a text file named like a plugin.
+class BadPluginFolder {
+ public:
+  BadPluginFolder() : path_(fs::temp_directory_path() / ("eqbench-list-bad-" + std::to_string(getpid()))) {
+    fs::create_directories(path_);
+    std::ofstream(path_ / "libeqbench_plugin_bad.so") << "this is a text file, not a shared library\n";
+  }
+  ~BadPluginFolder() { fs::remove_all(path_); }
+  std::string path() const { return path_.string(); }
+  std::string file() const { return (fs::canonical(path_) / "libeqbench_plugin_bad.so").string(); }
+
+ private:
+  fs::path path_;
+};
+
+TEST(ListCommandTest, ABadFileIsOneWarningLineAndTheGoodPluginsAreListed) {
+  const BadPluginFolder bad;
+  for (const std::string args : {"", "--json"}) {
+    SCOPED_TRACE(args);
+    const ListRun run = List(args, bad.path());
+    EXPECT_EQ(run.status, 0) << run.err;
+    EXPECT_EQ(run.err.rfind("eqbench list: warning: " + bad.file() + ": cannot load: ", 0), 0u) << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+    if (args.empty()) {
+      EXPECT_NE(run.out.find("  grid "), std::string::npos) << run.out;
+      EXPECT_NE(run.out.find("1 file(s) refused"), std::string::npos) << run.out;
+    } else {
+      const auto j = nlohmann::json::parse(run.out);
+      EXPECT_TRUE(Named(j["plugins"], "grid"));
+      ASSERT_EQ(j["problems"].size(), 1u);
+      EXPECT_EQ(j["problems"][0]["file"], bad.file());
+    }
+  }
+}
+
+TEST(ListCommandTest, StrictMakesABadFileAnError) {
+  const BadPluginFolder bad;
+  const ListRun run = List("--strict", bad.path());
+  ExpectOneLineError(run, bad.file() + ": cannot load: ");
+  EXPECT_TRUE(run.out.empty()) << run.out;
+  // Without a bad file --strict lists as usual.
+  EXPECT_EQ(List("--strict").status, 0);
+}
+
+TEST(ListCommandTest, APluginOfAnotherAbiIsAWarningOrWithStrictAnError) {
+  const std::string folder = (kTestPluginDir / "wrong_abi").string();
+  const ListRun run = List("--json", folder);
+  EXPECT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.err.find("wrong_abi.so: built for eqbench plugin ABI"), std::string::npos) << run.err;
+  EXPECT_TRUE(Named(nlohmann::json::parse(run.out)["plugins"], "grid"));
+  ExpectOneLineError(List("--json --strict", folder), "wrong_abi.so: built for eqbench plugin ABI");
 }
 
 TEST(ListCommandTest, AMissingPluginFolderIsAOneLineError) {

@@ -68,7 +68,9 @@ TEST(PluginHostTest, LoadsTheInTreePluginsWithTheirDeclarations) {
   EXPECT_EQ(grid.file, fs::canonical(kPluginDir) / "grid.so");
   ASSERT_EQ(grid.options.size(), 2u);
   EXPECT_EQ(grid.options[0].name, "levels");
-  EXPECT_EQ(host.LoadAll().size(), names.size());
+  const eqbench::plugin_host::PluginScan scan = host.LoadEach();
+  EXPECT_EQ(scan.plugins.size(), names.size());
+  EXPECT_TRUE(scan.problems.empty());
 }
 
 TEST(PluginHostTest, AnUnknownPluginIsRefusedWithTheKnownOnes) {
@@ -86,7 +88,10 @@ TEST(PluginHostTest, AnotherAbiVersionIsRefusedNamingBothVersions) {
                 std::to_string(kAbiVersion + 1) + ", but this eqbench uses ABI " + std::to_string(kAbiVersion) +
                 ": rebuild the plugin against this eqbench's SDK");
   // Refused once, refused always (the library is not reloaded).
-  EXPECT_NE(InputErrorOf([&] { host.LoadAll(); }).find("ABI"), std::string::npos);
+  const eqbench::plugin_host::PluginScan scan = host.LoadEach();
+  EXPECT_TRUE(scan.plugins.empty());
+  ASSERT_EQ(scan.problems.size(), 1u);
+  EXPECT_NE(scan.problems[0].reason.find("ABI"), std::string::npos);
 }
 
 TEST(PluginHostTest, ALibraryWithoutTheEntryPointIsRefused) {
@@ -123,9 +128,30 @@ TEST(PluginHostTest, ANameInTwoFoldersIsRefused) {
   const TempFolder b;
   a.Add(TestPlugin("faulty"), "faulty.so");
   b.Add(TestPlugin("faulty"), "faulty.so");
-  EXPECT_EQ(InputErrorOf([&] { PluginHost({a.path(), b.path()}); }),
-            (fs::canonical(b.path()) / "faulty.so").string() + ": plugin 'faulty' is also in " +
-                (fs::canonical(a.path()) / "faulty.so").string() + ": remove one of them");
+  const std::string expected = (fs::canonical(b.path()) / "faulty.so").string() + ": plugin 'faulty' is also in " +
+                               (fs::canonical(a.path()) / "faulty.so").string() + ": remove one of them";
+  const PluginHost host({a.path(), b.path()});
+  EXPECT_EQ(InputErrorOf([&] { host.Load("faulty"); }), expected);
+  EXPECT_EQ(InputErrorOf([&] { host.Create("faulty", {}); }), expected);
+  const eqbench::plugin_host::PluginScan scan = host.LoadEach();
+  EXPECT_TRUE(scan.plugins.empty());
+  ASSERT_EQ(scan.problems.size(), 1u);
+  EXPECT_EQ(scan.problems[0].file.string() + ": " + scan.problems[0].reason, expected);
+}
+
+TEST(PluginHostTest, LoadEachKeepsTheGoodPluginsBesideABadFile) {
+  const TempFolder folder;
+  folder.Add(TestPlugin("faulty"), "faulty.so");
+  std::ofstream(folder.path() / "libeqbench_plugin_bad.so") << "not a shared library\n";
+  folder.Add(TestPlugin("wrong_abi"), "wrong_abi.so");
+  const eqbench::plugin_host::PluginScan scan = PluginHost({folder.path()}).LoadEach();
+  ASSERT_EQ(scan.plugins.size(), 1u);
+  EXPECT_EQ(scan.plugins[0]->name, "faulty");
+  ASSERT_EQ(scan.problems.size(), 2u);
+  EXPECT_EQ(scan.problems[0].file.filename(), "libeqbench_plugin_bad.so");
+  EXPECT_EQ(scan.problems[0].reason.rfind("cannot load: ", 0), 0u) << scan.problems[0].reason;
+  EXPECT_EQ(scan.problems[1].file.filename(), "wrong_abi.so");
+  EXPECT_NE(scan.problems[1].reason.find("ABI"), std::string::npos);
 }
 
 TEST(PluginHostTest, OneFolderNamedTwiceIsOneFolder) {

@@ -1,7 +1,15 @@
 # The conformance suite over every plugin in build/plugins (and EQBENCH_PLUGIN_PATH). The plugins
 # are listed when CTest runs (PRE_TEST discovery), so a plugin added later joins without a change here.
 add_executable(plugin_conformance_tests conformance_test.cpp)
-target_link_libraries(plugin_conformance_tests PRIVATE eqbench_plugin_host eqbench_runner GTest::gtest GTest::gtest_main)
+target_link_libraries(plugin_conformance_tests PRIVATE eqbench_plugin_host eqbench_runner GTest::gtest)
 add_dependencies(plugin_conformance_tests eqbench_plugins)
 gtest_discover_tests(plugin_conformance_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT EQBENCH_PLUGIN_PATH=)
+
+# The suite fails when it tests nothing: a copy of it away from build/plugins with an empty
+# EQBENCH_PLUGIN_PATH, and the real one with a filter that names no plugin.
+add_test(NAME plugin_conformance_without_plugins
+         COMMAND ${CMAKE_COMMAND}
+                 -DCONFORMANCE=$<TARGET_FILE:plugin_conformance_tests>
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/without_plugins
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/without_plugins_test.cmake)

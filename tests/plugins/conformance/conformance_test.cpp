@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <optional>
@@ -296,3 +297,24 @@ INSTANTIATE_TEST_SUITE_P(Plugins, ConformanceTest, ::testing::ValuesIn(PluginNam
                          });
 
 }  // namespace
+
+// A run that tests nothing fails: with no plugin on the path, or a --gtest_filter that names none
+// ('*/my_plugin' before my_plugin.so is on EQBENCH_PLUGIN_PATH), gtest would pass with 0 tests.
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  const int status = RUN_ALL_TESTS();
+  if (GTEST_FLAG_GET(list_tests) || ::testing::UnitTest::GetInstance()->test_to_run_count() > 0) return status;
+  std::string folders;
+  try {
+    for (const auto& folder : Host().folders()) folders += (folders.empty() ? "" : ", ") + folder.string();
+  } catch (const std::exception& e) {
+    folders = e.what();
+  }
+  const std::vector<std::string> names = PluginNames();
+  std::string plugins;
+  for (const std::string& name : names) plugins += (plugins.empty() ? "" : ", ") + name;
+  std::fprintf(stderr, "plugin conformance: no test ran: the plugins found (%s) in the plugin folders (%s) match no "
+               "test of --gtest_filter\n", plugins.empty() ? "none" : plugins.c_str(),
+               folders.empty() ? "none" : folders.c_str());
+  return 1;
+}

@@ -60,10 +60,23 @@ class HostedOptimizer {
   std::unique_ptr<sdk::PluginOptimizer, Destroyer> optimizer_;
 };
 
+// A file on the plugin path that cannot be used, and why (one line).
+struct PluginProblem {
+  std::filesystem::path file;
+  std::string reason;
+};
+
+// Every plugin on the path: the usable ones and one problem per file that is not.
+struct PluginScan {
+  std::vector<const PluginInfo*> plugins;  // sorted by name
+  std::vector<PluginProblem> problems;     // sorted by plugin name
+};
+
 class PluginHost {
  public:
-  // The plugins are the *.so files of `folders` (each must exist); a name found in two folders is
-  // refused, since a run must say which code it ran.
+  // The plugins are the *.so files of `folders` (each must exist, else PluginError). A name found
+  // in two folders cannot be loaded (Load and Create refuse it, naming both files), since a run
+  // must say which code it ran.
   explicit PluginHost(const std::vector<std::filesystem::path>& folders);
 
   // <folder of the running executable>/../plugins (build/plugins) when it exists, then each folder
@@ -78,8 +91,9 @@ class PluginHost {
   // Loads one plugin (only its own library: a run loads only the plugin it uses).
   const PluginInfo& Load(std::string_view name) const;
 
-  // Loads every plugin, sorted by name; the first that cannot be used throws.
-  std::vector<const PluginInfo*> LoadAll() const;
+  // Loads every plugin; one that cannot be used (a load failure, a wrong ABI or declaration, a
+  // name in two folders) becomes a problem instead of stopping the others.
+  PluginScan LoadEach() const;
 
   // An optimizer of plugin `name` with `options` validated against its schema.
   HostedOptimizer Create(std::string_view name, const sdk::OptionValues& options) const;
@@ -87,6 +101,7 @@ class PluginHost {
  private:
   std::vector<std::filesystem::path> folders_;
   std::map<std::string, std::filesystem::path, std::less<>> files_;  // by plugin name
+  std::map<std::string, PluginProblem, std::less<>> duplicates_;     // names in two folders: the second file
 };
 
 }  // namespace eqbench::plugin_host
