@@ -8,14 +8,13 @@
 
 #include "deployment_layout.hpp"
 #include "eqbench/report/report.hpp"
+#include "layout.hpp"
 
 namespace eqbench::report {
 
 namespace {
 
 using nlohmann::json;
-
-constexpr const char* kJsonFormat = "eqbench-report/1";
 
 json Number(const std::optional<double>& value) {
   if (!value || !std::isfinite(*value)) return nullptr;
@@ -154,7 +153,7 @@ std::string RenderJson(const Report& report) {
     for (const MethodSummary& s : table.rows) rows.push_back(RowJson(table, s));
     tables.push_back(TableJson(table));
   }
-  const json document = {{"format", kJsonFormat},
+  const json document = {{"format", internal::kJsonFormat},
                          {"experiment", report.experiment},
                          {"description", report.description},
                          {"profile", report.profile},
@@ -168,10 +167,7 @@ std::string RenderJson(const Report& report) {
 }
 
 std::string RenderCsv(const Report& report) {
-  std::string text =
-      "table,equalizer,objective,method,plugin,baseline,mean,worst10,std,time_us,rel_time,n_windows,n_failed,"
-      "n_excluded,n_units,n_seeds,cells,trials_ok,trials_incomplete,cells_not_run,mean_ci_low,mean_ci_high,"
-      "worst10_ci_low,worst10_ci_high,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,no_results_reason";
+  std::string text(internal::kCsvFixedColumns);
   // The [report] columns (every table of a report has the experiment's), then their reference values.
   const std::vector<experiments::ReportColumn> columns =
       report.tables.empty() ? std::vector<experiments::ReportColumn>{} : report.tables.front().columns;

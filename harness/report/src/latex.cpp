@@ -109,8 +109,7 @@ std::string RenderGrid(const internal::Grid& grid, const std::string& label) {
 }  // namespace
 
 std::string RenderLatex(const Report& report) {
-  std::string text =
-      "% Written by eqbench report; docs/reports.md explains every column and test.\n"
+  std::string text = std::string(internal::kLatexFirstLine) + "\n" +
       "\\documentclass{article}\n"
       "\\usepackage[T1]{fontenc}\n"
       "\\usepackage[a4paper,landscape,margin=1.5cm]{geometry}\n"

@@ -216,6 +216,8 @@ std::string Introduction(const Report& report) {
   return text + report.provenance + " Every column and test: docs/reports.md.";
 }
 
+std::string MarkdownTitle(std::string_view experiment) { return fmt::format("# {}: comparison tables", experiment); }
+
 std::string Missing() { return "—"; }
 
 std::string Fixed(const std::optional<double>& value, int decimals) {

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "eqbench/report/report.hpp"
@@ -38,6 +39,17 @@ std::vector<Grid> Layout(const Table& table);
 
 // The paragraph under the report's heading: description, profile, provenance.
 std::string Introduction(const Report& report);
+
+// How the files of each format begin: the renderers write it, ReportFilesIn recognizes a report's
+// file by it.
+std::string MarkdownTitle(std::string_view experiment);  // "# <experiment>: comparison tables"
+inline constexpr std::string_view kLatexFirstLine =
+    "% Written by eqbench report; docs/reports.md explains every column and test.";
+inline constexpr std::string_view kCsvFixedColumns =
+    "table,equalizer,objective,method,plugin,baseline,mean,worst10,std,time_us,rel_time,n_windows,n_failed,"
+    "n_excluded,n_units,n_seeds,cells,trials_ok,trials_incomplete,cells_not_run,mean_ci_low,mean_ci_high,"
+    "worst10_ci_low,worst10_ci_high,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,no_results_reason";
+inline constexpr std::string_view kJsonFormat = "eqbench-report/1";  // the JSON's "format"
 
 // Number formats shared by every text renderer.
 std::string Missing();                                   // "—"

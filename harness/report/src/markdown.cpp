@@ -51,7 +51,7 @@ std::string RenderGrid(const internal::Grid& grid, const std::string& heading) {
 }  // namespace
 
 std::string RenderMarkdown(const Report& report) {
-  std::string text = fmt::format("# {}: comparison tables\n\n", report.experiment);
+  std::string text = internal::MarkdownTitle(report.experiment) + "\n\n";
   text += internal::Introduction(report) + "\n\n";
   for (const Table& table : report.tables) {
     const std::vector<internal::Grid> grids = internal::Layout(table);

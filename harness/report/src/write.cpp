@@ -1,8 +1,14 @@
+#include <algorithm>
 #include <array>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "eqbench/datasets/atomic_file.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/report/report.hpp"
+#include "layout.hpp"
 
 namespace eqbench::report {
 
@@ -19,6 +25,26 @@ std::string Render(const Report& report, Format format) {
     case Format::kJson: return RenderJson(report);
   }
   return {};
+}
+
+// Whether `file` begins as the `format` rendering of experiment `name` does.
+bool WrittenByReport(const std::filesystem::path& file, const std::string& name, Format format) {
+  std::ifstream in(file, std::ios::binary);
+  std::string first_line;
+  if (!std::getline(in, first_line)) return false;
+  switch (format) {
+    case Format::kMarkdown: return first_line == internal::MarkdownTitle(name);
+    case Format::kLatex: return first_line == internal::kLatexFirstLine;
+    case Format::kCsv: return first_line.starts_with(internal::kCsvFixedColumns);
+    case Format::kJson: {
+      in.clear();
+      in.seekg(0);
+      const nlohmann::json document = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+      return document.is_object() && document.value("format", "") == internal::kJsonFormat &&
+             document.value("experiment", "") == name;
+    }
+  }
+  return false;
 }
 
 }  // namespace
@@ -47,6 +73,25 @@ std::vector<std::filesystem::path> WriteReport(const Report& report, const std::
     written.push_back(file);
   }
   return written;
+}
+
+std::map<std::string, std::vector<std::filesystem::path>> ReportFilesIn(const std::filesystem::path& folder) {
+  std::map<std::string, std::vector<std::filesystem::path>> found;
+  std::error_code error;
+  if (!std::filesystem::is_directory(folder, error)) return found;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
+    const std::filesystem::path& file = entry.path();
+    const std::string name = file.stem().string();
+    if (!entry.is_regular_file(error) || name.empty() || name == "index" || !file.has_extension()) continue;
+    const std::optional<Format> format = ParseFormat(file.extension().string().substr(1));
+    if (format && WrittenByReport(file, name, *format)) found[name].push_back(file);
+  }
+  for (auto& [name, files] : found) {
+    std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) {
+      return ParseFormat(a.extension().string().substr(1)) < ParseFormat(b.extension().string().substr(1));
+    });
+  }
+  return found;
 }
 
 }  // namespace eqbench::report

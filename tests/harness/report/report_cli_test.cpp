@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include <fmt/format.h>
@@ -192,6 +193,73 @@ TEST_F(ReportCliTest, BadInputGetsOneLineErrors) {
     EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
+}
+
+// Every file under `folder` with its bytes.
+std::map<std::string, std::string> Snapshot(const fs::path& folder) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(folder))
+    files[entry.path().lexically_relative(folder).string()] = entry.is_regular_file() ? Slurp(entry.path()) : "<dir>";
+  return files;
+}
+
+TEST_F(ReportCliTest, AFailedReportLeavesTheFolderAsItWas) {
+  const fs::path out = *dir_ / "atomic";
+  ASSERT_EQ(Cli("report " + Path("run") + " --out " + out.string()).status, 0);
+  std::ofstream(out / "notes.md") << "my notes\n";
+  const std::map<std::string, std::string> before = Snapshot(out);
+  ASSERT_TRUE(before.count("tiny-plots/index.md")) << "the plots folder is part of the report";
+  // The first run folder's tables and figures are built, then the second one's store, which holds
+  // no run, fails: nothing moves.
+  fs::create_directories(*dir_ / "no-run");
+  store::Store::Open(*dir_ / "no-run" / "results.db", store::OpenMode::kReadWrite);
+  const CliResult midway = Cli("report " + Path("run") + " " + Path("no-run") + " --out " + out.string());
+  eqbench::testing::ExpectOneLineUsageError(midway, "report run no-run", "holds no run");
+  EXPECT_NE(midway.err.find("no-run"), std::string::npos) << midway.err;
+  EXPECT_EQ(Snapshot(out), before);
+  // A report into a folder that does not exist yet leaves none behind.
+  const CliResult fresh = Cli("report " + Path("run") + " " + Path("no-run") + " --out " + Path("fresh/tables"));
+  EXPECT_EQ(fresh.status, 2) << fresh.err;
+  EXPECT_FALSE(fs::exists(*dir_ / "fresh"));
+  EXPECT_EQ(Cli("report " + Path("nowhere-else")).status, 2);
+  EXPECT_FALSE(fs::exists(*dir_ / "nowhere-else")) << "no DIR/tables made for a DIR that is not there";
+  // An output folder that cannot be created: a file where its parent should be.
+  std::ofstream(*dir_ / "a-file") << "x";
+  const CliResult unwritable = Cli("report " + Path("run") + " --out " + Path("a-file/tables"));
+  eqbench::testing::ExpectOneLineUsageError(unwritable, "report --out a-file/tables", "cannot create the output folder");
+  EXPECT_EQ(Slurp(*dir_ / "a-file"), "x");
+  // A report that succeeds replaces the files and leaves no staging folder.
+  ASSERT_EQ(Cli("report " + Path("run") + " --no-plots --out " + out.string()).status, 0);
+  for (const auto& entry : fs::directory_iterator(out))
+    EXPECT_NE(entry.path().filename().string().rfind(".eqbench-report", 0), 0u) << entry.path();
+}
+
+TEST_F(ReportCliTest, IndexListsEveryTableInTheFolderAfterSeveralReports) {
+  std::string other = TinyExperiment();
+  other.replace(other.find("name = \"tiny\""), std::string("name = \"tiny\"").size(), "name = \"tiny-two\"");
+  std::ofstream(*dir_ / "other.toml") << other;
+  ASSERT_EQ(Cli("run " + Path("other.toml") + " --out " + Path("other")).status, 0);
+  const fs::path out = *dir_ / "shared";
+  ASSERT_EQ(Cli("report " + Path("run") + " --no-plots --out " + out.string()).status, 0);
+  std::ofstream(out / "notes.md") << "# notes: not a table\n";
+  ASSERT_EQ(Cli("report " + Path("other") + " --no-plots --format md,json --out " + out.string()).status, 0);
+  const std::string index = Slurp(out / "index.md");
+  EXPECT_NE(index.find("## tiny-two\n\nTables: [md](tiny-two.md) [json](tiny-two.json)"), std::string::npos) << index;
+  EXPECT_NE(index.find("## tiny\n\nTables (an earlier report): [md](tiny.md) [tex](tiny.tex) [csv](tiny.csv) "
+                       "[json](tiny.json)"),
+            std::string::npos)
+      << index;
+  EXPECT_EQ(index.find("notes"), std::string::npos) << index;
+  // A report of fewer formats still lists the other formats an earlier report left.
+  ASSERT_EQ(Cli("report " + Path("run") + " --no-plots --format csv --out " + out.string()).status, 0);
+  const std::string again = Slurp(out / "index.md");
+  EXPECT_NE(again.find("## tiny\n\nTables: [csv](tiny.csv)\n\nPlots: not drawn (--no-plots).\n\nTables of an "
+                       "earlier report: [md](tiny.md) [tex](tiny.tex) [json](tiny.json)"),
+            std::string::npos)
+      << again;
+  EXPECT_NE(again.find("## tiny-two\n\nTables (an earlier report): [md](tiny-two.md) [json](tiny-two.json)"),
+            std::string::npos)
+      << again;
 }
 
 TEST_F(ReportCliTest, ProfilesNeverShareARunFolderAndTheReportNamesIt) {

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -156,5 +157,11 @@ std::optional<Format> ParseFormat(std::string_view text);
 // Writes out_dir/<experiment>.<ext> for every format (created atomically), returning the files.
 std::vector<std::filesystem::path> WriteReport(const Report& report, const std::filesystem::path& out_dir,
                                                const std::vector<Format>& formats);
+
+// The table files WriteReport wrote into `folder` (by any earlier report), by experiment, each
+// experiment's in format order. A file counts when its name is <experiment>.<ext> of a format and
+// its content begins as that format's rendering of <experiment> does, so a user's notes.md is no
+// table. Empty for a folder that does not exist.
+std::map<std::string, std::vector<std::filesystem::path>> ReportFilesIn(const std::filesystem::path& folder);
 
 }  // namespace eqbench::report
