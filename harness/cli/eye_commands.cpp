@@ -312,7 +312,7 @@ void AddEyeCommands(CLI::App& app) {
   auto eye_flags = std::make_shared<EyeFlags>();
   auto json = std::make_shared<bool>(false);
   auto png = std::make_shared<std::string>();
-  eye_cmd->add_option("FILE", *file, "Waveform in volts")->required();
+  eye_cmd->add_option("FILE", *file, "Waveform: .npy or CSV (below)")->required();
   AddEyeFlags(eye_cmd, *eye_flags);
   eye_cmd->add_flag("--json", *json, "Print one JSON object");
   eye_cmd->add_option("--png", *png, "Also draw the eye into this PNG");
@@ -321,7 +321,7 @@ void AddEyeCommands(CLI::App& app) {
   auto* equalize = app.add_subcommand("equalize", "Equalize a waveform and compare its eye with the raw one");
   auto eq_flags = std::make_shared<EqualizeFlags>();
   auto out = std::make_shared<std::string>();
-  equalize->add_option("FILE", *file, "Waveform in volts")->required();
+  equalize->add_option("FILE", *file, "Waveform: .npy or CSV (below)")->required();
   equalize->add_option("--eq", eq_flags->eq, "Equalizer: dfe4 or ctle-dfe4")->required();
   equalize->add_option("--params", eq_flags->params, "Normalized parameters p1,...,pd in [0,1]")->required();
   equalize->add_option("--out", *out, "Equalized waveform: .npy, or .csv/.txt (a CSV with the header time_ps,v_V)")
