@@ -3,6 +3,7 @@
 #include <openssl/evp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -61,6 +62,7 @@ toml::table ManifestToToml(const DatasetManifest& m) {
   }
   return toml::table{{"format", kFormatName},
                      {"format_version", m.format_version},
+                     {"generator_version", m.generator_version},
                      {"preset", m.preset},
                      // TOML integers are signed 64-bit: the seed is stored as its bit pattern.
                      {"seed", static_cast<std::int64_t>(m.seed)},
@@ -103,7 +105,7 @@ class ManifestReader {
 };
 
 DatasetManifest ManifestFromToml(const toml::table& root, const ManifestReader& r) {
-  r.RefuseUnknown(root, {"format", "format_version", "preset", "seed", "dt_ps", "ui_ps", "channel_file", "checksum",
+  r.RefuseUnknown(root, {"format", "format_version", "generator_version", "preset", "seed", "dt_ps", "ui_ps", "channel_file", "checksum",
                          "unit"});
   if (r.Get<std::string>(root, "format") != kFormatName)
     throw InputError::AtLine(r.file(), r.Line(*root.get("format")), "not an eqbench dataset manifest");
@@ -113,6 +115,9 @@ DatasetManifest ManifestFromToml(const toml::table& root, const ManifestReader& 
     throw InputError::AtLine(r.file(), r.Line(*root.get("format_version")),
                              fmt::format("format_version {} is not supported (this eqbench reads {})",
                                          m.format_version, kDatasetFormatVersion));
+  m.generator_version = root.contains("generator_version")
+                            ? static_cast<int>(r.Get<std::int64_t>(root, "generator_version"))
+                            : 1;
   m.preset = r.Get<std::string>(root, "preset");
   m.seed = static_cast<std::uint64_t>(r.Get<std::int64_t>(root, "seed"));
   m.dt_ps = r.Get<double>(root, "dt_ps");
@@ -207,7 +212,7 @@ DatasetManifest WriteSyntheticDataset(const fs::path& dir, const GeneratorConfig
     manifest.dt_ps = config.dt_ps;
     manifest.ui_ps = config.ui_ps;
     manifest.channel_file = config.channel_file ? config.channel_file->filename().string() : "";
-    for (int unit = 1; unit <= config.units; ++unit) {
+    for (int unit = 1; unit <= config.total_units(); ++unit) {
       UnitRecord record = GenerateUnit(config, unit);
       UnitInfo info;
       info.unit = unit;
@@ -226,7 +231,7 @@ DatasetManifest WriteSyntheticDataset(const fs::path& dir, const GeneratorConfig
       write_record(record.d_i, "d_i.npy", info.d_i_file, info.d_i_sha256);
       write_record(record.d_o, "d_o.npy", info.d_o_file, info.d_o_sha256);
       manifest.units.push_back(std::move(info));
-      if (progress) progress(unit, config.units);
+      if (progress) progress(unit, config.total_units());
     }
     std::ostringstream text;
     text << "# eqbench dataset manifest: see docs/datasets.md\n" << ManifestToToml(manifest) << "\n";
@@ -258,6 +263,56 @@ std::vector<std::size_t> WindowSpec::Offsets(std::size_t samples) const {
   const std::size_t n = count == 0 ? fitting : std::min(count, fitting);
   offsets.reserve(n);
   for (std::size_t k = 0; k < n; ++k) offsets.push_back(k * stride);
+  return offsets;
+}
+
+bool RecordSegments::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error != nullptr) *error = why;
+    return false;
+  };
+  if (!(train >= 0.0 && train < 1.0)) return fail(fmt::format("train: {} is not a fraction in [0, 1)", train));
+  if (!(validation >= 0.0 && validation < 1.0))
+    return fail(fmt::format("validation: {} is not a fraction in [0, 1)", validation));
+  if (train == 0.0 && validation > 0.0) return fail("validation: needs a training segment (train > 0)");
+  if (train > 0.0 && !(validation > 0.0)) return fail("validation: must be above 0 when train is set");
+  if (!(train + validation < 1.0))
+    return fail(fmt::format("train + validation = {} leaves no samples for the scored windows", train + validation));
+  return true;
+}
+
+namespace {
+std::size_t FractionOf(std::size_t samples, double fraction) {
+  return static_cast<std::size_t>(std::floor(fraction * static_cast<double>(samples)));
+}
+}  // namespace
+
+RecordSegments::Range RecordSegments::Training(std::size_t samples) const {
+  return segmented() ? Range{0, FractionOf(samples, train)} : Range{0, samples};
+}
+
+RecordSegments::Range RecordSegments::Validation(std::size_t samples) const {
+  return segmented() ? Range{Training(samples).end, FractionOf(samples, train + validation)} : Range{0, samples};
+}
+
+RecordSegments::Range RecordSegments::Scored(std::size_t samples) const {
+  return segmented() ? Range{Validation(samples).end, samples} : Range{0, samples};
+}
+
+std::vector<std::size_t> OffsetsIn(const WindowSpec& spec, RecordSegments::Range range) {
+  std::vector<std::size_t> offsets = spec.Offsets(range.size());
+  for (std::size_t& offset : offsets) offset += range.begin;
+  return offsets;
+}
+
+std::vector<std::size_t> EvenlySpacedOffsets(RecordSegments::Range range, std::size_t length, std::size_t count) {
+  std::vector<std::size_t> offsets;
+  if (range.size() < length || count == 0) return offsets;
+  const std::size_t starts = range.size() - length + 1;
+  const std::size_t n = std::min(count, starts);
+  offsets.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    offsets.push_back(range.begin + (n == 1 ? 0 : i * (starts - 1) / (n - 1)));
   return offsets;
 }
 

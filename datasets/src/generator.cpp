@@ -251,6 +251,9 @@ bool GeneratorConfig::IsValid(std::string* error) const {
   if (std::find(presets.begin(), presets.end(), preset) == presets.end())
     return fail("--preset: unknown preset '" + preset + "' (known: ddr5-6400)");
   if (units < 1 || units > 64) return fail("--units: must be between 1 and 64, got " + std::to_string(units));
+  if (shifted_units < 0 || total_units() > 64)
+    return fail("--shifted-units: must be between 0 and " + std::to_string(64 - units) + " (at most 64 units in all), got " +
+                std::to_string(shifted_units));
   if (!(dt_ps > 0.0) || !std::isfinite(dt_ps)) return fail("dt_ps must be positive");
   if (!(ui_ps > 0.0) || !std::isfinite(ui_ps)) return fail("ui_ps must be positive");
   const std::size_t min_samples = MinSamplesPerUnit();
@@ -267,9 +270,8 @@ const char* CornerName(ProcessCorner corner) { return corner == ProcessCorner::k
 
 std::span<const ChannelParamDistribution> ChannelParamDistributions() { return kDistributions; }
 
-ProcessCorner CornerOfUnit(int unit, int units) {
-  // The last quarter of the units (7-8 of 8) are the held-out shifted corner.
-  return unit > units - units / 4 ? ProcessCorner::kShifted : ProcessCorner::kNominal;
+ProcessCorner CornerOfUnit(int unit, int nominal_units) {
+  return unit > nominal_units ? ProcessCorner::kShifted : ProcessCorner::kNominal;
 }
 
 ChannelParams DrawChannelParams(std::uint64_t seed, int unit, ProcessCorner corner) {
@@ -285,8 +287,8 @@ ChannelParams DrawChannelParams(std::uint64_t seed, int unit, ProcessCorner corn
 UnitRecord GenerateUnit(const GeneratorConfig& config, int unit) {
   std::string error;
   if (!config.IsValid(&error)) throw InputError("", error);
-  if (unit < 1 || unit > config.units)
-    throw InputError("", "unit " + std::to_string(unit) + " is outside 1.." + std::to_string(config.units));
+  if (unit < 1 || unit > config.total_units())
+    throw InputError("", "unit " + std::to_string(unit) + " is outside 1.." + std::to_string(config.total_units()));
 
   UnitRecord record;
   record.unit = unit;

@@ -18,6 +18,23 @@ double UnitLabels::PassRate() const {
   return static_cast<double>(std::count(valid.begin(), valid.end(), 1)) / static_cast<double>(valid.size());
 }
 
+std::optional<double> UnitLabels::FlipRate(std::size_t apart) const {
+  std::size_t pairs = 0, flips = 0;
+  for (std::size_t i = 0; i < offsets.size(); ++i) {
+    const auto other = std::lower_bound(offsets.begin() + static_cast<std::ptrdiff_t>(i), offsets.end(), offsets[i] + apart);
+    if (other == offsets.end() || *other != offsets[i] + apart) continue;
+    ++pairs;
+    flips += valid[i] != valid[static_cast<std::size_t>(other - offsets.begin())] ? 1 : 0;
+  }
+  if (pairs == 0) return std::nullopt;
+  return static_cast<double>(flips) / static_cast<double>(pairs);
+}
+
+double UnitLabels::ChanceFlipRate() const {
+  const double p = PassRate();
+  return 2.0 * p * (1.0 - p);
+}
+
 double UnitLabels::MedianRawArea() const {
   if (raw_area_mv_ps.empty()) return 0.0;
   std::vector<float> sorted = raw_area_mv_ps;

@@ -21,7 +21,8 @@ namespace {
 constexpr double kLossReportHz = 3.2e9;  // the Nyquist frequency of 6400 Mbps
 
 void Generate(const GeneratorConfig& config, const std::string& out) {
-  Progress progress(fmt::format("generating {} units", config.units), static_cast<std::size_t>(config.units));
+  Progress progress(fmt::format("generating {} units", config.total_units()),
+                    static_cast<std::size_t>(config.total_units()));
   const DatasetManifest manifest = WriteSyntheticDataset(out, config, [&](int done, int) { progress.Update(done); });
   progress.Finish();
   fmt::print("wrote {} ({} units, checksum {})\n", out, manifest.units.size(), manifest.Checksum());
@@ -41,6 +42,10 @@ void Info(const std::string& dir, const WindowSpec& spec, bool json) {
         LabelUnit(dataset, u.unit, spec, labeler, [&](std::size_t done, std::size_t) { progress.Update(labelled + done); });
     labelled += labels.offsets.size();
     const auto valid = static_cast<std::size_t>(labels.PassRate() * static_cast<double>(labels.valid.size()) + 0.5);
+    const auto flip_rate = [&](std::size_t apart) {
+      const std::optional<double> rate = labels.FlipRate(apart);
+      return rate ? nlohmann::json(*rate) : nlohmann::json(nullptr);
+    };
     units.push_back({{"unit", u.unit},
                      {"corner", u.corner},
                      {"channel_source", u.channel_source},
@@ -50,6 +55,10 @@ void Info(const std::string& dir, const WindowSpec& spec, bool json) {
                      {"invalid", labels.offsets.size() - valid},
                      {"pass_rate", labels.PassRate()},
                      {"median_raw_area_mv_ps", labels.MedianRawArea()},
+                     // Windows sharing 80 % of their samples, windows sharing none, and chance.
+                     {"label_flip_rate_overlapping", flip_rate(spec.length / 5)},
+                     {"label_flip_rate_adjacent", flip_rate(spec.length)},
+                     {"label_flip_rate_chance", labels.ChanceFlipRate()},
                      {"line_loss_db_at_3p2ghz", u.channel_source == "synthetic"
                                                     ? nlohmann::json(u.params.LineLossDb(kLossReportHz))
                                                     : nlohmann::json(nullptr)}});
@@ -70,17 +79,24 @@ void Info(const std::string& dir, const WindowSpec& spec, bool json) {
   fmt::print("{}: preset {}, seed {}, dt {} ps, UI {} ps, checksum {}\n", dir, m.preset, m.seed, m.dt_ps, m.ui_ps,
              m.Checksum().substr(0, 16));
   fmt::print("windows of {} samples every {} samples\n", spec.length, spec.stride);
-  fmt::print("{:>4}  {:<8}  {:<20}  {:>8}  {:>7}  {:>9}  {:>17}  {:>14}\n", "unit", "corner", "channel", "samples",
-             "windows", "pass rate", "median area mV.ps", "loss@3.2GHz dB");
+  fmt::print("{:>4}  {:<8}  {:<20}  {:>8}  {:>7}  {:>9}  {:>17}  {:>14}  {:>23}\n", "unit", "corner", "channel",
+             "samples", "windows", "pass rate", "median area mV.ps", "loss@3.2GHz dB", "label flips 80%/0%/chance");
+  const auto percent = [](const nlohmann::json& value) {
+    return value.is_null() ? std::string("-") : fmt::format("{:.0f}%", 100.0 * value.get<double>());
+  };
   for (const auto& u : units) {
     const std::string loss = u["line_loss_db_at_3p2ghz"].is_null()
                                  ? std::string("-")
                                  : fmt::format("{:.2f}", u["line_loss_db_at_3p2ghz"].get<double>());
-    fmt::print("{:>4}  {:<8}  {:<20}  {:>8}  {:>7}  {:>8.1f}%  {:>17.0f}  {:>14}\n", u["unit"].get<int>(),
+    const std::string flips = fmt::format("{}/{}/{}", percent(u["label_flip_rate_overlapping"]),
+                                          percent(u["label_flip_rate_adjacent"]), percent(u["label_flip_rate_chance"]));
+    fmt::print("{:>4}  {:<8}  {:<20}  {:>8}  {:>7}  {:>8.1f}%  {:>17.0f}  {:>14}  {:>23}\n", u["unit"].get<int>(),
                u["corner"].get<std::string>(), u["channel_source"].get<std::string>(), u["samples"].get<std::size_t>(),
                u["windows"].get<std::size_t>(), 100.0 * u["pass_rate"].get<double>(),
-               u["median_raw_area_mv_ps"].get<double>(), loss);
+               u["median_raw_area_mv_ps"].get<double>(), loss, flips);
   }
+  fmt::print("label flips: the fraction of window pairs whose mask verdicts differ, for windows sharing 80 % of "
+             "their samples, windows next to each other (sharing none) and two independent windows (2p(1 - p))\n");
 }
 
 void ExtractWindow(const std::string& dir, int unit, std::size_t offset, std::size_t length, const std::string& out) {
@@ -102,8 +118,11 @@ void AddDataCommands(CLI::App& app) {
   auto channel = std::make_shared<std::string>();
   generate->add_option("--out", *out, "Dataset folder to create (must not exist or be empty)")->required();
   generate->add_option("--preset", config->preset, "Generator preset")->default_val("ddr5-6400");
-  generate->add_option("--units", config->units, "Number of units (the last quarter is the shifted corner)")
+  generate->add_option("--units", config->units, "Units drawn from the nominal population (units 1..N)")
       ->default_val(8);
+  generate->add_option("--shifted-units", config->shifted_units,
+                       "Units from the shifted corner appended after them (N+1..N+K; units 1..N do not change)")
+      ->default_val(0);
   generate->add_option("--samples-per-unit", config->samples_per_unit, "Samples per record (10 ps each)")
       ->default_val(310000)
       ->check(CLI::Range(config->MinSamplesPerUnit(), kMaxWaveformSamples));

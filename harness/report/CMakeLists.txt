@@ -5,6 +5,7 @@ add_library(eqbench_report STATIC
   src/columns.cpp
   src/comparisons.cpp
   src/unit_bootstrap.cpp
+  src/rank_stability.cpp
   src/layout.cpp
   src/markdown.cpp
   src/latex.cpp

@@ -62,9 +62,22 @@ class UnitTrainingSet final : public eqbench::sdk::TrainingSet {
  public:
   explicit UnitTrainingSet(bool with_state) : with_state_(with_state), rng_(1) {}
   std::size_t units() const override { return 1; }
+  std::size_t windows() const override { return kTrainingStarts; }
   Rng& rng() override { return rng_; }
-  Task& SampleTask(Rng& rng) override {
-    const std::size_t offset = kStride * rng.UniformInt((kSamples - eqbench::kWindowSamples) / kStride + 1);
+  Task& SampleTask(Rng& rng) override { return TaskAt(kStride * rng.UniformInt(kTrainingStarts), rng); }
+  std::size_t validation_windows() const override { return kValidationWindows; }
+  Task& ValidationTask(std::size_t index, Rng& rng) override {
+    return TaskAt(kStride * kTrainingStarts + eqbench::kWindowSamples + index * kStride, rng);
+  }
+
+ private:
+  // Training windows start on the first kTrainingStarts stride points; the validation windows
+  // start after the last training window ends.
+  static constexpr std::size_t kValidationWindows = 8;
+  static constexpr std::size_t kTrainingStarts =
+      (kSamples - 2 * eqbench::kWindowSamples - kValidationWindows * kStride) / kStride;
+
+  Task& TaskAt(std::size_t offset, Rng& rng) {
     task_.reset();
     window_.assign(Unit().d_o.begin() + offset, Unit().d_o.begin() + offset + eqbench::kWindowSamples);
     state_ = with_state_ ? FakeState(offset) : std::vector<float>{};
@@ -74,7 +87,6 @@ class UnitTrainingSet final : public eqbench::sdk::TrainingSet {
     return *task_;
   }
 
- private:
   bool with_state_;
   Rng rng_;
   std::vector<float> window_, state_;

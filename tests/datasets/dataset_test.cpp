@@ -202,5 +202,19 @@ TEST(UnitLabelsTest, PassRateAndMedian) {
   EXPECT_DOUBLE_EQ(l.MedianRawArea(), 3.0);
 }
 
+TEST(UnitLabelsTest, FlipRateCountsPairsThatFarApart) {
+  UnitLabels l;
+  l.offsets = {0, 1000, 2000, 3000, 4000};
+  l.valid = {1, 1, 0, 0, 1};
+  // Pairs 1000 apart: (1,1) (1,0) (0,0) (0,1): two of four differ.
+  EXPECT_DOUBLE_EQ(*l.FlipRate(1000), 0.5);
+  // 2000 apart: (1,0) (1,0) (0,1): all three differ.
+  EXPECT_DOUBLE_EQ(*l.FlipRate(2000), 1.0);
+  EXPECT_DOUBLE_EQ(*l.FlipRate(4000), 0.0);  // (1,1)
+  EXPECT_FALSE(l.FlipRate(1500).has_value());  // the stride does not divide it
+  EXPECT_FALSE(l.FlipRate(5000).has_value());  // past the last window
+  EXPECT_DOUBLE_EQ(l.ChanceFlipRate(), 2.0 * 0.6 * 0.4);
+}
+
 }  // namespace
 }  // namespace eqbench

@@ -1,4 +1,5 @@
 #include "eqbench/datasets/generator.hpp"
+#include "eqbench/datasets/input_error.hpp"
 
 #include <gtest/gtest.h>
 
@@ -51,9 +52,40 @@ TEST(GeneratorTest, UnitDoesNotDependOnHowManyUnitsComeBefore) {
   EXPECT_EQ(GenerateUnit(four, 2).d_o, GenerateUnit(eight, 2).d_o);
 }
 
-TEST(GeneratorTest, LastTwoOfEightUnitsAreTheShiftedCorner) {
-  for (int unit = 1; unit <= 8; ++unit)
-    EXPECT_EQ(CornerOfUnit(unit, 8), unit >= 7 ? ProcessCorner::kShifted : ProcessCorner::kNominal) << unit;
+TEST(GeneratorTest, EveryUnitIsNominalUnlessShiftedUnitsAreAppended) {
+  for (int unit = 1; unit <= 8; ++unit) EXPECT_EQ(CornerOfUnit(unit, 8), ProcessCorner::kNominal) << unit;
+  EXPECT_EQ(CornerOfUnit(9, 8), ProcessCorner::kShifted);
+  EXPECT_EQ(CornerOfUnit(10, 8), ProcessCorner::kShifted);
+}
+
+TEST(GeneratorTest, AppendedShiftedUnitsLeaveTheNominalUnitsBitIdentical) {
+  GeneratorConfig plain = SmallConfig();
+  plain.units = 3;
+  GeneratorConfig with_corner = plain;
+  with_corner.shifted_units = 2;
+  ASSERT_EQ(with_corner.total_units(), 5);
+  for (int unit = 1; unit <= 3; ++unit) {
+    const UnitRecord a = GenerateUnit(plain, unit), b = GenerateUnit(with_corner, unit);
+    EXPECT_EQ(a.d_o, b.d_o) << unit;
+    EXPECT_EQ(a.d_i, b.d_i) << unit;
+    EXPECT_EQ(b.corner, ProcessCorner::kNominal);
+  }
+  const UnitRecord shifted = GenerateUnit(with_corner, 4);
+  EXPECT_EQ(shifted.corner, ProcessCorner::kShifted);
+  EXPECT_THROW(GenerateUnit(plain, 4), InputError);  // only 3 units without the corner
+}
+
+TEST(GeneratorTest, ShiftedUnitsAreCountedInTheUnitLimit) {
+  GeneratorConfig config = SmallConfig();
+  config.units = 60;
+  config.shifted_units = 5;
+  std::string error;
+  EXPECT_FALSE(config.IsValid(&error));
+  EXPECT_NE(error.find("--shifted-units"), std::string::npos) << error;
+  config.shifted_units = -1;
+  EXPECT_FALSE(config.IsValid(&error));
+  config.shifted_units = 4;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
 }
 
 TEST(GeneratorTest, DrawsStayInsideTheirCornerRanges) {

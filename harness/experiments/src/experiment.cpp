@@ -71,9 +71,9 @@ std::string Quoted(const std::string& text) { return fmt::format("'{}'", text); 
 // What a profile may set: how much data is run and how often, never what is compared (methods,
 // equalizers, evaluators, baseline and references stay those of the file).
 const std::initializer_list<std::string_view> kProfileKeys = {"repetitions", "seeds", "budget", "windows", "dataset",
-                                                               "split", "encoder_training", "memory_limit_mb"};
+                                                               "split", "segments", "encoder_training", "memory_limit_mb"};
 // Profile tables merged into the file's table key by key; every other profile key replaces the file's.
-constexpr std::string_view kMergedProfileTables[] = {"windows", "dataset", "encoder_training"};
+constexpr std::string_view kMergedProfileTables[] = {"windows", "dataset", "segments", "encoder_training"};
 
 // Applies [profile.<wanted>] to `root` and removes the [profile] tables, so the file is then read
 // as if it had been written with the profile's values. Moved nodes keep their source lines: a bad
@@ -135,8 +135,8 @@ class ExperimentParser {
     experiment_.profile = options_.profile;
     reader_.RefuseUnknownKeys(root_, {},
                               {"name", "description", "master_seed", "repetitions", "seeds", "equalizers", "budget",
-                               "baseline", "require_plugins", "dataset", "split", "windows", "evaluators", "method",
-                               "reference", "encoder_training", "report", "memory_limit_mb"});
+                               "baseline", "require_plugins", "dataset", "split", "windows", "segments", "evaluators",
+                               "method", "reference", "encoder_training", "report", "memory_limit_mb"});
     experiment_.file = file_;
     experiment_.name = reader_.RequiredText(root_, {}, "name");
     experiment_.description = reader_.OptionalString(root_, {}, "description").value_or("");
@@ -145,6 +145,7 @@ class ExperimentParser {
       experiment_.memory_limit_mb =
           reader_.IntegerInRange(root_, {}, "memory_limit_mb", kMinMemoryLimitMb, kMaxMemoryLimitMb, std::nullopt);
     ReadDataset();
+    ReadSegments();
     ReadWindows();
     ReadSplits();
     ReadEqualizers();
@@ -167,7 +168,7 @@ class ExperimentParser {
     const KeyPath path = KeyPath().Key("dataset");
     const toml::table* table = reader_.OptionalTable(root_, {}, "dataset");
     if (table == nullptr) reader_.Fail(root_, path, "missing (a table with 'path', or 'preset' and 'seed')");
-    reader_.RefuseUnknownKeys(*table, path, {"path", "preset", "seed", "units", "samples_per_unit"});
+    reader_.RefuseUnknownKeys(*table, path, {"path", "preset", "seed", "units", "shifted_units", "samples_per_unit"});
     const std::optional<std::string> folder = reader_.OptionalString(*table, path, "path");
     const std::optional<std::string> preset = reader_.OptionalString(*table, path, "preset");
     if (folder && preset) reader_.Fail(*table->get("preset"), path.Key("preset"), "give 'path' or 'preset', not both");
@@ -181,7 +182,7 @@ class ExperimentParser {
   }
 
   void ReadDatasetFolder(const toml::table& table, const KeyPath& path, const std::string& folder) {
-    for (std::string_view key : {"seed", "units", "samples_per_unit"}) {
+    for (std::string_view key : {"seed", "units", "shifted_units", "samples_per_unit"}) {
       if (const toml::node* node = table.get(key))
         reader_.Fail(*node, path.Key(key), "only with 'preset' (a dataset folder's manifest holds it)");
     }
@@ -207,6 +208,8 @@ class ExperimentParser {
     dataset.preset = preset;
     dataset.seed = static_cast<std::uint64_t>(reader_.IntegerInRange(table, path, "seed", 0, kInt64Max, std::nullopt));
     dataset.units = static_cast<int>(reader_.IntegerInRange(table, path, "units", 1, std::numeric_limits<int>::max(), defaults.units));
+    dataset.shifted_units = static_cast<int>(
+        reader_.IntegerInRange(table, path, "shifted_units", 0, std::numeric_limits<int>::max(), defaults.shifted_units));
     dataset.samples_per_unit = static_cast<std::size_t>(reader_.IntegerInRange(
         table, path, "samples_per_unit", 1, kInt64Max, static_cast<std::int64_t>(defaults.samples_per_unit)));
 
@@ -214,6 +217,7 @@ class ExperimentParser {
     config.preset = dataset.preset;
     config.seed = dataset.seed;
     config.units = dataset.units;
+    config.shifted_units = dataset.shifted_units;
     config.samples_per_unit = dataset.samples_per_unit;
     // The runner supplies the real probe; the generator's check only asks that there is one.
     config.mask_margin_probe = [](std::span<const float>) { return 0.0; };
@@ -221,7 +225,8 @@ class ExperimentParser {
     if (config.IsValid(&error)) return;
     // The generator's messages name its command-line flag: report them at the matching key.
     constexpr std::pair<std::string_view, std::string_view> kFlagKeys[] = {
-        {"--preset: ", "preset"}, {"--units: ", "units"}, {"--samples-per-unit: ", "samples_per_unit"}};
+        {"--preset: ", "preset"}, {"--units: ", "units"}, {"--shifted-units: ", "shifted_units"},
+        {"--samples-per-unit: ", "samples_per_unit"}};
     for (const auto& [flag, key] : kFlagKeys) {
       if (error.starts_with(flag))
         reader_.Fail(TomlReader::NodeOrTable(table, key), path.Key(key), error.substr(flag.size()));
@@ -245,16 +250,58 @@ class ExperimentParser {
         reader_.IntegerInRange(table, path, "count", 0, kInt64Max, static_cast<std::int64_t>(defaults.count)));
 
     const std::size_t samples = experiment_.dataset.samples_per_unit;
-    if (windows.length > samples)
+    const RecordSegments& record = experiment_.segments.record;
+    const std::size_t scored = record.Scored(samples).size();
+    const std::string where = record.segmented() ? fmt::format("the scored segment of a unit ({} of its {} samples)", scored, samples)
+                                                 : fmt::format("a unit of {} samples", samples);
+    if (windows.length > scored)
       reader_.Fail(TomlReader::NodeOrTable(table, "length"), path.Key("length"),
-                   fmt::format("a window of {} samples does not fit the dataset's units ({} samples)", windows.length,
-                               samples));
-    const std::size_t fitting = windows.Offsets(samples).size();
+                   fmt::format("a window of {} samples does not fit {}", windows.length, where));
+    const std::size_t fitting = windows.Offsets(scored).size();
     if (windows.count > fitting)
       reader_.Fail(*table.get("count"), path.Key("count"),
                    fmt::format("{} windows per unit asked for, but only {} windows of {} samples at stride {} fit "
-                               "in a unit of {} samples",
-                               windows.count, fitting, windows.length, windows.stride, samples));
+                               "in {}",
+                               windows.count, fitting, windows.length, windows.stride, where));
+    // The segments hold the training and validation windows asked for (checked once the length is known).
+    const Segments& segments = experiment_.segments;
+    const auto check_segment = [&](RecordSegments::Range range, std::int64_t wanted, std::string_view what,
+                                   std::string_view key) {
+      const std::size_t starts = range.size() >= windows.length ? range.size() - windows.length + 1 : 0;
+      if (static_cast<std::size_t>(wanted) > starts)
+        reader_.Fail(TomlReader::NodeOrTable(segments_table_ != nullptr ? *segments_table_ : root_, key),
+                     KeyPath().Key("segments").Key(key),
+                     fmt::format("{} {} windows per unit asked for, but the {} segment ({} of {} samples) holds {} "
+                                 "distinct windows of {} samples",
+                                 wanted, what, what, range.size(), samples, starts, windows.length));
+    };
+    check_segment(record.Training(samples), segments.train_windows_per_unit, "training", "train_windows_per_unit");
+    check_segment(record.Validation(samples), segments.validation_windows_per_unit, "validation",
+                  "validation_windows_per_unit");
+  }
+
+  // [segments] (optional): the record layout and the learning methods' window counts.
+  void ReadSegments() {
+    const KeyPath path = KeyPath().Key("segments");
+    segments_table_ = reader_.OptionalTable(root_, {}, "segments");
+    const toml::table empty;
+    const toml::table& table = segments_table_ != nullptr ? *segments_table_ : empty;
+    reader_.RefuseUnknownKeys(table, path, {"train", "validation", "train_windows_per_unit", "validation_windows_per_unit"});
+    Segments& segments = experiment_.segments;
+    segments.record.train = reader_.OptionalNumber(table, path, "train").value_or(0.0);
+    segments.record.validation = reader_.OptionalNumber(table, path, "validation").value_or(0.0);
+    std::string error;
+    if (!segments.record.IsValid(&error)) {
+      const std::string key = error.substr(0, error.find(':'));
+      const std::string_view at = key == "train" || key == "validation" ? std::string_view(key) : "train";
+      reader_.Fail(TomlReader::NodeOrTable(table, at), path.Key(at),
+                   error.starts_with(key + ": ") ? error.substr(key.size() + 2) : error);
+    }
+    const Segments defaults;
+    segments.train_windows_per_unit =
+        reader_.IntegerInRange(table, path, "train_windows_per_unit", 1, kInt64Max, defaults.train_windows_per_unit);
+    segments.validation_windows_per_unit = reader_.IntegerInRange(table, path, "validation_windows_per_unit", 1,
+                                                                  kInt64Max, defaults.validation_windows_per_unit);
   }
 
   // The array of tables `[[key]]`, refusing a missing, empty or plain table/array.
@@ -299,7 +346,7 @@ class ExperimentParser {
   }
 
   std::vector<int> ReadUnits(const toml::table& table, const KeyPath& path, std::string_view key) const {
-    const int units = experiment_.dataset.units;
+    const int units = experiment_.dataset.total_units();
     return UniqueList(reader_.RequiredArray(table, path, key), path.Key(key),
                       [&](const toml::node& element, const KeyPath& at) {
                         const std::int64_t unit = reader_.IntegerElement(element, at);
@@ -315,7 +362,7 @@ class ExperimentParser {
     for (std::size_t i = 0; i < splits.size(); ++i) {
       const KeyPath path = KeyPath().Key("split").Index(i);
       const toml::table& table = *splits.get(i)->as_table();
-      reader_.RefuseUnknownKeys(table, path, {"label", "train_units", "test_units", "observation_noise"});
+      reader_.RefuseUnknownKeys(table, path, {"label", "train_units", "test_units", "observation_noise", "block"});
       DataSplit split;
       split.label = reader_.RequiredLabel(table, path, "label");
       split.train_units = ReadUnits(table, path, "train_units");
@@ -325,6 +372,11 @@ class ExperimentParser {
           reader_.Fail(*table.get("observation_noise"), path.Key("observation_noise"),
                        "must be a number in [0, 10] (noise rms relative to the window's standard deviation)");
         split.observation_noise = *noise;
+      }
+      if (const std::optional<std::string> block = reader_.OptionalString(table, path, "block")) {
+        if (block->empty() || block->find_first_not_of(' ') == std::string::npos)
+          reader_.Fail(*table.get("block"), path.Key("block"), "must not be empty (leave it out for the main tables)");
+        split.block = *block;
       }
       for (const DataSplit& earlier : experiment_.splits) {
         if (earlier.label == split.label)
@@ -721,6 +773,7 @@ class ExperimentParser {
   }
 
   toml::table& root_;  // with the chosen profile applied by Parse
+  const toml::table* segments_table_ = nullptr;  // [segments], when the file has it
   std::filesystem::path file_;
   TomlReader reader_;
   const LoadOptions& options_;
@@ -748,6 +801,13 @@ std::vector<MethodRow> Experiment::Rows() const {
 
 std::filesystem::path LatentModelRef::TrainedFile(const std::filesystem::path& run_dir, const std::string& split) const {
   return run_dir / "models" / fmt::format("{}-{}.model", objective.substr(std::string_view(kLatentPrefix).size()), split);
+}
+
+nlohmann::json Segments::ToJson() const {
+  return {{"train", record.train},
+          {"validation", record.validation},
+          {"train_windows_per_unit", train_windows_per_unit},
+          {"validation_windows_per_unit", validation_windows_per_unit}};
 }
 
 nlohmann::json EncoderTraining::ToJson() const {

@@ -20,7 +20,7 @@ using nlohmann::json;
 // Version tags inside the hashed identities: changing what is hashed changes the tag, so old and
 // new identities can never collide.
 constexpr const char* kSeedIdentityTag = "eqbench-seed/1";
-constexpr const char* kRunIdentityTag = "eqbench-run/1";
+constexpr const char* kRunIdentityTag = "eqbench-run/2";  // 2: segments, shifted units, generator version
 constexpr std::size_t kRunIdHexDigits = 16;
 
 std::string Sha256Hex(const std::string& text) { return Sha256OfBytes(std::as_bytes(std::span(text.data(), text.size()))); }
@@ -31,7 +31,9 @@ json DatasetIdentity(const DatasetSpec& dataset) {
     identity["preset"] = dataset.preset;
     identity["seed"] = dataset.seed;
     identity["units"] = dataset.units;
+    identity["shifted_units"] = dataset.shifted_units;
     identity["samples_per_unit"] = dataset.samples_per_unit;
+    identity["generator_version"] = kGeneratorVersion;  // another model of the same preset is another dataset
   } else {
     identity["checksum"] = dataset.checksum;  // the content, wherever the folder lies
   }
@@ -48,6 +50,7 @@ std::string RunId(const Experiment& experiment, const RunCell& cell) {
   identity["windows"] = {{"length", experiment.windows.length},
                          {"stride", experiment.windows.stride},
                          {"count", experiment.windows.count}};
+  identity["segments"] = experiment.segments.ToJson();
   identity["budget"] = experiment.budget;
   identity["objective"] = cell.objective;
   identity["scoring"] = cell.scoring;

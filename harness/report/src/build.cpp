@@ -1,6 +1,7 @@
 // BuildReport: from a store's trials and per-window results to the table model. What every
 // number means is in docs/reports.md; the captions written here say it beside the numbers.
 #include <algorithm>
+#include <cctype>
 #include <ctime>
 #include <map>
 #include <set>
@@ -15,6 +16,7 @@
 #include "eqbench/report/report.hpp"
 #include "eqbench/runner/runner.hpp"
 #include "eqbench/stats/descriptive.hpp"
+#include "rank_stability.hpp"
 #include "unit_bootstrap.hpp"
 
 namespace eqbench::report {
@@ -54,6 +56,20 @@ std::uint64_t BootstrapSeed(const std::string& table, const std::string& row) {
     hash *= 1099511628211ULL;
   }
   return hash;
+}
+
+// A block's title as a table id part: "Robustness to a shifted corner" -> "robustness-to-a-shifted-corner".
+std::string BlockId(const std::string& block) {
+  std::string id;
+  for (char c : block) {
+    if (std::isalnum(static_cast<unsigned char>(c))) {
+      id += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    } else if (!id.empty() && id.back() != '-') {
+      id += '-';
+    }
+  }
+  while (!id.empty() && id.back() == '-') id.pop_back();
+  return id.empty() ? "block" : id;
 }
 
 std::string UtcMinute(store::Timestamp time) {
@@ -126,15 +142,22 @@ class TableBuilder {
 
   // One table of `equalizer` for `objectives`: one objective, or with [report] objectives_as_rows
   // all of them, each (objective, method row) a row labelled "<row> [<objective>]".
-  Table Build(const std::string& equalizer, const std::vector<std::string>& objectives) {
+  // Only the trials of the splits of `block` (empty: the main tables) enter it.
+  Table Build(const std::string& equalizer, const std::vector<std::string>& objectives, const std::string& block = {}) {
+    block_ = block;
     Table table;
     table.equalizer = equalizer;
+    table.block = block;
     table.objective = fmt::format("{}", fmt::join(objectives, ", "));
     const bool merged = experiment_.report.objectives_as_rows;
     const bool several = experiment_.equalizers.size() > 1 || (experiment_.objectives.size() > 1 && !merged);
     table.id = experiment_.name + (several ? "-" + equalizer : "") +
                (experiment_.objectives.size() > 1 && !merged ? "-" + objectives.front() : "");
     table.title = fmt::format("Performance comparison, {}", EqualizerTitle(equalizer));
+    if (!block.empty()) {
+      table.id += "-" + BlockId(block);
+      table.title = fmt::format("{}, {}", block, EqualizerTitle(equalizer));
+    }
     if (experiment_.objectives.size() > 1 && !merged) table.title += fmt::format(" (objective: {})", objectives.front());
     table.reference_source = experiment_.references.source;
 
@@ -162,7 +185,9 @@ class TableBuilder {
     s.label = label;
     s.plugin = row.plugin;
     for (const experiments::RunCell& cell : cells_) {
-      if (cell.row.label != row.label || cell.equalizer != equalizer || cell.objective != objective) continue;
+      if (cell.row.label != row.label || cell.equalizer != equalizer || cell.objective != objective ||
+          experiment_.splits[cell.split].block != block_)
+        continue;
       ++s.cells;
       const auto found = trials_.find(cell.run_id);
       if (found == trials_.end()) {
@@ -269,12 +294,28 @@ class TableBuilder {
       s.mean_ci = ci.mean;
       s.worst10_ci = ci.worst10;
     }
+    std::vector<internal::GroupSums> sums(table.rows.size());
+    for (std::size_t i = 0; i < table.rows.size(); ++i)
+      for (const auto& [key, values] : windows[i].by_unit_seed) {
+        double sum = 0.0;
+        for (double v : values) sum += v;
+        sums[i].groups[key] = {sum, values.size()};
+      }
+    const internal::RankStability ranks =
+        internal::BootstrapRanks(sums, options_.bootstrap_resamples, BootstrapSeed(table.id, "rank stability"));
+    for (std::size_t i = 0; i < table.rows.size(); ++i) {
+      table.rows[i].rank = ranks.rank[i];
+      table.rows[i].rank_kept = ranks.keep_rank[i];
+    }
     table.intervals_note = fmt::format(
         "95% confidence intervals of Mean and Worst-10% by the bootstrap over DRAM units: {} resamples of the units "
         "with replacement, each pooling all windows and seeds of the units drawn, percentile intervals; the "
         "generator is seeded from the table and row names, so the intervals are reproducible. A row scored on one "
-        "unit has none.",
-        options_.bootstrap_resamples);
+        "unit has none. Rank: the row's place by Mean (1 = best; equal means share the better place). P(rank kept): "
+        "over {} resamples that draw the units and, independently, the seeds with replacement (every window of each "
+        "drawn (unit, seed) pair pooled, counted as often as drawn), the fraction in which the row holds that place "
+        "among the rows with results; an ordering is stable only where neighbouring rows are both near 1.",
+        options_.bootstrap_resamples, options_.bootstrap_resamples);
   }
 
   static const MethodSummary* Baseline(const Table& table) {
@@ -316,13 +357,13 @@ class TableBuilder {
     const auto [in_sample, held_out] = ScoredUnits();
     table.generalization_note =
         any_in_sample
-            ? fmt::format("Training units: the windows of units a trial's split fits on (units {}); held-out: the "
-                          "others (units {}). Gap = training minus held-out, in percentage points. For a method "
-                          "that does not learn (per-window search) the gap only says how much harder the held-out "
-                          "units are; for a learning method it is its generalization gap. Epochs to 95%: per trial the first "
-                          "epoch whose validation mean improvement reaches 95 % of the way from the untrained "
-                          "answer to the best epoch, mean over the trials (learning rows only).",
-                          UnitList(in_sample), UnitList(held_out))
+            ? fmt::format("Training units: the scored windows of units a trial's split fits on (units {}); held-out: "
+                          "the others (units {}). {} Gap = training minus held-out, in percentage points. For a "
+                          "method that does not learn (per-window search) the gap only says how much harder the "
+                          "held-out units are; for a learning method it is its generalization gap. Epochs to 95%: per "
+                          "trial the first epoch whose validation mean improvement reaches 95 % of the way from the "
+                          "untrained answer to the best epoch, mean over the trials (learning rows only).",
+                          UnitList(in_sample), UnitList(held_out), SegmentsNote())
             : "This experiment scores no training units (every split's test units are disjoint from its training "
               "units), so only the held-out mean exists and no gap can be given; a split whose test units are its "
               "training units adds the training-unit mean.";
@@ -367,11 +408,26 @@ class TableBuilder {
     return text + " Windows: scored windows behind the row; Failed: failed trials, whose windows are left out.";
   }
 
+  // Where the scored windows lie against the windows the learning methods fitted on.
+  std::string SegmentsNote() const {
+    const experiments::Segments& s = experiment_.segments;
+    if (!s.record.segmented())
+      return "Caution: this experiment has no [segments], so a learning method's training and validation windows "
+             "were drawn from the whole record and may share samples with the scored windows of its training units.";
+    return fmt::format("Each record is cut into a training segment (the first {:.0f} % of its samples: {} training "
+                       "windows per unit), a validation segment (the next {:.0f} %: {} windows per unit, for early "
+                       "stopping) and the scored segment (the rest): the training-unit windows scored here are unseen "
+                       "windows of those units.",
+                       100.0 * s.record.train, s.train_windows_per_unit, 100.0 * s.record.validation,
+                       s.validation_windows_per_unit);
+  }
+
   // The units scored as training units by some split, and those scored as held-out.
   std::pair<std::set<int>, std::set<int>> ScoredUnits() const {
     std::set<int> in_sample;
     std::set<int> held_out;
     for (const experiments::DataSplit& split : experiment_.splits) {
+      if (split.block != block_) continue;
       for (int unit : split.test_units) {
         const bool trained = std::find(split.train_units.begin(), split.train_units.end(), unit) != split.train_units.end();
         (trained ? in_sample : held_out).insert(unit);
@@ -384,9 +440,11 @@ class TableBuilder {
     const auto [in_sample, held_out] = ScoredUnits();
     std::set<int> units = in_sample;
     units.insert(held_out.begin(), held_out.end());
-    const std::size_t per_unit = experiment_.windows.Offsets(experiment_.dataset.samples_per_unit).size();
+    const std::size_t samples = experiment_.dataset.samples_per_unit;
+    const std::size_t per_unit = OffsetsIn(experiment_.windows, experiment_.segments.record.Scored(samples)).size();
     std::size_t windows = 0;
-    for (const experiments::DataSplit& split : experiment_.splits) windows += split.test_units.size() * per_unit;
+    for (const experiments::DataSplit& split : experiment_.splits)
+      if (split.block == block_) windows += split.test_units.size() * per_unit;
     const std::size_t seeds = experiment_.repetitions.size();
     std::size_t excluded = 0;
     std::size_t failed = 0;
@@ -414,7 +472,7 @@ class TableBuilder {
         seeds == 1 ? "" : "s", units.size(), UnitList(in_sample), UnitList(held_out), per_unit, per_unit == 1 ? "" : "s",
         windows * seeds, table.objective, failed, excluded);
     for (const experiments::DataSplit& split : experiment_.splits)
-      if (split.observation_noise > 0.0)
+      if (split.observation_noise > 0.0 && split.block == block_)
         text += fmt::format(" Split {}: each method saw every test window with Gaussian noise of rms {} × the "
                             "window's standard deviation added (its state and objective were of the noisy copy) and "
                             "was scored on the clean window.",
@@ -452,6 +510,7 @@ class TableBuilder {
   const store::Store& store_;
   const std::set<std::string>& installed_;
   const ReportOptions& options_;
+  std::string block_;  // the block of the table being built
 };
 
 }  // namespace
@@ -486,11 +545,19 @@ Report BuildReport(const store::Store& store, const ReportOptions& options) {
   report.profile = experiment.profile;
   report.provenance = Provenance(*run, sessions);
   TableBuilder builder(experiment, cells, trials, store, installed, options);
-  for (const std::string& objective : experiment.objectives)
-    for (const std::string& equalizer : experiment.equalizers)
-      if (!experiment.report.objectives_as_rows) report.tables.push_back(builder.Build(equalizer, {objective}));
-  if (experiment.report.objectives_as_rows)
-    for (const std::string& equalizer : experiment.equalizers) report.tables.push_back(builder.Build(equalizer, experiment.objectives));
+  // The main tables (splits without a block), then each block's, in the order the splits name them.
+  std::vector<std::string> blocks;
+  for (const experiments::DataSplit& split : experiment.splits)
+    if (std::find(blocks.begin(), blocks.end(), split.block) == blocks.end()) blocks.push_back(split.block);
+  std::stable_partition(blocks.begin(), blocks.end(), [](const std::string& block) { return block.empty(); });
+  for (const std::string& block : blocks) {
+    for (const std::string& objective : experiment.objectives)
+      for (const std::string& equalizer : experiment.equalizers)
+        if (!experiment.report.objectives_as_rows) report.tables.push_back(builder.Build(equalizer, {objective}, block));
+    if (experiment.report.objectives_as_rows)
+      for (const std::string& equalizer : experiment.equalizers)
+        report.tables.push_back(builder.Build(equalizer, experiment.objectives, block));
+  }
   report.deployment = BuildDeployment(experiment, cells, trials, store);
   return report;
 }

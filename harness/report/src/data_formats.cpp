@@ -71,6 +71,8 @@ json RowJson(const Table& table, const MethodSummary& s) {
           {"no_results_reason", s.no_results_reason},
           {"mean_ci", IntervalJson(s.mean_ci)},
           {"worst10_ci", IntervalJson(s.worst10_ci)},
+          {"rank", s.rank ? json(*s.rank) : json(nullptr)},
+          {"rank_kept", Number(s.rank_kept)},
           {"reference", ReferenceJson(s.reference)},
           {"columns", ColumnsJson(table, s)}};
 }
@@ -186,7 +188,8 @@ std::string RenderCsv(const Report& report) {
           std::to_string(s.n_excluded), std::to_string(s.n_units), std::to_string(s.n_seeds), std::to_string(s.cells),
           std::to_string(s.trials_ok), std::to_string(s.trials_incomplete), std::to_string(s.cells_not_run),
           CsvNumber(low(s.mean_ci)), CsvNumber(high(s.mean_ci)), CsvNumber(low(s.worst10_ci)),
-          CsvNumber(high(s.worst10_ci)), CsvNumber(r.mean_pct), CsvNumber(r.worst10_pct), CsvNumber(r.std_pct),
+          CsvNumber(high(s.worst10_ci)), s.rank ? std::to_string(*s.rank) : std::string(), CsvNumber(s.rank_kept),
+          CsvNumber(r.mean_pct), CsvNumber(r.worst10_pct), CsvNumber(r.std_pct),
           CsvNumber(r.time_us), CsvNumber(r.rel_time), CsvField(s.no_results_reason)};
       for (std::size_t i = 0; i < fields.size(); ++i) text += (i == 0 ? "" : ",") + fields[i];
       for (std::size_t c = 0; c < columns.size(); ++c)

@@ -164,10 +164,10 @@ Grid TestGrid(const Table& table, const TestBlock& block) {
 
 Grid IntervalGrid(const Table& table) {
   Grid grid;
-  grid.title = "95% confidence intervals (bootstrap over DRAM units)";
+  grid.title = "95% confidence intervals and rank stability (bootstrap)";
   grid.caption = table.intervals_note;
-  grid.headers = {"Method", "Mean (%)", "95% CI", "Worst-10% (%)", "95% CI", "Units"};
-  grid.numeric = {false, true, true, true, true, true};
+  grid.headers = {"Method", "Mean (%)", "95% CI", "Worst-10% (%)", "95% CI", "Units", "Rank", "P(rank kept)"};
+  grid.numeric = {false, true, true, true, true, true, true, true};
   for (const MethodSummary& s : table.rows) {
     if (!s.has_results()) continue;
     grid.rows.push_back({{s.label},
@@ -175,7 +175,9 @@ Grid IntervalGrid(const Table& table) {
                          {WithCi(s.mean_ci)},
                          {Fixed(s.worst10, kPercentDecimals)},
                          {WithCi(s.worst10_ci)},
-                         {Count(s.n_units)}});
+                         {Count(s.n_units)},
+                         {s.rank ? Count(static_cast<std::size_t>(*s.rank)) : Missing()},
+                         {Fixed(s.rank_kept, kStatisticDecimals)}});
   }
   return grid;
 }

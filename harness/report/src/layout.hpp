@@ -48,7 +48,7 @@ inline constexpr std::string_view kLatexFirstLine =
 inline constexpr std::string_view kCsvFixedColumns =
     "table,equalizer,objective,method,plugin,baseline,mean,worst10,std,time_us,rel_time,n_windows,n_failed,"
     "n_excluded,n_units,n_seeds,cells,trials_ok,trials_incomplete,cells_not_run,mean_ci_low,mean_ci_high,"
-    "worst10_ci_low,worst10_ci_high,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,no_results_reason";
+    "worst10_ci_low,worst10_ci_high,rank,rank_kept,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,no_results_reason";
 inline constexpr std::string_view kJsonFormat = "eqbench-report/1";  // the JSON's "format"
 
 // Number formats shared by every text renderer.

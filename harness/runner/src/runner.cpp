@@ -77,6 +77,7 @@ Dataset GeneratedDataset(const fs::path& dir, const experiments::DatasetSpec& sp
     config.preset = spec.preset;
     config.seed = spec.seed;
     config.units = spec.units;
+    config.shifted_units = spec.shifted_units;
     config.samples_per_unit = spec.samples_per_unit;
     eye::EyeOptions timing;
     timing.dt_ps = config.dt_ps;
@@ -86,12 +87,14 @@ Dataset GeneratedDataset(const fs::path& dir, const experiments::DatasetSpec& sp
   }
   Dataset dataset = Dataset::Load(dir);
   const DatasetManifest& m = dataset.manifest();
-  bool same = m.preset == spec.preset && m.seed == spec.seed && dataset.unit_count() == spec.units;
+  bool same = m.preset == spec.preset && m.seed == spec.seed && dataset.unit_count() == spec.total_units() &&
+              m.generator_version == kGeneratorVersion;
   for (const UnitInfo& unit : m.units) same = same && unit.samples == spec.samples_per_unit;
   if (!same)
     throw InputError(dir.string(), fmt::format("holds another dataset than the experiment's (preset {}, seed {}, {} units "
-                                               "of {} samples): remove it to regenerate",
-                                               spec.preset, spec.seed, spec.units, spec.samples_per_unit));
+                                               "of {} samples, generator version {}): remove it to regenerate",
+                                               spec.preset, spec.seed, spec.total_units(), spec.samples_per_unit,
+                                               kGeneratorVersion));
   return dataset;
 }
 
@@ -176,18 +179,31 @@ std::map<std::string, std::string> TrainRunModels(const experiments::Experiment&
     const experiments::LatentModelRef* model = experiment.latent.ModelOfCell(cell.objective);
     if (model != nullptr && model->trained_by_run() && !cell.plugin_missing) needed.emplace(model->objective, cell.split);
   }
+  const auto trained_with = [&](const fs::path& file, const latent::WindowSetOptions& windows,
+                                const latent::EncoderConfig& config) {
+    try {
+      return fs::exists(file) && latent::TrainedWith(latent::ReadModelHeader(file), dataset, windows, config);
+    } catch (const InputError&) {
+      return false;  // a damaged file is trained again
+    }
+  };
+  std::vector<fs::path> ready;  // the model files of this run so far
   for (const auto& [objective, split_index] : needed) {
     const experiments::LatentModelRef& model = *experiment.latent.Find(objective);
     const experiments::DataSplit& split = experiment.splits[split_index];
     const fs::path file = ModelFile(model, run_dir, split);
     const std::string name = file.stem().string();
     const auto [config, windows] = TrainingOf(experiment, model, split);
-    bool reuse = false;
-    if (fs::exists(file)) {
-      try {
-        reuse = latent::TrainedWith(latent::ReadModelHeader(file), dataset, windows, config);
-      } catch (const InputError&) {
-        reuse = false;  // a damaged file is trained again
+    bool reuse = trained_with(file, windows, config);
+    // Models of other names trained with the same settings on the same units are the same model
+    // (Table VI's five distances, Table VIII's three splits): trained once, copied.
+    if (!reuse) {
+      for (const fs::path& earlier : ready) {
+        if (!trained_with(earlier, windows, config)) continue;
+        fs::create_directories(file.parent_path());
+        fs::copy_file(earlier, file, fs::copy_options::overwrite_existing);
+        reuse = true;
+        break;
       }
     }
     if (reuse) {
@@ -198,6 +214,7 @@ std::map<std::string, std::string> TrainRunModels(const experiments::Experiment&
       callbacks.epoch_done = [&](const latent::EpochMetrics& m) { observer.ModelTraining(name, m.epoch, config.epochs, false); };
       latent::TrainOnDataset(dataset, windows, config, callbacks).model.Save(file);
     }
+    ready.push_back(file);
     const latent::ModelHeader header = latent::ReadModelHeader(file);
     provenance["latent_model." + name] =
         fmt::format("{} {}, {} epochs{}", Sha256OfFile(file), file.string(), header.epochs_completed,
@@ -222,6 +239,10 @@ TrialSpec CellTrial(const experiments::Experiment& experiment, const experiments
                    .train_units = split.train_units,
                    .test_units = split.test_units,
                    .windows = experiment.windows,
+                   .segments = {.record = experiment.segments.record,
+                                .train_windows_per_unit = static_cast<std::size_t>(experiment.segments.train_windows_per_unit),
+                                .validation_windows_per_unit =
+                                    static_cast<std::size_t>(experiment.segments.validation_windows_per_unit)},
                    .budget = static_cast<std::size_t>(experiment.budget),
                    .seed = cell.seed,
                    .observation_noise = split.observation_noise,

@@ -8,26 +8,45 @@
 
 namespace eqbench::runner {
 
-WindowTrainingSet::WindowTrainingSet(const Dataset& dataset, std::vector<int> units, const WindowSpec& windows,
-                                     const WindowObjectives& objectives, std::uint64_t fit_seed)
-    : dataset_(dataset), units_(std::move(units)), windows_(windows), objectives_(objectives), fit_rng_(fit_seed) {
+WindowTrainingSet::WindowTrainingSet(const Dataset& dataset, std::vector<int> units, std::size_t length,
+                                     const TrialSegments& segments, const WindowObjectives& objectives,
+                                     std::uint64_t fit_seed)
+    : dataset_(dataset), units_(std::move(units)), length_(length), objectives_(objectives), fit_rng_(fit_seed) {
   if (units_.empty()) throw InputError("training set", "no training units");
+  const auto place = [&](int unit, RecordSegments::Range range, std::size_t count, std::string_view what,
+                         std::vector<Position>& into) {
+    const std::vector<std::size_t> offsets = EvenlySpacedOffsets(range, length_, count);
+    if (offsets.size() < count)
+      throw InputError("training set", fmt::format("unit {}: the {} segment (samples {}..{}) holds {} distinct windows "
+                                                   "of {} samples, fewer than the {} asked for",
+                                                   unit, what, range.begin, range.end, offsets.size(), length_, count));
+    for (std::size_t offset : offsets) into.push_back({unit, offset});
+  };
   for (int unit : units_) {
-    if (dataset_.d_o(unit).size() < windows_.length)
-      throw InputError("training set", fmt::format("unit {} has {} samples, fewer than a window of {}", unit,
-                                                   dataset_.d_o(unit).size(), windows_.length));
+    const std::size_t samples = dataset_.d_o(unit).size();
+    place(unit, segments.record.Training(samples), segments.train_windows_per_unit, "training", training_);
+    place(unit, segments.record.Validation(samples), segments.validation_windows_per_unit, "validation", validation_);
   }
 }
 
 sdk::Task& WindowTrainingSet::SampleTask(sdk::Rng& rng) {
-  last_unit_ = units_[rng.UniformInt(units_.size())];
-  const std::span<const float> record = dataset_.d_o(last_unit_);
-  const std::size_t starts = (record.size() - windows_.length) / windows_.stride + 1;
-  last_offset_ = windows_.stride * rng.UniformInt(starts);
-  const std::span<const float> window = record.subspan(last_offset_, windows_.length);
-  const std::span<const float> input = dataset_.d_i(last_unit_).subspan(last_offset_, windows_.length);
+  const std::size_t index = rng.UniformInt(training_.size());
+  drawn_.insert(index);
+  return TaskAt(training_[index], rng);
+}
+
+sdk::Task& WindowTrainingSet::ValidationTask(std::size_t index, sdk::Rng& rng) {
+  // In range by the SDK's contract; clamped so that a plugin's bug cannot read outside the set.
+  return TaskAt(validation_[std::min(index, validation_.size() - 1)], rng);
+}
+
+sdk::Task& WindowTrainingSet::TaskAt(Position position, sdk::Rng& rng) {
+  last_unit_ = position.unit;
+  last_offset_ = position.offset;
+  const std::span<const float> window = dataset_.d_o(position.unit).subspan(position.offset, length_);
+  const std::span<const float> input = dataset_.d_i(position.unit).subspan(position.offset, length_);
   task_.reset();  // the old task refers to the old objective
-  window_ = objectives_.Make(window, last_unit_, last_offset_);
+  window_ = objectives_.Make(window, position.unit, position.offset);
   model_ = std::make_unique<WindowEqualizerModel>(window, objectives_.equalizer(), objectives_.eye_options());
   task_.emplace(sdk::Task{.window_v = window,
                           .input_v = input,

@@ -124,7 +124,7 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
   TrialOutcome outcome;
 
   if (!spec.train_units.empty()) {
-    WindowTrainingSet training(dataset, spec.train_units, spec.windows, objectives,
+    WindowTrainingSet training(dataset, spec.train_units, spec.windows.length, spec.segments, objectives,
                                StreamSeed(spec.seed, 0, kFitStreamOffset));
     LogProgress progress;
     const Clock::time_point fit_start = Clock::now();
@@ -147,7 +147,7 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
   BestSoFarCurve best_so_far;
   for (int unit : spec.test_units) {
     const std::span<const float> record = dataset.d_o(unit);
-    for (std::size_t offset : spec.windows.Offsets(record.size())) {
+    for (std::size_t offset : OffsetsIn(spec.windows, spec.segments.record.Scored(record.size()))) {
       const std::span<const float> window = record.subspan(offset, spec.windows.length);
       const std::span<const float> input = dataset.d_i(unit).subspan(offset, spec.windows.length);
       // The optimizer sees `observed` (the window, or a noisy copy); scoring below uses `window`.

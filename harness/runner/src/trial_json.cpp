@@ -109,6 +109,9 @@ bool TrialSpec::IsValid(std::string* error) const {
   if (!(observation_noise >= 0.0 && std::isfinite(observation_noise))) return fail("observation_noise: must be >= 0");
   std::string window_error;
   if (!windows.IsValid(&window_error)) return fail("windows: " + window_error);
+  if (!segments.record.IsValid(&window_error)) return fail("segments." + window_error);
+  if (segments.train_windows_per_unit == 0 || segments.validation_windows_per_unit == 0)
+    return fail("segments: at least one training and one validation window per unit");
   return true;
 }
 
@@ -118,6 +121,10 @@ json TrialSpec::ToJson() const {
           {"train_units", train_units},
           {"test_units", test_units},
           {"windows", {{"length", windows.length}, {"stride", windows.stride}, {"count", windows.count}}},
+          {"segments", {{"train", segments.record.train},
+                        {"validation", segments.record.validation},
+                        {"train_windows_per_unit", segments.train_windows_per_unit},
+                        {"validation_windows_per_unit", segments.validation_windows_per_unit}}},
           {"budget", budget},
           {"seed", seed},
           {"observation_noise", observation_noise},
@@ -144,6 +151,11 @@ TrialSpec TrialSpec::FromJson(const json& j) {
     spec.windows.length = windows.at("length").get<std::size_t>();
     spec.windows.stride = windows.at("stride").get<std::size_t>();
     spec.windows.count = windows.at("count").get<std::size_t>();
+    const json& segments = j.at("segments");
+    spec.segments.record.train = segments.at("train").get<double>();
+    spec.segments.record.validation = segments.at("validation").get<double>();
+    spec.segments.train_windows_per_unit = segments.at("train_windows_per_unit").get<std::size_t>();
+    spec.segments.validation_windows_per_unit = segments.at("validation_windows_per_unit").get<std::size_t>();
     spec.budget = j.at("budget").get<std::size_t>();
     spec.seed = j.at("seed").get<std::uint64_t>();
     spec.observation_noise = j.value("observation_noise", 0.0);

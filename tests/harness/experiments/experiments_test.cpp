@@ -192,7 +192,23 @@ std::vector<BadCase> BadCases() {
       {"stride below one", Edited(14, "stride = 0"), "t.toml:14: windows.stride", "must be at least 1, got 0"},
       {"length below two", Edited(13, "length = 1"), "t.toml:13: windows.length", "must be at least 2, got 1"},
       {"length longer than a unit", Edited(13, "length = 50000"), "t.toml:13: windows.length",
-       "does not fit the dataset's units (40000 samples)"},
+       "does not fit a unit of 40000 samples"},
+      {"segment fraction outside [0, 1)", Edited(0, "", "[segments]\ntrain = 1.5\nvalidation = 0.1\n"),
+       "t.toml:32: segments.train", "1.5 is not a fraction in [0, 1)"},
+      {"segments without validation", Edited(0, "", "[segments]\ntrain = 0.5\n"), "t.toml:31: segments.validation",
+       "must be above 0 when train is set"},
+      {"segments leaving nothing to score", Edited(0, "", "[segments]\ntrain = 0.6\nvalidation = 0.4\n"),
+       "t.toml:32: segments.train", "leaves no samples for the scored windows"},
+      {"more scored windows than the scored segment holds",
+       Edited(0, "", "[segments]\ntrain = 0.25\nvalidation = 0.5\ntrain_windows_per_unit = 1\n"
+                     "validation_windows_per_unit = 1\n"),
+       "t.toml:15: windows.count", "only 1 windows of 10000 samples at stride 10000 fit in the scored segment"},
+      {"more training windows than the training segment holds",
+       EditedLines({{15, "count = 1"}}, "[segments]\ntrain = 0.5\nvalidation = 0.25\ntrain_windows_per_unit = 20000\n"),
+       "t.toml:34: segments.train_windows_per_unit", "the training segment (20000 of 40000 samples) holds 10001"},
+      {"empty block", Edited(19, "test_units = [3, 4]\nblock = \"\""), "t.toml:20: split[1].block", "must not be empty"},
+      {"negative shifted units", Edited(10, "units = 4\nshifted_units = -1"), "t.toml:11: dataset.shifted_units",
+       "must be between 0 and"},
       {"more windows than fit", Edited(15, "count = 5"), "t.toml:15: windows.count", "only 4 windows of 10000"},
       {"negative count", Edited(15, "count = -1"), "t.toml:15: windows.count", "must be at least 0, got -1"},
       {"test unit outside the dataset", Edited(19, "test_units = [3, 5]"), "t.toml:19: split[1].test_units[2]",
@@ -412,9 +428,20 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
     LoadOptions quick_options = TestLoadOptions();
     quick_options.profile = "quick";
     const Experiment quick = LoadExperiment(ShippedExperiment(file), quick_options);
-    EXPECT_EQ(quick.profiles, (std::vector<std::string>{"full", "quick"}));
+    EXPECT_EQ(quick.profiles, (std::vector<std::string>{"full", "quick", "standard"}));
     EXPECT_EQ(quick.repetitions.size(), 2u);
-    EXPECT_EQ(quick.windows.Offsets(quick.dataset.samples_per_unit).size(), 4u);
+    const auto scored = [](const Experiment& e) {
+      return OffsetsIn(e.windows, e.segments.record.Scored(e.dataset.samples_per_unit));
+    };
+    EXPECT_EQ(scored(quick).size(), 4u);
+    EXPECT_EQ(quick.segments.train_windows_per_unit, 64);
+    LoadOptions standard_options = TestLoadOptions();
+    standard_options.profile = "standard";
+    const Experiment standard = LoadExperiment(ShippedExperiment(file), standard_options);
+    EXPECT_EQ(standard.repetitions.size(), 5u);
+    EXPECT_EQ(scored(standard).size(), 16u);
+    // The learning methods fit on at least 2,000 distinct windows of units 1-6.
+    EXPECT_GE(standard.segments.train_windows_per_unit * 6, 2000);
     LoadOptions full_options = TestLoadOptions();
     full_options.profile = "full";
     const Experiment table = LoadExperiment(ShippedExperiment(file), full_options);
@@ -422,10 +449,19 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
     EXPECT_EQ(table.equalizers, (std::vector<std::string>{equalizer}));
     EXPECT_EQ(table.repetitions.size(), 5u);  // the paper's scale: 8 units x 300,000 windows, 5 seeds
     EXPECT_EQ(table.dataset.units, 8);
-    EXPECT_EQ(table.windows.Offsets(table.dataset.samples_per_unit).size(), 300000u);
-    ASSERT_EQ(table.splits.size(), 1u);  // fit on 1-6, score all eight: 7-8 held out, 1-6 in-sample
+    EXPECT_EQ(table.dataset.shifted_units, 2);
+    EXPECT_EQ(scored(table).size(), 300000u);
+    // Scored windows never share a sample with the training and validation segments.
+    const std::size_t samples = table.dataset.samples_per_unit;
+    EXPECT_GE(scored(table).front(), table.segments.record.Validation(samples).end);
+    ASSERT_EQ(table.splits.size(), 2u);  // fit on 1-6, score all eight: 7-8 held out, 1-6 on unseen windows
     EXPECT_EQ(table.splits[0].train_units, (std::vector<int>{1, 2, 3, 4, 5, 6}));
     EXPECT_EQ(table.splits[0].test_units, (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8}));
+    EXPECT_EQ(table.splits[0].block, "");
+    // The shifted corner: the same fit, scored on units 9-10 in a block of its own.
+    EXPECT_EQ(table.splits[1].train_units, (std::vector<int>{1, 2, 3, 4, 5, 6}));
+    EXPECT_EQ(table.splits[1].test_units, (std::vector<int>{9, 10}));
+    EXPECT_FALSE(table.splits[1].block.empty());
     // Quick and full run the same methods but never share a trial.
     ASSERT_EQ(quick.Rows().size(), table.Rows().size());
     EXPECT_NE(BuildRunMatrix(quick)[0].run_id, BuildRunMatrix(table)[0].run_id);
@@ -580,6 +616,51 @@ TEST(RunMatrixTest, RunIdsFollowEverySettingSeedsOnlyTheCellIdentity) {
   }
 }
 
+TEST(ExperimentTest, SegmentsShiftedUnitsAndBlocksParse) {
+  const Experiment e = Parse(EditedLines(
+      {{15, "count = 1"}, {10, "units = 4\nshifted_units = 2"}, {19, "test_units = [3, 4]\n[[split]]\nlabel = \"corner\"\n"
+                                                 "block = \"Robustness to a shifted corner\"\ntrain_units = [1, 2]\n"
+                                                 "test_units = [5, 6]"}},
+      "[segments]\ntrain = 0.3\nvalidation = 0.3\ntrain_windows_per_unit = 3\nvalidation_windows_per_unit = 2\n"));
+  EXPECT_EQ(e.dataset.units, 4);
+  EXPECT_EQ(e.dataset.shifted_units, 2);
+  EXPECT_EQ(e.dataset.total_units(), 6);
+  ASSERT_EQ(e.splits.size(), 2u);
+  EXPECT_EQ(e.splits[0].block, "");
+  EXPECT_EQ(e.splits[1].block, "Robustness to a shifted corner");
+  EXPECT_EQ(e.splits[1].test_units, (std::vector<int>{5, 6}));
+  EXPECT_DOUBLE_EQ(e.segments.record.train, 0.3);
+  EXPECT_DOUBLE_EQ(e.segments.record.validation, 0.3);
+  EXPECT_EQ(e.segments.train_windows_per_unit, 3);
+  EXPECT_EQ(e.segments.validation_windows_per_unit, 2);
+  // The scored segment of a 40,000-sample record starts at sample 24,000.
+  EXPECT_EQ(e.segments.record.Scored(40000).begin, 24000u);
+  // Without [segments] the record is not cut and the learning methods get the defaults.
+  const Experiment plain = Parse(Edited());
+  EXPECT_FALSE(plain.segments.record.segmented());
+  EXPECT_EQ(plain.segments.train_windows_per_unit, 256);
+  // A unit past the nominal ones is refused without shifted_units.
+  EXPECT_NE(ErrorOf(Edited(19, "test_units = [5]")).find("unit 5 is not in the dataset (units 1..4)"), std::string::npos);
+}
+
+TEST(RunMatrixTest, RunIdsFollowTheSegmentsAndTheShiftedUnits) {
+  const std::string segments = "[segments]\ntrain = 0.3\nvalidation = 0.3\ntrain_windows_per_unit = 3\n";
+  const std::string one_window = "count = 1";  // the scored segment holds one window at stride 10,000
+  const auto base = CellIds(Parse(Edited(15, one_window, segments)));
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"no segments", Edited(15, one_window)},
+           {"validation windows", Edited(15, one_window, segments + "validation_windows_per_unit = 2\n")},
+           {"fractions", Edited(15, one_window, "[segments]\ntrain = 0.33\nvalidation = 0.3\ntrain_windows_per_unit = 3\n")},
+           {"shifted units", EditedLines({{15, one_window}, {10, "units = 4\nshifted_units = 1"}}, segments)}}) {
+    SCOPED_TRACE(name);
+    const auto changed = CellIds(Parse(text));
+    for (const auto& [key, ids] : base) {
+      EXPECT_NE(changed.at(key).second, ids.second);
+      EXPECT_EQ(changed.at(key).first, ids.first);  // the seed is the cell's, not the layout's
+    }
+  }
+}
+
 // Pinned: a change here means every stored result's run_id (and seed) changed. Only change
 // them on purpose, with a new identity tag in run_matrix.cpp. Cell 0's values were computed
 // independently with Python's hashlib and json from the recipe in docs/experiments.md.
@@ -587,11 +668,11 @@ TEST(RunMatrixTest, PinnedRunIdsAndSeeds) {
   const std::vector<RunCell> cells = BuildRunMatrix(Parse(Edited()));
   ASSERT_EQ(cells[0].row.label, "PSO");
   EXPECT_EQ(cells[0].seed, 2244351071645390146u);
-  EXPECT_EQ(cells[0].run_id, "28816884197c622d");
+  EXPECT_EQ(cells[0].run_id, "fe9ef1fe8fbcc72a");
   ASSERT_EQ(cells[11].row.label, "NLopt/BOBYQA");
   ASSERT_EQ(cells[11].equalizer, "ctle-dfe4");
   EXPECT_EQ(cells[11].seed, 3390149635184607191u);
-  EXPECT_EQ(cells[11].run_id, "ee29a663024d292a");
+  EXPECT_EQ(cells[11].run_id, "2c1cd5489abf25ab");
 }
 
 TEST(RunMatrixTest, ShardsPartitionTheMatrix) {

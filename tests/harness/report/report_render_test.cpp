@@ -42,6 +42,8 @@ Report HandBuilt() {
   base.rel_time = 1.0;
   base.mean_ci = Interval{35.2, 39.04};
   base.worst10_ci = Interval{31.9, 35.7};
+  base.rank = 1;
+  base.rank_kept = 0.8734;
   base.reference = experiments::ReferenceValues{37.1, 33.8, 1.42, 167.4, 1.0};
 
   MethodSummary other;
@@ -126,7 +128,7 @@ TEST(ReportRenderTest, MarkdownColumnsAndNumbers) {
   EXPECT_TRUE(Contains(md, "### Tests against the baseline (Base), paired by (unit, seed)\n")) << md;
   EXPECT_TRUE(Contains(md, "\n| Other\\|pipe | 1 | — | — | — | — | — | — | — | — | — | — | — |  |\n")) << md;
   EXPECT_TRUE(Contains(md, "- Other|pipe: not tested: 1 (unit, seed) pair")) << md;
-  EXPECT_TRUE(Contains(md, "\n| Base | 37.13 | [35.20, 39.04] | 33.75 | [31.90, 35.70] | 8 |\n")) << md;
+  EXPECT_TRUE(Contains(md, "\n| Base | 37.13 | [35.20, 39.04] | 33.75 | [31.90, 35.70] | 8 | 1 | 0.87 |\n")) << md;
   EXPECT_FALSE(Contains(md, "| Missing | 37")) << "a row without results has no interval";
   EXPECT_TRUE(Contains(md, "\n| Base | 38.50 | 48 | 33.00 | 16 | 5.50 | 12.5 |\n| Other\\|pipe | — | 0 | 19.80 | 48 | — | — |\n")) << md;
 }
@@ -164,15 +166,16 @@ TEST(ReportRenderTest, CsvHasOneLinePerRowAtFullPrecision) {
   const std::string header =
       "table,equalizer,objective,method,plugin,baseline,mean,worst10,std,time_us,rel_time,n_windows,n_failed,"
       "n_excluded,n_units,n_seeds,cells,trials_ok,trials_incomplete,cells_not_run,mean_ci_low,mean_ci_high,"
-      "worst10_ci_low,worst10_ci_high,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,no_results_reason\n";
+      "worst10_ci_low,worst10_ci_high,rank,rank_kept,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,"
+      "no_results_reason\n";
   EXPECT_EQ(csv.rfind(header, 0), 0u) << csv;
   EXPECT_TRUE(Contains(csv, "\nhand-dfe4,dfe4,eye,Base,base_plugin,1,37.126,33.75,1.4234,167.44,1,64,0,0,8,2,4,4,0,0,"
-                            "35.2,39.04,31.9,35.7,37.1,33.8,1.42,167.4,1,\n"))
+                            "35.2,39.04,31.9,35.7,1,0.8734,37.1,33.8,1.42,167.4,1,\n"))
       << csv;
   EXPECT_TRUE(Contains(csv, "\nhand-dfe4,dfe4,eye,Other|pipe,other_plugin,0,19.8049,-15.3,2.1212,340.9,2.036,48,1,2,8,2,"
-                            "4,3,0,0,,,,,,,,,,\n"))
+                            "4,3,0,0,,,,,,,,,,,,\n"))
       << csv;
-  EXPECT_TRUE(Contains(csv, "\nhand-dfe4,dfe4,eye,Missing,m,0,,,,,,0,0,0,0,0,4,0,0,4,,,,,26.1,18.7,3.45,1177.5,7.03,"
+  EXPECT_TRUE(Contains(csv, "\nhand-dfe4,dfe4,eye,Missing,m,0,,,,,,0,0,0,0,0,4,0,0,4,,,,,,,26.1,18.7,3.45,1177.5,7.03,"
                             "not run: plugin 'm' was not installed\n"))
       << csv;
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);

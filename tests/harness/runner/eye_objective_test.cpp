@@ -9,6 +9,7 @@
 #include <set>
 #include <vector>
 
+#include "eqbench/datasets/input_error.hpp"
 #include "eqbench/equalizers/equalizer.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/runner/training_set.hpp"
@@ -111,33 +112,86 @@ TEST(EyeObjectiveTest, RefusesAnUnknownEqualizerAndAShortWindow) {
   EXPECT_THROW(EyeObjective(Window(1, 0).first(20), "dfe4", eye::EyeOptions{}, 5), std::invalid_argument);
 }
 
-TEST(WindowTrainingSetTest, TasksAreWindowsOfTheTrainingUnitsOnTheStrideGrid) {
-  const WindowSpec windows{.length = 10000, .stride = 1000, .count = 0};
+TEST(WindowTrainingSetTest, TasksAreThePoolsWindowsOfTheTrainingUnits) {
+  const TrialSegments segments{.train_windows_per_unit = 12, .validation_windows_per_unit = 3};  // unsegmented
   const WindowObjectives objectives("dfe4", eye::EyeOptions{}, 7);
-  WindowTrainingSet training(TinyDataset(), {2}, windows, objectives, 11);
+  WindowTrainingSet training(TinyDataset(), {2}, 10000, segments, objectives, 11);
   EXPECT_EQ(training.units(), 1u);
+  EXPECT_EQ(training.windows(), 12u);
+  EXPECT_EQ(training.validation_windows(), 3u);
   sdk::Rng rng(3);
   std::set<std::size_t> offsets;
-  for (int i = 0; i < 20; ++i) {
+  for (int i = 0; i < 60; ++i) {
     sdk::Task& task = training.SampleTask(rng);
     EXPECT_EQ(training.last_unit(), 2);
-    EXPECT_EQ(training.last_offset() % windows.stride, 0u);
-    EXPECT_LE(training.last_offset() + windows.length, testing::kTinySamples);
+    EXPECT_LE(training.last_offset() + 10000, testing::kTinySamples);
     EXPECT_EQ(task.window_v.data(), TinyDataset().d_o(2).data() + training.last_offset());
-    EXPECT_EQ(task.window_v.size(), windows.length);
+    EXPECT_EQ(task.window_v.size(), 10000u);
     EXPECT_EQ(&task.rng, &rng);
     EXPECT_EQ(task.objective.budget(), 7u);
     EXPECT_EQ(task.objective.dim(), 4u);
     offsets.insert(training.last_offset());
   }
-  EXPECT_GT(offsets.size(), 3u);  // not one window over and over
+  EXPECT_EQ(offsets.size(), 12u);  // 60 draws from a pool of 12 reach every window of it
+  EXPECT_EQ(training.distinct_windows_drawn(), 12u);
+}
+
+TEST(WindowTrainingSetTest, TrainingValidationAndScoredWindowsShareNoSample) {
+  const TrialSegments segments{.record = {.train = 0.3, .validation = 0.3},
+                               .train_windows_per_unit = 5,
+                               .validation_windows_per_unit = 2};
+  const WindowObjectives objectives("dfe4", eye::EyeOptions{}, 3);
+  WindowTrainingSet training(TinyDataset(), {1, 2}, 10000, segments, objectives, 11);
+  EXPECT_EQ(training.windows(), 10u);
+  const std::size_t samples = TinyDataset().d_o(1).size();
+  const RecordSegments::Range train = segments.record.Training(samples), validation = segments.record.Validation(samples),
+                              scored = segments.record.Scored(samples);
+  ASSERT_EQ(train.end, validation.begin);
+  ASSERT_EQ(validation.end, scored.begin);
+  sdk::Rng rng(5);
+  std::set<std::pair<int, std::size_t>> seen;
+  for (int i = 0; i < 200; ++i) {
+    training.SampleTask(rng);
+    EXPECT_GE(training.last_offset(), train.begin);
+    EXPECT_LE(training.last_offset() + 10000, train.end);
+    seen.emplace(training.last_unit(), training.last_offset());
+  }
+  EXPECT_EQ(seen.size(), 10u);
+  for (std::size_t i = 0; i < training.validation_windows(); ++i) {
+    training.ValidationTask(i, rng);
+    const std::pair<int, std::size_t> first(training.last_unit(), training.last_offset());
+    EXPECT_GE(first.second, validation.begin) << i;
+    EXPECT_LE(first.second + 10000, validation.end) << i;
+    training.SampleTask(rng);
+    training.ValidationTask(i, rng);  // the same index is the same window
+    EXPECT_EQ(first, std::make_pair(training.last_unit(), training.last_offset())) << i;
+  }
+  // The scored windows of the trial start in the scored segment.
+  const std::vector<std::size_t> scored_offsets = OffsetsIn(WindowSpec{.length = 10000, .stride = 1000}, scored);
+  ASSERT_EQ(scored_offsets.size(), 7u);  // starts 24000, 25000, ..., 30000
+  for (std::size_t offset : scored_offsets) {
+    EXPECT_GE(offset, scored.begin);
+    EXPECT_LE(offset + 10000, samples);
+  }
+}
+
+TEST(WindowTrainingSetTest, RefusesASegmentTooShortForTheWindowsAskedFor) {
+  const WindowObjectives objectives("dfe4", eye::EyeOptions{}, 3);
+  const TrialSegments too_many{.record = {.train = 0.5, .validation = 0.25},
+                               .train_windows_per_unit = 1'000'000,
+                               .validation_windows_per_unit = 2};
+  EXPECT_THROW(WindowTrainingSet(TinyDataset(), {1}, 10000, too_many, objectives, 11), InputError);
+  const TrialSegments short_validation{.record = {.train = 0.7, .validation = 0.01},
+                                       .train_windows_per_unit = 2,
+                                       .validation_windows_per_unit = 1};
+  EXPECT_THROW(WindowTrainingSet(TinyDataset(), {1}, 10000, short_validation, objectives, 11), InputError);
 }
 
 TEST(WindowTrainingSetTest, SameRngSameTasks) {
-  const WindowSpec windows{.length = 10000, .stride = 1, .count = 0};
+  const TrialSegments segments{.train_windows_per_unit = 50};
   const WindowObjectives objectives("dfe4", eye::EyeOptions{}, 3);
-  WindowTrainingSet a(TinyDataset(), {1, 2}, windows, objectives, 11);
-  WindowTrainingSet b(TinyDataset(), {1, 2}, windows, objectives, 11);
+  WindowTrainingSet a(TinyDataset(), {1, 2}, 10000, segments, objectives, 11);
+  WindowTrainingSet b(TinyDataset(), {1, 2}, 10000, segments, objectives, 11);
   sdk::Rng rng_a(11);
   sdk::Rng rng_b(11);
   std::set<int> units;

@@ -253,6 +253,48 @@ label = "Random"
   EXPECT_EQ(backend_of("latent"), new_sha);
 }
 
+TEST_F(LatentRunTest, ModelsOfTheSameSettingsAreTrainedOnce) {
+  const std::string text = fmt::format(R"(name = "twins"
+master_seed = 3
+repetitions = 1
+equalizers = ["dfe4"]
+budget = 8
+baseline = "Random"
+[dataset]
+path = "{}"
+[windows]
+length = 10000
+stride = 10000
+count = 1
+[[split]]
+label = "tiny"
+train_units = [1]
+test_units = [2]
+[evaluators]
+objective = ["latent:a", "latent:b"]
+[evaluators.latent]
+train = {{ a = "ib", b = "ib" }}
+mc_samples = 10
+[encoder_training]
+windows_per_unit = 8
+validation_fraction = 0.0
+epochs = 1
+hidden = 16
+latent_dim = 3
+[[method]]
+plugin = "random"
+label = "Random"
+)",
+                                       TinyDataset().dir().string());
+  const fs::path out = *dir_ / "twins";
+  const CliResult run = Cli(fmt::format("run {} --out {}", WriteExperiment("twins.toml", text).string(), out.string()));
+  ASSERT_EQ(run.status, 0) << run.out << run.err;
+  EXPECT_NE(run.err.find("trained latent model a-tiny (1 epochs)"), std::string::npos) << run.err;
+  EXPECT_EQ(run.err.find("trained latent model b-tiny"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("latent model b-tiny: reusing the trained file"), std::string::npos) << run.err;
+  EXPECT_EQ(Sha256OfFile(out / "models" / "a-tiny.model"), Sha256OfFile(out / "models" / "b-tiny.model"));
+}
+
 TEST_F(LatentRunTest, AModelThatDoesNotFitIsRefusedBeforeAnyTrial) {
   const fs::path experiment =
       WriteExperiment("bad.toml", Experiment("[evaluators.latent]\nmodel = \"missing.model\""));

@@ -25,8 +25,11 @@ class ConstantObjective final : public Objective {
 class NoTrainingSet final : public TrainingSet {
  public:
   std::size_t units() const override { return 0; }
+  std::size_t windows() const override { return 0; }
   Rng& rng() override { throw std::logic_error("NoTrainingSet has no stream"); }
   Task& SampleTask(Rng&) override { throw std::logic_error("NoTrainingSet has no tasks"); }
+  std::size_t validation_windows() const override { return 0; }
+  Task& ValidationTask(std::size_t, Rng&) override { throw std::logic_error("NoTrainingSet has no validation windows"); }
 };
 
 class SilentProgress final : public Progress {

@@ -145,16 +145,25 @@ class LossyTrainingSet final : public TrainingSet {
  public:
   LossyTrainingSet(std::size_t dim, std::uint64_t seed) : dim_(dim), rng_(seed) {}
   std::size_t units() const override { return 1; }
+  std::size_t windows() const override { return Starts(); }
   Rng& rng() override { return rng_; }
-  Task& SampleTask(Rng& rng) override {
-    constexpr std::size_t kStride = 500;
-    const std::size_t offset = kStride * rng.UniformInt((LossyUnit().d_o.size() - eqbench::kWindowSamples) / kStride + 1);
+  Task& SampleTask(Rng& rng) override { return TaskAt(kStride * rng.UniformInt(Starts()), rng); }
+  // Windows of the same unit on the stride points between the training windows (the conformance
+  // test asks whether a method learns at all, not how it generalizes).
+  std::size_t validation_windows() const override { return 8; }
+  Task& ValidationTask(std::size_t index, Rng& rng) override {
+    return TaskAt(kStride / 2 + kStride * (index * (Starts() - 2) / 7), rng);
+  }
+
+ private:
+  static constexpr std::size_t kStride = 500;
+  static std::size_t Starts() { return (LossyUnit().d_o.size() - eqbench::kWindowSamples) / kStride + 1; }
+  Task& TaskAt(std::size_t offset, Rng& rng) {
     task_.reset();
     task_ = std::make_unique<RealTask>(dim_, 64, 0, offset, &rng);
     return task_->task;
   }
 
- private:
   std::size_t dim_;
   Rng rng_;
   std::unique_ptr<RealTask> task_;

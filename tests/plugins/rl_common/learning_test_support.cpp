@@ -142,6 +142,15 @@ sdk::Task& SyntheticTrainingSet::SampleTask(sdk::Rng& rng) {
   return *task_;
 }
 
+sdk::Task& SyntheticTrainingSet::ValidationTask(std::size_t index, sdk::Rng& rng) {
+  task_.reset();
+  sdk::Rng draw(0x5eed0000 + index);
+  window_ = problem_.Draw(draw);
+  objective_ = std::make_unique<SyntheticObjective>(problem_, window_, budget_);
+  task_.emplace(MakeTask(window_, *objective_, rng));
+  return *task_;
+}
+
 std::vector<double> RecordingProgress::Curve(const std::string& metric) const {
   std::vector<std::pair<std::int64_t, double>> steps;
   for (const Point& p : points)

@@ -100,8 +100,13 @@ class SyntheticTrainingSet final : public sdk::TrainingSet {
  public:
   SyntheticTrainingSet(const SyntheticProblem& problem, std::uint64_t seed, std::size_t budget = 64);
   std::size_t units() const override { return 6; }
+  std::size_t windows() const override { return 0; }  // every task is a new draw of the problem
   sdk::Rng& rng() override { return rng_; }
   sdk::Task& SampleTask(sdk::Rng& rng) override;
+  std::size_t validation_windows() const override { return kValidationWindows; }
+  // A fixed draw of the problem per index, from a stream of its own.
+  sdk::Task& ValidationTask(std::size_t index, sdk::Rng& rng) override;
+  static constexpr std::size_t kValidationWindows = 32;
   std::size_t tasks_sampled() const { return sampled_; }
 
  private:

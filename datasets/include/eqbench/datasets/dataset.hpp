@@ -33,6 +33,7 @@ struct UnitInfo {
 
 struct DatasetManifest {
   int format_version = kDatasetFormatVersion;
+  int generator_version = kGeneratorVersion;  // the generator that wrote it (1 when the manifest predates the key)
   std::string preset;
   std::uint64_t seed = 0;
   double dt_ps = kDefaultDtPs;
@@ -64,6 +65,37 @@ struct WindowSpec {
   // A short name used to cache per-spec results, e.g. "len10000-stride1-all".
   std::string Key() const;
 };
+
+// How each unit's record is cut into three disjoint, consecutive segments (docs/experiments.md,
+// "Segments"): training windows of the learning methods in the first `train` fraction of the
+// samples, validation windows (early stopping) in the next `validation` fraction, and the scored
+// windows in the rest. A window lies wholly inside its segment, so no sample is in two of them.
+// train = 0 is the unsegmented layout: training, validation and scored windows all come from the
+// whole record (and may share samples); reports say so.
+struct RecordSegments {
+  double train = 0.0;
+  double validation = 0.0;
+
+  struct Range {
+    std::size_t begin = 0;  // first sample
+    std::size_t end = 0;    // one past the last
+    std::size_t size() const { return end - begin; }
+  };
+  bool segmented() const { return train > 0.0; }
+  bool IsValid(std::string* error) const;
+  // The segments of a record of `samples` samples (unsegmented: each is the whole record).
+  Range Training(std::size_t samples) const;
+  Range Validation(std::size_t samples) const;
+  Range Scored(std::size_t samples) const;
+  bool operator==(const RecordSegments&) const = default;
+};
+
+// The offsets of `spec`'s windows inside `range` of a record: range.begin + spec's offsets.
+std::vector<std::size_t> OffsetsIn(const WindowSpec& spec, RecordSegments::Range range);
+
+// `count` windows of `length` samples spread evenly over `range` (the first at its start, the last
+// ending at its end; distinct start samples), or every start when fewer fit. Empty when none fits.
+std::vector<std::size_t> EvenlySpacedOffsets(RecordSegments::Range range, std::size_t length, std::size_t count);
 
 // A loaded dataset. Records are read once and kept in memory; windows are spans into them.
 class Dataset {

@@ -57,7 +57,8 @@ struct ChannelParams {
   double LineLossDb(double f_hz) const;
 };
 
-// The corner a unit is drawn from: units 7-8 of the default preset come from the shifted one.
+// The population a unit is drawn from: every unit of the default preset comes from the nominal
+// one; `--shifted-units K` appends K units from the shifted corner (a robustness test).
 enum class ProcessCorner { kNominal, kShifted };
 const char* CornerName(ProcessCorner corner);  // "nominal" or "shifted"
 
@@ -79,7 +80,8 @@ using MaskMarginProbe = std::function<double(std::span<const float> window_v)>;
 
 struct GeneratorConfig {
   std::string preset = "ddr5-6400";
-  int units = 8;
+  int units = 8;                           // units drawn from the nominal population: 1..units
+  int shifted_units = 0;                   // then units+1..units+shifted_units from the shifted corner
   std::size_t samples_per_unit = 310000;   // 300,000 windows of 10,000 samples at stride 1
   std::uint64_t seed = 1;
   std::optional<std::filesystem::path> channel_file;  // a .s2p/.s4p replaces the synthetic line
@@ -93,13 +95,21 @@ struct GeneratorConfig {
   // True when usable; otherwise false with a one-line reason naming the field (its flag) and,
   // for a number, its range.
   bool IsValid(std::string* error) const;
+  int total_units() const { return units + shifted_units; }
 };
+
+// The version of the generator's model: what a preset and seed give. Raised whenever the same
+// (preset, seed, units, samples) would give other records. 2: every unit of a preset is drawn
+// from the nominal population (the shifted corner only by --shifted-units).
+inline constexpr int kGeneratorVersion = 2;
 
 // The presets `--preset` accepts.
 std::vector<std::string> GeneratorPresets();
 
-// The corner of unit `unit` (1-based) in a preset with `units` units.
-ProcessCorner CornerOfUnit(int unit, int units);
+// The corner of unit `unit` (1-based) when the first `nominal_units` units are nominal and the
+// rest shifted. A unit's record depends only on (seed, unit, corner): appending shifted units
+// leaves units 1..nominal_units bit-identical.
+ProcessCorner CornerOfUnit(int unit, int nominal_units);
 
 // Draws unit `unit`'s parameters (1-based) from its corner's distributions; depends only on
 // (seed, unit).

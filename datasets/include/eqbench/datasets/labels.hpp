@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -31,6 +32,12 @@ struct UnitLabels {
 
   double PassRate() const;
   double MedianRawArea() const;
+  // How learnable the label is locally: among the pairs of windows whose starts are `apart`
+  // samples apart, the fraction whose labels differ; nullopt when there is no such pair (the
+  // offsets' stride does not divide `apart`). Two independent windows differ with probability
+  // 2p(1 - p) at pass rate p (ChanceFlipRate).
+  std::optional<double> FlipRate(std::size_t apart) const;
+  double ChanceFlipRate() const;
 };
 
 // Labels of every window of `unit` under `spec`: read from the cache when present and matching,

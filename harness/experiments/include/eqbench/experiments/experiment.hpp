@@ -25,11 +25,23 @@ struct DatasetSpec {
   std::filesystem::path path;   // non-empty: a dataset folder (relative to the experiment file)
   std::string preset;           // otherwise: the generator preset, seed and size below
   std::uint64_t seed = 0;
-  int units = 0;                // a folder's unit count, or how many units to generate
+  int units = 0;                // a folder's unit count, or how many nominal units to generate
+  int shifted_units = 0;        // generated only: units from the shifted corner after them
   std::size_t samples_per_unit = 0;  // a folder's shortest unit, or how many samples to generate
   std::string checksum;         // a folder's DatasetManifest::Checksum(); empty when generated
 
   bool generated() const { return path.empty(); }
+  int total_units() const { return units + shifted_units; }
+};
+
+// [segments]: how every unit's record is cut into training, validation and scored windows, and how
+// many training and validation windows the learning methods get per training unit.
+struct Segments {
+  RecordSegments record;                     // the fractions (unsegmented when record.train is 0)
+  std::int64_t train_windows_per_unit = 256;  // distinct training windows, evenly spaced in the training segment
+  std::int64_t validation_windows_per_unit = 8;  // validation windows, evenly spaced in the validation segment
+
+  nlohmann::json ToJson() const;  // every field: it enters the run_id
 };
 
 // Which units the learning methods fit on and which units' windows every method is scored on.
@@ -41,6 +53,10 @@ struct DataSplit {
   // standard deviation added (its state and objective are of the noisy copy); the answer is scored
   // on the clean window (Table VIII). It enters the run_id, not the seed: the fit is the clean split's.
   double observation_noise = 0.0;
+  // Empty: the split belongs to the experiment's main tables. Otherwise the title of a separate block
+  // of tables its trials are reported in, never pooled with the main rows ("Robustness to a shifted
+  // corner"); splits with the same block share its tables.
+  std::string block;
 };
 
 // One set of option overrides of a method, reported as its own row.
@@ -200,7 +216,8 @@ struct Experiment {
   std::vector<std::string> profiles;      // every profile the file defines, sorted by name
   DatasetSpec dataset;
   std::vector<DataSplit> splits;
-  WindowSpec windows;
+  WindowSpec windows;                     // the scored windows, inside each record's scored segment
+  Segments segments;                      // [segments]
   std::vector<std::string> equalizers;    // "dfe4", "ctle-dfe4"
   std::uint64_t master_seed = 0;
   std::vector<std::uint64_t> repetitions; // the repetition numbers (1..n, or the listed seeds)

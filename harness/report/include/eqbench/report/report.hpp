@@ -51,6 +51,8 @@ struct MethodSummary {
   std::optional<double> rel_time;         // time_us / the baseline's time_us
   std::optional<Interval> mean_ci;        // bootstrap over units (percentile)
   std::optional<Interval> worst10_ci;
+  std::optional<int> rank;                // by Mean among the rows with results (1 = best; ties share)
+  std::optional<double> rank_kept;        // bootstrap probability (units and seeds resampled) of keeping it
   std::optional<experiments::ReferenceValues> reference;  // published values for this row, if any
   std::vector<std::optional<double>> column_values;       // parallel to Table::columns ([report] columns)
 
@@ -110,6 +112,7 @@ struct Table {
   std::string title;         // "Performance comparison, DFE-4"
   std::string equalizer;
   std::string objective;     // what the methods optimized against; scoring is always the true eye
+  std::string block;         // the splits' block it reports (empty: the main tables)
   std::string caption;       // every column, seeds, units, windows, evaluators, failed/excluded counts
   std::string baseline;      // the row tested against; empty when no row has results
   std::string reference_source;  // empty: no reference column group

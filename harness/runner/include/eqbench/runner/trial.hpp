@@ -37,6 +37,16 @@ struct TrialDeployment {
   bool operator==(const TrialDeployment&) const = default;
 };
 
+// Where a trial's windows lie in each record (docs/experiments.md, "Segments"): the learning
+// methods' training and validation windows, and the scored windows of `TrialSpec::windows`.
+struct TrialSegments {
+  RecordSegments record;                   // unsegmented: every kind of window from the whole record
+  std::size_t train_windows_per_unit = 256;
+  std::size_t validation_windows_per_unit = 8;
+
+  bool operator==(const TrialSegments&) const = default;
+};
+
 // Everything a trial's result depends on besides the optimizer and the dataset.
 struct TrialSpec {
   std::string equalizer;         // "dfe4" or "ctle-dfe4"
@@ -45,7 +55,8 @@ struct TrialSpec {
                                       // objective "latent", the objective); required by "latent"
   std::vector<int> train_units;  // 1-based; the optimizer's Fit sees these (learning methods)
   std::vector<int> test_units;   // 1-based; every window of these is optimized and scored
-  WindowSpec windows;            // the evaluation windows of each test unit (and the training windows' shape)
+  WindowSpec windows;            // the scored windows of each test unit, inside its scored segment
+  TrialSegments segments;        // the record layout and the Fit's training and validation windows
   std::size_t budget = 0;        // objective evaluations per window (and per training task)
   std::uint64_t seed = 0;        // the cell's seed: every random stream of the trial derives from it
   double observation_noise = 0.0;  // > 0: the optimizer sees each test window plus Gaussian noise of this

@@ -6,6 +6,6 @@
 namespace eqbench::sdk {
 
 // Raise on any change to a type in these headers that the host and a plugin both see.
-inline constexpr int kAbiVersion = 3;  // 2: Task::input_v, TrainingSet::rng, Progress::Record; 3: Task::equalizer, PluginDescriptor::kind
+inline constexpr int kAbiVersion = 4;  // 2: Task::input_v, TrainingSet::rng, Progress::Record; 3: Task::equalizer, PluginDescriptor::kind; 4: TrainingSet::windows, validation_windows, ValidationTask
 
 }  // namespace eqbench::sdk

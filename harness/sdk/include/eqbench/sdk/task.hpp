@@ -25,7 +25,9 @@ struct Task {
 };
 
 // The training units of a trial, for methods that learn before they optimize (implemented by the
-// harness; search methods never see one).
+// harness; search methods never see one). Each training unit's record is cut into disjoint
+// segments (docs/experiments.md, "Segments"): the training windows lie in one, the validation
+// windows in another, and neither shares a sample with the windows the trial is scored on.
 class TrainingSet {
  public:
   virtual ~TrainingSet() = default;
@@ -33,14 +35,26 @@ class TrainingSet {
   // How many training units the tasks are drawn from.
   virtual std::size_t units() const = 0;
 
+  // How many distinct training windows SampleTask draws from (over every training unit).
+  virtual std::size_t windows() const = 0;
+
   // The trial's fit stream: the only source of randomness in Fit (network initialization, replay
   // sampling, exploration). Seeded from the trial's seed, so a Fit is reproducible.
   virtual Rng& rng() = 0;
 
-  // A training task: a window of a training unit chosen with `rng`, its state, and an objective on
+  // A training task: one of the training windows chosen with `rng`, its state, and an objective on
   // it; the task's rng is `rng`. The task belongs to the set and stays valid until the next
-  // SampleTask call. Must not throw (it runs inside the plugin's code).
+  // SampleTask or ValidationTask call. Must not throw (it runs inside the plugin's code).
   virtual Task& SampleTask(Rng& rng) = 0;
+
+  // How many validation windows the set holds (for early stopping and model selection): fixed
+  // windows of the training units, disjoint from every training window and every scored window.
+  virtual std::size_t validation_windows() const = 0;
+
+  // Validation window `index` (0 <= index < validation_windows()) as a task whose rng is `rng`;
+  // the same index always gives the same window. Valid until the next SampleTask or ValidationTask
+  // call. Must not throw for an index in range.
+  virtual Task& ValidationTask(std::size_t index, Rng& rng) = 0;
 };
 
 }  // namespace eqbench::sdk
