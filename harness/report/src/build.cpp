@@ -108,6 +108,7 @@ struct RowWindows {
   std::size_t timed_windows = 0;
   std::set<std::uint64_t> seeds;
   std::vector<std::string> errors;  // of failed trials, in run-matrix order
+  std::vector<std::int64_t> training_windows;  // of the ok trials that fitted (learning methods)
   internal::RowData columns;        // what [report] columns read (filled only when the experiment has them)
 };
 
@@ -206,6 +207,7 @@ class TableBuilder {
       }
       ++s.trials_ok;
       scored.seeds.insert(cell.repetition);
+      if (trial.training_windows > 0) scored.training_windows.push_back(trial.training_windows);
       const std::vector<int>& train = experiment_.splits[cell.split].train_units;
       const bool columns = experiment_.report.custom();
       // Every trial's curve: the generalization rows give a learning row's epochs to 95 %.
@@ -351,6 +353,11 @@ class TableBuilder {
       g.heldout_mean = MeanOf(windows[i].held_out);
       if (g.train_mean && g.heldout_mean) g.gap = *g.train_mean - *g.heldout_mean;
       g.epochs_to_95 = internal::ColumnValue("epochs_to_95", std::nullopt, windows[i].columns, nullptr);
+      if (!windows[i].training_windows.empty()) {
+        double sum = 0.0;
+        for (std::int64_t n : windows[i].training_windows) sum += static_cast<double>(n);
+        g.training_windows = sum / static_cast<double>(windows[i].training_windows.size());
+      }
       any_in_sample = any_in_sample || g.n_train_windows > 0;
       table.generalization.push_back(std::move(g));
     }
@@ -362,7 +369,8 @@ class TableBuilder {
                           "method that does not learn (per-window search) the gap only says how much harder the "
                           "held-out units are; for a learning method it is its generalization gap. Epochs to 95%: per "
                           "trial the first epoch whose validation mean improvement reaches 95 % of the way from the "
-                          "untrained answer to the best epoch, mean over the trials (learning rows only).",
+                          "untrained answer to the best epoch, mean over the trials (learning rows only). Training windows: the distinct "
+                          "training windows a learning row's Fit drew, mean over its trials.",
                           UnitList(in_sample), UnitList(held_out), SegmentsNote())
             : "This experiment scores no training units (every split's test units are disjoint from its training "
               "units), so only the held-out mean exists and no gap can be given; a split whose test units are its "

@@ -113,6 +113,7 @@ json TableJson(const Table& table) {
                               {"heldout_mean", Number(g.heldout_mean)},
                               {"gap", Number(g.gap)},
                               {"epochs_to_95", Number(g.epochs_to_95)},
+                              {"training_windows", Number(g.training_windows)},
                               {"n_train_windows", g.n_train_windows},
                               {"n_heldout_windows", g.n_heldout_windows}});
   return {{"id", table.id},

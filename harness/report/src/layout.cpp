@@ -187,8 +187,8 @@ Grid GeneralizationGrid(const Table& table) {
   grid.title = "Generalization: training units vs held-out units";
   grid.caption = table.generalization_note;
   grid.headers = {"Method", "Training units mean (%)", "Windows", "Held-out mean (%)", "Windows", "Gap (pp)",
-                  "Epochs to 95%"};
-  grid.numeric = {false, true, true, true, true, true, true};
+                  "Epochs to 95%", "Training windows"};
+  grid.numeric = {false, true, true, true, true, true, true, true};
   for (const GeneralizationRow& g : table.generalization) {
     grid.rows.push_back({{g.label},
                          {Fixed(g.train_mean, kPercentDecimals)},
@@ -196,7 +196,8 @@ Grid GeneralizationGrid(const Table& table) {
                          {Fixed(g.heldout_mean, kPercentDecimals)},
                          {Count(g.n_heldout_windows)},
                          {Fixed(g.gap, kPercentDecimals)},
-                         {Fixed(g.epochs_to_95, 1)}});
+                         {Fixed(g.epochs_to_95, 1)},
+                         {Fixed(g.training_windows, 0)}});
   }
   return grid;
 }

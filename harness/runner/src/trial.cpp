@@ -136,6 +136,7 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
       return Failed(std::move(outcome), "Fit threw a non-standard exception", start);
     }
     outcome.fit_time_s = SecondsSince(fit_start);
+    outcome.training_windows = static_cast<std::int64_t>(training.distinct_windows_drawn());
     if (const std::string problem = progress.CurveProblem(); !problem.empty())
       return Failed(std::move(outcome), problem, start);
     outcome.curve = std::move(progress.curve());

@@ -382,5 +382,110 @@ TEST(UnitBootstrapTest, PooledStatisticsOfAResampleEqualThoseOfItsWindows) {
   }
 }
 
+// A split with a block is reported in tables of its own, never pooled with the main rows.
+TEST(ReportBlockTest, ABlockedSplitGetsItsOwnTablesAndTheRowsTheirTrainingWindows) {
+  constexpr const char* kBlocked = R"(name = "blocked"
+master_seed = 1
+repetitions = 1
+equalizers = ["dfe4"]
+budget = 10
+baseline = "Base"
+[dataset]
+preset = "ddr5-6400"
+seed = 1
+units = 8
+shifted_units = 2
+samples_per_unit = 40000
+[windows]
+length = 10000
+stride = 10000
+count = 2
+[[split]]
+label = "main"
+train_units = [1, 2, 3, 4, 5, 6]
+test_units = [5, 6, 7, 8]
+[[split]]
+label = "corner"
+block = "Robustness to a shifted corner"
+train_units = [1, 2, 3, 4, 5, 6]
+test_units = [9, 10]
+[[method]]
+plugin = "base_plugin"
+label = "Base"
+[[method]]
+plugin = "better_plugin"
+label = "Better"
+)";
+  experiments::LoadOptions load;
+  load.find_plugin = [](std::string_view) {
+    return experiments::InstalledPlugin{[](const nlohmann::json&) { return std::optional<experiments::OptionsProblem>(); }};
+  };
+  const experiments::Experiment experiment = experiments::ParseExperiment(kBlocked, "blocked.toml", load);
+  StoreDir dir;
+  {
+    store::Store store = store::Store::Open(dir.db(), store::OpenMode::kReadWrite);
+    store.BeginRun("blocked", kBlocked);
+    store.RecordProvenance({{"plugin.base_plugin", "1"}, {"plugin.better_plugin", "1"}});
+    for (const experiments::RunCell& cell : experiments::BuildRunMatrix(experiment)) {
+      store::TrialRecord trial;
+      trial.run_id = cell.run_id;
+      trial.method_label = cell.row.label;
+      trial.plugin = cell.row.plugin;
+      trial.options_json = "{}";
+      trial.equalizer = cell.equalizer;
+      trial.evaluator = "eye";
+      trial.scoring_evaluator = "eye";
+      trial.data_split = experiment.splits[cell.split].label;
+      trial.repetition = static_cast<int>(cell.repetition);
+      trial.seed = cell.seed;
+      trial.status = store::TrialStatus::kOk;
+      trial.started_at = store::Now();
+      trial.finished_at = store::Now();
+      trial.training_windows = cell.row.label == "Better" ? (cell.split == 0 ? 300 : 320) : 0;
+      const bool corner = cell.split == 1;
+      std::vector<store::WindowRecord> windows;
+      for (int unit : experiment.splits[cell.split].test_units) {
+        for (int k = 0; k < 2; ++k) {
+          store::WindowRecord w;
+          w.unit = unit;
+          w.offset = 10000 * k;
+          w.raw_area_mv_ps = 100.0;
+          // The corner closes the eyes; Better leads by 5 points in the main split, trails by 5 in the corner.
+          const double base = corner ? -50.0 + k : 10.0 + k;
+          w.improvement_percent = base + (cell.row.label == "Better" ? (corner ? -5.0 : 5.0) : 0.0);
+          w.equalized_area_mv_ps = 100.0 + *w.improvement_percent;
+          w.params = {0.5, 0.5, 0.5, 0.5};
+          windows.push_back(w);
+        }
+      }
+      store.WriteTrial(trial, windows, {});
+    }
+  }
+  const store::Store store = store::Store::Open(dir.db(), store::OpenMode::kReadOnly);
+  const Report report = BuildReport(store, ReportOptions{.bootstrap_resamples = 200});
+  ASSERT_EQ(report.tables.size(), 2u);
+  const Table& main = report.tables[0];
+  const Table& corner = report.tables[1];
+  EXPECT_EQ(main.block, "");
+  EXPECT_EQ(corner.block, "Robustness to a shifted corner");
+  EXPECT_EQ(corner.id, "blocked-robustness-to-a-shifted-corner");
+  EXPECT_NE(corner.title.find("Robustness to a shifted corner"), std::string::npos) << corner.title;
+  ASSERT_EQ(main.rows.size(), 2u);
+  EXPECT_DOUBLE_EQ(*main.rows[0].mean, 10.5);  // units 5-8 only: no corner window pooled in
+  EXPECT_DOUBLE_EQ(*main.rows[1].mean, 15.5);
+  EXPECT_EQ(main.rows[0].n_windows, 8u);
+  EXPECT_DOUBLE_EQ(*corner.rows[0].mean, -49.5);
+  EXPECT_DOUBLE_EQ(*corner.rows[1].mean, -54.5);
+  EXPECT_EQ(main.rows[1].rank, 1);
+  EXPECT_EQ(corner.rows[1].rank, 2);
+  // The training windows of each block's fits; a search row has none.
+  ASSERT_EQ(main.generalization.size(), 2u);
+  EXPECT_FALSE(main.generalization[0].training_windows.has_value());
+  EXPECT_DOUBLE_EQ(*main.generalization[1].training_windows, 300.0);
+  EXPECT_DOUBLE_EQ(*corner.generalization[1].training_windows, 320.0);
+  // No [segments]: the generalization note says the windows may overlap.
+  EXPECT_NE(main.generalization_note.find("no [segments]"), std::string::npos) << main.generalization_note;
+}
+
 }  // namespace
 }  // namespace eqbench::report

@@ -95,7 +95,7 @@ Report HandBuilt() {
   TestBlock by_seed{Pairing::kUnitSeed, 0, {untested}, {"nothing is tested."}};
   table.tests = {by_unit, by_seed};
   table.intervals_note = "Intervals note.";
-  table.generalization = {{"Base", 48, 16, 38.5, 33.0, 5.5, 12.5},
+  table.generalization = {{"Base", 48, 16, 38.5, 33.0, 5.5, 12.5, 2400.0},
                           {"Other|pipe", 0, 48, std::nullopt, 19.8, std::nullopt, std::nullopt}};
   table.generalization_note = "Generalization note.";
   table.footnotes = {"Without results: Missing (not run: plugin 'm' was not installed)."};
@@ -130,7 +130,7 @@ TEST(ReportRenderTest, MarkdownColumnsAndNumbers) {
   EXPECT_TRUE(Contains(md, "- Other|pipe: not tested: 1 (unit, seed) pair")) << md;
   EXPECT_TRUE(Contains(md, "\n| Base | 37.13 | [35.20, 39.04] | 33.75 | [31.90, 35.70] | 8 | 1 | 0.87 |\n")) << md;
   EXPECT_FALSE(Contains(md, "| Missing | 37")) << "a row without results has no interval";
-  EXPECT_TRUE(Contains(md, "\n| Base | 38.50 | 48 | 33.00 | 16 | 5.50 | 12.5 |\n| Other\\|pipe | — | 0 | 19.80 | 48 | — | — |\n")) << md;
+  EXPECT_TRUE(Contains(md, "\n| Base | 38.50 | 48 | 33.00 | 16 | 5.50 | 12.5 | 2400 |\n| Other\\|pipe | — | 0 | 19.80 | 48 | — | — | — |\n")) << md;
 }
 
 TEST(ReportRenderTest, LatexIsAStandaloneBooktabsDocumentWithEscapedText) {

@@ -104,6 +104,7 @@ struct GeneralizationRow {
   std::optional<double> heldout_mean;
   std::optional<double> gap;  // train_mean - heldout_mean, percentage points
   std::optional<double> epochs_to_95;  // learning rows: mean over trials (docs/reports.md, "epochs_to_95")
+  std::optional<double> training_windows;  // learning rows: distinct training windows the Fit drew, mean over trials
 };
 
 // One table: an equalizer and objective evaluator of the experiment, every method row.
