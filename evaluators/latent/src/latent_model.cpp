@@ -128,6 +128,7 @@ TrainingOutcome TrainOnDataset(const Dataset& dataset, const WindowSetOptions& w
   provenance.windows_per_unit = windows.windows_per_unit;
   provenance.equalized_per_window = windows.equalized_per_window;
   provenance.validation_fraction = windows.validation_fraction;
+  provenance.record_samples = windows.record_samples;
   provenance.dt_ps = dataset.manifest().dt_ps;
   provenance.ui_ps = dataset.manifest().ui_ps;
   return LatentModel::Train(config, cut, provenance, callbacks);
@@ -146,7 +147,7 @@ bool TrainedWith(const ModelHeader& header, const Dataset& dataset, const Window
          c.seed == config.seed && c.projections == config.projections && c.mmd_reference == config.mmd_reference &&
          c.threads == config.threads && d.checksum == dataset.manifest().Checksum() && d.train_units == windows.units &&
          d.windows_per_unit == windows.windows_per_unit && d.equalized_per_window == windows.equalized_per_window &&
-         d.validation_fraction == windows.validation_fraction;
+         d.validation_fraction == windows.validation_fraction && d.record_samples == windows.record_samples;
 }
 
 McDropout::McDropout(const LatentModel& model, std::size_t samples, std::uint64_t seed) : model_(model) {

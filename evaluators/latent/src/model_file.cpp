@@ -243,6 +243,7 @@ json ModelHeader::ToJson() const {
             {"windows_per_unit", dataset.windows_per_unit},
             {"equalized_per_window", dataset.equalized_per_window},
             {"validation_fraction", dataset.validation_fraction},
+            {"record_samples", dataset.record_samples},
             {"dt_ps", dataset.dt_ps},
             {"ui_ps", dataset.ui_ps}}},
           {"normalization", {{"mean", input_mean}, {"std", input_std}}},
@@ -269,6 +270,8 @@ ModelHeader ModelHeader::FromJson(const json& j, const std::string& where) {
   h.dataset.windows_per_unit = Get<std::size_t>(dataset, "windows_per_unit", where);
   h.dataset.equalized_per_window = Get<std::size_t>(dataset, "equalized_per_window", where);
   h.dataset.validation_fraction = Get<double>(dataset, "validation_fraction", where);
+  // Files written before the key trained on whole records.
+  h.dataset.record_samples = dataset.contains("record_samples") ? Get<std::size_t>(dataset, "record_samples", where) : 0;
   h.dataset.dt_ps = Get<double>(dataset, "dt_ps", where);
   h.dataset.ui_ps = Get<double>(dataset, "ui_ps", where);
   const json& normalization = GetObject(j, "normalization", where);

@@ -114,7 +114,8 @@ TrainingWindows BuildTrainingWindows(const Dataset& dataset, const WindowSetOpti
   result.train.length = result.validation.length = options.length;
   for (std::size_t u = 0; u < options.units.size(); ++u) {
     const int unit = options.units[u];
-    const std::size_t samples = dataset.unit_info(unit).samples;  // throws InputError for an unknown unit
+    const std::size_t recorded = dataset.unit_info(unit).samples;  // throws InputError for an unknown unit
+    const std::size_t samples = options.record_samples > 0 ? std::min(recorded, options.record_samples) : recorded;
     if (samples < options.length)
       throw InputError("training windows", fmt::format("unit {} has {} samples, fewer than a window of {}", unit, samples,
                                                        options.length));

@@ -155,9 +155,13 @@ class ExperimentParser {
     experiment_.budget = reader_.IntegerInRange(root_, {}, "budget", 1, kInt64Max, std::nullopt);
     ReadMethods();
     CheckPlugins();
-    if (const toml::table* report = reader_.OptionalTable(root_, {}, "report"))
+    if (const toml::table* report = reader_.OptionalTable(root_, {}, "report")) {
       experiment_.report = internal::ReadReportSettings(reader_, *report, KeyPath().Key("report"), experiment_.splits,
                                                         RowLabels(), experiment_.objectives);
+      if (experiment_.report.objectives_as_rows && experiment_.RowObjectives())
+        reader_.Fail(TomlReader::NodeOrTable(*report, "objectives_as_rows"), KeyPath().Key("report").Key("objectives_as_rows"),
+                     "cannot be used when the methods set their own objectives");
+    }
     ReadBaseline();
     ReadReferences();
     return std::move(experiment_);
@@ -640,7 +644,7 @@ class ExperimentParser {
     for (std::size_t i = 0; i < methods.size(); ++i) {
       const KeyPath path = KeyPath().Key("method").Index(i);
       const toml::table& table = *methods.get(i)->as_table();
-      reader_.RefuseUnknownKeys(table, path, {"plugin", "label", "options", "variants"});
+      reader_.RefuseUnknownKeys(table, path, {"plugin", "label", "options", "variants", "objective", "block"});
       Method method;
       method.plugin = reader_.RequiredText(table, path, "plugin");
       method.label = reader_.RequiredLabel(table, path, "label");
@@ -650,6 +654,18 @@ class ExperimentParser {
                        fmt::format("'{}' is already the label of another method", method.label));
       }
       method.options = ReadOptions(table, path);
+      if (const std::optional<std::string> objective = reader_.OptionalString(table, path, "objective")) {
+        if (std::find(experiment_.objectives.begin(), experiment_.objectives.end(), *objective) == experiment_.objectives.end())
+          reader_.Fail(*table.get("objective"), path.Key("objective"),
+                       fmt::format("'{}' is not an objective of [evaluators] objective ({})", *objective,
+                                   fmt::join(experiment_.objectives, ", ")));
+        method.objective = *objective;
+      }
+      if (const std::optional<std::string> block = reader_.OptionalString(table, path, "block")) {
+        if (block->find_first_not_of(' ') == std::string::npos)
+          reader_.Fail(*table.get("block"), path.Key("block"), "must not be empty (leave it out for the main tables)");
+        method.block = *block;
+      }
       if (const toml::array* variants = reader_.OptionalArray(table, path, "variants")) {
         if (variants->empty())
           reader_.Fail(*variants, path.Key("variants"), "must not be empty (leave it out for a single row)");
@@ -657,6 +673,15 @@ class ExperimentParser {
       }
       experiment_.methods.push_back(std::move(method));
       method_tables_.push_back(&table);
+    }
+    // Either every method names its objective or none does: a table then holds each row once.
+    const auto chooses = [](const Method& m) { return !m.objective.empty(); };
+    const auto choosing = std::count_if(experiment_.methods.begin(), experiment_.methods.end(), chooses);
+    if (choosing > 0 && choosing < static_cast<std::ptrdiff_t>(experiment_.methods.size())) {
+      for (std::size_t i = 0; i < experiment_.methods.size(); ++i)
+        if (!chooses(experiment_.methods[i]))
+          reader_.Fail(*method_tables_[i], KeyPath().Key("method").Index(i).Key("objective"),
+                       "missing: when one method sets its objective, every method must");
     }
   }
 
@@ -788,15 +813,19 @@ std::vector<MethodRow> Experiment::Rows() const {
   for (std::size_t i = 0; i < methods.size(); ++i) {
     const Method& method = methods[i];
     if (method.variants.empty()) {
-      rows.push_back({i, method.plugin, method.label, "", method.label, method.options});
+      rows.push_back({i, method.plugin, method.label, "", method.label, method.options, method.objective, method.block});
       continue;
     }
     for (const MethodVariant& variant : method.variants) {
       rows.push_back({i, method.plugin, method.label, variant.label, method.label + "/" + variant.label,
-                      WithOverrides(method.options, variant.options)});
+                      WithOverrides(method.options, variant.options), method.objective, method.block});
     }
   }
   return rows;
+}
+
+bool Experiment::RowObjectives() const {
+  return !methods.empty() && !methods.front().objective.empty();
 }
 
 std::filesystem::path LatentModelRef::TrainedFile(const std::filesystem::path& run_dir, const std::string& split) const {

@@ -150,6 +150,7 @@ std::vector<RunCell> BuildRunMatrix(const Experiment& experiment) {
     for (const std::string& objective : experiment.objectives) {
       for (const std::string& equalizer : experiment.equalizers) {
         for (const MethodRow& row : rows) {
+          if (!row.RunsOn(objective)) continue;
           for (std::uint64_t repetition : experiment.repetitions) {
             RunCell cell;
             cell.index = cells.size();

@@ -142,31 +142,38 @@ class TableBuilder {
         options_(options) {}
 
   // One table of `equalizer` for `objectives`: one objective, or with [report] objectives_as_rows
-  // all of them, each (objective, method row) a row labelled "<row> [<objective>]".
-  // Only the trials of the splits of `block` (empty: the main tables) enter it.
-  Table Build(const std::string& equalizer, const std::vector<std::string>& objectives, const std::string& block = {}) {
-    block_ = block;
+  // all of them, each (objective, method row) a row labelled "<row> [<objective>]", or when the
+  // methods choose their objectives every row on its own. Only the trials of the splits of
+  // `split_block` and the rows of `row_block` (empty: the main tables) enter it.
+  Table Build(const std::string& equalizer, const std::vector<std::string>& objectives,
+              const std::string& split_block = {}, const std::string& row_block = {}) {
+    block_ = split_block;
     Table table;
     table.equalizer = equalizer;
+    const std::string block = split_block.empty() ? row_block
+                              : row_block.empty() ? split_block
+                                                  : fmt::format("{}: {}", split_block, row_block);
     table.block = block;
     table.objective = fmt::format("{}", fmt::join(objectives, ", "));
     const bool merged = experiment_.report.objectives_as_rows;
-    const bool several = experiment_.equalizers.size() > 1 || (experiment_.objectives.size() > 1 && !merged);
-    table.id = experiment_.name + (several ? "-" + equalizer : "") +
-               (experiment_.objectives.size() > 1 && !merged ? "-" + objectives.front() : "");
+    const bool per_objective = experiment_.objectives.size() > 1 && !merged && !experiment_.RowObjectives();
+    const bool several = experiment_.equalizers.size() > 1 || per_objective;
+    table.id = experiment_.name + (several ? "-" + equalizer : "") + (per_objective ? "-" + objectives.front() : "");
     table.title = fmt::format("Performance comparison, {}", EqualizerTitle(equalizer));
     if (!block.empty()) {
       table.id += "-" + BlockId(block);
       table.title = fmt::format("{}, {}", block, EqualizerTitle(equalizer));
     }
-    if (experiment_.objectives.size() > 1 && !merged) table.title += fmt::format(" (objective: {})", objectives.front());
+    if (per_objective) table.title += fmt::format(" (objective: {})", objectives.front());
     table.reference_source = experiment_.references.source;
 
     std::vector<RowWindows> windows;
     for (const std::string& objective : objectives) {
       for (const experiments::MethodRow& row : experiment_.Rows()) {
+        if (!row.RunsOn(objective) || row.block != row_block) continue;
         const std::string label = merged ? fmt::format("{} [{}]", row.label, objective) : row.label;
         table.rows.push_back(Summarize(row, label, equalizer, objective, windows.emplace_back()));
+        table.rows.back().objective = objective;
       }
     }
     ChooseBaseline(table);
@@ -416,6 +423,21 @@ class TableBuilder {
     return text + " Windows: scored windows behind the row; Failed: failed trials, whose windows are left out.";
   }
 
+  // What the rows optimized against: one evaluator, or (methods choosing their objectives) each
+  // objective with its rows.
+  std::string ObjectivesCaption(const Table& table) const {
+    if (!experiment_.RowObjectives())
+      return fmt::format("The methods optimized against the '{}' evaluator", table.objective);
+    std::vector<std::string> parts;
+    for (const std::string& objective : experiment_.objectives) {
+      std::vector<std::string> labels;
+      for (const MethodSummary& s : table.rows)
+        if (s.objective == objective) labels.push_back(s.label);
+      if (!labels.empty()) parts.push_back(fmt::format("'{}': {}", objective, fmt::join(labels, ", ")));
+    }
+    return fmt::format("Each row optimized against its own objective evaluator ({})", fmt::join(parts, "; "));
+  }
+
   // Where the scored windows lie against the windows the learning methods fitted on.
   std::string SegmentsNote() const {
     const experiments::Segments& s = experiment_.segments;
@@ -473,12 +495,11 @@ class TableBuilder {
             : ColumnsCaption(table);
     std::string text = fmt::format(
         "Experiment {}{}. {} Each row: {} seed{} × {} units ({} scored as training units, {} held-out) × {} window{} "
-        "per unit and split, {} scored windows when every trial succeeds. The methods optimized against the '{}' "
-        "evaluator; every answer was scored with the true eye. Failed trials: {}; windows below the raw-area floor "
-        "(no improvement defined, left out): {}.",
+        "per unit and split, {} scored windows when every trial succeeds. {}; every answer was scored with the true "
+        "eye. Failed trials: {}; windows below the raw-area floor (no improvement defined, left out): {}.",
         experiment_.name, experiment_.profile.empty() ? "" : ", profile " + experiment_.profile, columns, seeds,
         seeds == 1 ? "" : "s", units.size(), UnitList(in_sample), UnitList(held_out), per_unit, per_unit == 1 ? "" : "s",
-        windows * seeds, table.objective, failed, excluded);
+        windows * seeds, ObjectivesCaption(table), failed, excluded);
     for (const experiments::DataSplit& split : experiment_.splits)
       if (split.observation_noise > 0.0 && split.block == block_)
         text += fmt::format(" Split {}: each method saw every test window with Gaussian noise of rms {} × the "
@@ -553,18 +574,34 @@ Report BuildReport(const store::Store& store, const ReportOptions& options) {
   report.profile = experiment.profile;
   report.provenance = Provenance(*run, sessions);
   TableBuilder builder(experiment, cells, trials, store, installed, options);
-  // The main tables (splits without a block), then each block's, in the order the splits name them.
-  std::vector<std::string> blocks;
-  for (const experiments::DataSplit& split : experiment.splits)
-    if (std::find(blocks.begin(), blocks.end(), split.block) == blocks.end()) blocks.push_back(split.block);
-  std::stable_partition(blocks.begin(), blocks.end(), [](const std::string& block) { return block.empty(); });
-  for (const std::string& block : blocks) {
-    for (const std::string& objective : experiment.objectives)
-      for (const std::string& equalizer : experiment.equalizers)
-        if (!experiment.report.objectives_as_rows) report.tables.push_back(builder.Build(equalizer, {objective}, block));
-    if (experiment.report.objectives_as_rows)
-      for (const std::string& equalizer : experiment.equalizers)
-        report.tables.push_back(builder.Build(equalizer, experiment.objectives, block));
+  // The main tables (splits and rows without a block), then each block's, in file order.
+  const auto blocks_of = [](auto&& items) {
+    std::vector<std::string> blocks = {""};
+    for (const auto& item : items)
+      if (std::find(blocks.begin(), blocks.end(), item.block) == blocks.end()) blocks.push_back(item.block);
+    return blocks;
+  };
+  const std::vector<std::string> split_blocks = blocks_of(experiment.splits);
+  const std::vector<std::string> row_blocks = blocks_of(experiment.Rows());
+  const bool all_objectives = experiment.report.objectives_as_rows || experiment.RowObjectives();
+  for (const std::string& row_block : row_blocks) {
+    for (const std::string& split_block : split_blocks) {
+      const auto has_cells = [&](const std::string& objective) {
+        return std::any_of(cells.begin(), cells.end(), [&](const experiments::RunCell& cell) {
+          return cell.row.block == row_block && experiment.splits[cell.split].block == split_block &&
+                 (objective.empty() || cell.objective == objective);
+        });
+      };
+      if (!has_cells("")) continue;
+      if (all_objectives) {
+        for (const std::string& equalizer : experiment.equalizers)
+          report.tables.push_back(builder.Build(equalizer, experiment.objectives, split_block, row_block));
+        continue;
+      }
+      for (const std::string& objective : experiment.objectives)
+        for (const std::string& equalizer : experiment.equalizers)
+          if (has_cells(objective)) report.tables.push_back(builder.Build(equalizer, {objective}, split_block, row_block));
+    }
   }
   report.deployment = BuildDeployment(experiment, cells, trials, store);
   return report;

@@ -53,6 +53,7 @@ json RowJson(const Table& table, const MethodSummary& s) {
           {"objective", table.objective},
           {"method", s.label},
           {"plugin", s.plugin},
+          {"objective", s.objective},
           {"baseline", s.baseline},
           {"mean", Number(s.mean)},
           {"worst10", Number(s.worst10)},

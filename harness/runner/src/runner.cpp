@@ -163,6 +163,10 @@ std::pair<latent::EncoderConfig, latent::WindowSetOptions> TrainingOf(const expe
   windows.length = experiment.windows.length;
   windows.equalized_per_window = static_cast<std::size_t>(t.equalized_per_window);
   windows.validation_fraction = t.validation_fraction;
+  // An encoder of a segmented experiment sees only the training and validation segments: never a
+  // sample of a window it will be asked to score.
+  if (experiment.segments.record.segmented())
+    windows.record_samples = experiment.segments.record.Validation(experiment.dataset.samples_per_unit).end;
   windows.seed = config.seed;
   return {config, windows};
 }

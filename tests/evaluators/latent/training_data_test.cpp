@@ -95,6 +95,18 @@ TEST(TrainingDataTest, WithoutValidationEveryWindowTrains) {
   EXPECT_EQ(w.validation.count(), 0u);
 }
 
+TEST(TrainingDataTest, ARecordPrefixKeepsEveryWindowInsideIt) {
+  WindowSetOptions o = Options();
+  o.record_samples = 30000;  // an experiment's training and validation segments
+  const TrainingWindows w = BuildTrainingWindows(SmallDataset(), o);
+  ASSERT_GT(w.train.count(), 0u);
+  ASSERT_GT(w.validation.count(), 0u);
+  for (std::size_t i = 0; i < w.train.count(); ++i) EXPECT_LE(w.train.offset[i] + 10000, 30000u);
+  for (std::size_t i = 0; i < w.validation.count(); ++i) EXPECT_LE(w.validation.offset[i] + 10000, 30000u);
+  // 11 starts over 0..20000 every 2000: the validation tail starts at 16000 (0.8 x 20000).
+  EXPECT_EQ(w.validation.count(), 2 * 3 * 3u);
+}
+
 TEST(TrainingDataTest, BadOptionsAreRefused) {
   WindowSetOptions o = Options();
   o.units = {3};

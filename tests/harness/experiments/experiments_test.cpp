@@ -393,6 +393,34 @@ TEST(ExperimentTest, ObjectiveAcceptedOnceTheCallerKnowsIt) {
   EXPECT_EQ(BuildRunMatrix(e).size(), 2u * 2u * 3u * 2u);  // objectives x equalizers x rows x repetitions
 }
 
+TEST(ExperimentTest, MethodsThatChooseTheirObjectivesRunOnThemAlone) {
+  LoadOptions options = TestLoadOptions();
+  options.objective_evaluators = {"eye", "proxy"};
+  // PSO on the proxy, both NLopt rows on the eye and reported in a block of their own.
+  const Experiment e = Parse(EditedLines({{23, "options = { particles = 10 }\nobjective = \"proxy\""},
+                                          {26, "label = \"NLopt\"\nobjective = \"eye\"\nblock = \"On the eye\""}},
+                                         "[evaluators]\nobjective = [\"eye\", \"proxy\"]\n"),
+                             options);
+  EXPECT_TRUE(e.RowObjectives());
+  const std::vector<MethodRow> rows = e.Rows();
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].objective, "proxy");
+  EXPECT_EQ(rows[1].objective, "eye");  // variants inherit the method's objective and block
+  EXPECT_EQ(rows[2].block, "On the eye");
+  const std::vector<RunCell> cells = BuildRunMatrix(e);
+  EXPECT_EQ(cells.size(), 3u * 2u * 2u);  // each row once per equalizer and repetition
+  for (const RunCell& cell : cells) EXPECT_EQ(cell.objective, cell.row.objective) << cell.row.label;
+  // Every method or none.
+  EXPECT_NE(ErrorOf(EditedLines({{23, "options = { particles = 10 }\nobjective = \"proxy\""}},
+                                "[evaluators]\nobjective = [\"eye\", \"proxy\"]\n"),
+                    options)
+                .find("method[2].objective: missing: when one method sets its objective, every method must"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Edited(23, "options = { particles = 10 }\nobjective = \"proxy\""), options)
+                .find("t.toml:24: method[1].objective: 'proxy' is not an objective of [evaluators] objective (eye)"),
+            std::string::npos);
+}
+
 TEST(ExperimentTest, MissingPluginsAreListedAndTheirCellsKept) {
   const Experiment e = Parse(Edited(0, "", "[[method]]\nplugin = \"drib_a2c\"\nlabel = \"DR-IB-A2C\"\n"
                                            "options = { anything = 1 }\n"));

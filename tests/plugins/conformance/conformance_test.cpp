@@ -108,6 +108,10 @@ const eqbench::UnitRecord& LossyUnit() {
     eqbench::GeneratorConfig config;
     config.samples_per_unit = 2 * eqbench::kWindowSamples;
     config.mask_margin_probe = eqbench::eye::MakeMaskMarginProbe({});
+    // Unit 7 of the shifted corner (lossier than the nominal units): the same record as when the
+    // preset's units 7-8 were the corner (a record depends only on seed, unit and corner).
+    config.units = 6;
+    config.shifted_units = 2;
     return eqbench::GenerateUnit(config, 7);
   }();
   return unit;

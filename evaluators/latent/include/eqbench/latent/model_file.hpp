@@ -56,6 +56,7 @@ struct DatasetProvenance {
   std::size_t windows_per_unit = 0;
   std::size_t equalized_per_window = 0;  // extra copies equalized with random parameters
   double validation_fraction = 0.0;      // the tail of each record held out
+  std::size_t record_samples = 0;        // the prefix of each record the windows came from; 0: all of it
   double dt_ps = 0.0;
   double ui_ps = 0.0;
 };

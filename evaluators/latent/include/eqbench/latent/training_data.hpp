@@ -38,6 +38,8 @@ struct WindowSetOptions {
   std::size_t length = kWindowSamples;
   std::size_t equalized_per_window = 1;  // equalized copies per raw window (alternating dfe4, ctle-dfe4)
   double validation_fraction = 0.1;      // windows starting in the last 10% of each record's starts: validation
+  std::size_t record_samples = 0;        // > 0: only the first record_samples samples of each record (an
+                                         // experiment's training and validation segments); 0: all of it
   std::uint64_t seed = 1;                // the copies' random parameters
 
   bool IsValid(std::string* error) const;

@@ -70,6 +70,8 @@ struct Method {
   std::string label;
   nlohmann::json options = nlohmann::json::object();
   std::vector<MethodVariant> variants;  // empty: the method is one row
+  std::string objective;  // one of the experiment's objectives: its rows run on it alone; empty: on every one
+  std::string block;      // a block of tables its rows are reported in apart from the main rows; empty: main
 };
 
 // A method with one of its variants applied: one row of the result tables.
@@ -80,6 +82,10 @@ struct MethodRow {
   std::string variant_label;   // empty for a method without variants
   std::string label;           // "method/variant", or the method label alone
   nlohmann::json options;      // the method's options with the variant's overrides applied
+  std::string objective;       // the method's objective; empty: every objective of the experiment
+  std::string block;           // the method's block; empty: the main tables
+
+  bool RunsOn(std::string_view cell_objective) const { return objective.empty() || objective == cell_objective; }
 };
 
 // Values published elsewhere (the paper) for one row and equalizer. Shown beside the harness's
@@ -238,6 +244,9 @@ struct Experiment {
 
   // Every method and variant, in file order.
   std::vector<MethodRow> Rows() const;
+  // True when the methods choose their own objectives (every method sets `objective`): the tables
+  // then hold each row on its objective instead of one table per objective.
+  bool RowObjectives() const;
   bool IsMissing(const std::string& plugin) const;
 };
 

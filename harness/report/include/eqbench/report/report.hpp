@@ -33,6 +33,7 @@ struct Interval {
 struct MethodSummary {
   std::string label;              // the experiment's row label ("PSO", "NLopt/DIRECT-L")
   std::string plugin;
+  std::string objective;          // what the row optimized against
   bool baseline = false;          // the row the others are tested against
   std::size_t cells = 0;          // cells of the run matrix for this row and table
   std::size_t trials_ok = 0;
@@ -113,7 +114,7 @@ struct Table {
   std::string title;         // "Performance comparison, DFE-4"
   std::string equalizer;
   std::string objective;     // what the methods optimized against; scoring is always the true eye
-  std::string block;         // the splits' block it reports (empty: the main tables)
+  std::string block;         // the splits' and rows' block it reports (empty: the main tables)
   std::string caption;       // every column, seeds, units, windows, evaluators, failed/excluded counts
   std::string baseline;      // the row tested against; empty when no row has results
   std::string reference_source;  // empty: no reference column group
