@@ -9,7 +9,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <algorithm>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
@@ -143,18 +145,25 @@ class RunTest : public ::testing::Test {
   }
 
   // Waits until the run in `dir` has stored a trial with `status`.
-  static bool WaitForTrial(const fs::path& dir, store::TrialStatus status) {
+  // Waits until the trials the run in `dir` has stored satisfy `ready`.
+  static bool WaitForTrials(const fs::path& dir, const std::function<bool(const std::vector<store::TrialRecord>&)>& ready) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (std::chrono::steady_clock::now() < deadline) {
       try {
         const store::Store store = store::Store::Open(dir / "results.db", store::OpenMode::kReadOnly);
-        for (const store::TrialRecord& trial : store.Trials())
-          if (trial.status == status) return true;
+        if (ready(store.Trials())) return true;
       } catch (const InputError&) {  // not created yet, or still empty
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     return false;
+  }
+
+  // Waits until the run in `dir` has stored a trial with `status`.
+  static bool WaitForTrial(const fs::path& dir, store::TrialStatus status) {
+    return WaitForTrials(dir, [&](const std::vector<store::TrialRecord>& trials) {
+      return std::any_of(trials.begin(), trials.end(), [&](const store::TrialRecord& t) { return t.status == status; });
+    });
   }
 
   // Everything stored that must not depend on how the run went: timings and dates left out.
@@ -303,7 +312,17 @@ TEST_F(RunTest, OneWriterPerRunFolderWhileReadersGoOn) {
 TEST_F(RunTest, InterruptedRunMarksCellsIncompleteAndResumes) {
   const fs::path out = *dir_ / "interrupted";
   const pid_t pid = Start("run " + Path("slow.toml") + " --out " + out.string() + " --jobs 2");
-  ASSERT_TRUE(WaitForTrial(out, store::TrialStatus::kOk));
+  // Interrupted while cells run: one started after the first ones finished (the two cells of a
+  // pair end together, and between them and the next pair nothing runs).
+  ASSERT_TRUE(WaitForTrials(out, [](const std::vector<store::TrialRecord>& trials) {
+    store::Timestamp last_finish{};
+    for (const store::TrialRecord& t : trials)
+      if (t.status == store::TrialStatus::kOk) last_finish = std::max(last_finish, *t.finished_at);
+    return last_finish != store::Timestamp{} &&
+           std::any_of(trials.begin(), trials.end(), [&](const store::TrialRecord& t) {
+             return t.status == store::TrialStatus::kIncomplete && t.started_at >= last_finish;
+           });
+  }));
   kill(pid, SIGINT);
   EXPECT_EQ(Wait(pid), 128 + SIGINT);
   {
@@ -519,7 +538,7 @@ TEST_F(RunTest, AWorkerAboveTheMemoryLimitIsStoppedAndItsTrialFailed) {
     const std::string reason = "worker stopped: it exceeded the memory limit of 256 MiB (resident ";
     ASSERT_EQ(t.error.rfind(reason, 0), 0u) << t.method_label << ": " << t.error;
     const double resident = std::stod(t.error.substr(reason.size()));
-    EXPECT_GT(resident, 256.0) << t.error;
+    EXPECT_GE(resident, 256.0) << t.error;  // above the limit in bytes, rounded to 0.1 MiB
     EXPECT_LT(resident, 600) << t.error;
     EXPECT_LT(t.total_time_s, 30.0) << "stopped by the limit, not by the timeout";
   }
