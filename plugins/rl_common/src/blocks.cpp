@@ -573,10 +573,10 @@ void LearningMethod::FitWithTorch(sdk::TrainingSet& training, sdk::Progress& pro
   training_ = &training;
   rng_ = &training.rng();
   generator_ = SeedTorch(*rng_);
+  Validator validator(training, static_cast<std::size_t>(loop_.validation_tasks), *rng_);  // refuses a set without validation windows
   calibration_ = Calibrate(training, static_cast<std::size_t>(loop_.calibration_episodes), view_, variance_penalty_,
                            loop_.reward_clip);
   Build();
-  Validator validator(static_cast<std::size_t>(loop_.validation_tasks), *rng_);
   summary_ = RunEpochs(training, progress, loop_, validator, view_, calibration_, *this, plugin_);
   AfterFit(validator, progress, summary_.epochs_run);
   progress.Report(1.0, plugin_ + ": " + summary_.Text());

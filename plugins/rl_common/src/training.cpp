@@ -227,17 +227,21 @@ double HistogramKl(std::span<const double> empirical, std::span<const double> pr
   return kl;
 }
 
-Validator::Validator(std::size_t tasks, sdk::Rng& rng) {
-  for (std::size_t i = 0; i < tasks; ++i) seeds_.push_back(rng.engine()());
+Validator::Validator(const sdk::TrainingSet& training, std::size_t tasks, sdk::Rng& rng) : seed_(rng.engine()()) {
+  const std::size_t windows = training.validation_windows();
+  if (windows == 0)
+    throw std::runtime_error("the training set has no validation windows (the epochs are validated on them)");
+  const std::size_t count = tasks == 0 ? windows : std::min(tasks, windows);
+  for (std::size_t k = 0; k < count; ++k) indices_.push_back((2 * k + 1) * windows / (2 * count));
 }
 
 Validator::Result Validator::Run(sdk::TrainingSet& training, StateView view, const Calibration& calibration,
                                  const Answer& answer, double alpha) {
   const bool first = centre_values_.empty();
   std::vector<double> improvements;
-  for (std::size_t i = 0; i < seeds_.size(); ++i) {
-    sdk::Rng rng(seeds_[i]);  // the same seed draws the same window: a fixed validation set
-    sdk::Task& task = training.SampleTask(rng);
+  for (std::size_t i = 0; i < indices_.size(); ++i) {
+    sdk::Rng rng(seed_ + i);
+    sdk::Task& task = training.ValidationTask(indices_[i], rng);
     const std::vector<float> state = StandardizedObservation(task, view, calibration, "the validation");
     std::vector<double> points = answer(state);
     if (first) points.insert(points.end(), calibration.dim, 0.5);
@@ -263,7 +267,7 @@ std::vector<sdk::OptionSpec> LoopOptions(const LoopSettings& d) {
       sdk::IntOption("batch", d.batch, 1, 65'536, "minibatch size"),
       sdk::IntOption("replay_capacity", d.replay_capacity, 1, 10'000'000, "replay buffer size (oldest overwritten)"),
       sdk::IntOption("calibration_episodes", d.calibration_episodes, 2, 1'000'000, "uniform random episodes that fix the state and reward standardization"),
-      sdk::IntOption("validation_tasks", d.validation_tasks, 1, 100'000, "fixed training windows the answer is validated on after each epoch"),
+      sdk::IntOption("validation_tasks", d.validation_tasks, 0, 100'000, "validation windows the answer is scored on after each epoch: 0 every one of the training set's, else at most this many, evenly spaced"),
       sdk::DoubleOption("validation_alpha", d.validation_alpha, 0.001, 1.0, "tail level of the validation CVaR"),
       sdk::BoolOption("reward_clip", d.reward_clip, "clip standardized rewards to [-1, 1] (the paper's bounded-reward assumption)"),
       sdk::DoubleOption("gamma", d.gamma, 0.0, 1.0, "discount factor of the Bellman targets"),

@@ -22,9 +22,15 @@
 namespace eqbench::learning_test {
 namespace {
 
+// Each record: training windows starting every 1,000 samples in [0, 30,000] (31 per unit, the
+// last ending at 40,000), then 9 validation windows every 1,250 samples in [40,000, 60,000).
 constexpr int kUnits = 3;
-constexpr std::size_t kSamples = 40'000;
+constexpr std::size_t kSamples = 60'000;
 constexpr std::size_t kStride = 1'000;
+constexpr std::size_t kTrainingStarts = 31;
+constexpr std::size_t kValidationStart = 40'000;
+constexpr std::size_t kValidationStride = 1'250;
+constexpr std::size_t kValidationPerUnit = 9;
 // The validation may fall this far below its first epoch's (mV·ps; noise of a 32-window mean is
 // ~100, the raw eyes are ~5,000): the failures it catches fell by more than 1,000.
 constexpr double kTolerance = 300.0;
@@ -41,25 +47,33 @@ const std::vector<UnitRecord>& Units() {
   return units;
 }
 
-// Windows of the units on a stride of 1,000 samples, each with the true eye of the DFE-4-equalized
+// The training and validation windows of the units, each with the true eye of the DFE-4-equalized
 // window as objective and no latent state (the plugin observes the window features).
 class UnitsTrainingSet final : public sdk::TrainingSet {
  public:
   explicit UnitsTrainingSet(std::uint64_t seed) : rng_(seed) {}
   std::size_t units() const override { return Units().size(); }
+  std::size_t windows() const override { return Units().size() * kTrainingStarts; }
   sdk::Rng& rng() override { return rng_; }
   sdk::Task& SampleTask(sdk::Rng& rng) override {
-    const UnitRecord& unit = Units()[rng.UniformInt(Units().size())];
-    const std::size_t offset = kStride * rng.UniformInt((kSamples - kWindowSamples) / kStride + 1);
+    const std::size_t unit = rng.UniformInt(Units().size());
+    return MakeTask(unit, kStride * rng.UniformInt(kTrainingStarts), rng);
+  }
+  std::size_t validation_windows() const override { return Units().size() * kValidationPerUnit; }
+  sdk::Task& ValidationTask(std::size_t index, sdk::Rng& rng) override {
+    return MakeTask(index / kValidationPerUnit, kValidationStart + kValidationStride * (index % kValidationPerUnit), rng);
+  }
+
+ private:
+  sdk::Task& MakeTask(std::size_t unit, std::size_t offset, sdk::Rng& rng) {
     task_.reset();
-    window_ = std::span<const float>(unit.d_o).subspan(offset, kWindowSamples);
+    window_ = std::span<const float>(Units()[unit].d_o).subspan(offset, kWindowSamples);
     objective_ = std::make_unique<runner::EyeObjective>(window_, "dfe4", eye::EyeOptions{}, 64);
     task_.emplace(sdk::Task{.window_v = window_, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {},
                             .objective = *objective_, .rng = rng});
     return *task_;
   }
 
- private:
   sdk::Rng rng_;
   std::span<const float> window_;
   std::unique_ptr<runner::EyeObjective> objective_;

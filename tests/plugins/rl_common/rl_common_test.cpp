@@ -495,7 +495,7 @@ ScriptedRun RunScripted(int min_epochs, int epochs, std::vector<double> path = k
   settings.patience = 3;
   settings.min_epochs = min_epochs;
   settings.validation_tasks = 8;
-  Validator validator(8, training.rng());
+  Validator validator(training, 8, training.rng());
   ScriptedRun run;
   run.summary = RunEpochs(training, run.progress, settings, validator, StateView::kFull, calibration, learner, "test");
   run.kept_level = learner.level();
@@ -537,6 +537,39 @@ TEST(RunEpochs, AMinimumBeyondTheEpochsKeepsTheLastEpoch) {
   EXPECT_EQ(run.kept_level, 0.49);
   EXPECT_FALSE(run.summary.stopped_early);
   EXPECT_EQ(run.summary.epochs_run, 5);
+}
+
+// The validation scores the training set's validation windows, never a sampled training window:
+// all of them by default (0), at most `tasks` otherwise; a set without any is refused.
+TEST(Validator, ScoresOnlyTheTrainingSetsValidationWindows) {
+  const SyntheticProblem problem(ProblemKind::kFixedOptimum, 2);
+  SyntheticTrainingSet training(problem, 3);
+  const Calibration calibration = Calibrate(training, 50, StateView::kFull, 0.0, false);
+  EXPECT_EQ(Validator(training, 0, training.rng()).size(), SyntheticTrainingSet::kValidationWindows);
+  EXPECT_EQ(Validator(training, 1000, training.rng()).size(), SyntheticTrainingSet::kValidationWindows);
+  Validator validator(training, 8, training.rng());
+  EXPECT_EQ(validator.size(), 8u);
+  const std::size_t sampled = training.tasks_sampled();
+  const auto centre = [](std::span<const float>) { return std::vector<double>(2, 0.5); };
+  const Validator::Result first = validator.Run(training, StateView::kFull, calibration, centre, 0.1);
+  const Validator::Result again = validator.Run(training, StateView::kFull, calibration, centre, 0.1);
+  EXPECT_EQ(training.tasks_sampled(), sampled);
+  EXPECT_NEAR(first.mean_improvement, 0.0, 1e-9);  // the centre against itself, window by window
+  EXPECT_EQ(first.mean_improvement, again.mean_improvement);
+
+  class WithoutValidation final : public sdk::TrainingSet {
+   public:
+    std::size_t units() const override { return 1; }
+    std::size_t windows() const override { return 1; }
+    sdk::Rng& rng() override { return rng_; }
+    sdk::Task& SampleTask(sdk::Rng&) override { throw std::logic_error("not sampled"); }
+    std::size_t validation_windows() const override { return 0; }
+    sdk::Task& ValidationTask(std::size_t, sdk::Rng&) override { throw std::logic_error("none"); }
+
+   private:
+    sdk::Rng rng_{1};
+  } empty;
+  EXPECT_THROW(Validator(empty, 0, empty.rng()), std::runtime_error);
 }
 
 // Two bins over [0, 1]: empirical {0, 0, 1} -> (2.5, 1.5) / 4, predicted {1, 1, 1} -> (0.5, 3.5) / 4.

@@ -137,14 +137,19 @@ double HistogramKl(std::span<const double> empirical, std::span<const double> pr
 // ---------------------------------------------------------------------------------------------
 // Validation and the epoch loop.
 
-// A fixed set of training tasks, drawn once per Fit, on which the deterministic answer is scored
-// after every epoch. The SDK gives a plugin only the training units, so these windows come from
-// them (they are not held out from the episodes). The improvement of a task is
+// The fixed tasks on which the deterministic answer is scored after every epoch (early stopping
+// and the kept policy): the training set's validation windows, which lie in segments of the
+// training units' records apart from every training window and every scored window. All of them
+// when `tasks` is 0 or at least their number, else `tasks` of them evenly spaced (indices
+// floor((k + 1/2) n / tasks), k < tasks, of the n windows). The improvement of a task is
 // value(answer) - value(centre of the box), in the objective's unit (all parameters 0.5 is no
 // equalization for DFE taps); the centre's value is computed once per task.
 class Validator {
  public:
-  Validator(std::size_t tasks, sdk::Rng& rng);
+  // `rng` (the fit stream) seeds the tasks' streams. Throws std::runtime_error when the training
+  // set has no validation window.
+  Validator(const sdk::TrainingSet& training, std::size_t tasks, sdk::Rng& rng);
+  std::size_t size() const { return indices_.size(); }
 
   struct Result {
     double mean_improvement = 0.0;
@@ -155,7 +160,8 @@ class Validator {
              double alpha);
 
  private:
-  std::vector<std::uint64_t> seeds_;
+  std::vector<std::size_t> indices_;  // of the training set's validation windows
+  std::uint64_t seed_;                // task k's stream is Rng(seed_ + k)
   std::vector<double> centre_values_;
 };
 
@@ -192,7 +198,7 @@ struct LoopSettings {
   int batch = 64;
   int replay_capacity = 50'000;
   int calibration_episodes = 2048;  // random episodes: the standardization and the critics' warm-up data
-  int validation_tasks = 32;
+  int validation_tasks = 0;         // 0: every validation window of the training set
   double validation_alpha = 0.1;
   bool reward_clip = false;
   double gamma = 0.98;
