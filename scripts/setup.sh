@@ -15,7 +15,7 @@ PACKAGES=(
   libfmt-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libsqlite3-dev libssl-dev
   libcairo2-dev fonts-dejavu-core     # eye pictures and plots (PNG with text)
   gnuplot-nox                         # the report's plots (PNG and SVG from generated scripts)
-  python3-numpy                       # a test checks that numpy reads our .npy files
+  python3 python3-numpy               # scripts/docs_numbers.py and the docs tests; a test checks that numpy reads our .npy files
   slurm-wlm munge sqlite3             # the Slurm integration test starts a single-node Slurm
 )
 

@@ -366,7 +366,8 @@ class ExperimentParser {
     for (std::size_t i = 0; i < splits.size(); ++i) {
       const KeyPath path = KeyPath().Key("split").Index(i);
       const toml::table& table = *splits.get(i)->as_table();
-      reader_.RefuseUnknownKeys(table, path, {"label", "train_units", "test_units", "observation_noise", "block"});
+      reader_.RefuseUnknownKeys(table, path,
+                                {"label", "train_units", "test_units", "observation_noise", "block", "block_units"});
       DataSplit split;
       split.label = reader_.RequiredLabel(table, path, "label");
       split.train_units = ReadUnits(table, path, "train_units");
@@ -382,6 +383,7 @@ class ExperimentParser {
           reader_.Fail(*table.get("block"), path.Key("block"), "must not be empty (leave it out for the main tables)");
         split.block = *block;
       }
+      ReadBlockUnits(table, path, split);
       for (const DataSplit& earlier : experiment_.splits) {
         if (earlier.label == split.label)
           reader_.Fail(*table.get("label"), path.Key("label"), fmt::format("'{}' is used twice", split.label));
@@ -391,6 +393,29 @@ class ExperimentParser {
                                                 split.observation_noise > 0.0 ? " and the same observation_noise" : ""));
       }
       experiment_.splits.push_back(std::move(split));
+    }
+  }
+
+  // block_units = { "<block title>" = [units], ... }: held-out test units reported apart.
+  void ReadBlockUnits(const toml::table& table, const KeyPath& path, DataSplit& split) {
+    const toml::node* node = table.get("block_units");
+    if (node == nullptr) return;
+    const KeyPath at = path.Key("block_units");
+    const toml::table* blocks = node->as_table();
+    if (blocks == nullptr) reader_.Fail(*node, at, "must be a table of block title = [units]");
+    for (const auto& [title, units_node] : *blocks) {
+      const std::string block(title.str());
+      const KeyPath key = at.Key(block);
+      if (block.find_first_not_of(' ') == std::string::npos || block == split.block)
+        reader_.Fail(units_node, key, "must name a block other than the split's own");
+      for (int unit : ReadUnits(*blocks, at, block)) {
+        if (std::find(split.test_units.begin(), split.test_units.end(), unit) == split.test_units.end())
+          reader_.Fail(units_node, key, fmt::format("unit {} is not one of the split's test_units", unit));
+        if (std::find(split.train_units.begin(), split.train_units.end(), unit) != split.train_units.end())
+          reader_.Fail(units_node, key, fmt::format("unit {} is a training unit (a block holds held-out units)", unit));
+        if (!split.unit_blocks.emplace(unit, block).second)
+          reader_.Fail(units_node, key, fmt::format("unit {} is in two blocks", unit));
+      }
     }
   }
 

@@ -194,7 +194,7 @@ class TableBuilder {
     s.plugin = row.plugin;
     for (const experiments::RunCell& cell : cells_) {
       if (cell.row.label != row.label || cell.equalizer != equalizer || cell.objective != objective ||
-          experiment_.splits[cell.split].block != block_)
+          !experiment_.splits[cell.split].Reaches(block_))
         continue;
       ++s.cells;
       const auto found = trials_.find(cell.run_id);
@@ -220,6 +220,7 @@ class TableBuilder {
       // Every trial's curve: the generalization rows give a learning row's epochs to 95 %.
       scored.columns.trials.push_back({cell.split, store_.TrainingCurve(cell.run_id)});
       for (const store::WindowRecord& w : store_.WindowResults(cell.run_id)) {
+        if (experiment_.splits[cell.split].BlockOf(w.unit) != block_) continue;  // another block's unit
         scored.time_sum_us += w.time_us;
         ++scored.timed_windows;
         if (columns)
@@ -457,8 +458,8 @@ class TableBuilder {
     std::set<int> in_sample;
     std::set<int> held_out;
     for (const experiments::DataSplit& split : experiment_.splits) {
-      if (split.block != block_) continue;
       for (int unit : split.test_units) {
+        if (split.BlockOf(unit) != block_) continue;
         const bool trained = std::find(split.train_units.begin(), split.train_units.end(), unit) != split.train_units.end();
         (trained ? in_sample : held_out).insert(unit);
       }
@@ -474,7 +475,8 @@ class TableBuilder {
     const std::size_t per_unit = OffsetsIn(experiment_.windows, experiment_.segments.record.Scored(samples)).size();
     std::size_t windows = 0;
     for (const experiments::DataSplit& split : experiment_.splits)
-      if (split.block == block_) windows += split.test_units.size() * per_unit;
+      for (int unit : split.test_units)
+        if (split.BlockOf(unit) == block_) windows += per_unit;
     const std::size_t seeds = experiment_.repetitions.size();
     std::size_t excluded = 0;
     std::size_t failed = 0;
@@ -501,7 +503,7 @@ class TableBuilder {
         seeds == 1 ? "" : "s", units.size(), UnitList(in_sample), UnitList(held_out), per_unit, per_unit == 1 ? "" : "s",
         windows * seeds, ObjectivesCaption(table), failed, excluded);
     for (const experiments::DataSplit& split : experiment_.splits)
-      if (split.observation_noise > 0.0 && split.block == block_)
+      if (split.observation_noise > 0.0 && split.Reaches(block_))
         text += fmt::format(" Split {}: each method saw every test window with Gaussian noise of rms {} × the "
                             "window's standard deviation added (its state and objective were of the noisy copy) and "
                             "was scored on the clean window.",
@@ -581,14 +583,17 @@ Report BuildReport(const store::Store& store, const ReportOptions& options) {
       if (std::find(blocks.begin(), blocks.end(), item.block) == blocks.end()) blocks.push_back(item.block);
     return blocks;
   };
-  const std::vector<std::string> split_blocks = blocks_of(experiment.splits);
+  std::vector<std::string> split_blocks = blocks_of(experiment.splits);
+  for (const experiments::DataSplit& split : experiment.splits)
+    for (const auto& [unit, block] : split.unit_blocks)
+      if (std::find(split_blocks.begin(), split_blocks.end(), block) == split_blocks.end()) split_blocks.push_back(block);
   const std::vector<std::string> row_blocks = blocks_of(experiment.Rows());
   const bool all_objectives = experiment.report.objectives_as_rows || experiment.RowObjectives();
   for (const std::string& row_block : row_blocks) {
     for (const std::string& split_block : split_blocks) {
       const auto has_cells = [&](const std::string& objective) {
         return std::any_of(cells.begin(), cells.end(), [&](const experiments::RunCell& cell) {
-          return cell.row.block == row_block && experiment.splits[cell.split].block == split_block &&
+          return cell.row.block == row_block && experiment.splits[cell.split].Reaches(split_block) &&
                  (objective.empty() || cell.objective == objective);
         });
       };

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "columns.hpp"
 #include "deployment_layout.hpp"
 #include "eqbench/report/report.hpp"
 #include "layout.hpp"
@@ -50,7 +51,6 @@ json ColumnsJson(const Table& table, const MethodSummary& s) {
 json RowJson(const Table& table, const MethodSummary& s) {
   return {{"table", table.id},
           {"equalizer", table.equalizer},
-          {"objective", table.objective},
           {"method", s.label},
           {"plugin", s.plugin},
           {"objective", s.objective},
@@ -125,10 +125,21 @@ json TableJson(const Table& table) {
           {"baseline", table.baseline},
           {"reference_source", table.reference_source},
           {"footnotes", table.footnotes},
+          {"block", table.block},
           {"columns", [&] {
              json specs = json::array();
              for (const experiments::ReportColumn& column : table.columns) specs.push_back(column.spec);
              return specs;
+           }()},
+          {"column_headers", [&] {
+             json headers = json::array();
+             for (const experiments::ReportColumn& column : table.columns) headers.push_back(internal::ColumnHeader(column));
+             return headers;
+           }()},
+          {"column_decimals", [&] {
+             json decimals = json::array();
+             for (const experiments::ReportColumn& column : table.columns) decimals.push_back(internal::ColumnDecimals(column.kind));
+             return decimals;
            }()},
           {"tests", tests},
           {"intervals_note", table.intervals_note},

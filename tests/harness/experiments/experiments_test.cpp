@@ -59,6 +59,14 @@ LoadOptions TestLoadOptions() {
   return options;
 }
 
+// The shipped table files: their learning rows optimize the latent proxy of a model the run trains.
+LoadOptions ShippedLoadOptions(const std::string& profile) {
+  LoadOptions options = TestLoadOptions();
+  options.objective_evaluators = {"eye", "latent"};
+  options.profile = profile;
+  return options;
+}
+
 // A small valid experiment; tests edit it line by line (the line numbers are in the messages).
 const std::vector<std::string> kBaseLines = {
     R"(name = "t")",                                                     // 1
@@ -207,6 +215,14 @@ std::vector<BadCase> BadCases() {
        EditedLines({{15, "count = 1"}}, "[segments]\ntrain = 0.5\nvalidation = 0.25\ntrain_windows_per_unit = 20000\n"),
        "t.toml:34: segments.train_windows_per_unit", "the training segment (20000 of 40000 samples) holds 10001"},
       {"empty block", Edited(19, "test_units = [3, 4]\nblock = \"\""), "t.toml:20: split[1].block", "must not be empty"},
+      {"block unit not scored", Edited(19, "test_units = [3, 4]\nblock_units = { corner = [2] }"),
+       "t.toml:20: split[1].block_units.corner", "unit 2 is not one of the split's test_units"},
+      {"block unit trained on", Edited(19, "test_units = [1, 3, 4]\nblock_units = { corner = [1] }"),
+       "t.toml:20: split[1].block_units.corner", "unit 1 is a training unit"},
+      {"block unit in two blocks", Edited(19, "test_units = [3, 4]\nblock_units = { a = [3], b = [3] }"),
+       "t.toml:20: split[1].block_units.b", "unit 3 is in two blocks"},
+      {"block units not a table", Edited(19, "test_units = [3, 4]\nblock_units = [3]"),
+       "t.toml:20: split[1].block_units", "must be a table of block title = [units]"},
       {"negative shifted units", Edited(10, "units = 4\nshifted_units = -1"), "t.toml:11: dataset.shifted_units",
        "must be between 0 and"},
       {"more windows than fit", Edited(15, "count = 5"), "t.toml:15: windows.count", "only 4 windows of 10000"},
@@ -453,25 +469,22 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
   for (const auto& [file, equalizer, mean] :
        {std::tuple{"table1_dfe.toml", "dfe4", 37.1}, std::tuple{"table2_ctle_dfe.toml", "ctle-dfe4", 41.5}}) {
     SCOPED_TRACE(file);
-    LoadOptions quick_options = TestLoadOptions();
-    quick_options.profile = "quick";
+    const LoadOptions quick_options = ShippedLoadOptions("quick");
     const Experiment quick = LoadExperiment(ShippedExperiment(file), quick_options);
     EXPECT_EQ(quick.profiles, (std::vector<std::string>{"full", "quick", "standard"}));
-    EXPECT_EQ(quick.repetitions.size(), 2u);
+    EXPECT_EQ(quick.repetitions.size(), 1u);
     const auto scored = [](const Experiment& e) {
       return OffsetsIn(e.windows, e.segments.record.Scored(e.dataset.samples_per_unit));
     };
     EXPECT_EQ(scored(quick).size(), 4u);
     EXPECT_EQ(quick.segments.train_windows_per_unit, 64);
-    LoadOptions standard_options = TestLoadOptions();
-    standard_options.profile = "standard";
+    const LoadOptions standard_options = ShippedLoadOptions("standard");
     const Experiment standard = LoadExperiment(ShippedExperiment(file), standard_options);
     EXPECT_EQ(standard.repetitions.size(), 5u);
     EXPECT_EQ(scored(standard).size(), 16u);
     // The learning methods fit on at least 2,000 distinct windows of units 1-6.
     EXPECT_GE(standard.segments.train_windows_per_unit * 6, 2000);
-    LoadOptions full_options = TestLoadOptions();
-    full_options.profile = "full";
+    const LoadOptions full_options = ShippedLoadOptions("full");
     const Experiment table = LoadExperiment(ShippedExperiment(file), full_options);
     EXPECT_EQ(table.profile, "full");
     EXPECT_EQ(table.equalizers, (std::vector<std::string>{equalizer}));
@@ -482,20 +495,35 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
     // Scored windows never share a sample with the training and validation segments.
     const std::size_t samples = table.dataset.samples_per_unit;
     EXPECT_GE(scored(table).front(), table.segments.record.Validation(samples).end);
-    ASSERT_EQ(table.splits.size(), 2u);  // fit on 1-6, score all eight: 7-8 held out, 1-6 on unseen windows
+    // One split: fit on 1-6, score 1-10: 7-8 held out, 1-6 on unseen windows, and the shifted
+    // corner's units 9-10 with the same fit, reported in a block of their own.
+    ASSERT_EQ(table.splits.size(), 1u);
     EXPECT_EQ(table.splits[0].train_units, (std::vector<int>{1, 2, 3, 4, 5, 6}));
-    EXPECT_EQ(table.splits[0].test_units, (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8}));
+    EXPECT_EQ(table.splits[0].test_units, (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
     EXPECT_EQ(table.splits[0].block, "");
-    // The shifted corner: the same fit, scored on units 9-10 in a block of its own.
-    EXPECT_EQ(table.splits[1].train_units, (std::vector<int>{1, 2, 3, 4, 5, 6}));
-    EXPECT_EQ(table.splits[1].test_units, (std::vector<int>{9, 10}));
-    EXPECT_FALSE(table.splits[1].block.empty());
+    for (int unit = 1; unit <= 8; ++unit) EXPECT_EQ(table.splits[0].BlockOf(unit), "") << unit;
+    EXPECT_EQ(table.splits[0].BlockOf(9), "Robustness to a shifted corner");
+    EXPECT_EQ(table.splits[0].BlockOf(10), "Robustness to a shifted corner");
     // Quick and full run the same methods but never share a trial.
     ASSERT_EQ(quick.Rows().size(), table.Rows().size());
     EXPECT_NE(BuildRunMatrix(quick)[0].run_id, BuildRunMatrix(table)[0].run_id);
     std::vector<std::string> missing;
     for (const MissingPlugin& m : table.missing) missing.push_back(m.plugin);
     std::sort(missing.begin(), missing.end());
+    missing.erase(std::unique(missing.begin(), missing.end()), missing.end());  // a learning plugin has two rows
+    // The learning rows on the latent proxy as in the paper, and again on the true eye in a block of
+    // their own; every search row on the true eye.
+    std::size_t latent_rows = 0, eye_learning_rows = 0;
+    for (const MethodRow& row : table.Rows()) {
+      const bool learns = std::find(learning.begin(), learning.end(), row.plugin) != learning.end() &&
+                          row.plugin != "model-based";
+      if (!learns) EXPECT_EQ(row.objective, "eye") << row.label;
+      if (learns && row.block.empty()) EXPECT_EQ(row.objective, "latent:ib") << row.label;
+      latent_rows += row.objective == "latent:ib";
+      eye_learning_rows += learns && row.objective == "eye" && row.block == "Learning methods on the true eye";
+    }
+    EXPECT_EQ(latent_rows, 5u);
+    EXPECT_EQ(eye_learning_rows, 5u);
     std::vector<std::string> expected = learning;
     std::sort(expected.begin(), expected.end());
     EXPECT_EQ(missing, expected);
@@ -516,6 +544,7 @@ TEST(ExperimentTest, ShippedExperimentsMatchTheBuiltPlugins) {
     if (std::find(names.begin(), names.end(), name) == names.end()) return std::nullopt;
     return PluginWithSchema(host.Load(name).options);
   };
+  options.objective_evaluators = {"eye", "latent"};
   for (const auto& [file, profile] : {std::pair{"smoke.toml", ""}, std::pair{"table1_dfe.toml", "quick"},
                                       std::pair{"table2_ctle_dfe.toml", "quick"}}) {
     try {

@@ -382,9 +382,28 @@ TEST(UnitBootstrapTest, PooledStatisticsOfAResampleEqualThoseOfItsWindows) {
   }
 }
 
-// A split with a block is reported in tables of its own, never pooled with the main rows.
-TEST(ReportBlockTest, ABlockedSplitGetsItsOwnTablesAndTheRowsTheirTrainingWindows) {
-  constexpr const char* kBlocked = R"(name = "blocked"
+// Tables I/II's two ways of reporting held-out units apart from the main rows: a second split with
+// a block (its own fit), or the main split's block_units (the same fit). The corner's units are
+// 9-10 either way.
+constexpr const char* kTwoSplits = R"([[split]]
+label = "main"
+train_units = [1, 2, 3, 4, 5, 6]
+test_units = [5, 6, 7, 8]
+[[split]]
+label = "corner"
+block = "Robustness to a shifted corner"
+train_units = [1, 2, 3, 4, 5, 6]
+test_units = [9, 10]
+)";
+constexpr const char* kBlockUnits = R"([[split]]
+label = "main"
+train_units = [1, 2, 3, 4, 5, 6]
+test_units = [5, 6, 7, 8, 9, 10]
+block_units = { "Robustness to a shifted corner" = [9, 10] }
+)";
+
+Report BlockedReport(const std::string& splits) {
+  const std::string text = std::string(R"(name = "blocked"
 master_seed = 1
 repetitions = 1
 equalizers = ["dfe4"]
@@ -400,16 +419,7 @@ samples_per_unit = 40000
 length = 10000
 stride = 10000
 count = 2
-[[split]]
-label = "main"
-train_units = [1, 2, 3, 4, 5, 6]
-test_units = [5, 6, 7, 8]
-[[split]]
-label = "corner"
-block = "Robustness to a shifted corner"
-train_units = [1, 2, 3, 4, 5, 6]
-test_units = [9, 10]
-[[method]]
+)") + splits + R"([[method]]
 plugin = "base_plugin"
 label = "Base"
 [[method]]
@@ -420,11 +430,11 @@ label = "Better"
   load.find_plugin = [](std::string_view) {
     return experiments::InstalledPlugin{[](const nlohmann::json&) { return std::optional<experiments::OptionsProblem>(); }};
   };
-  const experiments::Experiment experiment = experiments::ParseExperiment(kBlocked, "blocked.toml", load);
+  const experiments::Experiment experiment = experiments::ParseExperiment(text, "blocked.toml", load);
   StoreDir dir;
   {
     store::Store store = store::Store::Open(dir.db(), store::OpenMode::kReadWrite);
-    store.BeginRun("blocked", kBlocked);
+    store.BeginRun("blocked", text);
     store.RecordProvenance({{"plugin.base_plugin", "1"}, {"plugin.better_plugin", "1"}});
     for (const experiments::RunCell& cell : experiments::BuildRunMatrix(experiment)) {
       store::TrialRecord trial;
@@ -441,16 +451,16 @@ label = "Better"
       trial.status = store::TrialStatus::kOk;
       trial.started_at = store::Now();
       trial.finished_at = store::Now();
-      trial.training_windows = cell.row.label == "Better" ? (cell.split == 0 ? 300 : 320) : 0;
-      const bool corner = cell.split == 1;
+      trial.training_windows = cell.row.label == "Better" ? 300 + 20 * static_cast<int>(cell.split) : 0;
       std::vector<store::WindowRecord> windows;
       for (int unit : experiment.splits[cell.split].test_units) {
+        const bool corner = unit >= 9;
         for (int k = 0; k < 2; ++k) {
           store::WindowRecord w;
           w.unit = unit;
           w.offset = 10000 * k;
           w.raw_area_mv_ps = 100.0;
-          // The corner closes the eyes; Better leads by 5 points in the main split, trails by 5 in the corner.
+          // The corner closes the eyes; Better leads by 5 points on units 5-8, trails by 5 in the corner.
           const double base = corner ? -50.0 + k : 10.0 + k;
           w.improvement_percent = base + (cell.row.label == "Better" ? (corner ? -5.0 : 5.0) : 0.0);
           w.equalized_area_mv_ps = 100.0 + *w.improvement_percent;
@@ -462,7 +472,12 @@ label = "Better"
     }
   }
   const store::Store store = store::Store::Open(dir.db(), store::OpenMode::kReadOnly);
-  const Report report = BuildReport(store, ReportOptions{.bootstrap_resamples = 200});
+  return BuildReport(store, ReportOptions{.bootstrap_resamples = 200});
+}
+
+// Held-out units reported apart get tables of their own, never pooled with the main rows, whether
+// they are a split of their own or block_units of the main split.
+void ExpectCornerApart(const Report& report, double corner_training_windows) {
   ASSERT_EQ(report.tables.size(), 2u);
   const Table& main = report.tables[0];
   const Table& corner = report.tables[1];
@@ -474,17 +489,30 @@ label = "Better"
   EXPECT_DOUBLE_EQ(*main.rows[0].mean, 10.5);  // units 5-8 only: no corner window pooled in
   EXPECT_DOUBLE_EQ(*main.rows[1].mean, 15.5);
   EXPECT_EQ(main.rows[0].n_windows, 8u);
+  EXPECT_EQ(corner.rows[0].n_windows, 4u);
+  EXPECT_EQ(main.rows[0].n_units, 4u);
   EXPECT_DOUBLE_EQ(*corner.rows[0].mean, -49.5);
   EXPECT_DOUBLE_EQ(*corner.rows[1].mean, -54.5);
   EXPECT_EQ(main.rows[1].rank, 1);
   EXPECT_EQ(corner.rows[1].rank, 2);
+  // The captions count each block's own units and windows.
+  EXPECT_NE(main.caption.find("4 units"), std::string::npos) << main.caption;
+  EXPECT_NE(corner.caption.find("2 units"), std::string::npos) << corner.caption;
   // The training windows of each block's fits; a search row has none.
   ASSERT_EQ(main.generalization.size(), 2u);
   EXPECT_FALSE(main.generalization[0].training_windows.has_value());
   EXPECT_DOUBLE_EQ(*main.generalization[1].training_windows, 300.0);
-  EXPECT_DOUBLE_EQ(*corner.generalization[1].training_windows, 320.0);
+  EXPECT_DOUBLE_EQ(*corner.generalization[1].training_windows, corner_training_windows);
   // No [segments]: the generalization note says the windows may overlap.
   EXPECT_NE(main.generalization_note.find("no [segments]"), std::string::npos) << main.generalization_note;
+}
+
+TEST(ReportBlockTest, ABlockedSplitGetsItsOwnTablesAndTheRowsTheirTrainingWindows) {
+  ExpectCornerApart(BlockedReport(kTwoSplits), 320.0);  // the corner split's own fit
+}
+
+TEST(ReportBlockTest, BlockUnitsOfTheMainSplitGetTheirOwnTablesFromTheSameFit) {
+  ExpectCornerApart(BlockedReport(kBlockUnits), 300.0);  // the main split's fit, scored on 9-10 too
 }
 
 }  // namespace

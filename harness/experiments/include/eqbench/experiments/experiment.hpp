@@ -57,6 +57,21 @@ struct DataSplit {
   // of tables its trials are reported in, never pooled with the main rows ("Robustness to a shifted
   // corner"); splits with the same block share its tables.
   std::string block;
+  // Test units reported in a block of their own though scored by the split's trials (the same fit):
+  // unit -> block title ([[split]] block_units). A unit not listed is in `block`.
+  std::map<int, std::string> unit_blocks;
+
+  // The block the windows of `unit` are reported in.
+  const std::string& BlockOf(int unit) const {
+    const auto found = unit_blocks.find(unit);
+    return found == unit_blocks.end() ? block : found->second;
+  }
+  // Whether some test unit of the split is reported in `wanted`.
+  bool Reaches(const std::string& wanted) const {
+    for (int unit : test_units)
+      if (BlockOf(unit) == wanted) return true;
+    return false;
+  }
 };
 
 // One set of option overrides of a method, reported as its own row.
