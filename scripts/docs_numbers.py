@@ -16,6 +16,9 @@ NAME is one of
     generalization PROFILE/TABLE_ID   the training-unit vs held-out rows of that table
     costs PROFILE                     wall and CPU time of every table run at that profile
     provenance PROFILE                the commit, date and machine of the profile's runs
+    file PROFILE/PATH                 a Markdown file a command wrote under results/PROFILE (e.g.
+                                      Table III's runs/table3_encoders/table3.md), without its title;
+                                      any other file as a text block (e.g. runs/TABLE/data-info.txt)
 
 Usage:
     scripts/docs_numbers.py write [--results DIR] FILE...     fill every marker of FILEs (default
@@ -147,8 +150,25 @@ def render_provenance(results, profile):
             f"{machine['cores']} cores, {machine['memory_gib']} GiB, with `scripts/run_tables.sh {profile}`.\n")
 
 
+def render_file(results, relative):
+    path = os.path.join(results, relative)
+    if not os.path.isfile(path):
+        raise Missing(f"no file {path}")
+    with open(path, encoding="utf-8") as f:
+        lines = f.read().splitlines(True)
+    if not relative.endswith(".md"):  # a command's text output, shown as it printed it
+        return "```text\n" + "".join(lines).rstrip("\n") + "\n```\n"
+    if lines and lines[0].startswith("# "):
+        lines = lines[1:]
+    while lines and not lines[0].strip():
+        lines = lines[1:]
+    return "".join(lines).rstrip("\n") + "\n"
+
+
 def render(name, results):
     words = name.split()
+    if len(words) == 2 and words[0] == "file" and "/" in words[1] and ".." not in words[1].split("/"):
+        return render_file(results, words[1])
     if len(words) >= 2 and words[0] in ("table", "generalization") and "/" in words[1]:
         profile, table_id = words[1].split("/", 1)
         if words[0] == "table" and words[2:] in ([], ["notime"]):

@@ -18,15 +18,12 @@ fi
 "$EQBENCH" run harness/experiments/smoke.toml --out results/smoke --jobs "${EQBENCH_JOBS:-2}" --rerun-changed
 "$EQBENCH" status results/smoke
 # Tables I and II, quick profile: rows whose plugin is not installed are listed and skipped. One
-# folder per table: the store is keyed by cell, so an edited file reuses every unchanged cell and
-# runs only the new ones (docs/store.md, "Growing experiments").
-stores=()
+# folder per table (results/quick/runs/TABLE, with its timing.json); the store is keyed by cell,
+# so an edited file reuses every unchanged cell and runs only the new ones (docs/store.md,
+# "Growing experiments"). run_tables.sh reports every quick run folder into results/quick/tables.
 for table in table1_dfe table2_ctle_dfe; do
-  experiment="harness/experiments/${table}.toml"
-  out="results/quick/runs/${table}"
-  "$EQBENCH" run "$experiment" --profile quick --out "$out" --dry-run | grep '^missing plugin' || true
-  "$EQBENCH" run "$experiment" --profile quick --out "$out" --jobs "${EQBENCH_JOBS:-2}" --rerun-changed
-  stores+=("$out")
+  "$EQBENCH" run "harness/experiments/${table}.toml" --profile quick --out "results/quick/runs/${table}" --dry-run \
+    | grep '^missing plugin' || true
 done
-"$EQBENCH" report "${stores[@]}" --out results/quick/tables
+bash scripts/run_tables.sh quick table1_dfe table2_ctle_dfe
 echo "main job done: see results/quick/tables/index.md (Tables I and II, quick profile), results/eye-report/ and results/smoke/results.db"

@@ -3,6 +3,7 @@
 #   results/PROFILE/runs/TABLE/     the run folder (eqbench run ... --profile PROFILE; resumes)
 #   results/PROFILE/runs/TABLE/timing.json   wall and CPU time of this invocation (eqbench and its
 #                                   workers), the machine, the load, the commit, whether it resumed
+#   results/PROFILE/runs/TABLE/data-info.txt  `eqbench data info` of the run's dataset
 #   results/PROFILE/tables/         eqbench report of every run folder of the profile
 # Then `python3 scripts/docs_numbers.py write` writes README.md's and docs/reproduce.md's numbers
 # from those files (never by hand). Table III also gets `eqbench encoder table` (its own table3.md).
@@ -57,6 +58,10 @@ for table in "${tables[@]}"; do
     "$started" "$load_start" "$(load)" "$commit" "$cpu_model" "$cores" "$memory_gib" > "$out/timing.json.tmp"
   mv "$out/timing.json.tmp" "$out/timing.json"
   if [[ "$table" == table3_encoders ]]; then "$EQBENCH" encoder table "$out"; fi
+  # The dataset's units as `data info` sees them (pass rates, label flips), for docs/datasets.md.
+  if [[ -f "$out/dataset/manifest.toml" ]]; then
+    "$EQBENCH" data info "$out/dataset" | sed "s|^$out/dataset|the dataset of $table ($profile)|" > "$out/data-info.txt"
+  fi
 done
 
 stores=()

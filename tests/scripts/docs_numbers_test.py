@@ -83,6 +83,34 @@ class DocsNumbers(unittest.TestCase):
         self.assertIn("-| PSO (baseline) | eye | 12.35", changed.stdout)
         self.assertIn("+| PSO (baseline) | eye | 12.36", changed.stdout)
 
+    def test_a_file_block_holds_the_file_without_its_title(self):
+        with open(os.path.join(self.results, "quick", "runs", "table1_dfe", "table3.md"), "w") as f:
+            f.write("# Table III\n\n| Encoder | Silhouette |\n|---|---:|\n| ib | 0.12 |\n")
+        with open(self.doc, "a") as f:
+            f.write("<!-- numbers: file quick/runs/table1_dfe/table3.md -->\n<!-- /numbers -->\n"
+                    "<!-- numbers: file quick/../secret -->\n<!-- /numbers -->\n")
+        done = self.run_script("write", "--results", self.results, self.doc)
+        self.assertNotEqual(done.returncode, 0)  # a path out of the results folder is refused
+        self.assertIn("unknown block 'file quick/../secret'", done.stderr)
+        with open(self.doc) as f:
+            text = f.read().replace("<!-- numbers: file quick/../secret -->\n<!-- /numbers -->\n", "")
+        with open(self.doc, "w") as f:
+            f.write(text)
+        done = self.run_script("write", "--results", self.results, self.doc)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertIn("<!-- numbers: file quick/runs/table1_dfe/table3.md -->\n| Encoder | Silhouette |\n|---|---:|\n"
+                      "| ib | 0.12 |\n<!-- /numbers -->", self.text())
+
+    def test_a_text_file_block_is_fenced(self):
+        with open(os.path.join(self.results, "quick", "runs", "table1_dfe", "data-info.txt"), "w") as f:
+            f.write("unit  pass rate\n   1      44.2%\n")
+        with open(self.doc, "w") as f:
+            f.write("<!-- numbers: file quick/runs/table1_dfe/data-info.txt -->\n<!-- /numbers -->\n")
+        done = self.run_script("write", "--results", self.results, self.doc)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertEqual(self.text(), "<!-- numbers: file quick/runs/table1_dfe/data-info.txt -->\n```text\n"
+                                      "unit  pass rate\n   1      44.2%\n```\n<!-- /numbers -->\n")
+
     def test_refuses_unknown_blocks_and_missing_files(self):
         with open(self.doc, "a") as f:
             f.write("<!-- numbers: tabel quick/t1 -->\n<!-- /numbers -->\n")
