@@ -30,6 +30,9 @@ add_subdirectory(datasets)
 add_subdirectory(evaluators)
 add_subdirectory(harness)
 add_subdirectory(plugins)
+# The Python package and the Python-optimizer plugin: on the harness's floor, configured after the
+# plugins (the module uses their window features; the plugin joins eqbench_plugins).
+add_subdirectory(harness/python)
 
 include(CTest)
 if(BUILD_TESTING)

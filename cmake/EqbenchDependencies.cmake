@@ -20,5 +20,14 @@ find_package(NLopt REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(pagmo REQUIRED)
 find_package(Torch 1.13 REQUIRED)
+# The Python module and the Python-optimizer plugin (harness/python): Debian's interpreter, whose
+# packages (python3-numpy, and python3-optuna and python3-torch for the examples) they use. A
+# python3 earlier on PATH (pyenv's, a virtualenv's) has none of them: pass -DPython3_EXECUTABLE=...
+# to use another. pybind11 then builds against the interpreter found here.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module Development.Embed NumPy)
+find_package(pybind11 2.6 CONFIG REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)

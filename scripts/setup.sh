@@ -16,6 +16,9 @@ PACKAGES=(
   libcairo2-dev fonts-dejavu-core     # eye pictures and plots (PNG with text)
   gnuplot-nox                         # the report's plots (PNG and SVG from generated scripts)
   python3 python3-numpy               # scripts/docs_numbers.py and the docs tests; a test checks that numpy reads our .npy files
+  python3-dev pybind11-dev            # the eqbench Python module and the Python-optimizer plugin (with python3-numpy)
+  python3-pytest                      # the Python tests (CTest runs them)
+  python3-optuna python3-torch        # the Python examples: Optuna's TPE as a Table I row, a PyTorch policy
   slurm-wlm munge sqlite3             # the Slurm integration test starts a single-node Slurm
 )
 

@@ -254,6 +254,11 @@ MethodRow TimeMethod(const plugin_host::PluginHost& host, const std::string& nam
   row.name = name;
   row.kind = sdk::MethodKindName(info.kind);
   const bool learning = info.kind == sdk::MethodKind::kLearning;
+  std::vector<std::string> required;  // a bench has no experiment to give them (a Python optimizer's script)
+  for (const sdk::OptionSpec& spec : info.options)
+    if (spec.required) required.push_back(spec.name);
+  if (!required.empty())
+    return row.error = fmt::format("it needs the options {} (time it through an experiment)", fmt::join(required, ", ")), row;
   sdk::OptionValues options = learning ? FitOptions(info, args.epochs) : sdk::OptionValues{};
   plugin_host::HostedOptimizer hosted = host.Create(name, options);
   runner::HostedOptimizerAdapter optimizer(hosted);

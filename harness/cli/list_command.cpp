@@ -44,7 +44,8 @@ nlohmann::json BoundJson(const sdk::OptionSpec& spec, const std::optional<double
 nlohmann::json OptionJson(const sdk::OptionSpec& spec) {
   return {{"name", spec.name},
           {"type", sdk::TypeName(spec.type)},
-          {"default", ValueJson(spec.default_value)},
+          {"required", spec.required},
+          {"default", spec.required ? nlohmann::json(nullptr) : ValueJson(spec.default_value)},
           {"min", BoundJson(spec, spec.min)},
           {"max", BoundJson(spec, spec.max)},
           {"choices", spec.choices},
@@ -57,7 +58,13 @@ std::string AllowedText(const sdk::OptionSpec& spec) {
   if (spec.min) return ">= " + sdk::NumberText(*spec.min);
   if (spec.max) return "<= " + sdk::NumberText(*spec.max);
   if (!spec.choices.empty()) return "one of " + sdk::ChoicesText(spec.choices);
+  if (spec.type == sdk::OptionType::kFile) return "a readable file";
   return spec.type == sdk::OptionType::kBool ? "true, false" : "any";
+}
+
+// The default column: the value, or "required" when the experiment must give one.
+std::string DefaultText(const sdk::OptionSpec& spec) {
+  return spec.required ? "required" : sdk::OptionValueText(spec.default_value);
 }
 
 void PrintOptions(const sdk::OptionsSchema& options) {
@@ -66,12 +73,12 @@ void PrintOptions(const sdk::OptionsSchema& options) {
   std::size_t allowed_width = 0;
   for (const sdk::OptionSpec& spec : options) {
     name_width = std::max(name_width, spec.name.size());
-    default_width = std::max(default_width, sdk::OptionValueText(spec.default_value).size());
+    default_width = std::max(default_width, DefaultText(spec).size());
     allowed_width = std::max(allowed_width, AllowedText(spec).size());
   }
   for (const sdk::OptionSpec& spec : options)
     fmt::print("    {:<{}}  {:<6}  {:<{}}  {:<{}}  {}\n", spec.name, name_width, sdk::TypeName(spec.type),
-               sdk::OptionValueText(spec.default_value), default_width, AllowedText(spec), allowed_width, spec.doc);
+               DefaultText(spec), default_width, AllowedText(spec), allowed_width, spec.doc);
 }
 
 void List(bool json, bool strict) {

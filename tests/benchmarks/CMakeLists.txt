@@ -12,12 +12,15 @@ find_library(EQBENCH_OPENBLAS NAMES openblas libopenblas.so.0 REQUIRED)
 target_link_libraries(eqbench_benchmarks PRIVATE "-Wl,--push-state,--no-as-needed" ${EQBENCH_OPENBLAS}
                       "-Wl,--pop-state")
 target_link_libraries(eqbench_benchmarks PRIVATE eqbench_datasets eqbench_eye eqbench_equalizers eqbench_store eqbench_runner
-                      eqbench_gaussian_process
+                      eqbench_gaussian_process pybind11::embed
                       benchmark::benchmark benchmark::benchmark_main)
-# The runner's overhead benchmark starts real workers (eqbench-worker) with a real plugin.
+# The runner's overhead benchmark starts real workers (eqbench-worker) with a real plugin; the
+# Python benchmarks import build/python's eqbench and load the plugin `python` with a shipped script.
 target_compile_definitions(eqbench_benchmarks PRIVATE EQBENCH_WORKER="$<TARGET_FILE:eqbench-worker>"
-                                                      EQBENCH_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
-add_dependencies(eqbench_benchmarks eqbench-worker eqbench_plugins)
+                                                      EQBENCH_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins"
+                                                      EQBENCH_PYTHON_DIR="${EQBENCH_PYTHON_DIR}"
+                                                      EQBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(eqbench_benchmarks eqbench-worker eqbench_plugins eqbench_python)
 
 # cmake --build BUILD --target benchmarks-json: every suite, one thread, 5 repetitions
 # (aggregates), JSON with the machine context to results/bench/benchmarks.json (docs/timing.md).

@@ -746,16 +746,34 @@ class ExperimentParser {
         experiment_.missing.push_back({method.plugin, method.label, TomlReader::Line(table)});
         continue;
       }
+      experiment_.methods[i].file_options = plugin->file_options;
       if (method.variants.empty()) {
-        if (auto problem = plugin->check_options(method.options)) FailOptions(table, path, nullptr, {}, *problem);
+        if (auto problem = CheckOptions(*plugin, method.options)) FailOptions(table, path, nullptr, {}, *problem);
         continue;
       }
       const toml::array& variants = *table.get("variants")->as_array();
       for (std::size_t j = 0; j < method.variants.size(); ++j) {
-        if (auto problem = plugin->check_options(WithOverrides(method.options, method.variants[j].options)))
+        if (auto problem = CheckOptions(*plugin, WithOverrides(method.options, method.variants[j].options)))
           FailOptions(table, path, variants.get(j)->as_table(), path.Key("variants").Index(j), *problem);
       }
     }
+  }
+
+  // The plugin's verdict on an options set, then whether each file it names can be read.
+  std::optional<OptionsProblem> CheckOptions(const InstalledPlugin& plugin, const nlohmann::json& options) const {
+    if (std::optional<OptionsProblem> problem = plugin.check_options(options)) return problem;
+    for (const std::string& name : plugin.file_options) {
+      const auto value = options.find(name);
+      if (value == options.end() || !value->is_string()) continue;
+      const std::filesystem::path file = file_.parent_path() / value->get<std::string>();
+      std::error_code ignored;
+      const char* problem = !std::filesystem::exists(file, ignored)          ? "no such file"
+                            : !std::filesystem::is_regular_file(file, ignored) ? "not a regular file"
+                            : !std::ifstream(file, std::ios::binary)           ? "it cannot be opened"
+                                                                                : nullptr;
+      if (problem != nullptr) return OptionsProblem{name, fmt::format("cannot read the file {}: {}", file.string(), problem)};
+    }
+    return std::nullopt;
   }
 
   // Reports a plugin's problem with an options set where the user would fix it: at the option
@@ -837,13 +855,25 @@ std::vector<MethodRow> Experiment::Rows() const {
   std::vector<MethodRow> rows;
   for (std::size_t i = 0; i < methods.size(); ++i) {
     const Method& method = methods[i];
+    const auto files_of = [&](const nlohmann::json& options) {
+      std::map<std::string, std::filesystem::path> files;
+      for (const std::string& name : method.file_options) {
+        const auto value = options.find(name);
+        if (value != options.end() && value->is_string())
+          files.emplace(name, std::filesystem::absolute(file.parent_path() / value->get<std::string>()).lexically_normal());
+      }
+      return files;
+    };
     if (method.variants.empty()) {
-      rows.push_back({i, method.plugin, method.label, "", method.label, method.options, method.objective, method.block});
+      rows.push_back({i, method.plugin, method.label, "", method.label, method.options, method.objective, method.block,
+                      files_of(method.options)});
       continue;
     }
     for (const MethodVariant& variant : method.variants) {
+      nlohmann::json options = WithOverrides(method.options, variant.options);
+      std::map<std::string, std::filesystem::path> files = files_of(options);
       rows.push_back({i, method.plugin, method.label, variant.label, method.label + "/" + variant.label,
-                      WithOverrides(method.options, variant.options), method.objective, method.block});
+                      std::move(options), method.objective, method.block, std::move(files)});
     }
   }
   return rows;
@@ -896,15 +926,21 @@ bool Experiment::IsMissing(const std::string& plugin) const {
 }
 
 InstalledPlugin PluginWithSchema(sdk::OptionsSchema schema) {
+  std::vector<std::string> file_options;
+  for (const sdk::OptionSpec& spec : schema)
+    if (spec.type == sdk::OptionType::kFile) file_options.push_back(spec.name);
   return {[schema = std::move(schema)](const nlohmann::json& options) -> std::optional<OptionsProblem> {
     if (!options.is_object()) return OptionsProblem{"", "options must be a table"};
     sdk::OptionValues values;
     std::string error;
-    // One option at a time first, so that a problem is reported at the option it is about.
+    // One option at a time first, so that a problem is reported at the option it is about (against
+    // its own spec: the other required options are not missing yet; an unknown key against all).
     for (const auto& [name, json_value] : options.items()) {
       const std::optional<sdk::OptionValue> value = ToOptionValue(json_value);
       if (!value) return OptionsProblem{name, "must be a string, an integer, a number or a boolean"};
-      if (!sdk::ValidateOptions(schema, {{name, *value}}, &error)) {
+      const auto spec = std::find_if(schema.begin(), schema.end(), [&](const sdk::OptionSpec& s) { return s.name == name; });
+      const sdk::OptionsSchema own = spec == schema.end() ? schema : sdk::OptionsSchema{*spec};
+      if (!sdk::ValidateOptions(own, {{name, *value}}, &error)) {
         const std::string prefix = "option '" + name + "': ";  // the key is already in our message
         return OptionsProblem{name, error.starts_with(prefix) ? error.substr(prefix.size()) : error};
       }
@@ -912,7 +948,7 @@ InstalledPlugin PluginWithSchema(sdk::OptionsSchema schema) {
     }
     if (!sdk::ValidateOptions(schema, values, &error)) return OptionsProblem{"", error};
     return std::nullopt;
-  }};
+  }, std::move(file_options)};
 }
 
 bool LoadOptions::IsValid(std::string* error) const {

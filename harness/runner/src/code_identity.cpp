@@ -73,13 +73,15 @@ const std::string& FileHashes::Of(const fs::path& file) {
 CodeIdentities::CodeIdentities(fs::path worker, std::string revision)
     : worker_(std::move(worker)), latent_backend_(latent::BackendLibraryOf(worker_)), revision_(std::move(revision)) {}
 
-store::CodeIdentity CodeIdentities::Of(const plugin_host::PluginInfo& plugin, bool latent_model) {
+store::CodeIdentity CodeIdentities::Of(const plugin_host::PluginInfo& plugin, bool latent_model,
+                                       const std::map<std::string, fs::path>& option_files) {
   store::CodeIdentity code;
   code.plugin_version = plugin.version;
   code.plugin_sha256 = hashes_.Of(plugin.file);
   code.eqbench_sha256 = WorkerSha256();
   code.eqbench_revision = revision_;
   if (latent_model && latent_backend_) code.latent_backend_sha256 = hashes_.Of(*latent_backend_);
+  for (const auto& [option, file] : option_files) code.option_files_sha256.emplace(option, hashes_.Of(file));
   return code;
 }
 
@@ -94,6 +96,18 @@ std::vector<std::string> CodeChanges(const store::CodeIdentity& stored, const st
                                   Short(current.eqbench_sha256), ShortRevision(current.eqbench_revision)));
   if (stored.latent_backend_sha256 != current.latent_backend_sha256)
     changes.push_back(Change("latent backend", stored.latent_backend_sha256, current.latent_backend_sha256));
+  std::set<std::string> options;
+  for (const auto* files : {&stored.option_files_sha256, &current.option_files_sha256})
+    for (const auto& [option, sha256] : *files) options.insert(option);
+  const auto sha256_of = [](const std::map<std::string, std::string>& files, const std::string& option) {
+    const auto it = files.find(option);
+    return it == files.end() ? std::string() : it->second;
+  };
+  for (const std::string& option : options) {
+    const std::string before = sha256_of(stored.option_files_sha256, option);
+    const std::string now = sha256_of(current.option_files_sha256, option);
+    if (before != now) changes.push_back(Change(fmt::format("file of option '{}'", option), before, now));
+  }
   return changes;
 }
 
@@ -104,6 +118,7 @@ std::string DescribeCode(const store::TrialRecord& trial) {
                                  ShortRevision(code.eqbench_revision), trial.plugin, code.plugin_version,
                                  Short(code.plugin_sha256));
   if (!code.latent_backend_sha256.empty()) text += ", latent backend " + Short(code.latent_backend_sha256);
+  for (const auto& [option, sha256] : code.option_files_sha256) text += fmt::format(", {} {}", option, Short(sha256));
   return text;
 }
 

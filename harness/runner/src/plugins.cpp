@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <vector>
 
 #include "eqbench/datasets/input_error.hpp"
 
@@ -32,6 +33,9 @@ std::function<std::optional<experiments::InstalledPlugin>(std::string_view)> Plu
     const std::vector<std::string> names = host.names();
     if (std::find(names.begin(), names.end(), name) == names.end()) return std::nullopt;
     const plugin_host::PluginInfo& plugin = host.Load(name);
+    std::vector<std::string> file_options;
+    for (const sdk::OptionSpec& spec : plugin.options)
+      if (spec.type == sdk::OptionType::kFile) file_options.push_back(spec.name);
     return experiments::InstalledPlugin{
         .check_options = [&plugin](const nlohmann::json& options) -> std::optional<experiments::OptionsProblem> {
           std::string problem;
@@ -47,7 +51,8 @@ std::function<std::optional<experiments::InstalledPlugin>(std::string_view)> Plu
           for (const auto& [key, value] : values)
             if (problem.find("'" + key + "'") != std::string::npos) option = key;
           return experiments::OptionsProblem{.option = option, .problem = problem};
-        }};
+        },
+        .file_options = std::move(file_options)};
   };
 }
 

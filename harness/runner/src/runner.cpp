@@ -332,7 +332,8 @@ void CheckProfile(const std::vector<store::SessionRecord>& sessions, const exper
 // The code a cell runs now.
 store::CodeIdentity CellCode(CodeIdentities& code, plugin_host::PluginHost& host, const experiments::Experiment& experiment,
                              const experiments::RunCell& cell) {
-  return code.Of(host.Load(cell.row.plugin), experiment.latent.ModelOfCell(cell.objective) != nullptr);
+  return code.Of(host.Load(cell.row.plugin), experiment.latent.ModelOfCell(cell.objective) != nullptr,
+                 cell.row.option_files);
 }
 
 // The finished cells of `cells` whose stored code differs from the current one. Throws
@@ -370,6 +371,14 @@ std::set<std::string> ChangedCells(const std::vector<experiments::RunCell>& cell
                               "another --out",
                               out.string()));
   throw ChangedCodeError(std::move(lines));
+}
+
+// A row's options as its worker reads them: each file option as the path the experiment's value
+// names (the worker runs in another folder; the run_id and seed keep the value as written).
+nlohmann::json WorkerOptions(const experiments::MethodRow& row) {
+  nlohmann::json options = row.options;
+  for (const auto& [option, file] : row.option_files) options[option] = file.string();
+  return options;
 }
 
 // The windows a trial scores, for checking that a worker's answer is complete.
@@ -544,7 +553,7 @@ RunSummary Run::Execute(RunObserver& observer) {
     store::TrialRecord record = CellRecord(experiment, cell);
     record.code = current_code(cell);
     const WorkerRequest request{.plugin = cell.row.plugin,
-                                .options = cell.row.options,
+                                .options = WorkerOptions(cell.row),
                                 .plugin_folders = state_->host->folders(),
                                 .dataset = fs::absolute(dataset.dir()),
                                 .trial = CellTrial(experiment, cell, options.out),

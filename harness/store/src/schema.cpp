@@ -57,7 +57,8 @@ CREATE TABLE trial (
   plugin_sha256 TEXT NOT NULL DEFAULT '',
   eqbench_sha256 TEXT NOT NULL DEFAULT '',
   eqbench_revision TEXT NOT NULL DEFAULT '',
-  latent_backend_sha256 TEXT NOT NULL DEFAULT ''
+  latent_backend_sha256 TEXT NOT NULL DEFAULT '',
+  option_files_sha256 TEXT NOT NULL DEFAULT '{}'
 ) WITHOUT ROWID;
 CREATE INDEX trial_by_session ON trial (session_id);
 CREATE TABLE window_result (
@@ -121,6 +122,10 @@ ALTER TABLE session ADD COLUMN experiment_sha256 TEXT NOT NULL DEFAULT '';
 UPDATE session SET experiment_sha256 = coalesce((SELECT experiment_sha256 FROM run), '');
 )sql";
 
+// Version 3 -> 4: the SHA-256s of every trial's option files (none for the trials of older files).
+constexpr std::string_view kVersion4Columns = R"sql(ALTER TABLE trial ADD COLUMN option_files_sha256 TEXT NOT NULL DEFAULT '{}';
+)sql";
+
 std::int64_t QueryInt(Database& db, std::string_view sql) {
   Statement& query = db.Cached(sql).Bind();
   std::int64_t value = 0;
@@ -128,13 +133,17 @@ std::int64_t QueryInt(Database& db, std::string_view sql) {
   return value;
 }
 
-// Version 1 or 2 -> 3, in one transaction. A file opened read-only is not changed: it reads as
-// having no deployment rows (version 1) and trials without code identity (SchemaVersion).
+// Version 1, 2 or 3 -> 4, in one transaction. A file opened read-only is not changed: it reads as
+// having no deployment rows (version 1), trials without code identity (before 3) and without
+// option files (before 4) (SchemaVersion).
 void MigrateToCurrent(Database& db, std::int64_t version) {
   Transaction transaction(db);
   if (version < 2) db.Execute(kTables.substr(kVersion2Start, kVersion3Start - kVersion2Start));
-  db.Execute(kVersion3Columns);
-  db.Execute(kTables.substr(kVersion3Start));
+  if (version < 3) {
+    db.Execute(kVersion3Columns);
+    db.Execute(kTables.substr(kVersion3Start));
+  }
+  db.Execute(kVersion4Columns);
   db.Execute(fmt::format("PRAGMA user_version = {};", kSchemaVersion));
   transaction.Commit();
 }

@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "encoding.hpp"
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/datasets/input_error.hpp"
@@ -26,18 +28,25 @@ constexpr int kBusyTimeoutMs = 10'000;
 constexpr std::string_view kTrialColumns =
     "run_id, session_id, method_label, plugin, options_json, equalizer, evaluator, scoring_evaluator, data_split, "
     "repetition, seed, status, error, fit_time_s, total_time_s, evaluations, started_at, finished_at, "
-    "training_windows, plugin_version, plugin_sha256, eqbench_sha256, eqbench_revision, latent_backend_sha256";
-// What a store older than version 3 reads in place of the columns it lacks.
+    "training_windows, plugin_version, plugin_sha256, eqbench_sha256, eqbench_revision, latent_backend_sha256, "
+    "option_files_sha256";
+// What a store older than version 3 (4) reads in place of the columns it lacks.
 constexpr std::string_view kVersion3TrialColumns =
     "training_windows, plugin_version, plugin_sha256, eqbench_sha256, eqbench_revision, latent_backend_sha256";
 constexpr std::string_view kVersion3TrialDefaults = "0, '', '', '', '', ''";
+constexpr std::string_view kVersion4TrialColumns = "option_files_sha256";
+constexpr std::string_view kVersion4TrialDefaults = "'{}'";
 
 // The trial columns to SELECT from a store of `version`, in the order TrialFromRow reads them.
 std::string TrialSelectColumns(std::int64_t version) {
   std::string columns(kTrialColumns);
+  if (version < 4) columns.replace(columns.find(kVersion4TrialColumns), kVersion4TrialColumns.size(), kVersion4TrialDefaults);
   if (version < 3) columns.replace(columns.find(kVersion3TrialColumns), kVersion3TrialColumns.size(), kVersion3TrialDefaults);
   return columns;
 }
+
+// The option_files_sha256 column: a JSON object of option name -> hex SHA-256.
+std::string OptionFilesText(const std::map<std::string, std::string>& files) { return nlohmann::json(files).dump(); }
 constexpr std::string_view kWindowColumns =
     "unit, offset, raw_area_mv_ps, equalized_area_mv_ps, improvement_percent, raw_mask_pass, equalized_mask_pass, "
     "params, evaluations, time_us";
@@ -136,6 +145,13 @@ StoredTrial TrialFromRow(const detail::Statement& row, const detail::Database& d
   t.code.eqbench_sha256 = row.Text(column++);
   t.code.eqbench_revision = row.Text(column++);
   t.code.latent_backend_sha256 = row.Text(column++);
+  const std::string option_files = row.Text(column++);
+  const nlohmann::json files = nlohmann::json::parse(option_files, nullptr, /*allow_exceptions=*/false);
+  if (!files.is_object()) Unreadable(db, t.run_id, "option_files_sha256", option_files);
+  for (const auto& [name, sha256] : files.items()) {
+    if (!sha256.is_string()) Unreadable(db, t.run_id, "option_files_sha256", option_files);
+    t.code.option_files_sha256.emplace(name, sha256.get<std::string>());
+  }
   return stored;
 }
 
@@ -231,7 +247,7 @@ void Store::Impl::ReplaceTrial(const TrialRecord& trial, std::int64_t session, s
             std::bit_cast<std::int64_t>(trial.seed), ToString(trial.status), trial.error, trial.fit_time_s,
             trial.total_time_s, trial.evaluations, detail::FormatTimestamp(trial.started_at), finished_at,
             trial.training_windows, trial.code.plugin_version, trial.code.plugin_sha256, trial.code.eqbench_sha256,
-            trial.code.eqbench_revision, trial.code.latent_backend_sha256)
+            trial.code.eqbench_revision, trial.code.latent_backend_sha256, OptionFilesText(trial.code.option_files_sha256))
       .Run();
 
   detail::Statement& insert_window = db.Cached(kInsertWindow);

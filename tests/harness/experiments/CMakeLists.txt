@@ -1,5 +1,5 @@
 eqbench_add_test(experiments_tests SOURCES experiments_test.cpp ablation_tables_test.cpp
-                 LIBS eqbench_experiments eqbench_plugin_host eqbench_datasets nlohmann_json::nlohmann_json)
+                 LIBS eqbench_experiments eqbench_plugin_host eqbench_datasets nlohmann_json::nlohmann_json fmt::fmt)
 # The shipped experiments are checked against the built plugins' schemas.
 add_dependencies(experiments_tests eqbench_plugins)
 # [evaluators.latent]: model files with placeholder weights (no LibTorch).

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -9,6 +11,8 @@
 #include <string>
 #include <tuple>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/experiment.hpp"
@@ -44,6 +48,7 @@ const std::map<std::string, sdk::OptionsSchema>& TestSchemas() {
       {"nlopt", {sdk::StringOption("algorithm", "GN_DIRECT_L", {"GN_DIRECT_L", "LN_BOBYQA"}, "NLopt algorithm")}},
       {"pagmo", {sdk::StringOption("algorithm", "cmaes", {"cmaes", "de"}, "pagmo algorithm")}},
       {"bayesopt", {sdk::IntOption("max_evaluations", 200, 0, {}, "evaluations at most")}},
+      {"python", {sdk::FileOption("script", "the Python file"), sdk::RequiredStringOption("class", "its class")}},
   };
   return schemas;
 }
@@ -599,6 +604,66 @@ TEST(ExperimentTest, DatasetFolderIsReadRelativeToTheExperiment) {
   defaults.read_dataset_shape = nullptr;
   const std::string error = ErrorOf(text, defaults);
   EXPECT_EQ(error.rfind("t.toml:8: dataset.path: ../data/ddr5: is not a dataset folder", 0), 0u) << error;
+}
+
+TEST(ExperimentTest, FileOptionsAreReadRelativeToTheExperimentAndMustBeReadable) {
+  const fs::path root = fs::temp_directory_path() / ("eqbench-file-options-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "a" / "scripts");
+  fs::create_directories(root / "b" / "scripts");
+  for (const char* copy : {"a", "b"}) {
+    std::ofstream(root / copy / "opt.py") << "class Opt: pass\n";
+    std::ofstream(root / copy / "scripts" / "other.py") << "class Opt: pass\n";
+  }
+  const std::string method = R"([[method]]
+plugin = "python"
+label = "Py"
+options = { script = "opt.py", class = "Opt" }
+variants = [{ label = "one" }, { label = "other", options = { script = "scripts/other.py" } }]
+)";  // lines 31-35
+  const Experiment e = ParseExperiment(Edited(0, "", method), root / "a" / "t.toml", TestLoadOptions());
+  std::map<std::string, fs::path> files;
+  for (const MethodRow& row : e.Rows())
+    if (row.plugin == "python") files[row.label] = row.option_files.at("script");
+  EXPECT_EQ(files, (std::map<std::string, fs::path>{{"Py/one", root / "a" / "opt.py"},
+                                                    {"Py/other", root / "a" / "scripts" / "other.py"}}));
+  for (const MethodRow& row : e.Rows())
+    if (row.plugin != "python") EXPECT_TRUE(row.option_files.empty()) << row.label;
+  // The run_ids hash the options as written: the same experiment in another folder names the same cells.
+  const Experiment moved = ParseExperiment(Edited(0, "", method), root / "b" / "t.toml", TestLoadOptions());
+  std::vector<std::string> ids, moved_ids;
+  for (const RunCell& cell : BuildRunMatrix(e)) ids.push_back(cell.run_id);
+  for (const RunCell& cell : BuildRunMatrix(moved)) moved_ids.push_back(cell.run_id);
+  EXPECT_EQ(ids, moved_ids);
+
+  const auto error_of = [&](const std::string& text) {
+    try {
+      ParseExperiment(text, root / "a" / "t.toml", TestLoadOptions());
+    } catch (const InputError& error) {
+      return std::string(error.what());
+    }
+    return std::string("no error");
+  };
+  const std::string t = (root / "a" / "t.toml").string();
+  std::string missing = method;
+  missing.replace(missing.find("scripts/other.py"), 16, "scripts/gone.py");
+  EXPECT_EQ(error_of(Edited(0, "", missing)).rfind(fmt::format("{}:35: method[3].variants[2].options.script: cannot read the "
+                                                               "file {}",
+                                                               t, (root / "a" / "scripts" / "gone.py").string()),
+                                                   0),
+            0u)
+      << error_of(Edited(0, "", missing));
+  std::string folder = method;
+  folder.replace(folder.find("\"opt.py\""), 8, "\"scripts\"");
+  EXPECT_EQ(error_of(Edited(0, "", folder)),
+            fmt::format("{}:34: method[3].options.script: cannot read the file {}: not a regular file", t,
+                        (root / "a" / "scripts").string()));
+  std::string no_class = method;
+  no_class.replace(no_class.find(", class = \"Opt\""), 14, "");
+  EXPECT_EQ(error_of(Edited(0, "", no_class)), fmt::format("{}:35: method[3].variants[1].options: option 'class' is "
+                                                           "required (a string)",
+                                                           t));
+  fs::remove_all(root);
 }
 
 // The seed and run_id of each cell, by (row, equalizer, repetition).

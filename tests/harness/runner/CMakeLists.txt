@@ -1,8 +1,9 @@
 # The runner: the eye objective and trials in process; runs end to end through the CLI with
-# test-only plugins (a working search, and ones that crash, hang, throw, answer NaN, exit or are killed).
+# test-only plugins (a working search, and ones that crash, hang, throw, answer NaN, exit or are killed,
+# and one that answers what its option file says).
 set(EQBENCH_RUNNER_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/test-plugins/runner)
 set(runner_test_plugins)
-foreach(behaviour search segfault hang throw nan exit0 exit3 exit255 sigkill hog hog_child)
+foreach(behaviour search segfault hang throw nan exit0 exit3 exit255 sigkill hog hog_child file)
   eqbench_add_plugin(NAME runner_${behaviour} SOURCES test_plugins/runner_plugin.cpp
                      OUTPUT_DIRECTORY ${EQBENCH_RUNNER_TEST_PLUGIN_DIR})
   target_compile_definitions(runner_${behaviour}_plugin PRIVATE

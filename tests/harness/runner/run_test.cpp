@@ -435,6 +435,71 @@ label = "Rebuilt"
   EXPECT_EQ(status.out.find(sha_a.substr(0, 12)), std::string::npos) << status.out;
 }
 
+TEST_F(RunTest, AnEditedOptionFileIsNeverSilentlyReused) {
+  // runner_file answers what its option file says; the file lies beside the experiment, which the
+  // run reads from another folder than the worker's.
+  fs::create_directories(*dir_ / "file-option" / "answers");
+  const fs::path answer = *dir_ / "file-option" / "answers" / "answer.txt";
+  std::ofstream(answer) << "0.25\n";
+  std::ofstream(*dir_ / "file-option" / "file.toml") << ExperimentText("file", 2, std::string(kSearch) + R"(
+[[method]]
+plugin = "runner_file"
+label = "File"
+options = { answer_file = "answers/answer.txt" }
+)");
+  const fs::path out = *dir_ / "file-out";
+  const std::string run = "run " + (*dir_ / "file-option" / "file.toml").string() + " --out " + out.string();
+  const CliResult first = Run(run);
+  ASSERT_EQ(first.status, 0) << first.err;
+  const std::string sha_first = Sha256OfFile(answer);
+  const std::map<std::string, store::TrialRecord> before = TrialsByRunId(out);
+  ASSERT_EQ(before.size(), 4u);
+  const store::Store first_store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
+  for (const auto& [run_id, t] : before) {
+    if (t.method_label != "File") {
+      EXPECT_TRUE(t.code.option_files_sha256.empty()) << "runner_search has no file option";
+      continue;
+    }
+    EXPECT_EQ(t.status, store::TrialStatus::kOk) << t.error;
+    EXPECT_EQ(t.code.option_files_sha256, (std::map<std::string, std::string>{{"answer_file", sha_first}}));
+    EXPECT_EQ(t.options_json, R"({"answer_file":"answers/answer.txt"})") << "stored as written";
+    for (const store::WindowRecord& w : first_store.WindowResults(run_id))
+      EXPECT_EQ(w.params, std::vector<double>(w.params.size(), 0.25)) << "the worker read the file";
+  }
+
+  std::ofstream(answer) << "0.75\n";
+  const std::string sha_second = Sha256OfFile(answer);
+  const CliResult refused = Run(run);
+  EXPECT_EQ(refused.status, 2) << refused.err;
+  const std::vector<std::string> lines = Lines(refused.err);
+  ASSERT_EQ(lines.size(), 2u) << refused.err;
+  EXPECT_EQ(lines[0], fmt::format("eqbench: error: {}: row 'File' (plugin runner_file): 2 finished cells were computed "
+                                  "by another file of option 'answer_file' (sha256 {}, now {})",
+                                  out.string(), sha_first.substr(0, 12), sha_second.substr(0, 12)));
+  EXPECT_EQ(TrialsByRunId(out), before);
+
+  const CliResult rerun = Run(run + " --rerun-changed");
+  ASSERT_EQ(rerun.status, 0) << rerun.err;
+  const store::Store store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
+  for (const auto& [run_id, t] : TrialsByRunId(out)) {
+    if (t.method_label != "File") {
+      EXPECT_EQ(t, before.at(run_id));
+      continue;
+    }
+    EXPECT_EQ(t.code.option_files_sha256.at("answer_file"), sha_second);
+    for (const store::WindowRecord& w : store.WindowResults(run_id))
+      EXPECT_EQ(w.params, std::vector<double>(w.params.size(), 0.75));
+  }
+  const CliResult status = Run("status " + out.string());
+  ASSERT_EQ(status.status, 0) << status.err;
+  EXPECT_NE(status.out.find("answer_file " + sha_second.substr(0, 12)), std::string::npos) << status.out;
+
+  // A file that is gone is refused before any trial, naming the experiment's line and key.
+  fs::remove(answer);
+  const CliResult gone = Run(run);
+  eqbench::testing::ExpectOneLineUsageError(gone, run, "method[2].options.answer_file: cannot read the file");
+}
+
 TEST_F(RunTest, AnotherEqbenchBuildIsNeverSilentlyReused) {
   // A copy of eqbench and its worker, as another build in another folder would be.
   const fs::path bin = *dir_ / "other-build" / "bin";

@@ -114,6 +114,32 @@ TEST(OptionsTest, ValuesAreWrittenAsInAnExperimentFile) {
   EXPECT_EQ(OptionValueText(std::string("GN_DIRECT_L")), "\"GN_DIRECT_L\"");
 }
 
+// A Python optimizer's: a script (a file) and a class, both required, and a string with a default.
+OptionsSchema ScriptSchema() {
+  return {FileOption("script", "the Python file"), RequiredStringOption("class", "the class in the script"),
+          StringOption("args", "{}", {}, "keyword arguments")};
+}
+
+TEST(OptionsTest, AFileOptionIsANonEmptyStringReadAsAFile) {
+  std::string error;
+  const auto options = ValidateOptions(ScriptSchema(), {{"script", std::string("opt.py")}, {"class", std::string("Opt")}},
+                                       &error);
+  ASSERT_TRUE(options) << error;
+  EXPECT_EQ(options->GetFile("script"), "opt.py");
+  EXPECT_EQ(options->GetString("class"), "Opt");
+  EXPECT_EQ(options->GetString("args"), "{}");
+  EXPECT_EQ(RefusalOf({{"script", std::string()}, {"class", std::string("Opt")}}, ScriptSchema()),
+            "option 'script': \"\" names no file");
+  EXPECT_EQ(RefusalOf({{"script", std::int64_t{5}}, {"class", std::string("Opt")}}, ScriptSchema()),
+            "option 'script': 5 is an int, not a file");
+}
+
+TEST(OptionsTest, ARequiredOptionMustBeGiven) {
+  EXPECT_EQ(RefusalOf({{"class", std::string("Opt")}}, ScriptSchema()), "option 'script' is required (a file)");
+  EXPECT_EQ(RefusalOf({{"script", std::string("opt.py")}}, ScriptSchema()), "option 'class' is required (a string)");
+  EXPECT_EQ(RefusalOf({}, ScriptSchema()), "option 'script' is required (a file)");
+}
+
 TEST(SchemaTest, TheExampleSchemaIsValid) {
   std::string error;
   EXPECT_TRUE(ValidateSchema(GridLikeSchema(), &error)) << error;
@@ -137,7 +163,14 @@ TEST(SchemaTest, MalformedSchemasAreRefusedNamingTheOption) {
             "option 'levels': choices apply to strings only");
   EXPECT_EQ(SchemaRefusalOf({"levels", OptionType::kInt, 5.0, {}, {}, {}, "doc"}),
             "option 'levels': default 5 is a double, not an int");
+  EXPECT_EQ(SchemaRefusalOf({"script", OptionType::kFile, std::string("opt.py"), {}, {}, {}, "doc"}),
+            "option 'script': a file option must be required (a default file would name no experiment's file)");
+  EXPECT_EQ(SchemaRefusalOf({"class", OptionType::kString, std::int64_t{1}, {}, {}, {}, "doc", true}),
+            "option 'class': default 1 is not a string");
+  EXPECT_EQ(SchemaRefusalOf({"script", OptionType::kFile, std::string(), {}, {}, {"a.py"}, "doc", true}),
+            "option 'script': choices apply to strings only");
   std::string error;
+  EXPECT_TRUE(ValidateSchema(ScriptSchema(), &error)) << error;
   EXPECT_FALSE(ValidateSchema({BoolOption("verbose", false, "a"), BoolOption("verbose", true, "b")}, &error));
   EXPECT_EQ(error, "option 'verbose': declared twice");
 }

@@ -1,8 +1,9 @@
-// Schema version 3: the code identity and training windows of a trial, the experiment texts of a
-// store, restarting a finished trial, and the migration of version-1 and -2 files (made with
-// SQLite directly, old_store.hpp).
+// Schema versions 3 and 4: the code identity (with the option files) and training windows of a
+// trial, the experiment texts of a store, restarting a finished trial, and the migration of
+// version-1, -2 and -3 files (made with SQLite directly, old_store.hpp).
 #include <gtest/gtest.h>
 
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -25,7 +26,10 @@ CodeIdentity CodeOf(int build) {
           .plugin_sha256 = std::string(64, static_cast<char>('a' + build)),
           .eqbench_sha256 = std::string(64, static_cast<char>('0' + build)),
           .eqbench_revision = "e1f9c5f-dirty",
-          .latent_backend_sha256 = build % 2 == 0 ? "" : std::string(64, 'f')};
+          .latent_backend_sha256 = build % 2 == 0 ? "" : std::string(64, 'f'),
+          .option_files_sha256 = build % 2 == 0 ? std::map<std::string, std::string>{}
+                                                : std::map<std::string, std::string>{{"script", std::string(64, 'c')},
+                                                                                     {"table", std::string(64, 'd')}}};
 }
 
 // Trial k as computed by `build`, at a fixed time (MakeTrial's is now): equal records compare equal.
@@ -122,6 +126,35 @@ TEST_F(StoreSchemaTest, AVersion2StoreIsReadWithoutIdentityAndMigratedWhenWritte
   EXPECT_EQ(sessions[0].experiment_sha256, sha256);  // the migrated session ran the stored text
   EXPECT_EQ(sessions[1].experiment_sha256, sha256);
   EXPECT_EQ(store.ExperimentVersions(), (std::vector<ExperimentVersion>{{sha256, testing::kExperimentText}}));
+}
+
+TEST_F(StoreSchemaTest, AVersion3StoreIsReadWithoutOptionFilesAndMigratedWhenWritten) {
+  Written("results.db", {0}, 1, testing::kExperimentText);
+  testing::MakeOldStore(Path("results.db"), 3);
+  CodeIdentity without_files = CodeOf(1);
+  without_files.option_files_sha256.clear();
+  EXPECT_EQ(Store::Open(Path("results.db"), OpenMode::kReadOnly).Trials().at(0).code, without_files);
+  EXPECT_EQ(testing::UserVersion(Path("results.db")), 3);
+  {
+    Store migrated = Store::Open(Path("results.db"), OpenMode::kReadWrite);
+    migrated.BeginRun(testing::kExperimentName, testing::kExperimentText);
+    migrated.WriteTrial(TrialWithCode(1, 1), MakeWindows(1, 10), {});
+  }
+  EXPECT_EQ(testing::UserVersion(Path("results.db")), kSchemaVersion);
+  const Store store = Store::Open(Path("results.db"), OpenMode::kReadOnly);
+  EXPECT_EQ(store.Trials().at(0).code, without_files);
+  EXPECT_EQ(store.Trials().at(1), TrialWithCode(1, 1));
+}
+
+TEST_F(StoreSchemaTest, AnUnreadableOptionFilesColumnIsRefusedNamingIt) {
+  Written("results.db", {0}, 1, testing::kExperimentText);
+  testing::ExecSql(Path("results.db"), "UPDATE trial SET option_files_sha256 = '[1]'");
+  try {
+    Store::Open(Path("results.db"), OpenMode::kReadOnly).Trials();
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("option_files_sha256"), std::string::npos) << error.what();
+  }
 }
 
 TEST_F(StoreSchemaTest, AVersion1StoreIsMigratedToTheCurrentVersion) {

@@ -10,10 +10,14 @@
 // windows of the same lossy unit (once per dimension and test process), with its default options
 // except at most kLearningEpochs epochs: the suite checks the contract and that a short training
 // already beats no equalization; how well each method learns is its own tests' business. The same
-// seed must also give the same fitted policy.
+// seed must also give the same fitted policy. A plugin with required options (a Python
+// optimizer's script and class) is tested with the options EQBENCH_CONFORMANCE_OPTIONS names (a
+// JSON file: plugin name -> options) and skipped without them.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <fstream>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -30,6 +34,7 @@
 #include "eqbench/eye/eye_labeler.hpp"
 #include "eqbench/plugin_host/plugin_host.hpp"
 #include "eqbench/runner/eye_objective.hpp"
+#include "eqbench/runner/plugins.hpp"
 #include "eqbench/runner/window_model.hpp"
 
 namespace {
@@ -73,6 +78,27 @@ const PluginHost& Host() {
   return host;
 }
 
+// The options every test gives `plugin` beyond its defaults: its entry in the JSON file
+// EQBENCH_CONFORMANCE_OPTIONS (none when unset or absent).
+OptionValues ConformanceOptions(const std::string& plugin) {
+  static const nlohmann::json all = [] {
+    const char* file = std::getenv("EQBENCH_CONFORMANCE_OPTIONS");
+    if (file == nullptr || *file == '\0') return nlohmann::json::object();
+    std::ifstream in(file);
+    return nlohmann::json::parse(in);  // a broken file is a broken test setup: it throws
+  }();
+  return all.contains(plugin) ? eqbench::runner::OptionValuesFromJson(all.at(plugin)) : OptionValues{};
+}
+
+// The required options of `plugin` that ConformanceOptions does not give.
+std::vector<std::string> MissingRequiredOptions(const std::string& plugin) {
+  std::vector<std::string> missing;
+  const OptionValues given = ConformanceOptions(plugin);
+  for (const OptionSpec& spec : Host().Load(plugin).options)
+    if (spec.required && given.count(spec.name) == 0) missing.push_back(spec.name);
+  return missing;
+}
+
 // The plugins to test; a path that cannot be scanned fails FindsPlugins instead of the start-up.
 std::vector<std::string> PluginNames() {
   try {
@@ -91,7 +117,7 @@ struct Trial {
 };
 
 Trial RunTrial(const std::string& plugin, std::size_t dim, std::size_t budget, std::uint64_t seed) {
-  HostedOptimizer optimizer = Host().Create(plugin, {});
+  HostedOptimizer optimizer = Host().Create(plugin, ConformanceOptions(plugin));
   SmoothObjective objective(dim, budget);
   Rng rng(seed);
   const std::vector<float> window(10000, 0.0f);
@@ -176,7 +202,7 @@ class LossyTrainingSet final : public TrainingSet {
 // A learning method fitted on LossyTrainingSet(dim) with fit seed `seed`: its default options with
 // at most `epochs` epochs when it declares that option.
 HostedOptimizer FittedOptimizer(const std::string& plugin, std::size_t dim, std::uint64_t seed, std::int64_t epochs) {
-  OptionValues options;
+  OptionValues options = ConformanceOptions(plugin);
   for (const OptionSpec& spec : Host().Load(plugin).options)
     if (spec.name == "epochs") options["epochs"] = std::min(epochs, std::get<std::int64_t>(spec.default_value));
   HostedOptimizer optimizer = Host().Create(plugin, options);
@@ -193,7 +219,7 @@ HostedOptimizer FittedOptimizer(const std::string& plugin, std::size_t dim, std:
 // dimension in this process) with kLearningEpochs.
 HostedOptimizer& ReadyOptimizer(const std::string& plugin, std::size_t dim, std::optional<HostedOptimizer>& fresh) {
   static std::map<std::pair<std::string, std::size_t>, HostedOptimizer> fitted;
-  if (!IsLearning(plugin)) return fresh.emplace(Host().Create(plugin, {}));
+  if (!IsLearning(plugin)) return fresh.emplace(Host().Create(plugin, ConformanceOptions(plugin)));
   auto it = fitted.find({plugin, dim});
   if (it == fitted.end()) it = fitted.emplace(std::pair(plugin, dim), FittedOptimizer(plugin, dim, kSeed, kLearningEpochs)).first;
   return it->second;
@@ -215,7 +241,15 @@ void ExpectValidAnswer(const Trial& trial, std::size_t dim) {
   for (double p : trial.result.params) EXPECT_TRUE(p >= 0.0 && p <= 1.0) << p;
 }
 
-class ConformanceTest : public ::testing::TestWithParam<std::string> {};
+class ConformanceTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    std::string missing;
+    for (const std::string& name : MissingRequiredOptions(GetParam())) missing += (missing.empty() ? "" : ", ") + name;
+    if (!missing.empty())
+      GTEST_SKIP() << GetParam() << " needs the options " << missing << ": give them in EQBENCH_CONFORMANCE_OPTIONS";
+  }
+};
 
 TEST_P(ConformanceTest, AnswersDValuesInTheBox) {
   for (std::size_t dim : {4, 8}) {  // DFE-4 and CTLE+DFE-4

@@ -4,11 +4,13 @@
 // kills its own process: the faults a run must turn into failed trials. "hog" touches
 // `memory_mb` MiB before it answers; "hog_child" starts a child process that does, and waits (the
 // memory-limit tests). "centre" searches but answers the box's centre (another build of "search",
-// for the code-identity tests).
+// for the code-identity tests). "file" searches but answers every parameter with the number in
+// its file option `answer_file` (the option-file identity tests).
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <stdexcept>
 #include <string_view>
@@ -26,9 +28,21 @@ using namespace eqbench::sdk;
 constexpr std::string_view kBehaviour = RUNNER_TEST_BEHAVIOUR;
 
 OptionsSchema Schema() {
-  return {IntOption("batch", 10, 1, 1000, "points per objective call"),
-          IntOption("delay_ms", 0, 0, 60000, "wait this long before each answer, in ms (slow cells for interrupt tests)"),
-          IntOption("memory_mb", 0, 0, 1 << 20, "hog, hog_child: MiB of memory to fill")};
+  OptionsSchema schema = {
+      IntOption("batch", 10, 1, 1000, "points per objective call"),
+      IntOption("delay_ms", 0, 0, 60000, "wait this long before each answer, in ms (slow cells for interrupt tests)"),
+      IntOption("memory_mb", 0, 0, 1 << 20, "hog, hog_child: MiB of memory to fill")};
+  if constexpr (kBehaviour == "file") schema.push_back(FileOption("answer_file", "a number in [0, 1]: every parameter of the answer"));
+  return schema;
+}
+
+// The number in the answer file of behaviour "file" (read when the optimizer is made).
+double AnswerOf(const Options& options) {
+  if constexpr (kBehaviour != "file") return 0.0;
+  std::ifstream in(options.GetFile("answer_file"));
+  double value = -1.0;
+  if (!(in >> value)) throw std::invalid_argument("cannot read a number from " + options.GetFile("answer_file"));
+  return value;
 }
 
 class RandomSearch final : public Optimizer {
@@ -36,7 +50,8 @@ class RandomSearch final : public Optimizer {
   explicit RandomSearch(const Options& options)
       : batch_(static_cast<std::size_t>(options.GetInt("batch"))),
         delay_ms_(options.GetInt("delay_ms")),
-        memory_bytes_(static_cast<std::size_t>(options.GetInt("memory_mb")) << 20) {}
+        memory_bytes_(static_cast<std::size_t>(options.GetInt("memory_mb")) << 20),
+        file_answer_(AnswerOf(options)) {}
 
   OptimizeResult Optimize(Task& task) override {
     Objective& objective = task.objective;
@@ -79,6 +94,8 @@ class RandomSearch final : public Optimizer {
       for (;;) pause();  // until the run stops the worker's process group
     } else if constexpr (kBehaviour == "centre") {
       answer.assign(answer.size(), 0.5);
+    } else if constexpr (kBehaviour == "file") {
+      answer.assign(answer.size(), file_answer_);
     }
     return {answer, Status::kBudgetSpent, 0, "best of random points"};
   }
@@ -87,6 +104,7 @@ class RandomSearch final : public Optimizer {
   std::size_t batch_;
   std::int64_t delay_ms_;
   std::size_t memory_bytes_;
+  double file_answer_;
 };
 
 }  // namespace runner_test

@@ -87,6 +87,8 @@ struct Method {
   std::vector<MethodVariant> variants;  // empty: the method is one row
   std::string objective;  // one of the experiment's objectives: its rows run on it alone; empty: on every one
   std::string block;      // a block of tables its rows are reported in apart from the main rows; empty: main
+  std::vector<std::string> file_options;  // the options its plugin declares as files (sdk::OptionType::kFile);
+                                          // empty when the plugin is missing or was not asked
 };
 
 // A method with one of its variants applied: one row of the result tables.
@@ -99,6 +101,9 @@ struct MethodRow {
   nlohmann::json options;      // the method's options with the variant's overrides applied
   std::string objective;       // the method's objective; empty: every objective of the experiment
   std::string block;           // the method's block; empty: the main tables
+  // Its file options as paths: each value, as written, against the experiment file's folder. The
+  // run hands the plugin these paths and records each file's SHA-256 as part of the cell's code.
+  std::map<std::string, std::filesystem::path> option_files;
 
   bool RunsOn(std::string_view cell_objective) const { return objective.empty() || objective == cell_objective; }
 };
@@ -276,10 +281,14 @@ struct OptionsProblem {
 // method's options with one variant's overrides applied), nullopt when the set is accepted.
 struct InstalledPlugin {
   std::function<std::optional<OptionsProblem>(const nlohmann::json& options)> check_options;
+  // The options that name files (sdk::OptionType::kFile): every one an options set gives must be
+  // a readable file, relative to the experiment file's folder.
+  std::vector<std::string> file_options = {};
 };
 
 // A plugin whose options are checked against its SDK schema with sdk::ValidateOptions (unknown
-// keys, wrong types, numbers out of range, unknown choices), each problem naming its option.
+// keys, wrong types, numbers out of range, unknown choices, missing required options), each
+// problem naming its option; its file options are the schema's.
 InstalledPlugin PluginWithSchema(sdk::OptionsSchema schema);
 
 // The shape of a dataset folder: what validation needs without running anything.

@@ -1,6 +1,6 @@
 // What computes a cell's result (docs/store.md, "Code identity"): the plugin's library, eqbench's
-// worker executable and, for a cell with a latent model, the LibTorch backend library the worker
-// loads. Recorded with every trial; a resume compares the stored identity with the current one and
+// worker executable, for a cell with a latent model the LibTorch backend library the worker loads,
+// and the files the row's file options name (a Python optimizer's script). Recorded with every trial; a resume compares the stored identity with the current one and
 // never reuses a cell whose code changed without saying so.
 #pragma once
 
@@ -46,8 +46,10 @@ class CodeIdentities {
   // recorded beside the worker's SHA-256.
   CodeIdentities(std::filesystem::path worker, std::string revision);
 
-  // The identity of a cell of `plugin`, with or without a latent model.
-  store::CodeIdentity Of(const plugin_host::PluginInfo& plugin, bool latent_model);
+  // The identity of a cell of `plugin`, with or without a latent model, whose file options name
+  // `option_files` (experiments::MethodRow::option_files).
+  store::CodeIdentity Of(const plugin_host::PluginInfo& plugin, bool latent_model,
+                         const std::map<std::string, std::filesystem::path>& option_files = {});
   // The worker's SHA-256: eqbench's build.
   const std::string& WorkerSha256() { return hashes_.Of(worker_); }
 
@@ -60,13 +62,14 @@ class CodeIdentities {
 
 // How the code of a stored trial differs from the current one, one phrase per part that changed
 // ("another plugin library (sha256 1a2b3c4d5e6f, now 9f8e7d6c5b4a)", "another eqbench build (...)",
-// "another latent backend (...)"); empty when nothing did. The revision alone is not compared (a new
+// "another latent backend (...)", "another file of option 'script' (...)"); empty when nothing did. The revision alone is not compared (a new
 // commit that leaves the worker's bytes as they were changes no result). A trial stored without an
 // identity (a store written before schema version 3) differs in every part the cell has.
 std::vector<std::string> CodeChanges(const store::CodeIdentity& stored, const store::CodeIdentity& current);
 
 // One line naming the code of a trial, for `eqbench status`: "eqbench 1a2b3c4d5e6f (revision
-// e1f9c5f3a2b1), pso 1.0.0 9f8e7d6c5b4a", with ", latent backend 0a1b2c3d4e5f" for a latent cell.
+// e1f9c5f3a2b1), pso 1.0.0 9f8e7d6c5b4a", with ", latent backend 0a1b2c3d4e5f" for a latent cell and
+// ", script 5e6f7a8b9c0d" per option file.
 std::string DescribeCode(const store::TrialRecord& trial);
 
 }  // namespace eqbench::runner

@@ -6,6 +6,9 @@
 namespace eqbench::sdk {
 
 // Raise on any change to a type in these headers that the host and a plugin both see.
-inline constexpr int kAbiVersion = 4;  // 2: Task::input_v, TrainingSet::rng, Progress::Record; 3: Task::equalizer, PluginDescriptor::kind; 4: TrainingSet::windows, validation_windows, ValidationTask
+// 2: Task::input_v, TrainingSet::rng, Progress::Record; 3: Task::equalizer, PluginDescriptor::kind;
+// 4: TrainingSet::windows, validation_windows, ValidationTask;
+// 5: OptionType::kFile and OptionSpec::required (a schema crosses the boundary in describe_options).
+inline constexpr int kAbiVersion = 5;
 
 }  // namespace eqbench::sdk

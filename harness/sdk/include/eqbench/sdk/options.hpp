@@ -1,5 +1,5 @@
-// A plugin's options: the schema it declares (name, type, default, range or choices, one-line doc)
-// and the validated values it is constructed with. The host validates an experiment's options
+// A plugin's options: the schema it declares (name, type, default, range or choices, one-line doc,
+// whether the experiment must give it) and the validated values it is constructed with. The host validates an experiment's options
 // against the schema with ValidateOptions before any trial starts; a plugin reads them with
 // Options::GetInt/GetDouble/GetBool/GetString.
 #pragma once
@@ -20,7 +20,11 @@
 
 namespace eqbench::sdk {
 
-enum class OptionType { kInt, kDouble, kBool, kString };
+// kFile: a string naming a file the plugin reads (a script, a table of coefficients). The host
+// resolves a relative name against the experiment file's folder, refuses a file it cannot read
+// before any trial starts, hands the plugin the absolute path, and records the file's SHA-256 with
+// every trial beside the plugin library's: the file is part of the code that computed the result.
+enum class OptionType { kInt, kDouble, kBool, kString, kFile };
 
 // One option value as a user wrote it (TOML and JSON integers are 64-bit).
 using OptionValue = std::variant<std::int64_t, double, bool, std::string>;
@@ -36,6 +40,7 @@ struct OptionSpec {
   std::optional<double> max;         // numbers only: the largest allowed value
   std::vector<std::string> choices;  // strings only: the allowed values (empty: any string)
   std::string doc;                   // one line: what the option does, with its unit
+  bool required = false;             // the experiment must give a value; the default is never used
 };
 
 using OptionsSchema = std::vector<OptionSpec>;
@@ -55,6 +60,14 @@ inline OptionSpec StringOption(std::string name, std::string default_value, std:
                                std::string doc) {
   return {std::move(name), OptionType::kString, std::move(default_value), {}, {}, std::move(choices), std::move(doc)};
 }
+// A string the experiment must give (no default), e.g. the name of a class in a script.
+inline OptionSpec RequiredStringOption(std::string name, std::string doc) {
+  return {std::move(name), OptionType::kString, std::string(), {}, {}, {}, std::move(doc), true};
+}
+// A file the experiment must name (OptionType::kFile).
+inline OptionSpec FileOption(std::string name, std::string doc) {
+  return {std::move(name), OptionType::kFile, std::string(), {}, {}, {}, std::move(doc), true};
+}
 
 constexpr std::string_view TypeName(OptionType type) {
   switch (type) {
@@ -62,6 +75,7 @@ constexpr std::string_view TypeName(OptionType type) {
     case OptionType::kDouble: return "double";
     case OptionType::kBool: return "bool";
     case OptionType::kString: return "string";
+    case OptionType::kFile: return "file";
   }
   return "?";
 }
@@ -101,6 +115,8 @@ class Options {
   double GetDouble(std::string_view name) const { return Get<double>(name, OptionType::kDouble); }
   bool GetBool(std::string_view name) const { return Get<bool>(name, OptionType::kBool); }
   const std::string& GetString(std::string_view name) const { return Get<std::string>(name, OptionType::kString); }
+  // A kFile option: the path the host resolved (absolute when it came from an experiment).
+  const std::string& GetFile(std::string_view name) const { return Get<std::string>(name, OptionType::kFile); }
 
   const std::map<std::string, OptionValue, std::less<>>& values() const { return values_; }
 
@@ -128,6 +144,11 @@ constexpr std::string_view ValueTypeName(const OptionValue& value) {
   return TypeName(kTypes[value.index()]);
 }
 
+// The type name of the values an option of `type` holds: a file is named by a string.
+constexpr std::string_view ValueTypeOf(OptionType type) {
+  return TypeName(type == OptionType::kFile ? OptionType::kString : type);
+}
+
 inline std::string RangeText(const OptionSpec& spec) {
   if (spec.min && spec.max) return "outside [" + NumberText(*spec.min) + ", " + NumberText(*spec.max) + "]";
   if (spec.min) return "below the minimum " + NumberText(*spec.min);
@@ -140,7 +161,7 @@ inline std::optional<OptionValue> Coerce(const OptionSpec& spec, const OptionVal
   OptionValue coerced = value;
   if (spec.type == OptionType::kDouble && std::holds_alternative<std::int64_t>(value))
     coerced = static_cast<double>(std::get<std::int64_t>(value));
-  if (ValueTypeName(coerced) != TypeName(spec.type)) {
+  if (ValueTypeName(coerced) != ValueTypeOf(spec.type)) {
     *problem = OptionValueText(value) + " is " + TypeWithArticle(ValueTypeName(value)) + ", not " +
                TypeWithArticle(TypeName(spec.type));
     return std::nullopt;
@@ -156,6 +177,10 @@ inline std::optional<OptionValue> Coerce(const OptionSpec& spec, const OptionVal
       *problem = OptionValueText(value) + " is " + RangeText(spec);
       return std::nullopt;
     }
+  }
+  if (spec.type == OptionType::kFile && std::get<std::string>(coerced).empty()) {
+    *problem = "\"\" names no file";
+    return std::nullopt;
   }
   if (spec.type == OptionType::kString && !spec.choices.empty()) {
     const std::string& text = std::get<std::string>(coerced);
@@ -207,7 +232,15 @@ inline bool ValidateSchema(const OptionsSchema& schema, std::string* error) {
       return detail::Fail(error, where + "choices apply to strings only");
     if (spec.min && spec.max && !(*spec.min <= *spec.max))
       return detail::Fail(error, where + "min " + NumberText(*spec.min) + " is above max " + NumberText(*spec.max));
+    if (spec.type == OptionType::kFile && !spec.required)
+      return detail::Fail(error, where + "a file option must be required (a default file would name no experiment's file)");
     std::string problem;
+    if (spec.required) {  // its default is never used, but it is still of the option's type
+      if (detail::ValueTypeName(spec.default_value) != detail::ValueTypeOf(spec.type))
+        return detail::Fail(error, where + "default " + OptionValueText(spec.default_value) + " is not " +
+                                       detail::TypeWithArticle(detail::ValueTypeOf(spec.type)));
+      continue;
+    }
     if (!detail::Coerce(spec, spec.default_value, &problem)) return detail::Fail(error, where + "default " + problem);
   }
   return true;
@@ -229,6 +262,10 @@ inline std::optional<Options> ValidateOptions(const OptionsSchema& schema, const
   Options options;
   for (const OptionSpec& spec : schema) {
     const auto given = values.find(spec.name);
+    if (given == values.end() && spec.required) {
+      detail::Fail(error, "option '" + spec.name + "' is required (" + detail::TypeWithArticle(TypeName(spec.type)) + ")");
+      return std::nullopt;
+    }
     std::string problem;
     std::optional<OptionValue> value = detail::Coerce(spec, given == values.end() ? spec.default_value : given->second,
                                                       &problem);

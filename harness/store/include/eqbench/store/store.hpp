@@ -31,8 +31,9 @@ namespace eqbench::store {
 // Version 2 added table deployment_window; version 3 the code identity and training windows of
 // every trial, the experiment text of every session and table experiment_version. A version-1 or
 // -2 file opened for writing is migrated; one opened read-only reads as having no deployment rows
-// (version 1) and trials with an empty CodeIdentity and 0 training windows.
-inline constexpr int kSchemaVersion = 3;
+// (version 1) and trials with an empty CodeIdentity and 0 training windows. Version 4 added the
+// SHA-256s of a trial's option files (CodeIdentity::option_files_sha256; none in older trials).
+inline constexpr int kSchemaVersion = 4;
 
 // Wall-clock times, stored as ISO 8601 UTC text with milliseconds ("2024-05-01T12:34:56.789Z").
 using Timestamp = std::chrono::sys_time<std::chrono::milliseconds>;
@@ -54,6 +55,9 @@ struct CodeIdentity {
   std::string eqbench_sha256;         // hex SHA-256 of eqbench's worker executable (its build)
   std::string eqbench_revision;       // the git revision of that build's source tree; informative only
   std::string latent_backend_sha256;  // of the LibTorch backend library, for a cell with a latent model; else empty
+  // Hex SHA-256 of each file the row's options name (sdk::OptionType::kFile: a Python optimizer's
+  // script), by option name; empty for a plugin without file options.
+  std::map<std::string, std::string> option_files_sha256;
 
   bool operator==(const CodeIdentity&) const = default;
 };
