@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -163,6 +164,13 @@ PyDataset Generate(const fs::path& out, const std::string& preset, int units, st
   return LoadDataset(out);
 }
 
+// Window offsets as a numpy int64 array.
+py::array_t<std::int64_t> OffsetArray(const std::vector<std::size_t>& offsets) {
+  py::array_t<std::int64_t> array(static_cast<py::ssize_t>(offsets.size()));
+  std::copy(offsets.begin(), offsets.end(), array.mutable_data());
+  return array;
+}
+
 py::dict UnitInfoDict(const UnitInfo& unit) {
   py::dict info;
   info["unit"] = unit.unit;
@@ -186,8 +194,7 @@ py::dict Labels(const PyDataset& self, int unit, std::size_t length, std::size_t
     labels = LabelUnit(self.get(), unit, spec, eye::MakeEyeLabeler(timing));
   }
   py::dict out;
-  out["offsets"] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(labels.offsets.size()),
-                                              std::vector<std::int64_t>(labels.offsets.begin(), labels.offsets.end()).data());
+  out["offsets"] = OffsetArray(labels.offsets);
   out["raw_area_mv_ps"] = py::array_t<float>(static_cast<py::ssize_t>(labels.raw_area_mv_ps.size()), labels.raw_area_mv_ps.data());
   py::array_t<bool> valid(static_cast<py::ssize_t>(labels.valid.size()));
   for (std::size_t i = 0; i < labels.valid.size(); ++i) valid.mutable_data()[i] = labels.valid[i] != 0;
@@ -354,8 +361,7 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("unit"), py::arg("offset"), py::arg("length") = kWindowSamples,
          "the transmitted window of d_i at the same samples (a read-only view)")
       .def("offsets", [](const PyDataset& d, int unit, std::size_t length, std::size_t stride, std::size_t count) {
-        const std::vector<std::size_t> offsets = d.Windows(length, stride, count).Offsets(d.get().d_o(unit).size());
-        return std::vector<std::int64_t>(offsets.begin(), offsets.end());
+        return OffsetArray(d.Windows(length, stride, count).Offsets(d.get().d_o(unit).size()));
       }, py::arg("unit"), py::kw_only(), py::arg("length") = kWindowSamples, py::arg("stride") = kWindowSamples,
          py::arg("count") = 0, "the window offsets of a unit on a stride grid (count 0: every window that fits)")
       .def("labels", &Labels, py::arg("unit"), py::kw_only(), py::arg("length") = kWindowSamples,

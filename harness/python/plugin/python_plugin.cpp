@@ -65,10 +65,13 @@ class TrainingSet {
       : training_(&training), progress_(&progress), rng_(std::move(rng)) {}
 
   std::size_t units() const { return Get().units(); }
+  std::size_t windows() const { return Get().windows(); }
+  std::size_t validation_windows() const { return Get().validation_windows(); }
   py::object rng() const { return rng_; }
-  // A task on a window of a training unit drawn with the fit stream; the previous task's
-  // objective expires (the harness keeps one training task at a time).
+  // A task on a training window drawn with the fit stream, or validation window `index`; the
+  // previous task's objective expires (the harness keeps one training task at a time).
   py::object SampleTask();
+  py::object ValidationTask(std::size_t index);
   void Report(double fraction, const std::string& message) { Progress().Report(fraction, message); }
   void Record(const std::string& metric, std::int64_t step, double value) { Progress().Record(metric, step, value); }
   // Ends the set's life: fit has returned.
@@ -108,8 +111,14 @@ py::module_ TrialModule() {
   py::class_<TrainingSet>(module, "TrainingSet", "The training units of a trial, for fit (valid during fit)")
       .def_property_readonly("units", &TrainingSet::units, "how many training units tasks are drawn from")
       .def_property_readonly("rng", &TrainingSet::rng, "the fit stream: a numpy Generator, the only randomness of fit")
+      .def_property_readonly("windows", &TrainingSet::windows, "how many distinct training windows sample_task draws from")
+      .def_property_readonly("validation_windows", &TrainingSet::validation_windows,
+                             "how many validation windows (early stopping), disjoint from every training and scored window")
       .def("sample_task", &TrainingSet::SampleTask,
-           "A task on a random window of a training unit (the previous task's objective expires)")
+           "A task on a random training window (the previous task's objective expires)")
+      .def("validation_task", &TrainingSet::ValidationTask, py::arg("index"),
+           "Validation window `index` (0 <= index < validation_windows) as a task, the same window for the same\n"
+           "index (the previous task's objective expires); IndexError outside the range")
       .def("report", &TrainingSet::Report, py::arg("fraction"), py::arg("message"),
            "Progress of the fit, in [0, 1], for the worker's log")
       .def("record", &TrainingSet::Record, py::arg("metric"), py::arg("step"), py::arg("value"),
@@ -152,7 +161,10 @@ void EnsurePython() {
 std::string PythonFailure(py::error_already_set& error) {
   try {
     py::module_ traceback = py::module_::import("traceback");
-    const py::list lines = traceback.attr("format_exception")(error.type(), error.value(), error.trace());
+    // The exception alone (Python 3.10+), with its trace when it has one (none when it was raised
+    // before a Python frame ran, e.g. by a call with wrong arguments).
+    if (error.trace()) PyException_SetTraceback(error.value().ptr(), error.trace().ptr());
+    const py::list lines = traceback.attr("format_exception")(error.value());
     std::string text;
     for (const py::handle line : lines) text += line.cast<std::string>();
     py::module_::import("sys").attr("stderr").attr("write")(text);
@@ -212,8 +224,19 @@ std::vector<double> Params(const py::handle& params) {
 }  // namespace
 
 py::object TrainingSet::SampleTask() {
-  Expire(last_objective_);
+  python_plugin::Expire(last_objective_);
   sdk::Task& task = Get().SampleTask(Get().rng());
+  last_objective_ = Handle(task.objective);
+  return MakeTask(task, last_objective_);
+}
+
+py::object TrainingSet::ValidationTask(std::size_t index) {
+  const std::size_t count = Get().validation_windows();
+  if (index >= count)
+    throw py::index_error("validation_task(" + std::to_string(index) + "): the training set has " +
+                          std::to_string(count) + " validation windows");
+  python_plugin::Expire(last_objective_);
+  sdk::Task& task = Get().ValidationTask(index, Get().rng());
   last_objective_ = Handle(task.objective);
   return MakeTask(task, last_objective_);
 }

@@ -48,7 +48,9 @@ const std::map<std::string, sdk::OptionsSchema>& TestSchemas() {
       {"nlopt", {sdk::StringOption("algorithm", "GN_DIRECT_L", {"GN_DIRECT_L", "LN_BOBYQA"}, "NLopt algorithm")}},
       {"pagmo", {sdk::StringOption("algorithm", "cmaes", {"cmaes", "de"}, "pagmo algorithm")}},
       {"bayesopt", {sdk::IntOption("max_evaluations", 200, 0, {}, "evaluations at most")}},
-      {"python", {sdk::FileOption("script", "the Python file"), sdk::RequiredStringOption("class", "its class")}},
+      {"python",
+       {sdk::FileOption("script", "the Python file"), sdk::RequiredStringOption("class", "its class"),
+        sdk::StringOption("args", "{}", {}, "its constructor's keyword arguments")}},
   };
   return schemas;
 }
@@ -539,6 +541,48 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
   }
 }
 
+// table1_python.toml is Table I's setting with two Python rows: in every profile the same dataset,
+// segments, scored windows, splits, budget and repetitions, and a PSO row with Table I's seeds (so
+// Table I's PSO answers), beside the two shipped example scripts.
+TEST(ExperimentTest, TheTableIPythonVariantHasTableIsSettingAndPsoRow) {
+  for (const char* profile : {"quick", "standard", "full"}) {
+    SCOPED_TRACE(profile);
+    LoadOptions options = TestLoadOptions();
+    options.objective_evaluators = {"eye", "latent"};  // Table I's learning rows run on the latent proxy
+    options.profile = profile;
+    const Experiment table1 = LoadExperiment(ShippedExperiment("table1_dfe.toml"), options);
+    const Experiment python = LoadExperiment(ShippedExperiment("table1_python.toml"), options);
+    const auto setting = [](const Experiment& e) {
+      nlohmann::json splits = nlohmann::json::array();
+      for (const DataSplit& s : e.splits) splits.push_back({s.label, s.train_units, s.test_units, s.block});
+      return nlohmann::json{{"dataset", {e.dataset.preset, e.dataset.seed, e.dataset.units, e.dataset.shifted_units,
+                                         e.dataset.samples_per_unit}},
+                            {"segments", e.segments.ToJson()},
+                            {"windows", {e.windows.length, e.windows.stride, e.windows.count}},
+                            {"splits", splits},
+                            {"budget", e.budget},
+                            {"master_seed", e.master_seed},
+                            {"repetitions", e.repetitions.size()},
+                            {"equalizers", e.equalizers}};
+    };
+    EXPECT_EQ(setting(python), setting(table1));
+    const auto pso_seeds = [](const Experiment& e) {
+      std::map<std::pair<std::size_t, std::uint64_t>, std::uint64_t> seeds;
+      for (const RunCell& cell : BuildRunMatrix(e))
+        if (cell.row.label == "PSO") seeds[{cell.split, cell.repetition}] = cell.seed;
+      return seeds;
+    };
+    EXPECT_EQ(pso_seeds(python).size(), 2 * python.repetitions.size());
+    EXPECT_EQ(pso_seeds(python), pso_seeds(table1));
+    std::map<std::string, fs::path> scripts;
+    for (const MethodRow& row : python.Rows())
+      if (row.plugin == "python") scripts[row.label] = row.option_files.at("script");
+    const fs::path examples = (fs::path(EQBENCH_SOURCE_DIR) / "docs" / "examples" / "python").lexically_normal();
+    EXPECT_EQ(scripts, (std::map<std::string, fs::path>{{"Optuna TPE", examples / "optuna_tpe.py"},
+                                                        {"Random (numpy)", examples / "random_search.py"}}));
+  }
+}
+
 // The shipped files against the schemas the built plugins declare (build/plugins): an option
 // a plugin does not have, or a search plugin smoke.toml needs and the build lacks, fails here.
 TEST(ExperimentTest, ShippedExperimentsMatchTheBuiltPlugins) {
@@ -551,7 +595,8 @@ TEST(ExperimentTest, ShippedExperimentsMatchTheBuiltPlugins) {
   };
   options.objective_evaluators = {"eye", "latent"};
   for (const auto& [file, profile] : {std::pair{"smoke.toml", ""}, std::pair{"table1_dfe.toml", "quick"},
-                                      std::pair{"table2_ctle_dfe.toml", "quick"}}) {
+                                      std::pair{"table2_ctle_dfe.toml", "quick"},
+                                      std::pair{"table1_python.toml", "quick"}}) {
     try {
       options.profile = profile;
       const Experiment e = LoadExperiment(ShippedExperiment(file), options);
@@ -659,7 +704,8 @@ variants = [{ label = "one" }, { label = "other", options = { script = "scripts/
             fmt::format("{}:34: method[3].options.script: cannot read the file {}: not a regular file", t,
                         (root / "a" / "scripts").string()));
   std::string no_class = method;
-  no_class.replace(no_class.find(", class = \"Opt\""), 14, "");
+  const std::string class_option = ", class = \"Opt\"";
+  no_class.replace(no_class.find(class_option), class_option.size(), "");
   EXPECT_EQ(error_of(Edited(0, "", no_class)), fmt::format("{}:35: method[3].variants[1].options: option 'class' is "
                                                            "required (a string)",
                                                            t));

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <fmt/format.h>
@@ -24,9 +25,11 @@ using runner::testing::FreshTempDir;
 using runner::testing::TinyDataset;
 using testing::CliResult;
 
-// An experiment on the tiny dataset: 2 windows of test unit 2, fit on unit 1, budget 40; the
-// baseline is the first row.
-std::string ExperimentText(const std::string& methods, int repetitions = 1) {
+constexpr const char* kTwoWindows = "[windows]\nlength = 10000\nstride = 10000\ncount = 2\n";
+
+// An experiment on the tiny dataset: the windows of test unit 2 (by default its first two), fit on
+// unit 1, budget 40; the baseline is the first row.
+std::string ExperimentText(const std::string& methods, int repetitions = 1, const std::string& windows = kTwoWindows) {
   const std::size_t label = methods.find("label = \"") + 9;
   return fmt::format(R"(name = "python-plugin"
 master_seed = 11
@@ -36,17 +39,13 @@ budget = 40
 baseline = "{}"
 [dataset]
 path = "{}"
-[windows]
-length = 10000
-stride = 10000
-count = 2
-[[split]]
+{}[[split]]
 label = "tiny"
 train_units = [1]
 test_units = [2]
 {})",
                      repetitions, methods.substr(label, methods.find('"', label) - label), TinyDataset().dir().string(),
-                     methods);
+                     windows, methods);
 }
 
 // A [[method]] of plugin python running class `cls` of `script` (relative to the experiment).
@@ -69,8 +68,9 @@ class PythonPluginTest : public ::testing::Test {
 
   // Runs `methods` (the experiment written as `name`.toml) into `name`; the trials by label.
   static std::map<std::string, store::TrialRecord> RunRows(const std::string& name, const std::string& methods,
-                                                           const std::string& flags = "", int repetitions = 1) {
-    Write(name + ".toml", ExperimentText(methods, repetitions));
+                                                           const std::string& flags = "", int repetitions = 1,
+                                                           const std::string& windows = kTwoWindows) {
+    Write(name + ".toml", ExperimentText(methods, repetitions, windows));
     last_ = testing::RunCommand(fmt::format("EQBENCH_PLUGIN_PATH= {} run {} --out {} {}", EQBENCH_CLI,
                                             Path(name + ".toml"), Path(name), flags),
                                 *dir_);
@@ -87,6 +87,15 @@ class PythonPluginTest : public ::testing::Test {
 
   static std::vector<store::WindowRecord> Windows(const std::string& name, const store::TrialRecord& trial) {
     return store::Store::Open(*dir_ / name / "results.db", store::OpenMode::kReadOnly).WindowResults(trial.run_id);
+  }
+
+  // What a trial's windows answered and scored, without their times.
+  static std::vector<std::tuple<int, std::int64_t, std::vector<double>, double, std::int64_t>> Answers(
+      const std::string& name, const store::TrialRecord& trial) {
+    std::vector<std::tuple<int, std::int64_t, std::vector<double>, double, std::int64_t>> answers;
+    for (const store::WindowRecord& w : Windows(name, trial))
+      answers.emplace_back(w.unit, w.offset, w.params, w.equalized_area_mv_ps, w.evaluations);
+    return answers;
   }
 
   static fs::path* dir_;
@@ -121,8 +130,8 @@ TEST_F(PythonPluginTest, BothProtocolsAnswerWithinTheBudgetAndTheSameSeedGivesTh
     for (const store::WindowRecord& w : windows) {
       EXPECT_EQ(w.params.size(), 4u);
       EXPECT_EQ(w.evaluations, label.starts_with("Optuna") ? 12 : 40) << label;
-      if (label.starts_with("Greedy")) EXPECT_EQ(w.params, std::vector<double>(4, 0.25));
-      if (label.starts_with("Random")) EXPECT_GT(*w.improvement_percent, 0.0) << label;
+      if (label.starts_with("Greedy")) { EXPECT_EQ(w.params, std::vector<double>(4, 0.25)); }
+      if (label.starts_with("Random")) { EXPECT_GT(*w.improvement_percent, 0.0) << label; }
     }
   }
   // Another seed gives other answers; a second run of the same cells the same ones.
@@ -131,29 +140,47 @@ TEST_F(PythonPluginTest, BothProtocolsAnswerWithinTheBudgetAndTheSameSeedGivesTh
   const auto second = RunRows("protocols-again", rows, "", 2);
   for (const auto& [label, t] : first) {
     EXPECT_EQ(second.at(label).run_id, t.run_id);
-    EXPECT_EQ(Windows("protocols-again", second.at(label)), Windows("protocols", t)) << label;
+    EXPECT_EQ(Answers("protocols-again", second.at(label)), Answers("protocols", t)) << label;
   }
 }
 
-TEST_F(PythonPluginTest, FitSeesTheTrainingUnitsAndRecordsItsCurve) {
+TEST_F(PythonPluginTest, FitSeesTheTrainingAndValidationWindowsAndRecordsItsCurve) {
+  // Unit 1's 40,000 samples: 3 training windows in the first half, 1 validation window in the
+  // next quarter, the scored window in the last.
+  const std::string segments =
+      "[segments]\ntrain = 0.5\nvalidation = 0.25\ntrain_windows_per_unit = 3\nvalidation_windows_per_unit = 1\n"
+      "[windows]\nlength = 10000\nstride = 10000\ncount = 1\n";
   Write("learner.py", R"(import numpy as np
 class Learner:
     def fit(self, training):
-        seen = []
+        assert (training.units, training.windows, training.validation_windows) == (1, 3, 1)
+        seen, windows = [], []
         for step in range(5):
             task = training.sample_task()
             seen.append(task.objective(np.full(task.objective.dim, 0.5))[0])
+            windows.append(np.array(task.window))
             training.record("raw_area", step, seen[-1])
         assert task.window.shape == (10000,) and task.input.shape == (10000,) and task.state.shape == (0,)
+        validation = np.array(training.validation_task(0).window)
+        assert np.array_equal(validation, training.validation_task(0).window)  # the same window for an index
+        assert not any(np.array_equal(validation, w) for w in windows)
+        try:
+            training.validation_task(1)
+        except IndexError as e:
+            assert "has 1 validation windows" in str(e)
+        else:
+            raise AssertionError("validation_task(1) of 1 window")
         self.taps = np.full(4, 0.5 + 0.01 * training.units)
     def optimize(self, objective, budget, rng, task):
         assert task.dt_ps == 10.0 and task.window.dtype == np.float32
         return self.taps
 )");
-  const auto trials = RunRows("fit", Row("Learner", "learner.py", "Learner"));
+  const auto trials = RunRows("fit", Row("Learner", "learner.py", "Learner"), "", 1, segments);
   const store::TrialRecord& t = trials.at("Learner#1");
   ASSERT_EQ(t.status, store::TrialStatus::kOk) << t.error;
-  EXPECT_EQ(t.evaluations, 5) << "five training evaluations, none on the test windows";
+  EXPECT_EQ(t.evaluations, 0) << "a trial counts the scored windows' evaluations: the learner made none";
+  EXPECT_GE(t.training_windows, 1);
+  EXPECT_LE(t.training_windows, 3) << "distinct training windows drawn of the 3";
   for (const store::WindowRecord& w : Windows("fit", t)) EXPECT_EQ(w.params, std::vector<double>(4, 0.51));
   const std::vector<store::CurvePoint> curve =
       store::Store::Open(*dir_ / "fit" / "results.db", store::OpenMode::kReadOnly).TrainingCurve(t.run_id);
@@ -213,7 +240,7 @@ class BadArgs:
       {"Sleep", "worker timed out after 5 s"},
       {"Hog", "256 MiB"},
       {"Keeper", "RuntimeError: this objective belongs to a window that is done"},
-      {"Outside", "answer value 3 is 2, not in [0, 1]"},
+      {"Outside", "returned parameter 3 = 2 outside [0, 1]"},
       {"Nothing", "has neither optimize(objective, budget, rng) nor start(dim, budget, rng), ask() and tell(points, values)"},
       {"Missing", "faults.py defines no class 'Missing'"},
       {"BadArgs", "TypeError: BadArgs.__init__() got an unexpected keyword argument 'size'"},
@@ -263,7 +290,7 @@ TEST_F(PythonPluginTest, TheShippedExamplesRunAsRowsBesidePso) {
   ASSERT_EQ(trials.size(), 3u);
   for (const auto& [label, t] : trials) {
     EXPECT_EQ(t.status, store::TrialStatus::kOk) << label << ": " << t.error;
-    if (t.plugin == "python") EXPECT_EQ(t.code.option_files_sha256.size(), 1u) << label;
+    if (t.plugin == "python") { EXPECT_EQ(t.code.option_files_sha256.size(), 1u) << label; }
     for (const store::WindowRecord& w : Windows("examples", t)) EXPECT_GT(*w.improvement_percent, 0.0) << label;
   }
   const CliResult report = testing::RunCommand(

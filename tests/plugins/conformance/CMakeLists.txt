@@ -3,6 +3,12 @@
 add_executable(plugin_conformance_tests conformance_test.cpp)
 target_link_libraries(plugin_conformance_tests PRIVATE eqbench_plugin_host eqbench_runner GTest::gtest)
 add_dependencies(plugin_conformance_tests eqbench_plugins)
+# The plugin `python` needs a script and a class: the suite runs the shipped numpy random search
+# (unless EQBENCH_CONFORMANCE_OPTIONS names another file).
+set(conformance_options ${CMAKE_CURRENT_BINARY_DIR}/conformance_options.json)
+file(GENERATE OUTPUT ${conformance_options}
+     CONTENT "{\"python\": {\"script\": \"${PROJECT_SOURCE_DIR}/docs/examples/python/random_search.py\", \"class\": \"RandomSearch\"}}\n")
+target_compile_definitions(plugin_conformance_tests PRIVATE EQBENCH_DEFAULT_CONFORMANCE_OPTIONS="${conformance_options}")
 gtest_discover_tests(plugin_conformance_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT EQBENCH_PLUGIN_PATH=)
 

@@ -11,8 +11,9 @@
 // except at most kLearningEpochs epochs: the suite checks the contract and that a short training
 // already beats no equalization; how well each method learns is its own tests' business. The same
 // seed must also give the same fitted policy. A plugin with required options (a Python
-// optimizer's script and class) is tested with the options EQBENCH_CONFORMANCE_OPTIONS names (a
-// JSON file: plugin name -> options) and skipped without them.
+// optimizer's script and class) is tested with the options of a JSON file (plugin name ->
+// options): EQBENCH_CONFORMANCE_OPTIONS, else the build's (the plugin `python` running the shipped
+// random search); a plugin whose required options it does not give is skipped.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -79,11 +80,11 @@ const PluginHost& Host() {
 }
 
 // The options every test gives `plugin` beyond its defaults: its entry in the JSON file
-// EQBENCH_CONFORMANCE_OPTIONS (none when unset or absent).
+// EQBENCH_CONFORMANCE_OPTIONS, else in the build's file (none when the file has no entry).
 OptionValues ConformanceOptions(const std::string& plugin) {
   static const nlohmann::json all = [] {
-    const char* file = std::getenv("EQBENCH_CONFORMANCE_OPTIONS");
-    if (file == nullptr || *file == '\0') return nlohmann::json::object();
+    const char* variable = std::getenv("EQBENCH_CONFORMANCE_OPTIONS");
+    const char* file = variable != nullptr && *variable != '\0' ? variable : EQBENCH_DEFAULT_CONFORMANCE_OPTIONS;
     std::ifstream in(file);
     return nlohmann::json::parse(in);  // a broken file is a broken test setup: it throws
   }();

@@ -60,7 +60,7 @@ inline py::object Evaluate(const ObjectiveHandle& handle, const py::handle& poin
     values.resize({static_cast<py::ssize_t>(evaluated)});
     if (uncertainty) deviations.resize({static_cast<py::ssize_t>(evaluated)});
   }
-  if (!uncertainty) return std::move(values);
+  if (!uncertainty) return values;
   return py::make_tuple(values, deviations);
 }
 

@@ -1,7 +1,8 @@
 // What computes a cell's result (docs/store.md, "Code identity"): the plugin's library, eqbench's
 // worker executable, for a cell with a latent model the LibTorch backend library the worker loads,
-// and the files the row's file options name (a Python optimizer's script). Recorded with every trial; a resume compares the stored identity with the current one and
-// never reuses a cell whose code changed without saying so.
+// and the files the row's file options name (a Python optimizer's script). Recorded with every
+// trial; a resume compares the stored identity with the current one and never reuses a cell whose
+// code changed without saying so.
 #pragma once
 
 #include <sys/types.h>
@@ -62,9 +63,10 @@ class CodeIdentities {
 
 // How the code of a stored trial differs from the current one, one phrase per part that changed
 // ("another plugin library (sha256 1a2b3c4d5e6f, now 9f8e7d6c5b4a)", "another eqbench build (...)",
-// "another latent backend (...)", "another file of option 'script' (...)"); empty when nothing did. The revision alone is not compared (a new
-// commit that leaves the worker's bytes as they were changes no result). A trial stored without an
-// identity (a store written before schema version 3) differs in every part the cell has.
+// "another latent backend (...)", "another file of option 'script' (...)"); empty when nothing did.
+// The revision alone is not compared (a new commit that leaves the worker's bytes as they were
+// changes no result). A trial stored without an identity (a store written before schema version
+// 3) differs in every part the cell has.
 std::vector<std::string> CodeChanges(const store::CodeIdentity& stored, const store::CodeIdentity& current);
 
 // One line naming the code of a trial, for `eqbench status`: "eqbench 1a2b3c4d5e6f (revision

@@ -1,7 +1,7 @@
 // A plugin's options: the schema it declares (name, type, default, range or choices, one-line doc,
-// whether the experiment must give it) and the validated values it is constructed with. The host validates an experiment's options
-// against the schema with ValidateOptions before any trial starts; a plugin reads them with
-// Options::GetInt/GetDouble/GetBool/GetString.
+// whether the experiment must give it) and the validated values it is constructed with. The host
+// validates an experiment's options against the schema with ValidateOptions before any trial
+// starts; a plugin reads them with Options::GetInt/GetDouble/GetBool/GetString/GetFile.
 #pragma once
 
 #include <cmath>
