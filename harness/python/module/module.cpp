@@ -143,11 +143,12 @@ PyDataset LoadDataset(const fs::path& path) {
   return {std::make_shared<const Dataset>(Dataset::Load(path))};
 }
 
-PyDataset Generate(const fs::path& out, const std::string& preset, int units, std::size_t samples_per_unit,
-                   std::uint64_t seed, const std::optional<fs::path>& channel) {
+PyDataset Generate(const fs::path& out, const std::string& preset, int units, int shifted_units,
+                   std::size_t samples_per_unit, std::uint64_t seed, const std::optional<fs::path>& channel) {
   GeneratorConfig config;
   config.preset = preset;
   config.units = units;
+  config.shifted_units = shifted_units;
   config.samples_per_unit = samples_per_unit;
   config.seed = seed;
   config.channel_file = channel;
@@ -377,8 +378,9 @@ PYBIND11_MODULE(_core, m) {
       });
 
   m.def("generate", &Generate, py::arg("out"), py::kw_only(), py::arg("preset") = "ddr5-6400", py::arg("units") = 8,
-        py::arg("samples_per_unit") = 310000, py::arg("seed") = 1, py::arg("channel") = py::none(),
-        "Generates a synthetic dataset folder as `eqbench data generate` does and loads it");
+        py::arg("shifted_units") = 0, py::arg("samples_per_unit") = 310000, py::arg("seed") = 1, py::arg("channel") = py::none(),
+        "Generates a synthetic dataset folder as `eqbench data generate` does and loads it (units 1..units\n"
+        "from the nominal population, then shifted_units from the shifted corner)");
 
   py::class_<PyLatentModel>(m, "LatentModel", "A latent proxy model file (docs/latent.md) as the source of window states")
       .def(py::init(&LoadLatentModel), py::arg("path"), py::kw_only(), py::arg("window_length") = py::none(),

@@ -55,6 +55,17 @@ def test_dataset_views_are_zero_copy_and_read_only(tiny):
     assert reloaded.checksum == tiny.checksum
 
 
+def test_generate_is_the_clis_data_generate(tmp_path):
+    ours = eqbench.generate(tmp_path / "py", units=1, shifted_units=1, samples_per_unit=20000, seed=4)
+    run_cli("data", "generate", "--out", tmp_path / "cli", "--units", 1, "--shifted-units", 1, "--samples-per-unit",
+            20000, "--seed", 4)
+    cli = eqbench.Dataset(tmp_path / "cli")
+    assert ours.checksum == cli.checksum
+    assert [ours.unit_info(u)["corner"] for u in ours.units] == ["nominal", "shifted"]
+    for unit in ours.units:
+        assert np.array_equal(ours.d_o(unit), cli.d_o(unit)) and np.array_equal(ours.d_i(unit), cli.d_i(unit))
+
+
 def test_labels_are_the_raw_eyes_mask_verdicts(tiny):
     labels = tiny.labels(1, stride=10000)
     assert labels["offsets"].tolist() == [0, 10000, 20000]
