@@ -554,7 +554,11 @@ TEST(ExperimentTest, TheTableIPythonVariantHasTableIsSettingAndPsoRow) {
     const Experiment python = LoadExperiment(ShippedExperiment("table1_python.toml"), options);
     const auto setting = [](const Experiment& e) {
       nlohmann::json splits = nlohmann::json::array();
-      for (const DataSplit& s : e.splits) splits.push_back({s.label, s.train_units, s.test_units, s.block});
+      for (const DataSplit& s : e.splits) {
+        nlohmann::json unit_blocks = nlohmann::json::object();
+        for (const auto& [unit, block] : s.unit_blocks) unit_blocks[std::to_string(unit)] = block;
+        splits.push_back({s.label, s.train_units, s.test_units, s.block, unit_blocks});
+      }
       return nlohmann::json{{"dataset", {e.dataset.preset, e.dataset.seed, e.dataset.units, e.dataset.shifted_units,
                                          e.dataset.samples_per_unit}},
                             {"segments", e.segments.ToJson()},
@@ -572,7 +576,7 @@ TEST(ExperimentTest, TheTableIPythonVariantHasTableIsSettingAndPsoRow) {
         if (cell.row.label == "PSO") seeds[{cell.split, cell.repetition}] = cell.seed;
       return seeds;
     };
-    EXPECT_EQ(pso_seeds(python).size(), 2 * python.repetitions.size());
+    EXPECT_EQ(pso_seeds(python).size(), python.splits.size() * python.repetitions.size());
     EXPECT_EQ(pso_seeds(python), pso_seeds(table1));
     std::map<std::string, fs::path> scripts;
     for (const MethodRow& row : python.Rows())
