@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import eqbench
-from conftest import SOURCE_DIR
+from conftest import SOURCE_DIR, run_cli
 
 try:
     import gymnasium
@@ -58,6 +58,42 @@ def test_the_improvement_reward_is_defined_below_the_floor(tiny):
     _, reward, _, _, step_info = env.step(np.full(8, 0.5, np.float32))
     raw = info["raw_area_mv_ps"]
     assert reward == pytest.approx(100 * (step_info["window_area_mv_ps"] - raw) / max(raw, eqbench.MIN_RAW_AREA_MV_PS))
+
+
+@pytest.fixture(scope="module")
+def tiny_model(tiny, tmp_path_factory):
+    """A small ib encoder trained for one epoch on units 1-2 (its quality does not matter here)."""
+    model = tmp_path_factory.mktemp("model") / "tiny.model"
+    run_cli("encoder", "train", "--data", tiny.path, "--out", model, "--units", "1,2", "--windows-per-unit", 16,
+            "--epochs", 1, "--hidden", 32, "--latent-dim", 3)
+    return model
+
+
+def test_the_latent_state_is_the_clis_and_the_environment_observes_it(tiny, tiny_model, tmp_path):
+    model = eqbench.LatentModel(tiny_model, mc_samples=10, dataset=tiny)
+    assert (model.state_size, model.window_length) == (6, 10000)
+    run_cli("data", "window", tiny.path, "--unit", 2, "--offset", 10000, "--out", tmp_path / "w.npy")
+    cli = json.loads(run_cli("latent", tmp_path / "w.npy", "--model", tiny_model, "--json", "--mc-samples", 10,
+                             "--seed", 5).stdout)
+    state = model.state(tiny.window(2, 10000), mask_seed=5)
+    assert state.dtype == np.float32
+    assert state.tolist() == [np.float32(v) for v in cli["latent_mean"] + cli["latent_spread"]]
+    assert not np.array_equal(model.state(tiny.window(2, 10000), mask_seed=6), state)  # other masks
+
+    env = eqbench.EqualizerEnv(tiny, units=[1, 2], state="latent", model=model, mask_seed=3)
+    assert env.observation_space.shape == (6,)
+    observed, info = env.reset(options={"unit": 2, "offset": 10000})
+    again, _ = env.reset(options={"unit": 2, "offset": 10000})
+    assert np.array_equal(observed, again)  # a window's masks depend on its place and mask_seed alone
+    other, _ = eqbench.EqualizerEnv(tiny, units=[2], state="latent", model=tiny_model, mask_seed=4).reset(
+        options={"unit": 2, "offset": 10000})
+    assert observed.shape == other.shape == (6,) and not np.array_equal(observed, other)
+    for bad, message in [(lambda: eqbench.LatentModel(tmp_path / "w.npy"), "not an eqbench latent model"),
+                         (lambda: eqbench.LatentModel(tiny_model, window_length=5000), "not 5000"),
+                         (lambda: model.state(np.zeros(5000, np.float32)), "10000 samples"),
+                         (lambda: eqbench.LatentModel(tiny_model, mc_samples=1), "at least 2")]:
+        with pytest.raises(ValueError, match=message):
+            bad()
 
 
 @pytest.mark.parametrize("make, message", [
