@@ -72,14 +72,16 @@ class EqualizerEnv(gymnasium.Env if gymnasium is not None else object):
     eq: "dfe4" (4 parameters) or "ctle-dfe4" (8). state: "features" (eqbench.window_features, 22
     values) or "latent" (the [mean, spread] state of `model`, an eqbench.LatentModel or a model
     file). reward: "area" or "improvement" (module docstring). Windows have `length` samples and
-    start on a grid of `stride` samples, as the harness's training windows do.
+    start on a grid of `stride` samples over the whole record, or, with `offsets` (a dict: unit ->
+    window offsets), only at those offsets: Dataset.segment_windows(u, "training", ...) gives the
+    training windows a learning method of an experiment with [segments] fits on.
     """
 
     metadata = {"render_modes": []}
     render_mode = None
 
     def __init__(self, dataset, units, eq="dfe4", state="features", *, model=None, reward="area", length=10000,
-                 stride=1000, mask_seed=0):
+                 stride=1000, offsets=None, mask_seed=0):
         self.dataset = dataset if isinstance(dataset, _core.Dataset) else _core.Dataset(dataset)
         self.units = [int(u) for u in units]
         if not self.units:
@@ -93,7 +95,19 @@ class EqualizerEnv(gymnasium.Env if gymnasium is not None else object):
             raise ValueError(f"reward: unknown reward '{reward}' (area, improvement)")
         self.reward_kind = reward
         self.length, self.stride = int(length), int(stride)
-        self._offsets = {u: np.asarray(self.dataset.offsets(u, length=self.length, stride=self.stride)) for u in self.units}
+        if offsets is None:
+            self._offsets = {u: np.asarray(self.dataset.offsets(u, length=self.length, stride=self.stride))
+                             for u in self.units}
+        else:
+            self._offsets = {}
+            for unit in self.units:
+                if unit not in offsets:
+                    raise ValueError(f"offsets: no offsets of unit {unit}")
+                self._offsets[unit] = np.asarray(offsets[unit], dtype=np.int64).reshape(-1)
+                if self._offsets[unit].size == 0:
+                    raise ValueError(f"offsets: no offsets of unit {unit}")
+                for offset in self._offsets[unit]:
+                    self.dataset.window(unit, int(offset), self.length)  # ValueError when it does not fit
         if state == "features":
             self._model = None
             state_size = 22

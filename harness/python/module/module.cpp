@@ -203,6 +203,30 @@ py::dict Labels(const PyDataset& self, int unit, std::size_t length, std::size_t
   return out;
 }
 
+// The windows of one segment of a unit's record ([segments], docs/experiments.md), placed as the
+// harness places them: "training" and "validation" `count` windows spread evenly over the segment
+// (a learning method's training and validation windows), "scored" the [windows] spec (length,
+// stride, count) from the segment's start (every method's scored windows).
+py::array_t<std::int64_t> SegmentWindows(const PyDataset& self, int unit, const std::string& segment, double train,
+                                         double validation, std::size_t count, std::size_t length, std::size_t stride) {
+  const RecordSegments segments{.train = train, .validation = validation};
+  std::string error;
+  if (!segments.IsValid(&error)) throw py::value_error(error);
+  const std::size_t samples = self.get().d_o(unit).size();
+  if (segment == "scored") return OffsetArray(OffsetsIn(self.Windows(length, stride, count), segments.Scored(samples)));
+  if (segment != "training" && segment != "validation")
+    throw py::value_error("segment: unknown segment '" + segment + "' (training, validation, scored)");
+  if (count == 0) throw py::value_error("count: at least 1 " + segment + " window");
+  const RecordSegments::Range range = segment == "training" ? segments.Training(samples) : segments.Validation(samples);
+  const std::vector<std::size_t> offsets = EvenlySpacedOffsets(range, length, count);
+  if (offsets.size() < count)
+    throw py::value_error("unit " + std::to_string(unit) + ": the " + segment + " segment (samples " +
+                          std::to_string(range.begin) + ".." + std::to_string(range.end) + ") holds " +
+                          std::to_string(offsets.size()) + " distinct windows of " + std::to_string(length) +
+                          " samples, fewer than the " + std::to_string(count) + " asked for");
+  return OffsetArray(offsets);
+}
+
 // The harness's eye objective of one window (runner::EyeObjective, what a trial's optimizer gets).
 struct DatasetObjective {
   std::shared_ptr<const Dataset> dataset;  // the window is a view of its record
@@ -365,6 +389,12 @@ PYBIND11_MODULE(_core, m) {
         return OffsetArray(d.Windows(length, stride, count).Offsets(d.get().d_o(unit).size()));
       }, py::arg("unit"), py::kw_only(), py::arg("length") = kWindowSamples, py::arg("stride") = kWindowSamples,
          py::arg("count") = 0, "the window offsets of a unit on a stride grid (count 0: every window that fits)")
+      .def("segment_windows", &SegmentWindows, py::arg("unit"), py::arg("segment"), py::kw_only(), py::arg("train"),
+           py::arg("validation"), py::arg("count"), py::arg("length") = kWindowSamples, py::arg("stride") = 1,
+           "The offsets of a segment's windows as an experiment's [segments] (train, validation fractions)\n"
+           "places them: 'training' or 'validation': `count` windows spread evenly over the segment (the\n"
+           "train_windows_per_unit / validation_windows_per_unit of a learning method); 'scored': the\n"
+           "[windows] spec (length, stride, count; 0: every window) from the scored segment's start")
       .def("labels", &Labels, py::arg("unit"), py::kw_only(), py::arg("length") = kWindowSamples,
            py::arg("stride") = 1000, py::arg("count") = 0,
            "the raw windows' labels: {'offsets', 'raw_area_mv_ps', 'valid'} (mask verdicts), cached in the folder")

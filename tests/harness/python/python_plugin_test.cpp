@@ -150,8 +150,16 @@ TEST_F(PythonPluginTest, FitSeesTheTrainingAndValidationWindowsAndRecordsItsCurv
   const std::string segments =
       "[segments]\ntrain = 0.5\nvalidation = 0.25\ntrain_windows_per_unit = 3\nvalidation_windows_per_unit = 1\n"
       "[windows]\nlength = 10000\nstride = 10000\ncount = 1\n";
+  // The script imports eqbench (the build tree's, which the plugin puts on sys.path): the windows
+  // the harness gives it are those Dataset.segment_windows places.
   Write("learner.py", R"(import numpy as np
+import eqbench
 class Learner:
+    def __init__(self, data):
+        self.data = eqbench.Dataset(data)
+    def windows(self, unit, segment, count, stride=1):
+        return [self.data.window(unit, int(o)) for o in self.data.segment_windows(
+            unit, segment, train=0.5, validation=0.25, count=count, stride=stride)]
     def fit(self, training):
         assert (training.units, training.windows, training.validation_windows) == (1, 3, 1)
         seen, windows = [], []
@@ -161,8 +169,11 @@ class Learner:
             windows.append(np.array(task.window))
             training.record("raw_area", step, seen[-1])
         assert task.window.shape == (10000,) and task.input.shape == (10000,) and task.state.shape == (0,)
+        pool = self.windows(1, "training", 3)
+        assert all(any(np.array_equal(w, p) for p in pool) for w in windows)
         validation = np.array(training.validation_task(0).window)
         assert np.array_equal(validation, training.validation_task(0).window)  # the same window for an index
+        assert np.array_equal(validation, self.windows(1, "validation", 1)[0])
         assert not any(np.array_equal(validation, w) for w in windows)
         try:
             training.validation_task(1)
@@ -173,9 +184,11 @@ class Learner:
         self.taps = np.full(4, 0.5 + 0.01 * training.units)
     def optimize(self, objective, budget, rng, task):
         assert task.dt_ps == 10.0 and task.window.dtype == np.float32
+        assert np.array_equal(task.window, self.windows(2, "scored", 1, stride=10000)[0])
         return self.taps
 )");
-  const auto trials = RunRows("fit", Row("Learner", "learner.py", "Learner"), "", 1, segments);
+  const std::string data = fmt::format(R"({{"data": "{}"}})", TinyDataset().dir().string());
+  const auto trials = RunRows("fit", Row("Learner", "learner.py", "Learner", data), "", 1, segments);
   const store::TrialRecord& t = trials.at("Learner#1");
   ASSERT_EQ(t.status, store::TrialStatus::kOk) << t.error;
   EXPECT_EQ(t.evaluations, 0) << "a trial counts the scored windows' evaluations: the learner made none";

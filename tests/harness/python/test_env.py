@@ -51,6 +51,17 @@ def test_seeds_draw_the_same_windows_and_options_pick_one(tiny):
     assert (info["unit"], info["offset"]) == (2, 20000)
 
 
+def test_offsets_restrict_the_windows_to_a_segment(tiny):
+    pool = {u: tiny.segment_windows(u, "training", train=0.5, validation=0.25, count=2, length=5000) for u in (1, 2)}
+    env = eqbench.EqualizerEnv(tiny, units=[1, 2], length=5000, offsets=pool)
+    drawn = {(info["unit"], info["offset"]) for info in (env.reset(seed=s)[1] for s in range(40))}
+    assert drawn == {(u, int(o)) for u in (1, 2) for o in pool[u]}
+    with pytest.raises(ValueError, match="no offsets of unit 2"):
+        eqbench.EqualizerEnv(tiny, units=[1, 2], offsets={1: [0]})
+    with pytest.raises(ValueError, match="29000"):
+        eqbench.EqualizerEnv(tiny, units=[1], offsets={1: [29000]})
+
+
 def test_the_improvement_reward_is_defined_below_the_floor(tiny):
     env = eqbench.EqualizerEnv(tiny, units=[2], eq="ctle-dfe4", reward="improvement")
     assert env.action_space.shape == (8,)

@@ -66,6 +66,22 @@ def test_generate_is_the_clis_data_generate(tmp_path):
         assert np.array_equal(ours.d_o(unit), cli.d_o(unit)) and np.array_equal(ours.d_i(unit), cli.d_i(unit))
 
 
+def test_segment_windows_cut_the_record_as_segments_do(tiny):
+    # 30,000 samples: training 0..15,000, validation 15,000..22,500, scored 22,500..30,000 (one window of 7,500).
+    training = tiny.segment_windows(1, "training", train=0.5, validation=0.25, count=3, length=5000)
+    assert training.dtype == np.int64 and training.tolist() == [0, 5000, 10000]  # evenly spaced, the last ending at 15,000
+    assert tiny.segment_windows(1, "validation", train=0.5, validation=0.25, count=2, length=5000).tolist() == [
+        15000, 17500]
+    assert tiny.segment_windows(1, "scored", train=0.5, validation=0.25, count=0, length=5000, stride=1000).tolist() == [
+        22500, 23500, 24500]
+    for segment, count, message in [("training", 20000, "fewer than the 20000"), ("validation", 0, "at least 1"),
+                                    ("tail", 1, "unknown segment")]:
+        with pytest.raises(ValueError, match=message):
+            tiny.segment_windows(1, segment, train=0.5, validation=0.25, count=count, length=5000)
+    with pytest.raises(ValueError, match="leaves no samples"):
+        tiny.segment_windows(1, "training", train=0.7, validation=0.3, count=1)
+
+
 def test_labels_are_the_raw_eyes_mask_verdicts(tiny):
     labels = tiny.labels(1, stride=10000)
     assert labels["offsets"].tolist() == [0, 10000, 20000]
