@@ -9,8 +9,9 @@ features, trained with the score-function gradient (REINFORCE) and a batch-mean 
 
 The answer on a held-out window is the mean action sigmoid(mu_theta(s)), scored by the true eye as
 the harness scores every method (improvement over the raw window, %; windows below the raw-area
-floor left out). Hyperparameters are the flags below; with the defaults this takes a few minutes on
-two cores. It needs python3-torch (scripts/setup.sh installs it) and the eqbench package:
+floor left out). Hyperparameters are the flags below; with the defaults this takes well under a
+minute on one core (docs/python.md). It needs python3-torch (scripts/setup.sh installs it) and the
+eqbench package:
 
     PYTHONPATH=build/python python3 docs/examples/python/train_policy.py --data results/data/ddr5-6400
 """
