@@ -10,6 +10,7 @@ target_link_libraries(eqbench_datasets PUBLIC fmt::fmt PRIVATE FFTW3::fftw3)
 if(NOT EQBENCH_FUZZ)
   target_sources(eqbench_datasets PRIVATE
     src/generator.cpp
+    src/channel_response.cpp
     src/dataset.cpp
     src/labels.cpp
   )

@@ -120,13 +120,6 @@ namespace {
 
 // ---- The transmitter: NRZ with raised-cosine edges and random jitter (§1.1) -------------------
 
-// A raised-cosine edge from 0 to 1 centred on t = 0, lasting edge_ps.
-double RaisedCosineEdge(double t_ps, double edge_ps) {
-  if (t_ps <= -0.5 * edge_ps) return 0.0;
-  if (t_ps >= 0.5 * edge_ps) return 1.0;
-  return 0.5 * (1.0 - std::cos(kPi * (t_ps / edge_ps + 0.5)));
-}
-
 // Normalized NRZ levels b(t) in {0, 1} with finite edges, sampled at n * dt for n < length.
 // Bit k occupies [(k + phase) UI, (k + 1 + phase) UI) shifted by skew; each transition is
 // centred on its nominal time plus Gaussian jitter.
@@ -179,15 +172,15 @@ GridTransfer SyntheticTransfer(const ChannelParams& p, RealFft& fft, double dt_p
 // source and load (V_rx = H V_s / 2, V_pin = V_s / 2; docs/physics.md §2).
 GridTransfer TouchstoneTransfer(const std::filesystem::path& file, RealFft& fft, double dt_ps) {
   const TouchstoneData data = ReadTouchstone(file);
-  const ThroughPath path = data.ports == 4 ? ThroughPath::kDifferential : ThroughPath::kSingleEnded;
   const ImpulseResponse impulse =
-      ToImpulseResponse(data.freq_hz, ThroughResponse(data, path), dt_ps, ImpulseFftSize(data.freq_hz, dt_ps),
+      ToImpulseResponse(data.freq_hz, ThroughResponse(data, GeneratorThroughPath(data)), dt_ps,
+                        ImpulseFftSize(data.freq_hz, dt_ps),
                         std::min(kWarmupSamples, fft.size()), file.string());
   std::fill(fft.real().begin(), fft.real().end(), 0.0);
   std::copy(impulse.taps.begin(), impulse.taps.end(), fft.real().begin());
   fft.Forward();
-  GridTransfer grid{std::vector<Complex>(fft.bins()), std::vector<Complex>(fft.bins(), 0.5)};
-  for (std::size_t k = 0; k < fft.bins(); ++k) grid.receiver[k] = 0.5 * fft.spectrum()[k];
+  GridTransfer grid{std::vector<Complex>(fft.bins()), std::vector<Complex>(fft.bins(), kTouchstoneSourceGain)};
+  for (std::size_t k = 0; k < fft.bins(); ++k) grid.receiver[k] = kTouchstoneSourceGain * fft.spectrum()[k];
   return grid;
 }
 
@@ -231,6 +224,16 @@ double TrainTxSwing(const ChannelParams& p, const std::vector<double>& rx, const
 }
 
 }  // namespace
+
+double RaisedCosineEdge(double t_ps, double edge_ps) {
+  if (t_ps <= -0.5 * edge_ps) return 0.0;
+  if (t_ps >= 0.5 * edge_ps) return 1.0;
+  return 0.5 * (1.0 - std::cos(kPi * (t_ps / edge_ps + 0.5)));
+}
+
+ThroughPath GeneratorThroughPath(const TouchstoneData& data) {
+  return data.ports == 4 ? ThroughPath::kDifferential : ThroughPath::kSingleEnded;
+}
 
 double ChannelParams::LineLossDb(double f_hz) const {
   const double nepers = (PropagationExponent(*this, board_length_in, f_hz) +

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "eqbench/datasets/signal.hpp"
+#include "eqbench/datasets/touchstone.hpp"
 
 namespace eqbench {
 
@@ -132,6 +133,14 @@ struct UnitRecord {
   std::vector<float> d_i;       // CPU-side driver pin voltage, volts
   std::vector<float> d_o;       // DRAM-side receiver voltage, volts
 };
+
+// The transmitter's raised-cosine edge from 0 to 1 centred on t = 0, lasting edge_ps (§1.1).
+double RaisedCosineEdge(double t_ps, double edge_ps);
+
+// A unit generated on a Touchstone file: its through (Sdd21 for 4 ports, S21 for 2) replaces the
+// synthetic line behind a matched 50-ohm source and load, so V_rx = H V_s / 2 and V_pin = V_s / 2.
+ThroughPath GeneratorThroughPath(const TouchstoneData& data);
+inline constexpr double kTouchstoneSourceGain = 0.5;
 
 // Generates one unit (1-based). Deterministic: the same config and unit give the same bytes.
 // Throws InputError for an invalid config or an unreadable/bad channel file.
