@@ -4,6 +4,7 @@ add_executable(eqbench
   bench_command.cpp
   data_commands.cpp
   eye_commands.cpp
+  si_plot_commands.cpp
   list_command.cpp
   progress.cpp
   report_command.cpp
@@ -19,7 +20,7 @@ add_executable(eqbench
 target_include_directories(eqbench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(eqbench PRIVATE eqbench_datasets eqbench_equalizers eqbench_plots eqbench_plugin_host eqbench_runner eqbench_stats
                       eqbench_latent
-                      eqbench_report eqbench_report_plots
+                      eqbench_report eqbench_report_plots eqbench_si_plots
                       CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 
 # The worker that runs one trial for `eqbench run` (harness/runner/worker.hpp). Its own program:

@@ -1,5 +1,6 @@
 // eqbench data generate | info | window
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -13,6 +14,7 @@
 #include "eqbench/datasets/waveform_io.hpp"
 #include "eqbench/eye/eye_labeler.hpp"
 #include "progress.hpp"
+#include "si_plot_commands.hpp"
 
 namespace eqbench::cli {
 
@@ -28,8 +30,11 @@ void Generate(const GeneratorConfig& config, const std::string& out) {
   fmt::print("wrote {} ({} units, checksum {})\n", out, manifest.units.size(), manifest.Checksum());
 }
 
-void Info(const std::string& dir, const WindowSpec& spec, bool json) {
+// `plots`: also draw every unit's channel there (si_plot_commands.hpp).
+void Info(const std::string& dir, const WindowSpec& spec, bool json, const std::string& plots,
+          const std::optional<std::filesystem::path>& channel) {
   const Dataset dataset = Dataset::Load(dir);
+  if (!plots.empty()) WriteDatasetChannelPlots(dataset, plots, channel, json ? stderr : stdout);
   const DatasetManifest& m = dataset.manifest();
   const WindowLabeler labeler = eye::MakeEyeLabeler(EyeTiming(m.dt_ps, m.ui_ps));
   nlohmann::json units = nlohmann::json::array();
@@ -142,10 +147,15 @@ void AddDataCommands(CLI::App& app) {
   info->add_option("--stride", spec->stride, "Window stride in samples")->default_val(1000);
   info->add_option("--count", spec->count, "Windows per unit (0: all that fit)")->default_val(0);
   info->add_flag("--json", *json, "Print one JSON object");
-  info->callback([dir, spec, json] {
+  auto plots = std::make_shared<std::string>();
+  auto info_channel = std::make_shared<std::string>();
+  info->add_option("--plots", *plots, "Also draw each unit's pulse response and insertion loss into this folder");
+  info->add_option("--channel", *info_channel, "The Touchstone file the dataset was generated on (for --plots)");
+  info->callback([dir, spec, json, plots, info_channel] {
     std::string error;
     if (!spec->IsValid(&error)) throw InputError("--stride", error);
-    Info(*dir, *spec, *json);
+    if (!info_channel->empty() && plots->empty()) throw InputError("--channel", "only with --plots");
+    Info(*dir, *spec, *json, *plots, ChannelFlag(*info_channel));
   });
 
   auto* window = data->add_subcommand("window", "Write one window of a unit's d_o as .npy or CSV");

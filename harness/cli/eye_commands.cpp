@@ -19,8 +19,11 @@
 #include "eqbench/datasets/waveform_io.hpp"
 #include "eqbench/equalizers/equalizer.hpp"
 #include "eqbench/equalizers/grid_search.hpp"
+#include "eqbench/equalizers/physical_params.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/plots/eye_plot.hpp"
+#include "eqbench/plots/si_plots.hpp"
+#include "si_plot_commands.hpp"
 
 namespace eqbench::cli {
 
@@ -263,7 +266,60 @@ struct ReportFlags {
   std::string eq = "dfe4";
   int levels = 5;
   std::string out;
+  std::string channel;  // the Touchstone file of a dataset generated on one
 };
+
+// The parameters as an SI engineer reads them, for the eye picture's title: taps in mV, the CTLE's
+// gains in dB.
+std::string PhysicalSummary(const std::string& equalizer, const std::vector<equalizers::PhysicalParam>& rows) {
+  std::vector<std::string> taps;
+  for (const equalizers::PhysicalParam& row : rows)
+    if (row.unit == "mV") taps.push_back(fmt::format("{:+.1f}", row.value));
+  std::string summary = fmt::format("{}: taps {} mV", equalizer, fmt::join(taps, ", "));
+  if (rows.size() == 8)
+    summary = fmt::format("{}: CTLE {:+.1f} dB DC, {}; taps {} mV", equalizer, rows[0].value,
+                          rows[3].meaning.substr(rows[3].meaning.find("high")), fmt::join(taps, ", "));
+  return summary;
+}
+
+void PrintPhysicalParams(const std::vector<equalizers::PhysicalParam>& rows) {
+  fmt::print("parameters      {:<5} {:>10} {:>10}\n", "name", "normalized", "physical");
+  for (const equalizers::PhysicalParam& row : rows)
+    fmt::print("                {:<5} {:>10.3f} {:>7.2f} {:<3}  {}\n", row.name, row.normalized, row.value, row.unit,
+               row.meaning);
+}
+
+nlohmann::json PhysicalParamsJson(const std::vector<equalizers::PhysicalParam>& rows) {
+  nlohmann::json json = nlohmann::json::array();
+  for (const equalizers::PhysicalParam& row : rows)
+    json.push_back({{"name", row.name}, {"normalized", row.normalized}, {"value", row.value}, {"unit", row.unit},
+                    {"meaning", row.meaning}});
+  return json;
+}
+
+// The eye report's signal-integrity figures: the unit's channel (skipped, saying why, when a
+// Touchstone dataset comes without --channel) and the bathtubs of the raw and equalized window.
+plots::SiPlots EyeReportSiPlots(const Dataset& dataset, const ReportFlags& flags, const eye::EyeOptions& options,
+                                std::span<const float> raw, std::span<const float> equalized) {
+  const std::optional<fs::path> channel = ChannelFlag(flags.channel);
+  plots::SiPlots plots{.source = dataset.dir(),
+                       .command = "eqbench eye-report",
+                       .heading = fmt::format("Eye report of unit {}, window at sample {}", flags.unit, flags.offset),
+                       .channels = {},
+                       .skipped = {},
+                       .bathtub = plots::BathtubPlot{
+                           .title = fmt::format("unit {}, window at sample {}", flags.unit, flags.offset),
+                           .curves = {{"raw", {raw.begin(), raw.end()}},
+                                      {flags.eq + " (grid best)", {equalized.begin(), equalized.end()}}},
+                           .options = options}};
+  try {
+    plots.channels.push_back(plots::UnitChannelPlotOf(dataset, flags.unit, channel));
+  } catch (const InputError& error) {
+    if (channel) throw;  // the file given is not the unit's
+    plots.skipped.push_back({fmt::format("channel_unit{}", flags.unit), error.what()});
+  }
+  return plots;
+}
 
 // The eye of one raw window and of the same window equalized with the best coarse-grid point.
 void EyeReport(const ReportFlags& flags) {
@@ -280,6 +336,10 @@ void EyeReport(const ReportFlags& flags) {
   equalizer->Apply(window, best.params, equalized);
   const eye::EyeResult raw = analyzer.Analyze(window);
   const eye::EyeResult eq = analyzer.Analyze(equalized);
+  const std::vector<equalizers::PhysicalParam> physical = equalizers::PhysicalParams(
+      flags.eq, window, best.params, equalizers::DfeOptions{.dt_ps = options.dt_ps, .ui_ps = options.ui_ps},
+      equalizers::CtleOptions{.dt_ps = options.dt_ps});
+  const plots::SiPlots si_plots = EyeReportSiPlots(dataset, flags, options, window, equalized);
 
   std::error_code ec;
   fs::create_directories(flags.out, ec);
@@ -292,16 +352,19 @@ void EyeReport(const ReportFlags& flags) {
   report["equalizer"] = flags.eq;
   report["params"] = best.params;
   report["param_names"] = equalizer->param_names();
+  report["params_physical"] = PhysicalParamsJson(physical);
   report["search"] = {{"method", "coarse grid"}, {"levels", flags.levels}, {"evaluations", best.evaluations}};
   const fs::path json_path = fs::path(flags.out) / "eye_report.json";
   const fs::path png_path = fs::path(flags.out) / "eye_report.png";
   WriteFileAtomically(json_path, report.dump(2) + "\n");
   const plots::EyePanel panels[] = {
       {fmt::format("raw: unit {}, offset {}", flags.unit, flags.offset), window},
-      {fmt::format("{} at [{:.2f}]", flags.eq, fmt::join(best.params, ", ")), equalized}};
+      {PhysicalSummary(flags.eq, physical), equalized}};
   plots::WriteEyePng(png_path, panels, options);
   PrintComparison(report);
+  PrintPhysicalParams(physical);
   fmt::print("wrote {} and {}\n", json_path.string(), png_path.string());
+  WriteAndListSiPlots(si_plots, flags.out, stdout);
 }
 
 }  // namespace
@@ -339,7 +402,10 @@ void AddEyeCommands(CLI::App& app) {
   report->add_option("--offset", flags->offset, "First sample of the window")->default_val(0);
   report->add_option("--eq", flags->eq, "Equalizer: dfe4 or ctle-dfe4")->default_val("dfe4");
   report->add_option("--levels", flags->levels, "Grid levels per parameter")->default_val(5);
-  report->add_option("--out", flags->out, "Folder for eye_report.json and eye_report.png")->required();
+  report->add_option("--out", flags->out,
+                     "Folder for eye_report.json, eye_report.png and the signal-integrity figures (bathtub, channel_unitN)")
+      ->required();
+  report->add_option("--channel", flags->channel, "The Touchstone file the dataset was generated on (its channel figure)");
   report->callback([=] { EyeReport(*flags); });
 }
 

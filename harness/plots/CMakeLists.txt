@@ -1,5 +1,5 @@
-# PNG pictures (cairo): the folded eye density plot.
-add_library(eqbench_plots STATIC src/eye_plot.cpp)
+# PNG pictures (cairo): the folded eye density plot, and the eye's openings it marks.
+add_library(eqbench_plots STATIC src/eye_plot.cpp src/eye_margins.cpp)
 target_include_directories(eqbench_plots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_plots PUBLIC eqbench_eye PRIVATE Cairo::cairo fmt::fmt)
 
@@ -21,3 +21,9 @@ target_link_libraries(eqbench_report_plots
   PUBLIC eqbench_store
   PRIVATE eqbench_report eqbench_plots eqbench_runner eqbench_experiments eqbench_equalizers eqbench_stats eqbench_datasets Eigen3::Eigen fmt::fmt)
 add_library(eqbench::report_plots ALIAS eqbench_report_plots)
+
+# The signal-integrity figures (si_plots.hpp): a unit's channel and an eye's bathtubs, drawn by
+# gnuplot through the report figures' writer.
+add_library(eqbench_si_plots STATIC src/channel_figure.cpp src/bathtub_figure.cpp)
+target_include_directories(eqbench_si_plots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(eqbench_si_plots PUBLIC eqbench_eye eqbench_datasets eqbench_report_plots PRIVATE eqbench_plots eqbench_experiments fmt::fmt)

@@ -18,7 +18,7 @@ void AppendTaps(std::vector<PhysicalParam>& rows, Dfe4& dfe, std::span<const flo
   const std::array<double, 4> weights_v = dfe.TapWeights(taps01, timing.swing_v);
   for (std::size_t i = 0; i < weights_v.size(); ++i)
     rows.push_back({std::string(Dfe4::kParamNames[i]), taps01[i], 1e3 * weights_v[i], "mV",
-                    fmt::format("tap {} ({} UI after the decision it cancels)", i + 1, i + 1)});
+                    fmt::format("tap {}: fed back {} UI after each decision (minus after a 1, plus after a 0)", i + 1, i + 1)});
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 
 #include "eqbench/datasets/atomic_file.hpp"
 #include "eqbench/datasets/input_error.hpp"
+#include "eqbench/plots/eye_margins.hpp"
 
 namespace eqbench::plots {
 namespace {
@@ -41,6 +42,8 @@ constexpr Rgb kMaskFill = FromHex(kEyeMaskFillRgb);
 constexpr Rgb kMaskEdge = FromHex(0xB03A2E);
 constexpr Rgb kWindowEdge = FromHex(0xE07B00);
 constexpr Rgb kPass = FromHex(0x1E8449);
+constexpr Rgb kViolation = FromHex(0xE8000B);  // brighter than the mask's edge, so that it shows on it
+constexpr double kViolationStripPx = 5.0;       // the strip outside the mask over a violating column
 constexpr const char* kFont = "DejaVu Sans";
 constexpr std::array<double, 2> kWindowDashes = {6.0, 3.0};
 
@@ -236,6 +239,36 @@ void DrawOutlines(cairo_t* cr, const eye::EyeResult& eye, const eye::EyeOptions&
   cairo_set_dash(cr, nullptr, 0, 0.0);
 }
 
+// Where the traces reach into the mask, a bar per column from the mask's edge to the traces: the
+// columns that make the mask fail (the eye height is only the centre column's opening).
+void DrawViolations(cairo_t* cr, const EyeMargins& margins, const eye::EyeOptions& options, const Axes& axes,
+                    double panel_left) {
+  const double w = options.ui_ps / margins.eye.n_columns, half_mv = 1e3 * options.mask_half_height_v;
+  const double y_c = margins.eye.center_mv;
+  SetColour(cr, kViolation);
+  for (const ColumnOpening& column : margins.columns) {
+    const double left = panel_left + axes.X(column.phase_ps - w / 2), right = panel_left + axes.X(column.phase_ps + w / 2);
+    // The reach into the mask, and a strip just outside the mask's edge so that a shallow reach shows.
+    const auto mark = [&](double edge_mv, double traces_mv, double outward_px) {
+      const double edge = axes.Y(edge_mv), traces = axes.Y(traces_mv);
+      cairo_rectangle(cr, left, std::min(edge, traces), right - left, std::abs(traces - edge));
+      cairo_rectangle(cr, left, outward_px < 0 ? edge + outward_px : edge, right - left, std::abs(outward_px));
+      cairo_fill(cr);
+    };
+    if (column.upper_shortfall_mv > 0.0) mark(y_c + half_mv, y_c + column.upper_mv, -kViolationStripPx);
+    if (column.lower_shortfall_mv > 0.0) mark(y_c - half_mv, y_c + column.lower_mv, kViolationStripPx);
+  }
+}
+
+void DrawViolationNote(cairo_t* cr, const EyeMargins& margins, double panel_left) {
+  if (margins.violating_columns == 0) return;
+  SetColour(cr, kViolation);
+  ShowText(cr, panel_left + kPlotLeft, 66,
+           fmt::format("{} of {} mask columns hit, up to {:.1f} mV in", margins.violating_columns,
+                       margins.eye.mask_columns, margins.worst_shortfall_mv),
+           11, 0.0, CAIRO_FONT_WEIGHT_BOLD);
+}
+
 void DrawHeader(cairo_t* cr, const std::string& title, const eye::EyeResult& eye, double panel_left) {
   const double middle = panel_left + kPlotLeft + kPlotWidth / 2.0;
   SetColour(cr, kInk);
@@ -302,13 +335,13 @@ void DrawFootnote(cairo_t* cr, const eye::EyeResult& eye, const eye::EyeOptions&
 }
 
 struct AnalyzedPanel {
-  eye::EyeResult eye;
+  EyeMargins margins;  // the eye and its openings
   EyeDensityGrid density;
 };
 
 void DrawPanel(cairo_t* cr, const EyePanel& panel, const AnalyzedPanel& analyzed, std::uint32_t max_hits,
                const eye::EyeOptions& options, const Axes& axes, double panel_left) {
-  const eye::EyeResult& eye = analyzed.eye;
+  const eye::EyeResult& eye = analyzed.margins.eye;
   const bool has_eye = eye.run_length > 0;
   DrawGrid(cr, axes, panel_left);
   cairo_save(cr);
@@ -317,12 +350,14 @@ void DrawPanel(cairo_t* cr, const EyePanel& panel, const AnalyzedPanel& analyzed
   if (has_eye) DrawMaskFill(cr, eye, options, axes, panel_left);
   DrawDensity(cr, analyzed.density, max_hits, panel_left);
   if (has_eye) DrawOutlines(cr, eye, options, axes, panel_left);
+  DrawViolations(cr, analyzed.margins, options, axes, panel_left);
   cairo_restore(cr);
   DrawTicks(cr, axes, panel_left);
   DrawAxisLabels(cr, panel_left);
   DrawColourbar(cr, max_hits, panel_left);
   DrawHeader(cr, panel.title, eye, panel_left);
   DrawLegend(cr, panel_left);
+  DrawViolationNote(cr, analyzed.margins, panel_left);
   DrawFootnote(cr, eye, options, panel_left);
 }
 
@@ -401,7 +436,7 @@ void WriteEyePng(const std::filesystem::path& png, std::span<const EyePanel> pan
     std::vector<AnalyzedPanel> analyzed;
     for (const EyePanel& panel : panels) {
       try {
-        analyzed.push_back({eye::AnalyzeEye(panel.window_v, options), {}});
+        analyzed.push_back({MeasureEyeMargins(panel.window_v, options), {}});
       } catch (const std::invalid_argument& error) {
         throw InputError(png.string(), "panel \"" + panel.title + "\": " + error.what());
       }
@@ -409,7 +444,7 @@ void WriteEyePng(const std::filesystem::path& png, std::span<const EyePanel> pan
     const Axes axes = SharedAxes(panels, options.ui_ps);
     std::uint32_t max_hits = 1;
     for (std::size_t i = 0; i < panels.size(); ++i) {
-      analyzed[i].density = FoldedEyeDensity(panels[i].window_v, options, analyzed[i].eye.center_ps, axes.v_min_mv,
+      analyzed[i].density = FoldedEyeDensity(panels[i].window_v, options, analyzed[i].margins.eye.center_ps, axes.v_min_mv,
                                              axes.v_max_mv, kPlotWidth, kPlotHeight);
       max_hits = std::max(max_hits, analyzed[i].density.max_hits);
     }

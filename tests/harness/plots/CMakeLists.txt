@@ -8,3 +8,6 @@ eqbench_add_test(latent_plots_tests SOURCES latent_plots_test.cpp LIBS eqbench_r
 eqbench_add_test(deployment_plots_tests SOURCES deployment_plots_test.cpp
                  LIBS eqbench_report_plots eqbench_report eqbench_stats fmt::fmt)
 target_include_directories(deployment_plots_tests PRIVATE ${PROJECT_SOURCE_DIR}/harness/plots/src)
+# The signal-integrity figures: the bathtub's numbers on analytic eyes, the channel figure's loss
+# against the loss computed elsewhere, and the files written with and without gnuplot.
+eqbench_add_test(si_plots_tests SOURCES si_plots_test.cpp LIBS eqbench_si_plots eqbench_plots eqbench_datasets)
