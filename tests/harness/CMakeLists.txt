@@ -1,4 +1,4 @@
-eqbench_add_test(harness_tests SOURCES eye_plot_test.cpp cli_test.cpp eye_commands_test.cpp
+eqbench_add_test(harness_tests SOURCES eye_plot_test.cpp cli_test.cpp eye_commands_test.cpp si_commands_test.cpp
                  LIBS eqbench_plots eqbench_datasets nlohmann_json::nlohmann_json fmt::fmt)
 add_dependencies(harness_tests eqbench)
 # eqbench stats paired against the reference vectors (the library itself: tests/harness/stats).

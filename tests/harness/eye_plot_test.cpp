@@ -131,3 +131,33 @@ TEST(EyePlot, RefusedInputThrowsInputErrorNamingThePanel) {
 
 }  // namespace
 }  // namespace eqbench::plots
+
+namespace eqbench::plots {
+namespace {
+
+// Pixels of `rgb` in the panel's plot area.
+int CountInPlot(const DecodedPng& image, int panel, std::uint32_t rgb) {
+  int count = 0;
+  for (int y = 78; y < 78 + 380; ++y)
+    for (int x = panel * kEyePanelWidthPx + 78; x < panel * kEyePanelWidthPx + 78 + 520; ++x) count += image.Rgb(x, y) == rgb;
+  return count;
+}
+
+TEST(EyePlot, MarksTheMaskColumnsTheTracesReachOnlyWhenTheMaskFails) {
+  const fs::path png = FreshFolder("violations") / "eye.png";
+  const std::vector<float> open = OpenEyeWindow(3);
+  std::vector<float> shallow(open.size());  // +-35 mV: every mask column misses by about 5 mV
+  std::transform(open.begin(), open.end(), shallow.begin(), [](float v) { return 0.14f * v; });
+  const eye::EyeOptions options;
+  ASSERT_TRUE(eye::AnalyzeEye(open, options).mask_pass);
+  ASSERT_FALSE(eye::AnalyzeEye(shallow, options).mask_pass);
+  const EyePanel panels[] = {{"open", open}, {"shallow", shallow}};
+  WriteEyePng(png, panels, options);
+  const DecodedPng image(png);
+  ASSERT_TRUE(image.ok());
+  EXPECT_EQ(CountInPlot(image, 0, kEyeViolationRgb), 0);
+  EXPECT_GT(CountInPlot(image, 1, kEyeViolationRgb), 200) << "the shallow eye's mask columns are marked";
+}
+
+}  // namespace
+}  // namespace eqbench::plots

@@ -24,6 +24,8 @@ inline constexpr int kEyePanelHeightPx = 540;
 // Fill of the mask rectangle (0xRRGGBB). Traces are drawn over it, so a pixel inside the mask
 // keeps this colour exactly when no trace crosses it.
 inline constexpr std::uint32_t kEyeMaskFillRgb = 0xF4C2BC;
+// Colour of the marks where the traces reach into the mask (and of the note saying how far).
+inline constexpr std::uint32_t kEyeViolationRgb = 0xE8000B;
 
 // The folded eye over two UIs around its centre as a grid of hit counts: each segment between two
 // samples is walked in steps of at most one cell, at its phase from the eye centre and one UI to
