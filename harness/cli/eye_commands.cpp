@@ -271,15 +271,15 @@ struct ReportFlags {
 
 // The parameters as an SI engineer reads them, for the eye picture's title: taps in mV, the CTLE's
 // gains in dB.
-std::string PhysicalSummary(const std::string& equalizer, const std::vector<equalizers::PhysicalParam>& rows) {
+std::string PhysicalSummary(const std::string& equalizer, std::span<const double> params,
+                            const std::vector<equalizers::PhysicalParam>& rows) {
   std::vector<std::string> taps;
+  const bool with_ctle = params.size() == 8;
   for (const equalizers::PhysicalParam& row : rows)
-    if (row.unit == "mV") taps.push_back(fmt::format("{:+.1f}", row.value));
-  std::string summary = fmt::format("{}: taps {} mV", equalizer, fmt::join(taps, ", "));
-  if (rows.size() == 8)
-    summary = fmt::format("{}: CTLE {:+.1f} dB DC, {}; taps {} mV", equalizer, rows[0].value,
-                          rows[3].meaning.substr(rows[3].meaning.find("high")), fmt::join(taps, ", "));
-  return summary;
+    if (row.unit == "mV") taps.push_back(fmt::format("{:+.{}f}", row.value, with_ctle ? 0 : 1));
+  if (!with_ctle) return fmt::format("{}: taps {} mV", equalizer, fmt::join(taps, ", "));
+  return fmt::format("{}: CTLE {:+.1f} dB DC, {:+.1f} dB HF; taps {} mV", equalizer, rows[0].value,
+                     equalizers::CtleHighFrequencyGainDb(params.first(4)), fmt::join(taps, " "));
 }
 
 void PrintPhysicalParams(const std::vector<equalizers::PhysicalParam>& rows) {
@@ -359,7 +359,7 @@ void EyeReport(const ReportFlags& flags) {
   WriteFileAtomically(json_path, report.dump(2) + "\n");
   const plots::EyePanel panels[] = {
       {fmt::format("raw: unit {}, offset {}", flags.unit, flags.offset), window},
-      {PhysicalSummary(flags.eq, physical), equalized}};
+      {PhysicalSummary(flags.eq, best.params, physical), equalized}};
   plots::WriteEyePng(png_path, panels, options);
   PrintComparison(report);
   PrintPhysicalParams(physical);

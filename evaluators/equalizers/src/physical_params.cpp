@@ -23,6 +23,12 @@ void AppendTaps(std::vector<PhysicalParam>& rows, Dfe4& dfe, std::span<const flo
 
 }  // namespace
 
+double CtleHighFrequencyGainDb(std::span<const double> ctle_params01) {
+  const CtleParams ctle = Ctle::MapParams(ctle_params01);
+  const double peaking = 1.0 - ctle.peaking_weight + ctle.peaking_weight * ctle.pole_hz / ctle.zero_hz;
+  return 20.0 * std::log10(ctle.dc_gain * peaking);
+}
+
 std::vector<PhysicalParam> PhysicalParams(std::string_view equalizer, std::span<const float> window,
                                           std::span<const double> params01, const DfeOptions& dfe_options,
                                           const CtleOptions& ctle_options) {
@@ -41,12 +47,11 @@ std::vector<PhysicalParam> PhysicalParams(std::string_view equalizer, std::span<
   const std::span<const double> ctle01 = params01.first<4>();
   const CtleParams ctle = Ctle::MapParams(ctle01);  // checks the four values
   CheckParams01(equalizer, params01.last<4>(), Dfe4::kParamNames);
-  const double peaking = 1.0 - ctle.peaking_weight + ctle.peaking_weight * ctle.pole_hz / ctle.zero_hz;
   rows.push_back({"G_dc", ctle01[0], 20.0 * std::log10(ctle.dc_gain), "dB", "DC gain"});
   rows.push_back({"f_z", ctle01[1], 1e-9 * ctle.zero_hz, "GHz", "zero"});
   rows.push_back({"f_p", ctle01[2], 1e-9 * ctle.pole_hz, "GHz", "pole"});
   rows.push_back({"G_p", ctle01[3], ctle.peaking_weight, "",
-                  fmt::format("peaking weight: high-frequency gain {:+.2f} dB", 20.0 * std::log10(ctle.dc_gain * peaking))});
+                  fmt::format("peaking weight: high-frequency gain {:+.2f} dB", CtleHighFrequencyGainDb(ctle01))});
   std::vector<float> ctle_out(window.size());
   Ctle(ctle_options).Apply(window, ctle, ctle_out);
   AppendTaps(rows, dfe, ctle_out, params01.last<4>());

@@ -26,6 +26,10 @@ struct PhysicalParam {
 // a positive tap subtracts w_i after a 1 decision i UIs earlier. For ctle-dfe4 the CTLE's rows
 // come first: G_dc and the high-frequency gain G_dc P in dB, f_z and f_p in GHz, G_p. Throws what
 // the equalizer's Apply throws for the same arguments.
+// The CTLE's high-frequency gain G_dc P in dB (§3.3: at most +6 dB) for its four normalized
+// parameters (checked as Ctle::MapParams does).
+double CtleHighFrequencyGainDb(std::span<const double> ctle_params01);
+
 std::vector<PhysicalParam> PhysicalParams(std::string_view equalizer, std::span<const float> window,
                                           std::span<const double> params01, const DfeOptions& dfe = {},
                                           const CtleOptions& ctle = {});
