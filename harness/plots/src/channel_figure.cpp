@@ -139,6 +139,7 @@ FigureOrSkip ChannelFigure(const UnitChannelPlot& plot, const StoredRun& stored)
       "  set ylabel \"received voltage above the resting level (mV)\"\n"
       "  set xrange [{}:{}]\n"
       "  set xzeroaxis lt 1 lc rgb \"#999999\"\n"
+      "  set offsets 0, 0, graph 0.1, 0\n"  // room above the peak for its label
       "{}"
       "  plot \"{}_pulse.dat\" using 1:2 with lines lw 2 lc rgb \"#0072B2\" title \"pulse response\", \\\n"
       "       \"{}_cursors.dat\" using 2:3 with impulses lw 1.5 lc rgb \"#D55E00\" title \"cursors (mV), every UI from the peak h0\", \\\n"
@@ -151,6 +152,7 @@ FigureOrSkip ChannelFigure(const UnitChannelPlot& plot, const StoredRun& stored)
       NumberText(1e-3 * start_ps), NumberText(1e-3 * end_ps), key_below, name, name);
   body += fmt::format(
       "  unset xzeroaxis\n"
+      "  set offsets 0, 0, 0, 0\n"
       "  set title {}\n"
       "  set xlabel \"frequency (GHz)\"\n"
       "  set ylabel \"|S21| (dB)\"\n"
