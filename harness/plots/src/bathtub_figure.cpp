@@ -42,6 +42,16 @@ std::string Box(double x, double y, double x_low, double x_high, double y_low, d
                      NumberText(y_low), NumberText(y_high));
 }
 
+void RemoveStaleDataFiles(const std::filesystem::path& out_dir, const Figure& figure) {
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(out_dir, error)) {
+    const std::string file = entry.path().filename().string();
+    const bool ours = file.rfind(figure.name + "_", 0) == 0 && entry.path().extension() == ".dat";
+    const bool written = std::any_of(figure.data.begin(), figure.data.end(), [&](const auto& d) { return d.first == file; });
+    if (ours && !written) std::filesystem::remove(entry.path(), error);
+  }
+}
+
 }  // namespace
 
 FigureOrSkip BathtubFigure(const BathtubPlot& plot, const StoredRun& stored) {
@@ -170,9 +180,15 @@ ReportPlots WriteSiPlots(const SiPlots& plots, const std::filesystem::path& out_
   FigureOrSkip bathtub;
   if (plots.bathtub) bathtub = BathtubFigure(*plots.bathtub, stored);  // before anything is written
   FigureWriter writer(out_dir, options);
-  for (const UnitChannelPlot& channel : plots.channels) writer.Add(ChannelFigure(channel, stored));
+  // A figure's data files of an earlier call that this one does not write (a window that failed the
+  // mask then) would be left beside a script that no longer reads them.
+  const auto add = [&](FigureOrSkip built) {
+    if (built.figure) RemoveStaleDataFiles(out_dir, *built.figure);
+    writer.Add(std::move(built));
+  };
+  for (const UnitChannelPlot& channel : plots.channels) add(ChannelFigure(channel, stored));
   for (const SkippedPlot& skipped : plots.skipped) writer.Skip(skipped);
-  if (plots.bathtub) writer.Add(std::move(bathtub));
+  if (plots.bathtub) add(std::move(bathtub));
   return writer.Finish(plots.heading, fmt::format("`{}` on {}", plots.command, plots.source.string()));
 }
 

@@ -211,6 +211,13 @@ TEST(SiPlotsTest, WritesScriptsAndDataAndSaysWhatItCouldNotDraw) {
                            "bathtub_0_failing_levels.dat", "bathtub_1_levels.dat", "index.md"})
     EXPECT_TRUE(fs::exists(dir / file)) << file;
   EXPECT_FALSE(fs::exists(dir / "bathtub_1_violations.dat")) << "the wide eye passes";
+  // Again with only the wide eye: the narrow one's violations of the first call do not stay behind.
+  SiPlots wide_only = TwoFigures();
+  wide_only.bathtub->curves.erase(wide_only.bathtub->curves.begin());
+  WriteSiPlots(wide_only, dir, options);
+  EXPECT_TRUE(fs::exists(dir / "bathtub_0_columns.dat"));
+  EXPECT_FALSE(fs::exists(dir / "bathtub_0_violations.dat"));
+  EXPECT_FALSE(fs::exists(dir / "bathtub_1_columns.dat"));
   fs::remove_all(dir);
 }
 
