@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "eqbench/datasets/atomic_file.hpp"
+#include "eqbench/datasets/channel_response.hpp"
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/datasets/waveform_io.hpp"
@@ -353,6 +354,15 @@ void EyeReport(const ReportFlags& flags) {
   report["params"] = best.params;
   report["param_names"] = equalizer->param_names();
   report["params_physical"] = PhysicalParamsJson(physical);
+  // The DFE taps that would cancel the channel's own post-cursors (h_i / 2, docs/physics.md §5.1),
+  // beside the ones the grid found: before any CTLE, so for the DFE alone.
+  std::vector<double> zero_forcing_mv;
+  if (!si_plots.channels.empty() && flags.eq == "dfe4") {
+    const plots::UnitChannelPlot& unit = si_plots.channels.front();
+    const PulseResponse pulse = SimulatePulseResponse(unit.channel, unit.swing_v, unit.ui_ps);
+    for (int i = 1; i <= 4; ++i) zero_forcing_mv.push_back(0.5e3 * pulse.Cursor(i));
+    report["zero_forcing_taps_mv"] = zero_forcing_mv;
+  }
   report["search"] = {{"method", "coarse grid"}, {"levels", flags.levels}, {"evaluations", best.evaluations}};
   const fs::path json_path = fs::path(flags.out) / "eye_report.json";
   const fs::path png_path = fs::path(flags.out) / "eye_report.png";
@@ -363,6 +373,9 @@ void EyeReport(const ReportFlags& flags) {
   plots::WriteEyePng(png_path, panels, options);
   PrintComparison(report);
   PrintPhysicalParams(physical);
+  if (!zero_forcing_mv.empty())
+    fmt::print("zero-forcing    {:.2f} mV: the taps that cancel the unit's pulse cursors h1..h4 (h_i / 2)\n",
+               fmt::join(zero_forcing_mv, ", "));
   fmt::print("wrote {} and {}\n", json_path.string(), png_path.string());
   WriteAndListSiPlots(si_plots, flags.out, stdout);
 }

@@ -3,6 +3,7 @@
 // taps in mV), and their one-line errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -97,6 +98,12 @@ TEST_F(SiCommandsTest, EyeReportDrawsTheBathtubTheChannelAndPrintsTapsInMillivol
     EXPECT_EQ(mv > 0.0, t > 0.5) << i;
     EXPECT_EQ(mv == 0.0, t == 0.5) << i;
   }
+  // The channel's own post-cursors as taps: h1 of a lossy line is positive and the largest.
+  ASSERT_EQ(j["zero_forcing_taps_mv"].size(), 4u);
+  EXPECT_GT(j["zero_forcing_taps_mv"][0].get<double>(), 1.0);
+  for (std::size_t i = 1; i < 4; ++i)
+    EXPECT_LT(std::abs(j["zero_forcing_taps_mv"][i].get<double>()), j["zero_forcing_taps_mv"][0].get<double>());
+  EXPECT_NE(r.out.find("zero-forcing"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" mV "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bathtub"), std::string::npos) << r.out;
 }
