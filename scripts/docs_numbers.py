@@ -39,6 +39,9 @@ import sys
 MARKER = re.compile(r"<!-- numbers: (?P<name>[^>]*?) -->\n(?P<body>.*?)<!-- /numbers -->", re.S)
 
 
+NOT_RUN = "*(not run yet: `scripts/run_tables.sh` writes this block's run, then `scripts/docs_numbers.py write`)*\n"
+
+
 class Missing(Exception):
     """A block's stored run does not exist (yet)."""
 
@@ -193,7 +196,9 @@ def write(paths, results):
                 body = render(match["name"], results)
             except Missing as why:
                 missing.append(f"{match['name']}: {why}")
-                return match.group(0)
+                if match["body"].strip():
+                    return match.group(0)  # an earlier run's numbers stay until this one exists
+                return f"<!-- numbers: {match['name']} -->\n{NOT_RUN}<!-- /numbers -->"
             return f"<!-- numbers: {match['name']} -->\n{body}<!-- /numbers -->"
 
         new = MARKER.sub(fill, text)

@@ -72,6 +72,12 @@ class DocsNumbers(unittest.TestCase):
         self.assertNotIn("old\n", text)
         self.assertIn("<!-- numbers: table standard/t1 -->\nkept\n", text)  # no standard run: kept, and said
         self.assertIn("kept block table standard/t1", done.stderr)
+        # An empty block without its run says so instead of staying empty.
+        self.assertIn("<!-- numbers: costs quick -->\n| table |", text)
+        with open(self.doc, "w") as f:
+            f.write("<!-- numbers: costs standard -->\n<!-- /numbers -->\n")
+        self.run_script("write", "--results", self.results, self.doc)
+        self.assertIn("*(not run yet", self.text())
 
     def test_check_catches_a_changed_number_and_accepts_the_same_run(self):
         self.run_script("write", "--results", self.results, self.doc)

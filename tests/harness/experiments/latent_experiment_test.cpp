@@ -277,7 +277,7 @@ TEST(EncoderTrainingDefaultsTest, AreTheEncodersDefaults) {
   EXPECT_EQ(t.validation_fraction, w.validation_fraction);
 }
 
-TEST(ShippedLatentExperimentTest, TableThreeParsesWithBothProfiles) {
+TEST(ShippedLatentExperimentTest, TableThreeParsesWithEveryProfile) {
   LoadOptions options;  // any plugin with any options (the plugins' schemas are checked by experiments_test)
   options.find_plugin = [](std::string_view) -> std::optional<InstalledPlugin> {
     return InstalledPlugin{.check_options = [](const nlohmann::json&) { return std::optional<OptionsProblem>(); }};
@@ -297,9 +297,13 @@ TEST(ShippedLatentExperimentTest, TableThreeParsesWithBothProfiles) {
   EXPECT_EQ(paper.train_kind, "ib");
   EXPECT_EQ(quick.encoder_training.For(paper).input, "raw");
   EXPECT_EQ(quick.encoder_training.For(paper).lambda_area, 0.0);
-  EXPECT_EQ(quick.encoder_training.epochs, 8);
+  EXPECT_EQ(quick.encoder_training.epochs, 30);
   EXPECT_EQ(quick.encoder_training.windows_per_unit, 150);
   EXPECT_EQ(quick.windows.count, 10u);
+  options.profile = "standard";  // the encoders as `eqbench encoder train` trains them by default
+  const Experiment standard = LoadExperiment(file, options);
+  EXPECT_EQ(standard.encoder_training.epochs, 60);
+  EXPECT_EQ(standard.encoder_training.windows_per_unit, 500);
   options.profile = "full";
   const Experiment full = LoadExperiment(file, options);
   EXPECT_EQ(full.encoder_training.epochs, 200);
