@@ -63,6 +63,14 @@ void EyeObjective::EvaluateBatch(std::span<const double> points_row_major, std::
   }
 }
 
+std::vector<store::TracePoint> TraceSteps(std::span<const double> best_area_mv_ps) {
+  std::vector<store::TracePoint> steps;
+  for (std::size_t k = 0; k < best_area_mv_ps.size(); ++k)
+    if (std::isfinite(best_area_mv_ps[k]) && (steps.empty() || best_area_mv_ps[k] > steps.back().best_area_mv_ps))
+      steps.push_back({.evaluation = static_cast<std::int64_t>(k + 1), .best_area_mv_ps = best_area_mv_ps[k]});
+  return steps;
+}
+
 void BestSoFarCurve::AddWindow(double raw_area_mv_ps, std::span<const double> best_area_mv_ps) {
   const auto improvement = [&](double area) { return eye::ImprovementPercent(raw_area_mv_ps, area); };
   if (best_area_mv_ps.empty() || !improvement(raw_area_mv_ps)) return;  // raw area below the floor: no percentage

@@ -40,12 +40,17 @@ sdk::Task& WindowTrainingSet::ValidationTask(std::size_t index, sdk::Rng& rng) {
   return TaskAt(validation_[std::min(index, validation_.size() - 1)], rng);
 }
 
+std::size_t WindowTrainingSet::objective_evaluations() const {
+  return earlier_evaluations_ + (window_.objective ? window_.objective->evaluations() : 0);
+}
+
 sdk::Task& WindowTrainingSet::TaskAt(Position position, sdk::Rng& rng) {
   last_unit_ = position.unit;
   last_offset_ = position.offset;
   const std::span<const float> window = dataset_.d_o(position.unit).subspan(position.offset, length_);
   const std::span<const float> input = dataset_.d_i(position.unit).subspan(position.offset, length_);
   task_.reset();  // the old task refers to the old objective
+  if (window_.objective) earlier_evaluations_ += window_.objective->evaluations();
   window_ = objectives_.Make(window, position.unit, position.offset);
   model_ = std::make_unique<WindowEqualizerModel>(window, objectives_.equalizer(), objectives_.eye_options());
   task_.emplace(sdk::Task{.window_v = window,

@@ -137,6 +137,7 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
     }
     outcome.fit_time_s = SecondsSince(fit_start);
     outcome.training_windows = static_cast<std::int64_t>(training.distinct_windows_drawn());
+    outcome.evaluations += static_cast<std::int64_t>(training.objective_evaluations());
     if (const std::string problem = progress.CurveProblem(); !problem.empty())
       return Failed(std::move(outcome), problem, start);
     outcome.curve = std::move(progress.curve());
@@ -192,7 +193,10 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
         }
       }
       // The trace is of true eye areas: a latent objective's values are not (scored afresh above).
-      if (objective_and_state.eye != nullptr) best_so_far.AddWindow(raw.window_area_mv_ps, objective_and_state.eye->best_so_far());
+      if (objective_and_state.eye != nullptr) {
+        best_so_far.AddWindow(raw.window_area_mv_ps, objective_and_state.eye->best_so_far());
+        outcome.windows.back().best_so_far = TraceSteps(objective_and_state.eye->best_so_far());
+      }
     }
   }
   const std::vector<store::CurvePoint> trace = best_so_far.Points();

@@ -26,6 +26,8 @@ auto Parsing(std::string_view what, F&& parse) {
 }
 
 json WindowJson(const store::WindowRecord& w) {
+  json trace = json::array();
+  for (const store::TracePoint& p : w.best_so_far) trace.push_back({p.evaluation, p.best_area_mv_ps});
   return {{"unit", w.unit},
           {"offset", w.offset},
           {"raw_area_mv_ps", w.raw_area_mv_ps},
@@ -35,7 +37,8 @@ json WindowJson(const store::WindowRecord& w) {
           {"equalized_mask_pass", w.equalized_mask_pass},
           {"params", w.params},
           {"evaluations", w.evaluations},
-          {"time_us", w.time_us}};
+          {"time_us", w.time_us},
+          {"best_so_far", std::move(trace)}};
 }
 
 store::WindowRecord WindowFromJson(const json& j) {
@@ -50,6 +53,7 @@ store::WindowRecord WindowFromJson(const json& j) {
   w.params = j.at("params").get<std::vector<double>>();
   w.evaluations = j.at("evaluations").get<std::int64_t>();
   w.time_us = j.at("time_us").get<double>();
+  for (const json& p : j.at("best_so_far")) w.best_so_far.push_back({p.at(0).get<std::int64_t>(), p.at(1).get<double>()});
   return w;
 }
 

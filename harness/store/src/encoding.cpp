@@ -6,6 +6,7 @@
 #include <bit>
 #include <chrono>
 #include <cstdio>
+#include <cmath>
 #include <cstring>
 
 #include <nlohmann/json.hpp>
@@ -70,6 +71,28 @@ std::optional<std::vector<double>> DoublesFromBlob(std::span<const std::byte> bl
   std::vector<double> values(blob.size() / sizeof(double));
   std::memcpy(values.data(), blob.data(), blob.size());
   return values;
+}
+
+std::vector<double> TraceToDoubles(const std::vector<TracePoint>& trace) {
+  std::vector<double> values;
+  values.reserve(2 * trace.size());
+  for (const TracePoint& p : trace) {
+    values.push_back(static_cast<double>(p.evaluation));  // exact: budgets are far below 2^53
+    values.push_back(p.best_area_mv_ps);
+  }
+  return values;
+}
+
+std::optional<std::vector<TracePoint>> TraceFromBlob(std::span<const std::byte> blob) {
+  const std::optional<std::vector<double>> values = DoublesFromBlob(blob);
+  if (!values || values->size() % 2 != 0) return std::nullopt;
+  std::vector<TracePoint> trace;
+  for (std::size_t i = 0; i < values->size(); i += 2) {
+    const double evaluation = (*values)[i];
+    if (!(evaluation >= 1.0 && evaluation < 9.0e15) || evaluation != std::floor(evaluation)) return std::nullopt;
+    trace.push_back({static_cast<std::int64_t>(evaluation), (*values)[i + 1]});
+  }
+  return trace;
 }
 
 }  // namespace eqbench::store::detail

@@ -25,4 +25,9 @@ std::optional<std::string> CanonicalJsonObject(std::string_view text);
 // every machine eqbench builds on); nothing when its length is not a whole number of doubles.
 std::optional<std::vector<double>> DoublesFromBlob(std::span<const std::byte> blob);
 
+// The best_so_far column: the same BLOB of doubles, (evaluation, best area) pairs in order; nothing
+// when its length is not a whole number of pairs or an evaluation is not a whole number.
+std::vector<double> TraceToDoubles(const std::vector<TracePoint>& trace);
+std::optional<std::vector<TracePoint>> TraceFromBlob(std::span<const std::byte> blob);
+
 }  // namespace eqbench::store::detail

@@ -54,6 +54,15 @@ bool WindowRecord::IsValid(std::string* error) const {
     if (!std::isfinite(params[i])) return Fails(error, fmt::format("params[{}] is not finite", i));
   if (evaluations < 0) return Fails(error, fmt::format("evaluations {} is negative", evaluations));
   if (!std::isfinite(time_us) || time_us < 0.0) return Fails(error, fmt::format("time_us {} is not a duration", time_us));
+  for (std::size_t i = 0; i < best_so_far.size(); ++i) {
+    const TracePoint& p = best_so_far[i];
+    if (p.evaluation < 1 || p.evaluation > evaluations || (i > 0 && p.evaluation <= best_so_far[i - 1].evaluation))
+      return Fails(error, fmt::format("best_so_far[{}]: evaluation {} is not in {}..{} after the previous one", i,
+                                      p.evaluation, i > 0 ? best_so_far[i - 1].evaluation + 1 : 1, evaluations));
+    if (!std::isfinite(p.best_area_mv_ps) || (i > 0 && !(p.best_area_mv_ps > best_so_far[i - 1].best_area_mv_ps)))
+      return Fails(error, fmt::format("best_so_far[{}]: area {} is not finite and above the previous one", i,
+                                      p.best_area_mv_ps));
+  }
   return true;
 }
 

@@ -73,6 +73,7 @@ CREATE TABLE window_result (
   params BLOB NOT NULL,
   evaluations INTEGER NOT NULL,
   time_us REAL NOT NULL,
+  best_so_far BLOB NOT NULL DEFAULT x'',
   PRIMARY KEY (run_id, unit, offset)
 ) WITHOUT ROWID;
 CREATE TABLE training_curve (
@@ -126,6 +127,10 @@ UPDATE session SET experiment_sha256 = coalesce((SELECT experiment_sha256 FROM r
 constexpr std::string_view kVersion4Columns = R"sql(ALTER TABLE trial ADD COLUMN option_files_sha256 TEXT NOT NULL DEFAULT '{}';
 )sql";
 
+// Version 4 -> 5: the best-so-far trace of every window (none for the windows of older files).
+constexpr std::string_view kVersion5Columns = R"sql(ALTER TABLE window_result ADD COLUMN best_so_far BLOB NOT NULL DEFAULT x'';
+)sql";
+
 std::int64_t QueryInt(Database& db, std::string_view sql) {
   Statement& query = db.Cached(sql).Bind();
   std::int64_t value = 0;
@@ -133,9 +138,9 @@ std::int64_t QueryInt(Database& db, std::string_view sql) {
   return value;
 }
 
-// Version 1, 2 or 3 -> 4, in one transaction. A file opened read-only is not changed: it reads as
-// having no deployment rows (version 1), trials without code identity (before 3) and without
-// option files (before 4) (SchemaVersion).
+// Version 1, 2, 3 or 4 -> 5, in one transaction. A file opened read-only is not changed: it reads as
+// having no deployment rows (version 1), trials without code identity (before 3), without option
+// files (before 4) and windows without a best-so-far trace (before 5) (SchemaVersion).
 void MigrateToCurrent(Database& db, std::int64_t version) {
   Transaction transaction(db);
   if (version < 2) db.Execute(kTables.substr(kVersion2Start, kVersion3Start - kVersion2Start));
@@ -143,7 +148,8 @@ void MigrateToCurrent(Database& db, std::int64_t version) {
     db.Execute(kVersion3Columns);
     db.Execute(kTables.substr(kVersion3Start));
   }
-  db.Execute(kVersion4Columns);
+  if (version < 4) db.Execute(kVersion4Columns);
+  db.Execute(kVersion5Columns);
   db.Execute(fmt::format("PRAGMA user_version = {};", kSchemaVersion));
   transaction.Commit();
 }

@@ -64,6 +64,8 @@ std::span<const std::byte> Statement::Blob(int column) const {
 }
 
 void Statement::BindOne(int index, std::span<const double> values) {
+  // SQLite binds a null pointer as NULL: an empty array is a zero-length BLOB.
+  if (values.empty()) return Check(sqlite3_bind_zeroblob(statement_.get(), index, 0), "binding");
   Check(sqlite3_bind_blob64(statement_.get(), index, values.data(), values.size_bytes(), SQLITE_STATIC), "binding");
 }
 

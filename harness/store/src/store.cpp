@@ -49,7 +49,17 @@ std::string TrialSelectColumns(std::int64_t version) {
 std::string OptionFilesText(const std::map<std::string, std::string>& files) { return nlohmann::json(files).dump(); }
 constexpr std::string_view kWindowColumns =
     "unit, offset, raw_area_mv_ps, equalized_area_mv_ps, improvement_percent, raw_mask_pass, equalized_mask_pass, "
-    "params, evaluations, time_us";
+    "params, evaluations, time_us, best_so_far";
+// What a store older than version 5 reads in place of the trace.
+constexpr std::string_view kVersion5WindowColumns = "best_so_far";
+constexpr std::string_view kVersion5WindowDefaults = "x''";
+
+std::string WindowSelectColumns(std::int64_t version) {
+  std::string columns(kWindowColumns);
+  if (version < 5)
+    columns.replace(columns.find(kVersion5WindowColumns), kVersion5WindowColumns.size(), kVersion5WindowDefaults);
+  return columns;
+}
 
 // "INSERT INTO table (columns) VALUES (?, ...)" with one placeholder per column.
 std::string InsertSql(std::string_view table, std::string_view columns) {
@@ -256,7 +266,8 @@ void Store::Impl::ReplaceTrial(const TrialRecord& trial, std::int64_t session, s
       ThrowInvalid(path, fmt::format("trial {}: window (unit {}, offset {})", trial.run_id, w.unit, w.offset), problem);
     insert_window
         .Bind(trial.run_id, w.unit, w.offset, w.raw_area_mv_ps, w.equalized_area_mv_ps, w.improvement_percent,
-              w.raw_mask_pass, w.equalized_mask_pass, w.params, w.evaluations, w.time_us)
+              w.raw_mask_pass, w.equalized_mask_pass, w.params, w.evaluations, w.time_us,
+              detail::TraceToDoubles(w.best_so_far))
         .Run();
   }
   detail::Statement& insert_point =
@@ -345,7 +356,8 @@ std::optional<StoredTrial> Store::Impl::ReadTrial(std::string_view run_id) {
 std::vector<WindowRecord> Store::Impl::ReadWindows(std::string_view run_id) {
   std::vector<WindowRecord> windows;
   detail::Statement& query =
-      db.Cached(fmt::format("SELECT {} FROM window_result WHERE run_id = ? ORDER BY unit, offset", kWindowColumns))
+      db.Cached(fmt::format("SELECT {} FROM window_result WHERE run_id = ? ORDER BY unit, offset",
+                            WindowSelectColumns(version)))
           .Bind(run_id);
   while (query.Step()) {
     WindowRecord w;
@@ -361,6 +373,9 @@ std::vector<WindowRecord> Store::Impl::ReadWindows(std::string_view run_id) {
     w.params = std::move(*values);
     w.evaluations = query.Int(8);
     w.time_us = query.Real(9);
+    std::optional<std::vector<TracePoint>> trace = detail::TraceFromBlob(query.Blob(10));
+    if (!trace) Unreadable(db, run_id, "best_so_far", fmt::format("BLOB of {} bytes", query.Blob(10).size()));
+    w.best_so_far = std::move(*trace);
     windows.push_back(std::move(w));
   }
   return windows;

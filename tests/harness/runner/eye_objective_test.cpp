@@ -89,6 +89,14 @@ TEST(EyeObjectiveTest, TracesTheBestValueAfterEveryEvaluation) {
   EXPECT_EQ(objective.best_so_far()[4], best);
 }
 
+TEST(BestSoFarCurveTest, TraceStepsKeepEveryEvaluationWhereTheBestRose) {
+  const double nan = std::nan("");
+  const std::vector<store::TracePoint> steps = TraceSteps(std::vector<double>{nan, 5.0, 5.0, 7.5, 7.5, 9.0});
+  EXPECT_EQ(steps, (std::vector<store::TracePoint>{{2, 5.0}, {4, 7.5}, {6, 9.0}}));
+  EXPECT_TRUE(TraceSteps(std::vector<double>{nan, nan}).empty());
+  EXPECT_TRUE(TraceSteps({}).empty());
+}
+
 TEST(BestSoFarCurveTest, MeanImprovementPerEvaluationWithEndedTracesKept) {
   BestSoFarCurve curve;
   const double nan = std::nan("");

@@ -30,6 +30,7 @@ class TestSearch final : public sdk::Optimizer {
   void Fit(sdk::TrainingSet& training, sdk::Progress& progress) override {
     sdk::Task& task = training.SampleTask(training.rng());
     fit_windows_ += task.window_v.size() == 10000 ? 1 : 0;
+    task.objective.EvaluateOne(std::vector<double>(task.objective.dim(), 0.5));  // Fit's cost is counted
     fit_input_matches_ = task.input_v.size() == task.window_v.size();
     // A curve whose values come from the fit stream: equal for equal seeds only.
     for (std::int64_t epoch = 0; epoch < 3; ++epoch) progress.Record(curve_metric_, epoch, training.rng().Uniform());
@@ -79,7 +80,7 @@ TEST(TrialTest, ScoresEveryWindowWithTheTrueEye) {
   ASSERT_TRUE(outcome.ok) << outcome.error;
   EXPECT_EQ(search.fit_windows(), 1);
   ASSERT_EQ(outcome.windows.size(), 2u);
-  EXPECT_EQ(outcome.evaluations, 40);
+  EXPECT_EQ(outcome.evaluations, 41) << "two windows' budgets and the one evaluation of Fit";
   for (std::size_t i = 0; i < outcome.windows.size(); ++i) {
     const store::WindowRecord& w = outcome.windows[i];
     EXPECT_EQ(w.unit, 2);
@@ -178,6 +179,15 @@ TEST(TrialTest, EveryEvaluationLeavesAPointOfTheBestSoFarCurve) {
   double sum = 0.0;
   for (const store::WindowRecord& w : outcome.windows) sum += *w.improvement_percent;
   EXPECT_DOUBLE_EQ(trace.back().value, sum / outcome.windows.size());
+  // Each window keeps its own trace: it rises, and ends at the area of the answer (its best point).
+  for (const store::WindowRecord& w : outcome.windows) {
+    ASSERT_FALSE(w.best_so_far.empty());
+    std::string invalid;
+    EXPECT_TRUE(w.IsValid(&invalid)) << invalid;
+    EXPECT_EQ(w.best_so_far.front().evaluation, 1);
+    EXPECT_LE(w.best_so_far.back().evaluation, w.evaluations);
+    EXPECT_EQ(w.best_so_far.back().best_area_mv_ps, w.equalized_area_mv_ps);
+  }
 }
 
 TEST(TrialTest, TasksCarryTheTransmittedWindow) {

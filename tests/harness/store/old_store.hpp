@@ -33,10 +33,12 @@ inline int UserVersion(const std::filesystem::path& file) {
   return version;
 }
 
-// `version` 1, 2 or 3: version 3 had no option files; version 2 also no code identity, training
-// windows, session experiment or experiment_version table; version 1 also no deployment_window table.
+// `version` 1 to 4: version 4 had no best-so-far trace per window; version 3 also no option files;
+// version 2 also no code identity, training windows, session experiment or experiment_version
+// table; version 1 also no deployment_window table.
 inline void MakeOldStore(const std::filesystem::path& file, int version) {
-  std::string sql = "ALTER TABLE trial DROP COLUMN option_files_sha256;";
+  std::string sql = "ALTER TABLE window_result DROP COLUMN best_so_far;";
+  if (version < 4) sql += "ALTER TABLE trial DROP COLUMN option_files_sha256;";
   if (version < 3) sql += "DROP TABLE experiment_version; ALTER TABLE session DROP COLUMN experiment_sha256;";
   for (const char* column : {"training_windows", "plugin_version", "plugin_sha256", "eqbench_sha256", "eqbench_revision",
                              "latent_backend_sha256"})

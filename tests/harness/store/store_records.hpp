@@ -50,7 +50,15 @@ inline std::vector<WindowRecord> MakeWindows(int k, int count) {
     w.params = {1.0 / 3.0, 0.1, std::nextafter(1.0, 0.0), 1e-300, 0.0, 0.5, 0.25 * k / (k + 1.0), 1.0};
     w.evaluations = 50 + i;
     w.time_us = 12.5 * (i + 1);
+    if (i % 5 != 4)  // every fifth window: no trace (a latent objective's)
+      w.best_so_far = {{1, w.raw_area_mv_ps * 0.9}, {2 + i, w.raw_area_mv_ps * 1.1}, {w.evaluations, w.equalized_area_mv_ps}};
   }
+  return windows;
+}
+
+// The windows as a store older than version 4 holds them: without a best-so-far trace.
+inline std::vector<WindowRecord> WithoutTraces(std::vector<WindowRecord> windows) {
+  for (WindowRecord& w : windows) w.best_so_far.clear();
   return windows;
 }
 

@@ -1,6 +1,6 @@
-// Schema versions 3 and 4: the code identity (with the option files) and training windows of a
-// trial, the experiment texts of a store, restarting a finished trial, and the migration of
-// version-1, -2 and -3 files (made with SQLite directly, old_store.hpp).
+// Schema versions 3 to 5: the code identity (with the option files) and training windows of a
+// trial, the experiment texts of a store, restarting a finished trial, every window's best-so-far
+// trace, and the migration of version-1 to -4 files (made with SQLite directly, old_store.hpp).
 #include <gtest/gtest.h>
 
 #include <map>
@@ -120,7 +120,8 @@ TEST_F(StoreSchemaTest, AVersion2StoreIsReadWithoutIdentityAndMigratedWhenWritte
   ASSERT_EQ(trials.size(), 3u);
   EXPECT_EQ(trials[0].code, CodeIdentity{});
   EXPECT_EQ(trials[2], TrialWithCode(2, 3));
-  EXPECT_EQ(store.WindowResults(RunIdOf(1)), MakeWindows(1, 10));
+  EXPECT_EQ(store.WindowResults(RunIdOf(1)), testing::WithoutTraces(MakeWindows(1, 10)));
+  EXPECT_EQ(store.WindowResults(RunIdOf(2)), MakeWindows(2, 10));
   const std::vector<SessionRecord> sessions = store.Sessions();
   ASSERT_EQ(sessions.size(), 2u);
   EXPECT_EQ(sessions[0].experiment_sha256, sha256);  // the migrated session ran the stored text
@@ -144,6 +145,45 @@ TEST_F(StoreSchemaTest, AVersion3StoreIsReadWithoutOptionFilesAndMigratedWhenWri
   const Store store = Store::Open(Path("results.db"), OpenMode::kReadOnly);
   EXPECT_EQ(store.Trials().at(0).code, without_files);
   EXPECT_EQ(store.Trials().at(1), TrialWithCode(1, 1));
+}
+
+TEST_F(StoreSchemaTest, EveryWindowsBestSoFarTraceRoundTripsAndIsChecked) {
+  Written("results.db", {0}, 1, testing::kExperimentText);
+  const std::vector<WindowRecord> windows = Store::Open(Path("results.db"), OpenMode::kReadOnly).WindowResults(RunIdOf(0));
+  ASSERT_EQ(windows, MakeWindows(0, 10));
+  EXPECT_EQ(windows[0].best_so_far.size(), 3u);
+  EXPECT_TRUE(windows[4].best_so_far.empty());
+
+  const auto problem = [](std::vector<TracePoint> trace) {
+    WindowRecord w = MakeWindows(0, 1).front();
+    w.best_so_far = std::move(trace);
+    std::string error;
+    return w.IsValid(&error) ? std::string() : error;
+  };
+  EXPECT_EQ(problem({{1, 90.0}, {50, 125.0}}), "");
+  EXPECT_NE(problem({{0, 90.0}}).find("best_so_far[0]: evaluation 0"), std::string::npos);
+  EXPECT_NE(problem({{51, 90.0}}).find("evaluation 51 is not in 1..50"), std::string::npos);
+  EXPECT_NE(problem({{3, 90.0}, {3, 95.0}}).find("best_so_far[1]"), std::string::npos);
+  EXPECT_NE(problem({{3, 90.0}, {4, 90.0}}).find("area 90"), std::string::npos);
+  EXPECT_NE(problem({{3, std::nan("")}}).find("not finite"), std::string::npos);
+}
+
+TEST_F(StoreSchemaTest, AVersion4StoreReadsWithoutTracesAndIsMigratedWhenWritten) {
+  Written("results.db", {0}, 1, testing::kExperimentText);
+  testing::MakeOldStore(Path("results.db"), 4);
+  EXPECT_EQ(Store::Open(Path("results.db"), OpenMode::kReadOnly).WindowResults(RunIdOf(0)),
+            testing::WithoutTraces(MakeWindows(0, 10)));
+  EXPECT_EQ(testing::UserVersion(Path("results.db")), 4);
+  {
+    Store migrated = Store::Open(Path("results.db"), OpenMode::kReadWrite);
+    migrated.BeginRun(testing::kExperimentName, testing::kExperimentText);
+    migrated.WriteTrial(TrialWithCode(1, 1), MakeWindows(1, 10), {});
+  }
+  EXPECT_EQ(testing::UserVersion(Path("results.db")), kSchemaVersion);
+  const Store store = Store::Open(Path("results.db"), OpenMode::kReadOnly);
+  EXPECT_EQ(store.WindowResults(RunIdOf(0)), testing::WithoutTraces(MakeWindows(0, 10)));
+  EXPECT_EQ(store.WindowResults(RunIdOf(1)), MakeWindows(1, 10));
+  EXPECT_EQ(store.Trials().at(0), TrialWithCode(0, 1));
 }
 
 TEST_F(StoreSchemaTest, AnUnreadableOptionFilesColumnIsRefusedNamingIt) {

@@ -67,6 +67,10 @@ class EyeObjective final : public sdk::Objective {
   std::vector<double> best_so_far_;
 };
 
+// The steps of a best-so-far trace (EyeObjective::best_so_far()): one point per evaluation at which
+// the best value rose, the window's stored anytime curve (store::WindowRecord::best_so_far).
+std::vector<store::TracePoint> TraceSteps(std::span<const double> best_area_mv_ps);
+
 // The curve metric of every trial scored with the eye objective: after `step` objective evaluations
 // of a window, the best improvement (%) over the raw window the objective had returned, averaged
 // over the trial's windows. A window whose optimizer stopped early keeps its last value; windows

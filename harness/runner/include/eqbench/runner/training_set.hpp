@@ -44,6 +44,8 @@ class WindowTrainingSet final : public sdk::TrainingSet {
 
   // How many distinct training windows SampleTask has handed out so far (the report's count).
   std::size_t distinct_windows_drawn() const { return drawn_.size(); }
+  // Objective evaluations of every task handed out so far (training and validation): Fit's cost.
+  std::size_t objective_evaluations() const;
   // Where the last task's window lies (for tests and logs).
   int last_unit() const { return last_unit_; }
   std::size_t last_offset() const { return last_offset_; }
@@ -64,6 +66,7 @@ class WindowTrainingSet final : public sdk::TrainingSet {
   std::set<std::size_t> drawn_;  // indices into training_
   sdk::Rng fit_rng_;
   WindowObjectives::Window window_;  // the last task's objective and state
+  std::size_t earlier_evaluations_ = 0;  // of the tasks before it
   std::unique_ptr<WindowEqualizerModel> model_;
   std::optional<sdk::Task> task_;  // rebuilt by each call: a Task holds references
   int last_unit_ = 0;

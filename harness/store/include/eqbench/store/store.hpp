@@ -32,8 +32,10 @@ namespace eqbench::store {
 // every trial, the experiment text of every session and table experiment_version. A version-1 or
 // -2 file opened for writing is migrated; one opened read-only reads as having no deployment rows
 // (version 1) and trials with an empty CodeIdentity and 0 training windows. Version 4 added the
-// SHA-256s of a trial's option files (CodeIdentity::option_files_sha256; none in older trials).
-inline constexpr int kSchemaVersion = 4;
+// SHA-256s of a trial's option files (CodeIdentity::option_files_sha256; none in older trials),
+// version 5 the best-so-far trace of every window (WindowRecord::best_so_far; empty in the windows
+// of older files).
+inline constexpr int kSchemaVersion = 5;
 
 // Wall-clock times, stored as ISO 8601 UTC text with milliseconds ("2024-05-01T12:34:56.789Z").
 using Timestamp = std::chrono::sys_time<std::chrono::milliseconds>;
@@ -89,6 +91,15 @@ struct TrialRecord {
   bool operator==(const TrialRecord&) const = default;
 };
 
+// A step of a window's best-so-far trace: after `evaluation` objective evaluations the best true eye
+// area the objective had returned rose to `best_area_mv_ps`.
+struct TracePoint {
+  std::int64_t evaluation = 0;  // 1-based
+  double best_area_mv_ps = 0.0;
+
+  bool operator==(const TracePoint&) const = default;
+};
+
 // One evaluation window of a trial, scored with the true eye (table `window_result`).
 struct WindowRecord {
   int unit = 0;                // 1-based dataset unit
@@ -101,6 +112,11 @@ struct WindowRecord {
   std::vector<double> params;  // the optimizer's answer in [0,1]^d; stored as a JSON array
   std::int64_t evaluations = 0;  // objective evaluations spent on this window
   double time_us = 0.0;          // optimize time of this window
+  // Every evaluation at which the eye objective's best value rose (evaluations strictly increasing,
+  // at most `evaluations`; areas strictly increasing): the window's anytime curve, the best being
+  // the last value until the budget. Empty for a latent objective (its values are no eye areas),
+  // an optimizer that evaluated nothing, and the windows of stores before version 5.
+  std::vector<TracePoint> best_so_far;
 
   bool IsValid(std::string* error) const;
   bool operator==(const WindowRecord&) const = default;
