@@ -8,6 +8,7 @@ add_executable(eqbench
   list_command.cpp
   progress.cpp
   report_command.cpp
+  export_command.cpp
   run_commands.cpp
   run_progress.cpp
   stats_command.cpp

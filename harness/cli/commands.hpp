@@ -18,6 +18,7 @@ void AddListCommand(CLI::App& app);   // list: plugins and evaluators
 void AddStatsCommands(CLI::App& app);  // stats paired
 void AddRunCommands(CLI::App& app);   // run, status, merge (and the internal worker)
 void AddReportCommand(CLI::App& app);  // report: tables and figures of stored runs
+void AddExportCommand(CLI::App& app);  // export: anytime traces for IOHanalyzer
 void AddLatentCommands(CLI::App& app);  // encoder train, latent
 void AddBenchCommand(CLI::App& app);    // bench: timing studies (docs/timing.md)
 

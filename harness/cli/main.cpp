@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
   eqbench::cli::AddLatentCommands(app);
   eqbench::cli::AddStatsCommands(app);
   eqbench::cli::AddReportCommand(app);
+  eqbench::cli::AddExportCommand(app);
   eqbench::cli::AddBenchCommand(app);
   RefuseNegativeUnsigned(app);
   // CLI11 would only say "A subcommand is required" for a mistyped command: name it.

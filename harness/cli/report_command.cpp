@@ -113,6 +113,7 @@ struct RunReport {
   std::string experiment;
   std::string index_section;
   std::vector<fs::path> files;
+  std::vector<std::string> notes;  // figures not drawn: said once the report is in place (a failed one says one line)
 };
 
 RunReport ReportRun(const fs::path& dir, const StagedFolder& stage, const std::vector<report::Format>& formats,
@@ -131,10 +132,10 @@ RunReport ReportRun(const fs::path& dir, const StagedFolder& stage, const std::v
   }
   // The figures of this experiment in a folder of their own beside the tables; their Markdown
   // links are relative to the output folder, where index.md is.
-  const plots::ReportPlots figures = plots::WriteReportPlots(store, stage.files() / (tables.experiment + "-plots"));
+  const plots::ReportPlots figures = plots::WriteReportPlots(store, stage.files() / (tables.experiment + "-plots"), {}, &tables);
   for (const plots::PlotFile& plot : figures.plots) run.files.push_back(stage.Final(plot.png));
   for (const plots::SkippedPlot& skipped : figures.skipped)
-    fmt::print(stderr, "eqbench report: plot {} skipped: {}\n", skipped.name, skipped.reason);
+    run.notes.push_back(fmt::format("eqbench report: plot {} skipped: {}", skipped.name, skipped.reason));
   run.index_section += figures.markdown + "\n";
   return run;
 }
@@ -195,8 +196,10 @@ void Report(const ReportFlags& flags) {
   }
   for (std::size_t i = 0; i < stages.size(); ++i) {
     stages[i]->Commit();
-    for (const RunReport& run : runs_of[i])
+    for (const RunReport& run : runs_of[i]) {
+      for (const std::string& note : run.notes) fmt::print(stderr, "{}\n", note);
       for (const fs::path& file : run.files) fmt::print("{}\n", file.string());
+    }
     fmt::print("{}\n", (stages[i]->out() / "index.md").string());
   }
 }

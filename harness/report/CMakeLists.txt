@@ -2,6 +2,8 @@
 # LaTeX, CSV and JSON renderers. docs/reports.md.
 add_library(eqbench_report STATIC
   src/build.cpp
+  src/anytime.cpp
+  src/iohprofiler.cpp
   src/columns.cpp
   src/comparisons.cpp
   src/unit_bootstrap.cpp

@@ -1,6 +1,6 @@
 // Data: deployment_<eq>.dat (one block per class: sigma_unc cvar05 cvar10 worst method_index),
 // deployment_<eq>_classes.dat (method_index class_index count share label), risk_return_<eq>.dat
-// (series n mean_pct worst_pct std_pct label).
+// (series n mean_pct worst_pct std_pct label; one block per series).
 #include "deployment_figures.hpp"
 
 #include <fmt/format.h>
@@ -17,7 +17,7 @@ constexpr PanelGrid kDeploymentPanels{.rows = 1, .columns = 2, .panel_width_px =
                                       .left_px = 80, .right_px = 230, .bottom_px = 70, .top_px = 60, .gap_x_px = 90,
                                       .gap_y_px = 0};
 constexpr PanelGrid kRiskReturnPanel{.rows = 1, .columns = 1, .panel_width_px = 560, .panel_height_px = 420,
-                                     .left_px = 80, .right_px = 260, .bottom_px = 70, .top_px = 60, .gap_x_px = 0,
+                                     .left_px = 80, .right_px = 300, .bottom_px = 70, .top_px = 60, .gap_x_px = 0,
                                      .gap_y_px = 0};
 // Green, amber, red: the paper's colours of the three classes.
 constexpr const char* kClassColours[report::kDeploymentClasses] = {"#2E8B57", "#E0A100", "#B03A2E"};
@@ -69,7 +69,8 @@ FigureOrSkip DeploymentFigure(const report::DeploymentTable& table, const Stored
   // (a) the scatter with the class regions: High below high_sigma and above the threshold,
   // Moderate between the two sigma cut-offs (its criterion is CVaR_0.1, drawn here at CVaR_0.05).
   body += fmt::format(
-      "  set title \"(a) configurations: sigma_unc vs CVaR_0.05\"\n  set xlabel \"sigma_unc\"\n"
+      "  set title \"(a) configurations: latent uncertainty against tail improvement\"\n"
+      "  set xlabel \"latent uncertainty sigma_unc (norm of the encoder's standard deviations)\"\n"
       "  set ylabel \"CVaR_{{0.05}} of the re-drawn windows (%)\"\n  set xrange [0:{0}]\n  set grid lc rgb \"#E6E6E6\"\n"
       "  set object 1 rect from first 0, first {1} to first {2}, graph 1 fc rgb \"{4}\" fs transparent solid 0.12 noborder behind\n"
       "  set object 2 rect from first {2}, first {1} to first {3}, graph 1 fc rgb \"{5}\" fs transparent solid 0.12 noborder behind\n"
@@ -117,31 +118,36 @@ FigureOrSkip DeploymentFigure(const report::DeploymentTable& table, const Stored
 
 FigureOrSkip RiskReturnFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& options) {
   const std::string name = "risk_return_" + run.equalizer;
-  std::string data = "# series n mean_pct worst_pct std_pct label  (worst: lower-tail CVaR at alpha)\n";
+  std::string data = "# series n mean_pct worst_pct std_pct label  (worst: lower-tail CVaR at alpha); one block per series\n";
+  std::string plot;
   std::size_t drawn = 0;
   for (std::size_t k = 0; k < run.series.size(); ++k) {
     const Series& s = run.series[k];
     if (s.improvements.size() < 2) continue;
-    data += fmt::format("{} {} {} {} {} {}\n", k, s.improvements.size(), NumberText(stats::Mean(s.improvements)),
+    data += fmt::format("{}{} {} {} {} {} {}\n", drawn > 0 ? "\n\n" : "", k, s.improvements.size(),
+                        NumberText(stats::Mean(s.improvements)),
                         NumberText(stats::LowerTailCvar(s.improvements, options.tail_alpha)),
                         NumberText(stats::SampleStd(s.improvements)), GnuplotQuote(s.label));
+    // One marker per row, named in the key: labels beside the points overlap where rows are close.
+    plot += fmt::format("{}\"{}.dat\" index {} using 4:3 with points {} ps 1.8 lw 1.5 title {}", drawn > 0 ? ", \\\n       " : "",
+                        name, drawn, StyleOf(k).Line(), GnuplotQuote(s.label));
     ++drawn;
   }
   if (drawn == 0) return {std::nullopt, {name, "no method row with two or more scored windows"}};
   const std::string alpha_pct = NumberText(100.0 * options.tail_alpha);
   PanelGrid grid = kRiskReturnPanel;
+  grid.FitKey(drawn);
   std::string body = grid.Start(fmt::format("Risk-return trade-off, {}", EqualizerTitle(run.equalizer)));
   body += fmt::format(
-      "{}  set xlabel \"Worst-{}% (CVaR, %)\"\n  set ylabel \"Mean improvement (%)\"\n  set grid lc rgb \"#E6E6E6\"\n"
-      "  set offsets graph 0.1, graph 0.1, graph 0.1, graph 0.1\n"
-      "  plot \"{}.dat\" using 4:3:(column(1)) with points pt 7 ps 1.4 lc variable notitle, \\\n"
-      "       \"{}.dat\" using 4:3:6 with labels offset char 1, char 0.8 left notitle\n  unset multiplot",
-      grid.KeyBesideTheFigure(), alpha_pct, name, name);
+      "{}  set xlabel \"Worst-{} %: lower-tail CVaR of the per-window improvement (%)\"\n"
+      "  set ylabel \"mean window-area improvement (%)\"\n  set grid lc rgb \"#E6E6E6\"\n"
+      "  set offsets graph 0.08, graph 0.08, graph 0.08, graph 0.08\n  plot {}\n  unset multiplot",
+      grid.KeyBesideTheFigure(), alpha_pct, plot);
   Figure figure{.name = name,
                 .title = fmt::format("Risk-return trade-off, {}", EqualizerTitle(run.equalizer)),
-                .caption = fmt::format("One point per method row: the mean window-area improvement of its scored windows "
-                                       "against their Worst-{} % (lower-tail CVaR at alpha = {}), the tables' columns; "
-                                       "up and right is better. {} rows.",
+                .caption = fmt::format("One marker per method row (named in the key): the mean window-area improvement of "
+                                       "its scored windows against their Worst-{} % (lower-tail CVaR at alpha = {}), the "
+                                       "tables' columns; up and right is better. {} rows.",
                                        alpha_pct, NumberText(options.tail_alpha), drawn),
                 .script = {},
                 .data = {{name + ".dat", data}}};

@@ -1,5 +1,5 @@
 // The distribution figure: a histogram of every window's improvement per series, one panel per
-// series over a shared range, with the worst-alpha tail (at or below VaR_alpha) shaded and lines at
+// series in a grid of up to three columns over a shared range, with the worst-alpha tail (at or below VaR_alpha) shaded and lines at
 // the mean and at CVaR_alpha (the tables' Worst-10% for alpha = 0.1) -- the paper's distribution
 // comparison. Data: NAME.dat (one block per series: bin_low bin_high bin_centre count fraction
 // tail_count, tail_count the windows of the bin at or below VaR) and NAME_stats.dat (one line per
@@ -16,9 +16,9 @@ namespace eqbench::plots {
 
 namespace {
 
-// One panel per series, its title line above it, the x axis labelled under the last one.
-constexpr PanelGrid kPanel{.rows = 1, .columns = 1, .panel_width_px = 700, .panel_height_px = 140,
-                           .left_px = 70, .right_px = 230, .bottom_px = 60, .top_px = 60, .gap_x_px = 0, .gap_y_px = 72};
+// One panel per series, its two title lines above it, the x axis labelled under each column's last.
+constexpr PanelGrid kPanel{.rows = 1, .columns = 3, .panel_width_px = 360, .panel_height_px = 170,
+                           .left_px = 70, .right_px = 230, .bottom_px = 60, .top_px = 100, .gap_x_px = 60, .gap_y_px = 90};
 
 struct Bins {
   double low = 0.0, width = 1.0;
@@ -62,12 +62,13 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
                                       bins.count, NumberText(bins.width));
   std::string summary = fmt::format("# series n mean_pct var_pct cvar_pct alpha excluded label  (VaR and CVaR: lower tail at alpha)\n");
   PanelGrid grid = kPanel;
-  grid.rows = static_cast<int>(drawn.size());
+  grid.columns = static_cast<int>(std::min<std::size_t>(drawn.size(), kPanel.columns));
+  grid.rows = static_cast<int>((drawn.size() + grid.columns - 1) / grid.columns);
   std::string body = grid.Start(fmt::format("Per-window improvement, {} (worst {} % shaded)",
                                             EqualizerTitle(run.equalizer), alpha_pct));
   body += fmt::format("  set xrange [{}:{}]\n  set ylabel \"windows\"\n  set style fill solid 0.7 noborder\n"
                       "{}  set grid ytics lc rgb \"#E6E6E6\"\n",
-                      NumberText(bins.low), NumberText(bins.high()), grid.KeyBesideThePanel());
+                      NumberText(bins.low), NumberText(bins.high()), grid.KeyBesideTheFigure());
   std::size_t windows_total = 0;
   for (std::size_t k = 0; k < drawn.size(); ++k) {
     const Series& s = *drawn[k];
@@ -103,14 +104,18 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
     body += fmt::format("  set arrow 2 from first {0}, graph 0 to first {0}, graph 1 nohead lc rgb \"#222222\" lw 1.5 dt 2 front\n",
                         NumberText(mean));
     body += fmt::format("  set title {}\n",
-                        GnuplotQuote(fmt::format("{}: n = {}, mean {:.2f} %, worst {} % (CVaR) {:.2f} %", s.label,
+                        GnuplotQuote(fmt::format("{}\nn = {}, mean {:.2f} %, worst {} % (CVaR) {:.2f} %", s.label,
                                                  s.improvements.size(), mean, alpha_pct, cvar)));
-    body += k + 1 == drawn.size() ? "  set xlabel \"window-area improvement (%)\"\n" : "  unset xlabel\n";
+    // Only the lowest panel of each column names the x axis; the first panel carries the key.
+    body += k + grid.columns >= drawn.size() ? "  set xlabel \"window-area improvement (%)\"\n" : "  unset xlabel\n";
     body += fmt::format(
-        "  plot \"{0}.dat\" index {1} using 3:4:($2-$1) with boxes lc rgb \"{2}\" title {3}, \\\n"
-        "       \"{0}.dat\" index {1} using 3:6:($2-$1) with boxes fs solid 0.85 lc rgb \"#555555\" title {4}, \\\n"
-        "       NaN with lines lc rgb \"#B03A2E\" lw 2 title \"CVaR\", NaN with lines lc rgb \"#222222\" lw 1.5 dt 2 title \"mean\"\n",
-        name, k, colour, GnuplotQuote(s.label), GnuplotQuote("worst " + alpha_pct + " %"));
+        "  plot \"{0}.dat\" index {1} using 3:4:($2-$1) with boxes lc rgb \"{2}\" {3}, \\\n"
+        "       \"{0}.dat\" index {1} using 3:6:($2-$1) with boxes fs solid 0.85 lc rgb \"#555555\" {4}",
+        name, k, colour, k == 0 ? "title \"windows (row colour)\"" : "notitle",
+        k == 0 ? "title " + GnuplotQuote("worst " + alpha_pct + " %") : std::string("notitle"));
+    body += k == 0 ? ", \\\n       NaN with lines lc rgb \"#B03A2E\" lw 2 title \"CVaR\", NaN with lines lc rgb \"#222222\" "
+                     "lw 1.5 dt 2 title \"mean\"\n  unset key\n"
+                   : "\n";
   }
   body += "  unset multiplot";
 

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 
@@ -15,10 +16,22 @@ namespace eqbench::plots {
 
 namespace {
 
-// Two columns of panels, one per parameter; one key, beside the first row.
+// Two columns of panels, one per parameter; one key in the right margin, drawn with the last panel
+// (gnuplot wraps a key into columns where it would reach below its panel's bottom).
 constexpr PanelGrid kPanel{.rows = 1, .columns = 2, .panel_width_px = 420, .panel_height_px = 200,
                            .left_px = 70, .right_px = 230, .bottom_px = 55, .top_px = 60, .gap_x_px = 80, .gap_y_px = 100};
 constexpr double kSeriesSpread = 0.7;  // of the unit spacing, shared by the series' offsets
+
+// A parameter's title in words (docs/physics.md maps each to its physical range).
+std::string ParamWords(const std::string& param) {
+  if (param.size() == 2 && param[0] == 't' && std::isdigit(static_cast<unsigned char>(param[1])))
+    return fmt::format("DFE tap {} ({})", param[1], param);
+  if (param == "G_dc") return "CTLE DC gain (G_dc)";
+  if (param == "f_z") return "CTLE zero frequency (f_z)";
+  if (param == "f_p") return "CTLE pole frequency (f_p)";
+  if (param == "G_p") return "CTLE peaking gain (G_p)";
+  return param;
+}
 
 }  // namespace
 
@@ -52,20 +65,21 @@ FigureOrSkip ParamsFigure(const EqualizerRun& run, const StoredRun& stored, cons
 
   PanelGrid grid = kPanel;
   grid.rows = static_cast<int>((d + grid.columns - 1) / grid.columns);
+  grid.FitKey(series_count);
   std::string body = grid.Start(
       fmt::format("Parameters chosen per unit, {} (mean +- SD over windows and seeds)", EqualizerTitle(run.equalizer)));
-  body += fmt::format("  set xrange [{}:{}]\n  set xtics 1\n  set yrange [0:1]\n  set xlabel \"unit\"\n"
-                      "  set ylabel \"normalized value\"\n  set grid ytics lc rgb \"#E6E6E6\"\n{}",
+  body += fmt::format("  set xrange [{}:{}]\n  set xtics 1\n  set yrange [0:1]\n  set xlabel \"DRAM unit\"\n"
+                      "  set ylabel \"normalized value (0 to 1)\"\n  set grid ytics lc rgb \"#E6E6E6\"\n{}",
                       min_unit - 0.5, max_unit + 0.5, grid.KeyBesideTheFigure());
   for (std::size_t p = 0; p < d; ++p) {
     const std::size_t mean_column = 4 + 2 * p;
-    body += fmt::format("  set title {}\n  plot ", GnuplotQuote(run.param_names[p]));
+    body += fmt::format("  set title {}\n  plot ", GnuplotQuote(ParamWords(run.param_names[p])));
     for (std::size_t k = 0; k < series_count; ++k) {
       if (k > 0) body += ", \\\n       ";
-      body += fmt::format("\"{}.dat\" index {} using 2:{}:(valid({}) ? column({}) : 0) with yerrorbars pt 7 ps 0.8 "
-                          "lc rgb \"{}\" {}",
-                          name, k, mean_column, mean_column + 1, mean_column + 1, SeriesColour(k),
-                          p == 0 ? "title " + GnuplotQuote(run.series[k].label) : std::string("notitle"));
+      body += fmt::format("\"{}.dat\" index {} using 2:{}:(valid({}) ? column({}) : 0) with yerrorbars ps 0.9 "
+                          "{} {}",
+                          name, k, mean_column, mean_column + 1, mean_column + 1, StyleOf(k).Line(),
+                          p + 1 == d ? "title " + GnuplotQuote(run.series[k].label) : std::string("notitle"));
     }
     body += "\n";
   }

@@ -177,6 +177,11 @@ std::string PanelGrid::Start(const std::string& title) const {
                      1.0 - top_px / h, gap_x_px / w, gap_y_px / h);
 }
 
+void PanelGrid::FitKey(std::size_t entries) {
+  constexpr int kKeyLinePx = 16;  // one key line at the figures' 10 pt font
+  panel_height_px = std::max(panel_height_px, kKeyLinePx * static_cast<int>(entries) + 20);
+}
+
 std::string PanelGrid::KeyBesideThePanel() const {
   return fmt::format("  set key at screen {:.4f}, graph 1 left top Left reverse samplen 2\n",
                      1.0 - (right_px - 20.0) / width_px());
@@ -187,13 +192,31 @@ std::string PanelGrid::KeyBesideTheFigure() const {
                      1.0 - (right_px - 20.0) / width_px(), 1.0 - static_cast<double>(top_px) / height_px());
 }
 
-std::string SeriesColour(std::size_t index) {
-  // Okabe-Ito (its black swapped for Tol's wine: the distribution figure's tail bars are dark grey),
-  // distinguishable with the common colour-vision deficiencies.
-  static constexpr std::array<const char*, 8> kColours = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
-                                                          "#E69F00", "#56B4E9", "#882255", "#F0E442"};
-  return kColours[index % kColours.size()];
+namespace {
+
+// Okabe-Ito's colours, distinguishable with the common colour-vision deficiencies (its yellow, hard
+// to read on white, swapped for Tol's indigo and its black for Tol's wine: the distribution
+// figure's tail bars are dark grey).
+constexpr std::array<const char*, 8> kColours = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
+                                                 "#E69F00", "#56B4E9", "#882255", "#332288"};
+// gnuplot point types: filled circle, square, triangle up, triangle down, diamond, pentagon, x, *;
+// then their open forms and +; the sixteenth a filled circle again, on a dashed line.
+constexpr std::array<int, 16> kPoints = {7, 5, 9, 11, 13, 15, 2, 3, 6, 4, 8, 10, 12, 14, 1, 7};
+
+}  // namespace
+
+SeriesStyle StyleOf(std::size_t index) {
+  const std::size_t cycle = index / kColours.size();
+  // The second eight take the colours in another order, other markers and a dashed line, so that no
+  // two of the first sixteen share colour and marker, and marker and dash tell them apart in grey.
+  return {.colour = kColours[(index + 3 * cycle) % kColours.size()],
+          .point_type = kPoints[index % kPoints.size()],
+          .dash_type = 1 + static_cast<int>(cycle % 2)};
 }
+
+std::string SeriesStyle::Line() const { return fmt::format("lc rgb \"{}\" dt {} pt {}", colour, dash_type, point_type); }
+
+std::string SeriesColour(std::size_t index) { return StyleOf(index).colour; }
 
 std::string EqualizerTitle(const std::string& equalizer) {
   if (equalizer == "dfe4") return "DFE-4";

@@ -14,6 +14,7 @@
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/experiments/experiment.hpp"
 #include "eqbench/plots/report_plots.hpp"
+#include "eqbench/report/report.hpp"
 #include "eqbench/store/store.hpp"
 
 namespace eqbench::plots {
@@ -92,6 +93,9 @@ FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const D
 FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& options);
 FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& options);
 FigureOrSkip ParamsFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& options);
+// The anytime figures of one report table (anytime_figures.cpp); `suffix` names its files.
+FigureOrSkip FixedBudgetFigure(const report::Table& table, const std::string& suffix, const StoredRun& stored);
+FigureOrSkip RuntimeProfilesFigure(const report::Table& table, const std::string& suffix, const StoredRun& stored);
 
 // --- Writing gnuplot text -------------------------------------------------------------------
 
@@ -120,6 +124,9 @@ struct PanelGrid {
   // or of the figure's panels (`screen`).
   std::string KeyBesideThePanel() const;
   std::string KeyBesideTheFigure() const;
+  // Makes the panels tall enough for a key of `entries` lines: gnuplot wraps a key into columns
+  // (cut off in the margin) where it is taller than its panel.
+  void FitKey(std::size_t entries);
 };
 
 // Writes figures into one folder -- each one's script and data files, then its PNG and SVG drawn by
@@ -144,7 +151,16 @@ class FigureWriter {
   ReportPlots plots_;
 };
 
-// The colours of the series, in order (cycled).
+// How series `index` is drawn: its colour, marker and dash, distinct for the first 16 series and
+// apart in greyscale by marker and dash (then cycled).
+struct SeriesStyle {
+  std::string colour;
+  int point_type = 7;
+  int dash_type = 1;
+  std::string Line() const;  // `lc rgb "#..." dt N pt M`
+};
+SeriesStyle StyleOf(std::size_t index);
+// The colour of series `index` (StyleOf(index).colour).
 std::string SeriesColour(std::size_t index);
 // The experiment's name for an equalizer in titles ("DFE-4", "CTLE+DFE-4").
 std::string EqualizerTitle(const std::string& equalizer);

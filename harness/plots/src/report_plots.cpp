@@ -266,9 +266,16 @@ std::vector<report::DeploymentTable> StoredDeployment(const store::Store& store,
   return report::BuildDeployment(experiment, experiments::BuildRunMatrix(experiment), trials, store);
 }
 
+// A table's name in file names: its id without the experiment ("dfe4", "dfe4-robustness").
+std::string TableSuffix(const report::Table& table, const std::string& experiment) {
+  std::string suffix = table.id.starts_with(experiment + "-") ? table.id.substr(experiment.size() + 1) : table.id;
+  return suffix == experiment ? table.equalizer : suffix;
+}
+
 }  // namespace
 
-ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir, const ReportPlotOptions& options) {
+ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir, const ReportPlotOptions& options,
+                             const report::Report* tables) {
   std::string invalid;
   if (!options.IsValid(&invalid)) throw InputError("report plots", invalid);
   const std::optional<store::RunRecord> run = store.Run();
@@ -305,6 +312,13 @@ ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir,
     writer.Add(ParamsFigure(equalizer, stored, options));
     writer.Add(RiskReturnFigure(equalizer, stored, options));
     if (FigureOrSkip returns = ReturnDistributionFigure(equalizer, stored); returns.figure) writer.Add(std::move(returns));
+  }
+  std::optional<report::Report> built;
+  if (tables == nullptr) tables = &built.emplace(report::BuildReport(store));
+  for (const report::Table& table : tables->tables) {
+    const std::string suffix = TableSuffix(table, experiment.name);
+    writer.Add(FixedBudgetFigure(table, suffix, stored));
+    writer.Add(RuntimeProfilesFigure(table, suffix, stored));
   }
   for (const report::DeploymentTable& table : StoredDeployment(store, experiment)) writer.Add(DeploymentFigure(table, stored));
   return writer.Finish(experiment.name, fmt::format("experiment `{}`", experiment.name));

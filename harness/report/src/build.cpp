@@ -9,9 +9,11 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "anytime.hpp"
 #include "columns.hpp"
 #include "comparisons.hpp"
 #include "eqbench/datasets/input_error.hpp"
+#include "eqbench/equalizers/equalizer.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/report/report.hpp"
 #include "eqbench/runner/runner.hpp"
@@ -110,6 +112,7 @@ struct RowWindows {
   std::vector<std::string> errors;  // of failed trials, in run-matrix order
   std::vector<std::int64_t> training_windows;  // of the ok trials that fitted (learning methods)
   internal::RowData columns;        // what [report] columns read (filled only when the experiment has them)
+  internal::AnytimeRowInput anytime;  // every scored window with its best-so-far trace
 };
 
 GroupMeans Means(const std::map<GroupKey, std::vector<double>>& groups) {
@@ -183,6 +186,12 @@ class TableBuilder {
     AddColumns(table, windows);
     table.caption = Caption(table);
     AddFootnotes(table, windows);
+    std::vector<internal::AnytimeRowInput> anytime;
+    for (std::size_t i = 0; i < table.rows.size(); ++i) {
+      windows[i].anytime.label = table.rows[i].label;
+      anytime.push_back(std::move(windows[i].anytime));
+    }
+    table.anytime = internal::BuildAnytime(anytime, equalizers::MakeEqualizer(equalizer)->param_names().size());
     return table;
   }
 
@@ -219,8 +228,16 @@ class TableBuilder {
       const bool columns = experiment_.report.custom();
       // Every trial's curve: the generalization rows give a learning row's epochs to 95 %.
       scored.columns.trials.push_back({cell.split, store_.TrainingCurve(cell.run_id)});
-      for (const store::WindowRecord& w : store_.WindowResults(cell.run_id)) {
+      // A learning trial's evaluations outside the scored windows are its Fit's.
+      if (trial.training_windows > 0) scored.anytime.learning = true;
+      std::int64_t window_evaluations = 0;
+      for (store::WindowRecord& w : store_.WindowResults(cell.run_id)) {
+        window_evaluations += w.evaluations;
         if (experiment_.splits[cell.split].BlockOf(w.unit) != block_) continue;  // another block's unit
+        if (w.improvement_percent)
+          scored.anytime.runs.push_back({.unit = w.unit, .offset = w.offset, .raw_area_mv_ps = w.raw_area_mv_ps,
+                                         .scored_area_mv_ps = w.equalized_area_mv_ps, .evaluations = w.evaluations,
+                                         .trace = std::move(w.best_so_far)});
         scored.time_sum_us += w.time_us;
         ++scored.timed_windows;
         if (columns)
@@ -237,6 +254,8 @@ class TableBuilder {
         const bool trained_on = std::find(train.begin(), train.end(), w.unit) != train.end();
         (trained_on ? scored.in_sample : scored.held_out).push_back(value);
       }
+      if (trial.training_windows > 0)
+        scored.anytime.training_evaluations.push_back(static_cast<double>(trial.evaluations - window_evaluations));
     }
     s.n_windows = scored.improvements.size();
     s.n_units = scored.by_unit.size();

@@ -96,6 +96,47 @@ json ComparisonJson(const Comparison& c) {
   return row;
 }
 
+json QuartilesJson(const std::optional<Quartiles>& q) {
+  if (!q) return nullptr;
+  return {{"q1", Number(q->q1)}, {"median", Number(q->median)}, {"q3", Number(q->q3)}, {"mean", Number(q->mean)},
+          {"n", q->n}};
+}
+
+json AnytimeJson(const AnytimeView& view) {
+  json rows = json::array();
+  for (const AnytimeRow& row : view.rows) {
+    json at_budget = json::array();
+    for (const std::optional<Quartiles>& q : row.at_budget) at_budget.push_back(QuartilesJson(q));
+    json curve = json::array();
+    for (const std::optional<Quartiles>& q : row.curve) curve.push_back(QuartilesJson(q));
+    rows.push_back({{"method", row.label},
+                    {"kind", ToString(row.kind)},
+                    {"runs", row.runs},
+                    {"evaluations", row.evaluations},
+                    {"training_evaluations", Number(row.training_evaluations)},
+                    {"at_budget", at_budget},
+                    {"curve", curve},
+                    {"reached", row.reached},
+                    {"target_runs", row.target_runs}});
+  }
+  return {{"budgets", kAnytimeBudgets},
+          {"targets", kAnytimeTargets},
+          {"data_profile_tolerances", kDataProfileTolerances},
+          {"grid", view.grid},
+          {"dimension", view.dimension},
+          {"windows", view.windows},
+          {"windows_without_target", view.windows_without_target},
+          {"caption", view.caption},
+          {"rows", rows}};
+}
+
+// The anytime row of a table row, if it has one.
+const AnytimeRow* AnytimeRowOf(const Table& table, const std::string& label) {
+  for (const AnytimeRow& row : table.anytime.rows)
+    if (row.label == label) return &row;
+  return nullptr;
+}
+
 json TableJson(const Table& table) {
   json tests = json::array();
   for (const TestBlock& block : table.tests) {
@@ -144,7 +185,8 @@ json TableJson(const Table& table) {
           {"tests", tests},
           {"intervals_note", table.intervals_note},
           {"generalization", generalization},
-          {"generalization_note", table.generalization_note}};
+          {"generalization_note", table.generalization_note},
+          {"anytime", AnytimeJson(table.anytime)}};
 }
 
 // RFC 4180: a field with a comma, quote or line break is quoted, quotes doubled.
@@ -188,6 +230,7 @@ std::string RenderCsv(const Report& report) {
       report.tables.empty() ? std::vector<experiments::ReportColumn>{} : report.tables.front().columns;
   for (const experiments::ReportColumn& column : columns) text += "," + CsvField("col:" + column.spec);
   for (const experiments::ReportColumn& column : columns) text += "," + CsvField("ref:" + column.spec);
+  for (std::int64_t budget : kAnytimeBudgets) text += fmt::format(",median_at_{}", budget);
   text += "\n";
   for (const Table& table : report.tables) {
     for (const MethodSummary& s : table.rows) {
@@ -210,6 +253,11 @@ std::string RenderCsv(const Report& report) {
       for (const experiments::ReportColumn& column : columns) {
         const auto found = r.columns.find(column.spec);
         text += "," + CsvNumber(found != r.columns.end() ? std::optional(found->second) : std::nullopt);
+      }
+      const AnytimeRow* anytime = AnytimeRowOf(table, s.label);
+      for (std::size_t b = 0; b < kAnytimeBudgets.size(); ++b) {
+        const bool has = anytime != nullptr && b < anytime->at_budget.size() && anytime->at_budget[b];
+        text += "," + CsvNumber(has ? std::optional(anytime->at_budget[b]->median) : std::nullopt);
       }
       text += "\n";
     }

@@ -16,7 +16,7 @@ namespace {
 
 // The non-ASCII characters the report itself writes, as LaTeX (pdflatex's default UTF-8 input
 // does not know the mathematical ones).
-constexpr std::array<std::pair<std::string_view, std::string_view>, 13> kUnicode = {{
+constexpr std::array<std::pair<std::string_view, std::string_view>, 14> kUnicode = {{
     {"µ", "\\textmu{}"},
     {"×", "$\\times$"},
     {"α", "$\\alpha$"},
@@ -30,6 +30,7 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 13> kUnicode
     {"∞", "$\\infty$"},
     {"±", "$\\pm$"},
     {"σ", "$\\sigma$"},
+    {"†", "\\textdagger{}"},
 }};
 
 std::string Latex(std::string_view text) {

@@ -202,6 +202,47 @@ Grid GeneralizationGrid(const Table& table) {
   return grid;
 }
 
+// 4000 -> "4,000".
+std::string Thousands(double value) {
+  std::string digits = fmt::format("{:.0f}", value);
+  for (int i = static_cast<int>(digits.size()) - 3; i > (digits.front() == '-' ? 1 : 0); i -= 3) digits.insert(i, ",");
+  return digits;
+}
+
+std::string QuartilesText(const std::optional<Quartiles>& q, bool beyond_budget) {
+  if (!q) return Missing();
+  return fmt::format("{} [{}, {}]{}", Fixed(q->median, kPercentDecimals), Fixed(q->q1, kPercentDecimals),
+                     Fixed(q->q3, kPercentDecimals), beyond_budget ? " †" : "");
+}
+
+Grid AnytimeGrid(const Table& table) {
+  const AnytimeView& view = table.anytime;
+  Grid grid;
+  grid.title = "Anytime: improvement at fixed budgets";
+  grid.caption = view.caption;
+  grid.headers = {"Method", "Kind", "Evaluations per window", "Fit evaluations"};
+  for (std::int64_t budget : kAnytimeBudgets) grid.headers.push_back(fmt::format("At {} (%)", Thousands(budget)));
+  grid.headers.insert(grid.headers.end(), {"Targets hit (%)", "Runs"});
+  grid.numeric.assign(grid.headers.size(), true);
+  grid.numeric[0] = grid.numeric[1] = false;
+  for (const AnytimeRow& row : view.rows) {
+    std::vector<Cell> cells = {{row.label}, {std::string(ToString(row.kind))}, {Thousands(row.evaluations)},
+                               {row.training_evaluations ? Thousands(*row.training_evaluations) : Missing()}};
+    for (std::size_t b = 0; b < kAnytimeBudgets.size(); ++b)
+      cells.push_back({QuartilesText(b < row.at_budget.size() ? row.at_budget[b] : std::nullopt,
+                                     row.kind == AnytimeKind::kSearch && kAnytimeBudgets[b] > row.evaluations)});
+    std::optional<double> hit;
+    if (row.target_runs > 0) {
+      double sum = 0.0;
+      for (const std::vector<double>& fractions : row.reached) sum += fractions[view.GridIndex(row.evaluations)];
+      hit = 100.0 * sum / static_cast<double>(row.reached.size());
+    }
+    cells.insert(cells.end(), {{Fixed(hit, 1)}, {Count(row.runs)}});
+    grid.rows.push_back(std::move(cells));
+  }
+  return grid;
+}
+
 }  // namespace
 
 std::vector<Grid> Layout(const Table& table) {
@@ -209,6 +250,7 @@ std::vector<Grid> Layout(const Table& table) {
   for (const TestBlock& block : table.tests) grids.push_back(TestGrid(table, block));
   grids.push_back(IntervalGrid(table));
   grids.push_back(GeneralizationGrid(table));
+  if (!table.anytime.empty()) grids.push_back(AnytimeGrid(table));
   return grids;
 }
 

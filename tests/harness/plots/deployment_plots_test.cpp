@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <sstream>
 #include <string>
 #include <vector>
@@ -96,6 +98,11 @@ TEST(DeploymentFigureTest, RiskReturnHasOnePointPerRowAtItsMeanAndWorstTen) {
   run.series = {a, lonely};
   const FigureOrSkip built = RiskReturnFigure(run, StoredRun{}, ReportPlotOptions{});
   ASSERT_TRUE(built.figure);
+  // Rows are named by their marker in the key, not by labels beside the points (which overlap).
+  EXPECT_EQ(built.figure->script.find("with labels"), std::string::npos);
+  EXPECT_NE(built.figure->script.find("with points " + StyleOf(0).Line() + " ps 1.8 lw 1.5 title \"A\""),
+            std::string::npos)
+      << built.figure->script;
   const std::vector<std::string> rows = Block(DataOf(*built.figure, "risk_return_dfe4.dat"), 0);
   ASSERT_EQ(rows.size(), 1u);  // a row needs two windows
   EXPECT_EQ(rows[0], "0 20 " + NumberText(stats::Mean(a.improvements)) + " " +
@@ -133,6 +140,56 @@ TEST(DeploymentFigureTest, ReturnDistributionDrawsTheFirstCompleteRecordPerSerie
   EXPECT_TRUE(Block(DataOf(*built.figure, "return_distribution_dfe4.dat"), 1).empty());  // one trial per series
   run.series = {search};
   EXPECT_FALSE(ReturnDistributionFigure(run, StoredRun{}).figure.has_value());
+}
+
+TEST(SeriesStyleTest, SixteenRowsDifferInColourAndMarkerAndInGreyscale) {
+  std::set<std::pair<std::string, int>> colour_marker;
+  std::set<std::pair<int, int>> marker_dash;  // what is left in greyscale besides lightness
+  for (std::size_t k = 0; k < 16; ++k) {
+    const SeriesStyle style = StyleOf(k);
+    colour_marker.emplace(style.colour, style.point_type);
+    marker_dash.emplace(style.point_type, style.dash_type);
+    EXPECT_EQ(SeriesColour(k), style.colour);
+  }
+  EXPECT_EQ(colour_marker.size(), 16u);
+  EXPECT_EQ(marker_dash.size(), 16u);
+  EXPECT_NE(StyleOf(0).colour, StyleOf(8).colour) << "row 9 does not repeat row 1's colour";
+}
+
+TEST(ConvergenceFigureTest, OneShotMetricsArePointsAndTitlesAreWords) {
+  EqualizerRun run;
+  run.equalizer = "dfe4";
+  Series learner;
+  learner.label = "A2C";
+  // Two trials: a curve over three epochs, and a value each trial records once, at its last epoch.
+  learner.curves = {{{.step = 1, .metric = "validation_mean_improvement", .value = 1.0},
+                     {.step = 2, .metric = "validation_mean_improvement", .value = 2.0},
+                     {.step = 2, .metric = "certified_radius", .value = 0.5}},
+                    {{.step = 1, .metric = "validation_mean_improvement", .value = 3.0},
+                     {.step = 2, .metric = "validation_mean_improvement", .value = 4.0},
+                     {.step = 5, .metric = "certified_radius", .value = 0.7}}};
+  Series search;
+  search.label = "PSO";
+  search.curves = {{{.step = 1, .metric = "best_so_far_improvement_pct", .value = 3.0}}};
+  run.series = {search, learner};
+  const FigureOrSkip built = ConvergenceFigure(run, StoredRun{}, ReportPlotOptions{});
+  ASSERT_TRUE(built.figure) << built.skipped.reason;
+  const std::string& data = DataOf(*built.figure, "convergence_dfe4.dat");
+  // Metrics in name order: the one-shot radius as one line (position 1 among the rows that have it,
+  // mean, min, max, n), then the curve.
+  EXPECT_EQ(Block(data, 0), (std::vector<std::string>{"1 0.6 0.5 0.7 2"}));
+  EXPECT_EQ(Block(data, 1), (std::vector<std::string>{"1 2 1 3 2", "2 3 2 4 2"}));
+  EXPECT_TRUE(Block(data, 2).empty()) << "the search's best-so-far curve belongs to the fixed-budget figure";
+  const std::string& script = built.figure->script;
+  EXPECT_NE(script.find("index 0 using 1:2:3:4 with yerrorbars"), std::string::npos) << script;
+  EXPECT_NE(script.find("\"Certified radius (once per trial)\""), std::string::npos);
+  EXPECT_NE(script.find("\"Validation: mean gain over the centre parameters\""), std::string::npos);
+  EXPECT_NE(script.find("set xtics 1\n"), std::string::npos) << "whole epochs on a short run's axis";
+  EXPECT_NE(script.find("\"training epoch\""), std::string::npos);
+  EXPECT_EQ(script.find("validation_mean_improvement"), std::string::npos) << "no snake_case in the figure";
+  EXPECT_EQ(script.find("title \"PSO\""), std::string::npos) << "a row without a training curve has no key entry";
+  run.series = {search};
+  EXPECT_FALSE(ConvergenceFigure(run, StoredRun{}, ReportPlotOptions{}).figure.has_value());
 }
 
 }  // namespace

@@ -246,7 +246,7 @@ TEST_F(ReportPlotsTest, EveryFigureIsAValidPngAndSvgShownInTheIndex) {
   std::set<std::string> names;
   for (const PlotFile& plot : plots.plots) names.insert(plot.name);
   EXPECT_EQ(names, (std::set<std::string>{"eye_dfe4", "distribution_dfe4", "convergence_dfe4", "params_dfe4",
-                                          "risk_return_dfe4"}));
+                                          "risk_return_dfe4", "fixed_budget_dfe4", "runtime_dfe4"}));
   for (const SkippedPlot& skipped : plots.skipped) ADD_FAILURE() << skipped.name << ": " << skipped.reason;
 
   const std::string index = Slurp(plots.index);
@@ -389,33 +389,45 @@ TEST_F(ReportPlotsTest, ParametersAreMeansPerUnitAndCurvesAreOverSeeds) {
   // Narrow searches within 0.08 of 0.55: its every mean lies there, Wide's need not.
   for (std::size_t p = 0; p < 4; ++p) EXPECT_NEAR(Number(params[1][0][3 + 2 * p]), 0.55, 0.08);
 
-  // Curves per (metric, series), metrics in name order: every trial's best-so-far trace, then the
-  // learner's training curve. Each line: the mean, min and max over the series' two trials.
+  // The training curves: only the learner's (the search rows' best-so-far traces are the
+  // fixed-budget figure's). Each line: the mean, min and max over the series' two trials.
   const std::vector<std::vector<std::vector<std::string>>> curves = Blocks(out / "convergence_dfe4.dat");
-  ASSERT_EQ(curves.size(), 3u + 1u);
-  const auto check_over_seeds = [&](const std::vector<std::vector<std::string>>& block, const std::string& label,
-                                    const std::string& metric, std::int64_t first_step) {
-    std::vector<store::CurvePoint> first, second;
-    for (const store::CurvePoint& p : store.TrainingCurve(CellRunIds(store).at({label, 1})))
-      if (p.metric == metric) first.push_back(p);
-    for (const store::CurvePoint& p : store.TrainingCurve(CellRunIds(store).at({label, 2})))
-      if (p.metric == metric) second.push_back(p);
-    ASSERT_EQ(block.size(), first.size()) << label << " " << metric;
-    ASSERT_EQ(block.size(), second.size()) << label << " " << metric;
-    for (std::size_t i = 0; i < block.size(); ++i) {
-      const std::vector<std::string>& row = block[i];
-      EXPECT_EQ(row[0], std::to_string(first_step + static_cast<std::int64_t>(i)));
-      EXPECT_DOUBLE_EQ(Number(row[1]), (first[i].value + second[i].value) / 2);
-      EXPECT_EQ(Number(row[2]), std::min(first[i].value, second[i].value));
-      EXPECT_EQ(Number(row[3]), std::max(first[i].value, second[i].value));
-      EXPECT_EQ(row[4], "2");
-    }
-  };
-  for (std::size_t k = 0; k < labels.size(); ++k) {
-    EXPECT_EQ(curves[k].size(), 16u) << "one point per evaluation of the budget";
-    check_over_seeds(curves[k], labels[k], runner::kBestSoFarMetric, 1);
+  ASSERT_EQ(curves.size(), 1u);
+  std::vector<store::CurvePoint> first, second;
+  for (const store::CurvePoint& p : store.TrainingCurve(CellRunIds(store).at({"Learner", 1})))
+    if (p.metric == "episode_return") first.push_back(p);
+  for (const store::CurvePoint& p : store.TrainingCurve(CellRunIds(store).at({"Learner", 2})))
+    if (p.metric == "episode_return") second.push_back(p);
+  ASSERT_EQ(curves[0].size(), first.size());
+  ASSERT_EQ(curves[0].size(), second.size());
+  for (std::size_t i = 0; i < curves[0].size(); ++i) {
+    const std::vector<std::string>& row = curves[0][i];
+    EXPECT_EQ(row[0], std::to_string(i));
+    EXPECT_DOUBLE_EQ(Number(row[1]), (first[i].value + second[i].value) / 2);
+    EXPECT_EQ(Number(row[2]), std::min(first[i].value, second[i].value));
+    EXPECT_EQ(Number(row[3]), std::max(first[i].value, second[i].value));
+    EXPECT_EQ(row[4], "2");
   }
-  check_over_seeds(curves[3], "Learner", "episode_return", 0);
+
+  // The fixed-budget curves: per row, at its last evaluation, the median over its windows and seeds
+  // of the improvement of the best point of each window's stored trace.
+  const std::vector<std::vector<std::vector<std::string>>> budget = Blocks(out / "fixed_budget_dfe4.dat");
+  ASSERT_EQ(budget.size(), labels.size());
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    std::vector<double> finals;
+    for (int repetition = 1; repetition <= kRepetitions; ++repetition)
+      for (const store::WindowRecord& w : store.WindowResults(CellRunIds(store).at({labels[k], repetition})))
+        finals.push_back(*eye::ImprovementPercent(w.raw_area_mv_ps, w.best_so_far.back().best_area_mv_ps));
+    std::sort(finals.begin(), finals.end());
+    ASSERT_EQ(finals.size(), 6u);
+    const std::vector<std::string>& last = budget[k].back();
+    EXPECT_EQ(last[0], "16") << labels[k] << ": the line ends at the budget";
+    EXPECT_NEAR(Number(last[1]), (finals[2] + finals[3]) / 2, 1e-12) << labels[k];
+    EXPECT_NEAR(Number(last[2]), finals[1] + 0.25 * (finals[2] - finals[1]), 1e-12) << labels[k];
+    EXPECT_EQ(last[4], "6");
+    for (std::size_t i = 1; i < budget[k].size(); ++i)
+      EXPECT_GE(Number(budget[k][i][1]), Number(budget[k][i - 1][1])) << "a median of bests so far never falls";
+  }
 }
 
 TEST_F(ReportPlotsTest, TheSameStoreGivesByteIdenticalDataAndScripts) {
@@ -435,7 +447,7 @@ TEST_F(ReportPlotsTest, MissingGnuplotSkipsEveryFigureAndLeavesNoPicture) {
   std::ofstream(out / "eye_dfe4.png") << "stale";
   const ReportPlots plots = WithoutGnuplot(out);
   EXPECT_TRUE(plots.plots.empty());
-  ASSERT_EQ(plots.skipped.size(), 5u);
+  ASSERT_EQ(plots.skipped.size(), 7u);
   for (const SkippedPlot& skipped : plots.skipped) EXPECT_NE(skipped.reason.find("no-such-gnuplot"), std::string::npos);
   for (const std::string& file : FilesIn(out)) {
     EXPECT_NE(fs::path(file).extension(), ".png") << file;
@@ -479,7 +491,7 @@ exit 1
   const fs::path out = *root_ / "failing";
   const ReportPlots plots = WriteReportPlots(OpenRun(), out, failing);
   EXPECT_TRUE(plots.plots.empty());
-  ASSERT_EQ(plots.skipped.size(), 5u);
+  ASSERT_EQ(plots.skipped.size(), 7u);
   EXPECT_EQ(plots.skipped[0].reason, "gnuplot exit status 1: \"eye_dfe4.gp\" line 7: undefined variable: oops");
   for (const std::string& file : FilesIn(out)) {
     EXPECT_NE(fs::path(file).extension(), ".png") << file;
@@ -491,7 +503,7 @@ exit 1
   hanging.gnuplot = FakeGnuplot(bin, "exec sleep 30\n");
   hanging.gnuplot_timeout_s = 0.3;
   const ReportPlots timed_out = WriteReportPlots(OpenRun(), *root_ / "hanging", hanging);
-  ASSERT_EQ(timed_out.skipped.size(), 5u);
+  ASSERT_EQ(timed_out.skipped.size(), 7u);
   EXPECT_EQ(timed_out.skipped[0].reason, "gnuplot timed out after 0.3 s");
 }
 
@@ -502,7 +514,7 @@ TEST_F(ReportPlotsTest, AGoneDatasetSkipsOnlyTheEyes) {
     options.gnuplot = "/no/such/gnuplot";
     return options;
   }());
-  ASSERT_EQ(plots.skipped.size(), 5u);
+  ASSERT_EQ(plots.skipped.size(), 7u);
   EXPECT_EQ(plots.skipped[0].name, "eye_dfe4");
   EXPECT_NE(plots.skipped[0].reason.find("gone"), std::string::npos) << plots.skipped[0].reason;
   EXPECT_NE(plots.skipped[0].reason.find("the eye figures need the dataset the run used"), std::string::npos);

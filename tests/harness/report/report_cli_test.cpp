@@ -14,6 +14,7 @@
 
 #include "../cli_run.hpp"
 #include "../runner/tiny_dataset.hpp"
+#include "tiny_experiment.hpp"
 #include "eqbench/store/store.hpp"
 
 namespace eqbench::report {
@@ -24,51 +25,6 @@ using eqbench::testing::CliResult;
 using eqbench::testing::Slurp;
 using runner::testing::FreshTempDir;
 using runner::testing::TinyDataset;
-
-// Unit 1 trains, units 2 (held-out) and 1 (in-sample) are scored: 2 windows each, 2 seeds.
-std::string TinyExperiment(const std::string& profiles = "") {
-  return fmt::format(R"(name = "tiny"
-master_seed = 3
-repetitions = 2
-equalizers = ["dfe4"]
-budget = 16
-baseline = "Random"
-
-[dataset]
-path = "{}"
-
-[windows]
-length = 10000
-stride = 10000
-count = 2
-{}
-[[split]]
-label = "held-out"
-train_units = [1]
-test_units = [2]
-
-[[split]]
-label = "in-sample"
-train_units = [1]
-test_units = [1]
-
-[[method]]
-plugin = "random"
-label = "Random"
-
-[[method]]
-plugin = "grid"
-label = "Grid"
-options = {{ levels = 2 }}
-
-[reference]
-source = "made up for the test"
-
-[reference.values.Grid]
-dfe4 = {{ mean = 12.5 }}
-)",
-                     TinyDataset().dir().string(), profiles);
-}
 
 class ReportCliTest : public ::testing::Test {
  protected:

@@ -167,16 +167,16 @@ TEST(ReportRenderTest, CsvHasOneLinePerRowAtFullPrecision) {
       "table,equalizer,objective,method,plugin,baseline,mean,worst10,std,time_us,rel_time,n_windows,n_failed,"
       "n_excluded,n_units,n_seeds,cells,trials_ok,trials_incomplete,cells_not_run,mean_ci_low,mean_ci_high,"
       "worst10_ci_low,worst10_ci_high,rank,rank_kept,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,"
-      "no_results_reason\n";
+      "no_results_reason,median_at_50,median_at_200,median_at_1000,median_at_4000\n";
   EXPECT_EQ(csv.rfind(header, 0), 0u) << csv;
   EXPECT_TRUE(Contains(csv, "\nhand-dfe4,dfe4,eye,Base,base_plugin,1,37.126,33.75,1.4234,167.44,1,64,0,0,8,2,4,4,0,0,"
-                            "35.2,39.04,31.9,35.7,1,0.8734,37.1,33.8,1.42,167.4,1,\n"))
+                            "35.2,39.04,31.9,35.7,1,0.8734,37.1,33.8,1.42,167.4,1,,,,,\n"))
       << csv;
   EXPECT_TRUE(Contains(csv, "\nhand-dfe4,dfe4,eye,Other|pipe,other_plugin,0,19.8049,-15.3,2.1212,340.9,2.036,48,1,2,8,2,"
-                            "4,3,0,0,,,,,,,,,,,,\n"))
+                            "4,3,0,0,,,,,,,,,,,,,,,,\n"))
       << csv;
   EXPECT_TRUE(Contains(csv, "\nhand-dfe4,dfe4,eye,Missing,m,0,,,,,,0,0,0,0,0,4,0,0,4,,,,,,,26.1,18.7,3.45,1177.5,7.03,"
-                            "not run: plugin 'm' was not installed\n"))
+                            "not run: plugin 'm' was not installed,,,,\n"))
       << csv;
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
 }

@@ -6,7 +6,8 @@
 //   convergence_<equalizer>   the stored curves (training curves of learning methods, and the
 //                             best-so-far improvement against evaluations that every trial of the
 //                             eye objective records), mean over seeds with a min-max band;
-//   params_<equalizer>        the normalized parameters each method chose, per unit (mean +- SD).
+//   params_<equalizer>        the normalized parameters each method chose, per unit (mean +- SD);
+//   fixed_budget_<table>, runtime_<table>  the anytime view of each table (anytime_figures.cpp).
 // Every figure's script (NAME.gp) and data files (NAME*.dat) stay beside it, so that a reader can
 // edit them and run `gnuplot NAME.gp` in that folder. Data files are byte-identical for the same
 // store. docs/reports.md ("Plots") describes every figure.
@@ -28,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "eqbench/report/report.hpp"
 #include "eqbench/store/store.hpp"
 
 namespace eqbench::plots {
@@ -79,7 +81,9 @@ struct ReportPlots {
 // options, a store without a run, an out_dir that cannot be written, a `dataset` given in the options
 // that cannot be loaded or differs from the stored checksum. A dataset found only through the
 // provenance that is gone or differs skips the eye figures (the reason says so) instead.
+// The anytime figures (fixed_budget_<table>, runtime_<table>) are drawn from `tables`, the report
+// built from the same store (eqbench report has built it already); null: built here.
 ReportPlots WriteReportPlots(const store::Store& store, const std::filesystem::path& out_dir,
-                             const ReportPlotOptions& options = {});
+                             const ReportPlotOptions& options = {}, const report::Report* tables = nullptr);
 
 }  // namespace eqbench::plots

@@ -4,6 +4,7 @@
 // always show the same values, and the same store gives byte-identical files.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -108,6 +109,55 @@ struct GeneralizationRow {
   std::optional<double> training_windows;  // learning rows: distinct training windows the Fit drew, mean over trials
 };
 
+// The anytime view of a table (docs/reports.md, "Anytime analysis"): from every scored window's
+// stored best-so-far trace, the improvement a row had reached after a given number of objective
+// evaluations, and when it reached targets set per window from the best area any row of the table
+// found for that window. A "run" is one scored window of one ok trial (a window and a seed).
+inline constexpr std::array<std::int64_t, 4> kAnytimeBudgets = {50, 200, 1000, 4000};
+// Targets: these fractions of the window's best-known improvement (best area minus raw area).
+inline constexpr std::array<double, 6> kAnytimeTargets = {0.5, 0.75, 0.9, 0.95, 0.99, 1.0};
+// The data profiles' tolerances tau (Moré and Wild 2009): solved at 1 - tau of the best-known improvement.
+inline constexpr std::array<double, 2> kDataProfileTolerances = {0.1, 0.01};
+
+struct Quartiles {
+  double q1 = 0.0, median = 0.0, q3 = 0.0;  // linear interpolation between order statistics
+  double mean = 0.0;
+  std::size_t n = 0;  // runs with a value
+};
+
+enum class AnytimeKind {
+  kSearch,    // optimizes each window: its trace gives the improvement after every evaluation
+  kLearning,  // fitted on training units: answers each window at its inference cost
+  kNoTrace,   // per-window search without a stored trace (a latent objective, or an older store)
+};
+// "search", "learning", "no trace".
+std::string_view ToString(AnytimeKind kind);
+
+struct AnytimeRow {
+  std::string label;
+  AnytimeKind kind = AnytimeKind::kSearch;
+  std::size_t runs = 0;
+  std::int64_t evaluations = 0;  // the most objective evaluations a run spent (search: its budget; learning: at least 1)
+  std::optional<double> training_evaluations;  // learning rows: objective evaluations of Fit, mean over trials
+  std::vector<std::optional<Quartiles>> at_budget;  // parallel to kAnytimeBudgets; nothing for a kNoTrace row
+  std::vector<std::optional<Quartiles>> curve;      // parallel to AnytimeView::grid
+  std::vector<std::vector<double>> reached;  // [target][grid]: fraction of the target runs that had reached it
+  std::size_t target_runs = 0;               // runs on windows with a positive best-known improvement
+};
+
+struct AnytimeView {
+  std::vector<std::int64_t> grid;       // evaluation counts, log-spaced from 1 to the largest row's evaluations
+  std::size_t dimension = 0;            // parameters of the equalizer (the data profiles' n_p)
+  std::size_t windows = 0;              // distinct windows scored by some row
+  std::size_t windows_without_target = 0;  // of them, no row improved on the raw window: no target
+  std::vector<AnytimeRow> rows;         // the table's rows with results, in order
+  std::string caption;
+
+  bool empty() const { return rows.empty(); }
+  // Index into `grid` of the last count <= evaluations (0 when none).
+  std::size_t GridIndex(std::int64_t evaluations) const;
+};
+
 // One table: an equalizer and objective evaluator of the experiment, every method row.
 struct Table {
   std::string id;            // "<experiment>-<equalizer>", plus "-<objective>" when several
@@ -125,6 +175,7 @@ struct Table {
   std::vector<GeneralizationRow> generalization;
   std::string generalization_note;  // what in-sample and held-out mean here, or why one is missing
   std::vector<std::string> footnotes;  // not-run rows, failures, baseline fallback
+  AnytimeView anytime;
 
   bool has_reference() const { return !reference_source.empty(); }
 };
