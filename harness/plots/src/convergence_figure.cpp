@@ -4,6 +4,7 @@
 // records once (a one-shot metric: the adversarial check, the certified radius) is drawn as one
 // point per series with a bar from the smallest to the largest trial, not as a line joining trials.
 // The search rows' best-so-far traces are drawn by the fixed-budget figure (anytime_figures.cpp).
+// Panels: the validation mean and CVaR first, then the other metrics by name.
 // Data: NAME.dat, one block per (metric, series): step mean min max n (n: trials with a finite
 // value at that step; a NaN value, a diverged loss, is left out of the mean and the band); a
 // one-shot metric's block has one line, its step the series' index.
@@ -87,12 +88,16 @@ std::pair<std::string, std::string> MetricWords(const std::string& metric) {
 
 FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored, const ReportPlotOptions& /*options*/) {
   const std::string name = "convergence_" + run.equalizer;
-  std::set<std::string> metrics;
+  // The validation curves first (what early stopping and the tables judge), then the rest by name.
+  std::set<std::pair<int, std::string>> metrics;
   for (const Series& s : run.series)
     for (const std::vector<store::CurvePoint>& curve : s.curves)
       for (const store::CurvePoint& point : curve)
         if (!IsReturnDistributionMetric(point.metric) && point.metric != runner::kBestSoFarMetric)
-          metrics.insert(point.metric);
+          metrics.emplace(point.metric == "validation_mean_improvement"   ? 0
+                          : point.metric == "validation_cvar_improvement" ? 1
+                                                                           : 2,
+                          point.metric);
   if (metrics.empty())
     return {std::nullopt,
             {name, "no learning row stored a training curve (the search rows' best-so-far traces are drawn in the "
@@ -106,7 +111,7 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
   std::vector<Panel> panels;
   std::size_t block = 0, trials = 0, one_shot = 0;
   std::set<std::size_t> keyed;  // the series that drew something
-  for (const std::string& metric : metrics) {
+  for (const auto& [priority, metric] : metrics) {
     const bool once = IsOneShot(run.series, metric);
     std::string lines;
     std::size_t one_shot_points = 0;  // a one-shot metric's points sit at 1, 2, ... in series order

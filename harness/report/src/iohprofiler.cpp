@@ -153,8 +153,8 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
       ++traced;
     }
     if (traced == 0 && algorithm == algorithms.end())
-      left_out.emplace(label, "no stored best-so-far trace (a latent objective's values are no eye areas, or a store "
-                              "written before traces were recorded)");
+      left_out.emplace(label, "no stored best-so-far trace (it evaluated no eye, or it optimized a latent objective, "
+                              "whose values are no eye areas, or the store predates schema version 4)");
   }
   for (const Algorithm& a : algorithms) left_out.erase(a.label);
   if (algorithms.empty())

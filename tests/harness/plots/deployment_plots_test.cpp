@@ -175,13 +175,13 @@ TEST(ConvergenceFigureTest, OneShotMetricsArePointsAndTitlesAreWords) {
   const FigureOrSkip built = ConvergenceFigure(run, StoredRun{}, ReportPlotOptions{});
   ASSERT_TRUE(built.figure) << built.skipped.reason;
   const std::string& data = DataOf(*built.figure, "convergence_dfe4.dat");
-  // Metrics in name order: the one-shot radius as one line (position 1 among the rows that have it,
-  // mean, min, max, n), then the curve.
-  EXPECT_EQ(Block(data, 0), (std::vector<std::string>{"1 0.6 0.5 0.7 2"}));
-  EXPECT_EQ(Block(data, 1), (std::vector<std::string>{"1 2 1 3 2", "2 3 2 4 2"}));
+  // The validation curve first, then the one-shot radius as one line (position 1 among the rows that
+  // have it, mean, min, max, n).
+  EXPECT_EQ(Block(data, 0), (std::vector<std::string>{"1 2 1 3 2", "2 3 2 4 2"}));
+  EXPECT_EQ(Block(data, 1), (std::vector<std::string>{"1 0.6 0.5 0.7 2"}));
   EXPECT_TRUE(Block(data, 2).empty()) << "the search's best-so-far curve belongs to the fixed-budget figure";
   const std::string& script = built.figure->script;
-  EXPECT_NE(script.find("index 0 using 1:2:3:4 with yerrorbars"), std::string::npos) << script;
+  EXPECT_NE(script.find("index 1 using 1:2:3:4 with yerrorbars"), std::string::npos) << script;
   EXPECT_NE(script.find("\"Certified radius (once per trial)\""), std::string::npos);
   EXPECT_NE(script.find("\"Validation: mean gain over the centre parameters\""), std::string::npos);
   EXPECT_NE(script.find("set xtics 1\n"), std::string::npos) << "whole epochs on a short run's axis";
