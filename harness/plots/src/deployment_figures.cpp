@@ -71,7 +71,7 @@ FigureOrSkip DeploymentFigure(const report::DeploymentTable& table, const Stored
   body += fmt::format(
       "  set title \"(a) configurations: latent uncertainty against tail improvement\"\n"
       "  set xlabel \"latent uncertainty sigma_unc (norm of the encoder's standard deviations)\"\n"
-      "  set ylabel \"CVaR_{{0.05}} of the re-drawn windows (%)\"\n  set xrange [0:{0}]\n  set grid lc rgb \"#E6E6E6\"\n"
+      "  set ylabel \"lower-tail CVaR at 0.05 of the re-drawn windows (%)\"\n  set xrange [0:{0}]\n  set grid lc rgb \"#E6E6E6\"\n"
       "  set object 1 rect from first 0, first {1} to first {2}, graph 1 fc rgb \"{4}\" fs transparent solid 0.12 noborder behind\n"
       "  set object 2 rect from first {2}, first {1} to first {3}, graph 1 fc rgb \"{5}\" fs transparent solid 0.12 noborder behind\n"
       "  set arrow 1 from graph 0, first {1} to graph 1, first {1} nohead lc rgb \"#444444\" dt 2\n"
