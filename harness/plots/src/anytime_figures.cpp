@@ -59,10 +59,13 @@ std::string BudgetMarks(std::int64_t last) {
   return marks;
 }
 
-// The table in a figure title: its block and equalizer ("4-tap DFE" for a main table).
+// The table in a figure title, named as the other figures name equalizers: "DFE-4", or its block
+// and objective too ("Learning methods on the true eye, DFE-4").
 std::string TableWords(const report::Table& table) {
-  constexpr std::string_view kMain = "Performance comparison, ";
-  return table.title.starts_with(kMain) ? table.title.substr(kMain.size()) : table.title;
+  std::string words = EqualizerTitle(table.equalizer);
+  if (!table.block.empty()) words = table.block + ", " + words;
+  if (table.title.find("(objective: ") != std::string::npos) words += " (objective: " + table.objective + ")";
+  return words;
 }
 
 std::string NoSearchReason(const report::AnytimeView& view) {
