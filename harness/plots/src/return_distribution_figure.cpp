@@ -67,7 +67,7 @@ FigureOrSkip ReturnDistributionFigure(const EqualizerRun& run, const StoredRun& 
   if (block == 0) return {std::nullopt, {name, "no trial recorded a return distribution (dr-ib-a2c records one after Fit)"}};
   PanelGrid grid = kPanel;
   std::string body = grid.Start(fmt::format("Return distribution of a training state, {}", EqualizerTitle(run.equalizer)));
-  body += fmt::format("{}  set xlabel \"quantile level tau\"\n  set ylabel \"return (standardized reward)\"\n"
+  body += fmt::format("{}  set xlabel \"quantile level τ\"\n  set ylabel \"return (standardized reward)\"\n"
                       "  set xrange [0:1]\n  set grid lc rgb \"#E6E6E6\"\n  plot {}\n  unset multiplot",
                       grid.KeyBesideTheFigure(), plot);
   Figure figure{.name = name,
