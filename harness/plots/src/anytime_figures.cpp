@@ -71,7 +71,7 @@ std::string TableWords(const report::Table& table) {
 std::string NoSearchReason(const report::AnytimeView& view) {
   if (view.empty()) return "no row with results";
   return "no row with a stored best-so-far trace or a learning answer (a search that evaluates no eye or optimizes a "
-         "latent objective records none; stores written before schema version 4 hold no per-window traces)";
+         "latent objective records none; stores written before schema version 5 hold no per-window traces)";
 }
 
 }  // namespace

@@ -154,7 +154,7 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
     }
     if (traced == 0 && algorithm == algorithms.end())
       left_out.emplace(label, "no stored best-so-far trace (it evaluated no eye, or it optimized a latent objective, "
-                              "whose values are no eye areas, or the store predates schema version 4)");
+                              "whose values are no eye areas, or the store predates schema version 5)");
   }
   for (const Algorithm& a : algorithms) left_out.erase(a.label);
   if (algorithms.empty())
