@@ -13,6 +13,7 @@ if(NOT EQBENCH_FUZZ)
     src/channel_response.cpp
     src/dataset.cpp
     src/labels.cpp
+    src/import.cpp
   )
   target_link_libraries(eqbench_datasets PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus OpenSSL::Crypto)
 endif()

@@ -16,9 +16,10 @@ namespace eqbench {
 
 UnitChannel::UnitChannel(const ChannelParams& params) : params_(params) {}
 
-UnitChannel::UnitChannel(const ChannelParams& params, const std::filesystem::path& touchstone)
+UnitChannel::UnitChannel(const ChannelParams& params, const std::filesystem::path& touchstone,
+                         std::optional<ThroughPath> through)
     : params_(params), touchstone_(ReadTouchstone(touchstone)) {
-  through_ = ThroughResponse(*touchstone_, GeneratorThroughPath(*touchstone_));
+  through_ = ThroughResponse(*touchstone_, ChooseThroughPath(*touchstone_, through));
 }
 
 std::vector<std::complex<double>> UnitChannel::ReceiverTransfer(double dt_ps, std::size_t n_fft) const {

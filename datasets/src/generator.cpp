@@ -8,6 +8,7 @@
 #include <numbers>
 #include <string>
 
+#include "eqbench/datasets/dataset.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/datasets/random.hpp"
 #include "eqbench/datasets/touchstone.hpp"
@@ -169,13 +170,18 @@ GridTransfer SyntheticTransfer(const ChannelParams& p, RealFft& fft, double dt_p
 }
 
 // A measured channel: the file's through response as an impulse response, with a matched 50-ohm
-// source and load (V_rx = H V_s / 2, V_pin = V_s / 2; docs/physics.md §2).
-GridTransfer TouchstoneTransfer(const std::filesystem::path& file, RealFft& fft, double dt_ps) {
+// source and load (V_rx = H V_s / 2, V_pin = V_s / 2; docs/physics.md §2). Records the file's
+// checksum, the through used and its loss in `channel`.
+GridTransfer TouchstoneTransfer(const std::filesystem::path& file, std::optional<ThroughPath> requested, RealFft& fft,
+                                double dt_ps, ChannelFileInfo& channel) {
   const TouchstoneData data = ReadTouchstone(file);
-  const ImpulseResponse impulse =
-      ToImpulseResponse(data.freq_hz, ThroughResponse(data, GeneratorThroughPath(data)), dt_ps,
-                        ImpulseFftSize(data.freq_hz, dt_ps),
-                        std::min(kWarmupSamples, fft.size()), file.string());
+  const ThroughPath path = ChooseThroughPath(data, requested);
+  const std::vector<Complex> through = ThroughResponse(data, path);
+  channel.sha256 = Sha256OfFile(file);
+  channel.through = ThroughPathName(path);
+  channel.loss_db = InsertionLossDb(data.freq_hz, through, kLossReportHz);
+  const ImpulseResponse impulse = ToImpulseResponse(data.freq_hz, through, dt_ps, ImpulseFftSize(data.freq_hz, dt_ps),
+                                                    std::min(kWarmupSamples, fft.size()), file.string());
   std::fill(fft.real().begin(), fft.real().end(), 0.0);
   std::copy(impulse.taps.begin(), impulse.taps.end(), fft.real().begin());
   fft.Forward();
@@ -253,6 +259,21 @@ bool GeneratorConfig::IsValid(std::string* error) const {
   const auto presets = GeneratorPresets();
   if (std::find(presets.begin(), presets.end(), preset) == presets.end())
     return fail("--preset: unknown preset '" + preset + "' (known: ddr5-6400)");
+  if (!channel_files.empty()) {
+    const int channels = static_cast<int>(channel_files.size());
+    if (units_per_channel < 1 || channels * units_per_channel > 64)
+      return fail("--units-per-channel: must be between 1 and " + std::to_string(std::max(1, 64 / channels)) + " for " +
+                  std::to_string(channels) + " channel files (at most 64 units in all), got " +
+                  std::to_string(units_per_channel));
+    if (units != channels * units_per_channel)
+      return fail("--units: " + std::to_string(units) + " units do not match " + std::to_string(channels) +
+                  " channel files x " + std::to_string(units_per_channel) + " units per channel");
+    if (shifted_units != 0) return fail("--shifted-units: the shifted corner is of the synthetic line, not with --channel");
+  } else if (units_per_channel != 1) {
+    return fail("--units-per-channel: needs --channel");
+  } else if (through) {
+    return fail("--through: needs --channel");
+  }
   if (units < 1 || units > 64) return fail("--units: must be between 1 and 64, got " + std::to_string(units));
   if (shifted_units < 0 || total_units() > 64)
     return fail("--shifted-units: must be between 0 and " + std::to_string(64 - units) + " (at most 64 units in all), got " +
@@ -265,6 +286,11 @@ bool GeneratorConfig::IsValid(std::string* error) const {
                 std::to_string(kMaxWaveformSamples) + ", got " + std::to_string(samples_per_unit));
   if (!mask_margin_probe) return fail("no mask-margin probe for the drive-strength training");
   return true;
+}
+
+const std::filesystem::path* GeneratorConfig::ChannelOfUnit(int unit) const {
+  if (channel_files.empty() || unit < 1 || unit > total_units()) return nullptr;
+  return &channel_files[static_cast<std::size_t>((unit - 1) / units_per_channel)];
 }
 
 std::vector<std::string> GeneratorPresets() { return {"ddr5-6400"}; }
@@ -303,14 +329,16 @@ UnitRecord GenerateUnit(const GeneratorConfig& config, int unit) {
   const std::size_t simulated = kWarmupSamples + config.samples_per_unit;
   RealFft fft(FftSizeFor(simulated));
   GridTransfer transfer;
-  if (config.channel_file) {
-    transfer = TouchstoneTransfer(*config.channel_file, fft, config.dt_ps);
-    record.channel_source = config.channel_file->filename().string();
+  const std::filesystem::path* channel_file = config.ChannelOfUnit(unit);
+  if (channel_file != nullptr) {
+    transfer = TouchstoneTransfer(*channel_file, config.through, fft, config.dt_ps, record.channel);
+    record.channel_source = channel_file->filename().string();
   } else {
     transfer = SyntheticTransfer(p, fft, config.dt_ps);
     record.channel_source = "synthetic";
   }
-  const bool with_crosstalk = !config.channel_file.has_value();
+  // A Touchstone through carries no aggressors: its crosstalk would need the coupled lines' terms.
+  const bool with_crosstalk = channel_file == nullptr;
 
   // Pull-down drive (1 - b): POD terminations pull up to VDDQ, a 0 bit pulls the line down.
   auto pulldown_spectrum = [&](std::string_view stream, double skew_ps) {

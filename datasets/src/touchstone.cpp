@@ -276,6 +276,37 @@ std::vector<Complex> ThroughResponse(const TouchstoneData& data, ThroughPath pat
   return h;
 }
 
+const char* ThroughPathName(ThroughPath path) {
+  return path == ThroughPath::kSingleEnded ? "single-ended" : "differential";
+}
+
+std::optional<ThroughPath> ParseThroughChoice(const std::string& name, const std::string& where) {
+  if (name == "auto") return std::nullopt;
+  for (ThroughPath path : {ThroughPath::kSingleEnded, ThroughPath::kDifferential})
+    if (name == ThroughPathName(path)) return path;
+  throw InputError(where, fmt::format("'{}' is not a through path (auto, single-ended or differential)", name));
+}
+
+ThroughPath ChooseThroughPath(const TouchstoneData& data, std::optional<ThroughPath> requested) {
+  if (!requested) return data.ports == 4 ? ThroughPath::kDifferential : ThroughPath::kSingleEnded;
+  if (*requested == ThroughPath::kDifferential && data.ports != 4)
+    throw InputError(data.name, "a differential through (Sdd21) needs a 4-port file: use single-ended or auto");
+  return *requested;
+}
+
+std::optional<double> InsertionLossDb(const std::vector<double>& freq_hz, const std::vector<Complex>& h, double f_hz) {
+  if (freq_hz.size() != h.size() || freq_hz.empty() || f_hz < freq_hz.front() || f_hz > freq_hz.back()) return std::nullopt;
+  const std::size_t upper = static_cast<std::size_t>(std::lower_bound(freq_hz.begin(), freq_hz.end(), f_hz) - freq_hz.begin());
+  double magnitude = std::abs(h[upper]);
+  if (freq_hz[upper] != f_hz) {
+    const std::size_t lower = upper - 1;  // f_hz > freq_hz.front(), so upper >= 1
+    const double t = (f_hz - freq_hz[lower]) / (freq_hz[upper] - freq_hz[lower]);
+    magnitude = (1.0 - t) * std::abs(h[lower]) + t * std::abs(h[upper]);
+  }
+  if (!(magnitude > 0.0)) return std::nullopt;
+  return -20.0 * std::log10(magnitude);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Impulse response
 

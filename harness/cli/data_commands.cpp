@@ -1,4 +1,4 @@
-// eqbench data generate | info | window
+// eqbench data generate | import | info | window
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "eqbench/datasets/dataset.hpp"
+#include "eqbench/datasets/import.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/datasets/labels.hpp"
 #include "eqbench/datasets/waveform_io.hpp"
@@ -20,14 +21,28 @@ namespace eqbench::cli {
 
 namespace {
 
-constexpr double kLossReportHz = 3.2e9;  // the Nyquist frequency of 6400 Mbps
-
 void Generate(const GeneratorConfig& config, const std::string& out) {
   Progress progress(fmt::format("generating {} units", config.total_units()),
                     static_cast<std::size_t>(config.total_units()));
   const DatasetManifest manifest = WriteSyntheticDataset(out, config, [&](int done, int) { progress.Update(done); });
   progress.Finish();
   fmt::print("wrote {} ({} units, checksum {})\n", out, manifest.units.size(), manifest.Checksum());
+}
+
+void Import(const ImportConfig& config, const std::string& out) {
+  Progress progress(fmt::format("importing {} captures", config.captures.size()), config.captures.size());
+  const DatasetManifest manifest = ImportCaptures(out, config, [&](int done, int) { progress.Update(done); });
+  progress.Finish();
+  fmt::print("wrote {} ({} units, dt {} ps, checksum {})\n", out, manifest.units.size(), manifest.dt_ps,
+             manifest.Checksum());
+}
+
+// The unit's insertion loss at 3.2 GHz: the synthetic lines' or the Touchstone through's; null for
+// a capture (no channel is known).
+nlohmann::json LossAt3p2GHz(const UnitInfo& u) {
+  if (u.channel.loss_db) return *u.channel.loss_db;
+  if (u.channel_source == "synthetic" && u.params) return u.params->LineLossDb(kLossReportHz);
+  return nullptr;
 }
 
 // `plots`: also draw every unit's channel there (si_plot_commands.hpp).
@@ -64,15 +79,15 @@ void Info(const std::string& dir, const WindowSpec& spec, bool json, const std::
                      {"label_flip_rate_overlapping", flip_rate(spec.length / 5)},
                      {"label_flip_rate_adjacent", flip_rate(spec.length)},
                      {"label_flip_rate_chance", labels.ChanceFlipRate()},
-                     {"line_loss_db_at_3p2ghz", u.channel_source == "synthetic"
-                                                    ? nlohmann::json(u.params.LineLossDb(kLossReportHz))
-                                                    : nlohmann::json(nullptr)}});
+                     {"through", u.channel.through.empty() ? nlohmann::json(nullptr) : nlohmann::json(u.channel.through)},
+                     {"line_loss_db_at_3p2ghz", LossAt3p2GHz(u)}});
   }
   progress.Finish();
   if (json) {
     const nlohmann::json out = {{"dir", dir},
-                                {"preset", m.preset},
-                                {"seed", m.seed},
+                                {"source", m.source},
+                                {"preset", m.imported() ? nlohmann::json(nullptr) : nlohmann::json(m.preset)},
+                                {"seed", m.imported() ? nlohmann::json(nullptr) : nlohmann::json(m.seed)},
                                 {"checksum", m.Checksum()},
                                 {"dt_ps", m.dt_ps},
                                 {"ui_ps", m.ui_ps},
@@ -81,10 +96,10 @@ void Info(const std::string& dir, const WindowSpec& spec, bool json, const std::
     fmt::print("{}\n", out.dump(2));
     return;
   }
-  fmt::print("{}: preset {}, seed {}, dt {} ps, UI {} ps, checksum {}\n", dir, m.preset, m.seed, m.dt_ps, m.ui_ps,
-             m.Checksum().substr(0, 16));
+  const std::string origin = m.imported() ? std::string("imported captures") : fmt::format("preset {}, seed {}", m.preset, m.seed);
+  fmt::print("{}: {}, dt {} ps, UI {} ps, checksum {}\n", dir, origin, m.dt_ps, m.ui_ps, m.Checksum().substr(0, 16));
   fmt::print("windows of {} samples every {} samples\n", spec.length, spec.stride);
-  fmt::print("{:>4}  {:<8}  {:<20}  {:>8}  {:>7}  {:>9}  {:>17}  {:>14}  {:>23}\n", "unit", "corner", "channel",
+  fmt::print("{:>4}  {:<8}  {:<30}  {:>8}  {:>7}  {:>9}  {:>17}  {:>14}  {:>23}\n", "unit", "corner", "channel",
              "samples", "windows", "pass rate", "median area mV.ps", "loss@3.2GHz dB", "label flips 80%/0%/chance");
   const auto percent = [](const nlohmann::json& value) {
     return value.is_null() ? std::string("-") : fmt::format("{:.0f}%", 100.0 * value.get<double>());
@@ -95,7 +110,7 @@ void Info(const std::string& dir, const WindowSpec& spec, bool json, const std::
                                  : fmt::format("{:.2f}", u["line_loss_db_at_3p2ghz"].get<double>());
     const std::string flips = fmt::format("{}/{}/{}", percent(u["label_flip_rate_overlapping"]),
                                           percent(u["label_flip_rate_adjacent"]), percent(u["label_flip_rate_chance"]));
-    fmt::print("{:>4}  {:<8}  {:<20}  {:>8}  {:>7}  {:>8.1f}%  {:>17.0f}  {:>14}  {:>23}\n", u["unit"].get<int>(),
+    fmt::print("{:>4}  {:<8}  {:<30}  {:>8}  {:>7}  {:>8.1f}%  {:>17.0f}  {:>14}  {:>23}\n", u["unit"].get<int>(),
                u["corner"].get<std::string>(), u["channel_source"].get<std::string>(), u["samples"].get<std::size_t>(),
                u["windows"].get<std::size_t>(), 100.0 * u["pass_rate"].get<double>(),
                u["median_raw_area_mv_ps"].get<double>(), loss, flips);
@@ -114,17 +129,19 @@ void ExtractWindow(const std::string& dir, int unit, std::size_t offset, std::si
 }  // namespace
 
 void AddDataCommands(CLI::App& app) {
-  CLI::App* data = app.add_subcommand("data", "Generate and inspect datasets");
+  CLI::App* data = app.add_subcommand("data", "Generate, import and inspect datasets");
   data->require_subcommand(1);
 
   auto* generate = data->add_subcommand("generate", "Generate a synthetic dataset (or one built on a real channel)");
   auto config = std::make_shared<GeneratorConfig>();
   auto out = std::make_shared<std::string>();
-  auto channel = std::make_shared<std::string>();
+  auto channels = std::make_shared<std::vector<std::string>>();
+  auto through = std::make_shared<std::string>("auto");
   generate->add_option("--out", *out, "Dataset folder to create (must not exist or be empty)")->required();
   generate->add_option("--preset", config->preset, "Generator preset")->default_val("ddr5-6400");
-  generate->add_option("--units", config->units, "Units drawn from the nominal population (units 1..N)")
-      ->default_val(8);
+  CLI::Option* units_flag =
+      generate->add_option("--units", config->units, "Units drawn from the nominal population (units 1..N)")
+          ->default_val(8);
   generate->add_option("--shifted-units", config->shifted_units,
                        "Units from the shifted corner appended after them (N+1..N+K; units 1..N do not change)")
       ->default_val(0);
@@ -132,11 +149,44 @@ void AddDataCommands(CLI::App& app) {
       ->default_val(310000)
       ->check(CLI::Range(config->MinSamplesPerUnit(), kMaxWaveformSamples));
   generate->add_option("--seed", config->seed, "Master seed")->default_val(1);
-  generate->add_option("--channel", *channel, "Touchstone .s2p/.s4p file replacing the synthetic line");
-  generate->callback([config, out, channel] {
-    if (!channel->empty()) config->channel_file = *channel;
+  generate->add_option("--channel", *channels,
+                       "Touchstone .s2p/.s4p file replacing the synthetic line; repeat it for a dataset over several "
+                       "channels (units in the order of the files)");
+  generate->add_option("--units-per-channel", config->units_per_channel,
+                       "Units on each --channel file, with their own transmitter, noise and pattern draws")
+      ->default_val(1);
+  generate->add_option("--through", *through,
+                       "Through path of the channel files: auto (Sdd21 of a 4-port, S21 of a 2-port), single-ended, "
+                       "differential")
+      ->default_val("auto");
+  generate->callback([config, out, channels, through, units_flag] {
+    config->through = ParseThroughChoice(*through, "--through");
+    if (!channels->empty()) {
+      if (units_flag->count() > 0)
+        throw InputError("--units", "not with --channel: a dataset on channel files has --units-per-channel units per file");
+      config->channel_files.assign(channels->begin(), channels->end());
+      config->units = static_cast<int>(channels->size()) * config->units_per_channel;
+    }
     config->mask_margin_probe = eye::MakeMaskMarginProbe(EyeTiming(config->dt_ps, config->ui_ps));
     Generate(*config, *out);
+  });
+
+  auto* import = data->add_subcommand("import", "Import captures (npy or CSV, one file or folder per unit) as a dataset");
+  auto import_config = std::make_shared<ImportConfig>();
+  auto import_out = std::make_shared<std::string>();
+  auto import_dt = std::make_shared<double>(0.0);
+  auto captures = std::make_shared<std::vector<std::string>>();
+  import->add_option("CAPTURE", *captures,
+                     "Per unit: a d_o file (.npy, .csv, .txt), or a folder holding d_o.<ext> and optionally d_i.<ext>")
+      ->required();
+  import->add_option("--out", *import_out, "Dataset folder to create (must not exist or be empty)")->required();
+  CLI::Option* dt_flag =
+      import->add_option("--dt-ps", *import_dt, "Sample spacing of files without a time column, ps (a time column must agree)");
+  import->add_option("--ui-ps", import_config->ui_ps, "Unit interval of the captured link, ps")->default_val(kDdr5UiPs);
+  import->callback([import_config, import_out, import_dt, dt_flag, captures] {
+    if (dt_flag->count() > 0) import_config->dt_ps = *import_dt;
+    import_config->captures.assign(captures->begin(), captures->end());
+    Import(*import_config, *import_out);
   });
 
   auto* info = data->add_subcommand("info", "Units, lengths, label balance and median raw eye area per unit");

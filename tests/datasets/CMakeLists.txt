@@ -6,6 +6,7 @@ eqbench_add_test(datasets_tests
     generator_test.cpp
     dataset_test.cpp
     channel_response_test.cpp
+    import_test.cpp
   LIBS eqbench_datasets eqbench_eye)
 
 # The default preset's calibration (generates all eight default units: about 30 s).

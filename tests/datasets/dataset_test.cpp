@@ -77,7 +77,7 @@ TEST_F(DatasetTest, WriteThenLoadGivesTheGeneratedRecords) {
     const auto d_i = d.d_i(unit);
     EXPECT_TRUE(std::equal(d_i.begin(), d_i.end(), r.d_i.begin(), r.d_i.end())) << unit;
     EXPECT_EQ(d.unit_info(unit).d_o_sha256, Sha256OfFile(dir / d.unit_info(unit).d_o_file));
-    EXPECT_DOUBLE_EQ(d.unit_info(unit).params.board_length_in, r.params.board_length_in);
+    EXPECT_DOUBLE_EQ(d.unit_info(unit).params->board_length_in, r.params.board_length_in);
   }
   EXPECT_EQ(d.manifest().Checksum().size(), 64u);
 }
@@ -108,7 +108,8 @@ TEST_F(DatasetTest, RefusesANonEmptyFolderAndLeavesNothingBehind) {
 }
 
 TEST_F(DatasetTest, AFailedGenerationLeavesNoFolder) {
-  config_.channel_file = root_ / "missing.s4p";
+  config_.channel_files = {root_ / "missing.s4p"};
+  config_.units_per_channel = 2;
   EXPECT_THROW(WriteSyntheticDataset(root_ / "data", config_), InputError);  // nothing written yet
   int entries = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(root_)) ++entries;
@@ -130,7 +131,9 @@ TEST_F(DatasetTest, CorruptedRecordIsRefusedByChecksum) {
 }
 
 TEST_F(DatasetTest, ManifestErrorsNameFileLineAndKey) {
-  ExpectManifestError("format_version = 1", "format_version = 2", "format_version 2");
+  ExpectManifestError("format_version = 2", "format_version = 3", "format_version 3 is not supported (this eqbench reads 1 and 2)");
+  ExpectManifestError("source = 'generator'", "source = 'scope'", "source 'scope' is neither 'generator' nor 'import'");
+  ExpectManifestError("checksum = '[0-9a-f]+'", "checksum = 'f00d'", "checksum f00d does not match the units' file checksums");
   ExpectManifestError("preset = ", "colour = 'red'\npreset = ", "unknown key 'colour'");
   ExpectManifestError("dt_ps = 10.0", "dt_ps = 'ten'", "'dt_ps' has the wrong type");
   // The ranges of every signal (an edited manifest must not ask the eye for 10^12 points a sample).
@@ -139,6 +142,25 @@ TEST_F(DatasetTest, ManifestErrorsNameFileLineAndKey) {
   ExpectManifestError("ui_ps = 156.25\n", "\n", "missing key 'ui_ps'");
   ExpectManifestError("samples = 30000", "samples = 29999", "manifest.toml says 29999");
   ExpectManifestError("preset = 'ddr5-6400'", "preset = 'ddr5-6400", "manifest.toml:");
+}
+
+// Datasets written before format version 2 (no `source`, one top-level channel_file) still load.
+TEST_F(DatasetTest, AVersionOneManifestIsStillRead) {
+  const fs::path dir = Write();
+  const Dataset current = Dataset::Load(dir);
+  std::string text = Slurp(dir / "manifest.toml");
+  text = std::regex_replace(text, std::regex("format_version = 2"), "format_version = 1");
+  text = std::regex_replace(text, std::regex("source = 'generator'\n"), "channel_file = ''\n");
+  Spit(dir / "manifest.toml", text);
+  const Dataset old = Dataset::Load(dir);
+  EXPECT_EQ(old.manifest().format_version, 1);
+  EXPECT_EQ(old.manifest().source, "generator");
+  EXPECT_EQ(old.manifest().Checksum(), current.manifest().Checksum());
+  EXPECT_TRUE(old.unit_info(1).has_input());
+  EXPECT_TRUE(old.unit_info(2).params.has_value());
+  // Version 1 knows no `source`.
+  Spit(dir / "manifest.toml", std::regex_replace(text, std::regex("channel_file = ''"), "channel_file = ''\nsource = 'import'"));
+  EXPECT_THROW(Dataset::Load(dir), InputError);
 }
 
 TEST_F(DatasetTest, MissingFolderAndManifest) {

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iterator>
 #include <numbers>
@@ -222,6 +224,91 @@ TEST(GeneratorTest, InvalidConfigsAreRefusedWithTheFlag) {
   EXPECT_THROW(GenerateUnit(c, 1), InputError);
   EXPECT_THROW(GenerateUnit(SmallConfig(), 9), InputError);
   EXPECT_THROW(GenerateUnit(SmallConfig(), 0), InputError);
+}
+
+TEST(GeneratorTest, ChannelFlagsAreCheckedAgainstTheUnitCount) {
+  struct Case {
+    std::function<void(GeneratorConfig&)> edit;
+    std::string expected;
+  };
+  const Case cases[] = {
+      {[](GeneratorConfig& c) { c.units_per_channel = 2; }, "--units-per-channel: needs --channel"},
+      {[](GeneratorConfig& c) { c.through = ThroughPath::kSingleEnded; }, "--through: needs --channel"},
+      {[](GeneratorConfig& c) { c.channel_files = {"a.s4p", "b.s4p"}; c.units = 3; }, "--units: 3 units do not match 2 channel files"},
+      {[](GeneratorConfig& c) { c.channel_files = {"a.s4p"}; c.units = 1; c.shifted_units = 1; }, "--shifted-units: the shifted corner"},
+      {[](GeneratorConfig& c) { c.channel_files = {"a.s4p", "b.s4p"}; c.units_per_channel = 33; c.units = 66; },
+       "--units-per-channel: must be between 1 and 32 for 2 channel files"},
+  };
+  for (const Case& c : cases) {
+    GeneratorConfig config = SmallConfig();
+    c.edit(config);
+    std::string error;
+    EXPECT_FALSE(config.IsValid(&error)) << c.expected;
+    EXPECT_NE(error.find(c.expected), std::string::npos) << error;
+  }
+  GeneratorConfig config = SmallConfig();
+  config.channel_files = {"a.s4p", "b.s4p"};
+  config.units_per_channel = 2;
+  config.units = 4;
+  std::string error;
+  EXPECT_TRUE(config.IsValid(&error)) << error;
+  EXPECT_EQ(*config.ChannelOfUnit(1), "a.s4p");
+  EXPECT_EQ(*config.ChannelOfUnit(2), "a.s4p");
+  EXPECT_EQ(*config.ChannelOfUnit(3), "b.s4p");
+  EXPECT_EQ(*config.ChannelOfUnit(4), "b.s4p");
+  EXPECT_EQ(config.ChannelOfUnit(5), nullptr);
+  EXPECT_EQ(SmallConfig().ChannelOfUnit(1), nullptr);
+}
+
+// The shared real channels (read in place; skipped when absent).
+const std::filesystem::path kChannels = std::filesystem::path(EQBENCH_SHARED_DIR) / "channels";
+
+TEST(GeneratorTest, SeveralChannelsGiveUnitsOnEachWithTheirOwnDraws) {
+  if (!std::filesystem::exists(kChannels)) GTEST_SKIP() << kChannels << " is absent";
+  GeneratorConfig config = SmallConfig();
+  config.channel_files = {kChannels / "DPO_4in_Meg7_THRU.s4p", kChannels / "peters_01_0605_T20_thru.s4p"};
+  config.units_per_channel = 2;
+  config.units = 4;
+  std::vector<UnitRecord> units;
+  for (int unit = 1; unit <= 4; ++unit) units.push_back(GenerateUnit(config, unit));
+  EXPECT_EQ(units[0].channel_source, "DPO_4in_Meg7_THRU.s4p");
+  EXPECT_EQ(units[1].channel_source, "DPO_4in_Meg7_THRU.s4p");
+  EXPECT_EQ(units[2].channel_source, "peters_01_0605_T20_thru.s4p");
+  EXPECT_EQ(units[3].channel_source, "peters_01_0605_T20_thru.s4p");
+  EXPECT_EQ(units[0].channel, units[1].channel) << "one file, one checksum, through and loss";
+  EXPECT_NE(units[0].channel.sha256, units[2].channel.sha256);
+  EXPECT_EQ(units[0].channel.through, "differential");
+  // The channels README: about 2.7 and 14.9 dB of Sdd21 near 3.2 GHz.
+  EXPECT_NEAR(*units[0].channel.loss_db, 2.7, 0.5);
+  EXPECT_NEAR(*units[2].channel.loss_db, 14.9, 0.5);
+  // Two units on one channel: other patterns, noise and transmitter draws.
+  EXPECT_NE(units[0].d_o, units[1].d_o);
+  EXPECT_NE(units[0].params.edge_ps, units[1].params.edge_ps);
+  // A unit is the same whether or not other channels come before it.
+  GeneratorConfig alone = SmallConfig();
+  alone.channel_files = {kChannels / "DPO_4in_Meg7_THRU.s4p"};
+  alone.units_per_channel = 2;
+  alone.units = 2;
+  EXPECT_EQ(GenerateUnit(alone, 2).d_o, units[1].d_o);
+}
+
+TEST(GeneratorTest, TheThroughOptionChoosesSingleEndedOrDifferential) {
+  if (!std::filesystem::exists(kChannels)) GTEST_SKIP() << kChannels << " is absent";
+  GeneratorConfig config = SmallConfig();
+  config.channel_files = {kChannels / "peters_01_0605_B12_thru.s4p"};
+  config.units = 1;
+  const UnitRecord automatic = GenerateUnit(config, 1);
+  config.through = ThroughPath::kDifferential;
+  const UnitRecord differential = GenerateUnit(config, 1);
+  config.through = ThroughPath::kSingleEnded;
+  const UnitRecord single = GenerateUnit(config, 1);
+  EXPECT_EQ(automatic.channel.through, "differential") << "auto: Sdd21 of a 4-port";
+  EXPECT_EQ(automatic.d_o, differential.d_o);
+  EXPECT_EQ(single.channel.through, "single-ended");
+  // The channels README: about 12.1 dB single-ended against 9.8 dB Sdd21 at 3.2 GHz.
+  EXPECT_NEAR(*single.channel.loss_db, 12.1, 0.5);
+  EXPECT_NEAR(*differential.channel.loss_db, 9.8, 0.5);
+  EXPECT_NE(single.d_o, differential.d_o);
 }
 
 }  // namespace

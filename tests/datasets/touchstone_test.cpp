@@ -292,6 +292,32 @@ TEST(TouchstoneTest, TwoPortS21AndRefusedThroughs) {
             std::string::npos);
 }
 
+TEST(TouchstoneTest, ThroughChoicesAndTheirNames) {
+  const std::vector<double> freq_hz = {1e9, 2e9};
+  const TouchstoneData line = ParseTouchstone(TouchstoneText(2, DelayLine(0.6, 1e-10), freq_hz), "t.s2p", 2);
+  const TouchstoneData pair = ParseTouchstone(TouchstoneText(4, CoupledPair(ThroughPairing::kOneToTwo), freq_hz), "t.s4p", 4);
+  EXPECT_EQ(ChooseThroughPath(line, std::nullopt), ThroughPath::kSingleEnded) << "auto on a 2-port: S21";
+  EXPECT_EQ(ChooseThroughPath(pair, std::nullopt), ThroughPath::kDifferential) << "auto on a 4-port: Sdd21";
+  EXPECT_EQ(ChooseThroughPath(pair, ThroughPath::kSingleEnded), ThroughPath::kSingleEnded);
+  EXPECT_EQ(InputErrorOf([&] { ChooseThroughPath(line, ThroughPath::kDifferential); }),
+            "t.s2p: a differential through (Sdd21) needs a 4-port file: use single-ended or auto");
+  for (ThroughPath path : {ThroughPath::kSingleEnded, ThroughPath::kDifferential})
+    EXPECT_EQ(ParseThroughChoice(ThroughPathName(path), "--through"), path);
+  EXPECT_EQ(ParseThroughChoice("auto", "--through"), std::nullopt);
+  EXPECT_EQ(InputErrorOf([] { ParseThroughChoice("Sdd21", "--through"); }),
+            "--through: 'Sdd21' is not a through path (auto, single-ended or differential)");
+}
+
+TEST(TouchstoneTest, InsertionLossIsInterpolatedInsideTheData) {
+  const std::vector<double> f = {1e9, 2e9, 4e9};
+  const std::vector<Complex> h = {Complex(0.9, 0), Complex(0, 0.5), Complex(0.1, 0)};
+  EXPECT_NEAR(*InsertionLossDb(f, h, 2e9), -20 * std::log10(0.5), 1e-12) << "at a data frequency";
+  EXPECT_NEAR(*InsertionLossDb(f, h, 3.2e9), -20 * std::log10(0.5 + 0.6 * (0.1 - 0.5)), 1e-12) << "|H| interpolated";
+  EXPECT_FALSE(InsertionLossDb(f, h, 5e9).has_value()) << "above the data";
+  EXPECT_FALSE(InsertionLossDb(f, h, 0.5e9).has_value()) << "below the data";
+  EXPECT_FALSE(InsertionLossDb(f, {0, 0, 0}, 2e9).has_value()) << "no transmission: no finite loss";
+}
+
 // ---------------------------------------------------------------------------------------------
 // Impulse responses
 

@@ -1,6 +1,6 @@
-eqbench_add_test(harness_tests SOURCES eye_plot_test.cpp cli_test.cpp eye_commands_test.cpp si_commands_test.cpp
+eqbench_add_test(harness_tests SOURCES eye_plot_test.cpp cli_test.cpp eye_commands_test.cpp si_commands_test.cpp data_commands_test.cpp
                  LIBS eqbench_plots eqbench_datasets nlohmann_json::nlohmann_json fmt::fmt)
-add_dependencies(harness_tests eqbench)
+add_dependencies(harness_tests eqbench random_plugin)
 # eqbench stats paired against the reference vectors (the library itself: tests/harness/stats).
 eqbench_add_test(stats_command_tests SOURCES stats_command_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(stats_command_tests eqbench)

@@ -171,7 +171,7 @@ TEST_F(CliTest, ABareCommandPointsToHelp) {
   EXPECT_EQ(bare.err.find("worker"), std::string::npos) << "the internal worker is not offered: " << bare.err;
   const CliResult data = Run("data");
   eqbench::testing::ExpectOneLineUsageError(data, "data", "usage: eqbench data COMMAND [OPTIONS], COMMAND one of "
-                                                          "generate, info, window; 'eqbench data --help'");
+                                                          "generate, import, info, window; 'eqbench data --help'");
 }
 
 TEST_F(CliTest, RangeErrorsStateTheRangeAndNegativeCountsAreRefused) {

@@ -30,6 +30,7 @@ namespace eqbench::experiments {
 
 namespace {
 
+namespace fs = std::filesystem;
 using internal::KeyPath;
 using internal::TomlReader;
 
@@ -172,7 +173,8 @@ class ExperimentParser {
     const KeyPath path = KeyPath().Key("dataset");
     const toml::table* table = reader_.OptionalTable(root_, {}, "dataset");
     if (table == nullptr) reader_.Fail(root_, path, "missing (a table with 'path', or 'preset' and 'seed')");
-    reader_.RefuseUnknownKeys(*table, path, {"path", "preset", "seed", "units", "shifted_units", "samples_per_unit"});
+    reader_.RefuseUnknownKeys(*table, path, {"path", "preset", "seed", "units", "shifted_units", "samples_per_unit",
+                                             "channels", "units_per_channel", "through"});
     const std::optional<std::string> folder = reader_.OptionalString(*table, path, "path");
     const std::optional<std::string> preset = reader_.OptionalString(*table, path, "preset");
     if (folder && preset) reader_.Fail(*table->get("preset"), path.Key("preset"), "give 'path' or 'preset', not both");
@@ -186,7 +188,7 @@ class ExperimentParser {
   }
 
   void ReadDatasetFolder(const toml::table& table, const KeyPath& path, const std::string& folder) {
-    for (std::string_view key : {"seed", "units", "shifted_units", "samples_per_unit"}) {
+    for (std::string_view key : {"seed", "units", "shifted_units", "samples_per_unit", "channels", "units_per_channel", "through"}) {
       if (const toml::node* node = table.get(key))
         reader_.Fail(*node, path.Key(key), "only with 'preset' (a dataset folder's manifest holds it)");
     }
@@ -217,12 +219,9 @@ class ExperimentParser {
     dataset.samples_per_unit = static_cast<std::size_t>(reader_.IntegerInRange(
         table, path, "samples_per_unit", 1, kInt64Max, static_cast<std::int64_t>(defaults.samples_per_unit)));
 
-    GeneratorConfig config;
-    config.preset = dataset.preset;
-    config.seed = dataset.seed;
-    config.units = dataset.units;
-    config.shifted_units = dataset.shifted_units;
-    config.samples_per_unit = dataset.samples_per_unit;
+    ReadChannels(table, path);
+
+    GeneratorConfig config = GeneratorConfigOf(dataset);
     // The runner supplies the real probe; the generator's check only asks that there is one.
     config.mask_margin_probe = [](std::span<const float>) { return 0.0; };
     std::string error;
@@ -230,12 +229,46 @@ class ExperimentParser {
     // The generator's messages name its command-line flag: report them at the matching key.
     constexpr std::pair<std::string_view, std::string_view> kFlagKeys[] = {
         {"--preset: ", "preset"}, {"--units: ", "units"}, {"--shifted-units: ", "shifted_units"},
-        {"--samples-per-unit: ", "samples_per_unit"}};
+        {"--samples-per-unit: ", "samples_per_unit"}, {"--units-per-channel: ", "units_per_channel"},
+        {"--through: ", "through"}};
     for (const auto& [flag, key] : kFlagKeys) {
       if (error.starts_with(flag))
         reader_.Fail(TomlReader::NodeOrTable(table, key), path.Key(key), error.substr(flag.size()));
     }
     reader_.Fail(table, path, error);
+  }
+
+  // [dataset] channels (Touchstone files relative to the experiment file), units_per_channel and
+  // through: units_per_channel units on each file, so `units` follows from them.
+  void ReadChannels(const toml::table& table, const KeyPath& path) {
+    DatasetSpec& dataset = experiment_.dataset;
+    const toml::array* channels = reader_.OptionalArray(table, path, "channels");
+    if (channels == nullptr) {
+      for (std::string_view key : {"units_per_channel", "through"})
+        if (const toml::node* node = table.get(key)) reader_.Fail(*node, path.Key(key), "only with 'channels'");
+      return;
+    }
+    if (channels->empty()) reader_.Fail(*channels, path.Key("channels"), "must name at least one Touchstone file");
+    if (const toml::node* units = table.get("units"))
+      reader_.Fail(*units, path.Key("units"), "not with 'channels' (the units are units_per_channel per channel file)");
+    dataset.units_per_channel = static_cast<int>(
+        reader_.IntegerInRange(table, path, "units_per_channel", 1, std::numeric_limits<int>::max(), 1));
+    dataset.through = reader_.OptionalString(table, path, "through").value_or("auto");
+    try {
+      ParseThroughChoice(dataset.through, "");
+    } catch (const InputError& error) {
+      reader_.Fail(*table.get("through"), path.Key("through"), error.what());
+    }
+    for (std::size_t i = 0; i < channels->size(); ++i) {
+      const toml::node& element = *channels->get(i);
+      const KeyPath element_path = path.Key("channels").Index(i);
+      const fs::path file = file_.parent_path() / reader_.StringElement(element, element_path);
+      std::error_code ec;
+      if (!fs::is_regular_file(file, ec)) reader_.Fail(element, element_path, fmt::format("{}: no such file", file.string()));
+      dataset.channel_files.push_back(file);
+      dataset.channel_sha256.push_back(Sha256OfFile(file));
+    }
+    dataset.units = static_cast<int>(channels->size()) * dataset.units_per_channel;
   }
 
   void ReadWindows() {
@@ -978,6 +1011,19 @@ Experiment LoadExperiment(const std::filesystem::path& file, const LoadOptions& 
   if (!in) throw InputError(file.string(), "cannot open the experiment file for reading");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return ParseExperiment(text, file, options);
+}
+
+GeneratorConfig GeneratorConfigOf(const DatasetSpec& dataset) {
+  GeneratorConfig config;
+  config.preset = dataset.preset;
+  config.seed = dataset.seed;
+  config.units = dataset.units;
+  config.shifted_units = dataset.shifted_units;
+  config.samples_per_unit = dataset.samples_per_unit;
+  config.channel_files = dataset.channel_files;
+  config.units_per_channel = dataset.units_per_channel;
+  config.through = ParseThroughChoice(dataset.through, "through");
+  return config;
 }
 
 DatasetShape ShapeOf(const Dataset& dataset) {

@@ -34,6 +34,11 @@ json DatasetIdentity(const DatasetSpec& dataset) {
     identity["shifted_units"] = dataset.shifted_units;
     identity["samples_per_unit"] = dataset.samples_per_unit;
     identity["generator_version"] = kGeneratorVersion;  // another model of the same preset is another dataset
+    if (!dataset.channel_files.empty()) {  // datasets on the synthetic line keep their run_ids
+      identity["channel_sha256"] = dataset.channel_sha256;
+      identity["units_per_channel"] = dataset.units_per_channel;
+      identity["through"] = dataset.through;
+    }
   } else {
     identity["checksum"] = dataset.checksum;  // the content, wherever the folder lies
   }

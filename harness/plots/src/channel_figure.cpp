@@ -66,14 +66,14 @@ ChannelCurves MeasureChannel(const UnitChannel& channel, double swing_v, double 
 UnitChannelPlot UnitChannelPlotOf(const Dataset& dataset, int unit, const std::optional<std::filesystem::path>& touchstone) {
   const UnitInfo& info = dataset.unit_info(unit);
   const double ui_ps = dataset.manifest().ui_ps;
+  if (!info.params || !info.tx_swing_v)
+    throw InputError(fmt::format("unit {}", unit), fmt::format("its record comes from '{}', not from a channel eqbench "
+                                                               "models: no channel to draw",
+                                                               info.capture_file.empty() ? info.channel_source : info.capture_file));
   if (info.channel_source == "synthetic") {
-    return {unit, fmt::format("{} corner, synthetic channel", info.corner), UnitChannel(info.params), info.tx_swing_v, ui_ps};
+    return {unit, fmt::format("{} corner, synthetic channel", info.corner), UnitChannel(*info.params), *info.tx_swing_v, ui_ps};
   }
-  const std::string& file = dataset.manifest().channel_file;
-  if (file.empty() || info.channel_source != file)
-    throw InputError(fmt::format("unit {}", unit),
-                     fmt::format("its record comes from '{}', not from a channel eqbench models: no channel to draw",
-                                 info.channel_source));
+  const std::string& file = info.channel_source;  // the Touchstone file's name
   if (!touchstone)
     throw InputError("--channel", fmt::format("unit {} was generated on the Touchstone file {} (the manifest keeps only "
                                               "its name): give its path to draw the channel",
@@ -81,9 +81,16 @@ UnitChannelPlot UnitChannelPlotOf(const Dataset& dataset, int unit, const std::o
   if (touchstone->filename().string() != file)
     throw InputError("--channel", fmt::format("{} is not {}, the file unit {} was generated on", touchstone->string(),
                                               file, unit));
-  UnitChannel channel(info.params, *touchstone);
-  const char* through = channel.touchstone()->ports == 4 ? "Sdd21" : "S21";
-  return {unit, fmt::format("{} ({}), matched 50-ohm ends", file, through), std::move(channel), info.tx_swing_v, ui_ps};
+  if (!info.channel.sha256.empty() && Sha256OfFile(*touchstone) != info.channel.sha256)
+    throw InputError("--channel", fmt::format("{} is not the file unit {} was generated on (its SHA-256 differs from the "
+                                              "manifest's)",
+                                              touchstone->string(), unit));
+  // The through the unit was generated with (manifests before format 2 used auto).
+  const std::optional<ThroughPath> through =
+      info.channel.through.empty() ? std::nullopt : ParseThroughChoice(info.channel.through, "through");
+  UnitChannel channel(*info.params, *touchstone, through);
+  const char* name = ChooseThroughPath(*channel.touchstone(), through) == ThroughPath::kDifferential ? "Sdd21" : "S21";
+  return {unit, fmt::format("{} ({}), matched 50-ohm ends", file, name), std::move(channel), *info.tx_swing_v, ui_ps};
 }
 
 FigureOrSkip ChannelFigure(const UnitChannelPlot& plot, const StoredRun& stored) {

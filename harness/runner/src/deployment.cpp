@@ -67,9 +67,13 @@ DeploymentScorer::DeploymentScorer(const TrialDeployment& settings, const Datase
 }
 
 Perturbation DeploymentScorer::PerturbationOf(int unit) const {
-  const ChannelParams& params = dataset_.manifest().units.at(static_cast<std::size_t>(unit - 1)).params;
-  return {.noise_v = settings_.noise_v.value_or(kVoltsPerMillivolt * params.noise_mv),
-          .jitter_ps = settings_.jitter_ps.value_or(params.rj_ps)};
+  const std::optional<ChannelParams>& params = dataset_.manifest().units.at(static_cast<std::size_t>(unit - 1)).params;
+  if (!params && !(settings_.noise_v && settings_.jitter_ps))
+    throw std::invalid_argument(fmt::format("unit {} is an imported capture with no generator noise or jitter: set "
+                                            "[evaluators.deployment] noise_v and jitter_ps",
+                                            unit));
+  return {.noise_v = settings_.noise_v ? *settings_.noise_v : kVoltsPerMillivolt * params->noise_mv,
+          .jitter_ps = settings_.jitter_ps ? *settings_.jitter_ps : params->rj_ps};
 }
 
 store::DeploymentRecord DeploymentScorer::Score(std::span<const float> window_v, int unit, std::int64_t offset,

@@ -73,12 +73,7 @@ class StopSignals {
 // The dataset of a preset, generated into `dir` once and reused by every resume.
 Dataset GeneratedDataset(const fs::path& dir, const experiments::DatasetSpec& spec, RunObserver& observer) {
   if (!fs::exists(dir / "manifest.toml")) {
-    GeneratorConfig config;
-    config.preset = spec.preset;
-    config.seed = spec.seed;
-    config.units = spec.units;
-    config.shifted_units = spec.shifted_units;
-    config.samples_per_unit = spec.samples_per_unit;
+    GeneratorConfig config = experiments::GeneratorConfigOf(spec);
     eye::EyeOptions timing;
     timing.dt_ps = config.dt_ps;
     timing.ui_ps = config.ui_ps;
@@ -90,9 +85,15 @@ Dataset GeneratedDataset(const fs::path& dir, const experiments::DatasetSpec& sp
   bool same = m.preset == spec.preset && m.seed == spec.seed && dataset.unit_count() == spec.total_units() &&
               m.generator_version == kGeneratorVersion;
   for (const UnitInfo& unit : m.units) same = same && unit.samples == spec.samples_per_unit;
+  for (std::size_t i = 0; same && i < m.units.size() && !spec.channel_files.empty(); ++i) {
+    const ChannelFileInfo& channel = m.units[i].channel;
+    same = channel.sha256 == spec.channel_sha256[i / static_cast<std::size_t>(spec.units_per_channel)] &&
+           (spec.through == "auto" || channel.through == spec.through);
+  }
   if (!same)
     throw InputError(dir.string(), fmt::format("holds another dataset than the experiment's (preset {}, seed {}, {} units "
-                                               "of {} samples, generator version {}): remove it to regenerate",
+                                               "of {} samples, generator version {}, its channel files): remove it to "
+                                               "regenerate",
                                                spec.preset, spec.seed, spec.total_units(), spec.samples_per_unit,
                                                kGeneratorVersion));
   return dataset;

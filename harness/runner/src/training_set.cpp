@@ -48,7 +48,7 @@ sdk::Task& WindowTrainingSet::TaskAt(Position position, sdk::Rng& rng) {
   last_unit_ = position.unit;
   last_offset_ = position.offset;
   const std::span<const float> window = dataset_.d_o(position.unit).subspan(position.offset, length_);
-  const std::span<const float> input = dataset_.d_i(position.unit).subspan(position.offset, length_);
+  const std::span<const float> input = dataset_.InputWindow(position.unit, position.offset, length_);
   task_.reset();  // the old task refers to the old objective
   if (window_.objective) earlier_evaluations_ += window_.objective->evaluations();
   window_ = objectives_.Make(window, position.unit, position.offset);

@@ -151,7 +151,7 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
     const std::span<const float> record = dataset.d_o(unit);
     for (std::size_t offset : OffsetsIn(spec.windows, spec.segments.record.Scored(record.size()))) {
       const std::span<const float> window = record.subspan(offset, spec.windows.length);
-      const std::span<const float> input = dataset.d_i(unit).subspan(offset, spec.windows.length);
+      const std::span<const float> input = dataset.InputWindow(unit, offset, spec.windows.length);
       // The optimizer sees `observed` (the window, or a noisy copy); scoring below uses `window`.
       const ObservedWindow observed(window, spec.observation_noise, StreamSeed(spec.seed, unit, offset));
       const WindowObjectives::Window objective_and_state = objectives.Make(observed.view(), unit, offset);

@@ -587,6 +587,95 @@ TEST(ExperimentTest, TheTableIPythonVariantHasTableIsSettingAndPsoRow) {
   }
 }
 
+// [dataset] channels: Touchstone files relative to the experiment file, units_per_channel each.
+TEST(ExperimentTest, ChannelsGiveTheUnitsAndEnterTheRunIds) {
+  const fs::path dir = fs::temp_directory_path() / ("eqbench-channels-test-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "a.s2p") << "# GHz S MA R 50\n1 0.1 0 0.9 -30 0.9 -30 0.1 0\n2 0.1 0 0.8 -60 0.8 -60 0.1 0\n";
+  std::ofstream(dir / "b.s2p") << "# GHz S MA R 50\n1 0.1 0 0.7 -30 0.7 -30 0.1 0\n2 0.1 0 0.6 -60 0.6 -60 0.1 0\n";
+  const auto with = [&](const std::string& lines) {
+    return ParseExperiment(EditedLines({{10, lines}}), dir / "t.toml", TestLoadOptions());
+  };
+  const Experiment e = with(R"(channels = ["a.s2p", "b.s2p"]
+units_per_channel = 2)");
+  EXPECT_EQ(e.dataset.units, 4);
+  ASSERT_EQ(e.dataset.channel_files.size(), 2u);
+  EXPECT_EQ(e.dataset.channel_files[1], dir / "b.s2p");
+  EXPECT_EQ(e.dataset.channel_sha256[0], Sha256OfFile(dir / "a.s2p"));
+  EXPECT_EQ(e.dataset.through, "auto");
+  const GeneratorConfig config = GeneratorConfigOf(e.dataset);
+  EXPECT_EQ(config.channel_files, e.dataset.channel_files);
+  EXPECT_EQ(config.units_per_channel, 2);
+  EXPECT_FALSE(config.through.has_value());
+
+  // Another through, another channel file's content or another order: other run_ids.
+  const std::string run_id = BuildRunMatrix(e)[0].run_id;
+  EXPECT_NE(BuildRunMatrix(with(R"(channels = ["a.s2p", "b.s2p"]
+units_per_channel = 2
+through = "single-ended")"))[0].run_id, run_id);
+  EXPECT_NE(BuildRunMatrix(with(R"(channels = ["b.s2p", "a.s2p"]
+units_per_channel = 2)"))[0].run_id, run_id);
+  EXPECT_EQ(BuildRunMatrix(with(R"(channels = ["a.s2p", "b.s2p"]
+units_per_channel = 2)"))[0].run_id, run_id);
+
+  const std::pair<std::string, std::string> refusals[] = {
+      {R"(channels = ["missing.s4p", "a.s2p"])", "t.toml:10: dataset.channels[1]: " + (dir / "missing.s4p").string() + ": no such file"},
+      {R"(channels = [])", "t.toml:10: dataset.channels: must name at least one Touchstone file"},
+      {R"(units_per_channel = 2)", "t.toml:10: dataset.units_per_channel: only with 'channels'"},
+      {"channels = [\"a.s2p\"]\nthrough = \"sideways\"", "t.toml:11: dataset.through: 'sideways' is not a through path"},
+      {"channels = [\"a.s2p\"]\nunits = 2", "t.toml:11: dataset.units: not with 'channels'"},
+      {"channels = [\"a.s2p\"]\nshifted_units = 1", "dataset.shifted_units: the shifted corner is of the synthetic line"},
+  };
+  for (const auto& [lines, expected] : refusals) {
+    try {
+      with(lines);
+      ADD_FAILURE() << "accepted " << lines;
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find(expected), std::string::npos) << error.what() << "\nexpected " << expected;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// The real-channel tables on the five shared channels (skipped when ../shared/channels is absent):
+// training and held-out units on different channels, quick and standard profiles.
+TEST(ExperimentTest, RealChannelTablesTrainAndTestOnDifferentChannels) {
+  // The files name ../shared/channels beside the checkout (a git worktree elsewhere has none).
+  const fs::path channels = fs::weakly_canonical(ShippedExperiment("") / ".." / ".." / ".." / "shared" / "channels");
+  if (!fs::exists(channels)) GTEST_SKIP() << channels << " is absent";
+  for (const auto& [file, equalizer] : {std::pair{"table1_real.toml", "dfe4"}, std::pair{"table2_real.toml", "ctle-dfe4"}}) {
+    SCOPED_TRACE(file);
+    for (const char* profile : {"quick", "standard"}) {
+      LoadOptions options = TestLoadOptions();
+      options.objective_evaluators = {"eye", "latent"};  // the learning rows run on the latent proxy
+      options.profile = profile;
+      const Experiment e = LoadExperiment(ShippedExperiment(file), options);
+      EXPECT_EQ(e.equalizers, (std::vector<std::string>{equalizer}));
+      ASSERT_EQ(e.dataset.channel_files.size(), 5u);
+      EXPECT_EQ(e.dataset.units_per_channel, 2);
+      EXPECT_EQ(e.dataset.units, 10);
+      for (const fs::path& channel : e.dataset.channel_files)
+        EXPECT_TRUE(fs::equivalent(channel.parent_path(), channels)) << channel;
+      const std::size_t per_channel = 2;
+      for (const DataSplit& split : e.splits) {
+        std::set<std::size_t> train_channels;
+        for (int unit : split.train_units) train_channels.insert(static_cast<std::size_t>(unit - 1) / per_channel);
+        std::set<std::size_t> held_out_channels;
+        for (int unit : split.test_units) {
+          const std::size_t channel = static_cast<std::size_t>(unit - 1) / per_channel;
+          const bool trained = std::find(split.train_units.begin(), split.train_units.end(), unit) != split.train_units.end();
+          if (!trained) held_out_channels.insert(channel);
+        }
+        EXPECT_FALSE(held_out_channels.empty()) << "some channel is held out";
+        for (std::size_t channel : held_out_channels)
+          EXPECT_EQ(train_channels.count(channel), 0u) << "held-out channel " << channel + 1 << " is also trained on";
+      }
+      const auto scored = OffsetsIn(e.windows, e.segments.record.Scored(e.dataset.samples_per_unit));
+      EXPECT_EQ(scored.size(), std::string(profile) == "quick" ? 4u : 16u);
+    }
+  }
+}
+
 // The shipped files against the schemas the built plugins declare (build/plugins): an option
 // a plugin does not have, or a search plugin smoke.toml needs and the build lacks, fails here.
 TEST(ExperimentTest, ShippedExperimentsMatchTheBuiltPlugins) {

@@ -120,7 +120,7 @@ TEST(DeploymentTrialTest, EveryWindowGetsARowThatTheScorerReproduces) {
     }
   }
   // The unit's own generator noise and jitter are the defaults; keys replace them.
-  const ChannelParams& unit2 = TinyDataset().manifest().units[1].params;
+  const ChannelParams& unit2 = *TinyDataset().manifest().units[1].params;
   EXPECT_DOUBLE_EQ(scorer.PerturbationOf(2).noise_v, 1e-3 * unit2.noise_mv);
   EXPECT_DOUBLE_EQ(scorer.PerturbationOf(2).jitter_ps, unit2.rj_ps);
   TrialDeployment fixed{.draws = 8, .noise_v = 0.002, .jitter_ps = 0.5};

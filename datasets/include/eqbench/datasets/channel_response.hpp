@@ -22,8 +22,10 @@ class UnitChannel {
  public:
   // The synthetic channel of `params`.
   explicit UnitChannel(const ChannelParams& params);
-  // The channel of a unit generated on `touchstone` (read here; InputError as ReadTouchstone).
-  UnitChannel(const ChannelParams& params, const std::filesystem::path& touchstone);
+  // The channel of a unit generated on `touchstone` (read here; InputError as ReadTouchstone)
+  // through `through` (nullopt: auto, as GeneratorThroughPath).
+  UnitChannel(const ChannelParams& params, const std::filesystem::path& touchstone,
+              std::optional<ThroughPath> through = std::nullopt);
 
   const ChannelParams& params() const { return params_; }
   bool is_touchstone() const { return touchstone_.has_value(); }

@@ -1,4 +1,5 @@
-// A dataset folder: manifest.toml plus per unit d_i.npy and d_o.npy (float32, numpy-readable).
+// A dataset folder: manifest.toml plus per unit d_o.npy and (when known) d_i.npy (float32,
+// numpy-readable), generated (`data generate`) or imported from captures (`data import`).
 // Layout and manifest keys are documented in docs/datasets.md.
 #pragma once
 
@@ -16,32 +17,46 @@
 
 namespace eqbench {
 
-inline constexpr int kDatasetFormatVersion = 1;
+// 2: `source` ("generator" or "import"), imported units (no d_i, params or swing), per-unit
+// channel files with their SHA-256, through path and loss. Version 1 manifests are still read.
+inline constexpr int kDatasetFormatVersion = 2;
+
+inline constexpr const char* kGeneratorSource = "generator";
+inline constexpr const char* kImportSource = "import";
+inline constexpr const char* kCaptureChannel = "capture";  // channel_source of an imported unit
 
 struct UnitInfo {
   int unit = 0;
-  std::string corner;            // "nominal" or "shifted"
-  std::string channel_source;    // "synthetic" or the Touchstone file name
+  std::string corner;            // "nominal" or "shifted"; "capture" for an imported unit
+  std::string channel_source;    // "synthetic", the Touchstone file name, or "capture" (imported)
+  ChannelFileInfo channel;           // a Touchstone unit's file checksum, through path and loss
   std::size_t samples = 0;
-  std::string d_i_file;          // relative to the dataset folder
+  std::string d_i_file;          // relative to the dataset folder; empty: no transmitted record
   std::string d_o_file;
   std::string d_i_sha256;        // of the .npy file, as `sha256sum` prints it
   std::string d_o_sha256;
-  double tx_swing_v = 0.0;       // the trained driver swing
-  ChannelParams params;
+  std::string capture_file;      // imported: the file the d_o record was read from (its name)
+  std::string capture_sha256;    // imported: that file's SHA-256
+  std::optional<double> tx_swing_v;     // generated: the trained driver swing
+  std::optional<ChannelParams> params;  // generated: the drawn parameters
+
+  bool has_input() const { return !d_i_file.empty(); }
 };
 
 struct DatasetManifest {
   int format_version = kDatasetFormatVersion;
+  std::string source = kGeneratorSource;      // "generator" or "import"
   int generator_version = kGeneratorVersion;  // the generator that wrote it (1 when the manifest predates the key)
-  std::string preset;
-  std::uint64_t seed = 0;
+  std::string preset;            // generated only
+  std::uint64_t seed = 0;        // generated only
   double dt_ps = kDefaultDtPs;
   double ui_ps = kDdr5UiPs;
-  std::string channel_file;      // empty for the synthetic channel
   std::vector<UnitInfo> units;
 
-  // One checksum for the whole dataset: SHA-256 over the units' file checksums in order.
+  bool imported() const { return source == kImportSource; }
+  // One checksum for the whole dataset: SHA-256 over the units' file checksums in order; for an
+  // imported dataset the time base too (the same samples at another --dt-ps are other data; a
+  // generated dataset's time base is the preset's, and its checksum predates this rule).
   std::string Checksum() const;
 };
 
@@ -51,6 +66,17 @@ struct DatasetManifest {
 // Throws InputError if `dir` exists and is not empty, or cannot be written.
 DatasetManifest WriteSyntheticDataset(const std::filesystem::path& dir, const GeneratorConfig& config,
                                       const std::function<void(int, int)>& progress = {});
+
+// What a dataset writer puts in its staging folder: each unit's records (WriteUnitRecord) and
+// their UnitInfo in the manifest it returns; WriteDatasetFolder writes the manifest and moves the
+// folder into place. Shared by the generator and the importer.
+using StagedDatasetWriter = std::function<DatasetManifest(const std::filesystem::path& staging)>;
+// Builds `dir` all-or-nothing through `write` (InputError when `dir` exists and is not empty, or
+// cannot be written; on any failure the staging folder is removed and `dir` is not created).
+DatasetManifest WriteDatasetFolder(const std::filesystem::path& dir, const StagedDatasetWriter& write);
+// Writes one record of unit `info.unit` as <staging>/unit<k>/<name> and sets `file` and `sha256`.
+void WriteUnitRecord(const std::filesystem::path& staging, int unit, std::span<const float> samples,
+                     const char* name, std::string& file, std::string& sha256);
 
 // The windows a dataset is cut into: zero-copy views of `length` samples starting every `stride`
 // samples; `count` = 0 takes every window that fits, otherwise the first `count` of them.
@@ -110,7 +136,9 @@ class Dataset {
   // 1-based unit numbers; throw InputError for an unknown unit.
   const UnitInfo& unit_info(int unit) const;
   std::span<const float> d_o(int unit) const;
-  std::span<const float> d_i(int unit) const;
+  std::span<const float> d_i(int unit) const;  // empty when the unit has no transmitted record
+  // The d_i samples beside a d_o window (empty when the unit has no d_i record).
+  std::span<const float> InputWindow(int unit, std::size_t offset, std::size_t length) const;
   // The window at `offset` of unit `unit`'s d_o; throws InputError when it does not fit.
   std::span<const float> Window(int unit, std::size_t offset, std::size_t length = kWindowSamples) const;
 

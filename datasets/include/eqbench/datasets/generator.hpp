@@ -85,7 +85,12 @@ struct GeneratorConfig {
   int shifted_units = 0;                   // then units+1..units+shifted_units from the shifted corner
   std::size_t samples_per_unit = 310000;   // 300,000 windows of 10,000 samples at stride 1
   std::uint64_t seed = 1;
-  std::optional<std::filesystem::path> channel_file;  // a .s2p/.s4p replaces the synthetic line
+  // Touchstone .s2p/.s4p files replacing the synthetic line, `units_per_channel` units on each in
+  // file order (units 1..N on the first, N+1..2N on the second, ...): `units` is then
+  // channel_files.size() * units_per_channel, and there are no shifted units.
+  std::vector<std::filesystem::path> channel_files;
+  int units_per_channel = 1;
+  std::optional<ThroughPath> through;  // the through of every channel file; nullopt: auto (ChooseThroughPath)
   double dt_ps = kDefaultDtPs;
   double ui_ps = kDdr5UiPs;
   MaskMarginProbe mask_margin_probe;  // required
@@ -97,6 +102,8 @@ struct GeneratorConfig {
   // for a number, its range.
   bool IsValid(std::string* error) const;
   int total_units() const { return units + shifted_units; }
+  // The channel file unit `unit` (1-based) is built on; nullptr for the synthetic line.
+  const std::filesystem::path* ChannelOfUnit(int unit) const;
 };
 
 // The version of the generator's model: what a preset and seed give. Raised whenever the same
@@ -124,11 +131,24 @@ struct ChannelTransfer {
 };
 ChannelTransfer EvaluateChannel(const ChannelParams& params, double f_hz);
 
+// The insertion loss data info reports: at 3.2 GHz, the Nyquist frequency of 6400 Mbps.
+inline constexpr double kLossReportHz = 3.2e9;
+
+// What a unit built on a Touchstone file records about it (empty for the synthetic line).
+struct ChannelFileInfo {
+  std::string sha256;              // of the Touchstone file, as `sha256sum` prints it
+  std::string through;             // the through path used: "single-ended" or "differential"
+  std::optional<double> loss_db;   // that through's insertion loss at kLossReportHz, dB
+
+  bool operator==(const ChannelFileInfo&) const = default;
+};
+
 struct UnitRecord {
   int unit = 0;
   ProcessCorner corner = ProcessCorner::kNominal;
   ChannelParams params;
   std::string channel_source;   // "synthetic" or the Touchstone file name
+  ChannelFileInfo channel;          // a Touchstone unit's file checksum, through and loss
   double tx_swing_v = 0.0;      // the trained driver swing (source volts)
   std::vector<float> d_i;       // CPU-side driver pin voltage, volts
   std::vector<float> d_o;       // DRAM-side receiver voltage, volts

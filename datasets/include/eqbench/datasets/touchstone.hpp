@@ -4,6 +4,7 @@
 #include <complex>
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -49,6 +50,20 @@ enum class ThroughPath {
   kSingleEnded,   // S21 for 2 ports; for 4 ports the through from port 1 (S21 or S31, detected)
   kDifferential,  // Sdd21, 4 ports only; pairing detected (see docs/physics.md)
 };
+
+// "single-ended" or "differential": the name of a through path in flags and manifests.
+const char* ThroughPathName(ThroughPath path);
+// The through path named `name`, or nullopt for "auto"; InputError(where, ...) for anything else.
+std::optional<ThroughPath> ParseThroughChoice(const std::string& name, const std::string& where);
+// The through `requested` (nullopt: auto, the differential Sdd21 of a 4-port and the S21 of a
+// 2-port), refused with InputError naming the file when the file cannot give it.
+ThroughPath ChooseThroughPath(const TouchstoneData& data, std::optional<ThroughPath> requested);
+
+// The insertion loss −20·log10|H(f)| in dB of a through response H given at `freq_hz`, at f_hz
+// (|H| interpolated linearly between the two nearest frequencies); nullopt when f_hz lies outside
+// the data's frequencies.
+std::optional<double> InsertionLossDb(const std::vector<double>& freq_hz, const std::vector<std::complex<double>>& h,
+                                      double f_hz);
 
 // The through transfer function H(f) of `data` at its own frequencies. For 4 ports the through
 // pairing is detected from |S21| versus |S31| at the lowest frequency: (1,3)→(2,4) when S21

@@ -29,6 +29,12 @@ struct DatasetSpec {
   int shifted_units = 0;        // generated only: units from the shifted corner after them
   std::size_t samples_per_unit = 0;  // a folder's shortest unit, or how many samples to generate
   std::string checksum;         // a folder's DatasetManifest::Checksum(); empty when generated
+  // Generated on Touchstone files (`channels`, relative to the experiment file): units_per_channel
+  // units on each, in order; `units` is their product.
+  std::vector<std::filesystem::path> channel_files;
+  std::vector<std::string> channel_sha256;  // each file's SHA-256: it enters the run_id
+  int units_per_channel = 1;
+  std::string through = "auto";  // auto, single-ended or differential
 
   bool generated() const { return path.empty(); }
   int total_units() const { return units + shifted_units; }
@@ -323,5 +329,8 @@ Experiment ParseExperiment(std::string_view toml_text, const std::filesystem::pa
 
 // The shape of a loaded dataset.
 DatasetShape ShapeOf(const Dataset& dataset);
+
+// The generator settings of a generated dataset spec (the caller sets the mask-margin probe).
+GeneratorConfig GeneratorConfigOf(const DatasetSpec& dataset);
 
 }  // namespace eqbench::experiments

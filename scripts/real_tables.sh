@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Tables I and II on the five shared real channels (harness/experiments/table1_real.toml and
+# table2_real.toml): runs both with one profile, reports them into results/real-PROFILE/tables,
+# and writes the report's tables and what they cost into docs/reproduce.md between the markers
+# "real-tables:begin"/"real-tables:end" (so no number there is copied by hand).
+# Usage: scripts/real_tables.sh [quick|standard]   (default quick; EQBENCH_JOBS workers, default 1)
+# Skipped with one line when ../shared/channels is absent (the files are read in place, never copied).
+# EQBENCH_NO_BUILD=1 uses the existing build instead of running scripts/build.sh first;
+# EQBENCH_EXPERIMENTS=DIR runs the experiment files of DIR (another checkout's harness/experiments,
+# e.g. from a git worktree that has no ../shared beside it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+profile="${1:-quick}"
+experiments="${EQBENCH_EXPERIMENTS:-harness/experiments}"
+channels="$experiments/../../../shared/channels"  # where the files' `channels` point
+if [[ ! -d "$channels" ]]; then
+  echo "real_tables.sh: skipped: $channels is absent (the real-channel tables read its Touchstone files in place)"
+  exit 0
+fi
+[[ "${EQBENCH_NO_BUILD:-0}" == 1 ]] || bash scripts/build.sh
+EQBENCH="${EQBENCH_BUILD_DIR:-build}/bin/eqbench"
+jobs="${EQBENCH_JOBS:-1}"
+root="results/real-${profile}"
+stores=()
+costs=""
+for table in table1_real table2_real; do
+  out="$root/runs/$table"
+  TIMEFORMAT="%R s wall, %U s user + %S s system CPU"
+  log="$root/runs/$table.log"
+  mkdir -p "$root/runs"
+  echo "running $table ($profile, --jobs $jobs): log in $log"
+  cost=$( { time "$EQBENCH" run "$experiments/${table}.toml" --profile "$profile" --out "$out" --jobs "$jobs" \
+              --rerun-changed >"$log" 2>&1; } 2>&1 ) || { tail -n 5 "$log"; exit 1; }
+  costs+="- \`${table}.toml\`: ${cost} (\`eqbench run … --jobs ${jobs}\`, this invocation only: a resumed run counts only the cells it ran)"$'\n'
+  stores+=("$out")
+done
+"$EQBENCH" report "${stores[@]}" --out "$root/tables"
+
+section="$root/reproduce-section.md"
+{
+  echo "Written by \`scripts/real_tables.sh ${profile}\` at commit $(git rev-parse --short HEAD) on $(date -u '+%Y-%m-%d %H:%M UTC'),"
+  echo "load average $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores at the end. Cost of each run:"
+  echo
+  printf '%s' "$costs"
+  for name in table1-real table2-real; do
+    echo
+    echo "#### \`$name\` (${profile} profile): \`$root/tables/$name.md\`"
+    echo
+    # The report's own markdown, one heading level down so that it nests under this section.
+    sed -e 's/^#/###/' "$root/tables/$name.md"
+  done
+} >"$section"
+awk -v section="$section" '
+  /<!-- real-tables:begin -->/ { print; while ((getline line < section) > 0) print line; skipping = 1; next }
+  /<!-- real-tables:end -->/ { skipping = 0 }
+  !skipping { print }
+' docs/reproduce.md >docs/reproduce.md.tmp && mv docs/reproduce.md.tmp docs/reproduce.md
+echo "real-channel tables (${profile}): $root/tables/index.md; docs/reproduce.md updated"
