@@ -22,17 +22,28 @@ EQBENCH="${EQBENCH_BUILD_DIR:-build}/bin/eqbench"
 jobs="${EQBENCH_JOBS:-1}"
 root="results/real-${profile}"
 stores=()
-costs=""
+mkdir -p "$root/runs"
+# Both tables at once, each with its own $jobs workers; each run's wall and CPU time is its own.
 for table in table1_real table2_real; do
   out="$root/runs/$table"
-  TIMEFORMAT="%R s wall, %U s user + %S s system CPU"
-  log="$root/runs/$table.log"
-  mkdir -p "$root/runs"
-  echo "running $table ($profile, --jobs $jobs): log in $log"
-  cost=$( { time "$EQBENCH" run "$experiments/${table}.toml" --profile "$profile" --out "$out" --jobs "$jobs" \
-              --rerun-changed >"$log" 2>&1; } 2>&1 ) || { tail -n 5 "$log"; exit 1; }
-  costs+="- \`${table}.toml\`: ${cost} (\`eqbench run … --jobs ${jobs}\`, this invocation only: a resumed run counts only the cells it ran)"$'\n'
+  echo "running $table ($profile, --jobs $jobs): log in $out.log"
+  (
+    TIMEFORMAT="%R s wall, %U s user + %S s system CPU"
+    { time "$EQBENCH" run "$experiments/${table}.toml" --profile "$profile" --out "$out" --jobs "$jobs" \
+        --rerun-changed >"$out.log" 2>&1; } 2>"$out.cost"
+  ) &
   stores+=("$out")
+done
+failed=0
+for pid in $(jobs -p); do wait "$pid" || failed=1; done
+for out in "${stores[@]}"; do
+  [[ $failed == 0 ]] || tail -n 5 "$out.log"
+done
+[[ $failed == 0 ]] || exit 1
+costs=""
+for out in "${stores[@]}"; do
+  table=$(basename "$out")
+  costs+="- \`${table}.toml\`: $(tail -n 1 "$out.cost") (\`eqbench run … --jobs ${jobs}\`, run at the same time as the other table; a resumed run counts only the cells it ran)"$'\n'
 done
 "$EQBENCH" report "${stores[@]}" --out "$root/tables"
 
