@@ -151,7 +151,10 @@ PyDataset Generate(const fs::path& out, const std::string& preset, int units, in
   config.shifted_units = shifted_units;
   config.samples_per_unit = samples_per_unit;
   config.seed = seed;
-  config.channel_file = channel;
+  if (channel) {  // every unit on the one file, as `data generate --channel FILE --units-per-channel N`
+    config.channel_files = {*channel};
+    config.units_per_channel = units;
+  }
   eye::EyeOptions timing;
   timing.dt_ps = config.dt_ps;
   timing.ui_ps = config.ui_ps;
@@ -178,7 +181,7 @@ py::dict UnitInfoDict(const UnitInfo& unit) {
   info["corner"] = unit.corner;
   info["channel_source"] = unit.channel_source;
   info["samples"] = unit.samples;
-  info["tx_swing_v"] = unit.tx_swing_v;
+  info["tx_swing_v"] = unit.tx_swing_v ? py::object(py::float_(*unit.tx_swing_v)) : py::object(py::none());  // none: a capture
   return info;
 }
 
@@ -374,7 +377,7 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("unit"), "the received record of a unit (read-only float32 view, volts)")
       .def("d_i", [](const py::object& self, int unit) {
         return ReadOnlyView(self.cast<const PyDataset&>().get().d_i(unit), self);
-      }, py::arg("unit"), "the transmitted record of a unit (read-only float32 view, volts)")
+      }, py::arg("unit"), "the transmitted record of a unit (read-only float32 view, volts; empty for a capture without d_i)")
       .def("window", [](const py::object& self, int unit, std::size_t offset, std::size_t length) {
         return ReadOnlyView(self.cast<const PyDataset&>().get().Window(unit, offset, length), self);
       }, py::arg("unit"), py::arg("offset"), py::arg("length") = kWindowSamples,
@@ -382,9 +385,9 @@ PYBIND11_MODULE(_core, m) {
       .def("input_window", [](const py::object& self, int unit, std::size_t offset, std::size_t length) {
         const Dataset& d = self.cast<const PyDataset&>().get();
         d.Window(unit, offset, length);  // the same checks as the received window
-        return ReadOnlyView(d.d_i(unit).subspan(offset, length), self);
+        return ReadOnlyView(d.InputWindow(unit, offset, length), self);
       }, py::arg("unit"), py::arg("offset"), py::arg("length") = kWindowSamples,
-         "the transmitted window of d_i at the same samples (a read-only view)")
+         "the transmitted window of d_i at the same samples (a read-only view; empty for a capture without d_i)")
       .def("offsets", [](const PyDataset& d, int unit, std::size_t length, std::size_t stride, std::size_t count) {
         return OffsetArray(d.Windows(length, stride, count).Offsets(d.get().d_o(unit).size()));
       }, py::arg("unit"), py::kw_only(), py::arg("length") = kWindowSamples, py::arg("stride") = kWindowSamples,
