@@ -30,7 +30,9 @@ for table in table1_real table2_real; do
   (
     TIMEFORMAT="%R s wall, %U s user + %S s system CPU"
     { time "$EQBENCH" run "$experiments/${table}.toml" --profile "$profile" --out "$out" --jobs "$jobs" \
-        --rerun-changed >"$out.log" 2>&1; } 2>"$out.cost"
+        --rerun-changed >"$out.log" 2>&1; } 2>"$out.cost.new"
+    # A run with nothing left to run keeps the cost of the one that ran the cells.
+    if grep -q ": 0 cells to run" "$out.log" && [[ -f "$out.cost" ]]; then rm "$out.cost.new"; else mv "$out.cost.new" "$out.cost"; fi
   ) &
   stores+=("$out")
 done
@@ -43,7 +45,7 @@ done
 costs=""
 for out in "${stores[@]}"; do
   table=$(basename "$out")
-  costs+="- \`${table}.toml\`: $(tail -n 1 "$out.cost") (\`eqbench run … --jobs ${jobs}\`, run at the same time as the other table; a resumed run counts only the cells it ran)"$'\n'
+  costs+="- \`${table}.toml\`: $(tail -n 1 "$out.cost") (\`eqbench run … --jobs ${jobs}\`, run at the same time as the other table; the CPU time includes the workers'; a resumed run counts only the cells it ran)"$'\n'
 done
 "$EQBENCH" report "${stores[@]}" --out "$root/tables"
 
@@ -57,8 +59,12 @@ section="$root/reproduce-section.md"
     echo
     echo "#### \`$name\` (${profile} profile): \`$root/tables/$name.md\`"
     echo
-    # The report's own markdown, one heading level down so that it nests under this section.
-    sed -e 's/^#/###/' "$root/tables/$name.md"
+    # The report's own markdown, one heading level down so that it nests under this section, without
+    # its tests and bootstrap intervals (they are in the report's file).
+    awk '/^### (Tests against|95% confidence)/ { skipping = 1; next } /^#/ { skipping = 0 } !skipping' \
+      "$root/tables/$name.md" | sed -e 's/^#/###/'
+    echo
+    echo "Paired tests and bootstrap intervals of \`$name\`: the report's \`$root/tables/$name.md\`."
   done
 } >"$section"
 awk -v section="$section" '
