@@ -646,10 +646,7 @@ TEST(ExperimentTest, RealChannelTablesTrainAndTestOnDifferentChannels) {
   for (const auto& [file, equalizer] : {std::pair{"table1_real.toml", "dfe4"}, std::pair{"table2_real.toml", "ctle-dfe4"}}) {
     SCOPED_TRACE(file);
     for (const char* profile : {"quick", "standard"}) {
-      LoadOptions options = TestLoadOptions();
-      options.objective_evaluators = {"eye", "latent"};  // the learning rows run on the latent proxy
-      options.profile = profile;
-      const Experiment e = LoadExperiment(ShippedExperiment(file), options);
+      const Experiment e = LoadExperiment(ShippedExperiment(file), ShippedLoadOptions(profile));
       EXPECT_EQ(e.equalizers, (std::vector<std::string>{equalizer}));
       ASSERT_EQ(e.dataset.channel_files.size(), 5u);
       EXPECT_EQ(e.dataset.units_per_channel, 2);
