@@ -152,20 +152,25 @@ void AddDataCommands(CLI::App& app) {
   generate->add_option("--channel", *channels,
                        "Touchstone .s2p/.s4p file replacing the synthetic line; repeat it for a dataset over several "
                        "channels (units in the order of the files)");
-  generate->add_option("--units-per-channel", config->units_per_channel,
-                       "Units on each --channel file, with their own transmitter, noise and pattern draws")
-      ->default_val(1);
+  CLI::Option* per_channel_flag =
+      generate->add_option("--units-per-channel", config->units_per_channel,
+                           "Units on each --channel file, with their own transmitter, noise and pattern draws")
+          ->default_val(1);
   generate->add_option("--through", *through,
                        "Through path of the channel files: auto (Sdd21 of a 4-port, S21 of a 2-port), single-ended, "
                        "differential")
       ->default_val("auto");
-  generate->callback([config, out, channels, through, units_flag] {
+  generate->callback([config, out, channels, through, units_flag, per_channel_flag] {
     config->through = ParseThroughChoice(*through, "--through");
     if (!channels->empty()) {
-      if (units_flag->count() > 0)
-        throw InputError("--units", "not with --channel: a dataset on channel files has --units-per-channel units per file");
+      const int files = static_cast<int>(channels->size());
+      // One file and --units N: N units on it (as before --units-per-channel existed).
+      if (files == 1 && units_flag->count() > 0 && per_channel_flag->count() == 0) config->units_per_channel = config->units;
+      if (units_flag->count() > 0 && config->units != files * config->units_per_channel)
+        throw InputError("--units", fmt::format("{} units do not match {} --channel files x {} --units-per-channel",
+                                                config->units, files, config->units_per_channel));
       config->channel_files.assign(channels->begin(), channels->end());
-      config->units = static_cast<int>(channels->size()) * config->units_per_channel;
+      config->units = files * config->units_per_channel;
     }
     config->mask_margin_probe = eye::MakeMaskMarginProbe(EyeTiming(config->dt_ps, config->ui_ps));
     Generate(*config, *out);

@@ -132,7 +132,8 @@ TEST_F(DataCommandsTest, GenerateFlagsForChannelsAreChecked) {
       {base + " --through sideways", "--through: 'sideways' is not a through path"},
       {base + " --through single-ended", "--through: needs --channel"},
       {base + " --units-per-channel 2", "--units-per-channel: needs --channel"},
-      {base + " --channel " + file + " --units 3", "--units: not with --channel"},
+      {base + " --channel " + file + " --channel " + file + " --units 3", "--units: 3 units do not match 2 --channel files x 1"},
+      {base + " --channel " + file + " --units 2 --units-per-channel 3", "--units: 2 units do not match 1 --channel files x 3"},
       {base + " --channel " + file + " --units-per-channel 65", "--units-per-channel: must be between 1 and 64"},
       {base + " --channel " + Path("none.s4p").string(), "none.s4p"},
   };
