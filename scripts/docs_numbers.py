@@ -71,11 +71,22 @@ def load_reports(results, profile):
 
 
 def load_timings(results, profile):
+    """Every run's timing.json of results/PROFILE/runs; Missing when there is none."""
     timings = []
     for path in sorted(glob.glob(os.path.join(results, profile, "runs", "*", "timing.json"))):
         with open(path, encoding="utf-8") as f:
             timings.append(json.load(f))
+    if not timings:
+        raise Missing(f"no timing.json under {results}/{profile}/runs")
     return timings
+
+
+def load_table(results, profile, table_id):
+    """One table of the profile's reports and its rows; Missing when no report has it."""
+    tables, rows = load_reports(results, profile)
+    if table_id not in tables:
+        raise Missing(f"no report of table {table_id} in {results}/{profile}/tables")
+    return tables[table_id], rows.get(table_id, [])
 
 
 def minutes(seconds):
@@ -86,10 +97,7 @@ def minutes(seconds):
 
 
 def render_table(results, profile, table_id, with_time):
-    tables, rows = load_reports(results, profile)
-    if table_id not in tables:
-        raise Missing(f"no report of table {table_id} in {results}/{profile}/tables")
-    table = tables[table_id]
+    table, rows = load_table(results, profile, table_id)
     headers = ["Method", "Objective", "Mean (%)", "Worst-10% (%)", "Std (%)"]
     if with_time:
         headers += ["Time (µs)", "Rel. time"]
@@ -98,7 +106,7 @@ def render_table(results, profile, table_id, with_time):
     headers += ["Windows", "Failed", "Paper mean (%)", "Paper worst-10% (%)"]
     lines = ["| " + " | ".join(headers) + " |",
              "|---|---|" + "---:|" * (len(headers) - 2)]
-    for row in rows.get(table_id, []):
+    for row in rows:
         label = row["method"] + (" (baseline)" if row["baseline"] else "")
         cells = [label, row.get("objective") or "—", number(row["mean"], 2), number(row["worst10"], 2),
                  number(row["std"], 2)]
@@ -116,10 +124,7 @@ def render_table(results, profile, table_id, with_time):
 
 
 def render_generalization(results, profile, table_id):
-    tables, _ = load_reports(results, profile)
-    if table_id not in tables:
-        raise Missing(f"no report of table {table_id} in {results}/{profile}/tables")
-    rows = tables[table_id].get("generalization", [])
+    rows = load_table(results, profile, table_id)[0].get("generalization", [])
     if not rows:
         return "(no learning row in this table)\n"
     lines = ["| Method | Training units, unseen windows (%) | Held-out units (%) | Gap (pp) | Epochs to 95 % | Training windows |",
@@ -132,8 +137,6 @@ def render_generalization(results, profile, table_id):
 
 def render_costs(results, profile):
     timings = load_timings(results, profile)
-    if not timings:
-        raise Missing(f"no timing.json under {results}/{profile}/runs")
     lines = ["| table | wall | CPU (eqbench and its workers) | `--jobs` | load average at start → end | resumed |",
              "|---|---:|---:|---:|---|---|"]
     for t in timings:
@@ -144,8 +147,6 @@ def render_costs(results, profile):
 
 def render_provenance(results, profile):
     timings = load_timings(results, profile)
-    if not timings:
-        raise Missing(f"no timing.json under {results}/{profile}/runs")
     commits = sorted({t["commit"] for t in timings})
     first = min(t["started"] for t in timings)
     machine = timings[0]
