@@ -191,7 +191,7 @@ class Learner:
   const auto trials = RunRows("fit", Row("Learner", "learner.py", "Learner", data), "", 1, segments);
   const store::TrialRecord& t = trials.at("Learner#1");
   ASSERT_EQ(t.status, store::TrialStatus::kOk) << t.error;
-  EXPECT_EQ(t.evaluations, 0) << "a trial counts the scored windows' evaluations: the learner made none";
+  EXPECT_EQ(t.evaluations, 5) << "a trial counts its Fit's evaluations (5 here) and the scored windows' (none)";
   EXPECT_GE(t.training_windows, 1);
   EXPECT_LE(t.training_windows, 3) << "distinct training windows drawn of the 3";
   for (const store::WindowRecord& w : Windows("fit", t)) EXPECT_EQ(w.params, std::vector<double>(4, 0.51));
