@@ -17,7 +17,8 @@ NAME is one of
     costs PROFILE                     wall and CPU time of every table run at that profile
     provenance PROFILE                the commit, date and machine of the profile's runs
     file PROFILE/PATH                 a Markdown file a command wrote under results/PROFILE (e.g.
-                                      Table III's runs/table3_encoders/table3.md), without its title;
+                                      Table III's runs/table3_encoders/table3.md), without its title and
+                                      its "## Plots" section;
                                       any other file as a text block (e.g. runs/TABLE/data-info.txt)
 
 Usage:
@@ -164,6 +165,8 @@ def render_file(results, relative):
         return "```text\n" + "".join(lines).rstrip("\n") + "\n```\n"
     if lines and lines[0].startswith("# "):
         lines = lines[1:]
+    if "## Plots\n" in lines:  # the figures live beside the file, not beside the docs
+        lines = lines[:lines.index("## Plots\n")]
     while lines and not lines[0].strip():
         lines = lines[1:]
     return "".join(lines).rstrip("\n") + "\n"

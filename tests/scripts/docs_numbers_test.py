@@ -91,7 +91,7 @@ class DocsNumbers(unittest.TestCase):
 
     def test_a_file_block_holds_the_file_without_its_title(self):
         with open(os.path.join(self.results, "quick", "runs", "table1_dfe", "table3.md"), "w") as f:
-            f.write("# Table III\n\n| Encoder | Silhouette |\n|---|---:|\n| ib | 0.12 |\n")
+            f.write("# Table III\n\n| Encoder | Silhouette |\n|---|---:|\n| ib | 0.12 |\n## Plots\n\n![x](x.png)\n")
         with open(self.doc, "a") as f:
             f.write("<!-- numbers: file quick/runs/table1_dfe/table3.md -->\n<!-- /numbers -->\n"
                     "<!-- numbers: file quick/../secret -->\n<!-- /numbers -->\n")
