@@ -5,10 +5,8 @@
 
 namespace eqbench::sdk {
 
-// Raise on any change to a type in these headers that the host and a plugin both see.
-// 2: Task::input_v, TrainingSet::rng, Progress::Record; 3: Task::equalizer, PluginDescriptor::kind;
-// 4: TrainingSet::windows, validation_windows, ValidationTask;
-// 5: OptionType::kFile and OptionSpec::required (a schema crosses the boundary in describe_options).
+// Raise on any change to a type in these headers that the host and a plugin both see, and add the
+// version's line to docs/sdk_changelog.md (what changed, what a plugin must change).
 inline constexpr int kAbiVersion = 5;
 
 }  // namespace eqbench::sdk
