@@ -103,7 +103,12 @@ def render_table(results, profile, table_id, with_time):
     if with_time:
         headers += ["Time (µs)", "Rel. time"]
     headers += ["Rank", "P(rank kept)"]
-    headers += table.get("column_headers", [])
+    # The [report] columns, but not those the fixed columns already show (Tables IV-IX list Mean again).
+    extra = [(spec, header, decimals)
+             for spec, header, decimals in zip(table.get("columns", []), table.get("column_headers", []),
+                                               table.get("column_decimals", []))
+             if header not in headers]
+    headers += [header for _, header, _ in extra]
     headers += ["Windows", "Failed", "Paper mean (%)", "Paper worst-10% (%)"]
     lines = ["| " + " | ".join(headers) + " |",
              "|---|---|" + "---:|" * (len(headers) - 2)]
@@ -114,7 +119,7 @@ def render_table(results, profile, table_id, with_time):
         if with_time:
             cells += [number(row["time_us"], 1), "—" if row["rel_time"] is None else number(row["rel_time"], 2) + "×"]
         cells += ["—" if row["rank"] is None else str(row["rank"]), number(row["rank_kept"], 2)]
-        for spec, decimals in zip(table.get("columns", []), table.get("column_decimals", [])):
+        for spec, _, decimals in extra:
             cells.append(number(row["columns"].get(spec), decimals))
         reference = row.get("reference") or {}
         cells += [str(row["n_windows"]), str(row["n_failed"]), number(reference.get("mean"), 1),

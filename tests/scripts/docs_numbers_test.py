@@ -14,11 +14,11 @@ SCRIPT = os.path.join(sys.argv.pop(1) if len(sys.argv) > 1 else ".", "scripts", 
 def report(mean=12.345):
     row = {"table": "t1", "method": "PSO", "objective": "eye", "baseline": True, "mean": mean, "worst10": -3.0,
            "std": 4.5, "time_us": 1234.56, "rel_time": 1.0, "rank": 1, "rank_kept": 0.875, "n_windows": 64,
-           "n_failed": 0, "reference": {"mean": 19.8, "worst10": 15.3}, "columns": {"sharpe": 0.5}}
+           "n_failed": 0, "reference": {"mean": 19.8, "worst10": 15.3}, "columns": {"mean": mean, "sharpe": 0.5}}
     other = dict(row, method="GA", baseline=False, mean=None, rank=None, rank_kept=None, reference=None,
-                 columns={"sharpe": None})
+                 columns={"mean": None, "sharpe": None})
     table = {"id": "t1", "title": "Performance comparison, DFE-4", "reference_source": "paper, Table I",
-             "columns": ["sharpe"], "column_headers": ["Sharpe"], "column_decimals": [3],
+             "columns": ["mean", "sharpe"], "column_headers": ["Mean (%)", "Sharpe"], "column_decimals": [2, 3],
              "generalization": [{"method": "A2C", "train_mean": 10.0, "heldout_mean": 8.25, "gap": 1.75,
                                  "epochs_to_95": 12.0, "training_windows": 2400.0}]}
     return {"format": "eqbench-report/1", "experiment": "t", "provenance": "p", "rows": [row, other],
