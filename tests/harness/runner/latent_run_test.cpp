@@ -254,26 +254,9 @@ label = "Random"
 }
 
 TEST_F(LatentRunTest, ModelsOfTheSameSettingsAreTrainedOnce) {
-  const std::string text = fmt::format(R"(name = "twins"
-master_seed = 3
-repetitions = 1
-equalizers = ["dfe4"]
-budget = 8
-baseline = "Random"
-[dataset]
-path = "{}"
-[windows]
-length = 10000
-stride = 10000
-count = 1
-[[split]]
-label = "tiny"
-train_units = [1]
-test_units = [2]
-[evaluators]
-objective = ["latent:a", "latent:b"]
+  const std::string text = DfeExperiment("twins", 1, 8) + R"(objective = ["latent:a", "latent:b"]
 [evaluators.latent]
-train = {{ a = "ib", b = "ib" }}
+train = { a = "ib", b = "ib" }
 mc_samples = 10
 [encoder_training]
 windows_per_unit = 8
@@ -284,8 +267,7 @@ latent_dim = 3
 [[method]]
 plugin = "random"
 label = "Random"
-)",
-                                       TinyDataset().dir().string());
+)";
   const fs::path out = *dir_ / "twins";
   const CliResult run = Cli(fmt::format("run {} --out {}", WriteExperiment("twins.toml", text).string(), out.string()));
   ASSERT_EQ(run.status, 0) << run.out << run.err;
