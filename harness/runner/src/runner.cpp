@@ -493,6 +493,11 @@ RunSummary Run::Execute(RunObserver& observer) {
   // Before anything is written: a refused resume leaves the store as it was.
   const std::set<std::string> changed = ChangedCells(shard_cells, finished, current_code, options.rerun_changed, options.out);
   store.BeginRun(experiment.name, state_->experiment_text);
+  // At once, before the dataset and the models (minutes): `eqbench status` reads the experiment of
+  // a running session by its file, profile and shard. The full provenance below updates both.
+  const std::string experiment_file = fs::absolute(options.experiment).lexically_normal().string();
+  store.RecordProvenance(
+      {{"profile", experiment.profile}, {"experiment_file", experiment_file}, {"shard", options.shard.ToString()}});
 
   const Dataset dataset = experiment.dataset.generated()
                               ? GeneratedDataset(options.out / "dataset", experiment.dataset, observer)
@@ -501,7 +506,7 @@ RunSummary Run::Execute(RunObserver& observer) {
   provenance["git_revision"] = SourceRevision();
   provenance["eqbench_worker"] = fmt::format("{} {}", code.WorkerSha256(),
                                              fs::absolute(options.worker_executable).lexically_normal().string());
-  provenance["experiment_file"] = fs::absolute(options.experiment).lexically_normal().string();
+  provenance["experiment_file"] = experiment_file;
   provenance["dataset"] = fs::absolute(dataset.dir()).lexically_normal().string();
   provenance["dataset_checksum"] = dataset.manifest().Checksum();
   CheckLatentModels(experiment, dataset);

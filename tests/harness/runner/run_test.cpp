@@ -648,6 +648,48 @@ TEST_F(RunTest, TheExperimentsMemoryLimitAppliesAndIsNotPartOfTheRunIds) {
             fmt::format("{} (default)", DefaultMemoryLimitMb(1)));
 }
 
+// `eqbench status` while the first session still generates its dataset (or trains its models,
+// which can take minutes): the store has the experiment but no trial yet, and its profile must be
+// known already, else the experiment file's profiles cannot be chosen from.
+class StatusWhileTheDatasetIsGenerated final : public RunObserver {
+ public:
+  explicit StatusWhileTheDatasetIsGenerated(fs::path out) : out_(std::move(out)) {}
+  void DatasetProgress(int, int) override {
+    if (status_) return;
+    status_ = ReadStoreStatus(out_);
+    throw std::runtime_error("stop here: the test has read the status");
+  }
+  const std::optional<StoreStatus>& status() const { return status_; }
+
+ private:
+  fs::path out_;
+  std::optional<StoreStatus> status_;
+};
+
+TEST_F(RunTest, StatusReadsARunStillGeneratingItsDataset) {
+  std::string text = ExperimentText("profiled", 1, kSearch);
+  text.replace(text.find("path = \""), std::string("path = \"").size() + TinyDataset().dir().string().size() + 1,
+               "preset = \"ddr5-6400\"\nseed = 1\nunits = 2\nsamples_per_unit = 40000");
+  text += "\n[profile.small]\nrepetitions = 1\n\n[profile.large]\nrepetitions = 3\n";
+  Write("profiled.toml", text);
+  RunOptions options;
+  options.experiment = Path("profiled.toml");
+  options.profile = "large";
+  options.out = Path("profiled");
+  options.worker_executable = EQBENCH_CLI;  // never started: the observer stops the run before any trial
+  options.plugin_folders = {EQBENCH_RUNNER_TEST_PLUGIN_DIR};
+  runner::Run run = runner::Run::Prepare(options);  // the fixture's Run() is the CLI
+  StatusWhileTheDatasetIsGenerated observer(options.out);
+  EXPECT_THROW(run.Execute(observer), std::runtime_error);
+  ASSERT_TRUE(observer.status().has_value());
+  EXPECT_EQ(observer.status()->experiment_name, "profiled");
+  ASSERT_EQ(observer.status()->rows.size(), 1u);
+  EXPECT_EQ(observer.status()->rows[0].label, "Search");
+  EXPECT_EQ(observer.status()->rows[0].ok, 0u);
+  // The profile chosen is the run's: its 3 repetitions, none finished.
+  EXPECT_EQ(observer.status()->rows[0].missing, 3u);
+}
+
 TEST_F(RunTest, DryRunPrintsTheMatrixAndWritesNothing) {
   const CliResult r = Run("run " + Path("slow.toml") + " --out " + Path("dry") + " --dry-run --shard 2/3");
   ASSERT_EQ(r.status, 0) << r.err;
