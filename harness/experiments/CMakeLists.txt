@@ -1,5 +1,6 @@
 # Experiment files (TOML): parsing, validation against the installed plugins, the run matrix.
 add_library(eqbench_experiments STATIC
+  src/report_column_kinds.cpp
   src/report_settings.cpp
   src/toml_reader.cpp
   src/experiment.cpp

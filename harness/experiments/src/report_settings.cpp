@@ -8,16 +8,6 @@
 
 namespace eqbench::experiments {
 
-const std::vector<std::string>& ReportColumnKinds() {
-  // docs/reports.md defines each; the report computes them (harness/report/src/columns.cpp).
-  static const std::vector<std::string> kinds = {
-      "mean",         "worst10",         "worst5",           "worst1",           "std",
-      "sharpe",       "time_us",         "train_mean",       "heldout_mean",     "gap",
-      "epochs_to_95", "reward_variance", "convergence_rate", "kl_q_p",           "return_kl",
-      "fgsm_improvement", "fgsm_clean_improvement", "lipschitz_bound", "certified_radius"};
-  return kinds;
-}
-
 namespace internal {
 
 namespace {

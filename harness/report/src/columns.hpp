@@ -1,6 +1,6 @@
-// The column kinds of [report] columns (docs/reports.md, "Columns of the ablation tables"): what
-// each is computed from (a row's scored windows, its trials' training curves), its header and its
-// definition for the caption. One place for all of them, so the table, the caption and the docs agree.
+// The values of [report] columns (docs/reports.md, "Columns of the ablation tables"): each kind
+// computed from a row's scored windows or its trials' training curves, with the header, caption
+// and decimals of its entry in experiments::ReportColumnKindTable() (report_column_kinds.hpp).
 #pragma once
 
 #include <cstddef>
