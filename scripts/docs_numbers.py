@@ -91,10 +91,10 @@ def load_table(results, profile, table_id):
 
 
 def minutes(seconds):
-    seconds = float(seconds)
+    seconds = round(float(seconds))  # whole seconds first: 119.6 s is 2 min 00 s, never 1 min 60 s
     if seconds < 60:
-        return f"{seconds:.0f} s"
-    return f"{int(seconds // 60)} min {int(round(seconds % 60)):02d} s"
+        return f"{seconds} s"
+    return f"{seconds // 60} min {seconds % 60:02d} s"
 
 
 def render_table(results, profile, table_id, with_time):
@@ -148,7 +148,19 @@ def render_costs(results, profile):
     for t in timings:
         lines.append(f"| `{t['table']}` | {minutes(t['wall_s'])} | {minutes(t['cpu_s'])} | {t['jobs']} | "
                      f"{t['load_start']} → {t['load_end']} | {'yes (the time of the resume only)' if t['resumed'] else 'no'} |")
-    return "\n".join(lines) + "\n"
+    text = "\n".join(lines) + "\n"
+    # Tables I + II have a wall-time bound together (docs/experiments.md, "Profiles"): their sum, and
+    # the CPU time over the cores, which is what the wall time would be on idle cores kept busy.
+    pair = [t for t in timings if t["table"] in ("table1_dfe", "table2_ctle_dfe")]
+    if len(pair) == 2:
+        wall = sum(float(t["wall_s"]) for t in pair)
+        cpu = sum(float(t["cpu_s"]) for t in pair)
+        cores = int(pair[0]["cores"])
+        loads = [float(t[key]) for t in pair for key in ("load_start", "load_end")]
+        text += (f"\nTables I + II together: {minutes(wall)} wall, {minutes(cpu)} CPU "
+                 f"({minutes(cpu / cores)} of CPU per core on {cores} cores); load average between "
+                 f"{min(loads):g} and {max(loads):g} at their starts and ends.\n")
+    return text
 
 
 def render_provenance(results, profile):

@@ -58,6 +58,21 @@ class DocsNumbers(unittest.TestCase):
         with open(self.doc) as f:
             return f.read()
 
+    def test_costs_sum_tables_one_and_two_and_round_whole_seconds(self):
+        os.makedirs(os.path.join(self.results, "quick", "runs", "table2_ctle_dfe"))
+        with open(os.path.join(self.results, "quick", "runs", "table2_ctle_dfe", "timing.json"), "w") as f:
+            json.dump({"table": "table2_ctle_dfe", "profile": "quick", "wall_s": 59.6, "cpu_s": 110.0, "jobs": 2,
+                       "resumed": False, "started": "2026-12-22T05:03:00Z", "load_start": 2.5, "load_end": 0.4,
+                       "commit": "abc123", "cpu": "Test CPU", "cores": 2, "memory_gib": 24}, f)
+        with open(self.doc, "w") as f:
+            f.write("<!-- numbers: costs quick -->\n<!-- /numbers -->\n")
+        done = self.run_script("write", "--results", self.results, self.doc)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        text = self.text()
+        self.assertIn("| `table2_ctle_dfe` | 1 min 00 s | 1 min 50 s |", text)  # 59.6 s: never "60 s" or "0 min 60 s"
+        self.assertIn("Tables I + II together: 3 min 05 s wall, 5 min 40 s CPU (2 min 50 s of CPU per core on 2 cores); "
+                      "load average between 0.1 and 2.5", text)
+
     def test_write_fills_every_block_from_the_run_and_keeps_the_rest(self):
         done = self.run_script("write", "--results", self.results, self.doc)
         self.assertEqual(done.returncode, 0, done.stderr)
@@ -69,6 +84,7 @@ class DocsNumbers(unittest.TestCase):
         self.assertIn("| PSO (baseline) | eye | 12.35 | -3.00 | 4.50 | 1 | 0.88 | 0.500 | 64 | 0 | 19.8 | 15.3 |", text)
         self.assertIn("| A2C | 10.00 | 8.25 | 1.75 | 12.0 | 2400 |", text)
         self.assertIn("| `table1_dfe` | 2 min 05 s | 3 min 50 s | 2 | 0.1 → 1.9 | no |", text)
+        self.assertNotIn("Tables I + II together", text)  # Table II has not run
         self.assertNotIn("old\n", text)
         self.assertIn("<!-- numbers: table standard/t1 -->\nkept\n", text)  # no standard run: kept, and said
         self.assertIn("kept block table standard/t1", done.stderr)
