@@ -17,6 +17,7 @@
 #include <set>
 
 #include "eqbench/runner/eye_objective.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "report_figures.hpp"
 #include "return_distribution_figure.hpp"
 
@@ -63,19 +64,20 @@ std::pair<std::string, std::string> MetricWords(const std::string& metric) {
   // The validator's "improvement" is the objective's gain over the centre parameters (mV·ps on the
   // true eye), not the tables' percentage.
   constexpr const char* kGain = "gain (mV·ps on the eye)";
-  static const std::map<std::string, std::pair<std::string, std::string>> kKnown = {
-      {"validation_mean_improvement", {"Validation: mean gain over the centre parameters", kGain}},
-      {"validation_cvar_improvement", {"Validation: lower-tail CVaR of that gain", kGain}},
-      {"elapsed_s", {"Training time so far", "seconds"}},
-      {"fgsm_clean_improvement", {"Validation gain, clean states", kGain}},
-      {"fgsm_improvement", {"Validation gain under an FGSM attack", kGain}},
-      {"certified_radius", {"Certified radius", "latent-state distance"}},
-      {"actor_loss", {"Actor loss", "loss (the plugin's units)"}},
-      {"critic_loss", {"Critic loss", "loss (the plugin's units)"}},
-      {"mean_reward", {"Mean reward of the epoch's episodes", "reward (the plugin's units)"}},
-      {"return_kl", {"KL of rewards against the critic's return distribution", "nats"}},
-      {"kl_q_p", {"KL of the policy posterior from its prior", "nats"}},
-      {"policy_lipschitz_bound", {"Lipschitz bound of the policy", "action change per state change"}},
+  namespace m = sdk::metrics;
+  static const std::map<std::string_view, std::pair<std::string, std::string>> kKnown = {
+      {m::kValidationMeanImprovement, {"Validation: mean gain over the centre parameters", kGain}},
+      {m::kValidationCvarImprovement, {"Validation: lower-tail CVaR of that gain", kGain}},
+      {m::kElapsedSeconds, {"Training time so far", "seconds"}},
+      {m::kFgsmCleanImprovement, {"Validation gain, clean states", kGain}},
+      {m::kFgsmImprovement, {"Validation gain under an FGSM attack", kGain}},
+      {m::kCertifiedRadius, {"Certified radius", "latent-state distance"}},
+      {m::kActorLoss, {"Actor loss", "loss (the plugin's units)"}},
+      {m::kCriticLoss, {"Critic loss", "loss (the plugin's units)"}},
+      {m::kMeanReward, {"Mean reward of the epoch's episodes", "reward (the plugin's units)"}},
+      {m::kReturnKl, {"KL of rewards against the critic's return distribution", "nats"}},
+      {m::kKlPosteriorPrior, {"KL of the policy posterior from its prior", "nats"}},
+      {m::kPolicyLipschitzBound, {"Lipschitz bound of the policy", "action change per state change"}},
   };
   if (const auto known = kKnown.find(metric); known != kKnown.end()) return known->second;
   std::string words = metric;
@@ -94,9 +96,9 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
     for (const std::vector<store::CurvePoint>& curve : s.curves)
       for (const store::CurvePoint& point : curve)
         if (!IsReturnDistributionMetric(point.metric) && point.metric != runner::kBestSoFarMetric)
-          metrics.emplace(point.metric == "validation_mean_improvement"   ? 0
-                          : point.metric == "validation_cvar_improvement" ? 1
-                                                                           : 2,
+          metrics.emplace(point.metric == sdk::metrics::kValidationMeanImprovement   ? 0
+                          : point.metric == sdk::metrics::kValidationCvarImprovement ? 1
+                                                                                      : 2,
                           point.metric);
   if (metrics.empty())
     return {std::nullopt,

@@ -8,12 +8,14 @@
 #include <charconv>
 #include <map>
 
+#include "eqbench/sdk/metrics.hpp"
+
 namespace eqbench::plots {
 
 namespace {
 
-constexpr std::string_view kPredicted = "return_quantile_";
-constexpr std::string_view kEmpirical = "empirical_return_quantile_";
+constexpr std::string_view kPredicted = sdk::metrics::kReturnQuantilePrefix;
+constexpr std::string_view kEmpirical = sdk::metrics::kEmpiricalReturnQuantilePrefix;
 
 constexpr PanelGrid kPanel{.rows = 1, .columns = 1, .panel_width_px = 620, .panel_height_px = 380, .left_px = 80,
                            .right_px = 260, .bottom_px = 70, .top_px = 60, .gap_x_px = 0, .gap_y_px = 0};

@@ -9,8 +9,9 @@
 
 namespace eqbench::plots {
 
-// The curves this figure reads ("return_quantile_<i>", "empirical_return_quantile_<i>"): the
-// convergence figure leaves them out (one point each, not a curve over training).
+// The curves this figure reads ("return_quantile_<i>", "empirical_return_quantile_<i>",
+// eqbench/sdk/metrics.hpp): the convergence figure leaves them out (one point each, not a curve
+// over training).
 bool IsReturnDistributionMetric(std::string_view metric);
 
 FigureOrSkip ReturnDistributionFigure(const EqualizerRun& run, const StoredRun& stored);

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "eqbench/experiments/report_column_kinds.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "eqbench/stats/descriptive.hpp"
 
 namespace eqbench::report::internal {
@@ -44,7 +45,7 @@ double LastValue(const std::vector<store::CurvePoint>& curve, std::string_view m
   return value;
 }
 
-std::vector<double> Series(const std::vector<store::CurvePoint>& curve, const std::string& metric, std::int64_t from) {
+std::vector<double> Series(const std::vector<store::CurvePoint>& curve, std::string_view metric, std::int64_t from) {
   std::vector<std::pair<std::int64_t, double>> points;
   for (const store::CurvePoint& p : curve)
     if (p.metric == metric && p.step >= from && std::isfinite(p.value)) points.emplace_back(p.step, p.value);
@@ -55,7 +56,7 @@ std::vector<double> Series(const std::vector<store::CurvePoint>& curve, const st
 }
 
 double RewardVariance(const std::vector<store::CurvePoint>& curve) {
-  const std::vector<double> rewards = Series(curve, kRewardMetric, 1);
+  const std::vector<double> rewards = Series(curve, sdk::metrics::kMeanReward, 1);
   return rewards.size() >= 2 ? std::pow(stats::SampleStd(rewards), 2) : std::numeric_limits<double>::quiet_NaN();
 }
 
@@ -101,7 +102,8 @@ std::string ColumnDefinition(const std::string& kind) {
 std::optional<double> EpochsTo95(const std::vector<store::CurvePoint>& curve) {
   std::vector<std::pair<std::int64_t, double>> points;
   for (const store::CurvePoint& p : curve)
-    if (p.metric == kValidationMetric && std::isfinite(p.value)) points.emplace_back(p.step, p.value);
+    if (p.metric == sdk::metrics::kValidationMeanImprovement && std::isfinite(p.value))
+      points.emplace_back(p.step, p.value);
   std::sort(points.begin(), points.end());
   if (points.size() < 2 || points.front().first != 0) return std::nullopt;
   const double untrained = points.front().second;

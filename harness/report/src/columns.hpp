@@ -32,10 +32,6 @@ struct RowData {
   std::vector<TrialCurve> trials;
 };
 
-// The curve metrics the columns read (rl_common records the first four every epoch; dr-ib-a2c the others).
-inline constexpr const char* kValidationMetric = "validation_mean_improvement";
-inline constexpr const char* kRewardMetric = "mean_reward";
-
 // Decimals a column kind is printed with.
 int ColumnDecimals(const std::string& kind);
 // "Worst-5% (%)", "Mean (%) [noise-0.01]".

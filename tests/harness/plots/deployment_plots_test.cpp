@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "eqbench/sdk/metrics.hpp"
 #include "eqbench/stats/descriptive.hpp"
 
 namespace eqbench::plots {
@@ -113,21 +114,23 @@ TEST(DeploymentFigureTest, RiskReturnHasOnePointPerRowAtItsMeanAndWorstTen) {
 }
 
 TEST(DeploymentFigureTest, ReturnDistributionDrawsTheFirstCompleteRecordPerSeries) {
-  EXPECT_TRUE(IsReturnDistributionMetric("return_quantile_3"));
-  EXPECT_TRUE(IsReturnDistributionMetric("empirical_return_quantile_51"));
-  EXPECT_FALSE(IsReturnDistributionMetric("return_kl"));
-  EXPECT_FALSE(IsReturnDistributionMetric("return_quantile_"));
-  EXPECT_FALSE(IsReturnDistributionMetric("return_quantile_2x"));
+  const std::string predicted(sdk::metrics::kReturnQuantilePrefix);
+  const std::string empirical(sdk::metrics::kEmpiricalReturnQuantilePrefix);
+  EXPECT_TRUE(IsReturnDistributionMetric(predicted + "3"));
+  EXPECT_TRUE(IsReturnDistributionMetric(empirical + "51"));
+  EXPECT_FALSE(IsReturnDistributionMetric(sdk::metrics::kReturnKl));
+  EXPECT_FALSE(IsReturnDistributionMetric(predicted));
+  EXPECT_FALSE(IsReturnDistributionMetric(predicted + "2x"));
   EqualizerRun run;
   run.equalizer = "dfe4";
   Series learner;
   learner.label = "DR";
-  std::vector<store::CurvePoint> curve = {{.step = 9, .metric = "actor_loss", .value = 1.0}};
+  std::vector<store::CurvePoint> curve = {{.step = 9, .metric = std::string(sdk::metrics::kActorLoss), .value = 1.0}};
   for (int i = 1; i <= 2; ++i) {
-    curve.push_back({.step = 9, .metric = "return_quantile_" + std::to_string(i), .value = 0.5 * i});
-    curve.push_back({.step = 9, .metric = "empirical_return_quantile_" + std::to_string(i), .value = 0.25 * i});
+    curve.push_back({.step = 9, .metric = predicted + std::to_string(i), .value = 0.5 * i});
+    curve.push_back({.step = 9, .metric = empirical + std::to_string(i), .value = 0.25 * i});
   }
-  std::vector<store::CurvePoint> incomplete = {{.step = 9, .metric = "return_quantile_1", .value = 7.0}};
+  std::vector<store::CurvePoint> incomplete = {{.step = 9, .metric = predicted + "1", .value = 7.0}};
   learner.curves = {incomplete, curve, curve};
   Series search;
   search.label = "PSO";
@@ -162,12 +165,13 @@ TEST(ConvergenceFigureTest, OneShotMetricsArePointsAndTitlesAreWords) {
   Series learner;
   learner.label = "A2C";
   // Two trials: a curve over three epochs, and a value each trial records once, at its last epoch.
-  learner.curves = {{{.step = 1, .metric = "validation_mean_improvement", .value = 1.0},
-                     {.step = 2, .metric = "validation_mean_improvement", .value = 2.0},
-                     {.step = 2, .metric = "certified_radius", .value = 0.5}},
-                    {{.step = 1, .metric = "validation_mean_improvement", .value = 3.0},
-                     {.step = 2, .metric = "validation_mean_improvement", .value = 4.0},
-                     {.step = 5, .metric = "certified_radius", .value = 0.7}}};
+  const std::string validation(sdk::metrics::kValidationMeanImprovement), radius(sdk::metrics::kCertifiedRadius);
+  learner.curves = {{{.step = 1, .metric = validation, .value = 1.0},
+                     {.step = 2, .metric = validation, .value = 2.0},
+                     {.step = 2, .metric = radius, .value = 0.5}},
+                    {{.step = 1, .metric = validation, .value = 3.0},
+                     {.step = 2, .metric = validation, .value = 4.0},
+                     {.step = 5, .metric = radius, .value = 0.7}}};
   Series search;
   search.label = "PSO";
   search.curves = {{{.step = 1, .metric = "best_so_far_improvement_pct", .value = 3.0}}};
@@ -186,7 +190,7 @@ TEST(ConvergenceFigureTest, OneShotMetricsArePointsAndTitlesAreWords) {
   EXPECT_NE(script.find("\"Validation: mean gain over the centre parameters\""), std::string::npos);
   EXPECT_NE(script.find("set xtics 1\n"), std::string::npos) << "whole epochs on a short run's axis";
   EXPECT_NE(script.find("\"training epoch\""), std::string::npos);
-  EXPECT_EQ(script.find("validation_mean_improvement"), std::string::npos) << "no snake_case in the figure";
+  EXPECT_EQ(script.find(validation), std::string::npos) << "no snake_case in the figure";
   EXPECT_EQ(script.find("title \"PSO\""), std::string::npos) << "a row without a training curve has no key entry";
   run.series = {search};
   EXPECT_FALSE(ConvergenceFigure(run, StoredRun{}, ReportPlotOptions{}).figure.has_value());

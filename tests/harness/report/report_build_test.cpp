@@ -16,6 +16,7 @@
 #include "eqbench/experiments/experiment.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/report/report.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "eqbench/stats/descriptive.hpp"
 #include "eqbench/store/store.hpp"
 #include "unit_bootstrap.hpp"
@@ -160,7 +161,8 @@ void WriteRun(const fs::path& db, bool with_base = true) {
     std::vector<store::CurvePoint> curve;
     if (label == "Better")
       for (const auto& [step, value] : std::vector<std::pair<std::int64_t, double>>{{0, 0.0}, {1, 5.0}, {2, 9.6}, {3, 10.0}})
-        curve.push_back({.step = step, .metric = "validation_mean_improvement", .value = value});
+        curve.push_back({.step = step, .metric = std::string(sdk::metrics::kValidationMeanImprovement),
+                         .value = value});
     store.WriteTrial(trial, windows, curve);
   }
 }

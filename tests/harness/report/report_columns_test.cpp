@@ -14,6 +14,7 @@
 #include "eqbench/experiments/experiment.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/report/report.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "eqbench/store/store.hpp"
 
 namespace eqbench::report {
@@ -87,21 +88,24 @@ std::vector<double> Rewards(const std::string& label) {
 }
 
 std::vector<store::CurvePoint> Curve(const std::string& label) {
+  namespace metrics = sdk::metrics;
   std::vector<store::CurvePoint> curve;
+  const auto add = [&](std::size_t step, std::string_view metric, double value) {
+    curve.push_back({.step = static_cast<std::int64_t>(step), .metric = std::string(metric), .value = value});
+  };
   const std::vector<double> validation = Validation(label);
   for (std::size_t step = 0; step < validation.size(); ++step)
-    curve.push_back({.step = static_cast<std::int64_t>(step), .metric = "validation_mean_improvement", .value = validation[step]});
+    add(step, metrics::kValidationMeanImprovement, validation[step]);
   const std::vector<double> rewards = Rewards(label);
-  for (std::size_t step = 0; step < rewards.size(); ++step)
-    curve.push_back({.step = static_cast<std::int64_t>(step + 1), .metric = "mean_reward", .value = rewards[step]});
+  for (std::size_t step = 0; step < rewards.size(); ++step) add(step + 1, metrics::kMeanReward, rewards[step]);
   const double scale = label == "A" ? 1.0 : 2.0;
-  for (std::int64_t step = 1; step <= 3; ++step) {
-    curve.push_back({.step = step, .metric = "kl_q_p", .value = scale * static_cast<double>(step)});
-    curve.push_back({.step = step, .metric = "return_kl", .value = 0.1 * scale * static_cast<double>(step)});
-    curve.push_back({.step = step, .metric = "policy_lipschitz_bound", .value = scale});
+  for (std::size_t step = 1; step <= 3; ++step) {
+    add(step, metrics::kKlPosteriorPrior, scale * static_cast<double>(step));
+    add(step, metrics::kReturnKl, 0.1 * scale * static_cast<double>(step));
+    add(step, metrics::kPolicyLipschitzBound, scale);
   }
-  curve.push_back({.step = 3, .metric = "fgsm_improvement", .value = 7.0 * scale});
-  if (label == "A") curve.push_back({.step = 3, .metric = "certified_radius", .value = 0.01});
+  add(3, metrics::kFgsmImprovement, 7.0 * scale);
+  if (label == "A") add(3, metrics::kCertifiedRadius, 0.01);
   return curve;
 }
 
@@ -274,8 +278,9 @@ TEST_F(ReportColumnsTest, CurveColumnsReadEachTrialsTrainingCurve) {
 }
 
 TEST_F(ReportColumnsTest, EpochsTo95NeedsAnUntrainedPointAndProgress) {
-  std::vector<store::CurvePoint> flat = {{.step = 0, .metric = "validation_mean_improvement", .value = 5.0},
-                                         {.step = 1, .metric = "validation_mean_improvement", .value = 4.0}};
+  const std::string validation(sdk::metrics::kValidationMeanImprovement);
+  std::vector<store::CurvePoint> flat = {{.step = 0, .metric = validation, .value = 5.0},
+                                         {.step = 1, .metric = validation, .value = 4.0}};
   EXPECT_FALSE(internal::EpochsTo95(flat).has_value());
   flat.erase(flat.begin());
   EXPECT_FALSE(internal::EpochsTo95(flat).has_value());
