@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "eqbench/plugin_host/plugin_host.hpp"
+#include "eqbench/sdk/fields.hpp"
 
 namespace eqbench::cli {
 
@@ -41,6 +42,12 @@ nlohmann::json BoundJson(const sdk::OptionSpec& spec, const std::optional<double
   return *bound;
 }
 
+// "paper", "ours", or null when the plugin does not say.
+nlohmann::json OriginJson(sdk::OptionOrigin origin) {
+  if (origin == sdk::OptionOrigin::kUnstated) return nullptr;
+  return sdk::OriginName(origin);
+}
+
 nlohmann::json OptionJson(const sdk::OptionSpec& spec) {
   return {{"name", spec.name},
           {"type", sdk::TypeName(spec.type)},
@@ -49,7 +56,8 @@ nlohmann::json OptionJson(const sdk::OptionSpec& spec) {
           {"min", BoundJson(spec, spec.min)},
           {"max", BoundJson(spec, spec.max)},
           {"choices", spec.choices},
-          {"doc", spec.doc}};
+          {"doc", sdk::SplitOrigin(spec.doc).doc},
+          {"origin", OriginJson(sdk::SplitOrigin(spec.doc).origin)}};
 }
 
 // What values an option takes: "[2, 64]", ">= 0", "one of "A", "B"", "any".
@@ -78,7 +86,7 @@ void PrintOptions(const sdk::OptionsSchema& options) {
   }
   for (const sdk::OptionSpec& spec : options)
     fmt::print("    {:<{}}  {:<6}  {:<{}}  {:<{}}  {}\n", spec.name, name_width, sdk::TypeName(spec.type),
-               DefaultText(spec), default_width, AllowedText(spec), allowed_width, spec.doc);
+               DefaultText(spec), default_width, AllowedText(spec), allowed_width, sdk::SplitOrigin(spec.doc).doc);
 }
 
 void List(bool json, bool strict) {

@@ -9,7 +9,7 @@ endforeach()
 add_library(not_a_plugin MODULE test_plugins/not_a_plugin.cpp)
 set_target_properties(not_a_plugin PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${EQBENCH_TEST_PLUGIN_DIR}/not_a_plugin)
 
-eqbench_add_test(sdk_tests SOURCES options_test.cpp objective_test.cpp adapter_test.cpp LIBS eqbench_sdk)
+eqbench_add_test(sdk_tests SOURCES options_test.cpp fields_test.cpp objective_test.cpp adapter_test.cpp LIBS eqbench_sdk)
 
 eqbench_add_test(plugin_host_tests SOURCES plugin_host_test.cpp list_command_test.cpp
                  LIBS eqbench_plugin_host nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
