@@ -36,25 +36,42 @@
 #include <nlopt.hpp>
 
 #include "eqbench/bayesopt/gaussian_process.hpp"
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/plugin.hpp"
 #include "eqbench/search/tracked_objective.hpp"
 
 namespace eqbench::plugins {
 
 // Hyperparameters.
-sdk::OptionsSchema BayesianOptimizationSchema() {
-  return {
-      sdk::IntOption("max_evaluations", 200, 0, {}, "evaluations at most, the initial design included (the paper's 200 iterations); 0: the whole budget"),
-      sdk::IntOption("initial_points", 0, 0, {}, "points of the initial Latin-hypercube design; 0: 2d + 1"),
-      sdk::DoubleOption("margin", 0.0, 0.0, 10.0, "EI's improvement margin xi, in standard deviations of the observed values"),
-      sdk::IntOption("ei_candidates", 256, 1, 1'000'000, "uniform random points scored by EI to choose the starts of its maximization"),
-      sdk::IntOption("ei_starts", 4, 1, 1000, "L-BFGS maximizations of EI (NLopt LD_LBFGS), from the best-scored candidates"),
-      sdk::IntOption("ei_evaluations", 25, 1, 100000, "EI evaluations per L-BFGS maximization"),
-      sdk::IntOption("hyperparameter_starts", 2, 0, 1000, "random starts of the likelihood maximization, besides the previous fit and the fixed guess"),
-      sdk::IntOption("hyperparameter_iterations", 50, 1, 100000, "L-BFGS iterations (Ceres) per start of the likelihood maximization"),
-      sdk::DoubleOption("refit_growth", 1.25, 1.0, {}, "refit the hyperparameters when the observations have grown by this factor (1: every evaluation)"),
-  };
+struct BayesianOptimizationConfig {
+  std::size_t max_evaluations = 200;  // the paper's 200 iterations
+  std::size_t initial_points = 0;
+  double margin = 0.0;
+  Eigen::Index ei_candidates = 256;
+  Eigen::Index ei_starts = 4;
+  int ei_evaluations = 25;
+  Eigen::Index hyperparameter_starts = 2;
+  int hyperparameter_iterations = 50;  // Ceres' default
+  double refit_growth = 1.25;
+};
+
+const sdk::FieldTable<BayesianOptimizationConfig>& BayesianOptimizationFields() {
+  using C = BayesianOptimizationConfig;
+  constexpr sdk::OptionOrigin kPaper = sdk::OptionOrigin::kPaper, kOurs = sdk::OptionOrigin::kOurs;
+  static const auto fields = sdk::FieldTable<C>()
+      .Int(&C::max_evaluations, "max_evaluations", 0, {}, kPaper, "evaluations at most, the initial design included (the paper's 200 iterations); 0: the whole budget")
+      .Int(&C::initial_points, "initial_points", 0, {}, kOurs, "points of the initial Latin-hypercube design; 0: 2d + 1")
+      .Double(&C::margin, "margin", 0.0, 10.0, kOurs, "EI's improvement margin xi, in standard deviations of the observed values")
+      .Int(&C::ei_candidates, "ei_candidates", 1, 1'000'000, kOurs, "uniform random points scored by EI to choose the starts of its maximization")
+      .Int(&C::ei_starts, "ei_starts", 1, 1000, kOurs, "L-BFGS maximizations of EI (NLopt LD_LBFGS), from the best-scored candidates")
+      .Int(&C::ei_evaluations, "ei_evaluations", 1, 100000, kOurs, "EI evaluations per L-BFGS maximization")
+      .Int(&C::hyperparameter_starts, "hyperparameter_starts", 0, 1000, kOurs, "random starts of the likelihood maximization, besides the previous fit and the fixed guess")
+      .Int(&C::hyperparameter_iterations, "hyperparameter_iterations", 1, 100000, kOurs, "L-BFGS iterations (Ceres) per start of the likelihood maximization")
+      .Double(&C::refit_growth, "refit_growth", 1.0, {}, kOurs, "refit the hyperparameters when the observations have grown by this factor (1: every evaluation)");
+  return fields;
 }
+
+sdk::OptionsSchema BayesianOptimizationSchema() { return BayesianOptimizationFields().Schema(); }
 
 // The box of the hyperparameters, for inputs in [0, 1] and standardized values: length-scales from
 // a hundredth of the range (a finer structure 200 points cannot resolve) to ten ranges (the input
@@ -74,24 +91,16 @@ constexpr double kGuessNoiseVariance = 1e-3;
 class BayesianOptimization final : public sdk::Optimizer {
  public:
   explicit BayesianOptimization(const sdk::Options& options)
-      : max_evaluations_(static_cast<std::size_t>(options.GetInt("max_evaluations"))),
-        initial_points_(static_cast<std::size_t>(options.GetInt("initial_points"))),
-        margin_(options.GetDouble("margin")),
-        ei_candidates_(options.GetInt("ei_candidates")),
-        ei_starts_(options.GetInt("ei_starts")),
-        ei_evaluations_(static_cast<int>(options.GetInt("ei_evaluations"))),
-        hyperparameter_starts_(options.GetInt("hyperparameter_starts")),
-        hyperparameter_iterations_(static_cast<int>(options.GetInt("hyperparameter_iterations"))),
-        refit_growth_(options.GetDouble("refit_growth")) {}
+      : config_(BayesianOptimizationFields().Read(options)) {}
 
   sdk::OptimizeResult Optimize(sdk::Task& task) override {
     search::TrackedObjective objective(task.objective);
     const auto dim = static_cast<Eigen::Index>(objective.dim());
-    const bool capped = max_evaluations_ != 0 && max_evaluations_ < objective.remaining();
-    const std::size_t total = capped ? max_evaluations_ : objective.remaining();
+    const bool capped = config_.max_evaluations != 0 && config_.max_evaluations < objective.remaining();
+    const std::size_t total = capped ? config_.max_evaluations : objective.remaining();
 
     // 1. The initial design, one batch.
-    const std::size_t design_size = std::min(total, initial_points_ != 0 ? initial_points_ : 2 * objective.dim() + 1);
+    const std::size_t design_size = std::min(total, config_.initial_points != 0 ? config_.initial_points : 2 * objective.dim() + 1);
     std::vector<double> design = LatinHypercube(design_size, objective.dim(), task.rng);
     std::vector<double> values(design_size);
     std::size_t spent = objective.Evaluate(design, values);
@@ -109,7 +118,7 @@ class BayesianOptimization final : public sdk::Optimizer {
         next = search::UniformPoints(1, objective.dim(), task.rng);
       } else {
         const Eigen::VectorXd values_for_model = observed.ValuesForModel();
-        if (fitted_at == 0.0 || static_cast<double>(observed.size()) >= refit_growth_ * fitted_at) {
+        if (fitted_at == 0.0 || static_cast<double>(observed.size()) >= config_.refit_growth * fitted_at) {
           theta = FitHyperparameters(observed.points(), values_for_model, fits > 0 ? &theta : nullptr, fit_options, task.rng);
           fitted_at = static_cast<double>(observed.size());
           ++fits;
@@ -174,7 +183,7 @@ class BayesianOptimization final : public sdk::Optimizer {
     options.upper[bayesopt::SignalIndex(dim)] = std::log(kMaxSignalVariance);
     options.lower[bayesopt::NoiseIndex(dim)] = std::log(kMinNoiseVariance);
     options.upper[bayesopt::NoiseIndex(dim)] = std::log(kMaxNoiseVariance);
-    options.max_iterations = hyperparameter_iterations_;
+    options.max_iterations = config_.hyperparameter_iterations;
     return options;
   }
 
@@ -191,7 +200,7 @@ class BayesianOptimization final : public sdk::Optimizer {
                                      const bayesopt::HyperparameterFitOptions& options, sdk::Rng& rng) const {
     const Eigen::Index dim = points.rows();
     const Eigen::Index fixed = previous ? 2 : 1;
-    Eigen::MatrixXd starts(dim + 2, fixed + hyperparameter_starts_);
+    Eigen::MatrixXd starts(dim + 2, fixed + config_.hyperparameter_starts);
     starts.col(0) = GuessTheta(dim);
     if (previous) starts.col(1) = *previous;
     for (Eigen::Index s = fixed; s < starts.cols(); ++s)
@@ -223,13 +232,13 @@ class BayesianOptimization final : public sdk::Optimizer {
 
   std::vector<double> MaximizeExpectedImprovement(const bayesopt::GaussianProcess& gp, sdk::Rng& rng) const {
     const Eigen::Index dim = gp.dim();
-    const std::vector<double> draws = search::UniformPoints(static_cast<std::size_t>(ei_candidates_), static_cast<std::size_t>(dim), rng);
-    const Eigen::Map<const Eigen::MatrixXd> candidates(draws.data(), dim, ei_candidates_);
-    const Eigen::VectorXd scores = gp.LogExpectedImprovement(candidates, margin_);
+    const std::vector<double> draws = search::UniformPoints(static_cast<std::size_t>(config_.ei_candidates), static_cast<std::size_t>(dim), rng);
+    const Eigen::Map<const Eigen::MatrixXd> candidates(draws.data(), dim, config_.ei_candidates);
+    const Eigen::VectorXd scores = gp.LogExpectedImprovement(candidates, config_.margin);
 
-    std::vector<Eigen::Index> order(static_cast<std::size_t>(ei_candidates_));
+    std::vector<Eigen::Index> order(static_cast<std::size_t>(config_.ei_candidates));
     std::iota(order.begin(), order.end(), Eigen::Index{0});
-    const auto starts = static_cast<std::ptrdiff_t>(std::min(ei_starts_, ei_candidates_));
+    const auto starts = static_cast<std::ptrdiff_t>(std::min(config_.ei_starts, config_.ei_candidates));
     // Best first; on equal scores the earlier draw (a NaN score sorts last).
     std::partial_sort(order.begin(), order.begin() + starts, order.end(), [&](Eigen::Index a, Eigen::Index b) {
       const bool a_number = !std::isnan(scores[a]);
@@ -238,13 +247,13 @@ class BayesianOptimization final : public sdk::Optimizer {
       return scores[a] > scores[b] || (!(scores[b] > scores[a]) && a < b);
     });
 
-    EiSearch search{&gp, margin_, std::vector<double>(candidates.col(order[0]).data(), candidates.col(order[0]).data() + dim),
+    EiSearch search{&gp, config_.margin, std::vector<double>(candidates.col(order[0]).data(), candidates.col(order[0]).data() + dim),
                     scores[order[0]]};
     nlopt::opt maximizer(nlopt::LD_LBFGS, static_cast<unsigned>(dim));
     maximizer.set_lower_bounds(sdk::Objective::kLowerBound);
     maximizer.set_upper_bounds(sdk::Objective::kUpperBound);
     maximizer.set_max_objective(LogEiForNlopt, &search);
-    maximizer.set_maxeval(ei_evaluations_);
+    maximizer.set_maxeval(config_.ei_evaluations);
     maximizer.set_xtol_rel(1e-6);
     for (std::ptrdiff_t s = 0; s < starts; ++s) {
       std::vector<double> x(candidates.col(order[s]).data(), candidates.col(order[s]).data() + dim);
@@ -259,15 +268,7 @@ class BayesianOptimization final : public sdk::Optimizer {
     return search.best_point;
   }
 
-  std::size_t max_evaluations_;
-  std::size_t initial_points_;
-  double margin_;
-  Eigen::Index ei_candidates_;
-  Eigen::Index ei_starts_;
-  int ei_evaluations_;
-  Eigen::Index hyperparameter_starts_;
-  int hyperparameter_iterations_;
-  double refit_growth_;
+  const BayesianOptimizationConfig config_;
 };
 
 }  // namespace eqbench::plugins

@@ -29,22 +29,36 @@
 #include <string>
 #include <vector>
 
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/plugin.hpp"
 #include "eqbench/search/tracked_objective.hpp"
 
 namespace eqbench::plugins {
 
 // Hyperparameters; the defaults are the appendix's where it gives one (see above for the others).
-sdk::OptionsSchema GeneticAlgorithmSchema() {
-  return {
-      sdk::IntOption("population", 25, 2, 100000, "chromosomes per generation"),
-      sdk::IntOption("elites", 1, 0, {}, "best chromosomes copied unchanged into the next generation (fewer than population)"),
-      sdk::DoubleOption("mutation_genes", 1.0, 0.0, {}, "expected mutated genes per child: each gene mutates with probability mutation_genes / d"),
-      sdk::DoubleOption("mutation_range", 0.1, 0.0, 1.0, "a mutation adds U(-mutation_range, mutation_range) to the gene, then clamps to [0, 1]"),
-      sdk::DoubleOption("tolerance_percent", 0.0025, 0.0, {}, "a change of the best fitness of at most this percentage of |best| is a stall"),
-      sdk::IntOption("patience", 10, 1, {}, "stop after this many stalled generations in a row"),
-  };
+struct GeneticAlgorithmConfig {
+  std::size_t population = 25;
+  std::size_t elites = 1;
+  double mutation_genes = 1.0;
+  double mutation_range = 0.1;
+  double tolerance_percent = 0.0025;
+  std::int64_t patience = 10;
+};
+
+const sdk::FieldTable<GeneticAlgorithmConfig>& GeneticAlgorithmFields() {
+  using C = GeneticAlgorithmConfig;
+  constexpr sdk::OptionOrigin kPaper = sdk::OptionOrigin::kPaper, kOurs = sdk::OptionOrigin::kOurs;
+  static const auto fields = sdk::FieldTable<C>()
+      .Int(&C::population, "population", 2, 100000, kPaper, "chromosomes per generation")
+      .Int(&C::elites, "elites", 0, {}, kOurs, "best chromosomes copied unchanged into the next generation (fewer than population)")
+      .Double(&C::mutation_genes, "mutation_genes", 0.0, {}, kOurs, "expected mutated genes per child: each gene mutates with probability mutation_genes / d")
+      .Double(&C::mutation_range, "mutation_range", 0.0, 1.0, kPaper, "a mutation adds U(-mutation_range, mutation_range) to the gene, then clamps to [0, 1]")
+      .Double(&C::tolerance_percent, "tolerance_percent", 0.0, {}, kPaper, "a change of the best fitness of at most this percentage of |best| is a stall")
+      .Int(&C::patience, "patience", 1, {}, kPaper, "stop after this many stalled generations in a row");
+  return fields;
 }
+
+sdk::OptionsSchema GeneticAlgorithmSchema() { return GeneticAlgorithmFields().Schema(); }
 
 // The genes at which crossover switches from one parent to the other.
 std::vector<std::size_t> CrossoverPoints(std::size_t dim) {
@@ -80,15 +94,10 @@ class RouletteWheel {
 class GeneticAlgorithm final : public sdk::Optimizer {
  public:
   explicit GeneticAlgorithm(const sdk::Options& options)
-      : population_(static_cast<std::size_t>(options.GetInt("population"))),
-        elites_(static_cast<std::size_t>(options.GetInt("elites"))),
-        mutation_genes_(options.GetDouble("mutation_genes")),
-        mutation_range_(options.GetDouble("mutation_range")),
-        tolerance_(options.GetDouble("tolerance_percent") / 100.0),
-        patience_(options.GetInt("patience")) {
-    if (elites_ >= population_) {
-      throw std::invalid_argument("ga: elites (" + std::to_string(elites_) + ") must be fewer than population (" +
-                                  std::to_string(population_) + ")");
+      : config_(GeneticAlgorithmFields().Read(options)), tolerance_(config_.tolerance_percent / 100.0) {
+    if (config_.elites >= config_.population) {
+      throw std::invalid_argument("ga: elites (" + std::to_string(config_.elites) + ") must be fewer than population (" +
+                                  std::to_string(config_.population) + ")");
     }
   }
 
@@ -97,8 +106,8 @@ class GeneticAlgorithm final : public sdk::Optimizer {
     const std::size_t dim = objective.dim();
     sdk::Rng& rng = task.rng;
 
-    std::vector<double> population = search::UniformPoints(population_, dim, rng);
-    std::vector<double> fitness(population_);
+    std::vector<double> population = search::UniformPoints(config_.population, dim, rng);
+    std::vector<double> fitness(config_.population);
     Evaluate(objective, population, fitness);
     if (objective.budget_spent()) return objective.Answer(sdk::Status::kBudgetSpent, "budget spent in the initial population");
     double previous_best = *std::max_element(fitness.begin(), fitness.end());
@@ -106,19 +115,19 @@ class GeneticAlgorithm final : public sdk::Optimizer {
     std::int64_t stalls = 0;
     for (std::int64_t generation = 1;; ++generation) {
       const std::vector<double> offspring = Offspring(population, fitness, dim, rng);
-      std::vector<double> offspring_fitness(population_ - elites_);
+      std::vector<double> offspring_fitness(config_.population - config_.elites);
       Evaluate(objective, offspring, offspring_fitness);
-      const std::string done = std::to_string(generation) + " generations of " + std::to_string(population_);
+      const std::string done = std::to_string(generation) + " generations of " + std::to_string(config_.population);
       if (objective.budget_spent()) return objective.Answer(sdk::Status::kBudgetSpent, "budget spent after " + done);
       Survive(offspring, offspring_fitness, dim, population, fitness);
 
       const double best = *std::max_element(fitness.begin(), fitness.end());
       stalls = std::abs(best - previous_best) <= tolerance_ * std::abs(previous_best) ? stalls + 1 : 0;
       previous_best = best;
-      if (stalls >= patience_) {
+      if (stalls >= config_.patience) {
         return objective.Answer(sdk::Status::kConverged, "converged after " + done + ": the best changed by at most " +
                                                               sdk::NumberText(100.0 * tolerance_) + " % for " +
-                                                              std::to_string(patience_) + " generations");
+                                                              std::to_string(config_.patience) + " generations");
       }
     }
   }
@@ -129,9 +138,9 @@ class GeneticAlgorithm final : public sdk::Optimizer {
   std::vector<double> Offspring(const std::vector<double>& population, const std::vector<double>& fitness,
                                 std::size_t dim, sdk::Rng& rng) const {
     const std::vector<std::size_t> cuts = CrossoverPoints(dim);
-    const double mutation_rate = std::min(1.0, mutation_genes_ / static_cast<double>(dim));
+    const double mutation_rate = std::min(1.0, config_.mutation_genes / static_cast<double>(dim));
     const RouletteWheel wheel(fitness);
-    const std::size_t children = population_ - elites_;
+    const std::size_t children = config_.population - config_.elites;
     std::vector<double> offspring(children * dim);
     std::vector<double> dropped(dim);
     for (std::size_t child = 0; child < children; child += 2) {
@@ -147,7 +156,7 @@ class GeneticAlgorithm final : public sdk::Optimizer {
       }
     }
     for (double& gene : offspring) {
-      if (rng.Uniform() < mutation_rate) gene = std::clamp(gene + rng.Uniform(-mutation_range_, mutation_range_), 0.0, 1.0);
+      if (rng.Uniform() < mutation_rate) gene = std::clamp(gene + rng.Uniform(-config_.mutation_range, config_.mutation_range), 0.0, 1.0);
     }
     return offspring;
   }
@@ -155,12 +164,12 @@ class GeneticAlgorithm final : public sdk::Optimizer {
   // The next generation, in place: the elites unchanged (not evaluated again), then the offspring.
   void Survive(const std::vector<double>& offspring, const std::vector<double>& offspring_fitness, std::size_t dim,
                std::vector<double>& population, std::vector<double>& fitness) const {
-    std::vector<std::size_t> ranking(population_);
+    std::vector<std::size_t> ranking(config_.population);
     std::iota(ranking.begin(), ranking.end(), std::size_t{0});
     std::stable_sort(ranking.begin(), ranking.end(), [&](std::size_t a, std::size_t b) { return fitness[a] > fitness[b]; });
     std::vector<double> next_population;
     std::vector<double> next_fitness;
-    for (std::size_t e = 0; e < elites_; ++e) {
+    for (std::size_t e = 0; e < config_.elites; ++e) {
       next_population.insert(next_population.end(), population.begin() + ranking[e] * dim, population.begin() + (ranking[e] + 1) * dim);
       next_fitness.push_back(fitness[ranking[e]]);
     }
@@ -179,12 +188,8 @@ class GeneticAlgorithm final : public sdk::Optimizer {
     }
   }
 
-  std::size_t population_;
-  std::size_t elites_;
-  double mutation_genes_;
-  double mutation_range_;
+  const GeneticAlgorithmConfig config_;
   double tolerance_;  // a fraction of |best|
-  std::int64_t patience_;
 };
 
 }  // namespace eqbench::plugins

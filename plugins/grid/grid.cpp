@@ -17,17 +17,27 @@
 #include <string>
 #include <vector>
 
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/plugin.hpp"
 
 namespace eqbench::plugins {
 
 // Hyperparameters.
-sdk::OptionsSchema GridSearchSchema() {
-  return {
-      sdk::IntOption("levels", 5, 2, 1001, "grid values per parameter, evenly spaced over [0, 1] including both ends"),
-      sdk::IntOption("batch", 256, 1, 1'000'000, "points per objective call (a batch costs less than its points one by one)"),
-  };
+struct GridSearchConfig {
+  std::uint32_t levels = 5;
+  std::size_t batch = 256;
+};
+
+const sdk::FieldTable<GridSearchConfig>& GridSearchFields() {
+  using C = GridSearchConfig;
+  constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
+  static const auto fields = sdk::FieldTable<C>()
+      .Int(&C::levels, "levels", 2, 1001, kOurs, "grid values per parameter, evenly spaced over [0, 1] including both ends")
+      .Int(&C::batch, "batch", 1, 1'000'000, kOurs, "points per objective call (a batch costs less than its points one by one)");
+  return fields;
 }
+
+sdk::OptionsSchema GridSearchSchema() { return GridSearchFields().Schema(); }
 
 // levels^dim, or nullopt when it exceeds 2^64 - 1 (far beyond any budget).
 std::optional<std::uint64_t> GridSize(std::uint64_t levels, std::size_t dim) {
@@ -41,28 +51,26 @@ std::optional<std::uint64_t> GridSize(std::uint64_t levels, std::size_t dim) {
 
 class GridSearch final : public sdk::Optimizer {
  public:
-  explicit GridSearch(const sdk::Options& options)
-      : levels_(static_cast<std::uint32_t>(options.GetInt("levels"))),
-        batch_(static_cast<std::size_t>(options.GetInt("batch"))) {}
+  explicit GridSearch(const sdk::Options& options) : config_(GridSearchFields().Read(options)) {}
 
   sdk::OptimizeResult Optimize(sdk::Task& task) override {
     sdk::Objective& objective = task.objective;
     const std::size_t dim = objective.dim();
-    const std::optional<std::uint64_t> grid_size = GridSize(levels_, dim);
+    const std::optional<std::uint64_t> grid_size = GridSize(config_.levels, dim);
     const bool whole_grid = grid_size && *grid_size <= objective.remaining();
     const std::size_t total = whole_grid ? static_cast<std::size_t>(*grid_size) : objective.remaining();
 
     std::vector<std::uint32_t> level(dim, 0);  // the next grid point, as a level per parameter
     std::set<std::vector<std::uint32_t>> drawn;
     sdk::BestPoint best(dim);
-    sdk::EvaluateInBatches(objective, total, batch_, best, [&](std::span<double> points) {
+    sdk::EvaluateInBatches(objective, total, config_.batch, best, [&](std::span<double> points) {
       for (std::size_t i = 0; i < points.size() / dim; ++i) {
         if (!whole_grid) DrawUnvisited(level, drawn, task.rng);
-        for (std::size_t k = 0; k < dim; ++k) points[i * dim + k] = static_cast<double>(level[k]) / (levels_ - 1);
+        for (std::size_t k = 0; k < dim; ++k) points[i * dim + k] = static_cast<double>(level[k]) / (config_.levels - 1);
         if (whole_grid) NextInLexicographicOrder(level);
       }
     });
-    const std::string grid = std::to_string(levels_) + "^" + std::to_string(dim) + "-point grid";
+    const std::string grid = std::to_string(config_.levels) + "^" + std::to_string(dim) + "-point grid";
     if (whole_grid) return best.Answer(sdk::Status::kConverged, "best of the whole " + grid);
     return best.Answer(sdk::Status::kBudgetSpent,
                        "best of " + std::to_string(total) + " random points of the " + grid + " (the budget)");
@@ -72,7 +80,7 @@ class GridSearch final : public sdk::Optimizer {
   // The odometer step: the last parameter varies fastest (after the last point it wraps to the first).
   void NextInLexicographicOrder(std::vector<std::uint32_t>& level) const {
     for (std::size_t k = level.size(); k-- > 0;) {
-      if (++level[k] < levels_) return;
+      if (++level[k] < config_.levels) return;
       level[k] = 0;
     }
   }
@@ -82,12 +90,11 @@ class GridSearch final : public sdk::Optimizer {
   void DrawUnvisited(std::vector<std::uint32_t>& level, std::set<std::vector<std::uint32_t>>& drawn,
                      sdk::Rng& rng) const {
     do {
-      for (std::uint32_t& l : level) l = static_cast<std::uint32_t>(rng.UniformInt(levels_));
+      for (std::uint32_t& l : level) l = static_cast<std::uint32_t>(rng.UniformInt(config_.levels));
     } while (!drawn.insert(level).second);
   }
 
-  std::uint32_t levels_;
-  std::size_t batch_;
+  const GridSearchConfig config_;
 };
 
 }  // namespace eqbench::plugins

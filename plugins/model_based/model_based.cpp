@@ -20,23 +20,37 @@
 #include <string>
 #include <vector>
 
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/plugin.hpp"
 #include "pulse_response.hpp"
 
 namespace eqbench::plugins {
 
-// Hyperparameters.
-sdk::OptionsSchema ModelBasedSchema() {
-  return {
-      sdk::IntOption("lags_before", 32, 0, 1000, "impulse-response taps before the channel's delay (samples)"),
-      sdk::IntOption("lags_after", 200, 16, 4000, "impulse-response taps after the delay (samples): dispersion and reflections"),
-      sdk::IntOption("max_delay", 2000, 1, 100'000, "the channel's flight time is searched up to this many samples"),
-      sdk::DoubleOption("ridge", 1e-4, 0.0, 1.0, "Tikhonov weight of the least squares, relative to the input power"),
-      sdk::IntOption("precursors", 2, 0, 8, "pre-cursors counted as residual ISI by the CTLE fit"),
-      sdk::IntOption("postcursors", 10, 5, 40, "post-cursors counted (those beyond the DFE's taps are residual ISI)"),
-      sdk::IntOption("ctle_starts", 4, 1, 16, "starting points of the CTLE fit (the best result is kept)"),
-  };
+// Hyperparameters (the paper has no model-based method: every default is ours).
+struct ModelBasedConfig {
+  model_based::EstimateOptions estimate;  // its defaults
+  int precursors = 2;
+  int postcursors = 10;
+  std::size_t ctle_starts = 4;
+};
+
+const sdk::FieldTable<ModelBasedConfig>& ModelBasedFields() {
+  using C = ModelBasedConfig;
+  using E = model_based::EstimateOptions;
+  constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
+  static const auto fields = sdk::FieldTable<C>()
+      .Include(&C::estimate, sdk::FieldTable<E>()
+          .Int(&E::lags_before, "lags_before", 0, 1000, kOurs, "impulse-response taps before the channel's delay (samples)")
+          .Int(&E::lags_after, "lags_after", 16, 4000, kOurs, "impulse-response taps after the delay (samples): dispersion and reflections")
+          .Int(&E::max_delay_samples, "max_delay", 1, 100'000, kOurs, "the channel's flight time is searched up to this many samples")
+          .Double(&E::ridge, "ridge", 0.0, 1.0, kOurs, "Tikhonov weight of the least squares, relative to the input power"))
+      .Int(&C::precursors, "precursors", 0, 8, kOurs, "pre-cursors counted as residual ISI by the CTLE fit")
+      .Int(&C::postcursors, "postcursors", 5, 40, kOurs, "post-cursors counted (those beyond the DFE's taps are residual ISI)")
+      .Int(&C::ctle_starts, "ctle_starts", 1, 16, kOurs, "starting points of the CTLE fit (the best result is kept)");
+  return fields;
 }
+
+sdk::OptionsSchema ModelBasedSchema() { return ModelBasedFields().Schema(); }
 
 namespace {
 
@@ -109,13 +123,7 @@ class ModelBased final : public sdk::Optimizer {
   static constexpr sdk::MethodKind kKind = sdk::MethodKind::kModel;
 
   explicit ModelBased(const sdk::Options& options)
-      : estimate_{.max_delay_samples = static_cast<std::size_t>(options.GetInt("max_delay")),
-                  .lags_before = static_cast<std::size_t>(options.GetInt("lags_before")),
-                  .lags_after = static_cast<std::size_t>(options.GetInt("lags_after")),
-                  .ridge = options.GetDouble("ridge")},
-        precursors_(static_cast<int>(options.GetInt("precursors"))),
-        postcursors_(static_cast<int>(options.GetInt("postcursors"))),
-        ctle_starts_(static_cast<std::size_t>(options.GetInt("ctle_starts"))) {}
+      : config_(ModelBasedFields().Read(options)) {}
 
   sdk::OptimizeResult Optimize(sdk::Task& task) override {
     if (task.equalizer == nullptr) return Failed("the task has no equalizer model (the harness always gives one)");
@@ -123,13 +131,13 @@ class ModelBased final : public sdk::Optimizer {
       return Failed("the task has no transmitted window d_i of the received window's length");
     sdk::EqualizerModel& model = *task.equalizer;
     const int taps = static_cast<int>(model.dfe_taps());
-    if (postcursors_ <= taps) return Failed("postcursors must exceed the DFE's " + std::to_string(taps) + " taps");
+    if (config_.postcursors <= taps) return Failed("postcursors must exceed the DFE's " + std::to_string(taps) + " taps");
 
     const double ui_samples = task.ui_ps / task.dt_ps;
-    const model_based::ImpulseEstimate impulse = model_based::EstimateImpulse(task.input_v, task.window_v, estimate_);
+    const model_based::ImpulseEstimate impulse = model_based::EstimateImpulse(task.input_v, task.window_v, config_.estimate);
     const double half_swing = 0.5 * model_based::Swing(task.input_v);
     const std::vector<double> pulse = model_based::PulseResponse(
-        impulse, half_swing, ui_samples, static_cast<std::size_t>(std::ceil((postcursors_ + 1) * ui_samples)));
+        impulse, half_swing, ui_samples, static_cast<std::size_t>(std::ceil((config_.postcursors + 1) * ui_samples)));
     PulseShaper shaper(model, pulse);
 
     std::vector<double> front_end;
@@ -161,7 +169,7 @@ class ModelBased final : public sdk::Optimizer {
   // `best` gets the free CTLE parameters, the return value the cost, half the sum of squared
   // residuals as Ceres counts it.
   double FitCtle(PulseShaper& shaper, double ui_samples, int taps, std::array<double, kCtleFree>& best) const {
-    const ResidualIsi flat_isi{&shaper, ui_samples, precursors_, taps, postcursors_};
+    const ResidualIsi flat_isi{&shaper, ui_samples, config_.precursors, taps, config_.postcursors};
     best = {0.5, 0.5, 0.0};
     std::vector<double> flat_residuals(static_cast<std::size_t>(flat_isi.residuals()));
     double best_cost = std::numeric_limits<double>::infinity();
@@ -169,9 +177,9 @@ class ModelBased final : public sdk::Optimizer {
       best_cost = 0.0;
       for (double r : flat_residuals) best_cost += 0.5 * r * r;
     }
-    for (std::size_t s = 0; s < ctle_starts_; ++s) {
+    for (std::size_t s = 0; s < config_.ctle_starts; ++s) {
       std::array<double, kCtleFree> x = kCtleStarts[s];
-      auto* isi = new ResidualIsi{&shaper, ui_samples, precursors_, taps, postcursors_};
+      auto* isi = new ResidualIsi{&shaper, ui_samples, config_.precursors, taps, config_.postcursors};
       const int residuals = isi->residuals();
       ceres::Problem problem;
       problem.AddResidualBlock(new ceres::NumericDiffCostFunction<ResidualIsi, ceres::CENTRAL, ceres::DYNAMIC, kCtleFree>(
@@ -195,10 +203,7 @@ class ModelBased final : public sdk::Optimizer {
     return best_cost;
   }
 
-  model_based::EstimateOptions estimate_;
-  int precursors_;
-  int postcursors_;
-  std::size_t ctle_starts_;
+  const ModelBasedConfig config_;
 };
 
 }  // namespace eqbench::plugins

@@ -13,6 +13,7 @@
 
 #include <nlopt.hpp>
 
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/plugin.hpp"
 #include "eqbench/search/tracked_objective.hpp"
 
@@ -28,15 +29,26 @@ const std::vector<std::string> kNloptLocalAlgorithms = {"LN_PRAXIS", "LN_COBYLA"
                                                          "LN_NELDERMEAD", "LN_SBPLX", "LN_BOBYQA"};
 
 // Hyperparameters: the algorithms' own are NLopt's defaults.
-sdk::OptionsSchema NloptSchema() {
-  return {
-      sdk::StringOption("algorithm", "GN_DIRECT_L", kNloptAlgorithms, "NLopt algorithm, named without the NLOPT_ prefix"),
-      sdk::StringOption("local_algorithm", "LN_COBYLA", kNloptLocalAlgorithms,
-                        "local searches of the MLSL algorithms (LN_COBYLA: NLopt's default for GN_MLSL)"),
-      sdk::DoubleOption("xtol_rel", 1e-4, 0.0, 1.0, "relative step below which a search (and each MLSL local search) has converged; 0: off"),
-      sdk::IntOption("population", 0, 0, 100000, "points per iteration of CRS2, ISRES, ESCH and MLSL; 0: NLopt's choice"),
-  };
+struct NloptConfig {
+  std::string algorithm = "GN_DIRECT_L";
+  std::string local_algorithm = "LN_COBYLA";  // NLopt's default for GN_MLSL
+  double xtol_rel = 1e-4;
+  unsigned population = 0;
+};
+
+const sdk::FieldTable<NloptConfig>& NloptFields() {
+  using C = NloptConfig;
+  constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
+  static const auto fields = sdk::FieldTable<C>()
+      .String(&C::algorithm, "algorithm", kNloptAlgorithms, kOurs, "NLopt algorithm, named without the NLOPT_ prefix")
+      .String(&C::local_algorithm, "local_algorithm", kNloptLocalAlgorithms, kOurs,
+              "local searches of the MLSL algorithms (LN_COBYLA: NLopt's default for GN_MLSL)")
+      .Double(&C::xtol_rel, "xtol_rel", 0.0, 1.0, kOurs, "relative step below which a search (and each MLSL local search) has converged; 0: off")
+      .Int(&C::population, "population", 0, 100000, kOurs, "points per iteration of CRS2, ISRES, ESCH and MLSL; 0: NLopt's choice");
+  return fields;
 }
+
+sdk::OptionsSchema NloptSchema() { return NloptFields().Schema(); }
 
 nlopt::algorithm AlgorithmNamed(const std::string& name) {
   const nlopt_algorithm algorithm = nlopt_algorithm_from_string(name.c_str());
@@ -52,11 +64,9 @@ constexpr bool UsesLocalAlgorithm(nlopt::algorithm algorithm) {
 class NloptSearch final : public sdk::Optimizer {
  public:
   explicit NloptSearch(const sdk::Options& options)
-      : algorithm_name_(options.GetString("algorithm")),
-        algorithm_(AlgorithmNamed(algorithm_name_)),
-        local_algorithm_(AlgorithmNamed(options.GetString("local_algorithm"))),
-        xtol_rel_(options.GetDouble("xtol_rel")),
-        population_(static_cast<unsigned>(options.GetInt("population"))) {}
+      : config_(NloptFields().Read(options)),
+        algorithm_(AlgorithmNamed(config_.algorithm)),
+        local_algorithm_(AlgorithmNamed(config_.local_algorithm)) {}
 
   sdk::OptimizeResult Optimize(sdk::Task& task) override {
     search::TrackedObjective objective(task.objective);
@@ -72,11 +82,11 @@ class NloptSearch final : public sdk::Optimizer {
     optimizer.set_max_objective(EvaluateForNlopt, &state);
     // A spent budget would make maxeval 0, "no limit" to NLopt: the callback's forced stop holds then.
     optimizer.set_maxeval(static_cast<int>(std::min<std::size_t>(objective.remaining(), INT_MAX)));
-    optimizer.set_xtol_rel(xtol_rel_);
-    if (population_ > 0) optimizer.set_population(population_);
+    optimizer.set_xtol_rel(config_.xtol_rel);
+    if (config_.population > 0) optimizer.set_population(config_.population);
     if (UsesLocalAlgorithm(algorithm_)) {
       nlopt::opt local(local_algorithm_, dim);
-      local.set_xtol_rel(xtol_rel_);
+      local.set_xtol_rel(config_.xtol_rel);
       optimizer.set_local_optimizer(local);
     }
 
@@ -90,11 +100,11 @@ class NloptSearch final : public sdk::Optimizer {
     } catch (const nlopt::roundoff_limited&) {
       result = nlopt::ROUNDOFF_LIMITED;
     } catch (const std::exception& e) {
-      return objective.Answer(sdk::Status::kFailed, algorithm_name_ + ": " + e.what());
+      return objective.Answer(sdk::Status::kFailed, config_.algorithm + ": " + e.what());
     }
     if (state.error) std::rethrow_exception(state.error);
 
-    const std::string outcome = algorithm_name_ + " (" + nlopt_result_to_string(static_cast<nlopt_result>(result)) + ")";
+    const std::string outcome = config_.algorithm + " (" + nlopt_result_to_string(static_cast<nlopt_result>(result)) + ")";
     if (objective.budget_spent()) return objective.Answer(sdk::Status::kBudgetSpent, "budget spent: " + outcome);
     if (result == nlopt::MAXEVAL_REACHED) return objective.Answer(sdk::Status::kMaxIterations, outcome);  // maxeval capped at INT_MAX
     return objective.Answer(sdk::Status::kConverged, "converged: " + outcome);
@@ -123,11 +133,9 @@ class NloptSearch final : public sdk::Optimizer {
     return *value;
   }
 
-  std::string algorithm_name_;
+  const NloptConfig config_;
   nlopt::algorithm algorithm_;
   nlopt::algorithm local_algorithm_;
-  double xtol_rel_;
-  unsigned population_;
 };
 
 }  // namespace eqbench::plugins

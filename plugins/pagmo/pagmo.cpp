@@ -33,6 +33,7 @@
 #include <pagmo/problem.hpp>
 #include <pagmo/threading.hpp>
 
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/plugin.hpp"
 #include "eqbench/search/tracked_objective.hpp"
 
@@ -76,14 +77,24 @@ std::vector<std::string> PagmoAlgorithmNames() {
 }
 
 // Hyperparameters: the algorithms' own are pagmo's defaults.
-sdk::OptionsSchema PagmoSchema() {
-  return {
-      sdk::StringOption("algorithm", "cmaes", PagmoAlgorithmNames(), "pagmo algorithm"),
-      sdk::IntOption("population", 20, 2, 100000,
-                     "individuals (at least 5 for cmaes and de, 7 for sade and de1220, 4 for xnes, 3 for gwo)"),
-      sdk::IntOption("generations", 0, 0, 1 << 30, "generations at most; 0: as many as the budget pays for"),
-  };
+struct PagmoConfig {
+  std::string algorithm = "cmaes";
+  std::int64_t population = 20;
+  std::int64_t generations = 0;
+};
+
+const sdk::FieldTable<PagmoConfig>& PagmoFields() {
+  using C = PagmoConfig;
+  constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
+  static const auto fields = sdk::FieldTable<C>()
+      .String(&C::algorithm, "algorithm", PagmoAlgorithmNames(), kOurs, "pagmo algorithm")
+      .Int(&C::population, "population", 2, 100000, kOurs,
+           "individuals (at least 5 for cmaes and de, 7 for sade and de1220, 4 for xnes, 3 for gwo)")
+      .Int(&C::generations, "generations", 0, 1 << 30, kOurs, "generations at most; 0: as many as the budget pays for");
+  return fields;
 }
+
+sdk::OptionsSchema PagmoSchema() { return PagmoFields().Schema(); }
 
 // Unwinds pagmo's evolve once the budget is spent. Not a std::exception, so that nothing on the
 // way mistakes it for an error.
@@ -124,12 +135,10 @@ class ObjectiveProblem {
 class PagmoSearch final : public sdk::Optimizer {
  public:
   explicit PagmoSearch(const sdk::Options& options)
-      : algorithm_(Find(options.GetString("algorithm"))),
-        population_(options.GetInt("population")),
-        generations_(options.GetInt("generations")) {
-    if (population_ < algorithm_.min_population) {
+      : config_(PagmoFields().Read(options)), algorithm_(Find(config_.algorithm)) {
+    if (config_.population < algorithm_.min_population) {
       throw std::invalid_argument("pagmo: " + algorithm_.name + " needs a population of at least " +
-                                  std::to_string(algorithm_.min_population) + ", got " + std::to_string(population_));
+                                  std::to_string(algorithm_.min_population) + ", got " + std::to_string(config_.population));
     }
   }
 
@@ -141,14 +150,14 @@ class PagmoSearch final : public sdk::Optimizer {
     // Without a generation count: the generations the budget pays for after the initial
     // population, the last one possibly cut short.
     const auto budget = static_cast<std::int64_t>(objective.remaining());
-    const std::int64_t per_generation = algorithm_.evaluations_per_individual * population_;
-    const std::int64_t affordable = (std::max<std::int64_t>(0, budget - population_) + per_generation - 1) / per_generation;
-    const std::int64_t generations = generations_ > 0 ? generations_ : std::min<std::int64_t>(affordable, 1 << 30);
+    const std::int64_t per_generation = algorithm_.evaluations_per_individual * config_.population;
+    const std::int64_t affordable = (std::max<std::int64_t>(0, budget - config_.population) + per_generation - 1) / per_generation;
+    const std::int64_t generations = config_.generations > 0 ? config_.generations : std::min<std::int64_t>(affordable, 1 << 30);
 
-    const std::string run = algorithm_.name + " with " + std::to_string(population_) + " individuals";
+    const std::string run = algorithm_.name + " with " + std::to_string(config_.population) + " individuals";
     try {
       pagmo::population population(pagmo::problem{ObjectiveProblem(objective)}, pagmo::bfe{pagmo::member_bfe{}},
-                                   static_cast<pagmo::population::size_type>(population_), population_seed);
+                                   static_cast<pagmo::population::size_type>(config_.population), population_seed);
       if (generations > 0) {
         pagmo::algorithm algorithm = algorithm_.make(static_cast<unsigned>(generations));
         algorithm.set_seed(algorithm_seed);
@@ -156,11 +165,11 @@ class PagmoSearch final : public sdk::Optimizer {
       }
     } catch (const BudgetSpentSignal&) {
       return objective.Answer(sdk::Status::kBudgetSpent, "budget spent: " + run + ", budget " + std::to_string(budget) +
-                                                             (budget < population_ ? " below the population" : ""));
+                                                             (budget < config_.population ? " below the population" : ""));
     }
     if (objective.budget_spent()) return objective.Answer(sdk::Status::kBudgetSpent, "budget spent: " + run);
-    if (generations_ > 0) {
-      return objective.Answer(sdk::Status::kMaxIterations, run + ", at most " + std::to_string(generations_) + " generations");
+    if (config_.generations > 0) {
+      return objective.Answer(sdk::Status::kMaxIterations, run + ", at most " + std::to_string(config_.generations) + " generations");
     }
     // Fewer evaluations than the generations would have cost: pagmo's own tolerances stopped it.
     return objective.Answer(sdk::Status::kConverged, "converged: " + run + " (pagmo's tolerances)");
@@ -174,9 +183,8 @@ class PagmoSearch final : public sdk::Optimizer {
     throw std::invalid_argument("pagmo: unknown algorithm " + name);  // the schema's choices refuse it first
   }
 
+  const PagmoConfig config_;
   const PagmoAlgorithm& algorithm_;
-  std::int64_t population_;
-  std::int64_t generations_;
 };
 
 }  // namespace eqbench::plugins

@@ -5,31 +5,39 @@
 #include <span>
 #include <string>
 
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/plugin.hpp"
 
 namespace eqbench::plugins {
 
 // Hyperparameters.
-sdk::OptionsSchema RandomSearchSchema() {
-  return {
-      sdk::IntOption("batch", 64, 1, 1'000'000, "points per objective call (a batch costs less than its points one by one)"),
-      sdk::IntOption("max_evaluations", 0, 0, {}, "stop after this many evaluations; 0: spend the objective's whole budget"),
-  };
+struct RandomSearchConfig {
+  std::size_t batch = 64;
+  std::size_t max_evaluations = 0;
+};
+
+const sdk::FieldTable<RandomSearchConfig>& RandomSearchFields() {
+  using C = RandomSearchConfig;
+  constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
+  static const auto fields = sdk::FieldTable<C>()
+      .Int(&C::batch, "batch", 1, 1'000'000, kOurs, "points per objective call (a batch costs less than its points one by one)")
+      .Int(&C::max_evaluations, "max_evaluations", 0, {}, kOurs, "stop after this many evaluations; 0: spend the objective's whole budget");
+  return fields;
 }
+
+sdk::OptionsSchema RandomSearchSchema() { return RandomSearchFields().Schema(); }
 
 class RandomSearch final : public sdk::Optimizer {
  public:
-  explicit RandomSearch(const sdk::Options& options)
-      : batch_(static_cast<std::size_t>(options.GetInt("batch"))),
-        max_evaluations_(static_cast<std::size_t>(options.GetInt("max_evaluations"))) {}
+  explicit RandomSearch(const sdk::Options& options) : config_(RandomSearchFields().Read(options)) {}
 
   sdk::OptimizeResult Optimize(sdk::Task& task) override {
     sdk::Objective& objective = task.objective;
-    const bool capped = max_evaluations_ != 0 && max_evaluations_ < objective.remaining();
-    const std::size_t total = capped ? max_evaluations_ : objective.remaining();
+    const bool capped = config_.max_evaluations != 0 && config_.max_evaluations < objective.remaining();
+    const std::size_t total = capped ? config_.max_evaluations : objective.remaining();
 
     sdk::BestPoint best(objective.dim());
-    sdk::EvaluateInBatches(objective, total, batch_, best, [&](std::span<double> points) {
+    sdk::EvaluateInBatches(objective, total, config_.batch, best, [&](std::span<double> points) {
       for (double& x : points) x = task.rng.Uniform();
     });
     return best.Answer(capped ? sdk::Status::kMaxIterations : sdk::Status::kBudgetSpent,
@@ -37,8 +45,7 @@ class RandomSearch final : public sdk::Optimizer {
   }
 
  private:
-  std::size_t batch_;
-  std::size_t max_evaluations_;
+  const RandomSearchConfig config_;
 };
 
 }  // namespace eqbench::plugins

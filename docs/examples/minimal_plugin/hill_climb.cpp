@@ -9,27 +9,36 @@
 #include <string>
 #include <vector>
 
+#include <eqbench/sdk/fields.hpp>
 #include <eqbench/sdk/plugin.hpp>
 
 namespace hill_climb {
 
 // Hyperparameters, with their defaults.
-eqbench::sdk::OptionsSchema Schema() {
-  return {
-      eqbench::sdk::IntOption("batch", 16, 1, 10000, "candidate steps per objective call"),
-      eqbench::sdk::DoubleOption("step", 0.2, 0.0, 1.0, "initial standard deviation of a step, per parameter"),
-      eqbench::sdk::DoubleOption("min_step", 1e-3, 0.0, 1.0, "stop when the step falls below this"),
-  };
+struct HillClimbConfig {
+  std::size_t batch = 16;
+  double step = 0.2;
+  double min_step = 1e-3;
+};
+
+// Each option once: the member it sets, its name, range, where its default comes from, its doc.
+const eqbench::sdk::FieldTable<HillClimbConfig>& Fields() {
+  using C = HillClimbConfig;
+  constexpr auto kOurs = eqbench::sdk::OptionOrigin::kOurs;
+  static const auto fields = eqbench::sdk::FieldTable<C>()
+      .Int(&C::batch, "batch", 1, 10000, kOurs, "candidate steps per objective call")
+      .Double(&C::step, "step", 0.0, 1.0, kOurs, "initial standard deviation of a step, per parameter")
+      .Double(&C::min_step, "min_step", 0.0, 1.0, kOurs, "stop when the step falls below this");
+  return fields;
 }
+
+eqbench::sdk::OptionsSchema Schema() { return Fields().Schema(); }
 
 class HillClimb final : public eqbench::sdk::Optimizer {
  public:
-  explicit HillClimb(const eqbench::sdk::Options& options)
-      : batch_(static_cast<std::size_t>(options.GetInt("batch"))),
-        step_(options.GetDouble("step")),
-        min_step_(options.GetDouble("min_step")) {
+  explicit HillClimb(const eqbench::sdk::Options& options) : config_(Fields().Read(options)) {
     // A rule the schema cannot express: the constructor says what is wrong, the host shows it.
-    if (!(min_step_ < step_)) throw std::invalid_argument("hill_climb: min_step must be below step");
+    if (!(config_.min_step < config_.step)) throw std::invalid_argument("hill_climb: min_step must be below step");
   }
 
   eqbench::sdk::OptimizeResult Optimize(eqbench::sdk::Task& task) override {
@@ -42,10 +51,10 @@ class HillClimb final : public eqbench::sdk::Optimizer {
     objective.Evaluate(centre, std::span(&value, 1));
     best.Update(centre, std::span(&value, 1), 1);
 
-    std::vector<double> candidates(batch_ * dim);
-    std::vector<double> values(batch_);
-    double step = step_;
-    while (!objective.budget_spent() && step >= min_step_) {
+    std::vector<double> candidates(config_.batch * dim);
+    std::vector<double> values(config_.batch);
+    double step = config_.step;
+    while (!objective.budget_spent() && step >= config_.min_step) {
       for (std::size_t i = 0; i < candidates.size(); ++i)
         candidates[i] = std::clamp(best.point()[i % dim] + step * task.rng.Normal(), 0.0, 1.0);
       const double before = best.value();
@@ -58,9 +67,7 @@ class HillClimb final : public eqbench::sdk::Optimizer {
   }
 
  private:
-  std::size_t batch_;
-  double step_;
-  double min_step_;
+  const HillClimbConfig config_;
 };
 
 }  // namespace hill_climb

@@ -33,6 +33,7 @@
 
 #include "eqbench/python/arrays.hpp"
 #include "eqbench/python/objective.hpp"
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/plugin.hpp"
 
 namespace eqbench::python_plugin {
@@ -40,13 +41,23 @@ namespace eqbench::python_plugin {
 namespace py = pybind11;
 using python::ObjectiveHandle;
 
-sdk::OptionsSchema Schema() {
-  return {
-      sdk::FileOption("script", "the Python file that defines the optimizer class"),
-      sdk::RequiredStringOption("class", "the optimizer class in the script"),
-      sdk::StringOption("args", "{}", {}, "keyword arguments of the class's constructor, a JSON object ('{\"batch\": 20}')"),
-  };
+struct PythonConfig {
+  std::string script;      // the path the host resolved
+  std::string class_name;
+  std::string args = "{}";
+};
+
+const sdk::FieldTable<PythonConfig>& Fields() {
+  using C = PythonConfig;
+  static const auto fields = sdk::FieldTable<C>()
+      .File(&C::script, "script", "the Python file that defines the optimizer class")
+      .RequiredString(&C::class_name, "class", "the optimizer class in the script")
+      .String(&C::args, "args", {}, sdk::OptionOrigin::kOurs,
+              "keyword arguments of the class's constructor, a JSON object ('{\"batch\": 20}')");
+  return fields;
 }
+
+sdk::OptionsSchema Schema() { return Fields().Schema(); }
 
 // A window as a Python optimizer sees it (the arrays are copies: they outlive the window).
 struct Task {
@@ -253,8 +264,9 @@ class PythonOptimizer final : public sdk::Optimizer {
     EnsurePython();
     WithPython([&] {
       TrialModule();
-      const std::string script = options.GetFile("script");
-      const std::string class_name = options.GetString("class");
+      const PythonConfig config = Fields().Read(options);
+      const std::string& script = config.script;
+      const std::string& class_name = config.class_name;
       py::module_ importlib = py::module_::import("importlib.util");
       py::module_ sys = py::module_::import("sys");
       // The script's folder first on the path: it may import its helpers.
@@ -267,7 +279,7 @@ class PythonOptimizer final : public sdk::Optimizer {
       spec.attr("loader").attr("exec_module")(module);
       if (!py::hasattr(module, class_name.c_str()))
         throw std::invalid_argument("python: " + script + " defines no class '" + class_name + "'");
-      py::object kwargs = py::module_::import("json").attr("loads")(options.GetString("args"));
+      py::object kwargs = py::module_::import("json").attr("loads")(config.args);
       if (!py::isinstance<py::dict>(kwargs)) throw std::invalid_argument("python: option 'args' is not a JSON object");
       py::object instance = module.attr(class_name.c_str())(**kwargs);
       ask_tell_ = !py::hasattr(instance, "optimize");

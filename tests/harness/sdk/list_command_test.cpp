@@ -67,6 +67,7 @@ TEST(ListCommandTest, JsonShowsGridAndRandomWithTheirOptions) {
   EXPECT_EQ((*levels)["max"], 1001);
   EXPECT_TRUE((*levels)["choices"].empty());
   EXPECT_FALSE((*levels)["doc"].get<std::string>().empty());
+  EXPECT_EQ((*levels)["origin"], "ours");
   EXPECT_TRUE(Named((*grid)["options"], "batch"));
   EXPECT_TRUE(Named((*random)["options"], "batch"));
   const nlohmann::json* max_evaluations = Named((*random)["options"], "max_evaluations");
