@@ -6,7 +6,6 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
-#include <fstream>
 #include <random>
 #include <string>
 
@@ -15,6 +14,7 @@
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/eye/eye_labeler.hpp"
 #include "eqbench/runner/runner.hpp"
+#include "../harness/experiment_file.hpp"
 
 namespace eqbench::runner {
 namespace {
@@ -33,30 +33,14 @@ const fs::path& BenchmarkFolder() {
     config.samples_per_unit = 40000;
     config.mask_margin_probe = eye::MakeMaskMarginProbe(eye::EyeOptions{});
     WriteSyntheticDataset(dir / "data", config);
-    std::ofstream(dir / "overhead.toml") << fmt::format(R"(name = "overhead"
-master_seed = 1
-repetitions = {}
-equalizers = ["dfe4"]
-budget = 1
-baseline = "Random"
-[dataset]
-path = "{}"
-[windows]
-length = 10000
-stride = 10000
-count = 1
-[[split]]
-label = "bench"
-train_units = [1]
-test_units = [2]
-[evaluators]
-objective = "eye"
-scoring = "eye"
-[[method]]
-plugin = "random"
-label = "Random"
-)",
-                                                        kCells, (dir / "data").string());
+    eqbench::testing::ExperimentFile("overhead")
+        .Repetitions(kCells)
+        .Budget(1)
+        .DatasetPath(dir / "data")
+        .Split("bench", {1}, {2})
+        .EyeObjective()
+        .Method("random", "Random")
+        .Write(dir / "overhead.toml");
     return dir;
   }();
   return folder;

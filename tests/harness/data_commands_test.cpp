@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
+#include "experiment_file.hpp"
 #include "eqbench/datasets/waveform_io.hpp"
 
 namespace {
@@ -49,30 +50,14 @@ class DataCommandsTest : public ::testing::Test {
   // A one-method experiment (random search, one seed, DFE-4) on `dataset` (the [dataset] table's
   // lines), trained on unit 1 and scored on unit 2's first `count` windows of 10,000 samples.
   void WriteExperiment(const fs::path& file, const std::string& name, const std::string& dataset, int count) const {
-    std::ofstream(file) << fmt::format(R"(name = "{}"
-master_seed = 1
-repetitions = 1
-equalizers = ["dfe4"]
-budget = 20
-baseline = "Random"
-[dataset]
-{}
-[windows]
-length = 10000
-stride = 10000
-count = {}
-[[split]]
-label = "held-out"
-train_units = [1]
-test_units = [2]
-[evaluators]
-objective = "eye"
-scoring = "eye"
-[[method]]
-plugin = "random"
-label = "Random"
-)",
-                                       name, dataset, count);
+    eqbench::testing::ExperimentFile(name)
+        .Budget(20)
+        .Dataset(dataset)
+        .Windows(count)
+        .Split("held-out", {1}, {2})
+        .EyeObjective()
+        .Method("random", "Random")
+        .Write(file);
   }
 
   // Runs `experiment` into `run` and reports it; returns the report's Markdown.

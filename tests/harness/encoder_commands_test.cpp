@@ -30,6 +30,7 @@ using eqbench::testing::CliResult;
 using eqbench::testing::Slurp;
 using runner::testing::FreshTempDir;
 using runner::testing::TinyDataset;
+using runner::testing::TinyExperimentFile;
 
 // The rows of a data file (comments and blank lines skipped), each as numbers.
 std::vector<std::vector<double>> Rows(const fs::path& file) {
@@ -134,28 +135,14 @@ TEST_F(EncoderCommandsTest, EveryEncoderOnceAndTheFiguresDataAreItsFigures) {
 }
 
 TEST_F(EncoderCommandsTest, TableThreeOfATinyRun) {
-  const fs::path experiment = *dir_ / "tiny-table3.toml";
-  std::ofstream(experiment) << fmt::format(R"(name = "tiny_table3"
-master_seed = 3
-repetitions = 1
-equalizers = ["dfe4"]
-budget = 8
-baseline = "Random"
-require_plugins = true
-[dataset]
-path = "{}"
-[windows]
-length = 10000
-stride = 10000
-count = 2
-[[split]]
-label = "tiny"
-train_units = [1]
-test_units = [2]
-[evaluators]
-objective = ["latent:ib", "latent:ae"]
-[evaluators.latent]
-train = {{ ib = "ib", ae = "ae" }}
+  const fs::path experiment = TinyExperimentFile("tiny_table3")
+                                  .TopLevel("require_plugins = true")
+                                  .Seed(3)
+                                  .Budget(8)
+                                  .Windows(2)
+                                  .Objectives({"latent:ib", "latent:ae"})
+                                  .Table(R"([evaluators.latent]
+train = { ib = "ib", ae = "ae" }
 mc_samples = 4
 [encoder_training]
 windows_per_unit = 16
@@ -164,11 +151,9 @@ epochs = 1
 hidden = 16
 latent_dim = 3
 seed = 4
-[[method]]
-plugin = "random"
-label = "Random"
-)",
-                                           TinyDataset().dir().string());
+)")
+                                  .Method("random", "Random")
+                                  .Write(*dir_ / "tiny-table3.toml");
   const fs::path out = *dir_ / "tiny-table3";
   const CliResult run = Cli(fmt::format("run {} --out {}", experiment.string(), out.string()));
   ASSERT_EQ(run.status, 0) << run.out << run.err;

@@ -68,43 +68,17 @@ class BoxSearch final : public sdk::Optimizer {
 };
 
 std::string ExperimentText() {
-  return fmt::format(R"(name = "tiny_plots"
-master_seed = 3
-repetitions = {}
-equalizers = ["dfe4"]
-budget = 16
-baseline = "Wide"
-
-[dataset]
-path = "{}"
-
-[windows]
-length = 10000
-stride = 10000
-count = {}
-
-[[split]]
-label = "tiny"
-train_units = [1]
-test_units = [2]
-
-[evaluators]
-objective = "eye"
-scoring = "eye"
-
-[[method]]
-plugin = "wide"
-label = "Wide"
-
-[[method]]
-plugin = "narrow"
-label = "Narrow"
-
-[[method]]
-plugin = "learner"
-label = "Learner"
-)",
-                     kRepetitions + 1, TinyDataset().dir().string(), kWindowsPerTrial);
+  return runner::testing::TinyExperimentFile("tiny_plots")
+      .Seed(3)
+      .Repetitions(kRepetitions + 1)
+      .Budget(16)
+      .Baseline("Wide")
+      .Windows(static_cast<int>(kWindowsPerTrial))
+      .EyeObjective()
+      .Method("wide", "Wide")
+      .Method("narrow", "Narrow")
+      .Method("learner", "Learner")
+      .Text();
 }
 
 store::TrialRecord TrialRecordOf(const std::string& label, int repetition, const std::string& run_id) {

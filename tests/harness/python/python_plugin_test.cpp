@@ -25,27 +25,20 @@ using runner::testing::FreshTempDir;
 using runner::testing::TinyDataset;
 using testing::CliResult;
 
-constexpr const char* kTwoWindows = "[windows]\nlength = 10000\nstride = 10000\ncount = 2\n";
-
-// An experiment on the tiny dataset: the windows of test unit 2 (by default its first two), fit on
-// unit 1, budget 40; the baseline is the first row.
-std::string ExperimentText(const std::string& methods, int repetitions = 1, const std::string& windows = kTwoWindows) {
+// An experiment on the tiny dataset: `windows` windows of test unit 2, fit on unit 1, budget 40;
+// the baseline is the first row. `tables`: more tables, as written.
+std::string ExperimentText(const std::string& methods, int repetitions = 1, int windows = 2,
+                           const std::string& tables = "") {
   const std::size_t label = methods.find("label = \"") + 9;
-  return fmt::format(R"(name = "python-plugin"
-master_seed = 11
-repetitions = {}
-equalizers = ["dfe4"]
-budget = 40
-baseline = "{}"
-[dataset]
-path = "{}"
-{}[[split]]
-label = "tiny"
-train_units = [1]
-test_units = [2]
-{})",
-                     repetitions, methods.substr(label, methods.find('"', label) - label), TinyDataset().dir().string(),
-                     windows, methods);
+  return runner::testing::TinyExperimentFile("python-plugin")
+      .Seed(11)
+      .Repetitions(repetitions)
+      .Budget(40)
+      .Baseline(methods.substr(label, methods.find('"', label) - label))
+      .Windows(windows)
+      .Table(tables)
+      .Methods(methods)
+      .Text();
 }
 
 // A [[method]] of plugin python running class `cls` of `script` (relative to the experiment).
@@ -69,8 +62,8 @@ class PythonPluginTest : public ::testing::Test {
   // Runs `methods` (the experiment written as `name`.toml) into `name`; the trials by label.
   static std::map<std::string, store::TrialRecord> RunRows(const std::string& name, const std::string& methods,
                                                            const std::string& flags = "", int repetitions = 1,
-                                                           const std::string& windows = kTwoWindows) {
-    Write(name + ".toml", ExperimentText(methods, repetitions, windows));
+                                                           int windows = 2, const std::string& tables = "") {
+    Write(name + ".toml", ExperimentText(methods, repetitions, windows, tables));
     last_ = testing::RunCommand(fmt::format("EQBENCH_PLUGIN_PATH= {} run {} --out {} {}", EQBENCH_CLI,
                                             Path(name + ".toml"), Path(name), flags),
                                 *dir_);
@@ -148,8 +141,7 @@ TEST_F(PythonPluginTest, FitSeesTheTrainingAndValidationWindowsAndRecordsItsCurv
   // Unit 1's 40,000 samples: 3 training windows in the first half, 1 validation window in the
   // next quarter, the scored window in the last.
   const std::string segments =
-      "[segments]\ntrain = 0.5\nvalidation = 0.25\ntrain_windows_per_unit = 3\nvalidation_windows_per_unit = 1\n"
-      "[windows]\nlength = 10000\nstride = 10000\ncount = 1\n";
+      "[segments]\ntrain = 0.5\nvalidation = 0.25\ntrain_windows_per_unit = 3\nvalidation_windows_per_unit = 1\n";
   // The script imports eqbench (the build tree's, which the plugin puts on sys.path): the windows
   // the harness gives it are those Dataset.segment_windows places.
   Write("learner.py", R"(import numpy as np
@@ -188,7 +180,7 @@ class Learner:
         return self.taps
 )");
   const std::string data = fmt::format(R"({{"data": "{}"}})", TinyDataset().dir().string());
-  const auto trials = RunRows("fit", Row("Learner", "learner.py", "Learner", data), "", 1, segments);
+  const auto trials = RunRows("fit", Row("Learner", "learner.py", "Learner", data), "", 1, 1, segments);
   const store::TrialRecord& t = trials.at("Learner#1");
   ASSERT_EQ(t.status, store::TrialStatus::kOk) << t.error;
   EXPECT_EQ(t.evaluations, 5) << "a trial counts its Fit's evaluations (5 here) and the scored windows' (none)";

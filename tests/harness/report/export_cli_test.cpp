@@ -135,7 +135,7 @@ class ExportCliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(FreshTempDir("eqbench-export-cli"));
-    std::ofstream(*dir_ / "tiny.toml") << TinyExperiment();
+    TinyExperiment().Write(*dir_ / "tiny.toml");
     const CliResult run = Cli("run " + Path("tiny.toml") + " --out " + Path("run") + " --jobs 2");
     ASSERT_EQ(run.status, 0) << run.err;
   }

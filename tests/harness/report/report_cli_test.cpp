@@ -30,7 +30,7 @@ class ReportCliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(FreshTempDir("eqbench-report-cli"));
-    std::ofstream(*dir_ / "tiny.toml") << TinyExperiment();
+    TinyExperiment().Write(*dir_ / "tiny.toml");
     const CliResult run = Cli("run " + Path("tiny.toml") + " --out " + Path("run") + " --jobs 2");
     ASSERT_EQ(run.status, 0) << run.err;
     const CliResult report = Cli("report " + Path("run") + " --no-plots");
@@ -191,9 +191,7 @@ TEST_F(ReportCliTest, AFailedReportLeavesTheFolderAsItWas) {
 }
 
 TEST_F(ReportCliTest, IndexListsEveryTableInTheFolderAfterSeveralReports) {
-  std::string other = TinyExperiment();
-  other.replace(other.find("name = \"tiny\""), std::string("name = \"tiny\"").size(), "name = \"tiny-two\"");
-  std::ofstream(*dir_ / "other.toml") << other;
+  TinyExperiment("tiny-two").Write(*dir_ / "other.toml");
   ASSERT_EQ(Cli("run " + Path("other.toml") + " --out " + Path("other")).status, 0);
   const fs::path out = *dir_ / "shared";
   ASSERT_EQ(Cli("report " + Path("run") + " --no-plots --out " + out.string()).status, 0);
@@ -219,7 +217,7 @@ TEST_F(ReportCliTest, IndexListsEveryTableInTheFolderAfterSeveralReports) {
 }
 
 TEST_F(ReportCliTest, ProfilesNeverShareARunFolderAndTheReportNamesIt) {
-  std::ofstream(*dir_ / "profiled.toml") << TinyExperiment("[profile.small]\nrepetitions = 1\n[profile.big]\n");
+  TinyExperiment().Table("[profile.small]\nrepetitions = 1\n[profile.big]").Write(*dir_ / "profiled.toml");
   const CliResult small = Cli("run " + Path("profiled.toml") + " --profile small --out " + Path("profiled"));
   ASSERT_EQ(small.status, 0) << small.err;
   const CliResult big = Cli("run " + Path("profiled.toml") + " --profile big --out " + Path("profiled"));

@@ -4,55 +4,24 @@
 
 #include <string>
 
-#include <fmt/format.h>
-
+#include "../experiment_file.hpp"
 #include "../runner/tiny_dataset.hpp"
 
 namespace eqbench::report {
 
 // Unit 1 trains, units 2 (held-out) and 1 (in-sample) are scored: 2 windows each, 2 seeds.
-inline std::string TinyExperiment(const std::string& profiles = "") {
-  return fmt::format(R"(name = "tiny"
-master_seed = 3
-repetitions = 2
-equalizers = ["dfe4"]
-budget = 16
-baseline = "Random"
-
-[dataset]
-path = "{}"
-
-[windows]
-length = 10000
-stride = 10000
-count = 2
-{}
-[[split]]
-label = "held-out"
-train_units = [1]
-test_units = [2]
-
-[[split]]
-label = "in-sample"
-train_units = [1]
-test_units = [1]
-
-[[method]]
-plugin = "random"
-label = "Random"
-
-[[method]]
-plugin = "grid"
-label = "Grid"
-options = {{ levels = 2 }}
-
-[reference]
-source = "made up for the test"
-
-[reference.values.Grid]
-dfe4 = {{ mean = 12.5 }}
-)",
-                     runner::testing::TinyDataset().dir().string(), profiles);
+inline eqbench::testing::ExperimentFile TinyExperiment(const std::string& name = "tiny") {
+  return eqbench::testing::ExperimentFile(name)
+      .Seed(3)
+      .Repetitions(2)
+      .Budget(16)
+      .DatasetPath(runner::testing::TinyDataset().dir())
+      .Windows(2)
+      .Split("held-out", {1}, {2})
+      .Split("in-sample", {1}, {1})
+      .Table("[reference]\nsource = \"made up for the test\"\n[reference.values.Grid]\ndfe4 = { mean = 12.5 }")
+      .Method("random", "Random")
+      .Method("grid", "Grid", "levels = 2");
 }
 
 }  // namespace eqbench::report

@@ -22,6 +22,17 @@ namespace fs = std::filesystem;
 using eqbench::testing::CliResult;
 using testing::FreshTempDir;
 using testing::TinyDataset;
+using testing::TinyExperimentFile;
+using eqbench::testing::ExperimentFile;
+
+// Tiny encoders of one epoch on few windows: what the tests that train them need.
+constexpr const char* kOneEpochEncoders = R"([encoder_training]
+windows_per_unit = 8
+validation_fraction = 0.0
+epochs = 1
+hidden = 16
+latent_dim = 3
+)";
 
 class LatentRunTest : public ::testing::Test {
  protected:
@@ -43,82 +54,29 @@ class LatentRunTest : public ::testing::Test {
     return eqbench::testing::RunCommand(fmt::format("exec {} {}", EQBENCH_CLI, args), *dir_);
   }
 
-  static std::string Experiment(const std::string& latent_table) {
-    return fmt::format(R"(name = "latent"
-master_seed = 3
-repetitions = 1
-equalizers = ["dfe4", "ctle-dfe4"]
-budget = 24
-baseline = "Random"
-require_plugins = true
-[dataset]
-path = "{}"
-[windows]
-length = 10000
-stride = 10000
-count = 1
-[[split]]
-label = "tiny"
-train_units = [1]
-test_units = [2]
-[evaluators]
-objective = "latent"
-{}
-[[method]]
-plugin = "random"
-label = "Random"
-[[method]]
-plugin = "grid"
-label = "Grid"
-options = {{ levels = 2 }}
-[[method]]
-plugin = "pso"
-label = "PSO"
-options = {{ particles = 6, max_iterations = 4 }}
-[[method]]
-plugin = "ga"
-label = "GA"
-options = {{ population = 6, patience = 2 }}
-[[method]]
-plugin = "nlopt"
-label = "NLopt"
-variants = [{{ label = "DIRECT-L", options = {{ algorithm = "GN_DIRECT_L" }} }},
-            {{ label = "BOBYQA", options = {{ algorithm = "LN_BOBYQA" }} }}]
-[[method]]
-plugin = "pagmo"
-label = "pagmo"
-options = {{ algorithm = "cmaes" }}
-)",
-                       TinyDataset().dir().string(), latent_table);
+  // Every search plugin on DFE-4 and CTLE+DFE-4 against the latent objective `latent_table` sets
+  // up: one window of test unit 2, budget 24.
+  static ExperimentFile Experiment(const std::string& latent_table) {
+    return TinyExperimentFile("latent")
+        .TopLevel("require_plugins = true")
+        .Seed(3)
+        .Equalizers({"dfe4", "ctle-dfe4"})
+        .Budget(24)
+        .Objective("latent")
+        .Table(latent_table)
+        .Method("random", "Random")
+        .Method("grid", "Grid", "levels = 2")
+        .Method("pso", "PSO", "particles = 6, max_iterations = 4")
+        .Method("ga", "GA", "population = 6, patience = 2")
+        .Method("nlopt", "NLopt", "",
+                R"(variants = [{ label = "DIRECT-L", options = { algorithm = "GN_DIRECT_L" } },
+            { label = "BOBYQA", options = { algorithm = "LN_BOBYQA" } }])")
+        .Method("pagmo", "pagmo", R"(algorithm = "cmaes")");
   }
 
-  // A DFE-4 experiment on one window of test unit 2, baseline "Random", up to its [evaluators] table.
-  static std::string DfeExperiment(const std::string& name, int repetitions, int budget) {
-    return fmt::format(R"(name = "{}"
-master_seed = 3
-repetitions = {}
-equalizers = ["dfe4"]
-budget = {}
-baseline = "Random"
-[dataset]
-path = "{}"
-[windows]
-length = 10000
-stride = 10000
-count = 1
-[[split]]
-label = "tiny"
-train_units = [1]
-test_units = [2]
-[evaluators]
-)",
-                       name, repetitions, budget, TinyDataset().dir().string());
-  }
-
-  static fs::path WriteExperiment(const std::string& name, const std::string& text) {
-    const fs::path file = *dir_ / name;
-    std::ofstream(file) << text;
-    return file;
+  // A DFE-4 experiment on one window of test unit 2, baseline "Random"; the test sets its evaluators.
+  static ExperimentFile DfeExperiment(const std::string& name, int repetitions, int budget) {
+    return TinyExperimentFile(name).Seed(3).Repetitions(repetitions).Budget(budget);
   }
 
   static fs::path* dir_;
@@ -158,8 +116,8 @@ TEST_F(LatentRunTest, TheTrainedModelAndItsMetrics) {
 
 TEST_F(LatentRunTest, EverySearchPluginRunsOnTheLatentObjective) {
   const fs::path experiment =
-      WriteExperiment("latent.toml", Experiment(fmt::format("[evaluators.latent]\nmodel = \"{}\"\nmc_samples = 20",
-                                                            model_->string())));
+      Experiment(fmt::format("[evaluators.latent]\nmodel = \"{}\"\nmc_samples = 20", model_->string()))
+          .Write(*dir_ / "latent.toml");
   const fs::path out = *dir_ / "run";
   const CliResult run = Cli(fmt::format("run {} --out {} --jobs 2", experiment.string(), out.string()));
   ASSERT_EQ(run.status, 0) << run.out << run.err;
@@ -178,21 +136,12 @@ TEST_F(LatentRunTest, EverySearchPluginRunsOnTheLatentObjective) {
 }
 
 TEST_F(LatentRunTest, TheRunTrainsItsModelsOnceAndReusesThem) {
-  const std::string text = DfeExperiment("trained", 2, 16) + R"(objective = "latent:small"
-[evaluators.latent]
-train = { small = "ib" }
-mc_samples = 10
-[encoder_training]
-windows_per_unit = 8
-validation_fraction = 0.0
-epochs = 1
-hidden = 16
-latent_dim = 3
-[[method]]
-plugin = "random"
-label = "Random"
-)";
-  const fs::path experiment = WriteExperiment("trained.toml", text);
+  const fs::path experiment = DfeExperiment("trained", 2, 16)
+                                  .Objective("latent:small")
+                                  .Table("[evaluators.latent]\ntrain = { small = \"ib\" }\nmc_samples = 10")
+                                  .Table(kOneEpochEncoders)
+                                  .Method("random", "Random")
+                                  .Write(*dir_ / "trained.toml");
   const fs::path out = *dir_ / "trained";
   const CliResult first = Cli(fmt::format("run {} --out {}", experiment.string(), out.string()));
   ASSERT_EQ(first.status, 0) << first.out << first.err;
@@ -213,16 +162,12 @@ TEST_F(LatentRunTest, AnotherLatentBackendIsNeverSilentlyReused) {
   const fs::path backend = *dir_ / "backend" / "libeqbench_latent_torch.so";
   fs::create_directories(backend.parent_path());
   fs::copy_file(fs::path(EQBENCH_CLI).parent_path().parent_path() / "lib" / "libeqbench_latent_torch.so", backend);
-  const fs::path experiment = WriteExperiment("backend.toml", DfeExperiment("backend", 1, 8) + fmt::format(R"(objective = ["eye", "latent"]
-[evaluators.latent]
-model = "{}"
-state = ""
-mc_samples = 10
-[[method]]
-plugin = "random"
-label = "Random"
-)",
-                                                                                                            model_->string()));
+  const fs::path experiment =
+      DfeExperiment("backend", 1, 8)
+          .Objectives({"eye", "latent"})
+          .Table(fmt::format("[evaluators.latent]\nmodel = \"{}\"\nstate = \"\"\nmc_samples = 10", model_->string()))
+          .Method("random", "Random")
+          .Write(*dir_ / "backend.toml");
   const fs::path out = *dir_ / "backend-run";
   const std::string run = fmt::format("EQBENCH_LATENT_BACKEND='{}' exec {} run {} --out {}", backend.string(), EQBENCH_CLI,
                                       experiment.string(), out.string());
@@ -254,22 +199,14 @@ label = "Random"
 }
 
 TEST_F(LatentRunTest, ModelsOfTheSameSettingsAreTrainedOnce) {
-  const std::string text = DfeExperiment("twins", 1, 8) + R"(objective = ["latent:a", "latent:b"]
-[evaluators.latent]
-train = { a = "ib", b = "ib" }
-mc_samples = 10
-[encoder_training]
-windows_per_unit = 8
-validation_fraction = 0.0
-epochs = 1
-hidden = 16
-latent_dim = 3
-[[method]]
-plugin = "random"
-label = "Random"
-)";
+  const fs::path experiment = DfeExperiment("twins", 1, 8)
+                                  .Objectives({"latent:a", "latent:b"})
+                                  .Table("[evaluators.latent]\ntrain = { a = \"ib\", b = \"ib\" }\nmc_samples = 10")
+                                  .Table(kOneEpochEncoders)
+                                  .Method("random", "Random")
+                                  .Write(*dir_ / "twins.toml");
   const fs::path out = *dir_ / "twins";
-  const CliResult run = Cli(fmt::format("run {} --out {}", WriteExperiment("twins.toml", text).string(), out.string()));
+  const CliResult run = Cli(fmt::format("run {} --out {}", experiment.string(), out.string()));
   ASSERT_EQ(run.status, 0) << run.out << run.err;
   EXPECT_NE(run.err.find("trained latent model a-tiny (1 epochs)"), std::string::npos) << run.err;
   EXPECT_EQ(run.err.find("trained latent model b-tiny"), std::string::npos) << run.err;
@@ -278,11 +215,12 @@ label = "Random"
 }
 
 TEST_F(LatentRunTest, AModelThatDoesNotFitIsRefusedBeforeAnyTrial) {
-  const fs::path experiment =
-      WriteExperiment("bad.toml", Experiment("[evaluators.latent]\nmodel = \"missing.model\""));
+  const ExperimentFile bad = Experiment("[evaluators.latent]\nmodel = \"missing.model\"");
+  const fs::path experiment = bad.Write(*dir_ / "bad.toml");
   const CliResult run = Cli(fmt::format("run {} --out {} --dry-run", experiment.string(), (*dir_ / "bad").string()));
   EXPECT_EQ(run.status, 2);
-  EXPECT_NE(run.err.find("bad.toml:21: evaluators.latent.model:"), std::string::npos) << run.err;
+  const int line = eqbench::testing::LineOf(bad.Text(), "model = \"missing.model\"");
+  EXPECT_NE(run.err.find(fmt::format("bad.toml:{}: evaluators.latent.model:", line)), std::string::npos) << run.err;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/eye/eye_labeler.hpp"
+#include "../experiment_file.hpp"
 
 namespace eqbench::runner::testing {
 
@@ -40,6 +41,11 @@ inline const Dataset& TinyDataset() {
   };
   static const Holder holder;
   return holder.dataset;
+}
+
+// An experiment on the tiny dataset: trained on unit 1, scored on unit 2 (split "tiny").
+inline eqbench::testing::ExperimentFile TinyExperimentFile(const std::string& name) {
+  return eqbench::testing::ExperimentFile(name).DatasetPath(TinyDataset().dir()).Split("tiny", {1}, {2});
 }
 
 }  // namespace eqbench::runner::testing
