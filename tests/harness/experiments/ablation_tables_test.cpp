@@ -13,19 +13,15 @@
 #include "eqbench/experiments/experiment.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/plugin_host/plugin_host.hpp"
+#include "any_plugin.hpp"
 
 namespace eqbench::experiments {
 namespace {
 
 namespace fs = std::filesystem;
 
-LoadOptions AnyPlugin() {
-  LoadOptions options;
-  options.find_plugin = [](std::string_view) {
-    return InstalledPlugin{[](const nlohmann::json&) { return std::optional<OptionsProblem>(); }};
-  };
-  return options;
-}
+// Any plugin with any options, the eye the only objective evaluator unless a test adds the latent one.
+LoadOptions AnyPlugin() { return testing::AnyPlugin({"eye"}); }
 
 // Lines 1-24; tests append [report], [reference] or a second split.
 const std::string kBase = R"(name = "t"

@@ -15,6 +15,7 @@
 #include "eqbench/latent/encoder_config.hpp"
 #include "eqbench/latent/model_file.hpp"
 #include "eqbench/latent/training_data.hpp"
+#include "any_plugin.hpp"
 
 namespace eqbench::experiments {
 namespace {
@@ -278,11 +279,7 @@ TEST(EncoderTrainingDefaultsTest, AreTheEncodersDefaults) {
 }
 
 TEST(ShippedLatentExperimentTest, TableThreeParsesWithEveryProfile) {
-  LoadOptions options;  // any plugin with any options (the plugins' schemas are checked by experiments_test)
-  options.find_plugin = [](std::string_view) -> std::optional<InstalledPlugin> {
-    return InstalledPlugin{.check_options = [](const nlohmann::json&) { return std::optional<OptionsProblem>(); }};
-  };
-  options.objective_evaluators = {"eye", "latent"};
+  LoadOptions options = testing::AnyPlugin();
   const fs::path file = fs::path(EQBENCH_SOURCE_DIR) / "harness" / "experiments" / "table3_encoders.toml";
   options.profile = "quick";
   const Experiment quick = LoadExperiment(file, options);
@@ -353,13 +350,8 @@ TEST_F(LatentExperimentTest, DeploymentKeysAreCheckedAtTheirLineAndEnterTheRunId
 }
 
 TEST(ShippedDeploymentExperimentTest, Table9LoadsWithBothProfiles) {
-  LoadOptions options;
-  // Every option is accepted: the plugins' schemas are checked by experiments_tests.
-  options.find_plugin = [](std::string_view) -> std::optional<InstalledPlugin> {
-    return InstalledPlugin{[](const nlohmann::json&) { return std::optional<OptionsProblem>(); }};
-  };
+  LoadOptions options = testing::AnyPlugin();
   options.read_dataset_shape = [](const fs::path&) { return DatasetShape{8, 310000, kChecksum}; };
-  options.objective_evaluators = {"eye", "latent"};
   const fs::path file = fs::path(EQBENCH_SOURCE_DIR) / "harness" / "experiments" / "table9_calibration.toml";
   options.profile = "quick";
   const Experiment quick = LoadExperiment(file, options);

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -16,6 +15,8 @@
 #include "eqbench/report/report.hpp"
 #include "eqbench/stats/correlation.hpp"
 #include "eqbench/store/store.hpp"
+#include "../experiment_file.hpp"
+#include "stored_trials.hpp"
 
 namespace eqbench::report {
 namespace {
@@ -70,53 +71,21 @@ TEST(DeploymentClassTest, QuartilesAndCalibrationErrorOnHandMadeNumbers) {
   EXPECT_TRUE(CalibrationQuartiles(std::vector<DeploymentPoint>(3, Point(0.01, 1.0, 1.0))).empty());
 }
 
-constexpr const char* kExperiment = R"(name = "deploy"
-master_seed = 1
-repetitions = 1
-equalizers = ["dfe4"]
-budget = 10
-baseline = "A"
-
-[dataset]
-preset = "ddr5-6400"
-seed = 1
-units = 8
-samples_per_unit = 200000
-
-[windows]
-length = 10000
-stride = 10000
-count = 10
-
-[[split]]
-label = "held-out"
-train_units = [1, 2, 3, 4, 5, 6]
-test_units = [7, 8]
-
-[evaluators]
-objective = "latent:ib"
-
-[evaluators.latent]
+const std::string kExperiment = eqbench::testing::ExperimentFile("deploy")
+                                    .Baseline("A")
+                                    .Generated(8, 200000)
+                                    .Windows(10)
+                                    .Split("held-out", {1, 2, 3, 4, 5, 6}, {7, 8})
+                                    .Objective("latent:ib")
+                                    .Table(R"([evaluators.latent]
 train = { ib = "ib" }
-
 [evaluators.deployment]
 draws = 16
 threshold_pct = 30
-
-[[method]]
-plugin = "a_plugin"
-label = "A"
-
-[[method]]
-plugin = "b_plugin"
-label = "B"
-)";
-
-struct StoreDir {
-  fs::path dir = fs::temp_directory_path() / ("eqbench-deployment-report-" + std::to_string(std::random_device{}()));
-  StoreDir() { fs::create_directories(dir); }
-  ~StoreDir() { fs::remove_all(dir); }
-};
+)")
+                                    .Method("a_plugin", "A")
+                                    .Method("b_plugin", "B")
+                                    .Text();
 
 // Window k of unit u in row A: sigma 0.001 (k + 1), CVaR_0.05 = 25 + k, so k >= 5 is High
 // Reliability (>= 30 % and sigma < 0.02); of those the worst draw is below 30 % for k = 5 only. Row B is
@@ -138,52 +107,23 @@ store::DeploymentRecord Row(const std::string& label, int unit, int k) {
 }
 
 void WriteRun(const fs::path& db) {
-  experiments::LoadOptions load;
-  load.find_plugin = [](std::string_view) {
-    return experiments::InstalledPlugin{[](const nlohmann::json&) { return std::optional<experiments::OptionsProblem>(); }};
-  };
-  load.objective_evaluators = {"eye", "latent"};
-  const experiments::Experiment e = experiments::ParseExperiment(kExperiment, "deploy.toml", load);
-  store::Store store = store::Store::Open(db, store::OpenMode::kReadWrite);
-  store.BeginRun("deploy", kExperiment);
-  store.RecordProvenance({{"plugin.a_plugin", "1"}, {"plugin.b_plugin", "1"}});
-  for (const experiments::RunCell& cell : experiments::BuildRunMatrix(e)) {
-    store::TrialRecord trial;
-    trial.run_id = cell.run_id;
-    trial.method_label = cell.row.label;
-    trial.plugin = cell.row.plugin;
-    trial.options_json = "{}";
-    trial.equalizer = cell.equalizer;
-    trial.evaluator = cell.objective;
-    trial.scoring_evaluator = "eye";
-    trial.data_split = "held-out";
-    trial.repetition = 1;
-    trial.seed = cell.seed;
-    trial.status = store::TrialStatus::kOk;
-    trial.started_at = store::Now();
-    trial.finished_at = store::Now();
+  StoredRun run = BeginStoredRun(db, kExperiment, "deploy.toml", {{"plugin.a_plugin", "1"}, {"plugin.b_plugin", "1"}});
+  for (const experiments::RunCell& cell : run.cells) {
     std::vector<store::WindowRecord> windows;
     std::vector<store::DeploymentRecord> rows;
     for (int unit : {7, 8})
       for (int k = 0; k < 10; ++k) {
-        store::WindowRecord w;
-        w.unit = unit;
-        w.offset = 10000LL * k;
-        w.raw_area_mv_ps = 100.0;
-        w.improvement_percent = 30.0 + k;
-        w.equalized_area_mv_ps = 130.0 + k;
-        w.params = {0.5, 0.5, 0.5, 0.5};
-        windows.push_back(w);
+        windows.push_back(ScoredWindow(unit, 10000LL * k, 30.0 + k));
         rows.push_back(Row(cell.row.label, unit, k));
       }
-    store.WriteTrial(trial, windows, {}, rows);
+    run.store.WriteTrial(OkTrial(run, cell), windows, {}, rows);
   }
 }
 
 TEST(DeploymentReportTest, BuildsTableNineTheClassesAndTheCheckFromTheStore) {
   const StoreDir dir;
-  WriteRun(dir.dir / "results.db");
-  const store::Store store = store::Store::Open(dir.dir / "results.db", store::OpenMode::kReadOnly);
+  WriteRun(dir.db());
+  const store::Store store = store::Store::Open(dir.db(), store::OpenMode::kReadOnly);
   const Report report = BuildReport(store, ReportOptions{.bootstrap_resamples = 100});
   ASSERT_EQ(report.deployment.size(), 1u);
   const DeploymentTable& table = report.deployment.front();

@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <map>
 #include <numeric>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -20,6 +19,8 @@
 #include "eqbench/stats/descriptive.hpp"
 #include "eqbench/store/store.hpp"
 #include "unit_bootstrap.hpp"
+#include "../experiment_file.hpp"
+#include "stored_trials.hpp"
 
 namespace eqbench::report {
 namespace {
@@ -27,128 +28,53 @@ namespace {
 namespace fs = std::filesystem;
 
 // Eight units, units 1-6 trained on and scored in-sample, 7-8 held out; 2 windows per unit, 2 seeds.
-constexpr const char* kExperiment = R"(name = "synthetic"
-description = "Hand-written store"
-master_seed = 1
-repetitions = 2
-equalizers = ["dfe4"]
-budget = 10
-baseline = "Base"
-
-[dataset]
-preset = "ddr5-6400"
-seed = 1
-units = 8
-samples_per_unit = 40000
-
-[windows]
-length = 10000
-stride = 10000
-count = 2
-
-[[split]]
-label = "held-out"
-train_units = [1, 2, 3, 4, 5, 6]
-test_units = [7, 8]
-
-[[split]]
-label = "in-sample"
-train_units = [1, 2, 3, 4, 5, 6]
-test_units = [1, 2, 3, 4, 5, 6]
-
-[[method]]
-plugin = "base_plugin"
-label = "Base"
-
-[[method]]
-plugin = "better_plugin"
-label = "Better"
-
-[[method]]
-plugin = "absent"
-label = "Absent"
-
-[[method]]
-plugin = "flaky_plugin"
-label = "Flaky"
-
-[reference]
-source = "a paper"
-
-[reference.values.Base]
-dfe4 = { mean = 37.1, worst10 = 33.8 }
-)";
+const std::string kExperiment =
+    eqbench::testing::ExperimentFile("synthetic")
+        .Description("Hand-written store")
+        .Repetitions(2)
+        .Baseline("Base")
+        .Generated(8, 40000)
+        .Windows(2)
+        .Split("held-out", {1, 2, 3, 4, 5, 6}, {7, 8})
+        .Split("in-sample", {1, 2, 3, 4, 5, 6}, {1, 2, 3, 4, 5, 6})
+        .Table("[reference]\nsource = \"a paper\"\n[reference.values.Base]\ndfe4 = { mean = 37.1, worst10 = 33.8 }")
+        .Method("base_plugin", "Base")
+        .Method("better_plugin", "Better")
+        .Method("absent", "Absent")
+        .Method("flaky_plugin", "Flaky")
+        .Text();
 
 // The improvement of window k of a unit in a repetition: Better beats Base by 2 + 0.1 unit.
 double BaseValue(int unit, std::uint64_t repetition, int k) { return 10.0 + unit + 0.5 * k + 0.25 * static_cast<double>(repetition); }
 double BetterValue(int unit, std::uint64_t repetition, int k) { return BaseValue(unit, repetition, k) + 2.0 + 0.1 * unit; }
 
-struct StoreDir {
-  fs::path dir = fs::temp_directory_path() / ("eqbench-report-build-" + std::to_string(std::random_device{}()));
-  StoreDir() { fs::create_directories(dir); }
-  ~StoreDir() { fs::remove_all(dir); }
-  fs::path db() const { return dir / "results.db"; }
-};
-
-std::vector<experiments::RunCell> Cells() {
-  experiments::LoadOptions load;
-  load.find_plugin = [](std::string_view) {
-    return experiments::InstalledPlugin{[](const nlohmann::json&) { return std::optional<experiments::OptionsProblem>(); }};
-  };
-  const experiments::Experiment e = experiments::ParseExperiment(kExperiment, "synthetic.toml", load);
-  return experiments::BuildRunMatrix(e);
-}
-
 // Writes the synthetic run: Base and Better ok everywhere (Better has one extra window below the
 // raw-area floor), Flaky ok in its first held-out cell only and failed elsewhere, Absent never run.
 // `with_base` false leaves Base out (its plugin "was not installed").
 void WriteRun(const fs::path& db, bool with_base = true) {
-  store::Store store = store::Store::Open(db, store::OpenMode::kReadWrite);
-  store.BeginRun("synthetic", kExperiment);
   std::map<std::string, std::string> provenance = {{"plugin.better_plugin", "1"}, {"plugin.flaky_plugin", "1"},
                                                    {"cpu_model", "Test CPU"}, {"jobs", "1"}};
   if (with_base) provenance["plugin.base_plugin"] = "1";
-  store.RecordProvenance(provenance);
+  StoredRun run = BeginStoredRun(db, kExperiment, "synthetic.toml", provenance);
   bool flaky_ok_written = false;
-  for (const experiments::RunCell& cell : Cells()) {
+  for (const experiments::RunCell& cell : run.cells) {
     const std::string& label = cell.row.label;
     if (label == "Absent" || (label == "Base" && !with_base)) continue;
-    store::TrialRecord trial;
-    trial.run_id = cell.run_id;
-    trial.method_label = label;
-    trial.plugin = cell.row.plugin;
-    trial.options_json = "{}";
-    trial.equalizer = cell.equalizer;
-    trial.evaluator = "eye";
-    trial.scoring_evaluator = "eye";
-    trial.data_split = cell.split == 0 ? "held-out" : "in-sample";
-    trial.repetition = static_cast<int>(cell.repetition);
-    trial.seed = cell.seed;
-    trial.status = store::TrialStatus::kOk;
-    trial.started_at = store::Now();
-    trial.finished_at = store::Now();
+    store::TrialRecord trial = OkTrial(run, cell);
     std::vector<store::WindowRecord> windows;
     const bool flaky = label == "Flaky";
     if (flaky && (flaky_ok_written || cell.split != 0)) {
       trial.status = store::TrialStatus::kFailed;
       trial.error = "worker killed by signal 11";
-      store.WriteTrial(trial, windows, {});
+      run.store.WriteTrial(trial, windows, {});
       continue;
     }
     flaky_ok_written = flaky_ok_written || flaky;
     const std::vector<int> units = cell.split == 0 ? std::vector<int>{7, 8} : std::vector<int>{1, 2, 3, 4, 5, 6};
     for (int unit : units) {
       for (int k = 0; k < 2; ++k) {
-        store::WindowRecord w;
-        w.unit = unit;
-        w.offset = 10000 * k;
-        w.raw_area_mv_ps = 100.0;
         const double value = label == "Base" ? BaseValue(unit, cell.repetition, k) : BetterValue(unit, cell.repetition, k);
-        w.improvement_percent = flaky ? value - 5.0 : value;
-        w.equalized_area_mv_ps = 100.0 + *w.improvement_percent;
-        w.params = {0.5, 0.5, 0.5, 0.5};
-        w.time_us = label == "Base" ? 100.0 : 250.0;
-        windows.push_back(w);
+        windows.push_back(ScoredWindow(unit, 10000 * k, flaky ? value - 5.0 : value, label == "Base" ? 100.0 : 250.0));
       }
     }
     if (label == "Better" && cell.split == 0 && cell.repetition == 1) {
@@ -163,7 +89,7 @@ void WriteRun(const fs::path& db, bool with_base = true) {
       for (const auto& [step, value] : std::vector<std::pair<std::int64_t, double>>{{0, 0.0}, {1, 5.0}, {2, 9.6}, {3, 10.0}})
         curve.push_back({.step = step, .metric = std::string(sdk::metrics::kValidationMeanImprovement),
                          .value = value});
-    store.WriteTrial(trial, windows, curve);
+    run.store.WriteTrial(trial, windows, curve);
   }
 }
 
@@ -405,72 +331,31 @@ block_units = { "Robustness to a shifted corner" = [9, 10] }
 )";
 
 Report BlockedReport(const std::string& splits) {
-  const std::string text = std::string(R"(name = "blocked"
-master_seed = 1
-repetitions = 1
-equalizers = ["dfe4"]
-budget = 10
-baseline = "Base"
-[dataset]
-preset = "ddr5-6400"
-seed = 1
-units = 8
-shifted_units = 2
-samples_per_unit = 40000
-[windows]
-length = 10000
-stride = 10000
-count = 2
-)") + splits + R"([[method]]
-plugin = "base_plugin"
-label = "Base"
-[[method]]
-plugin = "better_plugin"
-label = "Better"
-)";
-  experiments::LoadOptions load;
-  load.find_plugin = [](std::string_view) {
-    return experiments::InstalledPlugin{[](const nlohmann::json&) { return std::optional<experiments::OptionsProblem>(); }};
-  };
-  const experiments::Experiment experiment = experiments::ParseExperiment(text, "blocked.toml", load);
+  const std::string text = eqbench::testing::ExperimentFile("blocked")
+                               .Baseline("Base")
+                               .Generated(8, 40000, "shifted_units = 2\n")
+                               .Windows(2)
+                               .Table(splits)
+                               .Method("base_plugin", "Base")
+                               .Method("better_plugin", "Better")
+                               .Text();
   StoreDir dir;
   {
-    store::Store store = store::Store::Open(dir.db(), store::OpenMode::kReadWrite);
-    store.BeginRun("blocked", text);
-    store.RecordProvenance({{"plugin.base_plugin", "1"}, {"plugin.better_plugin", "1"}});
-    for (const experiments::RunCell& cell : experiments::BuildRunMatrix(experiment)) {
-      store::TrialRecord trial;
-      trial.run_id = cell.run_id;
-      trial.method_label = cell.row.label;
-      trial.plugin = cell.row.plugin;
-      trial.options_json = "{}";
-      trial.equalizer = cell.equalizer;
-      trial.evaluator = "eye";
-      trial.scoring_evaluator = "eye";
-      trial.data_split = experiment.splits[cell.split].label;
-      trial.repetition = static_cast<int>(cell.repetition);
-      trial.seed = cell.seed;
-      trial.status = store::TrialStatus::kOk;
-      trial.started_at = store::Now();
-      trial.finished_at = store::Now();
+    StoredRun run =
+        BeginStoredRun(dir.db(), text, "blocked.toml", {{"plugin.base_plugin", "1"}, {"plugin.better_plugin", "1"}});
+    for (const experiments::RunCell& cell : run.cells) {
+      store::TrialRecord trial = OkTrial(run, cell);
       trial.training_windows = cell.row.label == "Better" ? 300 + 20 * static_cast<int>(cell.split) : 0;
       std::vector<store::WindowRecord> windows;
-      for (int unit : experiment.splits[cell.split].test_units) {
+      for (int unit : run.experiment.splits[cell.split].test_units) {
         const bool corner = unit >= 9;
         for (int k = 0; k < 2; ++k) {
-          store::WindowRecord w;
-          w.unit = unit;
-          w.offset = 10000 * k;
-          w.raw_area_mv_ps = 100.0;
           // The corner closes the eyes; Better leads by 5 points on units 5-8, trails by 5 in the corner.
           const double base = corner ? -50.0 + k : 10.0 + k;
-          w.improvement_percent = base + (cell.row.label == "Better" ? (corner ? -5.0 : 5.0) : 0.0);
-          w.equalized_area_mv_ps = 100.0 + *w.improvement_percent;
-          w.params = {0.5, 0.5, 0.5, 0.5};
-          windows.push_back(w);
+          windows.push_back(ScoredWindow(unit, 10000 * k, base + (cell.row.label == "Better" ? (corner ? -5.0 : 5.0) : 0.0)));
         }
       }
-      store.WriteTrial(trial, windows, {});
+      run.store.WriteTrial(trial, windows, {});
     }
   }
   const store::Store store = store::Store::Open(dir.db(), store::OpenMode::kReadOnly);

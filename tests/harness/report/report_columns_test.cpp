@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -16,6 +15,8 @@
 #include "eqbench/report/report.hpp"
 #include "eqbench/sdk/metrics.hpp"
 #include "eqbench/store/store.hpp"
+#include "../experiment_file.hpp"
+#include "stored_trials.hpp"
 
 namespace eqbench::report {
 namespace {
@@ -23,55 +24,26 @@ namespace {
 namespace fs = std::filesystem;
 
 // Units 1-2 trained on, 1-3 scored; the split "noisy" has the same units with observation noise.
-constexpr const char* kExperiment = R"(name = "columns"
-master_seed = 1
-repetitions = 1
-equalizers = ["dfe4"]
-budget = 10
-baseline = "A"
-
-[dataset]
-preset = "ddr5-6400"
-seed = 1
-units = 3
-samples_per_unit = 40000
-
-[windows]
-length = 10000
-stride = 10000
-count = 4
-
-[[split]]
-label = "clean"
-train_units = [1, 2]
-test_units = [1, 2, 3]
-
-[[split]]
-label = "noisy"
-train_units = [1, 2]
-test_units = [1, 2, 3]
-observation_noise = 0.05
-
-[[method]]
-plugin = "p"
-label = "A"
-
-[[method]]
-plugin = "p"
-label = "B"
-
-[report]
+const std::string kExperiment =
+    eqbench::testing::ExperimentFile("columns")
+        .Baseline("A")
+        .Generated(3, 40000)
+        .Windows(4)
+        .Split("clean", {1, 2}, {1, 2, 3})
+        .Split("noisy", {1, 2}, {1, 2, 3}, "observation_noise = 0.05")
+        .Table(R"([report]
 columns = ["mean", "worst10", "worst5", "worst1", "std", "sharpe", "time_us", "train_mean", "heldout_mean", "gap",
            "epochs_to_95", "reward_variance", "convergence_rate", "kl_q_p", "return_kl", "fgsm_improvement",
            "certified_radius", "lipschitz_bound", "mean@noisy", "worst10@clean"]
 relative_to = "A"
-
 [reference]
 source = "a paper"
-
 [reference.values.A]
 dfe4 = { mean = 41.5, worst5 = 36.8, "mean@noisy" = 38.6 }
-)";
+)")
+        .Method("p", "A")
+        .Method("p", "B")
+        .Text();
 
 // Window k (0..3) of unit u: A's improvement, B's is twice it; the noisy split subtracts 1.
 double Value(const std::string& label, int unit, int k, bool noisy) {
@@ -109,54 +81,15 @@ std::vector<store::CurvePoint> Curve(const std::string& label) {
   return curve;
 }
 
-experiments::Experiment Parsed() {
-  experiments::LoadOptions load;
-  load.find_plugin = [](std::string_view) {
-    return experiments::InstalledPlugin{[](const nlohmann::json&) { return std::optional<experiments::OptionsProblem>(); }};
-  };
-  return experiments::ParseExperiment(kExperiment, "columns.toml", load);
-}
-
-struct StoreDir {
-  fs::path dir = fs::temp_directory_path() / ("eqbench-report-columns-" + std::to_string(std::random_device{}()));
-  StoreDir() { fs::create_directories(dir); }
-  ~StoreDir() { fs::remove_all(dir); }
-};
-
 void WriteRun(const fs::path& db) {
-  store::Store store = store::Store::Open(db, store::OpenMode::kReadWrite);
-  store.BeginRun("columns", kExperiment);
-  store.RecordProvenance({{"plugin.p", "1"}});
-  for (const experiments::RunCell& cell : experiments::BuildRunMatrix(Parsed())) {
-    store::TrialRecord trial;
-    trial.run_id = cell.run_id;
-    trial.method_label = cell.row.label;
-    trial.plugin = "p";
-    trial.options_json = "{}";
-    trial.equalizer = cell.equalizer;
-    trial.evaluator = "eye";
-    trial.scoring_evaluator = "eye";
-    trial.data_split = cell.split == 0 ? "clean" : "noisy";
-    trial.repetition = static_cast<int>(cell.repetition);
-    trial.seed = cell.seed;
-    trial.status = store::TrialStatus::kOk;
-    trial.started_at = store::Now();
-    trial.finished_at = store::Now();
+  StoredRun run = BeginStoredRun(db, kExperiment, "columns.toml", {{"plugin.p", "1"}});
+  for (const experiments::RunCell& cell : run.cells) {
     std::vector<store::WindowRecord> windows;
-    for (int unit = 1; unit <= 3; ++unit) {
-      for (int k = 0; k < 4; ++k) {
-        store::WindowRecord w;
-        w.unit = unit;
-        w.offset = 10000 * k;
-        w.raw_area_mv_ps = 100.0;
-        w.improvement_percent = Value(cell.row.label, unit, k, cell.split == 1);
-        w.equalized_area_mv_ps = 100.0 + *w.improvement_percent;
-        w.params = {0.5, 0.5, 0.5, 0.5};
-        w.time_us = cell.split == 0 ? 100.0 : 300.0;
-        windows.push_back(w);
-      }
-    }
-    store.WriteTrial(trial, windows, Curve(cell.row.label));
+    for (int unit = 1; unit <= 3; ++unit)
+      for (int k = 0; k < 4; ++k)
+        windows.push_back(ScoredWindow(unit, 10000 * k, Value(cell.row.label, unit, k, cell.split == 1),
+                                       cell.split == 0 ? 100.0 : 300.0));
+    run.store.WriteTrial(OkTrial(run, cell), windows, Curve(cell.row.label));
   }
 }
 
