@@ -35,38 +35,25 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::FreshTempDir;
-using testing::TinyDataset;
+using testing::TinyExperimentFile;
 
 using eqbench::testing::CliResult;
 using eqbench::testing::Slurp;
 
 // An experiment on the shared tiny dataset: 2 windows of test unit 2 per trial, budget 20.
+eqbench::testing::ExperimentFile Experiment(const std::string& name, int repetitions, const std::string& methods) {
+  return TinyExperimentFile(name)
+      .Seed(7)
+      .Repetitions(repetitions)
+      .Budget(20)
+      .Baseline("Search")
+      .Windows(2)
+      .EyeObjective()
+      .Methods(methods);
+}
+
 std::string ExperimentText(const std::string& name, int repetitions, const std::string& methods) {
-  return fmt::format(R"(name = "{}"
-master_seed = 7
-repetitions = {}
-equalizers = ["dfe4"]
-budget = 20
-baseline = "Search"
-
-[dataset]
-path = "{}"
-
-[windows]
-length = 10000
-stride = 10000
-count = 2
-
-[[split]]
-label = "tiny"
-train_units = [1]
-test_units = [2]
-
-[evaluators]
-objective = "eye"
-scoring = "eye"
-{})",
-                     name, repetitions, TinyDataset().dir().string(), methods);
+  return Experiment(name, repetitions, methods).Text();
 }
 
 constexpr const char* kSearch = R"(
@@ -614,7 +601,7 @@ TEST_F(RunTest, TheExperimentsMemoryLimitAppliesAndIsNotPartOfTheRunIds) {
   const std::string methods =
       std::string(kSearch) + "\n[[method]]\nplugin = \"runner_hog\"\nlabel = \"Hog\"\noptions = { memory_mb = 600 }\n";
   Write("unlimited.toml", ExperimentText("limited", 1, methods));
-  Write("limited.toml", "memory_limit_mb = 256\n" + ExperimentText("limited", 1, methods));
+  Write("limited.toml", Experiment("limited", 1, methods).TopLevel("memory_limit_mb = 256").Text());
   const auto run_ids = [&](const std::string& file) {
     const CliResult dry = Run("run " + Path(file) + " --out " + Path("limited") + " --dry-run");
     EXPECT_EQ(dry.status, 0) << dry.err;
@@ -667,11 +654,10 @@ class StatusWhileTheDatasetIsGenerated final : public RunObserver {
 };
 
 TEST_F(RunTest, StatusReadsARunStillGeneratingItsDataset) {
-  std::string text = ExperimentText("profiled", 1, kSearch);
-  text.replace(text.find("path = \""), std::string("path = \"").size() + TinyDataset().dir().string().size() + 1,
-               "preset = \"ddr5-6400\"\nseed = 1\nunits = 2\nsamples_per_unit = 40000");
-  text += "\n[profile.small]\nrepetitions = 1\n\n[profile.large]\nrepetitions = 3\n";
-  Write("profiled.toml", text);
+  Write("profiled.toml", Experiment("profiled", 1, kSearch)
+                            .Generated(2, 40000)
+                            .Table("[profile.small]\nrepetitions = 1\n[profile.large]\nrepetitions = 3")
+                            .Text());
   RunOptions options;
   options.experiment = Path("profiled.toml");
   options.profile = "large";
@@ -700,13 +686,12 @@ TEST_F(RunTest, DryRunPrintsTheMatrixAndWritesNothing) {
 TEST_F(RunTest, BadInputIsOneLineAndExitStatus2) {
   Write("other.toml", ExperimentText("other", 1, kSearch));
   Write("broken.toml", "name = \"broken\"\nbudget = \n");
-  std::string no_data = ExperimentText("no_data", 1, kSearch);
-  no_data.replace(no_data.find(TinyDataset().dir().string()), TinyDataset().dir().string().size(), Path("nowhere"));
-  Write("no_data.toml", no_data);
-  Write("unknown.toml", "require_plugins = true\n" +
-                            ExperimentText("unknown", 1, "[[method]]\nplugin = \"no_such\"\nlabel = \"Search\"\n"));
+  Write("no_data.toml", Experiment("no_data", 1, kSearch).DatasetPath(Path("nowhere")).Text());
+  Write("unknown.toml", Experiment("unknown", 1, "[[method]]\nplugin = \"no_such\"\nlabel = \"Search\"\n")
+                            .TopLevel("require_plugins = true")
+                            .Text());
   Write("a_file", "x");
-  Write("small_limit.toml", "memory_limit_mb = 8\n" + ExperimentText("small_limit", 1, kSearch));
+  Write("small_limit.toml", Experiment("small_limit", 1, kSearch).TopLevel("memory_limit_mb = 8").Text());
 
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"run " + Path("broken.toml") + " --out " + Path("x"), "broken.toml:2"},
