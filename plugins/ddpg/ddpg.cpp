@@ -28,6 +28,7 @@
 
 #include "eqbench/rl_common/blocks.hpp"
 #include "eqbench/rl_common/learning_method.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "eqbench/sdk/plugin.hpp"
 
 namespace eqbench::plugins {
@@ -157,9 +158,10 @@ class Ddpg final : public rl::LearningMethod {
       critic_loss += critic_value;
       actor_loss += actor_value;
     }
-    return {{"actor_loss", actor_loss / loop_.updates_per_epoch},
-            {"critic_loss", critic_loss / loop_.updates_per_epoch},
-            {"mean_reward", stored > 0 ? reward_sum / static_cast<double>(stored) : std::numeric_limits<double>::quiet_NaN()}};
+    return {{std::string(sdk::metrics::kActorLoss), actor_loss / loop_.updates_per_epoch},
+            {std::string(sdk::metrics::kCriticLoss), critic_loss / loop_.updates_per_epoch},
+            {std::string(sdk::metrics::kMeanReward),
+             stored > 0 ? reward_sum / static_cast<double>(stored) : std::numeric_limits<double>::quiet_NaN()}};
   }
 
   std::pair<double, double> Update() {

@@ -29,6 +29,7 @@
 
 #include "eqbench/rl_common/blocks.hpp"
 #include "eqbench/rl_common/learning_method.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "eqbench/sdk/text.hpp"
 
 namespace eqbench::rl {
@@ -210,12 +211,14 @@ struct ActorCritic::Impl final : LearningMethod {
       critic_loss += CriticStep(batch);
       actor_loss += ActorStep(batch, draws);
     }
-    return {{"actor_loss", actor_loss / updates},  // NaN (0/0) when an epoch stored nothing to learn from
-            {"critic_loss", critic_loss / updates},
-            {"return_kl", return_kl},
-            {"mean_reward", epoch_reward},
-            {"kl_q_p", KlPosteriorPrior(policy->parameters(), config.prior_variance, config.prior_variance)},
-            {"policy_lipschitz_bound", policy->body()->LipschitzBound()}};
+    // The losses are NaN (0/0) when an epoch stored nothing to learn from.
+    return {{std::string(sdk::metrics::kActorLoss), actor_loss / updates},
+            {std::string(sdk::metrics::kCriticLoss), critic_loss / updates},
+            {std::string(sdk::metrics::kReturnKl), return_kl},
+            {std::string(sdk::metrics::kMeanReward), epoch_reward},
+            {std::string(sdk::metrics::kKlPosteriorPrior),
+             KlPosteriorPrior(policy->parameters(), config.prior_variance, config.prior_variance)},
+            {std::string(sdk::metrics::kPolicyLipschitzBound), policy->body()->LipschitzBound()}};
   }
 
   // K episodes of the current policy (evaluation mode: no dropout, frozen normalization); returns
@@ -295,14 +298,17 @@ struct ActorCritic::Impl final : LearningMethod {
     // C51 reads its quantiles off a step-function CDF: no gradient in s, so no FGSM figure.
     if (RiskValue(torch::zeros({1, static_cast<std::int64_t>(calibration_.state.size())}).set_requires_grad(true))
             .requires_grad()) {
-      progress.Record("fgsm_clean_improvement", last_epoch, validator.Run(*training_, view_, calibration_, clean, alpha).mean_improvement);
-      progress.Record("fgsm_improvement", last_epoch, validator.Run(*training_, view_, calibration_, attacked, alpha).mean_improvement);
+      progress.Record(sdk::metrics::kFgsmCleanImprovement, last_epoch,
+                      validator.Run(*training_, view_, calibration_, clean, alpha).mean_improvement);
+      progress.Record(sdk::metrics::kFgsmImprovement, last_epoch,
+                      validator.Run(*training_, view_, calibration_, attacked, alpha).mean_improvement);
     }
     // Spectral layers are each at most 1-Lipschitz and the squash has slope <= 1, so the answer moves
     // by at most L ||Δs||_2 per parameter: within tolerance / L it moves by at most the tolerance.
     if (normalization == Normalization::kSpectral) {
       const double lipschitz = policy->body()->LipschitzBound();
-      progress.Record("certified_radius", last_epoch, config.certified_tolerance / std::max(lipschitz, 1e-12));
+      progress.Record(sdk::metrics::kCertifiedRadius, last_epoch,
+                      config.certified_tolerance / std::max(lipschitz, 1e-12));
     }
     RecordReturnDistribution(progress, last_epoch);
   }
@@ -337,8 +343,10 @@ struct ActorCritic::Impl final : LearningMethod {
     const int n = config.quantiles;
     for (int i = 1; i <= n; ++i) {
       const double tau = (2.0 * i - 1.0) / (2.0 * n);
-      progress.Record("return_quantile_" + std::to_string(i), last_epoch, quantile(predicted, tau));
-      progress.Record("empirical_return_quantile_" + std::to_string(i), last_epoch, quantile(empirical, tau));
+      const std::string level = std::to_string(i);
+      progress.Record(std::string(sdk::metrics::kReturnQuantilePrefix) + level, last_epoch, quantile(predicted, tau));
+      progress.Record(std::string(sdk::metrics::kEmpiricalReturnQuantilePrefix) + level, last_epoch,
+                      quantile(empirical, tau));
     }
   }
 

@@ -27,6 +27,7 @@
 
 #include "eqbench/rl_common/blocks.hpp"
 #include "eqbench/rl_common/learning_method.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "eqbench/sdk/plugin.hpp"
 
 namespace eqbench::plugins {
@@ -163,9 +164,10 @@ class QLearning final : public rl::LearningMethod {
     }
     double loss_sum = 0.0;
     for (int update = 0; update < loop_.updates_per_epoch; ++update) loss_sum += Update();
-    return {{"critic_loss", loss_sum / loop_.updates_per_epoch},
-            {"mean_reward", stored > 0 ? reward_sum / static_cast<double>(stored) : std::numeric_limits<double>::quiet_NaN()},
-            {"epsilon", epsilon}};
+    return {{std::string(sdk::metrics::kCriticLoss), loss_sum / loop_.updates_per_epoch},
+            {std::string(sdk::metrics::kMeanReward),
+             stored > 0 ? reward_sum / static_cast<double>(stored) : std::numeric_limits<double>::quiet_NaN()},
+            {std::string(sdk::metrics::kExplorationEpsilon), epsilon}};
   }
 
   // One TD step over every decision step of a minibatch of episodes.

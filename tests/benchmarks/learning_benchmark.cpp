@@ -22,6 +22,7 @@
 #include "eqbench/plugin_host/plugin_host.hpp"
 #include "eqbench/runner/eye_objective.hpp"
 #include "eqbench/runner/window_model.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "eqbench/sdk/objective.hpp"
 #include "eqbench/sdk/rng.hpp"
 #include "eqbench/sdk/task.hpp"
@@ -102,7 +103,7 @@ class Curve final : public eqbench::sdk::Progress {
  public:
   void Report(double, std::string_view) override {}
   void Record(std::string_view metric, std::int64_t, double value) override {
-    if (metric == "elapsed_s") elapsed.push_back(value);
+    if (metric == eqbench::sdk::metrics::kElapsedSeconds) elapsed.push_back(value);
   }
   std::vector<double> elapsed;
 };

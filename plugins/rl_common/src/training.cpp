@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "eqbench/sdk/metrics.hpp"
 #include "eqbench/sdk/text.hpp"
 
 namespace eqbench::rl {
@@ -307,8 +308,8 @@ LoopSummary RunEpochs(sdk::TrainingSet& training, sdk::Progress& progress, const
   const Clock::time_point start = Clock::now();
   const auto answer = [&](std::span<const float> state) { return learner.Answer(state); };
   const auto record_validation = [&](int epoch, const Validator::Result& result) {
-    progress.Record("validation_mean_improvement", epoch, result.mean_improvement);
-    progress.Record("validation_cvar_improvement", epoch, result.cvar_improvement);
+    progress.Record(sdk::metrics::kValidationMeanImprovement, epoch, result.mean_improvement);
+    progress.Record(sdk::metrics::kValidationCvarImprovement, epoch, result.cvar_improvement);
   };
 
   LoopSummary summary;
@@ -323,7 +324,7 @@ LoopSummary RunEpochs(sdk::TrainingSet& training, sdk::Progress& progress, const
     const Validator::Result result = validator.Run(training, view, calibration, answer, settings.validation_alpha);
     record_validation(epoch, result);
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    progress.Record("elapsed_s", epoch, elapsed);
+    progress.Record(sdk::metrics::kElapsedSeconds, epoch, elapsed);
     summary.epochs_run = epoch;
     const double statistic =
         settings.early_stopping == EarlyStopping::kCvar ? result.cvar_improvement : result.mean_improvement;

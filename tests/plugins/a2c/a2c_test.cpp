@@ -5,6 +5,7 @@
 #include <string>
 
 #include "../rl_common/learning_test_support.hpp"
+#include "eqbench/sdk/metrics.hpp"
 
 namespace eqbench::learning_test {
 namespace {
@@ -22,12 +23,14 @@ TEST(A2c, SeesTheWholeStateUnlessToldToSeeTheMeanHalf) { ExpectSeesTheSpreadHalf
 
 TEST(A2c, TheSameSeedGivesTheSamePolicy) {
   ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 8),
-                           {"actor_loss", "critic_loss"});
+                           {sdk::metrics::kActorLoss, sdk::metrics::kCriticLoss});
 }
 
 TEST(A2c, RecordsItsTrainingCurvesEveryEpoch) {
   ExpectCurves(FitAndAnswer(kPlugin, {{"epochs", std::int64_t{4}}}, SyntheticProblem(ProblemKind::kLatentState, 4), 2, 2),
-               {"actor_loss", "critic_loss", "mean_reward", "kl_q_p"}, 4);
+               {sdk::metrics::kActorLoss, sdk::metrics::kCriticLoss, sdk::metrics::kMeanReward,
+                sdk::metrics::kKlPosteriorPrior},
+               4);
 }
 
 TEST(A2c, ExposesNoDistributionalVariant) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "../rl_common/learning_test_support.hpp"
+#include "eqbench/sdk/metrics.hpp"
 
 namespace eqbench::learning_test {
 namespace {
@@ -34,7 +35,7 @@ TEST(BayesianA2c, TradesValueForCertainty) {
 
 TEST(BayesianA2c, TheSameSeedGivesTheSamePolicy) {
   ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 8),
-                           {"actor_loss", "critic_loss"});
+                           {sdk::metrics::kActorLoss, sdk::metrics::kCriticLoss});
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "../rl_common/learning_test_support.hpp"
+#include "eqbench/sdk/metrics.hpp"
 
 namespace eqbench::learning_test {
 namespace {
@@ -28,14 +29,16 @@ TEST(Ddpg, SeesTheWholeWindowStateUnlessToldOtherwise) {
 
 TEST(Ddpg, TheSameSeedGivesTheSamePolicy) {
   ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}},
-                           SyntheticProblem(ProblemKind::kLatentState, 8), {"actor_loss", "critic_loss"});
+                           SyntheticProblem(ProblemKind::kLatentState, 8),
+                           {sdk::metrics::kActorLoss, sdk::metrics::kCriticLoss});
 }
 
 TEST(Ddpg, RecordsItsTrainingCurvesEveryEpoch) {
   const FittedRun run =
       FitAndAnswer(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 4), 3, 2);
-  ExpectCurves(run, {"actor_loss", "critic_loss", "mean_reward"}, 3);
-  for (double reward : run.progress.Curve("mean_reward")) EXPECT_TRUE(reward > 0.0 && reward < 100.0) << "100 (1 - BER)";
+  ExpectCurves(run, {sdk::metrics::kActorLoss, sdk::metrics::kCriticLoss, sdk::metrics::kMeanReward}, 3);
+  for (double reward : run.progress.Curve(sdk::metrics::kMeanReward))
+    EXPECT_TRUE(reward > 0.0 && reward < 100.0) << "100 (1 - BER)";
 }
 
 }  // namespace

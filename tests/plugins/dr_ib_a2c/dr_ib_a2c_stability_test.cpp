@@ -18,6 +18,7 @@
 #include "eqbench/datasets/generator.hpp"
 #include "eqbench/eye/eye_labeler.hpp"
 #include "eqbench/runner/eye_objective.hpp"
+#include "eqbench/sdk/metrics.hpp"
 
 namespace eqbench::learning_test {
 namespace {
@@ -88,7 +89,7 @@ std::vector<double> ValidationCurve(const std::string& critic, int epochs) {
   RecordingProgress progress;
   std::string error;
   EXPECT_TRUE(optimizer.Fit(training, progress, &error)) << error;
-  return progress.Curve("validation_mean_improvement");
+  return progress.Curve(sdk::metrics::kValidationMeanImprovement);
 }
 
 TEST(DrIbA2cStability, NoDistributionalCriticFallsBelowItsFirstEpoch) {

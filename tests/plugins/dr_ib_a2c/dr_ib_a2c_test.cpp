@@ -8,9 +8,12 @@
 #include <string>
 
 #include "../rl_common/learning_test_support.hpp"
+#include "eqbench/sdk/metrics.hpp"
 
 namespace eqbench::learning_test {
 namespace {
+
+namespace metrics = sdk::metrics;
 
 const std::string kPlugin = "dr-ib-a2c";
 
@@ -102,16 +105,19 @@ TEST(DrIbA2c, SeesTheWholeStateUnlessToldToSeeTheMeanHalf) { ExpectSeesTheSpread
 
 TEST(DrIbA2c, TheSameSeedGivesTheSamePolicy) {
   ExpectSameSeedSamePolicy(kPlugin, Quick(4), SyntheticProblem(ProblemKind::kLatentState, 8),
-                           {"actor_loss", "critic_loss", "validation_cvar_improvement"});
+                           {metrics::kActorLoss, metrics::kCriticLoss, metrics::kValidationCvarImprovement});
 }
 
 TEST(DrIbA2c, RecordsItsTrainingCurvesEveryEpoch) {
   const SyntheticProblem problem(ProblemKind::kLatentState, 4);
   const FittedRun run = FitAndAnswer(kPlugin, Quick(5), problem, 7, 5);
-  ExpectCurves(run, {"actor_loss", "critic_loss", "mean_reward", "kl_q_p", "policy_lipschitz_bound"}, 5);
+  ExpectCurves(run,
+               {metrics::kActorLoss, metrics::kCriticLoss, metrics::kMeanReward, metrics::kKlPosteriorPrior,
+                metrics::kPolicyLipschitzBound},
+               5);
   // Spectral normalization bounds every layer by 1 up to the lag of one power iteration per step.
-  for (double bound : run.progress.Curve("policy_lipschitz_bound")) EXPECT_LT(bound, 1.2);
-  for (double kl : run.progress.Curve("kl_q_p")) EXPECT_GT(kl, 0.0);
+  for (double bound : run.progress.Curve(metrics::kPolicyLipschitzBound)) EXPECT_LT(bound, 1.2);
+  for (double kl : run.progress.Curve(metrics::kKlPosteriorPrior)) EXPECT_GT(kl, 0.0);
 }
 
 // Table IV's return KL every epoch; Table VIII's FGSM and certified radius once, after the last epoch.
@@ -119,33 +125,34 @@ TEST(DrIbA2c, RecordsReturnKlAndRobustnessAfterFit) {
   const SyntheticProblem problem(ProblemKind::kLatentState, 4);
   const FittedRun spectral = FitAndAnswer(kPlugin, Quick(5, {{"patience", std::int64_t{1000}}}), problem, 7, 5);
   ASSERT_EQ(spectral.fit_error, "");
-  ExpectCurves(spectral, {"return_kl"}, 5);
-  for (double kl : spectral.progress.Curve("return_kl")) EXPECT_GE(kl, 0.0);
-  ASSERT_EQ(spectral.progress.Curve("fgsm_improvement").size(), 1u);
-  ASSERT_EQ(spectral.progress.Curve("fgsm_clean_improvement").size(), 1u);
-  ASSERT_EQ(spectral.progress.Curve("certified_radius").size(), 1u);
+  ExpectCurves(spectral, {metrics::kReturnKl}, 5);
+  for (double kl : spectral.progress.Curve(metrics::kReturnKl)) EXPECT_GE(kl, 0.0);
+  ASSERT_EQ(spectral.progress.Curve(metrics::kFgsmImprovement).size(), 1u);
+  ASSERT_EQ(spectral.progress.Curve(metrics::kFgsmCleanImprovement).size(), 1u);
+  ASSERT_EQ(spectral.progress.Curve(metrics::kCertifiedRadius).size(), 1u);
   // radius = tolerance / Lipschitz bound, and spectral normalization keeps the bound at most about 1
   // (below 1 where a layer's largest singular value already is).
-  const double radius = spectral.progress.Curve("certified_radius")[0];
+  const double radius = spectral.progress.Curve(metrics::kCertifiedRadius)[0];
   EXPECT_GT(radius, 0.01 / 1.2);
   EXPECT_LT(radius, 1.0);
   // A step against the critic's risk value cannot help on the windows the critic was fitted on by much;
   // with epsilon 0 it changes nothing.
   const FittedRun zero = FitAndAnswer(kPlugin, Quick(5, {{"patience", std::int64_t{1000}}, {"robustness_epsilon", 0.0}}),
                                       problem, 7, 5);
-  EXPECT_EQ(zero.progress.Curve("fgsm_improvement")[0], zero.progress.Curve("fgsm_clean_improvement")[0]);
+  EXPECT_EQ(zero.progress.Curve(metrics::kFgsmImprovement)[0], zero.progress.Curve(metrics::kFgsmCleanImprovement)[0]);
   const FittedRun large = FitAndAnswer(kPlugin, Quick(5, {{"patience", std::int64_t{1000}}, {"robustness_epsilon", 1.0}}),
                                        problem, 7, 5);
-  EXPECT_NE(large.progress.Curve("fgsm_improvement")[0], large.progress.Curve("fgsm_clean_improvement")[0]);
+  EXPECT_NE(large.progress.Curve(metrics::kFgsmImprovement)[0],
+            large.progress.Curve(metrics::kFgsmCleanImprovement)[0]);
   // Without spectral normalization there is no certified radius.
   const FittedRun plain = FitAndAnswer(kPlugin, Quick(3, {{"normalization", std::string("none")}}), problem, 7, 5);
-  EXPECT_TRUE(plain.progress.Curve("certified_radius").empty());
-  EXPECT_EQ(plain.progress.Curve("fgsm_improvement").size(), 1u);
+  EXPECT_TRUE(plain.progress.Curve(metrics::kCertifiedRadius).empty());
+  EXPECT_EQ(plain.progress.Curve(metrics::kFgsmImprovement).size(), 1u);
   // C51's quantiles have no gradient in the state: no FGSM figure, and the Fit still succeeds.
   const FittedRun categorical = FitAndAnswer(kPlugin, Quick(3, {{"critic", std::string("categorical")}}), problem, 7, 5);
   ASSERT_EQ(categorical.fit_error, "");
-  EXPECT_TRUE(categorical.progress.Curve("fgsm_improvement").empty());
-  EXPECT_EQ(categorical.progress.Curve("return_kl").size(), 3u);
+  EXPECT_TRUE(categorical.progress.Curve(metrics::kFgsmImprovement).empty());
+  EXPECT_EQ(categorical.progress.Curve(metrics::kReturnKl).size(), 3u);
 }
 
 // The report's return distribution figure: after Fit, N predicted and N empirical return quantiles
@@ -155,12 +162,15 @@ TEST(DrIbA2c, RecordsTheReturnDistributionOfAStateAfterFit) {
   const FittedRun run = FitAndAnswer(kPlugin, Quick(3), problem, 7, 5);
   ASSERT_EQ(run.fit_error, "");
   int n = 0;
-  while (!run.progress.Curve("return_quantile_" + std::to_string(n + 1)).empty()) ++n;
+  const auto level = [&](std::string_view prefix, int i) {  // the curve "<prefix><i>"
+    return run.progress.Curve(std::string(prefix) + std::to_string(i));
+  };
+  while (!level(metrics::kReturnQuantilePrefix, n + 1).empty()) ++n;
   EXPECT_EQ(n, 51);  // the default N
   double predicted = -1e300, empirical = -1e300;
   for (int i = 1; i <= n; ++i) {
-    const std::vector<double> p = run.progress.Curve("return_quantile_" + std::to_string(i));
-    const std::vector<double> q = run.progress.Curve("empirical_return_quantile_" + std::to_string(i));
+    const std::vector<double> p = level(metrics::kReturnQuantilePrefix, i);
+    const std::vector<double> q = level(metrics::kEmpiricalReturnQuantilePrefix, i);
     ASSERT_EQ(p.size(), 1u) << i;
     ASSERT_EQ(q.size(), 1u) << i;
     EXPECT_GE(p[0], predicted) << i;
@@ -169,7 +179,7 @@ TEST(DrIbA2c, RecordsTheReturnDistributionOfAStateAfterFit) {
     empirical = q[0];
   }
   // Many action draws, not actions_per_task's one: the empirical quantiles spread.
-  EXPECT_GT(empirical, run.progress.Curve("empirical_return_quantile_1")[0]);
+  EXPECT_GT(empirical, level(metrics::kEmpiricalReturnQuantilePrefix, 1)[0]);
 }
 
 TEST(DrIbA2c, StopsEarlyWhenTheValidationCvarStalls) {
@@ -180,12 +190,12 @@ TEST(DrIbA2c, StopsEarlyWhenTheValidationCvarStalls) {
       kPlugin, Quick(100, {{"actor_lr", 0.0}, {"patience", std::int64_t{3}}, {"normalization", std::string("none")}}),
       problem, 8, 5);
   ASSERT_EQ(run.fit_error, "");
-  EXPECT_EQ(run.progress.Curve("actor_loss").size(), 23u);
+  EXPECT_EQ(run.progress.Curve(metrics::kActorLoss).size(), 23u);
   const FittedRun sooner = FitAndAnswer(
       kPlugin,
       Quick(100, {{"actor_lr", 0.0}, {"patience", std::int64_t{3}}, {"min_epochs", std::int64_t{2}}, {"normalization", std::string("none")}}),
       problem, 8, 5);
-  EXPECT_EQ(sooner.progress.Curve("actor_loss").size(), 5u);
+  EXPECT_EQ(sooner.progress.Curve(metrics::kActorLoss).size(), 5u);
 }
 
 TEST(DrIbA2c, RefusesWhatItCannotDo) {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "../rl_common/learning_test_support.hpp"
+#include "eqbench/sdk/metrics.hpp"
 
 namespace eqbench::learning_test {
 namespace {
@@ -30,7 +31,7 @@ TEST(QLearning, EpsilonFallsLinearlyToItsFloor) {
   const FittedRun run = FitAndAnswer(kPlugin, {{"epochs", std::int64_t{5}}, {"epsilon_epochs", std::int64_t{3}}},
                                      SyntheticProblem(ProblemKind::kFixedOptimum, 2), 2, 2);
   ASSERT_EQ(run.fit_error, "");
-  const std::vector<double> epsilon = run.progress.Curve("epsilon");
+  const std::vector<double> epsilon = run.progress.Curve(sdk::metrics::kExplorationEpsilon);
   ASSERT_EQ(epsilon.size(), 5u);
   EXPECT_DOUBLE_EQ(epsilon[0], 0.9);
   EXPECT_NEAR(epsilon[1], 0.9 - 0.8 / 3, 1e-12);
@@ -40,12 +41,12 @@ TEST(QLearning, EpsilonFallsLinearlyToItsFloor) {
 
 TEST(QLearning, TheSameSeedGivesTheSamePolicy) {
   ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 8),
-                           {"critic_loss"});
+                           {sdk::metrics::kCriticLoss});
 }
 
 TEST(QLearning, RecordsItsTrainingCurvesEveryEpoch) {
   ExpectCurves(FitAndAnswer(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 4), 3, 2),
-               {"critic_loss", "mean_reward", "epsilon"}, 3);
+               {sdk::metrics::kCriticLoss, sdk::metrics::kMeanReward, sdk::metrics::kExplorationEpsilon}, 3);
 }
 
 }  // namespace

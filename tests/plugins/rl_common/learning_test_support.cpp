@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "eqbench/plugin_host/plugin_host.hpp"
+#include "eqbench/sdk/metrics.hpp"
 
 namespace eqbench::learning_test {
 
@@ -151,7 +152,7 @@ sdk::Task& SyntheticTrainingSet::ValidationTask(std::size_t index, sdk::Rng& rng
   return *task_;
 }
 
-std::vector<double> RecordingProgress::Curve(const std::string& metric) const {
+std::vector<double> RecordingProgress::Curve(std::string_view metric) const {
   std::vector<std::pair<std::int64_t, double>> steps;
   for (const Point& p : points)
     if (p.metric == metric) steps.emplace_back(p.step, p.value);
@@ -271,7 +272,7 @@ void ExpectClosesHalfTheGap(const FittedRun& run, const SyntheticProblem& proble
 }
 
 void ExpectSameSeedSamePolicy(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
-                              const std::vector<std::string>& metrics) {
+                              const std::vector<std::string_view>& metrics) {
   const FittedRun first = FitAndAnswer(plugin, options, problem, 5, 20);
   const FittedRun second = FitAndAnswer(plugin, options, problem, 5, 20);
   const FittedRun other = FitAndAnswer(plugin, options, problem, 6, 20);
@@ -281,19 +282,21 @@ void ExpectSameSeedSamePolicy(const std::string& plugin, const sdk::OptionValues
   bool differs = false;
   for (std::size_t i = 0; i < first.answers.size(); ++i) differs = differs || first.answers[i].params != other.answers[i].params;
   EXPECT_TRUE(differs) << "another fit seed gave the same answers";
-  for (const std::string& metric : metrics) EXPECT_EQ(first.progress.Curve(metric), second.progress.Curve(metric)) << metric;
+  for (const std::string_view metric : metrics)
+    EXPECT_EQ(first.progress.Curve(metric), second.progress.Curve(metric)) << metric;
 }
 
-void ExpectCurves(const FittedRun& run, const std::vector<std::string>& metrics, std::size_t epochs) {
+void ExpectCurves(const FittedRun& run, const std::vector<std::string_view>& metrics, std::size_t epochs) {
   ASSERT_EQ(run.fit_error, "");
-  for (const std::string& metric : metrics) {
+  for (const std::string_view metric : metrics) {
     const std::vector<double> curve = run.progress.Curve(metric);
     EXPECT_EQ(curve.size(), epochs) << metric;
     for (double v : curve) EXPECT_TRUE(std::isfinite(v)) << metric;
   }
-  for (const std::string metric : {"validation_mean_improvement", "validation_cvar_improvement"})
+  for (const std::string_view metric :
+       {sdk::metrics::kValidationMeanImprovement, sdk::metrics::kValidationCvarImprovement})
     EXPECT_EQ(run.progress.Curve(metric).size(), epochs + 1) << metric;
-  const std::vector<double> elapsed = run.progress.Curve("elapsed_s");
+  const std::vector<double> elapsed = run.progress.Curve(sdk::metrics::kElapsedSeconds);
   EXPECT_EQ(elapsed.size(), epochs);
   EXPECT_TRUE(std::is_sorted(elapsed.begin(), elapsed.end()));
 }

@@ -8,6 +8,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "eqbench/plugin_host/plugin_host.hpp"
@@ -131,7 +132,7 @@ class RecordingProgress final : public sdk::Progress {
   void Record(std::string_view metric, std::int64_t step, double value) override {
     points.push_back({std::string(metric), step, value});
   }
-  std::vector<double> Curve(const std::string& metric) const;  // values of `metric` in step order
+  std::vector<double> Curve(std::string_view metric) const;  // values of `metric` in step order
   std::vector<Point> points;
 };
 
@@ -180,8 +181,8 @@ void ExpectSeesTheSpreadHalfUnlessStateMean(const std::string& plugin, sdk::Opti
 void ExpectClosesHalfTheGap(const FittedRun& run, const SyntheticProblem& problem);
 // The same fit seed gives the same answers and the same loss curves (`metrics`); another seed other answers.
 void ExpectSameSeedSamePolicy(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
-                              const std::vector<std::string>& metrics);
+                              const std::vector<std::string_view>& metrics);
 // Every metric has one finite value per epoch (`epochs` of them), the validation two more (step 0).
-void ExpectCurves(const FittedRun& run, const std::vector<std::string>& metrics, std::size_t epochs);
+void ExpectCurves(const FittedRun& run, const std::vector<std::string_view>& metrics, std::size_t epochs);
 
 }  // namespace eqbench::learning_test

@@ -15,6 +15,7 @@
 
 #include "eqbench/rl_common/blocks.hpp"
 #include "eqbench/rl_common/training.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "learning_test_support.hpp"
 
 namespace eqbench::rl {
@@ -506,7 +507,7 @@ ScriptedRun RunScripted(int min_epochs, int epochs, std::vector<double> path = k
 // without a better one end the loop at epoch 6, and epoch 3's answer comes back.
 TEST(RunEpochs, ValidatesRecordsStopsEarlyAndRestoresTheBest) {
   const ScriptedRun run = RunScripted(0, 10);
-  const std::vector<double> cvar = run.progress.Curve("validation_cvar_improvement");
+  const std::vector<double> cvar = run.progress.Curve(sdk::metrics::kValidationCvarImprovement);
   ASSERT_EQ(cvar.size(), static_cast<std::size_t>(run.summary.epochs_run) + 1);
   EXPECT_NEAR(cvar[0], 0.0, 1e-9);  // step 0: the untrained answer, the centre itself
   EXPECT_NEAR(cvar[1], -2.5, 1e-6);
@@ -516,7 +517,7 @@ TEST(RunEpochs, ValidatesRecordsStopsEarlyAndRestoresTheBest) {
   EXPECT_EQ(run.summary.epochs_run, 6);
   EXPECT_EQ(run.kept_level, 0.5);  // restored
   EXPECT_EQ(run.progress.Curve("level").size(), 6u);
-  EXPECT_EQ(run.progress.Curve("elapsed_s").size(), 6u);
+  EXPECT_EQ(run.progress.Curve(sdk::metrics::kElapsedSeconds).size(), 6u);
 }
 
 // The best-epoch rule with a minimum: epochs before min_epochs are never kept, however they
