@@ -61,9 +61,10 @@ bool IsOneShot(const std::vector<Series>& series, const std::string& metric) {
 
 // A metric's title and axis in words: the ones eqbench's plugins record, else its name with spaces.
 std::pair<std::string, std::string> MetricWords(const std::string& metric) {
-  // The validator's "improvement" is the objective's gain over the centre parameters (mV·ps on the
-  // true eye), not the tables' percentage.
-  constexpr const char* kGain = "gain (mV·ps on the eye)";
+  // The validator's "improvement" is the gain of the row's own objective over the centre parameters,
+  // not the tables' percentage: mV·ps for a row on the true eye, the proxy's reward units for a row on
+  // a latent proxy (whose curves then sit near 0 on an axis the eye rows scale).
+  constexpr const char* kGain = "gain on the row's objective (eye: mV·ps)";
   namespace m = sdk::metrics;
   static const std::map<std::string_view, std::pair<std::string, std::string>> kKnown = {
       {m::kValidationMeanImprovement, {"Validation: mean gain over the centre parameters", kGain}},

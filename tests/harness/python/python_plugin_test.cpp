@@ -236,13 +236,14 @@ class BadArgs:
   for (const char* cls : {"Divide", "Exit", "Segfault", "Sleep", "Hog", "Keeper", "Outside", "Nothing", "Missing"})
     rows += Row(cls, "faults.py", cls);
   rows += Row("BadArgs", "faults.py", "BadArgs", R"({"size": 3})") + Row("Broken", "broken.py", "Broken");
-  const auto trials = RunRows("faults", rows, "--jobs 2 --timeout-s 5 --memory-limit-mb 256");
+  // 20 s: long enough for Python and numpy to start on a loaded machine (5 s was not), short of Sleep's 60.
+  const auto trials = RunRows("faults", rows, "--jobs 2 --timeout-s 20 --memory-limit-mb 256");
   EXPECT_NE(last_.out.find("0 ok, 11 failed"), std::string::npos) << last_.out;
   const std::map<std::string, std::string> reasons = {
       {"Divide", "the optimizer failed: exception: ZeroDivisionError: division by zero"},
       {"Exit", "the plugin exited with status 3 before answering"},
       {"Segfault", "the worker was killed by signal 11 (Segmentation fault) before answering"},
-      {"Sleep", "worker timed out after 5 s"},
+      {"Sleep", "worker timed out after 20 s"},
       {"Hog", "256 MiB"},
       {"Keeper", "RuntimeError: this objective belongs to a window that is done"},
       {"Outside", "returned parameter 3 = 2 outside [0, 1]"},
