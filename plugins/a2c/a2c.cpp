@@ -12,12 +12,16 @@ namespace eqbench::plugins {
 // Hyperparameters: rl::A2cBaseline() (actor_critic.hpp).
 rl::ActorCriticConfig A2cDefaults() { return rl::A2cBaseline(); }
 
-sdk::OptionsSchema A2cSchema() { return rl::ActorCriticSchema(A2cDefaults(), rl::ActorCriticOptions::kBaseline); }
+sdk::FieldTable<rl::ActorCriticConfig> A2cFields() {
+  return rl::ActorCriticFields(rl::ActorCriticOptions::kBaseline);
+}
+
+sdk::OptionsSchema A2cSchema() { return A2cFields().Schema(A2cDefaults()); }
 
 class A2c final : public rl::ActorCriticOptimizer {
  public:
   explicit A2c(const sdk::Options& options)
-      : ActorCriticOptimizer("a2c", rl::ReadActorCriticOptions(options, A2cDefaults(), rl::ActorCriticOptions::kBaseline)) {}
+      : ActorCriticOptimizer("a2c", A2cFields().Read(options, A2cDefaults())) {}
 };
 
 }  // namespace eqbench::plugins

@@ -16,15 +16,18 @@ rl::ActorCriticConfig BayesianA2cDefaults() {
   return config;
 }
 
+sdk::FieldTable<rl::ActorCriticConfig> BayesianA2cFields() {
+  return rl::ActorCriticFields(rl::ActorCriticOptions::kBaseline);
+}
+
 sdk::OptionsSchema BayesianA2cSchema() {
-  return rl::ActorCriticSchema(BayesianA2cDefaults(), rl::ActorCriticOptions::kBaseline);
+  return BayesianA2cFields().Schema(BayesianA2cDefaults());
 }
 
 class BayesianA2c final : public rl::ActorCriticOptimizer {
  public:
   explicit BayesianA2c(const sdk::Options& options)
-      : ActorCriticOptimizer("bayesian-a2c", rl::ReadActorCriticOptions(options, BayesianA2cDefaults(),
-                                                                        rl::ActorCriticOptions::kBaseline)) {}
+      : ActorCriticOptimizer("bayesian-a2c", BayesianA2cFields().Read(options, BayesianA2cDefaults())) {}
 };
 
 }  // namespace eqbench::plugins

@@ -28,6 +28,7 @@
 
 #include "eqbench/rl_common/blocks.hpp"
 #include "eqbench/rl_common/learning_method.hpp"
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/metrics.hpp"
 #include "eqbench/sdk/plugin.hpp"
 
@@ -50,30 +51,22 @@ struct DdpgConfig {
   bool observe_window = true;  // ours: the appendix's state has no window information (false)
 };
 
-sdk::OptionsSchema DdpgSchema() {
-  const DdpgConfig d;
-  sdk::OptionsSchema schema = rl::LoopOptions(d.loop);
-  const sdk::OptionsSchema own{
-      sdk::DoubleOption("actor_lr", d.actor_lr, 0.0, 1.0, "Adam learning rate of the actor"),
-      sdk::DoubleOption("critic_lr", d.critic_lr, 0.0, 1.0, "Adam learning rate of the critic"),
-      sdk::DoubleOption("target_tau", d.target_tau, 0.0, 1.0, "soft target update rate per training step"),
-      sdk::DoubleOption("noise_std", d.noise_std, 0.0, 1.0, "standard deviation of the exploration noise"),
-      sdk::DoubleOption("noise_clip", d.noise_clip, 0.0, 1.0, "the exploration noise is clipped to [-noise_clip, noise_clip]"),
-      sdk::BoolOption("observe_window", d.observe_window, "append the window's state to the parameters so far (false: the appendix's state, blind to the window)"),
-  };
-  schema.insert(schema.end(), own.begin(), own.end());
-  return schema;
+// The appendix gives DDPG its replay and noise, not the loop's other values (DR-IB-A2C's).
+sdk::FieldTable<DdpgConfig> DdpgFields() {
+  using C = DdpgConfig;
+  constexpr sdk::OptionOrigin kPaper = sdk::OptionOrigin::kPaper, kOurs = sdk::OptionOrigin::kOurs;
+  return sdk::FieldTable<C>()
+      .Include(&C::loop, rl::LoopFields(kOurs))
+      .SetOrigin(kPaper, &C::loop, &rl::LoopSettings::replay_capacity)
+      .Double(&C::actor_lr, "actor_lr", 0.0, 1.0, kOurs, "Adam learning rate of the actor")
+      .Double(&C::critic_lr, "critic_lr", 0.0, 1.0, kOurs, "Adam learning rate of the critic")
+      .Double(&C::target_tau, "target_tau", 0.0, 1.0, kOurs, "soft target update rate per training step")
+      .Double(&C::noise_std, "noise_std", 0.0, 1.0, kPaper, "standard deviation of the exploration noise")
+      .Double(&C::noise_clip, "noise_clip", 0.0, 1.0, kPaper, "the exploration noise is clipped to [-noise_clip, noise_clip]")
+      .Bool(&C::observe_window, "observe_window", kOurs, "append the window's state to the parameters so far (false: the appendix's state, blind to the window)");
 }
 
-DdpgConfig ReadDdpgOptions(const sdk::Options& options) {
-  return {.loop = rl::ReadLoopOptions(options),
-          .actor_lr = options.GetDouble("actor_lr"),
-          .critic_lr = options.GetDouble("critic_lr"),
-          .target_tau = options.GetDouble("target_tau"),
-          .noise_std = options.GetDouble("noise_std"),
-          .noise_clip = options.GetDouble("noise_clip"),
-          .observe_window = options.GetBool("observe_window")};
-}
+sdk::OptionsSchema DdpgSchema() { return DdpgFields().Schema(); }
 
 class Ddpg final : public rl::LearningMethod {
  public:
@@ -209,7 +202,7 @@ class Ddpg final : public rl::LearningMethod {
 
 class DdpgOptimizer final : public rl::LearningPlugin<Ddpg> {
  public:
-  explicit DdpgOptimizer(const sdk::Options& options) : LearningPlugin(ReadDdpgOptions(options)) {}
+  explicit DdpgOptimizer(const sdk::Options& options) : LearningPlugin(DdpgFields().Read(options)) {}
 };
 
 }  // namespace eqbench::plugins

@@ -68,68 +68,37 @@ ActorCriticConfig A2cBaseline() {
   return config;
 }
 
-sdk::OptionsSchema ActorCriticSchema(const ActorCriticConfig& d, ActorCriticOptions exposed) {
-  sdk::OptionsSchema schema = LoopOptions(d.loop);
-  const sdk::OptionsSchema common{
-      sdk::DoubleOption("actor_lr", d.actor_lr, 0.0, 1.0, "Adam learning rate of the policy (eta_theta)"),
-      sdk::DoubleOption("critic_lr", d.critic_lr, 0.0, 1.0, "Adam learning rate of the critic (eta_omega)"),
-      sdk::DoubleOption("entropy", d.entropy, 0.0, {}, "entropy bonus beta_h of the policy loss"),
-      sdk::IntOption("actor_samples", d.actor_samples, 1, 4096, "action draws per state in the policy gradient"),
-      sdk::IntOption("actions_per_task", d.actions_per_task, 1, 4096, "actions evaluated (one batch) per sampled training window"),
-      sdk::DoubleOption("variance_penalty", d.variance_penalty, 0.0, {}, "reward v - lambda u^2 with the objective's uncertainty u (objective units)"),
-      sdk::StringOption("action_bound", d.action_bound, {"clip", "squash"}, "squash: a = sigmoid(4 (u - 1/2)); clip: the Gaussian draw clamped to [0,1]"),
-      sdk::DoubleOption("target_tau", d.target_tau, 0.0, 1.0, "EMA rate of the target critic per update"),
-      sdk::IntOption("critic_warmup", d.critic_warmup, 0, 1'000'000, "critic updates on the calibration episodes before the first epoch"),
-  };
-  schema.insert(schema.end(), common.begin(), common.end());
-  if (exposed == ActorCriticOptions::kBaseline) return schema;
-  const sdk::OptionsSchema variants{
-      sdk::StringOption("critic", d.critic, kCritics, "return critic: quantile, value (A2C's V(s)), categorical (C51), iqn"),
-      sdk::IntOption("quantiles", d.quantiles, 2, 1000, "N: quantiles of the quantile critic, atoms of C51"),
-      sdk::DoubleOption("huber_kappa", d.huber_kappa, 1e-6, {}, "kappa of the quantile Huber loss"),
-      sdk::DoubleOption("categorical_support", d.categorical_support, 1e-3, {}, "C51 atoms on [-support, support] (standardized rewards)"),
-      sdk::StringOption("risk", d.risk, kRisks, "risk measure the actor maximizes over the critic's distribution"),
-      sdk::DoubleOption("risk_parameter", d.risk_parameter, 0.0, {}, "alpha (cvar, var), lambda (mean-var), tau (expectile)"),
-      sdk::StringOption("regularizer", d.regularizer, kRegularizers, "policy regularizer: PAC-Bayes, none, L2, dropout"),
-      sdk::DoubleOption("pac_lambda", d.pac_lambda, 0.0, {}, "lambda_PAC of the PAC-Bayes penalty"),
-      sdk::DoubleOption("prior_variance", d.prior_variance, 1e-12, {}, "sigma_P^2 of the PAC-Bayes prior"),
-      sdk::DoubleOption("l2_weight", d.l2_weight, 0.0, {}, "weight of ||theta||^2 with regularizer l2"),
-      sdk::DoubleOption("dropout", d.dropout, 0.0, 0.95, "dropout rate of the policy's hidden layers with regularizer dropout"),
-      sdk::StringOption("normalization", d.normalization, kNormalizations, "policy layer normalization: spectral (Lipschitz 1), none, batchnorm, layernorm"),
-      sdk::DoubleOption("robustness_epsilon", d.robustness_epsilon, 0.0, {}, "FGSM step on the standardized state after Fit (curve fgsm_improvement)"),
-      sdk::DoubleOption("certified_tolerance", d.certified_tolerance, 1e-9, 1.0, "answer move per parameter the certified radius guarantees (spectral only)"),
-  };
-  schema.insert(schema.end(), variants.begin(), variants.end());
-  return schema;
-}
-
-ActorCriticConfig ReadActorCriticOptions(const sdk::Options& options, ActorCriticConfig c, ActorCriticOptions exposed) {
-  c.loop = ReadLoopOptions(options);
-  c.actor_lr = options.GetDouble("actor_lr");
-  c.critic_lr = options.GetDouble("critic_lr");
-  c.entropy = options.GetDouble("entropy");
-  c.actor_samples = static_cast<int>(options.GetInt("actor_samples"));
-  c.actions_per_task = static_cast<int>(options.GetInt("actions_per_task"));
-  c.variance_penalty = options.GetDouble("variance_penalty");
-  c.action_bound = options.GetString("action_bound");
-  c.target_tau = options.GetDouble("target_tau");
-  c.critic_warmup = static_cast<int>(options.GetInt("critic_warmup"));
-  if (exposed == ActorCriticOptions::kBaseline) return c;
-  c.critic = options.GetString("critic");
-  c.quantiles = static_cast<int>(options.GetInt("quantiles"));
-  c.huber_kappa = options.GetDouble("huber_kappa");
-  c.categorical_support = options.GetDouble("categorical_support");
-  c.risk = options.GetString("risk");
-  c.risk_parameter = options.GetDouble("risk_parameter");
-  c.regularizer = options.GetString("regularizer");
-  c.pac_lambda = options.GetDouble("pac_lambda");
-  c.prior_variance = options.GetDouble("prior_variance");
-  c.l2_weight = options.GetDouble("l2_weight");
-  c.dropout = options.GetDouble("dropout");
-  c.normalization = options.GetString("normalization");
-  c.robustness_epsilon = options.GetDouble("robustness_epsilon");
-  c.certified_tolerance = options.GetDouble("certified_tolerance");
-  return c;
+sdk::FieldTable<ActorCriticConfig> ActorCriticFields(ActorCriticOptions exposed) {
+  using C = ActorCriticConfig;
+  constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
+  // The paper gives the A2C baselines no values of their own: every default they borrow is ours.
+  const sdk::OptionOrigin papers = exposed == ActorCriticOptions::kWithVariants ? sdk::OptionOrigin::kPaper : kOurs;
+  sdk::FieldTable<C> fields;
+  fields.Include(&C::loop, LoopFields(papers))
+      .Double(&C::actor_lr, "actor_lr", 0.0, 1.0, papers, "Adam learning rate of the policy (eta_theta)")
+      .Double(&C::critic_lr, "critic_lr", 0.0, 1.0, papers, "Adam learning rate of the critic (eta_omega)")
+      .Double(&C::entropy, "entropy", 0.0, {}, papers, "entropy bonus beta_h of the policy loss")
+      .Int(&C::actor_samples, "actor_samples", 1, 4096, kOurs, "action draws per state in the policy gradient")
+      .Int(&C::actions_per_task, "actions_per_task", 1, 4096, kOurs, "actions evaluated (one batch) per sampled training window")
+      .Double(&C::variance_penalty, "variance_penalty", 0.0, {}, papers, "reward v - lambda u^2 with the objective's uncertainty u (objective units)")
+      .String(&C::action_bound, "action_bound", {"clip", "squash"}, kOurs, "squash: a = sigmoid(4 (u - 1/2)); clip: the Gaussian draw clamped to [0,1]")
+      .Double(&C::target_tau, "target_tau", 0.0, 1.0, kOurs, "EMA rate of the target critic per update")
+      .Int(&C::critic_warmup, "critic_warmup", 0, 1'000'000, kOurs, "critic updates on the calibration episodes before the first epoch");
+  if (exposed == ActorCriticOptions::kBaseline) return fields;
+  return fields.String(&C::critic, "critic", kCritics, papers, "return critic: quantile, value (A2C's V(s)), categorical (C51), iqn")
+      .Int(&C::quantiles, "quantiles", 2, 1000, papers, "N: quantiles of the quantile critic, atoms of C51")
+      .Double(&C::huber_kappa, "huber_kappa", 1e-6, {}, papers, "kappa of the quantile Huber loss")
+      .Double(&C::categorical_support, "categorical_support", 1e-3, {}, kOurs, "C51 atoms on [-support, support] (standardized rewards)")
+      .String(&C::risk, "risk", kRisks, papers, "risk measure the actor maximizes over the critic's distribution")
+      .Double(&C::risk_parameter, "risk_parameter", 0.0, {}, papers, "alpha (cvar, var), lambda (mean-var), tau (expectile)")
+      .String(&C::regularizer, "regularizer", kRegularizers, papers, "policy regularizer: PAC-Bayes, none, L2, dropout")
+      .Double(&C::pac_lambda, "pac_lambda", 0.0, {}, papers, "lambda_PAC of the PAC-Bayes penalty")
+      .Double(&C::prior_variance, "prior_variance", 1e-12, {}, papers, "sigma_P^2 of the PAC-Bayes prior")
+      .Double(&C::l2_weight, "l2_weight", 0.0, {}, papers, "weight of ||theta||^2 with regularizer l2")
+      .Double(&C::dropout, "dropout", 0.0, 0.95, papers, "dropout rate of the policy's hidden layers with regularizer dropout")
+      .String(&C::normalization, "normalization", kNormalizations, papers, "policy layer normalization: spectral (Lipschitz 1), none, batchnorm, layernorm")
+      .Double(&C::robustness_epsilon, "robustness_epsilon", 0.0, {}, papers, "FGSM step on the standardized state after Fit (curve fgsm_improvement)")
+      .Double(&C::certified_tolerance, "certified_tolerance", 1e-9, 1.0, kOurs, "answer move per parameter the certified radius guarantees (spectral only)");
 }
 
 struct ActorCritic::Impl final : LearningMethod {

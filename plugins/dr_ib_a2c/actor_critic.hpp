@@ -7,6 +7,7 @@
 #include <string>
 
 #include "eqbench/rl_common/training.hpp"
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/optimizer.hpp"
 #include "eqbench/sdk/options.hpp"
 
@@ -57,11 +58,10 @@ ActorCriticConfig A2cBaseline();
 // Which options a plugin's schema exposes: every hyperparameter, or the ablation variants too.
 enum class ActorCriticOptions { kBaseline, kWithVariants };
 
-// The schema of a plugin built on ActorCritic, with `defaults` as the defaults.
-sdk::OptionsSchema ActorCriticSchema(const ActorCriticConfig& defaults, ActorCriticOptions exposed);
-// The configuration the validated options give (what the schema does not expose keeps `defaults`).
-ActorCriticConfig ReadActorCriticOptions(const sdk::Options& options, ActorCriticConfig defaults,
-                                         ActorCriticOptions exposed);
+// The options of a plugin built on ActorCritic: its schema is ActorCriticFields(exposed).Schema(defaults),
+// its configuration ActorCriticFields(exposed).Read(options, defaults) (what is not exposed keeps
+// `defaults`). With kBaseline every default's origin is ours.
+sdk::FieldTable<ActorCriticConfig> ActorCriticFields(ActorCriticOptions exposed);
 
 class ActorCritic {
  public:

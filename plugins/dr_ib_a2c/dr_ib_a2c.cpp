@@ -11,15 +11,18 @@ namespace eqbench::plugins {
 // Hyperparameters: every default of rl::ActorCriticConfig (actor_critic.hpp), the paper's.
 rl::ActorCriticConfig DrIbA2cDefaults() { return {}; }
 
+sdk::FieldTable<rl::ActorCriticConfig> DrIbA2cFields() {
+  return rl::ActorCriticFields(rl::ActorCriticOptions::kWithVariants);
+}
+
 sdk::OptionsSchema DrIbA2cSchema() {
-  return rl::ActorCriticSchema(DrIbA2cDefaults(), rl::ActorCriticOptions::kWithVariants);
+  return DrIbA2cFields().Schema(DrIbA2cDefaults());
 }
 
 class DrIbA2c final : public rl::ActorCriticOptimizer {
  public:
   explicit DrIbA2c(const sdk::Options& options)
-      : ActorCriticOptimizer("dr-ib-a2c", rl::ReadActorCriticOptions(options, DrIbA2cDefaults(),
-                                                                     rl::ActorCriticOptions::kWithVariants)) {}
+      : ActorCriticOptimizer("dr-ib-a2c", DrIbA2cFields().Read(options, DrIbA2cDefaults())) {}
 };
 
 }  // namespace eqbench::plugins

@@ -27,6 +27,7 @@
 
 #include "eqbench/rl_common/blocks.hpp"
 #include "eqbench/rl_common/learning_method.hpp"
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/metrics.hpp"
 #include "eqbench/sdk/plugin.hpp"
 
@@ -51,32 +52,24 @@ struct QLearningConfig {
   int target_every = 10;           // training steps between soft target updates
 };
 
-sdk::OptionsSchema QLearningSchema() {
-  const QLearningConfig d;
-  sdk::OptionsSchema schema = rl::LoopOptions(d.loop);
-  const sdk::OptionsSchema own{
-      sdk::IntOption("levels", d.levels, 2, 1024, "k: discrete levels per parameter, 0 to 1 evenly"),
-      sdk::DoubleOption("learning_rate", d.learning_rate, 0.0, 1.0, "Adam learning rate of every Q network"),
-      sdk::DoubleOption("epsilon_start", d.epsilon_start, 0.0, 1.0, "exploration rate at the first epoch"),
-      sdk::DoubleOption("epsilon_end", d.epsilon_end, 0.0, 1.0, "exploration rate from epsilon_epochs on"),
-      sdk::IntOption("epsilon_epochs", d.epsilon_epochs, 1, 1'000'000, "epochs over which epsilon falls linearly"),
-      sdk::DoubleOption("target_tau", d.target_tau, 0.0, 1.0, "soft target update rate"),
-      sdk::IntOption("target_every", d.target_every, 1, 1'000'000, "training steps between soft target updates"),
-  };
-  schema.insert(schema.end(), own.begin(), own.end());
-  return schema;
+// The appendix gives Q-learning its batch and replay, not the loop's other values (DR-IB-A2C's).
+sdk::FieldTable<QLearningConfig> QLearningFields() {
+  using C = QLearningConfig;
+  constexpr sdk::OptionOrigin kPaper = sdk::OptionOrigin::kPaper;
+  return sdk::FieldTable<C>()
+      .Include(&C::loop, rl::LoopFields(sdk::OptionOrigin::kOurs))
+      .SetOrigin(kPaper, &C::loop, &rl::LoopSettings::batch)
+      .SetOrigin(kPaper, &C::loop, &rl::LoopSettings::replay_capacity)
+      .Int(&C::levels, "levels", 2, 1024, kPaper, "k: discrete levels per parameter, 0 to 1 evenly")
+      .Double(&C::learning_rate, "learning_rate", 0.0, 1.0, kPaper, "Adam learning rate of every Q network")
+      .Double(&C::epsilon_start, "epsilon_start", 0.0, 1.0, kPaper, "exploration rate at the first epoch")
+      .Double(&C::epsilon_end, "epsilon_end", 0.0, 1.0, kPaper, "exploration rate from epsilon_epochs on")
+      .Int(&C::epsilon_epochs, "epsilon_epochs", 1, 1'000'000, kPaper, "epochs over which epsilon falls linearly")
+      .Double(&C::target_tau, "target_tau", 0.0, 1.0, kPaper, "soft target update rate")
+      .Int(&C::target_every, "target_every", 1, 1'000'000, kPaper, "training steps between soft target updates");
 }
 
-QLearningConfig ReadQLearningOptions(const sdk::Options& options) {
-  return {.loop = rl::ReadLoopOptions(options),
-          .levels = static_cast<int>(options.GetInt("levels")),
-          .learning_rate = options.GetDouble("learning_rate"),
-          .epsilon_start = options.GetDouble("epsilon_start"),
-          .epsilon_end = options.GetDouble("epsilon_end"),
-          .epsilon_epochs = static_cast<int>(options.GetInt("epsilon_epochs")),
-          .target_tau = options.GetDouble("target_tau"),
-          .target_every = static_cast<int>(options.GetInt("target_every"))};
-}
+sdk::OptionsSchema QLearningSchema() { return QLearningFields().Schema(); }
 
 // The epochs over which ε falls: epsilon_epochs, but at most two thirds of the epochs, so that a
 // shorter run does not answer from Q values learned on mostly random actions.
@@ -223,7 +216,7 @@ class QLearning final : public rl::LearningMethod {
 
 class QLearningOptimizer final : public rl::LearningPlugin<QLearning> {
  public:
-  explicit QLearningOptimizer(const sdk::Options& options) : LearningPlugin(ReadQLearningOptions(options)) {}
+  explicit QLearningOptimizer(const sdk::Options& options) : LearningPlugin(QLearningFields().Read(options)) {}
 };
 
 }  // namespace eqbench::plugins

@@ -71,12 +71,6 @@ std::vector<float> WindowFeatures(std::span<const float> window_v, double dt_ps,
   return features;
 }
 
-StateView ParseStateView(std::string_view name) {
-  if (name == "full") return StateView::kFull;
-  if (name == "mean") return StateView::kMean;
-  throw std::invalid_argument("unknown state view '" + std::string(name) + "' (full, mean)");
-}
-
 std::string_view StateSourceName(StateSource source) {
   return source == StateSource::kLatent ? "latent state" : "window features";
 }
@@ -255,44 +249,26 @@ Validator::Result Validator::Run(sdk::TrainingSet& training, StateView view, con
   return {.mean_improvement = Mean(improvements), .cvar_improvement = LowerTailCvar(improvements, alpha)};
 }
 
-std::vector<sdk::OptionSpec> LoopOptions(const LoopSettings& d) {
-  return {
-      sdk::StringOption("state", d.state == StateView::kFull ? "full" : "mean", {"full", "mean"}, "state fed to the networks: full [mean, spread] (latent state or the 22 window features) or the mean half"),
-      sdk::IntOption("epochs", d.epochs, 1, 100'000, "training epochs at most (early stopping may end sooner)"),
-      sdk::StringOption("early_stopping", d.early_stopping == EarlyStopping::kCvar ? "cvar" : "mean", {"cvar", "mean"}, "validation statistic early stopping watches: CVaR at validation_alpha or mean"),
-      sdk::IntOption("patience", d.patience, 1, 100'000, "stop after this many epochs without a better validation statistic"),
-      sdk::IntOption("min_epochs", d.min_epochs, 0, 100'000, "the first epoch whose policy may be kept (none earlier, however it validates); the earliest stop is min_epochs + patience"),
-      sdk::DoubleOption("min_delta", d.min_delta, 0.0, {}, "a validation statistic counts as better when above the best by this x the reward scale"),
-      sdk::IntOption("episodes_per_epoch", d.episodes_per_epoch, 1, 1'000'000, "episodes (training windows) per epoch: K of Algorithm 1"),
-      sdk::IntOption("updates_per_epoch", d.updates_per_epoch, 1, 1'000'000, "minibatch updates after each epoch's episodes"),
-      sdk::IntOption("batch", d.batch, 1, 65'536, "minibatch size"),
-      sdk::IntOption("replay_capacity", d.replay_capacity, 1, 10'000'000, "replay buffer size (oldest overwritten)"),
-      sdk::IntOption("calibration_episodes", d.calibration_episodes, 2, 1'000'000, "uniform random episodes that fix the state and reward standardization"),
-      sdk::IntOption("validation_tasks", d.validation_tasks, 0, 100'000, "validation windows the answer is scored on after each epoch: 0 every one of the training set's, else at most this many, evenly spaced"),
-      sdk::DoubleOption("validation_alpha", d.validation_alpha, 0.001, 1.0, "tail level of the validation CVaR"),
-      sdk::BoolOption("reward_clip", d.reward_clip, "clip standardized rewards to [-1, 1] (the paper's bounded-reward assumption)"),
-      sdk::DoubleOption("gamma", d.gamma, 0.0, 1.0, "discount factor of the Bellman targets"),
-      sdk::IntOption("threads", d.threads, 1, 256, "LibTorch intra-op threads (torch::set_num_threads, process-wide)"),
-  };
-}
-
-LoopSettings ReadLoopOptions(const sdk::Options& options) {
-  return {.state = ParseStateView(options.GetString("state")),
-          .epochs = static_cast<int>(options.GetInt("epochs")),
-          .early_stopping = options.GetString("early_stopping") == "cvar" ? EarlyStopping::kCvar : EarlyStopping::kMean,
-          .patience = static_cast<int>(options.GetInt("patience")),
-          .min_epochs = static_cast<int>(options.GetInt("min_epochs")),
-          .min_delta = options.GetDouble("min_delta"),
-          .episodes_per_epoch = static_cast<int>(options.GetInt("episodes_per_epoch")),
-          .updates_per_epoch = static_cast<int>(options.GetInt("updates_per_epoch")),
-          .batch = static_cast<int>(options.GetInt("batch")),
-          .replay_capacity = static_cast<int>(options.GetInt("replay_capacity")),
-          .calibration_episodes = static_cast<int>(options.GetInt("calibration_episodes")),
-          .validation_tasks = static_cast<int>(options.GetInt("validation_tasks")),
-          .validation_alpha = options.GetDouble("validation_alpha"),
-          .reward_clip = options.GetBool("reward_clip"),
-          .gamma = options.GetDouble("gamma"),
-          .threads = static_cast<int>(options.GetInt("threads"))};
+sdk::FieldTable<LoopSettings> LoopFields(sdk::OptionOrigin papers) {
+  using L = LoopSettings;
+  constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
+  return sdk::FieldTable<LoopSettings>()
+      .Choice(&L::state, "state", {{StateView::kFull, "full"}, {StateView::kMean, "mean"}}, papers, "state fed to the networks: full [mean, spread] (latent state or the 22 window features) or the mean half")
+      .Int(&L::epochs, "epochs", 1, 100'000, papers, "training epochs at most (early stopping may end sooner)")
+      .Choice(&L::early_stopping, "early_stopping", {{EarlyStopping::kCvar, "cvar"}, {EarlyStopping::kMean, "mean"}}, papers, "validation statistic early stopping watches: CVaR at validation_alpha or mean")
+      .Int(&L::patience, "patience", 1, 100'000, papers, "stop after this many epochs without a better validation statistic")
+      .Int(&L::min_epochs, "min_epochs", 0, 100'000, kOurs, "the first epoch whose policy may be kept (none earlier, however it validates); the earliest stop is min_epochs + patience")
+      .Double(&L::min_delta, "min_delta", 0.0, {}, kOurs, "a validation statistic counts as better when above the best by this x the reward scale")
+      .Int(&L::episodes_per_epoch, "episodes_per_epoch", 1, 1'000'000, kOurs, "episodes (training windows) per epoch: K of Algorithm 1")
+      .Int(&L::updates_per_epoch, "updates_per_epoch", 1, 1'000'000, kOurs, "minibatch updates after each epoch's episodes")
+      .Int(&L::batch, "batch", 1, 65'536, papers, "minibatch size")
+      .Int(&L::replay_capacity, "replay_capacity", 1, 10'000'000, kOurs, "replay buffer size (oldest overwritten)")
+      .Int(&L::calibration_episodes, "calibration_episodes", 2, 1'000'000, kOurs, "uniform random episodes that fix the state and reward standardization")
+      .Int(&L::validation_tasks, "validation_tasks", 0, 100'000, kOurs, "validation windows the answer is scored on after each epoch: 0 every one of the training set's, else at most this many, evenly spaced")
+      .Double(&L::validation_alpha, "validation_alpha", 0.001, 1.0, papers, "tail level of the validation CVaR")
+      .Bool(&L::reward_clip, "reward_clip", kOurs, "clip standardized rewards to [-1, 1] (the paper's bounded-reward assumption)")
+      .Double(&L::gamma, "gamma", 0.0, 1.0, papers, "discount factor of the Bellman targets")
+      .Int(&L::threads, "threads", 1, 256, kOurs, "LibTorch intra-op threads (torch::set_num_threads, process-wide)");
 }
 
 std::string LoopSummary::Text() const {

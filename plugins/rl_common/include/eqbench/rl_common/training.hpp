@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/optimizer.hpp"
 #include "eqbench/sdk/options.hpp"
 #include "eqbench/sdk/rng.hpp"
@@ -44,7 +45,6 @@ enum class StateView {
   kFull,  // all of it: [latent mean, latent spread] (or all 22 window features)
   kMean,  // the first half: the latent mean alone (the "level" half of the window features)
 };
-StateView ParseStateView(std::string_view name);  // "full" | "mean"; throws std::invalid_argument
 
 enum class StateSource { kLatent, kWindowFeatures };
 std::string_view StateSourceName(StateSource source);  // "latent state" | "window features"
@@ -205,8 +205,11 @@ struct LoopSettings {
   int threads = 1;
 };
 
-std::vector<sdk::OptionSpec> LoopOptions(const LoopSettings& defaults);
-LoopSettings ReadLoopOptions(const sdk::Options& options);
+// The loop's options (every learning plugin's), each default the member's value in the plugin's
+// defaults. `papers`: the origin of the values the paper gives DR-IB-A2C (the state, epochs, early
+// stopping on the validation CVaR at alpha 0.1, patience, batch, gamma): kPaper for DR-IB-A2C,
+// kOurs for a plugin that borrows them (the paper gives the baselines no such values).
+sdk::FieldTable<LoopSettings> LoopFields(sdk::OptionOrigin papers);
 
 struct LoopSummary {
   int epochs_run = 0;
