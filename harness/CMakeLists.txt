@@ -1,6 +1,7 @@
 add_subdirectory(sdk)
 add_subdirectory(stats)
 add_subdirectory(plugin_host)
+add_subdirectory(process)
 add_subdirectory(plots)
 add_subdirectory(store)
 add_subdirectory(experiments)

@@ -16,6 +16,7 @@
 #include "eqbench/datasets/atomic_file.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
+#include "eqbench/experiments/stored_experiment.hpp"
 #include "eqbench/latent/latent_model.hpp"
 #include "eqbench/plots/latent_plots.hpp"
 #include "eqbench/runner/runner.hpp"
@@ -90,7 +91,7 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
   const store::Store store = store::Store::Open(runner::StorePath(dir), store::OpenMode::kReadOnly);
   const std::optional<store::RunRecord> run = store.Run();
   if (!run) throw InputError(dir, "holds no run yet");
-  const experiments::Experiment experiment = runner::StoredExperiment(*run, store.Sessions());
+  const experiments::Experiment experiment = experiments::StoredExperiment(*run, store.Sessions());
   const std::vector<experiments::RunCell> cells = experiments::BuildRunMatrix(experiment);
   std::map<std::string, store::TrialRecord> trials;
   for (store::TrialRecord& t : store.Trials()) trials.emplace(t.run_id, std::move(t));

@@ -19,5 +19,5 @@ add_library(eqbench_report STATIC
 target_include_directories(eqbench_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_report
   PUBLIC eqbench_store eqbench_experiments
-  PRIVATE eqbench_runner eqbench_stats eqbench_datasets nlohmann_json::nlohmann_json fmt::fmt)
+  PRIVATE eqbench_equalizers eqbench_stats eqbench_datasets nlohmann_json::nlohmann_json fmt::fmt)
 add_library(eqbench::report ALIAS eqbench_report)

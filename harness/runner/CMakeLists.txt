@@ -1,4 +1,4 @@
-# Runs: the eye objective, trials, worker processes, and the run loop over a run matrix.
+# Runs: the eye objective, trials and their workers, and the run loop over a run matrix.
 add_library(eqbench_runner STATIC
   src/eye_objective.cpp
   src/observed_window.cpp
@@ -11,7 +11,6 @@ add_library(eqbench_runner STATIC
   src/trial_json.cpp
   src/plugins.cpp
   src/worker.cpp
-  src/worker_process.cpp
   src/code_identity.cpp
   src/folder_lock.cpp
   src/runner.cpp
@@ -20,7 +19,7 @@ add_library(eqbench_runner STATIC
 target_include_directories(eqbench_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_runner
   PUBLIC eqbench_datasets eqbench_eye eqbench_equalizers eqbench_sdk eqbench_plugin_host eqbench_store
-         eqbench_experiments eqbench_latent nlohmann_json::nlohmann_json
+         eqbench_experiments eqbench_latent eqbench_process nlohmann_json::nlohmann_json
   PRIVATE eqbench_stats fmt::fmt)
 add_library(eqbench::runner ALIAS eqbench_runner)
 # The provenance's git revision is read from this source tree when a run starts ("-dirty" with

@@ -16,10 +16,10 @@
 
 #include "eqbench/datasets/atomic_file.hpp"
 #include "eqbench/datasets/input_error.hpp"
-#include "eqbench/runner/runner.hpp"
-#include "eqbench/runner/worker_process.hpp"
+#include "eqbench/process/worker_process.hpp"
 #include "deployment_figures.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
+#include "eqbench/experiments/stored_experiment.hpp"
 #include "report_figures.hpp"
 #include "return_distribution_figure.hpp"
 
@@ -142,12 +142,12 @@ std::optional<std::string> Draw(const Gnuplot& gnuplot, const fs::path& out_dir,
     const std::vector<std::string> arguments = {
         "-e", fmt::format("cd {}; output_stem = {}", GnuplotQuote(out_dir.string()), GnuplotQuote(stem)),
         (out_dir / (name + ".gp")).string()};
-    runner::WorkerProcess process =
-        runner::WorkerProcess::Start(gnuplot.program, arguments, log, std::chrono::duration<double>(timeout_s));
-    std::optional<runner::WorkerExit> exit;
-    while (!(exit = process.Poll())) std::this_thread::sleep_for(kPollInterval);
+    process::WorkerProcess drawing =
+        process::WorkerProcess::Start(gnuplot.program, arguments, log, std::chrono::duration<double>(timeout_s));
+    std::optional<process::WorkerExit> exit;
+    while (!(exit = drawing.Poll())) std::this_thread::sleep_for(kPollInterval);
     if (!exit->exited || exit->status != 0) {
-      const std::string said = runner::LastLogLine(log);
+      const std::string said = process::LastLogLine(log);
       problem = fmt::format("gnuplot {}{}", exit->Describe(timeout_s), said.empty() ? "" : ": " + said);
     } else if (!StartsWith(partial_png, "\x89PNG\r\n\x1a\n")) {
       problem = "gnuplot wrote no PNG";
@@ -289,7 +289,7 @@ ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir,
       return experiments::ShapeOf(*eye_dataset.dataset);
     return experiments::ShapeOf(Dataset::Load(dir));
   };
-  const experiments::Experiment experiment = runner::StoredExperiment(*run, sessions, shape);
+  const experiments::Experiment experiment = experiments::StoredExperiment(*run, sessions, shape);
   StoredRun stored;
   stored.experiment_name = experiment.name;
   stored.store_path = store.path();

@@ -15,8 +15,8 @@
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/equalizers/equalizer.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
+#include "eqbench/experiments/stored_experiment.hpp"
 #include "eqbench/report/report.hpp"
-#include "eqbench/runner/runner.hpp"
 #include "eqbench/stats/descriptive.hpp"
 #include "rank_stability.hpp"
 #include "unit_bootstrap.hpp"
@@ -579,7 +579,7 @@ Report BuildReport(const store::Store& store, const ReportOptions& options) {
   const std::optional<store::RunRecord> run = store.Run();
   if (!run) throw InputError(store.path().string(), "holds no run yet");
   const std::vector<store::SessionRecord> sessions = store.Sessions();
-  const experiments::Experiment experiment = runner::StoredExperiment(*run, sessions);
+  const experiments::Experiment experiment = experiments::StoredExperiment(*run, sessions);
   const std::vector<experiments::RunCell> cells = experiments::BuildRunMatrix(experiment);
   std::map<std::string, store::TrialRecord> trials;
   for (store::TrialRecord& trial : store.Trials()) trials.emplace(trial.run_id, std::move(trial));

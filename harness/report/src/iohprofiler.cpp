@@ -20,8 +20,8 @@
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/equalizers/equalizer.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
+#include "eqbench/experiments/stored_experiment.hpp"
 #include "eqbench/eye/eye.hpp"
-#include "eqbench/runner/runner.hpp"
 
 namespace eqbench::report {
 
@@ -112,7 +112,7 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
   if (!IsEarlierExport(out))
     throw InputError(out.string(), fmt::format("exists and is not an earlier export (no {}): give a new or empty folder",
                                                kIndexName));
-  const experiments::Experiment experiment = runner::StoredExperiment(*run, store.Sessions());
+  const experiments::Experiment experiment = experiments::StoredExperiment(*run, store.Sessions());
   std::map<std::string, experiments::RunCell> cells;
   for (experiments::RunCell& cell : experiments::BuildRunMatrix(experiment)) cells.emplace(cell.run_id, std::move(cell));
 

@@ -28,7 +28,7 @@
 #include "eqbench/runner/folder_lock.hpp"
 #include "eqbench/runner/plugins.hpp"
 #include "eqbench/runner/worker.hpp"
-#include "eqbench/runner/worker_process.hpp"
+#include "eqbench/process/worker_process.hpp"
 #include "eqbench/datasets/atomic_file.hpp"
 #include "eqbench/sdk/text.hpp"
 
@@ -397,7 +397,7 @@ struct RunningCell {
   bool deployment;                // with a deployment row each
   WorkerFiles files;
   Clock::time_point start;
-  WorkerProcess process;
+  process::WorkerProcess worker;
 };
 
 }  // namespace
@@ -572,18 +572,18 @@ RunSummary Run::Execute(RunObserver& observer) {
     }
     std::vector<std::string> arguments = base_arguments;
     arguments.insert(arguments.end(), {"--request", files.request.string(), "--result", files.result.string()});
-    WorkerProcess process = WorkerProcess::Start(options.worker_executable, arguments, files.log,
-                                                 std::chrono::duration<double>(options.timeout_s),
-                                                 static_cast<std::uint64_t>(memory_limit_mb) << 20);
+    process::WorkerProcess worker = process::WorkerProcess::Start(options.worker_executable, arguments, files.log,
+                                                                  std::chrono::duration<double>(options.timeout_s),
+                                                                  static_cast<std::uint64_t>(memory_limit_mb) << 20);
     running.push_back(RunningCell{&cell, std::move(record), request.token, ScoredWindows(request.trial, dataset),
-                                  request.trial.deployment.has_value(), files, Clock::now(), std::move(process)});
+                                  request.trial.deployment.has_value(), files, Clock::now(), std::move(worker)});
   };
 
-  auto finish = [&](RunningCell& done, const WorkerExit& exit) {
+  auto finish = [&](RunningCell& done, const process::WorkerExit& exit) {
     const double seconds = std::chrono::duration<double>(Clock::now() - done.start).count();
     // Never the exit status alone: the plugin can exit with any (docs/running.md, "Isolation").
     WorkerVerdict verdict = JudgeWorker(exit, ReadWorkerReport(done.files.result, done.token), done.expected_windows,
-                                        done.deployment, LastLogLine(done.files.log), options.timeout_s);
+                                        done.deployment, process::LastLogLine(done.files.log), options.timeout_s);
     if (verdict.harness_failure) {
       store.MarkIncomplete(done.cell->run_id, "the worker could not run: " + verdict.reason);
       throw std::runtime_error(fmt::format("the worker of cell {} ({}) could not run the trial: {}", done.cell->index,
@@ -617,7 +617,7 @@ RunSummary Run::Execute(RunObserver& observer) {
     progress.running = running.size();
     bool reaped = false;
     for (auto it = running.begin(); it != running.end();) {
-      if (const std::optional<WorkerExit> exit = it->process.Poll()) {
+      if (const std::optional<process::WorkerExit> exit = it->worker.Poll()) {
         finish(*it, *exit);
         it = running.erase(it);
         reaped = true;
@@ -636,7 +636,7 @@ RunSummary Run::Execute(RunObserver& observer) {
   summary.stop_signal = g_stop_signal;
   const std::string reason = fmt::format("interrupted by {}", summary.stop_signal == SIGTERM ? "SIGTERM" : "SIGINT");
   for (RunningCell& interrupted : running) {
-    interrupted.process.Kill();
+    interrupted.worker.Kill();
     store.MarkIncomplete(interrupted.cell->run_id, reason);
     interrupted.files.Remove(false);
     ++summary.interrupted;

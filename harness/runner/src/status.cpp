@@ -1,44 +1,16 @@
 // eqbench status: what a run folder's store holds, against the run matrix of its experiment.
-#include <fmt/format.h>
-#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <set>
 
 #include "eqbench/datasets/input_error.hpp"
+#include "eqbench/experiments/stored_experiment.hpp"
 #include "eqbench/runner/code_identity.hpp"
 #include "eqbench/runner/runner.hpp"
 
 namespace eqbench::runner {
 
 namespace fs = std::filesystem;
-
-experiments::Experiment StoredExperiment(const store::RunRecord& run, const std::vector<store::SessionRecord>& sessions,
-                                         std::function<experiments::DatasetShape(const fs::path&)> read_dataset_shape) {
-  fs::path file = run.experiment_name + ".toml";
-  std::set<std::string> profiles;
-  for (const store::SessionRecord& session : sessions) {
-    const auto it = session.provenance.find("experiment_file");
-    if (it != session.provenance.end()) file = it->second;
-    const auto profile = session.provenance.find("profile");
-    // A session that stopped before recording its provenance ran nothing.
-    if (!session.provenance.empty()) profiles.insert(profile != session.provenance.end() ? profile->second : "");
-  }
-  if (profiles.size() > 1)
-    throw InputError(run.experiment_name, fmt::format("the store's sessions ran different profiles ({}): runs of "
-                                                      "different profiles cannot be read as one",
-                                                      fmt::join(profiles, ", ")));
-  experiments::LoadOptions load;
-  load.find_plugin = [](std::string_view) {
-    return experiments::InstalledPlugin{.check_options = [](const nlohmann::json&) {
-      return std::optional<experiments::OptionsProblem>();
-    }};
-  };
-  load.read_dataset_shape = std::move(read_dataset_shape);
-  load.objective_evaluators = {"eye", "latent"};  // a latent objective's models are read again (their run_ids)
-  if (!profiles.empty()) load.profile = *profiles.begin();
-  return experiments::ParseExperiment(run.experiment_text, file, load);
-}
 
 StoreStatus ReadStoreStatus(const fs::path& dir) {
   const fs::path path = StorePath(dir);
@@ -47,7 +19,7 @@ StoreStatus ReadStoreStatus(const fs::path& dir) {
   const std::optional<store::RunRecord> run = store.Run();
   if (!run) throw InputError(path.string(), "holds no run yet");
   const std::vector<store::SessionRecord> sessions = store.Sessions();
-  const experiments::Experiment experiment = StoredExperiment(*run, sessions);
+  const experiments::Experiment experiment = experiments::StoredExperiment(*run, sessions);
 
   StoreStatus status;
   status.experiment_name = run->experiment_name;

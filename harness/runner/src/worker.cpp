@@ -66,7 +66,7 @@ constexpr std::pair<WorkerReport::State, std::string_view> kStateNames[] = {
 
 // How a worker that did not answer ended: "the plugin exited with status 3", "the worker was
 // killed by signal 11 (Segmentation fault)".
-std::string Ended(const WorkerExit& exit) {
+std::string Ended(const process::WorkerExit& exit) {
   if (exit.exited) return fmt::format("the plugin exited with status {}", exit.status);
   return fmt::format("the worker was killed by signal {} ({})", exit.signal, strsignal(exit.signal));
 }
@@ -131,7 +131,7 @@ std::string OutcomeProblem(const TrialOutcome& outcome, std::size_t expected_win
   return {};
 }
 
-WorkerVerdict JudgeWorker(const WorkerExit& exit, const WorkerReport& report, std::size_t expected_windows,
+WorkerVerdict JudgeWorker(const process::WorkerExit& exit, const WorkerReport& report, std::size_t expected_windows,
                           bool deployment, std::string_view last_log_line, double timeout_s) {
   const auto failed = [&](const std::string& reason) {
     WorkerVerdict verdict;

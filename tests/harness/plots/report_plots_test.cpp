@@ -21,9 +21,9 @@
 
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
+#include "eqbench/experiments/stored_experiment.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/runner/eye_objective.hpp"
-#include "eqbench/runner/runner.hpp"
 #include "eqbench/runner/trial.hpp"
 #include "eqbench/sdk/best_point.hpp"
 #include "eqbench/stats/descriptive.hpp"
@@ -102,7 +102,8 @@ store::TrialRecord TrialRecordOf(const std::string& label, int repetition, const
 // The run_ids of the cells of the experiment stored in `store`, by (row label, repetition).
 std::map<std::pair<std::string, int>, std::string> CellRunIds(const store::Store& store) {
   std::map<std::pair<std::string, int>, std::string> run_ids;
-  for (const experiments::RunCell& cell : experiments::BuildRunMatrix(runner::StoredExperiment(*store.Run(), store.Sessions())))
+  const experiments::Experiment experiment = experiments::StoredExperiment(*store.Run(), store.Sessions());
+  for (const experiments::RunCell& cell : experiments::BuildRunMatrix(experiment))
     run_ids[{cell.row.label, static_cast<int>(cell.repetition)}] = cell.run_id;
   return run_ids;
 }

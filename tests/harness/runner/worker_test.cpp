@@ -20,8 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 using State = WorkerReport::State;
 
-WorkerExit Exited(int status) { return {.exited = true, .status = status, .signal = 0, .timed_out = false}; }
-WorkerExit Killed(int signal) { return {.exited = false, .status = 0, .signal = signal, .timed_out = false}; }
+process::WorkerExit Exited(int status) { return {.exited = true, .status = status, .signal = 0, .timed_out = false}; }
+process::WorkerExit Killed(int signal) { return {.exited = false, .status = 0, .signal = signal, .timed_out = false}; }
 
 // A complete outcome of a trial scoring two windows.
 TrialOutcome Answer() {
@@ -44,7 +44,7 @@ WorkerReport Report(State state) {
   return report;
 }
 
-WorkerVerdict Judge(const WorkerExit& exit, const WorkerReport& report) {
+WorkerVerdict Judge(const process::WorkerExit& exit, const WorkerReport& report) {
   return JudgeWorker(exit, report, 2, false, "plugin: bye", 5.0);
 }
 
@@ -102,7 +102,7 @@ TEST(JudgeWorker, AnAnswerIsAResultOnlyWhenCompleteAndFollowedByExitStatus0) {
 }
 
 TEST(JudgeWorker, ATimeoutIsAFailedTrialWhateverTheReport) {
-  const WorkerExit timed_out{.exited = false, .status = 0, .signal = SIGKILL, .timed_out = true};
+  const process::WorkerExit timed_out{.exited = false, .status = 0, .signal = SIGKILL, .timed_out = true};
   for (State state : {State::kMissing, State::kPlugin, State::kAnswered}) {
     const WorkerVerdict verdict = Judge(timed_out, Report(state));
     EXPECT_FALSE(verdict.harness_failure);
@@ -111,7 +111,7 @@ TEST(JudgeWorker, ATimeoutIsAFailedTrialWhateverTheReport) {
 }
 
 TEST(JudgeWorker, AWorkerStoppedForItsMemoryIsAFailedTrialNamingTheLimit) {
-  WorkerExit stopped = Killed(SIGKILL);
+  process::WorkerExit stopped = Killed(SIGKILL);
   stopped.memory_limit_bytes = std::uint64_t{512} << 20;
   stopped.resident_bytes = (std::uint64_t{5125} << 20) / 10;
   for (State state : {State::kMissing, State::kPlugin, State::kAnswered}) {

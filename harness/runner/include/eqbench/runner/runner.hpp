@@ -8,7 +8,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -152,15 +151,5 @@ StoreStatus ReadStoreStatus(const std::filesystem::path& dir);
 
 // The store file of a run folder.
 std::filesystem::path StorePath(const std::filesystem::path& dir);
-
-// The experiment stored in a run's store, parsed where it was first run from (the provenance's
-// experiment_file: its relative paths resolve there); plugin options are not checked again (the
-// store is about what ran, not about the plugins installed now). `read_dataset_shape` as in
-// experiments::LoadOptions (empty: a dataset folder is loaded and checked). The profile is the one
-// the sessions ran (provenance key "profile"). Throws InputError, also for sessions that ran
-// different profiles (a merge of such shards).
-experiments::Experiment StoredExperiment(
-    const store::RunRecord& run, const std::vector<store::SessionRecord>& sessions,
-    std::function<experiments::DatasetShape(const std::filesystem::path&)> read_dataset_shape = {});
 
 }  // namespace eqbench::runner

@@ -21,7 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "eqbench/runner/trial.hpp"
-#include "eqbench/runner/worker_process.hpp"
+#include "eqbench/process/worker_process.hpp"
 
 namespace eqbench::runner {
 
@@ -75,7 +75,7 @@ struct WorkerVerdict {
 
 // `last_log_line`: the worker's log's (what the plugin or the worker last said), added to a
 // failure's reason. A timeout or a kill for memory is a failed trial whatever the report says.
-WorkerVerdict JudgeWorker(const WorkerExit& exit, const WorkerReport& report, std::size_t expected_windows,
+WorkerVerdict JudgeWorker(const process::WorkerExit& exit, const WorkerReport& report, std::size_t expected_windows,
                           bool deployment, std::string_view last_log_line, double timeout_s);
 
 // The exit status of a worker that could not run its trial (with a kCouldNotRun report when it

@@ -1,6 +1,7 @@
 // A worker process seen from the parent: started with posix_spawn (exec, never a bare fork: the
 // thread pools of a plugin's libraries do not survive fork) in its own process group, so that a
-// timeout or an interrupt kills the worker and every process it started.
+// timeout or an interrupt kills the worker and every process it started. The runner's trial
+// workers and the report's gnuplot run this way; the library knows neither.
 #pragma once
 
 #include <sys/types.h>
@@ -12,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace eqbench::runner {
+namespace eqbench::process {
 
 // How a worker ended.
 struct WorkerExit {
@@ -70,4 +71,4 @@ class WorkerProcess {
 // most `max_chars` long; empty when there is none.
 std::string LastLogLine(const std::filesystem::path& log_file, std::size_t max_chars = 300);
 
-}  // namespace eqbench::runner
+}  // namespace eqbench::process

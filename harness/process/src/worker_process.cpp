@@ -1,4 +1,4 @@
-#include "eqbench/runner/worker_process.hpp"
+#include "eqbench/process/worker_process.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -15,7 +15,7 @@
 
 extern char** environ;
 
-namespace eqbench::runner {
+namespace eqbench::process {
 
 namespace {
 
@@ -182,4 +182,4 @@ std::string LastLogLine(const std::filesystem::path& log_file, std::size_t max_c
   return last;
 }
 
-}  // namespace eqbench::runner
+}  // namespace eqbench::process
