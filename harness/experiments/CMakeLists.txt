@@ -7,6 +7,7 @@ add_library(eqbench_experiments STATIC
   src/experiment.cpp
   src/run_matrix.cpp
   src/deployment_settings.cpp
+  src/latent_settings.cpp
   src/stored_experiment.cpp
 )
 target_include_directories(eqbench_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

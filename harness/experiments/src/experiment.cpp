@@ -1,7 +1,6 @@
 #include "eqbench/experiments/experiment.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
@@ -19,10 +18,8 @@
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/equalizers/equalizer.hpp"
 #include "eqbench/latent/encoder_config.hpp"
-#include "eqbench/latent/geometry.hpp"
-#include "eqbench/latent/model_file.hpp"
-#include "eqbench/latent/reward.hpp"
 #include "deployment_settings.hpp"
+#include "latent_settings.hpp"
 #include "report_settings.hpp"
 #include "toml_reader.hpp"
 
@@ -33,24 +30,14 @@ namespace {
 namespace fs = std::filesystem;
 using internal::KeyPath;
 using internal::TomlReader;
+using internal::kLatent;
+using internal::kLatentPrefix;
 
 constexpr std::int64_t kInt64Max = std::numeric_limits<std::int64_t>::max();
 // More repetitions than this is a typo, not an experiment (each is a full pass over the methods).
 constexpr std::int64_t kMaxRepetitions = 1000;
 // The evaluator every answer is scored with, and the default objective.
 constexpr const char* kTrueEye = "eye";
-// The latent proxy's objectives: "latent" and "latent:<model name>".
-constexpr const char* kLatent = "latent";
-constexpr const char* kLatentPrefix = "latent:";
-// More MC-dropout passes than this is a typo (each costs a pass of the encoder's small layers).
-constexpr std::int64_t kMaxMcSamples = 100000;
-
-bool IsModelName(std::string_view name) {
-  if (name.empty()) return false;
-  for (char c : name)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
-  return true;
-}
 
 // A method's options with a variant's overrides applied, key by key.
 nlohmann::json WithOverrides(const nlohmann::json& options, const nlohmann::json& overrides) {
@@ -508,7 +495,7 @@ class ExperimentParser {
                    fmt::format("must be \"eye\", got '{}': every answer is scored with the true eye, whatever the "
                                "method optimized against",
                                experiment_.scoring));
-    ReadLatent(*table, path);
+    experiment_.latent = internal::ReadLatentSettings(reader_, *table, path, experiment_, file_);
     ReadDeployment(*table, path);
   }
 
@@ -530,106 +517,12 @@ class ExperimentParser {
     const std::string name = reader_.StringElement(element, path);
     const std::vector<std::string>& known = options_.objective_evaluators;
     if (name.starts_with(kLatentPrefix) && std::find(known.begin(), known.end(), kLatent) != known.end()) {
-      if (!IsModelName(name.substr(std::string_view(kLatentPrefix).size())))
+      if (!internal::IsModelName(internal::ModelNameOf(name)))
         reader_.Fail(element, path, fmt::format("'{}': a latent objective is 'latent' or 'latent:<model name>' (letters, "
                                                 "digits, '_' and '-')", name));
       return name;
     }
     return KnownName(element, path, known, "evaluator");
-  }
-
-  // [evaluators.latent]: the models (checked against the windows, the dataset and the splits) and
-  // the reward settings.
-  void ReadLatent(const toml::table& evaluators, const KeyPath& evaluators_path) {
-    const KeyPath path = evaluators_path.Key("latent");
-    const toml::table* table = reader_.OptionalTable(evaluators, evaluators_path, "latent");
-    const toml::node& objective_node = TomlReader::NodeOrTable(evaluators, "objective");
-    LatentSettings& latent = experiment_.latent;
-    if (table == nullptr) {
-      for (const std::string& objective : experiment_.objectives)
-        if (IsLatentObjective(objective))
-          reader_.Fail(objective_node, evaluators_path.Key("objective"),
-                       fmt::format("'{}' needs its model: [evaluators.latent] {}", objective,
-                                   objective == kLatent ? "model = \"FILE\"" : "models." + objective.substr(7) + " = \"FILE\""));
-      return;
-    }
-    reader_.RefuseUnknownKeys(*table, path,
-                              {"model", "models", "train", "distances", "state", "reward", "distance", "mc_samples",
-                               "lambda_unc"});
-    if (const toml::node* model = table->get("model"))
-      latent.models.push_back(ReadLatentModel(*model, path.Key("model"), kLatent));
-    if (const toml::table* models = reader_.OptionalTable(*table, path, "models")) {
-      for (auto&& [name, node] : *models) {
-        const KeyPath at = path.Key("models").Key(name.str());
-        if (!IsModelName(name.str())) reader_.Fail(node, at, "a model name is letters, digits, '_' and '-'");
-        latent.models.push_back(ReadLatentModel(node, at, std::string(kLatentPrefix) + std::string(name.str())));
-      }
-    }
-    if (const toml::table* trained = reader_.OptionalTable(*table, path, "train")) {
-      for (auto&& [name, node] : *trained) {
-        const KeyPath at = path.Key("train").Key(name.str());
-        if (!IsModelName(name.str())) reader_.Fail(node, at, "a model name is letters, digits, '_' and '-'");
-        const std::string objective = std::string(kLatentPrefix) + std::string(name.str());
-        if (latent.Find(objective) != nullptr) reader_.Fail(node, at, fmt::format("'{}' is also in models", name.str()));
-        LatentModelRef ref;
-        ref.objective = objective;
-        // A kind, or a table { kind = "...", input = "...", lambda_area = x } overriding [encoder_training].
-        const toml::table* own = node.as_table();
-        if (own != nullptr) {
-          reader_.RefuseUnknownKeys(*own, at, {"kind", "input", "lambda_area"});
-          const std::optional<std::string> kind = reader_.OptionalString(*own, at, "kind");
-          if (!kind) reader_.Fail(node, at.Key("kind"), "missing: the encoder kind");
-          ref.train_kind = *kind;
-          if (own->get("input") != nullptr)
-            ref.train_input = ReadChoice(*own, at, "input", "", latent::InputTransformNames());
-          if (const std::optional<double> lambda = reader_.OptionalNumber(*own, at, "lambda_area")) {
-            if (!(std::isfinite(*lambda) && *lambda >= 0.0 && *lambda < 1e6))
-              reader_.Fail(*own->get("lambda_area"), at.Key("lambda_area"), "must be in [0, 1e+06)");
-            ref.train_lambda_area = *lambda;
-          }
-        } else {
-          ref.train_kind = reader_.StringElement(node, at);
-        }
-        if (!latent::KindFromName(ref.train_kind))
-          reader_.Fail(node, at, fmt::format("'{}' is not an encoder kind ({})", ref.train_kind,
-                                             fmt::join(latent::KindNames(), ", ")));
-        latent.models.push_back(std::move(ref));
-      }
-    }
-    latent.reward = ReadChoice(*table, path, "reward", latent.reward, latent::RewardNames());
-    latent.distance = ReadChoice(*table, path, "distance", latent.distance, latent::DistanceNames());
-    if (const toml::table* distances = reader_.OptionalTable(*table, path, "distances")) {
-      for (auto&& [name, node] : *distances) {
-        const KeyPath at = path.Key("distances").Key(name.str());
-        LatentModelRef* model = nullptr;
-        for (LatentModelRef& m : latent.models)
-          if (m.objective == std::string(kLatentPrefix) + std::string(name.str())) model = &m;
-        if (model == nullptr) reader_.Fail(node, at, "no model of models or train has this name");
-        model->distance = reader_.StringElement(node, at);
-        const std::vector<std::string> known = latent::DistanceNames();
-        if (std::find(known.begin(), known.end(), model->distance) == known.end())
-          reader_.Fail(node, at, fmt::format("'{}' is not one of {}", model->distance, fmt::join(known, ", ")));
-      }
-    }
-    latent.mc_samples = reader_.IntegerInRange(*table, path, "mc_samples", 2, kMaxMcSamples, latent.mc_samples);
-    if (const std::optional<double> lambda = reader_.OptionalNumber(*table, path, "lambda_unc")) {
-      if (!(std::isfinite(*lambda) && *lambda >= 0.0))
-        reader_.Fail(*table->get("lambda_unc"), path.Key("lambda_unc"), "must be a finite number >= 0");
-      latent.lambda_unc = *lambda;
-    }
-    latent.state = latent.Find(kLatent) != nullptr ? kLatent : "";
-    if (const std::optional<std::string> state = reader_.OptionalString(*table, path, "state")) {
-      if (!state->empty() && latent.Find(*state) == nullptr)
-        reader_.Fail(*table->get("state"), path.Key("state"),
-                     fmt::format("'{}' is not one of the models ('latent' for `model`, 'latent:<name>' for models.<name>)",
-                                 *state));
-      latent.state = *state;
-    }
-    for (const std::string& objective : experiment_.objectives)
-      if (IsLatentObjective(objective) && latent.Find(objective) == nullptr)
-        reader_.Fail(objective_node, evaluators_path.Key("objective"),
-                     fmt::format("'{}' has no model in [evaluators.latent] ({})", objective,
-                                 objective == kLatent ? "model = \"FILE\"" : "models." + objective.substr(7) + " = \"FILE\""));
   }
 
   // [encoder_training]: every key has a default.
@@ -647,7 +540,7 @@ class ExperimentParser {
     t.latent_dim = reader_.IntegerInRange(table, path, "latent_dim", 1, 1024, t.latent_dim);
     t.hidden = reader_.IntegerInRange(table, path, "hidden", 2, 65536, t.hidden);
     t.seed = reader_.IntegerInRange(table, path, "seed", 0, kInt64Max, t.seed);
-    t.input = ReadChoice(table, path, "input", t.input, latent::InputTransformNames());
+    t.input = reader_.Choice(table, path, "input", t.input, latent::InputTransformNames());
     auto number = [&](std::string_view key, double lo, double hi, double fallback) {
       const std::optional<double> value = reader_.OptionalNumber(table, path, key);
       if (!value) return fallback;
@@ -658,43 +551,6 @@ class ExperimentParser {
     t.validation_fraction = number("validation_fraction", 0.0, 0.5, t.validation_fraction);
     t.beta = number("beta", 0.0, 1e6, t.beta);
     t.lambda_area = number("lambda_area", 0.0, 1e6, t.lambda_area);
-  }
-
-  std::string ReadChoice(const toml::table& table, const KeyPath& path, std::string_view key, const std::string& fallback,
-                         const std::vector<std::string>& choices) const {
-    const std::optional<std::string> value = reader_.OptionalString(table, path, key);
-    if (!value) return fallback;
-    if (std::find(choices.begin(), choices.end(), *value) == choices.end())
-      reader_.Fail(*table.get(key), path.Key(key), fmt::format("'{}' is not one of {}", *value, fmt::join(choices, ", ")));
-    return *value;
-  }
-
-  // A model file: readable and whole, trained on windows of the experiment's length, on this
-  // dataset (a generated dataset is checked when the run has generated it), and on no test unit.
-  LatentModelRef ReadLatentModel(const toml::node& node, const KeyPath& path, std::string objective) const {
-    const std::string text = reader_.StringElement(node, path);
-    if (text.empty()) reader_.Fail(node, path, "must not be empty");
-    LatentModelRef ref;
-    ref.objective = std::move(objective);
-    ref.path = file_.parent_path() / text;
-    latent::ModelExpectations expected;
-    expected.input_length = experiment_.windows.length;
-    if (!experiment_.dataset.generated()) expected.dataset_checksum = experiment_.dataset.checksum;
-    try {
-      const latent::ModelHeader header = latent::ReadModelHeader(ref.path, expected, /*verify_payload=*/true);
-      ref.train_units = header.dataset.train_units;
-      ref.file_sha256 = Sha256OfFile(ref.path);
-    } catch (const InputError& error) {
-      reader_.Fail(node, path, error.what());
-    }
-    for (const DataSplit& split : experiment_.splits)
-      for (int unit : split.test_units)
-        if (std::find(ref.train_units.begin(), ref.train_units.end(), unit) != ref.train_units.end())
-          reader_.Fail(node, path,
-                       fmt::format("the model was trained on unit {}, a test unit of split '{}': the proxy would have "
-                                   "seen the windows it is scored on",
-                                   unit, split.label));
-    return ref;
   }
 
   void ReadMethods() {
@@ -916,10 +772,6 @@ bool Experiment::RowObjectives() const {
   return !methods.empty() && !methods.front().objective.empty();
 }
 
-std::filesystem::path LatentModelRef::TrainedFile(const std::filesystem::path& run_dir, const std::string& split) const {
-  return run_dir / "models" / fmt::format("{}-{}.model", objective.substr(std::string_view(kLatentPrefix).size()), split);
-}
-
 nlohmann::json Segments::ToJson() const {
   return {{"train", record.train},
           {"validation", record.validation},
@@ -938,20 +790,6 @@ EncoderTraining EncoderTraining::For(const LatentModelRef& model) const {
   if (model.train_input) t.input = *model.train_input;
   if (model.train_lambda_area) t.lambda_area = *model.train_lambda_area;
   return t;
-}
-
-bool IsLatentObjective(std::string_view objective) {
-  return objective == kLatent || objective.starts_with(kLatentPrefix);
-}
-
-const LatentModelRef* LatentSettings::Find(std::string_view objective) const {
-  for (const LatentModelRef& model : models)
-    if (model.objective == objective) return &model;
-  return nullptr;
-}
-
-const LatentModelRef* LatentSettings::ModelOfCell(std::string_view objective) const {
-  return IsLatentObjective(objective) ? Find(objective) : state.empty() ? nullptr : Find(state);
 }
 
 bool Experiment::IsMissing(const std::string& plugin) const {

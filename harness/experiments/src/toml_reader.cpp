@@ -150,6 +150,15 @@ std::int64_t TomlReader::IntegerInRange(const toml::table& table, const KeyPath&
   return *value;
 }
 
+std::string TomlReader::Choice(const toml::table& table, const KeyPath& path, std::string_view key,
+                               const std::string& fallback, const std::vector<std::string>& choices) const {
+  const std::optional<std::string> value = OptionalString(table, path, key);
+  if (!value) return fallback;
+  if (std::find(choices.begin(), choices.end(), *value) == choices.end())
+    Fail(*table.get(key), path.Key(key), fmt::format("'{}' is not one of {}", *value, fmt::join(choices, ", ")));
+  return *value;
+}
+
 std::string TomlReader::StringElement(const toml::node& element, const KeyPath& path) const {
   if (auto value = element.value_exact<std::string>()) return *value;
   FailType(element, path, "a string");

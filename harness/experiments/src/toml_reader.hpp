@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
@@ -64,6 +65,10 @@ class TomlReader {
   // `table[key]` in [lo, hi], or `fallback` when absent (hi = INT64_MAX: no upper bound).
   std::int64_t IntegerInRange(const toml::table& table, const KeyPath& path, std::string_view key,
                               std::int64_t lo, std::int64_t hi, std::optional<std::int64_t> fallback) const;
+
+  // `table[key]`, one of `choices`, or `fallback` when absent.
+  std::string Choice(const toml::table& table, const KeyPath& path, std::string_view key, const std::string& fallback,
+                     const std::vector<std::string>& choices) const;
 
   // The elements of `array` as strings / integers, refusing other types at the element's line.
   std::string StringElement(const toml::node& element, const KeyPath& path) const;
