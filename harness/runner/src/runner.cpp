@@ -400,6 +400,188 @@ struct RunningCell {
   process::WorkerProcess worker;
 };
 
+fs::path WorkFolder(const fs::path& out) { return out / "work"; }
+
+std::string AbsolutePath(const fs::path& path) { return fs::absolute(path).lexically_normal().string(); }
+
+// A worker's resident memory limit and what set it.
+struct WorkerMemoryLimit {
+  std::int64_t mb = 0;
+  const char* source = "";  // "--memory-limit-mb", "memory_limit_mb" (the experiment's) or "default"
+};
+
+WorkerMemoryLimit WorkerMemoryLimitOf(const RunOptions& options, const experiments::Experiment& experiment) {
+  if (options.memory_limit_mb) return {*options.memory_limit_mb, "--memory-limit-mb"};
+  if (experiment.memory_limit_mb) return {*experiment.memory_limit_mb, "memory_limit_mb"};
+  return {DefaultMemoryLimitMb(options.jobs), "default"};
+}
+
+// A session's provenance (docs/store.md): the machine, eqbench's code, the experiment file, its
+// dataset and model files, and the run's settings; TrainRunModels and PluginProvenance add the rest.
+std::map<std::string, std::string> SessionProvenance(const RunOptions& options,
+                                                     const experiments::Experiment& experiment, CodeIdentities& code,
+                                                     const Dataset& dataset, const WorkerMemoryLimit& memory_limit) {
+  std::map<std::string, std::string> provenance = store::MachineProvenance();
+  provenance["git_revision"] = SourceRevision();
+  provenance["eqbench_worker"] = fmt::format("{} {}", code.WorkerSha256(), AbsolutePath(options.worker_executable));
+  provenance["experiment_file"] = AbsolutePath(options.experiment);
+  provenance["dataset"] = AbsolutePath(dataset.dir());
+  provenance["dataset_checksum"] = dataset.manifest().Checksum();
+  for (const experiments::LatentModelRef& model : experiment.latent.models)
+    if (!model.trained_by_run())
+      provenance["latent_model." + model.objective] = model.file_sha256 + " " + AbsolutePath(model.path);
+  provenance["jobs"] = std::to_string(options.jobs);
+  provenance["threads_per_worker"] = "1";  // the harness gives a trial one thread; a plugin may start more
+  provenance["shard"] = options.shard.ToString();
+  provenance["profile"] = experiment.profile;
+  provenance["timeout_s"] = sdk::NumberText(options.timeout_s);
+  provenance["memory_limit_mb"] = fmt::format("{} ({})", memory_limit.mb, memory_limit.source);
+  return provenance;
+}
+
+// "plugin.<name>": the version and file of each installed plugin the rows use.
+std::map<std::string, std::string> PluginProvenance(const experiments::Experiment& experiment,
+                                                    plugin_host::PluginHost& host) {
+  std::map<std::string, std::string> provenance;
+  for (const experiments::MethodRow& row : experiment.Rows()) {
+    if (experiment.IsMissing(row.plugin)) continue;
+    const plugin_host::PluginInfo& plugin = host.Load(row.plugin);
+    provenance["plugin." + plugin.name] = plugin.version + " " + plugin.file.string();
+  }
+  return provenance;
+}
+
+// Runs cells in fresh worker processes, `jobs` at a time, and writes each result to the store as
+// its worker ends (docs/running.md, "Isolation"). SIGINT and SIGTERM stop it while it lives.
+class WorkerPool {
+ public:
+  struct Settings {
+    const RunOptions& options;
+    const experiments::Experiment& experiment;
+    const Dataset& dataset;
+    const std::vector<fs::path>& plugin_folders;
+    std::function<store::CodeIdentity(const experiments::RunCell&)> current_code;
+    const std::set<std::string>& changed;  // finished cells rerun because their code changed
+    std::uint64_t memory_limit_bytes;      // of each worker
+  };
+
+  WorkerPool(Settings settings, store::Store& store, RunObserver& observer)
+      : settings_(std::move(settings)),
+        work_(WorkFolder(settings_.options.out)),
+        base_arguments_{"--parent", std::to_string(getpid())},
+        store_(store),
+        observer_(observer) {}
+
+  // Runs the cells of `queue` until they are done or a stop signal arrives; then kills the running
+  // workers and marks their cells incomplete. Counts into `summary`.
+  void Run(std::deque<const experiments::RunCell*> queue, RunSummary& summary) {
+    fs::create_directories(work_);
+    progress_ = RunProgress{.cells = queue.size()};
+    observer_.Started(progress_, summary.already_finished);
+    Clock::time_point last_tick = Clock::now();
+    while ((!queue.empty() || !running_.empty()) && g_stop_signal == 0) {
+      while (static_cast<int>(running_.size()) < settings_.options.jobs && !queue.empty()) {
+        Start(*queue.front());
+        queue.pop_front();
+      }
+      progress_.running = running_.size();
+      bool reaped = false;
+      for (auto it = running_.begin(); it != running_.end();) {
+        if (const std::optional<process::WorkerExit> exit = it->worker.Poll()) {
+          Finish(*it, *exit, summary);
+          it = running_.erase(it);
+          reaped = true;
+        } else {
+          ++it;
+        }
+      }
+      progress_.running = running_.size();
+      if (Clock::now() - last_tick >= kTickInterval) {
+        last_tick = Clock::now();
+        observer_.Tick(progress_);
+      }
+      if (!reaped) std::this_thread::sleep_for(kPollInterval);
+    }
+
+    summary.stop_signal = g_stop_signal;
+    const std::string reason = fmt::format("interrupted by {}", summary.stop_signal == SIGTERM ? "SIGTERM" : "SIGINT");
+    for (RunningCell& interrupted : running_) {
+      interrupted.worker.Kill();
+      store_.MarkIncomplete(interrupted.cell->run_id, reason);
+      interrupted.files.Remove(false);
+      ++summary.interrupted;
+    }
+  }
+
+ private:
+  void Start(const experiments::RunCell& cell) {
+    const RunOptions& options = settings_.options;
+    const WorkerFiles files(work_, cell.run_id);
+    files.Remove(false);  // what an earlier, interrupted attempt left
+    store::TrialRecord record = CellRecord(settings_.experiment, cell);
+    record.code = settings_.current_code(cell);
+    const WorkerRequest request{.plugin = cell.row.plugin,
+                                .options = WorkerOptions(cell.row),
+                                .plugin_folders = settings_.plugin_folders,
+                                .dataset = fs::absolute(settings_.dataset.dir()),
+                                .trial = CellTrial(settings_.experiment, cell, options.out),
+                                .token = NewAttemptToken()};
+    WriteFileAtomically(files.request, request.ToJson().dump());
+    if (settings_.changed.count(cell.run_id) != 0) {
+      store_.RestartTrial(record);  // --rerun-changed: its old result goes
+    } else {
+      store_.StartTrial(record);
+    }
+    std::vector<std::string> arguments = base_arguments_;
+    arguments.insert(arguments.end(), {"--request", files.request.string(), "--result", files.result.string()});
+    process::WorkerProcess worker =
+        process::WorkerProcess::Start(options.worker_executable, arguments, files.log,
+                                      std::chrono::duration<double>(options.timeout_s), settings_.memory_limit_bytes);
+    const std::size_t expected_windows = ScoredWindows(request.trial, settings_.dataset);
+    running_.push_back(RunningCell{&cell, std::move(record), request.token, expected_windows,
+                                   request.trial.deployment.has_value(), files, Clock::now(), std::move(worker)});
+  }
+
+  void Finish(RunningCell& done, const process::WorkerExit& exit, RunSummary& summary) {
+    const double timeout_s = settings_.options.timeout_s;
+    const double seconds = std::chrono::duration<double>(Clock::now() - done.start).count();
+    // Never the exit status alone: the plugin can exit with any (docs/running.md, "Isolation").
+    WorkerVerdict verdict = JudgeWorker(exit, ReadWorkerReport(done.files.result, done.token), done.expected_windows,
+                                        done.deployment, process::LastLogLine(done.files.log), timeout_s);
+    if (verdict.harness_failure) {
+      store_.MarkIncomplete(done.cell->run_id, "the worker could not run: " + verdict.reason);
+      throw std::runtime_error(fmt::format("the worker of cell {} ({}) could not run the trial: {}", done.cell->index,
+                                           done.cell->run_id, verdict.reason));
+    }
+    TrialOutcome& outcome = verdict.outcome;
+    if (!outcome.ok && outcome.total_time_s == 0.0) outcome.total_time_s = seconds;  // ended without an answer
+    store::TrialRecord& record = done.record;
+    record.status = outcome.ok ? store::TrialStatus::kOk : store::TrialStatus::kFailed;
+    record.error = outcome.error;
+    record.fit_time_s = outcome.fit_time_s;
+    record.total_time_s = outcome.total_time_s;
+    record.evaluations = outcome.evaluations;
+    record.training_windows = outcome.training_windows;
+    record.finished_at = store::Now();
+    store_.WriteTrial(record, outcome.windows, outcome.curve, outcome.deployment);
+    done.files.Remove(!outcome.ok);
+    ++progress_.finished;
+    (outcome.ok ? summary.ok : summary.failed) += 1;
+    if (!outcome.ok) ++progress_.failed;
+    observer_.CellFinished({.cell = done.cell, .status = record.status, .error = record.error, .seconds = seconds},
+                           progress_);
+  }
+
+  Settings settings_;
+  fs::path work_;
+  std::vector<std::string> base_arguments_;
+  store::Store& store_;
+  RunObserver& observer_;
+  RunProgress progress_;
+  const StopSignals stop_signals_;  // destroyed after the workers below are killed
+  std::list<RunningCell> running_;
+};
+
 }  // namespace
 
 std::int64_t DefaultMemoryLimitMb(int jobs) {
@@ -478,8 +660,7 @@ RunSummary Run::Execute(RunObserver& observer) {
   fs::create_directories(options.out, created);
   if (created) throw InputError(options.out.string(), "cannot create the output folder: " + created.message());
   const FolderLock lock = FolderLock::Acquire(options.out);  // held until the run ends
-  const fs::path work = options.out / "work";
-  RemoveLeftoverWorkFiles(work);
+  RemoveLeftoverWorkFiles(WorkFolder(options.out));
   store::Store store = store::Store::Open(StorePath(options.out), store::OpenMode::kReadWrite);
   CheckProfile(store.Sessions(), experiment, options.out);
   const std::vector<experiments::RunCell> shard_cells = experiments::CellsOfShard(state_->cells, options.shard);
@@ -495,41 +676,18 @@ RunSummary Run::Execute(RunObserver& observer) {
   store.BeginRun(experiment.name, state_->experiment_text);
   // At once, before the dataset and the models (minutes): `eqbench status` reads the experiment of
   // a running session by its file, profile and shard. The full provenance below updates both.
-  const std::string experiment_file = fs::absolute(options.experiment).lexically_normal().string();
-  store.RecordProvenance(
-      {{"profile", experiment.profile}, {"experiment_file", experiment_file}, {"shard", options.shard.ToString()}});
+  store.RecordProvenance({{"profile", experiment.profile},
+                          {"experiment_file", AbsolutePath(options.experiment)},
+                          {"shard", options.shard.ToString()}});
 
   const Dataset dataset = experiment.dataset.generated()
                               ? GeneratedDataset(options.out / "dataset", experiment.dataset, observer)
                               : Dataset::Load(experiment.dataset.path);
-  std::map<std::string, std::string> provenance = store::MachineProvenance();
-  provenance["git_revision"] = SourceRevision();
-  provenance["eqbench_worker"] = fmt::format("{} {}", code.WorkerSha256(),
-                                             fs::absolute(options.worker_executable).lexically_normal().string());
-  provenance["experiment_file"] = experiment_file;
-  provenance["dataset"] = fs::absolute(dataset.dir()).lexically_normal().string();
-  provenance["dataset_checksum"] = dataset.manifest().Checksum();
   CheckLatentModels(experiment, dataset);
-  for (const experiments::LatentModelRef& model : experiment.latent.models)
-    if (!model.trained_by_run())
-      provenance["latent_model." + model.objective] = model.file_sha256 + " " + fs::absolute(model.path).lexically_normal().string();
+  const WorkerMemoryLimit memory_limit = WorkerMemoryLimitOf(options, experiment);
+  std::map<std::string, std::string> provenance = SessionProvenance(options, experiment, code, dataset, memory_limit);
   provenance.merge(TrainRunModels(experiment, dataset, options.out, shard_cells, observer));
-  provenance["jobs"] = std::to_string(options.jobs);
-  provenance["threads_per_worker"] = "1";  // the harness gives a trial one thread; a plugin may start more
-  provenance["shard"] = options.shard.ToString();
-  provenance["profile"] = experiment.profile;
-  provenance["timeout_s"] = sdk::NumberText(options.timeout_s);
-  const std::int64_t memory_limit_mb =
-      options.memory_limit_mb.value_or(experiment.memory_limit_mb.value_or(DefaultMemoryLimitMb(options.jobs)));
-  provenance["memory_limit_mb"] = fmt::format("{} ({})", memory_limit_mb,
-                                              options.memory_limit_mb       ? "--memory-limit-mb"
-                                              : experiment.memory_limit_mb ? "memory_limit_mb"
-                                                                           : "default");
-  for (const experiments::MethodRow& row : experiment.Rows()) {
-    if (experiment.IsMissing(row.plugin)) continue;
-    const plugin_host::PluginInfo& plugin = state_->host->Load(row.plugin);
-    provenance["plugin." + plugin.name] = plugin.version + " " + plugin.file.string();
-  }
+  provenance.merge(PluginProvenance(experiment, *state_->host));
   store.RecordProvenance(provenance);
 
   RunSummary summary;
@@ -545,102 +703,15 @@ RunSummary Run::Execute(RunObserver& observer) {
     }
   }
   summary.rerun_changed = changed.size();
-  fs::create_directories(work);
-
-  RunProgress progress{.cells = queue.size()};
-  observer.Started(progress, summary.already_finished);
-  const StopSignals stop_signals;
-  std::list<RunningCell> running;
-  const std::vector<std::string> base_arguments = {"--parent", std::to_string(getpid())};
-
-  auto start = [&](const experiments::RunCell& cell) {
-    const WorkerFiles files(work, cell.run_id);
-    files.Remove(false);  // what an earlier, interrupted attempt left
-    store::TrialRecord record = CellRecord(experiment, cell);
-    record.code = current_code(cell);
-    const WorkerRequest request{.plugin = cell.row.plugin,
-                                .options = WorkerOptions(cell.row),
-                                .plugin_folders = state_->host->folders(),
-                                .dataset = fs::absolute(dataset.dir()),
-                                .trial = CellTrial(experiment, cell, options.out),
-                                .token = NewAttemptToken()};
-    WriteFileAtomically(files.request, request.ToJson().dump());
-    if (changed.count(cell.run_id) != 0) {
-      store.RestartTrial(record);  // --rerun-changed: its old result goes
-    } else {
-      store.StartTrial(record);
-    }
-    std::vector<std::string> arguments = base_arguments;
-    arguments.insert(arguments.end(), {"--request", files.request.string(), "--result", files.result.string()});
-    process::WorkerProcess worker = process::WorkerProcess::Start(options.worker_executable, arguments, files.log,
-                                                                  std::chrono::duration<double>(options.timeout_s),
-                                                                  static_cast<std::uint64_t>(memory_limit_mb) << 20);
-    running.push_back(RunningCell{&cell, std::move(record), request.token, ScoredWindows(request.trial, dataset),
-                                  request.trial.deployment.has_value(), files, Clock::now(), std::move(worker)});
-  };
-
-  auto finish = [&](RunningCell& done, const process::WorkerExit& exit) {
-    const double seconds = std::chrono::duration<double>(Clock::now() - done.start).count();
-    // Never the exit status alone: the plugin can exit with any (docs/running.md, "Isolation").
-    WorkerVerdict verdict = JudgeWorker(exit, ReadWorkerReport(done.files.result, done.token), done.expected_windows,
-                                        done.deployment, process::LastLogLine(done.files.log), options.timeout_s);
-    if (verdict.harness_failure) {
-      store.MarkIncomplete(done.cell->run_id, "the worker could not run: " + verdict.reason);
-      throw std::runtime_error(fmt::format("the worker of cell {} ({}) could not run the trial: {}", done.cell->index,
-                                           done.cell->run_id, verdict.reason));
-    }
-    TrialOutcome& outcome = verdict.outcome;
-    if (!outcome.ok && outcome.total_time_s == 0.0) outcome.total_time_s = seconds;  // ended without an answer
-    store::TrialRecord& record = done.record;
-    record.status = outcome.ok ? store::TrialStatus::kOk : store::TrialStatus::kFailed;
-    record.error = outcome.error;
-    record.fit_time_s = outcome.fit_time_s;
-    record.total_time_s = outcome.total_time_s;
-    record.evaluations = outcome.evaluations;
-    record.training_windows = outcome.training_windows;
-    record.finished_at = store::Now();
-    store.WriteTrial(record, outcome.windows, outcome.curve, outcome.deployment);
-    done.files.Remove(!outcome.ok);
-    ++progress.finished;
-    (outcome.ok ? summary.ok : summary.failed) += 1;
-    if (!outcome.ok) ++progress.failed;
-    observer.CellFinished({.cell = done.cell, .status = record.status, .error = record.error, .seconds = seconds},
-                          progress);
-  };
-
-  Clock::time_point last_tick = Clock::now();
-  while ((!queue.empty() || !running.empty()) && g_stop_signal == 0) {
-    while (static_cast<int>(running.size()) < options.jobs && !queue.empty()) {
-      start(*queue.front());
-      queue.pop_front();
-    }
-    progress.running = running.size();
-    bool reaped = false;
-    for (auto it = running.begin(); it != running.end();) {
-      if (const std::optional<process::WorkerExit> exit = it->worker.Poll()) {
-        finish(*it, *exit);
-        it = running.erase(it);
-        reaped = true;
-      } else {
-        ++it;
-      }
-    }
-    progress.running = running.size();
-    if (Clock::now() - last_tick >= kTickInterval) {
-      last_tick = Clock::now();
-      observer.Tick(progress);
-    }
-    if (!reaped) std::this_thread::sleep_for(kPollInterval);
-  }
-
-  summary.stop_signal = g_stop_signal;
-  const std::string reason = fmt::format("interrupted by {}", summary.stop_signal == SIGTERM ? "SIGTERM" : "SIGINT");
-  for (RunningCell& interrupted : running) {
-    interrupted.worker.Kill();
-    store.MarkIncomplete(interrupted.cell->run_id, reason);
-    interrupted.files.Remove(false);
-    ++summary.interrupted;
-  }
+  WorkerPool pool({.options = options,
+                   .experiment = experiment,
+                   .dataset = dataset,
+                   .plugin_folders = state_->host->folders(),
+                   .current_code = current_code,
+                   .changed = changed,
+                   .memory_limit_bytes = static_cast<std::uint64_t>(memory_limit.mb) << 20},
+                  store, observer);
+  pool.Run(std::move(queue), summary);
   return summary;
 }
 
