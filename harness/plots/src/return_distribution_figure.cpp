@@ -17,8 +17,9 @@ namespace {
 constexpr std::string_view kPredicted = sdk::metrics::kReturnQuantilePrefix;
 constexpr std::string_view kEmpirical = sdk::metrics::kEmpiricalReturnQuantilePrefix;
 
+// right_px: room for the key, whose entries are "<row label>: empirical" (up to ~45 characters).
 constexpr PanelGrid kPanel{.rows = 1, .columns = 1, .panel_width_px = 620, .panel_height_px = 380, .left_px = 80,
-                           .right_px = 260, .bottom_px = 70, .top_px = 60, .gap_x_px = 0, .gap_y_px = 0};
+                           .right_px = 400, .bottom_px = 70, .top_px = 60, .gap_x_px = 0, .gap_y_px = 0};
 
 // The index i of "<prefix><i>", or 0.
 int IndexOf(std::string_view metric, std::string_view prefix) {
