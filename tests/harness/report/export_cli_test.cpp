@@ -27,7 +27,6 @@ namespace {
 namespace fs = std::filesystem;
 using eqbench::testing::CliResult;
 using eqbench::testing::Slurp;
-using runner::testing::FreshTempDir;
 
 // One run of an .info block: "instance:evaluations|best f(x)".
 struct InfoRun {
@@ -131,28 +130,12 @@ std::vector<DatRun> ReadDat(const fs::path& file) {
   return runs;
 }
 
-class ExportCliTest : public ::testing::Test {
+class ExportCliTest : public TinyRunTest {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(FreshTempDir("eqbench-export-cli"));
-    TinyExperiment().Write(*dir_ / "tiny.toml");
-    const CliResult run = Cli("run " + Path("tiny.toml") + " --out " + Path("run") + " --jobs 2");
-    ASSERT_EQ(run.status, 0) << run.err;
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static std::string Path(const std::string& name) { return (*dir_ / name).string(); }
-  static CliResult Cli(const std::string& args) {
-    return eqbench::testing::RunCommand(fmt::format("{} {}", EQBENCH_CLI, args), *dir_);
-  }
+  static void SetUpTestSuite() { RunTinyExperiment("eqbench-export-cli"); }
+  static void TearDownTestSuite() { RemoveFolder(); }
   static store::Store Store() { return store::Store::Open(*dir_ / "run" / "results.db", store::OpenMode::kReadOnly); }
-
-  static fs::path* dir_;
 };
-
-fs::path* ExportCliTest::dir_ = nullptr;
 
 TEST_F(ExportCliTest, IohProfilerFilesReadAsTheFormatDescribesAndHoldTheStoredTraces) {
   const CliResult exported = Cli("export " + Path("run") + " --format iohprofiler --out " + Path("ioh"));

@@ -23,33 +23,18 @@ namespace {
 namespace fs = std::filesystem;
 using eqbench::testing::CliResult;
 using eqbench::testing::Slurp;
-using runner::testing::FreshTempDir;
-using runner::testing::TinyDataset;
 
-class ReportCliTest : public ::testing::Test {
+class ReportCliTest : public TinyRunTest {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(FreshTempDir("eqbench-report-cli"));
-    TinyExperiment().Write(*dir_ / "tiny.toml");
-    const CliResult run = Cli("run " + Path("tiny.toml") + " --out " + Path("run") + " --jobs 2");
-    ASSERT_EQ(run.status, 0) << run.err;
+    RunTinyExperiment("eqbench-report-cli");
+    if (::testing::Test::HasFatalFailure()) return;
     const CliResult report = Cli("report " + Path("run") + " --no-plots");
     ASSERT_EQ(report.status, 0) << report.err;
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static std::string Path(const std::string& name) { return (*dir_ / name).string(); }
-  static CliResult Cli(const std::string& args) {
-    return eqbench::testing::RunCommand(fmt::format("{} {}", EQBENCH_CLI, args), *dir_);
-  }
+  static void TearDownTestSuite() { RemoveFolder(); }
   static fs::path Tables() { return *dir_ / "run" / "tables"; }
-
-  static fs::path* dir_;
 };
-
-fs::path* ReportCliTest::dir_ = nullptr;
 
 TEST_F(ReportCliTest, WritesTheFourFormatsWithTheStoresNumbers) {
   for (const char* ext : {"md", "tex", "csv", "json"}) EXPECT_TRUE(fs::exists(Tables() / fmt::format("tiny.{}", ext)));
