@@ -34,6 +34,10 @@ add_subdirectory(plugins)
 # plugins (the module uses their window features; the plugin joins eqbench_plugins).
 add_subdirectory(harness/python)
 
+# The targets and their links, for tests/layering_test.py (DESIGN.md's arrows).
+include(EqbenchLinkGraph)
+eqbench_write_link_graph(${CMAKE_BINARY_DIR}/link_graph.tsv)
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

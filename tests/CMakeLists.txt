@@ -49,3 +49,6 @@ add_subdirectory(plugins/ddpg)
 add_subdirectory(harness/python)
 add_subdirectory(scripts)
 add_subdirectory(docs)
+
+# DESIGN.md's dependency arrows on the targets this build defines (the link graph CMake wrote).
+add_test(NAME layering_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.py ${CMAKE_BINARY_DIR}/link_graph.tsv)

@@ -5,6 +5,7 @@ add_library(eqbench_equalizers STATIC
   src/equalizer.cpp
   src/grid_search.cpp
   src/physical_params.cpp
+  src/window_equalizer.cpp
 )
 target_include_directories(eqbench_equalizers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_equalizers PUBLIC eqbench_eye PRIVATE fmt::fmt)

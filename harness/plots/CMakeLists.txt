@@ -20,7 +20,7 @@ add_library(eqbench_report_plots STATIC
 target_include_directories(eqbench_report_plots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(eqbench_report_plots
   PUBLIC eqbench_store eqbench_report
-  PRIVATE eqbench_plots eqbench_process eqbench_runner eqbench_experiments eqbench_equalizers eqbench_stats
+  PRIVATE eqbench_plots eqbench_process eqbench_experiments eqbench_equalizers eqbench_stats
           eqbench_datasets Eigen3::Eigen fmt::fmt)
 add_library(eqbench::report_plots ALIAS eqbench_report_plots)
 

@@ -16,7 +16,6 @@
 #include <map>
 #include <set>
 
-#include "eqbench/runner/eye_objective.hpp"
 #include "eqbench/sdk/metrics.hpp"
 #include "report_figures.hpp"
 #include "return_distribution_figure.hpp"
@@ -96,7 +95,7 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
   for (const Series& s : run.series)
     for (const std::vector<store::CurvePoint>& curve : s.curves)
       for (const store::CurvePoint& point : curve)
-        if (!IsReturnDistributionMetric(point.metric) && point.metric != runner::kBestSoFarMetric)
+        if (!IsReturnDistributionMetric(point.metric) && point.metric != sdk::metrics::kBestSoFarImprovement)
           metrics.emplace(point.metric == sdk::metrics::kValidationMeanImprovement   ? 0
                           : point.metric == sdk::metrics::kValidationCvarImprovement ? 1
                                                                                       : 2,

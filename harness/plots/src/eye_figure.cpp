@@ -10,9 +10,9 @@
 #include <stdexcept>
 
 #include "eqbench/datasets/input_error.hpp"
+#include "eqbench/equalizers/window_equalizer.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/plots/eye_plot.hpp"
-#include "eqbench/runner/eye_objective.hpp"
 #include "report_figures.hpp"
 
 namespace eqbench::plots {
@@ -88,7 +88,7 @@ FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const D
   std::vector<std::string> absent;
   try {
     const std::span<const float> raw = dataset.Window(unit, static_cast<std::size_t>(offset), stored.window_length);
-    runner::WindowEqualizer equalizer(raw, run.equalizer, eye_options);
+    equalizers::WindowEqualizer equalizer(raw, run.equalizer, eye_options);
     panels.push_back({.title = "raw", .window_v = {raw.begin(), raw.end()}, .eye = {}, .repetition = {}, .stored_area_mv_ps = {}});
     for (const Series& s : run.series) {
       if (!s.eye) {

@@ -24,6 +24,7 @@
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/datasets/labels.hpp"
 #include "eqbench/equalizers/equalizer.hpp"
+#include "eqbench/equalizers/window_equalizer.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/eye/eye_labeler.hpp"
 #include "eqbench/latent/latent_model.hpp"
@@ -85,13 +86,13 @@ py::array_t<float> Equalize(const py::handle& waveform, const std::string& eq, c
   timing.dt_ps = dt_ps;
   timing.ui_ps = ui_ps;
   std::unique_ptr<equalizers::Equalizer> paper;
-  std::unique_ptr<runner::WindowEqualizer> harness;
+  std::unique_ptr<equalizers::WindowEqualizer> harness;
   if (mode == "paper") {
-    equalizers::DfeOptions dfe = runner::DfeOptionsFor(timing);
+    equalizers::DfeOptions dfe = equalizers::DfeOptionsFor(timing);
     dfe.mode = equalizers::DfeMode::kPaper;
-    paper = equalizers::MakeEqualizer(eq, dfe, runner::CtleOptionsFor(timing));
+    paper = equalizers::MakeEqualizer(eq, dfe, equalizers::CtleOptionsFor(timing));
   } else {
-    harness = std::make_unique<runner::WindowEqualizer>(samples.values(), eq, timing);
+    harness = std::make_unique<equalizers::WindowEqualizer>(samples.values(), eq, timing);
   }
   const std::size_t dim = static_cast<std::size_t>(paper ? paper->num_params() : harness->num_params());
   const ArrayView<double> point = PointsView(params, dim, "params");

@@ -81,7 +81,7 @@ store::DeploymentRecord DeploymentScorer::Score(std::span<const float> window_v,
                                                 std::uint64_t window_stream) {
   store::DeploymentRecord row{.unit = unit, .offset = offset, .draws = static_cast<std::int64_t>(settings_.draws)};
   // The proxy's view of the answer, with the masks the window's latent objective used.
-  WindowEqualizer equalizer(window_v, equalizer_, eye_options_);
+  equalizers::WindowEqualizer equalizer(window_v, equalizer_, eye_options_);
   const std::span<const float> equalized = equalizer.Apply(params01);
   const LatentState raw_state = ComputeLatentState(latent_, window_v, mask_seed);
   const LatentState equalized_state = ComputeLatentState(latent_, equalized, mask_seed);
@@ -94,7 +94,7 @@ store::DeploymentRecord DeploymentScorer::Score(std::span<const float> window_v,
   for (std::size_t k = 0; k < settings_.draws; ++k) {
     Rng rng(eqbench::StreamSeed(window_stream, k, "deployment-draw"));
     RedrawWindow(window_v, eye_options_.dt_ps, eye_options_.ui_ps, perturbation, rng, redrawn_);
-    WindowEqualizer redrawn_equalizer(redrawn_, equalizer_, eye_options_);
+    equalizers::WindowEqualizer redrawn_equalizer(redrawn_, equalizer_, eye_options_);
     const double raw_area = truth_.Analyze(redrawn_).window_area_mv_ps;
     const double equalized_area = truth_.Analyze(redrawn_equalizer.Apply(params01)).window_area_mv_ps;
     if (const std::optional<double> improvement = eye::ImprovementPercent(raw_area, equalized_area))

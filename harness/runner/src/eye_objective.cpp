@@ -4,46 +4,15 @@
 #include <limits>
 #include <stdexcept>
 
+#include "eqbench/sdk/metrics.hpp"
+
 namespace eqbench::runner {
-
-equalizers::DfeOptions DfeOptionsFor(const eye::EyeOptions& eye_options) {
-  equalizers::DfeOptions options;
-  options.dt_ps = eye_options.dt_ps;
-  options.ui_ps = eye_options.ui_ps;
-  return options;
-}
-
-equalizers::CtleOptions CtleOptionsFor(const eye::EyeOptions& eye_options) {
-  equalizers::CtleOptions options;
-  options.dt_ps = eye_options.dt_ps;
-  return options;
-}
-
-WindowEqualizer::WindowEqualizer(std::span<const float> window_v, std::string_view equalizer,
-                                 const eye::EyeOptions& eye_options)
-    : window_(window_v),
-      equalizer_(equalizers::MakeEqualizer(equalizer, DfeOptionsFor(eye_options), CtleOptionsFor(eye_options))),
-      equalized_(window_v.size()) {
-  equalizers::CheckWindowLength(equalizer_->name(), window_v.size(), eye_options.dt_ps, eye_options.ui_ps);
-  if (auto* dfe = dynamic_cast<equalizers::Dfe4*>(equalizer_.get())) dfe_timing_ = dfe->MeasureTiming(window_v);
-}
-
-std::span<const float> WindowEqualizer::Apply(std::span<const double> params01) {
-  if (dfe_timing_) {
-    const auto& dfe = static_cast<const equalizers::Dfe4&>(*equalizer_);
-    equalizers::CheckParams01(dfe.name(), params01, equalizers::Dfe4::kParamNames);
-    dfe.ApplyWithTiming(window_, params01, *dfe_timing_, equalized_);
-  } else {
-    equalizer_->Apply(window_, params01, equalized_);
-  }
-  return equalized_;
-}
 
 EyeObjective::EyeObjective(std::span<const float> window_v, std::string_view equalizer,
                            const eye::EyeOptions& eye_options, std::size_t budget)
-    : EyeObjective(std::make_unique<WindowEqualizer>(window_v, equalizer, eye_options), eye_options, budget) {}
+    : EyeObjective(std::make_unique<equalizers::WindowEqualizer>(window_v, equalizer, eye_options), eye_options, budget) {}
 
-EyeObjective::EyeObjective(std::unique_ptr<WindowEqualizer> equalizer, const eye::EyeOptions& eye_options,
+EyeObjective::EyeObjective(std::unique_ptr<equalizers::WindowEqualizer> equalizer, const eye::EyeOptions& eye_options,
                            std::size_t budget)
     : sdk::Objective(static_cast<std::size_t>(equalizer->num_params()), budget),
       equalizer_(std::move(equalizer)),
@@ -96,7 +65,7 @@ std::vector<store::CurvePoint> BestSoFarCurve::Points() const {
   for (std::size_t k = 0; k < sum_.size(); ++k) {
     if (count_[k] + carried_count > 0)
       points.push_back({.step = static_cast<std::int64_t>(k + 1),
-                        .metric = kBestSoFarMetric,
+                        .metric = std::string(sdk::metrics::kBestSoFarImprovement),
                         .value = (sum_[k] + carried_sum) / static_cast<double>(count_[k] + carried_count)});
     carried_sum += ended_sum_[k];
     carried_count += ended_count_[k];

@@ -168,7 +168,7 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
         return Failed(std::move(outcome), fmt::format("unit {} window at {}: {}", unit, offset, answer.problem), start);
 
       // Scored afresh on the raw window, whatever the optimizer maximized.
-      WindowEqualizer equalizer(window, spec.equalizer, eye_options);
+      equalizers::WindowEqualizer equalizer(window, spec.equalizer, eye_options);
       const eye::EyeResult raw = truth.Analyze(window);
       const eye::EyeResult equalized = truth.Analyze(equalizer.Apply(answer.result->params));
       outcome.windows.push_back({.unit = unit,

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "eqbench/runner/eye_objective.hpp"
+#include "eqbench/equalizers/window_equalizer.hpp"
 
 namespace eqbench::runner {
 
@@ -14,8 +14,8 @@ WindowEqualizerModel::WindowEqualizerModel(std::span<const float> window_v, std:
                                            const eye::EyeOptions& eye_options)
     : window_(window_v),
       has_ctle_(equalizer == "ctle-dfe4"),
-      ctle_(CtleOptionsFor(eye_options)),
-      dfe_(DfeOptionsFor(eye_options)) {
+      ctle_(equalizers::CtleOptionsFor(eye_options)),
+      dfe_(equalizers::DfeOptionsFor(eye_options)) {
   if (!has_ctle_ && equalizer != "dfe4")
     throw std::invalid_argument(fmt::format("equalizer model: unknown equalizer '{}' (dfe4, ctle-dfe4)", equalizer));
 }

@@ -1,1 +1,1 @@
-eqbench_add_test(equalizers_tests SOURCES dfe_test.cpp ctle_test.cpp physical_params_test.cpp LIBS eqbench_equalizers)
+eqbench_add_test(equalizers_tests SOURCES dfe_test.cpp ctle_test.cpp physical_params_test.cpp window_equalizer_test.cpp LIBS eqbench_equalizers)

@@ -134,7 +134,7 @@ TEST(DeploymentFigureTest, ReturnDistributionDrawsTheFirstCompleteRecordPerSerie
   learner.curves = {incomplete, curve, curve};
   Series search;
   search.label = "PSO";
-  search.curves = {{{.step = 1, .metric = "best_so_far_improvement_pct", .value = 3.0}}};
+  search.curves = {{{.step = 1, .metric = std::string(sdk::metrics::kBestSoFarImprovement), .value = 3.0}}};
   run.series = {search, learner};
   const FigureOrSkip built = ReturnDistributionFigure(run, StoredRun{});
   ASSERT_TRUE(built.figure) << built.skipped.reason;
@@ -174,7 +174,7 @@ TEST(ConvergenceFigureTest, OneShotMetricsArePointsAndTitlesAreWords) {
                      {.step = 5, .metric = radius, .value = 0.7}}};
   Series search;
   search.label = "PSO";
-  search.curves = {{{.step = 1, .metric = "best_so_far_improvement_pct", .value = 3.0}}};
+  search.curves = {{{.step = 1, .metric = std::string(sdk::metrics::kBestSoFarImprovement), .value = 3.0}}};
   run.series = {search, learner};
   const FigureOrSkip built = ConvergenceFigure(run, StoredRun{}, ReportPlotOptions{});
   ASSERT_TRUE(built.figure) << built.skipped.reason;

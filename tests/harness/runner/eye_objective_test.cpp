@@ -13,6 +13,7 @@
 #include "eqbench/equalizers/equalizer.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/runner/training_set.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "tiny_dataset.hpp"
 
 namespace eqbench::runner {
@@ -106,7 +107,7 @@ TEST(BestSoFarCurveTest, MeanImprovementPerEvaluationWithEndedTracesKept) {
   const std::vector<store::CurvePoint> points = curve.Points();
   ASSERT_EQ(points.size(), 3u);
   for (std::size_t k = 0; k < 3; ++k) {
-    EXPECT_EQ(points[k].metric, kBestSoFarMetric);
+    EXPECT_EQ(points[k].metric, sdk::metrics::kBestSoFarImprovement);
     EXPECT_EQ(points[k].step, static_cast<std::int64_t>(k + 1));
   }
   EXPECT_NEAR(points[0].value, 10.0, 1e-12);  // only the first window has a value after one evaluation

@@ -11,6 +11,7 @@
 #include "eqbench/runner/trial.hpp"
 #include "eqbench/runner/window_objectives.hpp"
 #include "eqbench/sdk/best_point.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "tiny_model.hpp"
 
 namespace eqbench::runner {
@@ -65,7 +66,7 @@ TEST(LatentObjectiveTest, AnEqualizedCandidateIsTheDistanceOfItsOwnLatent) {
   double value = 0.0;
   objective.Evaluate(params, std::span(&value, 1));
   // By hand: equalize, encode with the objective's masks, apply the reward.
-  WindowEqualizer equalizer(Window(), "dfe4", eye::EyeOptions{});
+  equalizers::WindowEqualizer equalizer(Window(), "dfe4", eye::EyeOptions{});
   const std::span<const float> equalized = equalizer.Apply(params);
   const LatentState state = ComputeLatentState(evaluator, equalized, 11);
   EXPECT_NEAR(value, -state.distance - 0.1 * state.sigma_unc, 1e-6);
@@ -160,7 +161,7 @@ TEST(LatentTrialTest, ALatentTrialIsScoredByTheTrueEyeAndGivesEveryTaskItsState)
   const WindowObjectives objectives(LatentSpec("latent"), TinyDataset());
   EXPECT_EQ(objectives.Make(TinyDataset().Window(2, 0), 2, 0).state, recorder.states_[0]);
   // No best-so-far trace of proxy values is stored as eye improvements.
-  for (const store::CurvePoint& p : outcome.curve) EXPECT_NE(p.metric, kBestSoFarMetric);
+  for (const store::CurvePoint& p : outcome.curve) EXPECT_NE(p.metric, sdk::metrics::kBestSoFarImprovement);
 }
 
 TEST(LatentTrialTest, AnEyeTrialWithAModelHasTheStateAndTheEyeObjective) {

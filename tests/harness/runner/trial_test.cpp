@@ -15,6 +15,7 @@
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/runner/eye_objective.hpp"
 #include "eqbench/sdk/best_point.hpp"
+#include "eqbench/sdk/metrics.hpp"
 #include "tiny_dataset.hpp"
 
 namespace eqbench::runner {
@@ -167,7 +168,7 @@ TEST(TrialTest, EveryEvaluationLeavesAPointOfTheBestSoFarCurve) {
   ASSERT_TRUE(outcome.ok) << outcome.error;
   std::vector<store::CurvePoint> trace;
   for (const store::CurvePoint& point : outcome.curve)
-    if (point.metric == kBestSoFarMetric) trace.push_back(point);
+    if (point.metric == sdk::metrics::kBestSoFarImprovement) trace.push_back(point);
   ASSERT_EQ(trace.size(), 20u);
   for (std::size_t k = 0; k < trace.size(); ++k) {
     EXPECT_EQ(trace[k].step, static_cast<std::int64_t>(k + 1));

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "eqbench/runner/eye_objective.hpp"
+#include "eqbench/equalizers/window_equalizer.hpp"
 #include "tiny_dataset.hpp"
 
 namespace eqbench::runner {
@@ -32,7 +32,7 @@ TEST(WindowEqualizerModelTest, FrontEndIsTheTrialsCtle) {
   const std::vector<double> ctle = {0.8, 0.3, 0.6, 0.9};
   std::vector<float> got(window.size()), expected(window.size());
   model.ApplyFrontEnd(ctle, window, got);
-  equalizers::Ctle(CtleOptionsFor(eye::EyeOptions{})).Apply(window, equalizers::Ctle::MapParams(ctle), expected);
+  equalizers::Ctle(equalizers::CtleOptionsFor(eye::EyeOptions{})).Apply(window, equalizers::Ctle::MapParams(ctle), expected);
   EXPECT_EQ(got, expected);
   EXPECT_THROW(model.ApplyFrontEnd(std::vector<double>{0.8, 0.3, 0.6, 1.5}, window, got), std::invalid_argument);
 }
@@ -44,7 +44,7 @@ TEST(WindowEqualizerModelTest, TapsForWeightsInvertTheDfesTapMap) {
   std::vector<float> front_end(window.size());
   model.ApplyFrontEnd(ctle, window, front_end);
   const double swing = eye::ComputeLevels(front_end).swing_v;
-  const equalizers::Dfe4 dfe(DfeOptionsFor(eye::EyeOptions{}));
+  const equalizers::Dfe4 dfe(equalizers::DfeOptionsFor(eye::EyeOptions{}));
 
   const std::vector<double> taps = {0.9, 0.2, 0.55, 0.5};
   const std::array<double, 4> weights = dfe.TapWeights(taps, swing);

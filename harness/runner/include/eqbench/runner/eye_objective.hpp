@@ -4,42 +4,16 @@
 
 #include <cstddef>
 #include <memory>
-#include <optional>
 #include <span>
 #include <string_view>
 #include <vector>
 
-#include "eqbench/equalizers/equalizer.hpp"
+#include "eqbench/equalizers/window_equalizer.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/sdk/objective.hpp"
 #include "eqbench/store/store.hpp"
 
 namespace eqbench::runner {
-
-// An equalizer bound to one raw window. DFE-4's decision timing depends only on the raw window,
-// so it is measured once here instead of once per parameter vector; CTLE+DFE-4 measures it on
-// its CTLE's output (which it keeps between calls with the same CTLE parameters).
-class WindowEqualizer {
- public:
-  // `window_v` must outlive this object. Throws std::invalid_argument for an unknown equalizer
-  // or a window the equalizer refuses (shorter than two UIs, non-finite samples).
-  WindowEqualizer(std::span<const float> window_v, std::string_view equalizer, const eye::EyeOptions& eye_options);
-
-  int num_params() const { return equalizer_->num_params(); }
-  std::span<const float> raw() const { return window_; }
-  // The equalized window for `params01` (valid until the next call). Throws what Equalizer::Apply throws.
-  std::span<const float> Apply(std::span<const double> params01);
-
- private:
-  std::span<const float> window_;
-  std::unique_ptr<equalizers::Equalizer> equalizer_;
-  std::optional<equalizers::DecisionTiming> dfe_timing_;  // set when the equalizer is DFE-4
-  std::vector<float> equalized_;
-};
-
-// The equalizer options matching an eye time base (sample spacing and UI of the dataset).
-equalizers::DfeOptions DfeOptionsFor(const eye::EyeOptions& eye_options);
-equalizers::CtleOptions CtleOptionsFor(const eye::EyeOptions& eye_options);
 
 // Objective "eye": the value of a point is the true eye window area of the equalized window, in
 // mV·ps (maximized). The base class counts evaluations and stops at the budget.
@@ -60,9 +34,9 @@ class EyeObjective final : public sdk::Objective {
                      std::span<double> uncertainty) override;
 
  private:
-  EyeObjective(std::unique_ptr<WindowEqualizer> equalizer, const eye::EyeOptions& eye_options, std::size_t budget);
+  EyeObjective(std::unique_ptr<equalizers::WindowEqualizer> equalizer, const eye::EyeOptions& eye_options, std::size_t budget);
 
-  std::unique_ptr<WindowEqualizer> equalizer_;
+  std::unique_ptr<equalizers::WindowEqualizer> equalizer_;
   eye::EyeAnalyzer analyzer_;
   std::vector<double> best_so_far_;
 };
@@ -71,13 +45,7 @@ class EyeObjective final : public sdk::Objective {
 // the best value rose, the window's stored anytime curve (store::WindowRecord::best_so_far).
 std::vector<store::TracePoint> TraceSteps(std::span<const double> best_area_mv_ps);
 
-// The curve metric of every trial scored with the eye objective: after `step` objective evaluations
-// of a window, the best improvement (%) over the raw window the objective had returned, averaged
-// over the trial's windows. A window whose optimizer stopped early keeps its last value; windows
-// whose raw area is below the floor (no percentage) are left out. Costs one pass over each
-// window's trace and `budget` points per trial in the store's curve table.
-inline constexpr const char* kBestSoFarMetric = "best_so_far_improvement_pct";
-
+// The curve of every trial scored with the eye objective (sdk::metrics::kBestSoFarImprovement).
 class BestSoFarCurve {
  public:
   // Adds one window's EyeObjective::best_so_far() trace, with the raw window's area.

@@ -78,7 +78,7 @@ class LatentObjective final : public sdk::Objective {
                      std::span<double> uncertainty) override;
 
  private:
-  WindowEqualizer equalizer_;
+  equalizers::WindowEqualizer equalizer_;
   const LatentEvaluator& evaluator_;
   latent::McDropout dropout_;
   LatentState raw_;

@@ -8,6 +8,13 @@
 
 namespace eqbench::sdk::metrics {
 
+// Recorded by the harness, not a plugin, for every trial scored with the eye objective: after `step`
+// objective evaluations of a window, the best improvement (%) over the raw window the objective had
+// returned, averaged over the trial's windows. A window whose optimizer stopped early keeps its last
+// value; windows whose raw area is below the floor (no percentage) are left out. Costs one pass over
+// each window's trace and `budget` points per trial in the store's curve table.
+inline constexpr std::string_view kBestSoFarImprovement = "best_so_far_improvement_pct";
+
 // Every epoch of rl_common's training loop (step = the epoch; step 0 is the untrained answer):
 // the validation windows' mean and lower-tail CVaR gain over the centre parameters, and the
 // training time so far in seconds.
