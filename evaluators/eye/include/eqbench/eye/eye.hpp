@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -72,15 +73,9 @@ struct EyeResult {
   int mask_columns = 0;            // k = ceil(mask width / w)
 };
 
-namespace detail {
-// The time options as exact integers of one common tick (docs/physics.md, "Exact time base").
-struct TimeBase {
-  std::int64_t resolution = 0;
-  std::int64_t dt = 0;
-  std::int64_t ui = 0;
-  std::int64_t mask_width = 0;
-};
-}  // namespace detail
+namespace internal {
+class WindowFold;  // src/window_fold.hpp
+}  // namespace internal
 
 // Reusable analyzer: holds per-column buffers so that repeated calls on windows of one length
 // allocate nothing. Not thread-safe; use one per thread.
@@ -88,6 +83,11 @@ class EyeAnalyzer {
  public:
   // Throws std::invalid_argument with EyeOptions::IsValid's message for invalid options.
   explicit EyeAnalyzer(const EyeOptions& options = {});
+  ~EyeAnalyzer();
+  EyeAnalyzer(const EyeAnalyzer& other);
+  EyeAnalyzer& operator=(const EyeAnalyzer& other);
+  EyeAnalyzer(EyeAnalyzer&& other) noexcept;
+  EyeAnalyzer& operator=(EyeAnalyzer&& other) noexcept;
 
   // Analyzes a window in volts. Throws std::invalid_argument when the window is shorter than two
   // UIs, holds a non-finite sample, or would need more than kMaxFoldSlots interpolation slots
@@ -101,35 +101,11 @@ class EyeAnalyzer {
   int n_columns() const { return n_columns_; }  // N = ceil(UI / r), known before any window
 
  private:
-  // Where every interpolated point of a window of one length lands. The window's segments
-  // (sample i to i+1) are cut into rows of `segments_per_row`; the pattern (interpolation
-  // fraction, column) of the points repeats from row to row, so a point is addressed by its
-  // slot = (k-th point of a segment, segment within the row), stored k-major with the segments
-  // padded to a multiple of the SIMD width.
-  struct FoldPlan {
-    std::size_t window_samples = 0;    // n the plan was built for (0: none yet)
-    std::size_t segments_per_row = 0;  // S
-    std::size_t padded_segments = 0;   // S rounded up to the SIMD width
-    std::size_t points_per_segment = 0;  // K, the most points one segment holds
-    std::size_t direct_rows = 0;         // rows folded in place
-    std::size_t copied_rows = 0;         // rows folded from the padded copy of the window's end
-    std::vector<float> slot_fraction;    // K x padded S; NaN where the segment has no k-th point
-    std::vector<std::int32_t> slots_by_column;       // the slots with a point, column by column
-    std::vector<std::int32_t> column_first_slot;     // N + 1: column j's are [first[j], first[j+1])
-    std::optional<std::int32_t> last_sample_column;  // column of the grid point on v[n-1], if any
-  };
-
-  void BuildFoldPlan(std::size_t window_samples);
-  void FoldWindow(std::span<const float> window_v, float threshold_v);
-
   EyeOptions options_;
-  detail::TimeBase ticks_;
+  std::size_t min_samples_ = 0;  // the fewest samples that span two UIs
   int n_columns_ = 0;     // N
   int mask_columns_ = 0;  // k = ceil(mask width / w)
-  FoldPlan plan_;
-  std::vector<float> slot_upper_;  // per slot: smallest value >= vref seen (+inf: none)
-  std::vector<float> slot_lower_;  // per slot: largest value < vref seen (-inf: none)
-  std::vector<float> fold_tail_;   // the window's last rows, padded with NaN
+  std::unique_ptr<internal::WindowFold> fold_;  // the fold plan of the last window length, and its buffers
   std::vector<float> upper_;
   std::vector<float> lower_;
   std::vector<double> run_upper_;  // U_j and L_j for j = 0 .. 2N + SIMD width (mod N), for the run search
