@@ -716,12 +716,39 @@ TEST(EyeValidation, RefusesAWindowWhoseFoldPlanWouldNeedTooManySlots) {
   EXPECT_GT(analyzer.Analyze(std::span(window).first(20000)).window_area_mv_ps, 0.0);
 }
 
+// Copies and moves of a used analyzer (its fold plan and buffers travel with it) answer as a fresh
+// analyzer does, for the window it was used on and for a window of another length.
+TEST(EyeAnalyzerCopy, CopiesAnswerAsTheOriginalAndStayIndependent) {
+  std::mt19937_64 rng(5);
+  const std::vector<float> window = RandomNrz(4000, NrzSpec{}, rng);
+  const std::vector<float> shorter(window.begin(), window.begin() + 2500);
+  EyeAnalyzer original;
+  const EyeResult expected = original.Analyze(window);
+  const EyeResult expected_shorter = EyeAnalyzer().Analyze(shorter);
+  EyeAnalyzer copy(original);
+  EXPECT_EQ(copy.Analyze(shorter).window_area_mv_ps, expected_shorter.window_area_mv_ps);
+  EXPECT_EQ(original.Analyze(window).window_area_mv_ps, expected.window_area_mv_ps);
+  EyeAnalyzer assigned;
+  assigned = original;
+  EXPECT_EQ(assigned.Analyze(window).window_area_mv_ps, expected.window_area_mv_ps);
+  EyeAnalyzer moved(std::move(assigned));
+  EXPECT_EQ(moved.Analyze(shorter).window_area_mv_ps, expected_shorter.window_area_mv_ps);
+  ASSERT_EQ(moved.upper().size(), original.upper().size());
+}
+
 TEST(EyeValidation, RejectsShortAndNonFiniteWindows) {
   EyeAnalyzer analyzer;
   // 2 UI = 312.5 ps: 32 samples span 310 ps, 33 span 320 ps.
   EXPECT_THROW(analyzer.Analyze(std::vector<float>(32, 0.1F)), std::invalid_argument);
   EXPECT_NO_THROW(analyzer.Analyze(std::vector<float>(33, 0.1F)));
   EXPECT_THROW(analyzer.Analyze(std::vector<float>{}), std::invalid_argument);
+  EXPECT_THROW(analyzer.Analyze(std::vector<float>(1, 0.1F)), std::invalid_argument);
+  // dt = 12.5 ps divides 2 UI: 26 samples span exactly 2 UI (enough), 25 fall short.
+  EyeOptions coarse;
+  coarse.dt_ps = 12.5;
+  EyeAnalyzer coarse_analyzer(coarse);
+  EXPECT_THROW(coarse_analyzer.Analyze(std::vector<float>(25, 0.1F)), std::invalid_argument);
+  EXPECT_NO_THROW(coarse_analyzer.Analyze(std::vector<float>(26, 0.1F)));
 
   std::vector<float> v(100, 0.1F);
   v[57] = std::numeric_limits<float>::quiet_NaN();
