@@ -84,9 +84,13 @@ void PrintOptions(const sdk::OptionsSchema& options) {
     default_width = std::max(default_width, DefaultText(spec).size());
     allowed_width = std::max(allowed_width, AllowedText(spec).size());
   }
-  for (const sdk::OptionSpec& spec : options)
-    fmt::print("    {:<{}}  {:<6}  {:<{}}  {:<{}}  {}\n", spec.name, name_width, sdk::TypeName(spec.type),
-               DefaultText(spec), default_width, AllowedText(spec), allowed_width, sdk::SplitOrigin(spec.doc).doc);
+  for (const sdk::OptionSpec& spec : options) {
+    const sdk::DocAndOrigin doc = sdk::SplitOrigin(spec.doc);
+    // The default's origin ("paper", "ours"; "-" unstated) in a column of its own, as --json has it.
+    const std::string origin = doc.origin == sdk::OptionOrigin::kUnstated ? "-" : std::string(sdk::OriginName(doc.origin));
+    fmt::print("    {:<{}}  {:<6}  {:<{}}  {:<{}}  {:<5}  {}\n", spec.name, name_width, sdk::TypeName(spec.type),
+               DefaultText(spec), default_width, AllowedText(spec), allowed_width, origin, doc.doc);
+  }
 }
 
 void List(bool json, bool strict) {

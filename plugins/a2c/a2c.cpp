@@ -12,20 +12,15 @@ namespace eqbench::plugins {
 // Hyperparameters: rl::A2cBaseline() (actor_critic.hpp).
 rl::ActorCriticConfig A2cDefaults() { return rl::A2cBaseline(); }
 
-sdk::FieldTable<rl::ActorCriticConfig> A2cFields() {
-  return rl::ActorCriticFields(rl::ActorCriticOptions::kBaseline);
-}
-
-sdk::OptionsSchema A2cSchema() { return A2cFields().Schema(A2cDefaults()); }
+using A2cOptions = rl::ActorCriticPluginOptions<A2cDefaults, rl::ActorCriticOptions::kBaseline>;
 
 class A2c final : public rl::ActorCriticOptimizer {
  public:
-  explicit A2c(const sdk::Options& options)
-      : ActorCriticOptimizer("a2c", A2cFields().Read(options, A2cDefaults())) {}
+  explicit A2c(const sdk::Options& options) : ActorCriticOptimizer("a2c", A2cOptions::Config(options)) {}
 };
 
 }  // namespace eqbench::plugins
 
 EQBENCH_PLUGIN(eqbench::plugins::A2c, "a2c", "1.0.0",
                "Deterministic A2C: Gaussian policy and state-value critic, mean reward, on-policy",
-               eqbench::plugins::A2cSchema)
+               eqbench::plugins::A2cOptions::Schema)

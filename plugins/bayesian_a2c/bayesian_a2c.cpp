@@ -16,22 +16,15 @@ rl::ActorCriticConfig BayesianA2cDefaults() {
   return config;
 }
 
-sdk::FieldTable<rl::ActorCriticConfig> BayesianA2cFields() {
-  return rl::ActorCriticFields(rl::ActorCriticOptions::kBaseline);
-}
-
-sdk::OptionsSchema BayesianA2cSchema() {
-  return BayesianA2cFields().Schema(BayesianA2cDefaults());
-}
+using BayesianA2cOptions = rl::ActorCriticPluginOptions<BayesianA2cDefaults, rl::ActorCriticOptions::kBaseline>;
 
 class BayesianA2c final : public rl::ActorCriticOptimizer {
  public:
-  explicit BayesianA2c(const sdk::Options& options)
-      : ActorCriticOptimizer("bayesian-a2c", BayesianA2cFields().Read(options, BayesianA2cDefaults())) {}
+  explicit BayesianA2c(const sdk::Options& options) : ActorCriticOptimizer("bayesian-a2c", BayesianA2cOptions::Config(options)) {}
 };
 
 }  // namespace eqbench::plugins
 
 EQBENCH_PLUGIN(eqbench::plugins::BayesianA2c, "bayesian-a2c", "1.0.0",
                "Standard Bayesian A2C: A2C on the MC-dropout latent state with a mean-variance reward, no CVaR",
-               eqbench::plugins::BayesianA2cSchema)
+               eqbench::plugins::BayesianA2cOptions::Schema)

@@ -63,6 +63,16 @@ enum class ActorCriticOptions { kBaseline, kWithVariants };
 // `defaults`). With kBaseline every default's origin is ours.
 sdk::FieldTable<ActorCriticConfig> ActorCriticFields(ActorCriticOptions exposed);
 
+// A plugin's options on ActorCritic, from its defaults and what it exposes: Schema() for
+// EQBENCH_PLUGIN, Config(options) for ActorCriticOptimizer.
+template <ActorCriticConfig (*kDefaults)(), ActorCriticOptions kExposed>
+struct ActorCriticPluginOptions {
+  static sdk::OptionsSchema Schema() { return ActorCriticFields(kExposed).Schema(kDefaults()); }
+  static ActorCriticConfig Config(const sdk::Options& options) {
+    return ActorCriticFields(kExposed).Read(options, kDefaults());
+  }
+};
+
 class ActorCritic {
  public:
   // `plugin` names it in messages. Throws std::invalid_argument for a combination the schema cannot

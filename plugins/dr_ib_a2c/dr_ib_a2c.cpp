@@ -11,22 +11,15 @@ namespace eqbench::plugins {
 // Hyperparameters: every default of rl::ActorCriticConfig (actor_critic.hpp), the paper's.
 rl::ActorCriticConfig DrIbA2cDefaults() { return {}; }
 
-sdk::FieldTable<rl::ActorCriticConfig> DrIbA2cFields() {
-  return rl::ActorCriticFields(rl::ActorCriticOptions::kWithVariants);
-}
-
-sdk::OptionsSchema DrIbA2cSchema() {
-  return DrIbA2cFields().Schema(DrIbA2cDefaults());
-}
+using DrIbA2cOptions = rl::ActorCriticPluginOptions<DrIbA2cDefaults, rl::ActorCriticOptions::kWithVariants>;
 
 class DrIbA2c final : public rl::ActorCriticOptimizer {
  public:
-  explicit DrIbA2c(const sdk::Options& options)
-      : ActorCriticOptimizer("dr-ib-a2c", DrIbA2cFields().Read(options, DrIbA2cDefaults())) {}
+  explicit DrIbA2c(const sdk::Options& options) : ActorCriticOptimizer("dr-ib-a2c", DrIbA2cOptions::Config(options)) {}
 };
 
 }  // namespace eqbench::plugins
 
 EQBENCH_PLUGIN(eqbench::plugins::DrIbA2c, "dr-ib-a2c", "1.0.0",
                "DR-IB-A2C: distributional CVaR actor-critic on the latent state (quantile critic, PAC-Bayes, spectral norm)",
-               eqbench::plugins::DrIbA2cSchema)
+               eqbench::plugins::DrIbA2cOptions::Schema)

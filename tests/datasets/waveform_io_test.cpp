@@ -242,11 +242,22 @@ TEST(CsvTest, OneColumnHeaderAndByteOrderMarkAreSkipped) {
   EXPECT_EQ(ParseCsv("\xef\xbb\xbfvoltage\r\n1\r\n2\r\n", "c.csv").samples_v, (std::vector<float>{1.0f, 2.0f}));
 }
 
+// A CSV text ParseCsv refuses, where its message starts ("c.csv:2: ") and what it says.
+struct CsvErrorCase {
+  std::string text, where, problem;
+};
+template <std::size_t N>
+void ExpectCsvErrors(const CsvErrorCase (&cases)[N]) {
+  for (const CsvErrorCase& c : cases) {
+    SCOPED_TRACE(c.text);
+    const std::string message = InputErrorOf([&] { ParseCsv(c.text, "c.csv"); });
+    EXPECT_EQ(message.substr(0, c.where.size()), c.where) << message;
+    EXPECT_NE(message.find(c.problem), std::string::npos) << message;
+  }
+}
+
 TEST(CsvTest, RefusesBadInputNamingTheLine) {
-  struct Case {
-    std::string text, where, problem;
-  };
-  const Case cases[] = {
+  const CsvErrorCase cases[] = {
       {"1\n2,3\n", "c.csv:2: ", "2 fields where the rows above have 1"},
       {"1\nabc\n", "c.csv:2: ", "'abc' is not a number"},
       {"1.0.0\n2\n", "c.csv:1: ", "'1.0.0' is not a number"},  // not taken for a header
@@ -266,12 +277,7 @@ TEST(CsvTest, RefusesBadInputNamingTheLine) {
       {"# nothing here\n\n", "c.csv: ", "no data"},
       {"", "c.csv: ", "no data"},
   };
-  for (const Case& c : cases) {
-    SCOPED_TRACE(c.text);
-    const std::string message = InputErrorOf([&] { ParseCsv(c.text, "c.csv"); });
-    EXPECT_EQ(message.substr(0, c.where.size()), c.where) << message;
-    EXPECT_NE(message.find(c.problem), std::string::npos) << message;
-  }
+  ExpectCsvErrors(cases);
 }
 
 // The time and voltage units a header may name, with what one unit is in ps or V.
@@ -351,10 +357,7 @@ TEST(CsvUnitsTest, ATimeColumnWithoutAUnitIsSecondsOnlyWhenItsStepIsPlausible) {
 }
 
 TEST(CsvUnitsTest, RefusesAbsurdStepsValuesAndUnits) {
-  struct Case {
-    std::string text, where, problem;
-  };
-  const Case cases[] = {
+  const CsvErrorCase cases[] = {
       {"time_s,v\n0,1\n1,1\n2,1\n", "c.csv:1: ", "time step of 1e+12 ps is outside the sample spacings eqbench handles (0.1 ps to 1000 ps)"},
       {"time_ps,v\n0,1\n1e300,1\n2e300,1\n", "c.csv:1: ", "is outside the sample spacings"},
       {"time_fs,v\n0,1\n0.001,1\n0.002,1\n", "c.csv:1: ", "time step of 1e-06 ps is outside"},
@@ -368,12 +371,7 @@ TEST(CsvUnitsTest, RefusesAbsurdStepsValuesAndUnits) {
       {"time_ps,t_ns\n0,1\n1,2\n", "c.csv:1: ", "column 't_ns' names a time unit where the voltage is expected"},
       {"time_ps\n0\n10\n", "c.csv:1: ", "column 'time_ps' names a time unit where the voltage is expected"},
   };
-  for (const Case& c : cases) {
-    SCOPED_TRACE(c.text);
-    const std::string message = InputErrorOf([&] { ParseCsv(c.text, "c.csv"); });
-    EXPECT_EQ(message.substr(0, c.where.size()), c.where) << message;
-    EXPECT_NE(message.find(c.problem), std::string::npos) << message;
-  }
+  ExpectCsvErrors(cases);
 }
 
 TEST(CsvUnitsTest, EncodeCsvReadsBackBitForBit) {

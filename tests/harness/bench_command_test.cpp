@@ -17,25 +17,11 @@ namespace fs = std::filesystem;
 
 using eqbench::testing::CliResult;
 
-class BenchCommandTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("eqbench-bench-test-" + std::to_string(std::random_device{}())));
-    fs::create_directories(*dir_);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static CliResult Run(const std::string& args) {
-    return eqbench::testing::RunCommand(std::string(EQBENCH_CLI) + " bench " + args, *dir_);
-  }
-  static void ExpectUsageError(const std::string& args, const std::string& what) {
-    eqbench::testing::ExpectOneLineUsageError(Run(args), args, what);
-  }
-  static fs::path* dir_;
+class BenchCommandTest : public eqbench::testing::CliSuite<BenchCommandTest> {
+ public:
+  static constexpr const char* kScratch = "eqbench-bench-test";
+  static CliResult Run(const std::string& args) { return CliSuite::Run("bench " + args); }
 };
-fs::path* BenchCommandTest::dir_ = nullptr;
 
 void ExpectTiming(const nlohmann::json& t, std::size_t samples, const std::string& where) {
   for (const char* key : {"median_us", "min_us", "q1_us", "q3_us", "max_us", "mean_us"}) {

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -43,5 +44,34 @@ inline void ExpectOneLineUsageError(const CliResult& r, const std::string& args,
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
   EXPECT_NE(r.err.find(what), std::string::npos) << args << "\nexpected '" << what << "' in: " << r.err;
 }
+
+// A suite of CLI tests sharing one scratch folder, made before its first test and removed after its
+// last: `class FooTest : public CliSuite<FooTest>` with a public `static constexpr const char*
+// kScratch` naming the folder. A suite that prepares more (a dataset) defines its own
+// SetUpTestSuite and calls CliSuite::SetUpTestSuite first; one whose commands share a prefix
+// ("bench ...") defines its own public Run, which ExpectUsageError then uses.
+template <typename Suite>
+class CliSuite : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() /
+                                     (std::string(Suite::kScratch) + "-" + std::to_string(std::random_device{}())));
+    std::filesystem::create_directories(*dir_);
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*dir_);
+    delete dir_;
+    dir_ = nullptr;
+  }
+  // eqbench with `args`, run in the scratch folder.
+  static CliResult Run(const std::string& args) { return RunCommand(std::string(EQBENCH_CLI) + " " + args, *dir_); }
+  // A bad invocation: exit 2, one line on stderr that starts with "eqbench: error:" and names `what`.
+  static void ExpectUsageError(const std::string& args, const std::string& what) {
+    ExpectOneLineUsageError(Suite::Run(args), args, what);
+  }
+  static std::filesystem::path Path(const std::string& name) { return *dir_ / name; }
+
+  static inline std::filesystem::path* dir_ = nullptr;
+};
 
 }  // namespace eqbench::testing

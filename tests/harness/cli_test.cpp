@@ -22,35 +22,19 @@ namespace fs = std::filesystem;
 using eqbench::testing::CliResult;
 using eqbench::testing::Slurp;
 
-class CliTest : public ::testing::Test {
+class CliTest : public eqbench::testing::CliSuite<CliTest> {
+ public:
+  static constexpr const char* kScratch = "eqbench-cli-test";
+
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("eqbench-cli-test-" + std::to_string(std::random_device{}())));
-    fs::create_directories(*dir_);
+    CliSuite::SetUpTestSuite();
     // One small dataset shared by the tests (2 units of 40,000 samples).
     const CliResult r = Run("data generate --out " + (*dir_ / "data").string() + " --units 2 --samples-per-unit 40000");
     ASSERT_EQ(r.status, 0) << r.err;
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-
-  static CliResult Run(const std::string& args) {
-    return eqbench::testing::RunCommand(std::string(EQBENCH_CLI) + " " + args, *dir_);
-  }
-
-  // A bad invocation: exit 2, one line on stderr that starts with "eqbench: error:" and names `what`.
-  static void ExpectUsageError(const std::string& args, const std::string& what) {
-    eqbench::testing::ExpectOneLineUsageError(Run(args), args, what);
-  }
-
-  static fs::path Path(const std::string& name) { return *dir_ / name; }
   static std::string Data() { return (*dir_ / "data").string(); }
-
-  static fs::path* dir_;
 };
-fs::path* CliTest::dir_ = nullptr;
 
 TEST_F(CliTest, DataInfoJsonDescribesEveryUnit) {
   const CliResult r = Run("data info " + Data() + " --json");

@@ -21,23 +21,18 @@ namespace fs = std::filesystem;
 
 using eqbench::testing::CliResult;
 
-class EyeCommandsTest : public ::testing::Test {
+class EyeCommandsTest : public eqbench::testing::CliSuite<EyeCommandsTest> {
+ public:
+  static constexpr const char* kScratch = "eqbench-eye-commands-test";
+
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("eqbench-eye-commands-test-" + std::to_string(std::random_device{}())));
-    fs::create_directories(*dir_);
+    CliSuite::SetUpTestSuite();
     const std::string data = (*dir_ / "data").string();
     ASSERT_EQ(Run("data generate --out " + data + " --units 1 --samples-per-unit 12000").status, 0);
     ASSERT_EQ(Run("data window " + data + " --unit 1 --offset 0 --out " + Path("w.npy").string()).status, 0);
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
 
-  static CliResult Run(const std::string& args) {
-    return eqbench::testing::RunCommand(std::string(EQBENCH_CLI) + " " + args, *dir_);
-  }
   // `args` under a 2 GiB address-space limit: a refusal must come before any large allocation.
   static CliResult RunWithin2GiB(const std::string& args) {
     return eqbench::testing::RunCommand("ulimit -v 2097152; " + std::string(EQBENCH_CLI) + " " + args, *dir_);
@@ -45,7 +40,6 @@ class EyeCommandsTest : public ::testing::Test {
   static void ExpectUsageError(const CliResult& r, const std::string& args, const std::string& what) {
     eqbench::testing::ExpectOneLineUsageError(r, args, what);
   }
-  static fs::path Path(const std::string& name) { return *dir_ / name; }
 
   static nlohmann::json EyeJson(const fs::path& file, const std::string& flags = "") {
     const CliResult r = Run("eye " + file.string() + " --json " + flags);
@@ -76,10 +70,7 @@ class EyeCommandsTest : public ::testing::Test {
     }
     return Path(name);
   }
-
-  static fs::path* dir_;
 };
-fs::path* EyeCommandsTest::dir_ = nullptr;
 
 struct NamedUnit {
   std::string symbol;

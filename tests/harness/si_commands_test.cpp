@@ -22,34 +22,23 @@ using eqbench::testing::Slurp;
 const fs::path kSharedChannels = fs::path(EQBENCH_SHARED_DIR) / "channels";
 const std::string kThrough = "DPO_4in_Meg7_THRU.s4p";
 
-class SiCommandsTest : public ::testing::Test {
+class SiCommandsTest : public eqbench::testing::CliSuite<SiCommandsTest> {
+ public:
+  static constexpr const char* kScratch = "eqbench-si-commands-test";
+
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("eqbench-si-commands-test-" + std::to_string(std::random_device{}())));
-    fs::create_directories(*dir_);
+    CliSuite::SetUpTestSuite();
     ASSERT_EQ(Run("data generate --out " + Path("data").string() + " --units 2 --samples-per-unit 12000").status, 0);
-    if (fs::exists(kSharedChannels / kThrough))
+    if (fs::exists(kSharedChannels / kThrough)) {
       ASSERT_EQ(Run("data generate --out " + Path("real").string() + " --units 1 --samples-per-unit 12000 --channel " +
                     (kSharedChannels / kThrough).string())
                     .status,
                 0);
+    }
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static CliResult Run(const std::string& args) {
-    return eqbench::testing::RunCommand(std::string(EQBENCH_CLI) + " " + args, *dir_);
-  }
-  static void ExpectUsageError(const std::string& args, const std::string& what) {
-    eqbench::testing::ExpectOneLineUsageError(Run(args), args, what);
-  }
-  static fs::path Path(const std::string& name) { return *dir_ / name; }
   static bool HasRealChannel() { return fs::exists(Path("real")); }
-
-  static fs::path* dir_;
 };
-fs::path* SiCommandsTest::dir_ = nullptr;
 
 TEST_F(SiCommandsTest, DataInfoPlotsDrawsEveryUnitsChannel) {
   const fs::path out = Path("channels");

@@ -24,19 +24,12 @@ using nlohmann::json;
 
 const fs::path kVectors = fs::path(EQBENCH_SHARED_DIR) / "reference" / "stats-vectors.json";
 
-class StatsCommandTest : public ::testing::Test {
+class StatsCommandTest : public eqbench::testing::CliSuite<StatsCommandTest> {
+ public:
+  static constexpr const char* kScratch = "eqbench-stats-test";
+  static CliResult Run(const std::string& args) { return CliSuite::Run("stats paired " + args); }
+
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("eqbench-stats-test-" + std::to_string(std::random_device{}())));
-    fs::create_directories(*dir_);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static CliResult Run(const std::string& args) {
-    return eqbench::testing::RunCommand(std::string(EQBENCH_CLI) + " stats paired " + args, *dir_);
-  }
   // Writes one value per line, at full precision, and returns the path.
   static std::string Write(const std::string& name, const std::vector<double>& values, const std::string& header = "") {
     const fs::path path = *dir_ / name;
@@ -63,9 +56,7 @@ class StatsCommandTest : public ::testing::Test {
   static void ExpectError(const std::string& args, const std::string& what) {
     eqbench::testing::ExpectOneLineUsageError(Run(args), args, what);
   }
-  static fs::path* dir_;
 };
-fs::path* StatsCommandTest::dir_ = nullptr;
 
 ::testing::AssertionResult Near(const json& actual, const json& expected, double rel) {
   const double a = actual.is_null() ? NAN : actual.get<double>();

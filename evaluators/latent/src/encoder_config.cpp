@@ -10,6 +10,20 @@ namespace eqbench::latent {
 namespace {
 constexpr EncoderKind kKinds[] = {EncoderKind::kIb, EncoderKind::kAe, EncoderKind::kAeCls, EncoderKind::kCae};
 constexpr InputTransform kInputs[] = {InputTransform::kRaw, InputTransform::kSorted, InputTransform::kEnvelopes};
+
+// The value of `all` whose name is `name`, and every name in order.
+template <typename Enum, std::size_t N>
+std::optional<Enum> FromName(const Enum (&all)[N], std::string_view (*name_of)(Enum), std::string_view name) {
+  for (Enum value : all)
+    if (name_of(value) == name) return value;
+  return std::nullopt;
+}
+template <typename Enum, std::size_t N>
+std::vector<std::string> NamesOf(const Enum (&all)[N], std::string_view (*name_of)(Enum)) {
+  std::vector<std::string> names;
+  for (Enum value : all) names.emplace_back(name_of(value));
+  return names;
+}
 }  // namespace
 
 std::string_view InputTransformName(InputTransform input) {
@@ -22,16 +36,10 @@ std::string_view InputTransformName(InputTransform input) {
 }
 
 std::optional<InputTransform> InputTransformFromName(std::string_view name) {
-  for (InputTransform input : kInputs)
-    if (InputTransformName(input) == name) return input;
-  return std::nullopt;
+  return FromName(kInputs, InputTransformName, name);
 }
 
-std::vector<std::string> InputTransformNames() {
-  std::vector<std::string> names;
-  for (InputTransform input : kInputs) names.emplace_back(InputTransformName(input));
-  return names;
-}
+std::vector<std::string> InputTransformNames() { return NamesOf(kInputs, InputTransformName); }
 
 std::string_view KindName(EncoderKind kind) {
   switch (kind) {
@@ -43,17 +51,9 @@ std::string_view KindName(EncoderKind kind) {
   return "?";
 }
 
-std::optional<EncoderKind> KindFromName(std::string_view name) {
-  for (EncoderKind kind : kKinds)
-    if (KindName(kind) == name) return kind;
-  return std::nullopt;
-}
+std::optional<EncoderKind> KindFromName(std::string_view name) { return FromName(kKinds, KindName, name); }
 
-std::vector<std::string> KindNames() {
-  std::vector<std::string> names;
-  for (EncoderKind kind : kKinds) names.emplace_back(KindName(kind));
-  return names;
-}
+std::vector<std::string> KindNames() { return NamesOf(kKinds, KindName); }
 
 bool EncoderConfig::IsValid(std::string* error) const {
   auto fail = [error](std::string message) {

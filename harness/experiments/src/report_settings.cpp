@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "eqbench/experiments/report_column_kinds.hpp"
+
 namespace eqbench::experiments {
 
 namespace internal {

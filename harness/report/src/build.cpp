@@ -19,6 +19,7 @@
 #include "eqbench/report/report.hpp"
 #include "eqbench/stats/descriptive.hpp"
 #include "rank_stability.hpp"
+#include "slug.hpp"
 #include "unit_bootstrap.hpp"
 
 namespace eqbench::report {
@@ -61,18 +62,7 @@ std::uint64_t BootstrapSeed(const std::string& table, const std::string& row) {
 }
 
 // A block's title as a table id part: "Robustness to a shifted corner" -> "robustness-to-a-shifted-corner".
-std::string BlockId(const std::string& block) {
-  std::string id;
-  for (char c : block) {
-    if (std::isalnum(static_cast<unsigned char>(c))) {
-      id += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    } else if (!id.empty() && id.back() != '-') {
-      id += '-';
-    }
-  }
-  while (!id.empty() && id.back() == '-') id.pop_back();
-  return id.empty() ? "block" : id;
-}
+std::string BlockId(const std::string& block) { return internal::Slug(block, "block"); }
 
 std::string UtcMinute(store::Timestamp time) {
   const std::time_t seconds = std::chrono::system_clock::to_time_t(time);

@@ -22,6 +22,7 @@
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/experiments/stored_experiment.hpp"
 #include "eqbench/eye/eye.hpp"
+#include "slug.hpp"
 
 namespace eqbench::report {
 
@@ -72,18 +73,7 @@ std::string InfoText(const std::string& text) {
 }
 
 // A folder name: lower-case letters, digits and '-'.
-std::string Slug(const std::string& label) {
-  std::string slug;
-  for (char c : label) {
-    if (std::isalnum(static_cast<unsigned char>(c))) {
-      slug += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    } else if (!slug.empty() && slug.back() != '-') {
-      slug += '-';
-    }
-  }
-  while (!slug.empty() && slug.back() == '-') slug.pop_back();
-  return slug.empty() ? "method" : slug;
-}
+std::string Slug(const std::string& label) { return internal::Slug(label, "method"); }
 
 std::string Number(double value) { return fmt::format("{}", value); }
 

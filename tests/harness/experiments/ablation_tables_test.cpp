@@ -225,7 +225,7 @@ TEST(AblationTables, ShippedFilesLoadAndBuildTheirRunMatrix) {
         ADD_FAILURE() << error.what();
       }
     }
-    if (cells.size() == 2) EXPECT_LT(cells[0], cells[1]);
+    if (cells.size() == 2) { EXPECT_LT(cells[0], cells[1]); }
   }
 }
 

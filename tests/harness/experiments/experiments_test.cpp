@@ -524,8 +524,8 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
     for (const MethodRow& row : table.Rows()) {
       const bool learns = std::find(learning.begin(), learning.end(), row.plugin) != learning.end() &&
                           row.plugin != "model-based";
-      if (!learns) EXPECT_EQ(row.objective, "eye") << row.label;
-      if (learns && row.block.empty()) EXPECT_EQ(row.objective, "latent:ib") << row.label;
+      if (!learns) { EXPECT_EQ(row.objective, "eye") << row.label; }
+      if (learns && row.block.empty()) { EXPECT_EQ(row.objective, "latent:ib") << row.label; }
       latent_rows += row.objective == "latent:ib";
       eye_learning_rows += learns && row.objective == "eye" && row.block == "Learning methods on the true eye";
     }
@@ -763,7 +763,7 @@ variants = [{ label = "one" }, { label = "other", options = { script = "scripts/
   EXPECT_EQ(files, (std::map<std::string, fs::path>{{"Py/one", root / "a" / "opt.py"},
                                                     {"Py/other", root / "a" / "scripts" / "other.py"}}));
   for (const MethodRow& row : e.Rows())
-    if (row.plugin != "python") EXPECT_TRUE(row.option_files.empty()) << row.label;
+    if (row.plugin != "python") { EXPECT_TRUE(row.option_files.empty()) << row.label; }
   // The run_ids hash the options as written: the same experiment in another folder names the same cells.
   const Experiment moved = ParseExperiment(Edited(0, "", method), root / "b" / "t.toml", TestLoadOptions());
   std::vector<std::string> ids, moved_ids;

@@ -287,7 +287,7 @@ TEST(ShippedLatentExperimentTest, TableThreeParsesWithEveryProfile) {
             (std::vector<std::string>{"latent:ib", "latent:ae", "latent:ae-cls", "latent:cae", "latent:ib-paper"}));
   for (const std::string& objective : quick.objectives) {
     ASSERT_NE(quick.latent.Find(objective), nullptr) << objective;
-    if (objective != "latent:ib-paper") EXPECT_EQ("latent:" + quick.latent.Find(objective)->train_kind, objective);
+    if (objective != "latent:ib-paper") { EXPECT_EQ("latent:" + quick.latent.Find(objective)->train_kind, objective); }
   }
   // The paper's encoder as written: raw samples, no area head.
   const LatentModelRef& paper = *quick.latent.Find("latent:ib-paper");

@@ -114,8 +114,8 @@ TEST(EyeMarginsTest, ViolationsAreTheMaskColumnsAndLevelsTheTracesReach) {
   EXPECT_NEAR(low.worst_shortfall_mv, 5.0, 0.5);
   for (const ColumnOpening& c : low.columns) {
     EXPECT_EQ(c.violates, c.in_mask);
-    if (c.in_mask) EXPECT_NEAR(c.upper_shortfall_mv, 5.0, 0.5);
-    if (c.in_mask) EXPECT_NEAR(c.lower_shortfall_mv, 5.0, 0.5);
+    if (c.in_mask) { EXPECT_NEAR(c.upper_shortfall_mv, 5.0, 0.5); }
+    if (c.in_mask) { EXPECT_NEAR(c.lower_shortfall_mv, 5.0, 0.5); }
   }
   EXPECT_TRUE(AtLevel(low, 38.0).violates()) << "above the traces";
   EXPECT_FALSE(AtLevel(low, 0.0).violates());
@@ -148,7 +148,7 @@ TEST(EyeMarginsTest, ViolationsAgreeWithTheMaskTestOnNoisyWindows) {
     const EyeMargins m = MeasureEyeMargins(window, AnalyticOptions());
     EXPECT_EQ(m.violating_columns == 0, m.eye.mask_pass) << trial;
     EXPECT_EQ(m.violating_columns > 0, m.eye.mask_margin_mv < 40.0) << trial;
-    if (!m.eye.mask_pass) EXPECT_NEAR(m.worst_shortfall_mv, 40.0 - m.eye.mask_margin_mv, 1e-6) << trial;
+    if (!m.eye.mask_pass) { EXPECT_NEAR(m.worst_shortfall_mv, 40.0 - m.eye.mask_margin_mv, 1e-6) << trial; }
   }
 }
 

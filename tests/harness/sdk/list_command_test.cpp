@@ -96,9 +96,14 @@ TEST(ListCommandTest, TextShowsEveryOptionOnALine) {
   EXPECT_NE(run.out.find("  grid "), std::string::npos) << run.out;
   std::istringstream lines(run.out);
   bool levels_line = false;
-  for (std::string line; std::getline(lines, line);)
-    levels_line = levels_line || (line.find("levels") != std::string::npos && line.find("int") != std::string::npos &&
-                                  line.find("[2, 1001]") != std::string::npos);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("levels") == std::string::npos || line.find("[2, 1001]") == std::string::npos) continue;
+    levels_line = true;
+    EXPECT_NE(line.find(" int "), std::string::npos) << line;
+    // The origin in its own column before the doc, not the FieldTable's mark at the doc's end.
+    EXPECT_NE(line.find(" ours   grid values per parameter"), std::string::npos) << line;
+    EXPECT_EQ(line.find("[ours]"), std::string::npos) << line;
+  }
   EXPECT_TRUE(levels_line) << run.out;
   EXPECT_NE(run.out.find("evaluators:\n  eye: "), std::string::npos) << run.out;
 }

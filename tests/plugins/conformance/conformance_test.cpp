@@ -265,7 +265,7 @@ TEST_P(ConformanceTest, StaysWithinTheBudget) {
     EXPECT_LE(trial.points_evaluated, budget);
     EXPECT_EQ(trial.points_evaluated, trial.objective_evaluations);
     EXPECT_EQ(trial.result.evaluations, trial.objective_evaluations);
-    if (IsSearch(GetParam())) EXPECT_GT(trial.result.evaluations, 0u) << "a search method that never evaluates";
+    if (IsSearch(GetParam())) { EXPECT_GT(trial.result.evaluations, 0u) << "a search method that never evaluates"; }
   }
 }
 

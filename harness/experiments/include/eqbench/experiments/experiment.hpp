@@ -125,7 +125,7 @@ struct ReferenceValues {
   std::map<std::string, double> columns;  // by [report] column spec ("worst5", "mean@noise-0.01")
 };
 
-// One column of [report] columns: a kind of ReportColumnKinds(), optionally restricted to the
+// One column of [report] columns: a kind of ReportColumnKinds() (report_column_kinds.hpp), optionally restricted to the
 // trials of one split ("kind@split-label").
 struct ReportColumn {
   std::string spec;   // as written
@@ -145,9 +145,6 @@ struct ReportSettings {
 
   bool custom() const { return !columns.empty(); }
 };
-
-// The column kinds [report] columns may name, in docs/reports.md's order.
-const std::vector<std::string>& ReportColumnKinds();
 
 struct References {
   std::string source;  // where the values come from, printed with them ("paper, Table I")

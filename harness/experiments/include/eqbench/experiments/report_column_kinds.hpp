@@ -1,11 +1,13 @@
 // The column kinds an experiment's [report] columns may name (docs/reports.md, "Columns of the
-// ablation tables"): one table, whose names ReportColumnKinds() (experiment.hpp) lists for the
+// ablation tables"): one table, whose names ReportColumnKinds() lists for the
 // experiment reader and from which the report takes its headers, captions and decimals; a test
 // holds the docs' lists to it.
 #pragma once
 
 #include <span>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace eqbench::experiments {
 
@@ -21,6 +23,9 @@ struct ReportColumnKind {
 
 // Every kind, in docs/reports.md's order.
 std::span<const ReportColumnKind> ReportColumnKindTable();
+
+// The names of every kind, in the table's order (what the experiment reader accepts).
+const std::vector<std::string>& ReportColumnKinds();
 
 // The kind named `kind`, or nullptr.
 const ReportColumnKind* FindReportColumnKind(std::string_view kind);

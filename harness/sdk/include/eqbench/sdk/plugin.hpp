@@ -24,6 +24,7 @@
 
 #include "eqbench/sdk/abi.hpp"
 #include "eqbench/sdk/best_point.hpp"
+#include "eqbench/sdk/fields.hpp"
 #include "eqbench/sdk/objective.hpp"
 #include "eqbench/sdk/optimizer.hpp"
 #include "eqbench/sdk/options.hpp"
