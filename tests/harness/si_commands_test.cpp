@@ -52,7 +52,7 @@ TEST_F(SiCommandsTest, DataInfoPlotsDrawsEveryUnitsChannel) {
   // With --json the listing goes to stderr, so stdout stays one JSON object.
   const CliResult json = Run("data info " + Path("data").string() + " --stride 5000 --json --plots " + out.string());
   ASSERT_EQ(json.status, 0) << json.err;
-  EXPECT_NO_THROW((void)nlohmann::json::parse(json.out));
+  EXPECT_TRUE(nlohmann::json::accept(json.out)) << json.out;
   EXPECT_NE(json.err.find("channel_unit1"), std::string::npos) << json.err;
 }
 

@@ -220,7 +220,10 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
       const std::string& equalizer = experiment.equalizers[function.first];
       std::string list;
       int instance = 0;
-      for (std::int64_t offset : offsets) list += fmt::format("{}{}: {}", instance == 0 ? "" : ", ", ++instance, offset);
+      for (std::int64_t offset : offsets) {
+        ++instance;  // its own statement: an argument beside `instance == 0` would be read in either order
+        list += fmt::format("{}{}: {}", instance == 1 ? "" : ", ", instance, offset);
+      }
       index += fmt::format("| {} | {} | {} | {} | {} |\n", function_id.at(function), equalizer, function.second,
                            equalizers::MakeEqualizer(equalizer)->param_names().size(), list);
     }

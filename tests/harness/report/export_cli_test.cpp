@@ -142,6 +142,10 @@ TEST_F(ExportCliTest, IohProfilerFilesReadAsTheFormatDescribesAndHoldTheStoredTr
   ASSERT_EQ(exported.status, 0) << exported.err;
   const fs::path out = *dir_ / "ioh";
   ASSERT_TRUE(fs::is_regular_file(out / "eqbench-export.md"));
+  // The index lists each function's instances as "1: <offset>, 2: <offset>" (no separator first).
+  const std::string index = eqbench::testing::Slurp(out / "eqbench-export.md");
+  EXPECT_TRUE(std::regex_search(index, std::regex(R"(\| 1: [0-9]+, 2: [0-9]+ \|)"))) << index;
+  EXPECT_EQ(index.find("| , "), std::string::npos) << index;
 
   // Nothing IOHanalyzer would take for another format (it scans for .csv and .txt) or index (.json).
   std::vector<fs::path> infos;
