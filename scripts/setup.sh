@@ -6,6 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   clang libclang-rt-14-dev            # libFuzzer + sanitizers for the fuzz targets
+  clang-format                        # scripts/format.sh, the test command's format check (clang-format-14)
   libeigen3-dev libfftw3-dev
   libnlopt-cxx-dev libceres-dev libpagmo-dev
   libtorch-dev
