@@ -34,7 +34,8 @@ void WriteFileAtomically(const fs::path& path, const std::function<void(std::ost
 }
 
 void WriteFileAtomically(const fs::path& path, std::string_view bytes) {
-  WriteFileAtomically(path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+  WriteFileAtomically(path,
+                      [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
 }
 
 }  // namespace eqbench

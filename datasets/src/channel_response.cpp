@@ -34,9 +34,8 @@ std::vector<std::complex<double>> UnitChannel::ReceiverTransfer(double dt_ps, st
   }
   // As the generator does (generator.cpp, TouchstoneTransfer): the through's impulse response on the
   // file's own record length, then its spectrum on this grid.
-  const ImpulseResponse impulse = ToImpulseResponse(touchstone_->freq_hz, through_, dt_ps,
-                                                    ImpulseFftSize(touchstone_->freq_hz, dt_ps), n_fft / 2,
-                                                    touchstone_->name);
+  const ImpulseResponse impulse = ToImpulseResponse(
+      touchstone_->freq_hz, through_, dt_ps, ImpulseFftSize(touchstone_->freq_hz, dt_ps), n_fft / 2, touchstone_->name);
   RealFft fft(n_fft);
   std::fill(fft.real().begin(), fft.real().end(), 0.0);
   std::copy(impulse.taps.begin(), impulse.taps.end(), fft.real().begin());
@@ -69,13 +68,13 @@ PulseResponse SimulatePulseResponse(const UnitChannel& channel, double swing_v, 
   for (std::size_t k = 0; k < fft.bins(); ++k) fft.spectrum()[k] *= swing_v * transfer[k];
   fft.Inverse();
 
-  PulseResponse pulse{.dt_ps = dt_ps, .v = {}, .ui_ps = ui_ps, .peak_ps = 0.0, .peak_v = 0.0,
-                      .dc_gain = std::abs(transfer[0])};
+  PulseResponse pulse{
+      .dt_ps = dt_ps, .v = {}, .ui_ps = ui_ps, .peak_ps = 0.0, .peak_v = 0.0, .dc_gain = std::abs(transfer[0])};
   // The second half of the record stands for negative times (the product is circular): a causal
   // channel that settles within half the record leaves it at zero, so it is not kept.
   pulse.v.assign(fft.real().begin(), fft.real().begin() + static_cast<std::ptrdiff_t>(n_fft / 2));
-  const auto peak = std::max_element(pulse.v.begin(), pulse.v.end(),
-                                     [](double a, double b) { return std::abs(a) < std::abs(b); });
+  const auto peak =
+      std::max_element(pulse.v.begin(), pulse.v.end(), [](double a, double b) { return std::abs(a) < std::abs(b); });
   pulse.peak_ps = static_cast<double>(peak - pulse.v.begin()) * dt_ps;
   pulse.peak_v = *peak;
   return pulse;

@@ -134,8 +134,8 @@ DatasetManifest ManifestFromToml(const toml::table& root, const ManifestReader& 
                            "channel_file", "checksum", "unit"});
     r.Get<std::string>(root, "channel_file");  // the units' channel_source names it
   } else {
-    r.RefuseUnknown(root, {"format", "format_version", "source", "generator_version", "preset", "seed", "dt_ps", "ui_ps",
-                           "checksum", "unit"});
+    r.RefuseUnknown(root, {"format", "format_version", "source", "generator_version", "preset", "seed", "dt_ps",
+                           "ui_ps", "checksum", "unit"});
     m.source = r.Get<std::string>(root, "source");
     if (m.source != kGeneratorSource && m.source != kImportSource)
       throw InputError::AtLine(r.file(), r.Line(*root.get("source")),
@@ -146,9 +146,8 @@ DatasetManifest ManifestFromToml(const toml::table& root, const ManifestReader& 
       if (const toml::node* node = root.get(key))
         throw InputError::AtLine(r.file(), r.Line(*node), fmt::format("key '{}' is for generated datasets only", key));
   } else {
-    m.generator_version = root.contains("generator_version")
-                              ? static_cast<int>(r.Get<std::int64_t>(root, "generator_version"))
-                              : 1;
+    m.generator_version =
+        root.contains("generator_version") ? static_cast<int>(r.Get<std::int64_t>(root, "generator_version")) : 1;
     m.preset = r.Get<std::string>(root, "preset");
     m.seed = static_cast<std::uint64_t>(r.Get<std::int64_t>(root, "seed"));
   }
@@ -172,9 +171,9 @@ DatasetManifest ManifestFromToml(const toml::table& root, const ManifestReader& 
       r.RefuseUnknown(*t, {"unit", "corner", "channel_source", "samples", "d_i", "d_o", "d_i_sha256", "d_o_sha256",
                            "tx_swing_v", "params"});
     } else {
-      r.RefuseUnknown(*t, {"unit", "corner", "channel_source", "channel_sha256", "through", "loss_db_at_3p2ghz",
-                           "samples", "d_i", "d_o", "d_i_sha256", "d_o_sha256", "capture", "capture_sha256",
-                           "tx_swing_v", "params"});
+      r.RefuseUnknown(
+          *t, {"unit", "corner", "channel_source", "channel_sha256", "through", "loss_db_at_3p2ghz", "samples", "d_i",
+               "d_o", "d_i_sha256", "d_o_sha256", "capture", "capture_sha256", "tx_swing_v", "params"});
     }
     UnitInfo u;
     u.unit = static_cast<int>(r.Get<std::int64_t>(*t, "unit"));
@@ -186,8 +185,9 @@ DatasetManifest ManifestFromToml(const toml::table& root, const ManifestReader& 
     if (t->contains("through")) {
       u.channel.through = r.Get<std::string>(*t, "through");
       if (u.channel.through != "single-ended" && u.channel.through != "differential")
-        throw InputError::AtLine(r.file(), r.Line(*t->get("through")),
-                                 fmt::format("through '{}' is neither 'single-ended' nor 'differential'", u.channel.through));
+        throw InputError::AtLine(
+            r.file(), r.Line(*t->get("through")),
+            fmt::format("through '{}' is neither 'single-ended' nor 'differential'", u.channel.through));
     }
     if (t->contains("loss_db_at_3p2ghz")) u.channel.loss_db = r.Get<double>(*t, "loss_db_at_3p2ghz");
     const auto samples = r.Get<std::int64_t>(*t, "samples");
@@ -206,7 +206,8 @@ DatasetManifest ManifestFromToml(const toml::table& root, const ManifestReader& 
       u.capture_sha256 = r.Get<std::string>(*t, "capture_sha256");
       for (const char* key : {"tx_swing_v", "params"})
         if (const toml::node* generated = t->get(key))
-          throw InputError::AtLine(r.file(), r.Line(*generated), fmt::format("key '{}' is for generated units only", key));
+          throw InputError::AtLine(r.file(), r.Line(*generated),
+                                   fmt::format("key '{}' is for generated units only", key));
     } else {
       u.tx_swing_v = r.Get<double>(*t, "tx_swing_v");
       const toml::table* params = t->get_as<toml::table>("params");
@@ -235,7 +236,8 @@ std::vector<float> LoadRecord(const fs::path& dir, const std::string& file, cons
     throw InputError(path.string(), "checksum does not match manifest.toml (file changed or corrupted)");
   Waveform wave = ParseNpy(bytes, path.string());
   if (wave.samples_v.size() != samples)
-    throw InputError(path.string(), fmt::format("holds {} samples, manifest.toml says {}", wave.samples_v.size(), samples));
+    throw InputError(path.string(),
+                     fmt::format("holds {} samples, manifest.toml says {}", wave.samples_v.size(), samples));
   return std::move(wave.samples_v);
 }
 
@@ -388,8 +390,7 @@ std::vector<std::size_t> EvenlySpacedOffsets(RecordSegments::Range range, std::s
   const std::size_t starts = range.size() - length + 1;
   const std::size_t n = std::min(count, starts);
   offsets.reserve(n);
-  for (std::size_t i = 0; i < n; ++i)
-    offsets.push_back(range.begin + (n == 1 ? 0 : i * (starts - 1) / (n - 1)));
+  for (std::size_t i = 0; i < n; ++i) offsets.push_back(range.begin + (n == 1 ? 0 : i * (starts - 1) / (n - 1)));
   return offsets;
 }
 

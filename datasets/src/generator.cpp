@@ -49,7 +49,8 @@ const ChannelParamDistribution kDistributions[] = {
     {"supply_tone_mv", &P::supply_tone_mv, 25.0, 45.0, 25.0, 45.0, "mV, VDDQ ripple amplitude"},
     {"supply_tone_mhz", &P::supply_tone_mhz, 0.5, 2.0, 0.5, 2.0, "MHz, VDDQ ripple frequency"},
     {"supply_tone_phase", &P::supply_tone_phase, 0.0, 2.0 * kPi, 0.0, 2.0 * kPi, "rad, VDDQ ripple phase"},
-    {"trained_mask_margin_mv", &P::trained_mask_margin_mv, 38.0, 42.0, 38.0, 42.0, "mV, drive-strength training target"},
+    {"trained_mask_margin_mv", &P::trained_mask_margin_mv, 38.0, 42.0, 38.0, 42.0,
+     "mV, drive-strength training target"},
 };
 
 // Samples simulated before the record starts and thrown away: longer than the channel's memory,
@@ -59,8 +60,8 @@ constexpr double kPsPerInchInVacuum = 84.7253;  // 1/c
 constexpr double kNepersPerDb = 1.0 / 8.685889638065037;
 constexpr double kLossReferenceHz = 1e9;  // skin_db_per_in and the dielectric delay are quoted at 1 GHz
 // Drive-strength training (docs/physics.md §1.5).
-constexpr double kMinTxSwingV = 0.1;       // the weakest drive the training may choose
-constexpr int kTrainingWindows = 32;       // windows spread over the record
+constexpr double kMinTxSwingV = 0.1;  // the weakest drive the training may choose
+constexpr int kTrainingWindows = 32;  // windows spread over the record
 constexpr int kTrainingBisections = 30;
 
 // ---- The channel: lossy lines and terminations as ABCD matrices (docs/physics.md §1.2) --------
@@ -124,8 +125,8 @@ namespace {
 // Normalized NRZ levels b(t) in {0, 1} with finite edges, sampled at n * dt for n < length.
 // Bit k occupies [(k + phase) UI, (k + 1 + phase) UI) shifted by skew; each transition is
 // centred on its nominal time plus Gaussian jitter.
-std::vector<double> NrzWaveform(Rng& rng, std::size_t length, double dt_ps, double ui_ps,
-                                double phase_ui, double skew_ps, double edge_ps, double rj_ps) {
+std::vector<double> NrzWaveform(Rng& rng, std::size_t length, double dt_ps, double ui_ps, double phase_ui,
+                                double skew_ps, double edge_ps, double rj_ps) {
   const auto bit_count = static_cast<std::size_t>(std::ceil(length * dt_ps / ui_ps)) + 3;
   std::vector<double> level(bit_count);
   std::vector<double> transition_ps(bit_count);  // transition_ps[k]: between bit k-1 and bit k
@@ -197,8 +198,8 @@ double Median(std::vector<double> values) {
 }
 
 // The received record for a driver swing: d_o = VDDQ - swing * rx + impairments.
-void ReceivedRecord(double vddq_v, double swing_v, const std::vector<double>& rx, const std::vector<double>& impairments,
-                    std::size_t offset, std::span<float> out) {
+void ReceivedRecord(double vddq_v, double swing_v, const std::vector<double>& rx,
+                    const std::vector<double>& impairments, std::size_t offset, std::span<float> out) {
   for (std::size_t i = 0; i < out.size(); ++i)
     out[i] = static_cast<float>(vddq_v - swing_v * rx[offset + i] + impairments[offset + i]);
 }
@@ -242,8 +243,8 @@ ThroughPath GeneratorThroughPath(const TouchstoneData& data) {
 }
 
 double ChannelParams::LineLossDb(double f_hz) const {
-  const double nepers = (PropagationExponent(*this, board_length_in, f_hz) +
-                         PropagationExponent(*this, dimm_length_in, f_hz)).real();
+  const double nepers =
+      (PropagationExponent(*this, board_length_in, f_hz) + PropagationExponent(*this, dimm_length_in, f_hz)).real();
   return nepers / kNepersPerDb;
 }
 
@@ -268,7 +269,8 @@ bool GeneratorConfig::IsValid(std::string* error) const {
     if (units != channels * units_per_channel)
       return fail("--units: " + std::to_string(units) + " units do not match " + std::to_string(channels) +
                   " channel files x " + std::to_string(units_per_channel) + " units per channel");
-    if (shifted_units != 0) return fail("--shifted-units: the shifted corner is of the synthetic line, not with --channel");
+    if (shifted_units != 0)
+      return fail("--shifted-units: the shifted corner is of the synthetic line, not with --channel");
   } else if (units_per_channel != 1) {
     return fail("--units-per-channel: needs --channel");
   } else if (through) {
@@ -276,8 +278,8 @@ bool GeneratorConfig::IsValid(std::string* error) const {
   }
   if (units < 1 || units > 64) return fail("--units: must be between 1 and 64, got " + std::to_string(units));
   if (shifted_units < 0 || total_units() > 64)
-    return fail("--shifted-units: must be between 0 and " + std::to_string(64 - units) + " (at most 64 units in all), got " +
-                std::to_string(shifted_units));
+    return fail("--shifted-units: must be between 0 and " + std::to_string(64 - units) +
+                " (at most 64 units in all), got " + std::to_string(shifted_units));
   if (!(dt_ps > 0.0) || !std::isfinite(dt_ps)) return fail("dt_ps must be positive");
   if (!(ui_ps > 0.0) || !std::isfinite(ui_ps)) return fail("ui_ps must be positive");
   const std::size_t min_samples = MinSamplesPerUnit();
@@ -343,8 +345,8 @@ UnitRecord GenerateUnit(const GeneratorConfig& config, int unit) {
   // Pull-down drive (1 - b): POD terminations pull up to VDDQ, a 0 bit pulls the line down.
   auto pulldown_spectrum = [&](std::string_view stream, double skew_ps) {
     Rng rng(StreamSeed(config.seed, u, stream));
-    const std::vector<double> nrz = NrzWaveform(rng, fft.size(), config.dt_ps, config.ui_ps, p.clock_phase_ui,
-                                                skew_ps, p.edge_ps, p.rj_ps);
+    const std::vector<double> nrz =
+        NrzWaveform(rng, fft.size(), config.dt_ps, config.ui_ps, p.clock_phase_ui, skew_ps, p.edge_ps, p.rj_ps);
     std::transform(nrz.begin(), nrz.end(), fft.real().begin(), [](double b) { return 1.0 - b; });
     fft.Forward();
     return std::vector<Complex>(fft.spectrum().begin(), fft.spectrum().end());
@@ -356,8 +358,10 @@ UnitRecord GenerateUnit(const GeneratorConfig& config, int unit) {
   std::vector<Complex> received = victim;
   if (with_crosstalk) {
     const double df_hz = 1.0 / (static_cast<double>(fft.size()) * config.dt_ps * 1e-12);
-    const struct { const char* stream; double fext_ps, skew_ps; } aggressors[] = {
-        {"aggressor-a-bits", p.fext_a_ps, p.skew_a_ps}, {"aggressor-b-bits", p.fext_b_ps, p.skew_b_ps}};
+    const struct {
+      const char* stream;
+      double fext_ps, skew_ps;
+    } aggressors[] = {{"aggressor-a-bits", p.fext_a_ps, p.skew_a_ps}, {"aggressor-b-bits", p.fext_b_ps, p.skew_b_ps}};
     for (const auto& aggressor : aggressors) {
       const std::vector<Complex> spectrum = pulldown_spectrum(aggressor.stream, aggressor.skew_ps);
       for (std::size_t k = 0; k < fft.bins(); ++k) {
@@ -381,8 +385,8 @@ UnitRecord GenerateUnit(const GeneratorConfig& config, int unit) {
   const double tone_w = 2.0 * kPi * p.supply_tone_mhz * 1e6;
   for (std::size_t n = 0; n < config.samples_per_unit; ++n) {
     const double t_s = static_cast<double>(n) * config.dt_ps * 1e-12;
-    impairments[n] = p.supply_tone_mv * 1e-3 * std::sin(tone_w * t_s + p.supply_tone_phase) +
-                     p.noise_mv * 1e-3 * noise.Normal();
+    impairments[n] =
+        p.supply_tone_mv * 1e-3 * std::sin(tone_w * t_s + p.supply_tone_phase) + p.noise_mv * 1e-3 * noise.Normal();
   }
 
   record.tx_swing_v = TrainTxSwing(p, rx, impairments, config.mask_margin_probe);

@@ -32,7 +32,8 @@ std::optional<fs::path> RecordFile(const fs::path& folder, const std::string& re
     const fs::path& path = entry.path();
     const std::string extension = Lower(path.extension().string());
     if (path.stem() != record || !entry.is_regular_file(ec) ||
-        std::find(std::begin(kWaveformExtensions), std::end(kWaveformExtensions), extension) == std::end(kWaveformExtensions))
+        std::find(std::begin(kWaveformExtensions), std::end(kWaveformExtensions), extension) ==
+            std::end(kWaveformExtensions))
       continue;
     if (found)
       throw InputError(folder.string(), fmt::format("holds both {} and {}: keep one record {}",
@@ -55,7 +56,8 @@ Record ReadRecord(const fs::path& file, std::optional<double> flag_dt_ps) {
   Record record{ReadWaveform(file), 0.0};
   const std::optional<double> own = record.wave.dt_ps;
   if (own && flag_dt_ps && !SameSpacing(*own, *flag_dt_ps))
-    throw InputError(file.string(), fmt::format("its time column says dt = {} ps, --dt-ps says {} ps", *own, *flag_dt_ps));
+    throw InputError(file.string(),
+                     fmt::format("its time column says dt = {} ps, --dt-ps says {} ps", *own, *flag_dt_ps));
   if (!own && !flag_dt_ps)
     throw InputError(file.string(), "has no time column: give its sample spacing with --dt-ps (e.g. --dt-ps 10)");
   record.dt_ps = own ? *own : *flag_dt_ps;
@@ -70,12 +72,14 @@ CaptureFiles FindCaptureFiles(const fs::path& capture) {
   if (!fs::is_directory(capture, ec)) return {capture, std::nullopt};
   const std::optional<fs::path> d_o = RecordFile(capture, "d_o");
   if (!d_o)
-    throw InputError(capture.string(), "holds no d_o.npy, d_o.csv or d_o.txt (a unit's folder holds its received record "
-                                       "d_o and, optionally, the transmitted record d_i)");
+    throw InputError(capture.string(),
+                     "holds no d_o.npy, d_o.csv or d_o.txt (a unit's folder holds its received record "
+                     "d_o and, optionally, the transmitted record d_i)");
   return {*d_o, RecordFile(capture, "d_i")};
 }
 
-DatasetManifest ImportCaptures(const fs::path& dir, const ImportConfig& config, const std::function<void(int, int)>& progress) {
+DatasetManifest ImportCaptures(const fs::path& dir, const ImportConfig& config,
+                               const std::function<void(int, int)>& progress) {
   if (config.captures.empty()) throw InputError("", "no captures to import (give one file or folder per unit)");
   if (config.dt_ps && !(*config.dt_ps >= kMinDtPs && *config.dt_ps <= kMaxDtPs))
     throw InputError("--dt-ps", fmt::format("{} is outside [{}, {}] ps", *config.dt_ps, kMinDtPs, kMaxDtPs));
@@ -118,11 +122,11 @@ DatasetManifest ImportCaptures(const fs::path& dir, const ImportConfig& config, 
       if (capture.d_i) {
         const Record d_i = ReadRecord(*capture.d_i, config.dt_ps);
         if (d_i.wave.samples_v.size() != samples || !SameSpacing(d_i.dt_ps, d_o.dt_ps))
-          throw InputError(capture.d_i->string(),
-                           fmt::format("holds {} samples every {} ps, {} {} every {} ps: d_i and d_o must be the same "
-                                       "instants",
-                                       d_i.wave.samples_v.size(), d_i.dt_ps, capture.d_o.filename().string(), samples,
-                                       d_o.dt_ps));
+          throw InputError(
+              capture.d_i->string(),
+              fmt::format("holds {} samples every {} ps, {} {} every {} ps: d_i and d_o must be the same "
+                          "instants",
+                          d_i.wave.samples_v.size(), d_i.dt_ps, capture.d_o.filename().string(), samples, d_o.dt_ps));
         WriteUnitRecord(staging, unit, d_i.wave.samples_v, "d_i.npy", info.d_i_file, info.d_i_sha256);
       }
       manifest.units.push_back(std::move(info));

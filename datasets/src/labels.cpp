@@ -21,7 +21,8 @@ double UnitLabels::PassRate() const {
 std::optional<double> UnitLabels::FlipRate(std::size_t apart) const {
   std::size_t pairs = 0, flips = 0;
   for (std::size_t i = 0; i < offsets.size(); ++i) {
-    const auto other = std::lower_bound(offsets.begin() + static_cast<std::ptrdiff_t>(i), offsets.end(), offsets[i] + apart);
+    const auto other =
+        std::lower_bound(offsets.begin() + static_cast<std::ptrdiff_t>(i), offsets.end(), offsets[i] + apart);
     if (other == offsets.end() || *other != offsets[i] + apart) continue;
     ++pairs;
     flips += valid[i] != valid[static_cast<std::size_t>(other - offsets.begin())] ? 1 : 0;

@@ -23,9 +23,8 @@ namespace {
 // Parsing
 
 bool EqualsIgnoringCase(std::string_view a, std::string_view b) {
-  return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](unsigned char x, unsigned char y) {
-    return std::tolower(x) == std::tolower(y);
-  });
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(),
+                    [](unsigned char x, unsigned char y) { return std::tolower(x) == std::tolower(y); });
 }
 
 // The value of the first entry of `table` whose key equals `word` ignoring case.
@@ -64,8 +63,12 @@ OptionLine ParseOptionLine(const std::vector<std::string_view>& fields, const st
       {"Hz", 1.0}, {"kHz", 1e3}, {"MHz", 1e6}, {"GHz", 1e9}};
   static const std::pair<std::string_view, NumberFormat> kFormats[] = {
       {"RI", NumberFormat::kRealImaginary}, {"MA", NumberFormat::kMagnitudeAngle}, {"DB", NumberFormat::kDecibelAngle}};
-  static const std::pair<std::string_view, bool> kParameterTypes[] = {  // value: supported
-      {"S", true}, {"Y", false}, {"Z", false}, {"H", false}, {"G", false}};
+  static const std::pair<std::string_view, bool> kParameterTypes[] = {// value: supported
+                                                                      {"S", true},
+                                                                      {"Y", false},
+                                                                      {"Z", false},
+                                                                      {"H", false},
+                                                                      {"G", false}};
 
   auto fail = [&](const std::string& problem) { return InputError::AtLine(name, line, problem); };
   bool have_unit = false, have_type = false, have_format = false, have_reference = false;
@@ -89,7 +92,8 @@ OptionLine ParseOptionLine(const std::vector<std::string_view>& fields, const st
     } else if (EqualsIgnoringCase(field, "R")) {
       first_time(have_reference, "reference impedance R");
       const auto ohms = i + 1 < fields.size() ? ParseNumber(fields[i + 1]) : std::nullopt;
-      if (!ohms || !std::isfinite(*ohms) || *ohms <= 0) throw fail("R must be followed by a positive impedance in ohms");
+      if (!ohms || !std::isfinite(*ohms) || *ohms <= 0)
+        throw fail("R must be followed by a positive impedance in ohms");
       options.reference_ohm = *ohms;
       ++i;
     } else {
@@ -166,7 +170,8 @@ TouchstoneData ParseTouchstone(std::string_view text, const std::string& name, i
       continue;
     }
     if (fields.front().starts_with('[')) {
-      throw fail("keyword " + std::string(fields.front()) + " belongs to Touchstone 2.0 (only version 1 files are supported)");
+      throw fail("keyword " + std::string(fields.front()) +
+                 " belongs to Touchstone 2.0 (only version 1 files are supported)");
     }
 
     std::vector<double> numbers;
@@ -204,8 +209,8 @@ TouchstoneData ParseTouchstone(std::string_view text, const std::string& name, i
     }
   }
   if (!record.empty()) {
-    throw InputError::AtLine(name, record_line, fmt::format("incomplete last record: {} of {} numbers", record.size(),
-                                                            numbers_per_record));
+    throw InputError::AtLine(
+        name, record_line, fmt::format("incomplete last record: {} of {} numbers", record.size(), numbers_per_record));
   }
   if (data.freq_hz.empty()) throw InputError(name, "no network data");
   data.reference_ohm = options.reference_ohm;
@@ -249,7 +254,8 @@ ThroughPairing DetectThroughPairing(const TouchstoneData& data) {
   if (s21 >= kDominance * s31) return ThroughPairing::kOneToTwo;
   if (s31 >= kDominance * s21) return ThroughPairing::kOneToThree;
   throw InputError(data.name, fmt::format("cannot tell the through lines: at {} Hz |S21| = {:.3g} and |S31| = {:.3g} "
-                                          "are within a factor 2 of each other", data.freq_hz[0], s21, s31));
+                                          "are within a factor 2 of each other",
+                                          data.freq_hz[0], s21, s31));
 }
 
 std::vector<Complex> ThroughResponse(const TouchstoneData& data, ThroughPath path) {
@@ -295,8 +301,10 @@ ThroughPath ChooseThroughPath(const TouchstoneData& data, std::optional<ThroughP
 }
 
 std::optional<double> InsertionLossDb(const std::vector<double>& freq_hz, const std::vector<Complex>& h, double f_hz) {
-  if (freq_hz.size() != h.size() || freq_hz.empty() || f_hz < freq_hz.front() || f_hz > freq_hz.back()) return std::nullopt;
-  const std::size_t upper = static_cast<std::size_t>(std::lower_bound(freq_hz.begin(), freq_hz.end(), f_hz) - freq_hz.begin());
+  if (freq_hz.size() != h.size() || freq_hz.empty() || f_hz < freq_hz.front() || f_hz > freq_hz.back())
+    return std::nullopt;
+  const std::size_t upper =
+      static_cast<std::size_t>(std::lower_bound(freq_hz.begin(), freq_hz.end(), f_hz) - freq_hz.begin());
   double magnitude = std::abs(h[upper]);
   if (freq_hz[upper] != f_hz) {
     const std::size_t lower = upper - 1;  // f_hz > freq_hz.front(), so upper >= 1
@@ -312,11 +320,11 @@ std::optional<double> InsertionLossDb(const std::vector<double>& freq_hz, const 
 
 namespace {
 
-constexpr double kBandEdgeTaperFraction = 0.1;     // of the band, rolled off by a raised cosine
+constexpr double kBandEdgeTaperFraction = 0.1;  // of the band, rolled off by a raised cosine
 constexpr double kMaxNoncausalEnergyFraction = 0.01;
 constexpr std::size_t kMinFftSize = 4;
 constexpr std::size_t kMaxFftSize = std::size_t{1} << 22;
-constexpr std::size_t kBulkDelaySteps = 16;         // low-frequency steps that estimate the delay
+constexpr std::size_t kBulkDelaySteps = 16;  // low-frequency steps that estimate the delay
 
 Complex Turn(double radians) { return {std::cos(radians), std::sin(radians)}; }
 
@@ -338,7 +346,8 @@ class SpectrumInterpolator {
  public:
   SpectrumInterpolator(const std::vector<double>& freq_hz, const std::vector<Complex>& h)
       : freq_hz_(freq_hz), delay_s_(BulkDelaySeconds(freq_hz, h)), delay_removed_(h.size()) {
-    for (std::size_t i = 0; i < h.size(); ++i) delay_removed_[i] = h[i] * Turn(2 * std::numbers::pi * freq_hz[i] * delay_s_);
+    for (std::size_t i = 0; i < h.size(); ++i)
+      delay_removed_[i] = h[i] * Turn(2 * std::numbers::pi * freq_hz[i] * delay_s_);
   }
 
   Complex operator()(double f) const {
@@ -374,8 +383,8 @@ double BandEdgeWeight(double f, double band_edge_hz) {
   return 0.5 * (1 + std::cos(std::numbers::pi * (f - taper_start_hz) / (band_edge_hz - taper_start_hz)));
 }
 
-void CheckImpulseRequest(const std::vector<double>& freq_hz, const std::vector<Complex>& h,
-                         double dt_ps, std::size_t n_fft, std::size_t max_taps, const std::string& name) {
+void CheckImpulseRequest(const std::vector<double>& freq_hz, const std::vector<Complex>& h, double dt_ps,
+                         std::size_t n_fft, std::size_t max_taps, const std::string& name) {
   auto fail = [&](const std::string& problem) { return InputError(name, problem); };
   if (freq_hz.size() != h.size()) throw fail("frequency and response counts differ");
   if (freq_hz.size() < 2) throw fail("an impulse response needs at least two frequencies");
@@ -398,7 +407,8 @@ void CheckImpulseRequest(const std::vector<double>& freq_hz, const std::vector<C
 
 }  // namespace
 
-ImpulseResponse ToImpulseResponse(const std::vector<double>& freq_hz, const std::vector<Complex>& h, double dt_ps, std::size_t n_fft, std::size_t max_taps, const std::string& name) {
+ImpulseResponse ToImpulseResponse(const std::vector<double>& freq_hz, const std::vector<Complex>& h, double dt_ps,
+                                  std::size_t n_fft, std::size_t max_taps, const std::string& name) {
   CheckImpulseRequest(freq_hz, h, dt_ps, n_fft, max_taps, name);
   const double dt_s = dt_ps * 1e-12;
   const double bin_hz = 1.0 / (static_cast<double>(n_fft) * dt_s);
@@ -430,11 +440,11 @@ ImpulseResponse ToImpulseResponse(const std::vector<double>& freq_hz, const std:
   impulse.dt_ps = dt_ps;
   impulse.noncausal_energy_fraction = late_energy / total_energy;
   if (impulse.noncausal_energy_fraction > kMaxNoncausalEnergyFraction) {
-    throw InputError(name, fmt::format("impulse response is not causal: {:.2f}% of its energy lies in the last half of "
-                                       "the {}-sample record, i.e. before time 0 (the limit is 1%); the phase data may "
-                                       "be non-causal, or the response outlasts n_fft·dt/2 = {} ns",
-                                       100 * impulse.noncausal_energy_fraction, n_fft,
-                                       static_cast<double>(n_fft) * dt_ps / 2000));
+    throw InputError(
+        name, fmt::format("impulse response is not causal: {:.2f}% of its energy lies in the last half of "
+                          "the {}-sample record, i.e. before time 0 (the limit is 1%); the phase data may "
+                          "be non-causal, or the response outlasts n_fft·dt/2 = {} ns",
+                          100 * impulse.noncausal_energy_fraction, n_fft, static_cast<double>(n_fft) * dt_ps / 2000));
   }
   impulse.taps.assign(record.begin(), record.begin() + static_cast<std::ptrdiff_t>(std::min(max_taps, n_fft / 2)));
   for (const double tap : impulse.taps) impulse.dc_gain += tap;
@@ -449,7 +459,8 @@ std::size_t ImpulseFftSize(const std::vector<double>& freq_hz, double dt_ps) {
   if (!(file_period_samples < static_cast<double>(kMaxFftSize))) return kMaxFftSize;
   // A whole number of samples (up to rounding of the step) puts the bins on the file's grid.
   const double nearest = std::round(file_period_samples);
-  const double samples = std::abs(file_period_samples - nearest) <= 1e-6 * nearest ? nearest : std::ceil(file_period_samples);
+  const double samples =
+      std::abs(file_period_samples - nearest) <= 1e-6 * nearest ? nearest : std::ceil(file_period_samples);
   const auto n_fft = static_cast<std::size_t>(samples);
   return std::max(kMinFftSize, n_fft + n_fft % 2);
 }

@@ -88,9 +88,7 @@ std::string NonFiniteName(double value) {
   return value > 0 ? "+Inf" : "-Inf";
 }
 
-bool FitsFloat(double value) {
-  return std::abs(value) <= static_cast<double>(std::numeric_limits<float>::max());
-}
+bool FitsFloat(double value) { return std::abs(value) <= static_cast<double>(std::numeric_limits<float>::max()); }
 
 // ---------------------------------------------------------------------------------------------
 // .npy
@@ -316,9 +314,9 @@ struct Unit {
 };
 
 constexpr Unit kUnits[] = {
-    {"s", Quantity::kTime, 1e12},          {"ms", Quantity::kTime, 1e9},          {"us", Quantity::kTime, 1e6},
-    {"\xc2\xb5s", Quantity::kTime, 1e6},   {"\xce\xbcs", Quantity::kTime, 1e6},   {"ns", Quantity::kTime, 1e3},
-    {"ps", Quantity::kTime, 1.0},          {"fs", Quantity::kTime, 1e-3},         {"v", Quantity::kVoltage, 1.0},
+    {"s", Quantity::kTime, 1e12},        {"ms", Quantity::kTime, 1e9},        {"us", Quantity::kTime, 1e6},
+    {"\xc2\xb5s", Quantity::kTime, 1e6}, {"\xce\xbcs", Quantity::kTime, 1e6}, {"ns", Quantity::kTime, 1e3},
+    {"ps", Quantity::kTime, 1.0},        {"fs", Quantity::kTime, 1e-3},       {"v", Quantity::kVoltage, 1.0},
     {"mv", Quantity::kVoltage, 1e-3},
 };
 
@@ -356,9 +354,9 @@ const Unit* HeaderUnit(std::string_view column, Quantity quantity, const std::st
   const Unit* unit = FindUnit(*symbol);
   if (unit == nullptr) {
     if (!bracketed) return nullptr;
-    throw InputError::AtLine(name, line, fmt::format("unknown {} unit '{}' in column '{}' (expected {})",
-                                                     QuantityName(quantity), *symbol, Trim(column),
-                                                     UnitChoices(quantity)));
+    throw InputError::AtLine(name, line,
+                             fmt::format("unknown {} unit '{}' in column '{}' (expected {})", QuantityName(quantity),
+                                         *symbol, Trim(column), UnitChoices(quantity)));
   }
   if (unit->quantity != quantity) {
     throw InputError::AtLine(
@@ -381,8 +379,7 @@ Waveform ParseNpy(std::span<const std::byte> bytes, const std::string& name) {
     return InputError::AtByte(name, offset, problem);
   };
   const std::size_t kPreambleBytes = kNpyMagic.size() + 2;  // magic, major and minor version
-  if (bytes.size() < kPreambleBytes ||
-      std::memcmp(bytes.data(), kNpyMagic.data(), kNpyMagic.size()) != 0) {
+  if (bytes.size() < kPreambleBytes || std::memcmp(bytes.data(), kNpyMagic.data(), kNpyMagic.size()) != 0) {
     throw fail(0, "not an .npy file (bad magic)");
   }
   const int major = std::to_integer<int>(bytes[6]);
@@ -409,11 +406,13 @@ Waveform ParseNpy(std::span<const std::byte> bytes, const std::string& name) {
   } else if (header.descr == "<f8") {
     item_bytes = 8;
   } else if (header.descr == ">f4" || header.descr == ">f8") {
-    throw fail(header.descr_offset, "big-endian dtype '" + header.descr + "' is not supported (expected '<f4' or '<f8')");
+    throw fail(header.descr_offset,
+               "big-endian dtype '" + header.descr + "' is not supported (expected '<f4' or '<f8')");
   } else {
     throw fail(header.descr_offset, "dtype '" + header.descr + "' is not supported (expected '<f4' or '<f8')");
   }
-  if (header.fortran_order) throw fail(header.fortran_order_offset, "fortran_order True is not supported (expected C order)");
+  if (header.fortran_order)
+    throw fail(header.fortran_order_offset, "fortran_order True is not supported (expected C order)");
   if (header.shape.size() != 1) {
     throw fail(header.shape_offset, "shape " + ShapeText(header.shape) + " is " + std::to_string(header.shape.size()) +
                                         "-D (expected a 1-D array)");
@@ -427,8 +426,8 @@ Waveform ParseNpy(std::span<const std::byte> bytes, const std::string& name) {
                                  " samples but the data hold " + std::to_string(data_bytes / item_bytes));
   }
   if (data_bytes != count * item_bytes) {
-    throw fail(data_offset + count * item_bytes, std::to_string(data_bytes - count * item_bytes) +
-                                                      " bytes follow the last sample");
+    throw fail(data_offset + count * item_bytes,
+               std::to_string(data_bytes - count * item_bytes) + " bytes follow the last sample");
   }
   const auto data = bytes.subspan(data_offset);
   Waveform waveform;
@@ -482,7 +481,8 @@ Waveform ParseCsv(std::string_view text, const std::string& name) {
 
     if (header_line == 0 && columns == 0) {
       // A header names its columns; a first row that merely fails to parse is an error below.
-      const bool names_columns = std::isalpha(static_cast<unsigned char>(fields.front().empty() ? '0' : fields.front()[0]));
+      const bool names_columns =
+          std::isalpha(static_cast<unsigned char>(fields.front().empty() ? '0' : fields.front()[0]));
       if (names_columns && !ParseNumber(fields.front())) {
         header = fields;
         header_line = line;
@@ -493,8 +493,9 @@ Waveform ParseCsv(std::string_view text, const std::string& name) {
       columns = fields.size();
       if (columns > 2) throw fail(std::to_string(columns) + " columns (expected value, or time,value)");
       if (header_line != 0 && header.size() != columns) {
-        throw InputError::AtLine(name, header_line, "header has " + std::to_string(header.size()) +
-                                                       " columns but the data have " + std::to_string(columns));
+        throw InputError::AtLine(
+            name, header_line,
+            "header has " + std::to_string(header.size()) + " columns but the data have " + std::to_string(columns));
       }
     } else if (fields.size() != columns) {
       throw fail(std::to_string(fields.size()) + " fields where the rows above have " + std::to_string(columns));
@@ -560,8 +561,10 @@ Waveform ParseCsv(std::string_view text, const std::string& name) {
     const double kUniformityTolerance = 1e-2;
     const double deviation = std::abs((times[worst] - times[worst - 1]) / mean_step - 1);
     if (!(deviation <= kUniformityTolerance)) {
-      throw InputError::AtLine(name, lines_of[worst], fmt::format("non-uniform time step: {:.3g} of the mean step "
-                                                                  "off (the tolerance is 1%)", deviation));
+      throw InputError::AtLine(name, lines_of[worst],
+                               fmt::format("non-uniform time step: {:.3g} of the mean step "
+                                           "off (the tolerance is 1%)",
+                                           deviation));
     }
     // A time column without a unit is in seconds only if its step is one eqbench handles: a file
     // in picoseconds read as seconds would ask for a UI of 10^12 steps.
@@ -575,8 +578,10 @@ Waveform ParseCsv(std::string_view text, const std::string& name) {
       const std::size_t line = header_line != 0 ? header_line : lines_of[1];
       const std::string range = fmt::format("{} ps to {} ps", NumberText(kMinDtPs), NumberText(kMaxDtPs));
       if (time_unit) {
-        throw InputError::AtLine(name, line, fmt::format("time step of {} ps is outside the sample spacings eqbench "
-                                                         "handles ({})", NumberText(dt_ps), range));
+        throw InputError::AtLine(name, line,
+                                 fmt::format("time step of {} ps is outside the sample spacings eqbench "
+                                             "handles ({})",
+                                             NumberText(dt_ps), range));
       }
       throw InputError::AtLine(
           name, line,
@@ -613,8 +618,8 @@ constexpr std::uintmax_t kMaxWaveformFileBytes = std::uintmax_t{32} * kMaxWavefo
 
 void CheckWaveformExtension(const fs::path& path) {
   if (!FormatOf(path)) {
-    throw InputError(path.string(), "unknown waveform extension '" + path.extension().string() +
-                                        "' (expected .npy, .csv or .txt)");
+    throw InputError(path.string(),
+                     "unknown waveform extension '" + path.extension().string() + "' (expected .npy, .csv or .txt)");
   }
 }
 
@@ -623,7 +628,8 @@ Waveform ReadWaveform(const fs::path& path) {
   std::error_code error;
   if (const std::uintmax_t size = fs::file_size(path, error); !error && size > kMaxWaveformFileBytes) {
     throw InputError(path.string(), fmt::format("{} bytes: larger than the {} bytes of the longest waveform eqbench "
-                                                "reads ({} samples)", size, kMaxWaveformFileBytes, kMaxWaveformSamples));
+                                                "reads ({} samples)",
+                                                size, kMaxWaveformFileBytes, kMaxWaveformSamples));
   }
   const std::string bytes = ReadFileBytes(path);
   if (FormatOf(path) == WaveformFormat::kCsv) return ParseCsv(bytes, path.string());
@@ -636,8 +642,8 @@ Waveform ReadWaveform(const fs::path& path) {
   for (std::size_t i = 0; i < waveform.samples_v.size(); ++i) {
     if (!(std::abs(waveform.samples_v[i]) <= kMaxAbsSignalV)) {
       throw InputError(path.string(), fmt::format("sample {} is {} V, beyond the {} V a signal may reach (.npy samples "
-                                                  "are volts)", i, NumberText(waveform.samples_v[i]),
-                                                  NumberText(kMaxAbsSignalV)));
+                                                  "are volts)",
+                                                  i, NumberText(waveform.samples_v[i]), NumberText(kMaxAbsSignalV)));
     }
   }
   return waveform;

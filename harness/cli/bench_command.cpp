@@ -87,8 +87,8 @@ struct Timing {
     return s[below] + (position - static_cast<double>(below)) * (s[above] - s[below]);
   }
   nlohmann::json ToJson() const {
-    return {{"median_us", Quantile(0.5)}, {"min_us", Quantile(0.0)}, {"q1_us", Quantile(0.25)},
-            {"q3_us", Quantile(0.75)},    {"max_us", Quantile(1.0)}, {"mean_us", Mean()},
+    return {{"median_us", Quantile(0.5)},  {"min_us", Quantile(0.0)}, {"q1_us", Quantile(0.25)},
+            {"q3_us", Quantile(0.75)},     {"max_us", Quantile(1.0)}, {"mean_us", Mean()},
             {"samples", samples_us.size()}};
   }
 };
@@ -201,8 +201,8 @@ std::vector<Row> EvaluatorRows(const Dataset& dataset, const BenchArguments& arg
   if (args.model.empty()) return rows;
 
   const latent::LatentModel model = latent::LatentModel::Load(args.model, ExpectedModel());
-  rows.push_back({"encode", "deterministic encode of one window", 1,
-                  TimeCalls([&] { model.Encode(one); }, args.repetitions, 1)});
+  rows.push_back(
+      {"encode", "deterministic encode of one window", 1, TimeCalls([&] { model.Encode(one); }, args.repetitions, 1)});
   rows.push_back({"encode-batched", "deterministic encode per window", kWindowBatch,
                   TimeCalls([&] { model.Encode(windows); }, args.repetitions, kWindowBatch)});
   const std::span<const float> candidates_windows(windows.data(), kCandidates * kWindowSamples);
@@ -216,9 +216,9 @@ std::vector<Row> EvaluatorRows(const Dataset& dataset, const BenchArguments& arg
   const runner::LatentEvaluator evaluator(model, {});
   runner::LatentObjective latent_objective(one, args.equalizer, eye_options, evaluator, kSeed, std::size_t{1} << 40);
   std::vector<double> uncertainty(kCandidates);
-  rows.push_back({"latent-objective", "latent objective per candidate (equalize + MC M = 100 + SW2)", kCandidates,
-                  TimeCalls([&] { latent_objective.Evaluate(points, values, uncertainty); }, args.repetitions,
-                            kCandidates)});
+  rows.push_back(
+      {"latent-objective", "latent objective per candidate (equalize + MC M = 100 + SW2)", kCandidates,
+       TimeCalls([&] { latent_objective.Evaluate(points, values, uncertainty); }, args.repetitions, kCandidates)});
   return rows;
 }
 
@@ -233,11 +233,11 @@ std::optional<double> MedianOf(const std::vector<Row>& rows, const std::string& 
 struct MethodRow {
   std::string name;
   std::string kind;
-  std::string error;                 // why the method could not be timed, or empty
+  std::string error;  // why the method could not be timed, or empty
   std::optional<double> fit_s;
   std::optional<int> epochs;
   Timing inference;
-  std::int64_t evaluations = 0;      // per window, last repetition
+  std::int64_t evaluations = 0;  // per window, last repetition
 };
 
 sdk::OptionValues FitOptions(const plugin_host::PluginInfo& info, int epochs) {
@@ -258,7 +258,9 @@ MethodRow TimeMethod(const plugin_host::PluginHost& host, const std::string& nam
   for (const sdk::OptionSpec& spec : info.options)
     if (spec.required) required.push_back(spec.name);
   if (!required.empty())
-    return row.error = fmt::format("it needs the options {} (time it through an experiment)", fmt::join(required, ", ")), row;
+    return row.error =
+               fmt::format("it needs the options {} (time it through an experiment)", fmt::join(required, ", ")),
+           row;
   sdk::OptionValues options = learning ? FitOptions(info, args.epochs) : sdk::OptionValues{};
   plugin_host::HostedOptimizer hosted = host.Create(name, options);
   runner::HostedOptimizerAdapter optimizer(hosted);
@@ -314,7 +316,8 @@ nlohmann::json Bench(const BenchArguments& args) {
                         {"dataset", scratch ? "generated (3 units)" : args.data},
                         {"model", args.model.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.model)}};
 
-  fmt::print(text, "evaluator cost, one thread, median of {} calls after one warm-up (µs per item)\n", args.repetitions);
+  fmt::print(text, "evaluator cost, one thread, median of {} calls after one warm-up (µs per item)\n",
+             args.repetitions);
   const std::vector<Row> rows = EvaluatorRows(dataset, args);
   nlohmann::json evaluators = nlohmann::json::array();
   for (const Row& row : rows) {
@@ -326,16 +329,20 @@ nlohmann::json Bench(const BenchArguments& args) {
   }
   out["evaluators"] = evaluators;
   if (args.model.empty())
-    fmt::print(text, "  latent rows skipped: no --model (make one with `eqbench encoder train --data DIR --out MODEL`)\n");
+    fmt::print(text,
+               "  latent rows skipped: no --model (make one with `eqbench encoder train --data DIR --out MODEL`)\n");
 
-  nlohmann::json comparison = {{"reference", {{"source", "the paper, on a GPU"}, {"eye_us", kPaperEyeUs},
-                                              {"proxy_us", kPaperProxyUs}, {"speedup", kPaperSpeedup}}}};
+  nlohmann::json comparison = {{"reference",
+                                {{"source", "the paper, on a GPU"},
+                                 {"eye_us", kPaperEyeUs},
+                                 {"proxy_us", kPaperProxyUs},
+                                 {"speedup", kPaperSpeedup}}}};
   const std::optional<double> eye_us = MedianOf(rows, "eye");
   const std::optional<double> proxy_us = MedianOf(rows, "latent-objective");
   fmt::print(text, "\n  {:<44} {:>12} {:>12}\n", "", "ours (CPU)", "paper (ref.)");
   fmt::print(text, "  {:<44} {:>12} {:>12}\n", "true eye per window, µs", Us(*eye_us), Us(kPaperEyeUs));
-  fmt::print(text, "  {:<44} {:>12} {:>12}\n", "latent proxy per evaluation, µs",
-             proxy_us ? Us(*proxy_us) : "skipped", Us(kPaperProxyUs));
+  fmt::print(text, "  {:<44} {:>12} {:>12}\n", "latent proxy per evaluation, µs", proxy_us ? Us(*proxy_us) : "skipped",
+             Us(kPaperProxyUs));
   if (proxy_us) {
     const double ratio = *eye_us / *proxy_us;
     comparison["ours"] = {{"eye_us", *eye_us}, {"proxy_us", *proxy_us}, {"eye_over_proxy", ratio}};
@@ -345,8 +352,10 @@ nlohmann::json Bench(const BenchArguments& args) {
   }
   out["comparison"] = comparison;
 
-  fmt::print(text, "\ninference per optimization, one thread, budget {} evaluations, {} windows x {} repetitions "
-             "after one warm-up trial (µs per window)\n", args.budget, args.windows, args.repetitions);
+  fmt::print(text,
+             "\ninference per optimization, one thread, budget {} evaluations, {} windows x {} repetitions "
+             "after one warm-up trial (µs per window)\n",
+             args.budget, args.windows, args.repetitions);
   nlohmann::json method_rows = nlohmann::json::array();
   for (const std::string& name : methods) {
     const MethodRow row = TimeMethod(host, name, dataset, args);
@@ -383,8 +392,9 @@ nlohmann::json Bench(const BenchArguments& args) {
 }  // namespace
 
 void AddBenchCommand(CLI::App& app) {
-  auto* bench = app.add_subcommand("bench", "Timing on this machine, one thread: true eye vs latent proxy per "
-                                            "window, and each method's inference and fit time (docs/timing.md)");
+  auto* bench = app.add_subcommand("bench",
+                                   "Timing on this machine, one thread: true eye vs latent proxy per "
+                                   "window, and each method's inference and fit time (docs/timing.md)");
   auto args = std::make_shared<BenchArguments>();
   bench->add_flag("--json", args->json, "Print one JSON object (with --out: write it there)");
   bench->add_option("--out", args->out, "Write the JSON object to FILE");

@@ -12,13 +12,13 @@
 
 namespace eqbench::cli {
 
-void AddDataCommands(CLI::App& app);  // data generate | info | window
-void AddEyeCommands(CLI::App& app);   // eye, equalize, eye-report
-void AddListCommand(CLI::App& app);   // list: plugins and evaluators
-void AddStatsCommands(CLI::App& app);  // stats paired
-void AddRunCommands(CLI::App& app);   // run, status, merge (and the internal worker)
-void AddReportCommand(CLI::App& app);  // report: tables and figures of stored runs
-void AddExportCommand(CLI::App& app);  // export: anytime traces for IOHanalyzer
+void AddDataCommands(CLI::App& app);    // data generate | info | window
+void AddEyeCommands(CLI::App& app);     // eye, equalize, eye-report
+void AddListCommand(CLI::App& app);     // list: plugins and evaluators
+void AddStatsCommands(CLI::App& app);   // stats paired
+void AddRunCommands(CLI::App& app);     // run, status, merge (and the internal worker)
+void AddReportCommand(CLI::App& app);   // report: tables and figures of stored runs
+void AddExportCommand(CLI::App& app);   // export: anytime traces for IOHanalyzer
 void AddLatentCommands(CLI::App& app);  // encoder train, latent
 void AddBenchCommand(CLI::App& app);    // bench: timing studies (docs/timing.md)
 

@@ -66,13 +66,15 @@ void Evaluate(const std::string& model_file, const std::string& data, const std:
     fmt::print("{}\n", m.ToJson().dump(2));
     return;
   }
-  fmt::print("{} encoder on units {}: {} windows ({:.1f}% valid)\n", m.kind, units, m.windows, 100.0 * m.valid_fraction);
+  fmt::print("{} encoder on units {}: {} windows ({:.1f}% valid)\n", m.kind, units, m.windows,
+             100.0 * m.valid_fraction);
   fmt::print("silhouette {}  reconstruction MSE {}  accuracy {}\nI(Z;Y) >= {} bits  I(Z;D_o) <= {} bits\n",
              Cell(m.silhouette, 3), Cell(m.reconstruction_mse, 4), Cell(m.accuracy, 3), Cell(m.mi_zy_lower_bits, 3),
              Cell(m.mi_zd_upper_bits, 3));
-  fmt::print("fidelity: Spearman {} over {} (window, parameter) pairs ({:.0f}% of them close the eye), {} within windows\n",
-             Cell(m.fidelity_spearman, 3), m.fidelity_pairs, 100.0 * m.fidelity_closed_fraction,
-             Cell(m.fidelity_spearman_within, 3));
+  fmt::print(
+      "fidelity: Spearman {} over {} (window, parameter) pairs ({:.0f}% of them close the eye), {} within windows\n",
+      Cell(m.fidelity_spearman, 3), m.fidelity_pairs, 100.0 * m.fidelity_closed_fraction,
+      Cell(m.fidelity_spearman_within, 3));
 }
 
 // One row of Table III: a latent objective's encoder figures and the downstream results of the
@@ -98,7 +100,8 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
   if (experiment.splits.size() != 1) throw InputError(dir, "Table III reads runs with one split");
   const experiments::DataSplit& split = experiment.splits.front();
   options.units = split.test_units;
-  const Dataset dataset = Dataset::Load(experiment.dataset.generated() ? fs::path(dir) / "dataset" : experiment.dataset.path);
+  const Dataset dataset =
+      Dataset::Load(experiment.dataset.generated() ? fs::path(dir) / "dataset" : experiment.dataset.path);
   latent::SetTorchThreads(1);
 
   std::vector<TableRow> rows;
@@ -140,8 +143,9 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
       "the true eye's over {} random {} parameter vectors on {} windows per unit.\n\n",
       dir, fmt::join(split.test_units, ", "), options.fidelity_vectors, options.fidelity_equalizer,
       options.fidelity_windows_per_unit);
-  md += "| encoder | Mean (%) | Worst-10% (%) | Silhouette | Recon. MSE | Accuracy (majority) | I(Z;Y) ≥ bits | "
-        "I(Z;D_o) ≤ bits | fidelity ρ (within windows) | trials / windows |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "| encoder | Mean (%) | Worst-10% (%) | Silhouette | Recon. MSE | Accuracy (majority) | I(Z;Y) ≥ bits | "
+      "I(Z;D_o) ≤ bits | fidelity ρ (within windows) | trials / windows |\n|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<std::string> untracked, no_better_than_majority;
   for (const TableRow& r : rows) {
     const EncoderMetrics& m = r.metrics;
@@ -162,22 +166,27 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
     j["tracks_the_eye"] = m.fidelity_spearman >= kTracksTheEye;
     out["rows"].push_back(j);
   }
-  md += fmt::format("\nHeld-out windows per encoder: {} ({:.1f}% valid); \"majority\" is the accuracy of always answering "
-                    "the more frequent label. Of the fidelity's {} (window, vector) pairs, {:.0f}% close the eye (area 0, improvement -100%: "
-                    "ties for the ranks).\n",
-                    rows.front().metrics.windows, 100.0 * rows.front().metrics.valid_fraction,
-                    rows.front().metrics.fidelity_pairs, 100.0 * rows.front().metrics.fidelity_closed_fraction);
+  md += fmt::format(
+      "\nHeld-out windows per encoder: {} ({:.1f}% valid); \"majority\" is the accuracy of always answering "
+      "the more frequent label. Of the fidelity's {} (window, vector) pairs, {:.0f}% close the eye (area 0, "
+      "improvement -100%: "
+      "ties for the ranks).\n",
+      rows.front().metrics.windows, 100.0 * rows.front().metrics.valid_fraction, rows.front().metrics.fidelity_pairs,
+      100.0 * rows.front().metrics.fidelity_closed_fraction);
   if (!untracked.empty())
-    md += fmt::format("\n**Fidelity warning:** the proxy of {} does not track the true eye (pooled ρ below {}): its "
-                      "optimum is not the eye's, and its downstream figures measure that.\n",
-                      fmt::join(untracked, ", "), kTracksTheEye);
+    md += fmt::format(
+        "\n**Fidelity warning:** the proxy of {} does not track the true eye (pooled ρ below {}): its "
+        "optimum is not the eye's, and its downstream figures measure that.\n",
+        fmt::join(untracked, ", "), kTracksTheEye);
   if (!no_better_than_majority.empty())
-    md += fmt::format("\n**Classification warning:** {} classify(ies) the held-out windows no better than the majority "
-                      "label.\n",
-                      fmt::join(no_better_than_majority, ", "));
-  md += "\n**Reference: the paper's Table III** (CTLE + 4-tap DFE; accuracy and mutual information from its text). "
-        "Not our numbers.\n\n| encoder | Mean (%) | Worst-10% (%) | Silhouette | Recon. MSE | Accuracy | I(Z;Y) bits | "
-        "I(Z;D_o) bits |\n|---|---|---|---|---|---|---|---|\n";
+    md += fmt::format(
+        "\n**Classification warning:** {} classify(ies) the held-out windows no better than the majority "
+        "label.\n",
+        fmt::join(no_better_than_majority, ", "));
+  md +=
+      "\n**Reference: the paper's Table III** (CTLE + 4-tap DFE; accuracy and mutual information from its text). "
+      "Not our numbers.\n\n| encoder | Mean (%) | Worst-10% (%) | Silhouette | Recon. MSE | Accuracy | I(Z;Y) bits | "
+      "I(Z;D_o) bits |\n|---|---|---|---|---|---|---|---|\n";
   for (const PaperRow& p : kPaperTable3)
     md += fmt::format("| {} ({}) | {} | {} | {} | {} | {} | {} | {} |\n", p.label, p.kind, Cell(p.mean, 1),
                       Cell(p.worst10, 1), Cell(p.silhouette, 2), Cell(p.recon, 4), Cell(p.accuracy, 3),
@@ -185,7 +194,8 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
   std::vector<plots::LatentCloud> clouds;
   for (const TableRow& r : rows) clouds.push_back(r.cloud);
   const plots::ReportPlots figures = plots::WriteLatentProjectionPlots(
-      clouds, {.file = runner::StorePath(dir), .command = "eqbench encoder table", .heading = "Table III latent spaces"},
+      clouds,
+      {.file = runner::StorePath(dir), .command = "eqbench encoder table", .heading = "Table III latent spaces"},
       fs::path(dir) / "table3-plots");
   md += "\n" + figures.markdown;
   WriteFileAtomically(fs::path(dir) / "table3.md", md);
@@ -202,9 +212,11 @@ void Table(const std::string& dir, EncoderMetricsOptions options, bool json) {
 
 void AddMetricsOptions(CLI::App* command, EncoderMetricsOptions& o) {
   command->add_option("--windows-per-unit", o.windows_per_unit, "Raw held-out windows per unit")->default_val(200);
-  command->add_option("--equalized-per-window", o.equalized_per_window, "Equalized copies per raw window")->default_val(1);
+  command->add_option("--equalized-per-window", o.equalized_per_window, "Equalized copies per raw window")
+      ->default_val(1);
   command->add_option("--mc-samples", o.mc_samples, "MC-dropout passes M")->default_val(100);
-  command->add_option("--seed", o.seed, "Seed of the copies, the dropout masks and the fidelity vectors")->default_val(1);
+  command->add_option("--seed", o.seed, "Seed of the copies, the dropout masks and the fidelity vectors")
+      ->default_val(1);
   command->add_option("--fidelity-windows", o.fidelity_windows_per_unit, "Fidelity windows per unit")->default_val(8);
   command->add_option("--fidelity-vectors", o.fidelity_vectors, "Random parameter vectors per fidelity window")
       ->default_val(16);
@@ -243,8 +255,9 @@ void AddEncoderCommands(CLI::App& encoder) {
     Evaluate(*model, *data, *units, *options, *json);
   });
 
-  auto* table = encoder.add_subcommand("table", "Table III of a run with latent objectives: each encoder's figures on "
-                                                "the held-out units beside its downstream results (DIR/table3.md)");
+  auto* table = encoder.add_subcommand("table",
+                                       "Table III of a run with latent objectives: each encoder's figures on "
+                                       "the held-out units beside its downstream results (DIR/table3.md)");
   auto dir = std::make_shared<std::string>();
   auto table_options = std::make_shared<EncoderMetricsOptions>();
   auto table_json = std::make_shared<bool>(false);

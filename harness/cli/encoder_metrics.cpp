@@ -45,7 +45,8 @@ std::vector<double> AverageRanks(const std::vector<double>& x) {
 
 // E_d KL(N(mu_d, s2_d) || N(m, v)) in bits, with N(m, v) the diagonal Gaussian matching the
 // aggregate posterior's moments: an upper bound on I(Z; D) for the stochastic encoder N(mu_d, s2_d).
-double MutualInformationUpperBits(const std::vector<float>& mean, const std::vector<double>& variance, std::size_t dim) {
+double MutualInformationUpperBits(const std::vector<float>& mean, const std::vector<double>& variance,
+                                  std::size_t dim) {
   const std::size_t n = mean.size() / dim;
   double kl = 0.0;
   for (std::size_t k = 0; k < dim; ++k) {
@@ -74,7 +75,8 @@ struct Fidelity {
 
 // The proxy's improvement (D(raw) - D(eq)) / D(raw) against the true eye's improvement (%) for
 // random parameter vectors on held-out raw windows.
-Fidelity MeasureFidelity(const latent::LatentModel& model, const Dataset& dataset, const EncoderMetricsOptions& options) {
+Fidelity MeasureFidelity(const latent::LatentModel& model, const Dataset& dataset,
+                         const EncoderMetricsOptions& options) {
   latent::WindowSetOptions cut;
   cut.units = options.units;
   cut.windows_per_unit = options.fidelity_windows_per_unit;
@@ -119,7 +121,8 @@ Fidelity MeasureFidelity(const latent::LatentModel& model, const Dataset& datase
   f.pairs = proxy_all.size();
   f.closed = closed;
   f.pooled = Spearman(proxy_all, eye_all);
-  if (!within.empty()) f.within = std::accumulate(within.begin(), within.end(), 0.0) / static_cast<double>(within.size());
+  if (!within.empty())
+    f.within = std::accumulate(within.begin(), within.end(), 0.0) / static_cast<double>(within.size());
   return f;
 }
 
@@ -151,8 +154,8 @@ nlohmann::json EncoderMetrics::ToJson() const {
           {"fidelity_closed_fraction", Number(fidelity_closed_fraction)}};
 }
 
-EncoderMetrics MeasureEncoder(const latent::LatentModel& model, const Dataset& dataset, const EncoderMetricsOptions& options,
-                              HeldOutLatents* latents) {
+EncoderMetrics MeasureEncoder(const latent::LatentModel& model, const Dataset& dataset,
+                              const EncoderMetricsOptions& options, HeldOutLatents* latents) {
   latent::WindowSetOptions cut;
   cut.units = options.units;
   cut.windows_per_unit = options.windows_per_unit;

@@ -37,7 +37,7 @@ struct SweepArguments {
   std::string units = "1-6";
   std::string test_units = "7-8";
   std::string input{latent::InputTransformName(latent::EncoderConfig{}.input)};
-  std::vector<double> betas = {0.001, 0.01, 0.1, 1.0};  // the information plane, at latent_dim
+  std::vector<double> betas = {0.001, 0.01, 0.1, 1.0};           // the information plane, at latent_dim
   std::vector<std::size_t> latent_dims = {2, 4, 8, 11, 16, 20};  // the dimension figure, at beta
   latent::WindowSetOptions windows;
   latent::EncoderConfig config;  // beta and latent_dim: the fixed value of the other sweep
@@ -114,7 +114,8 @@ void Sweep(SweepArguments args) {
       throw InputError("--test-units", fmt::format("unit {} is also a training unit", unit));
   const std::optional<latent::InputTransform> input = latent::InputTransformFromName(args.input);
   if (!input)
-    throw InputError("--input", fmt::format("'{}' is not one of {}", args.input, fmt::join(latent::InputTransformNames(), ", ")));
+    throw InputError("--input",
+                     fmt::format("'{}' is not one of {}", args.input, fmt::join(latent::InputTransformNames(), ", ")));
   args.config.input = *input;
   args.config.input_length = args.windows.length;
   args.config.hidden2 = std::max<std::size_t>(1, args.config.hidden1 / 2);
@@ -156,9 +157,9 @@ void Sweep(SweepArguments args) {
     results.push_back(TrainAndMeasure(args, dataset, beta, l));
     const SweepResult& r = results.back();
     fmt::print("{}, silhouette {}, accuracy {}, I(Z;Y) >= {}, I(Z;D_o) <= {} bits, fidelity {}\n",
-               r.reused ? "reused" : fmt::format("trained in {:.0f} s CPU", r.train_cpu_s), Cell(r.metrics.silhouette, 3),
-               Cell(r.metrics.accuracy, 3), Cell(r.metrics.mi_zy_lower_bits, 3), Cell(r.metrics.mi_zd_upper_bits, 3),
-               Cell(r.metrics.fidelity_spearman, 2));
+               r.reused ? "reused" : fmt::format("trained in {:.0f} s CPU", r.train_cpu_s),
+               Cell(r.metrics.silhouette, 3), Cell(r.metrics.accuracy, 3), Cell(r.metrics.mi_zy_lower_bits, 3),
+               Cell(r.metrics.mi_zd_upper_bits, 3), Cell(r.metrics.fidelity_spearman, 2));
     std::fflush(stdout);
   }
 
@@ -178,8 +179,10 @@ void Sweep(SweepArguments args) {
   std::string md = fmt::format(
       "# ib encoders over beta and the latent dimension\n\nDataset `{}`; trained on units {} ({} raw windows per unit "
       "plus {} equalized copy each, {} epochs, input {}, seed {}); measured on the held-out units {} as Table III "
-      "measures its encoders (docs/latent.md, \"Encoder metrics\"). The information plane holds the encoders at l = {}, "
-      "the dimension figure those at beta = {}.\n\n| beta | l | silhouette | accuracy | I(Z;Y) ≥ bits | I(Z;D_o) ≤ bits "
+      "measures its encoders (docs/latent.md, \"Encoder metrics\"). The information plane holds the encoders at l = "
+      "{}, "
+      "the dimension figure those at beta = {}.\n\n| beta | l | silhouette | accuracy | I(Z;Y) ≥ bits | I(Z;D_o) ≤ "
+      "bits "
       "| fidelity ρ | training CPU s | measuring CPU s | note |\n|---|---|---|---|---|---|---|---|---|---|\n",
       args.data, fmt::join(args.windows.units, ", "), args.windows.windows_per_unit, args.windows.equalized_per_window,
       args.config.epochs, args.input, args.config.seed, fmt::join(args.metrics.units, ", "), args.config.latent_dim,
@@ -223,15 +226,17 @@ void Sweep(SweepArguments args) {
 
 void AddEncoderSweepCommand(CLI::App& encoder) {
   auto* sweep = encoder.add_subcommand(
-      "sweep", "Train ib encoders over beta and over the latent dimension, measure each on held-out units, and draw "
-               "the information plane and the figure against l (OUT/sweep.md, OUT/plots)");
+      "sweep",
+      "Train ib encoders over beta and over the latent dimension, measure each on held-out units, and draw "
+      "the information plane and the figure against l (OUT/sweep.md, OUT/plots)");
   auto args = std::make_shared<SweepArguments>();
   latent::EncoderConfig& c = args->config;
   latent::WindowSetOptions& w = args->windows;
   sweep->add_option("--data", args->data, "Dataset folder")->required();
   sweep->add_option("--out", args->out, "Folder for the models, sweep.md, sweep.json and plots/")->required();
   sweep->add_option("--units", args->units, "Training units")->default_val("1-6");
-  sweep->add_option("--test-units", args->test_units, "Held-out units the encoders are measured on")->default_val("7-8");
+  sweep->add_option("--test-units", args->test_units, "Held-out units the encoders are measured on")
+      ->default_val("7-8");
   sweep->add_option("--betas", args->betas, "The information plane's betas, at --latent-dim")
       ->delimiter(',')
       ->default_str("0.001,0.01,0.1,1");
@@ -246,8 +251,10 @@ void AddEncoderSweepCommand(CLI::App& encoder) {
   sweep->add_option("--epochs", c.epochs, "Training epochs")->default_val(8);
   sweep->add_option("--input", args->input, "raw, sorted or envelopes (docs/latent.md, \"Input\")")
       ->default_val(args->input);
-  sweep->add_option("--lambda-area", c.lambda_area, "Weight of the eye-area head (0: none)")->default_val(c.lambda_area);
-  sweep->add_option("--hidden", c.hidden1, "Width of the first hidden layer (the second is half of it)")->default_val(512);
+  sweep->add_option("--lambda-area", c.lambda_area, "Weight of the eye-area head (0: none)")
+      ->default_val(c.lambda_area);
+  sweep->add_option("--hidden", c.hidden1, "Width of the first hidden layer (the second is half of it)")
+      ->default_val(512);
   sweep->add_option("--train-seed", c.seed, "Seed of the weights, batches, dropout, copies and projections")
       ->default_val(1);
   AddMetricsOptions(sweep, args->metrics);

@@ -42,9 +42,10 @@ void AddExportCommand(CLI::App& app) {
   auto* command = app.add_subcommand("export", "A stored run's anytime traces for other tools (IOHanalyzer)");
   auto flags = std::make_shared<ExportFlags>();
   command->add_option("DIR", flags->dir, "Run folder (of eqbench run, or merged shards)")->required();
-  command->add_option("--format", flags->format,
-                      "iohprofiler: every search trial's per-window best-so-far trace as IOHprofiler data, one "
-                      "function per equalizer and unit, instances = windows, runs = seeds")
+  command
+      ->add_option("--format", flags->format,
+                   "iohprofiler: every search trial's per-window best-so-far trace as IOHprofiler data, one "
+                   "function per equalizer and unit, instances = windows, runs = seeds")
       ->required();
   command->add_option("--out", flags->out, "Folder to write (new, empty or an earlier export; default: DIR/<format>)");
   command->callback([flags] { Export(*flags); });

@@ -49,19 +49,25 @@ void CheckWaveformOutput(const std::string& flag, const std::string& path) {
 namespace {
 
 nlohmann::json EyeJson(const eye::EyeResult& r) {
-  return {{"window_area_mv_ps", r.window_area_mv_ps}, {"mask_pass", r.mask_pass},
-          {"eye_height_mv", r.eye_height_mv},         {"eye_width_ps", r.eye_width_ps},
-          {"vref_mv", r.vref_mv},                     {"center_ps", r.center_ps},
-          {"center_mv", r.center_mv},                 {"n_columns", r.n_columns},
-          {"run_start", r.run_start},                 {"run_length", r.run_length},
+  return {{"window_area_mv_ps", r.window_area_mv_ps},
+          {"mask_pass", r.mask_pass},
+          {"eye_height_mv", r.eye_height_mv},
+          {"eye_width_ps", r.eye_width_ps},
+          {"vref_mv", r.vref_mv},
+          {"center_ps", r.center_ps},
+          {"center_mv", r.center_mv},
+          {"n_columns", r.n_columns},
+          {"run_start", r.run_start},
+          {"run_length", r.run_length},
           {"center_column", r.center_column}};
 }
 
 void PrintEye(const eye::EyeResult& r) {
-  fmt::print("window area  {:.1f} mV.ps\nmask         {}\neye height   {:.1f} mV\neye width    {:.1f} ps\n"
-             "vref         {:.1f} mV\ncentre       {:.2f} ps, {:.1f} mV\n",
-             r.window_area_mv_ps, r.mask_pass ? "pass" : "fail", r.eye_height_mv, r.eye_width_ps, r.vref_mv,
-             r.center_ps, r.center_mv);
+  fmt::print(
+      "window area  {:.1f} mV.ps\nmask         {}\neye height   {:.1f} mV\neye width    {:.1f} ps\n"
+      "vref         {:.1f} mV\ncentre       {:.2f} ps, {:.1f} mV\n",
+      r.window_area_mv_ps, r.mask_pass ? "pass" : "fail", r.eye_height_mv, r.eye_width_ps, r.vref_mv, r.center_ps,
+      r.center_mv);
 }
 
 // Evaluator validation errors become input errors about the file they concern.
@@ -83,13 +89,12 @@ struct SampleSpacing {
 // The time base: --dt-ps, or the file's own (a CSV time column); both must agree.
 SampleSpacing ResolveDt(const Waveform& wave, const std::string& file, std::optional<double> flag_dt_ps) {
   if (flag_dt_ps && wave.dt_ps && !(std::abs(*flag_dt_ps - *wave.dt_ps) <= 1e-6 * *wave.dt_ps))
-    throw InputError("--dt-ps", fmt::format("{} ps contradicts the time column of {} (dt = {} ps)", *flag_dt_ps, file,
-                                            *wave.dt_ps));
+    throw InputError(
+        "--dt-ps", fmt::format("{} ps contradicts the time column of {} (dt = {} ps)", *flag_dt_ps, file, *wave.dt_ps));
   if (flag_dt_ps) return {*flag_dt_ps, "--dt-ps"};
   if (wave.dt_ps) return {*wave.dt_ps, "the time step of " + file};
   return {kDefaultDtPs, "--dt-ps"};
 }
-
 
 std::vector<double> ParseParams(const std::string& text, int expected, const std::vector<std::string>& names) {
   std::vector<double> params;
@@ -106,18 +111,18 @@ std::vector<double> ParseParams(const std::string& text, int expected, const std
     if (used == 0 || used != item.size())
       throw InputError("--params", fmt::format("'{}' (value {}) is not a number", item, params.size() + 1));
     if (!(value >= 0.0 && value <= 1.0))
-      throw InputError("--params", fmt::format("{} = {} is outside [0, 1]", names[std::min(params.size(), names.size() - 1)],
-                                               item));
+      throw InputError(
+          "--params", fmt::format("{} = {} is outside [0, 1]", names[std::min(params.size(), names.size() - 1)], item));
     params.push_back(value);
   }
   if (static_cast<int>(params.size()) != expected)
-    throw InputError("--params", fmt::format("expected {} values ({}), got {}", expected, fmt::join(names, ","),
-                                             params.size()));
+    throw InputError("--params",
+                     fmt::format("expected {} values ({}), got {}", expected, fmt::join(names, ","), params.size()));
   return params;
 }
 
 std::unique_ptr<equalizers::Equalizer> MakeEqualizerFromFlags(const std::string& eq, const std::string& dfe_mode,
-                                                               const SampleSpacing& dt, double ui_ps) {
+                                                              const SampleSpacing& dt, double ui_ps) {
   equalizers::DfeOptions dfe{.dt_ps = dt.dt_ps, .ui_ps = ui_ps};
   if (dfe_mode == "paper") {
     dfe.mode = equalizers::DfeMode::kPaper;
@@ -169,14 +174,15 @@ const std::string kWaveformFilesHelp = fmt::format(
     kMinDtPs, kMaxDtPs, kMaxAbsSignalV, kMaxWaveformSamples);
 
 void AddEyeFlags(CLI::App* cmd, EyeFlags& flags) {
-  cmd->add_option("--dt-ps", flags.dt_ps,
-                  fmt::format("Sample spacing in ps, {} to {} (default: the file's time column, else 10)", kMinDtPs,
-                              kMaxDtPs));
+  cmd->add_option(
+      "--dt-ps", flags.dt_ps,
+      fmt::format("Sample spacing in ps, {} to {} (default: the file's time column, else 10)", kMinDtPs, kMaxDtPs));
   cmd->add_option("--ui-ps", flags.ui_ps, fmt::format("Unit interval in ps, {} to {}", kMinUiPs, kMaxUiPs))
       ->default_val(kDdr5UiPs);
-  cmd->add_option("--resolution-ps", flags.resolution_ps,
-                  fmt::format("Interpolation grid in ps, at least {} ps and UI/{} (docs/physics.md 4.6), at most the UI",
-                              kMinEyeResolutionPs, eye::kMaxEyeColumns))
+  cmd->add_option(
+         "--resolution-ps", flags.resolution_ps,
+         fmt::format("Interpolation grid in ps, at least {} ps and UI/{} (docs/physics.md 4.6), at most the UI",
+                     kMinEyeResolutionPs, eye::kMaxEyeColumns))
       ->default_val(1.0);
   cmd->add_option("--vref-mv", flags.vref_mv, "Decision threshold in mV (default: from the window)");
   cmd->footer(kWaveformFilesHelp);
@@ -186,8 +192,7 @@ void Eye(const std::string& file, const EyeFlags& flags, bool json, const std::s
   std::string png_extension = fs::path(png).extension().string();
   std::transform(png_extension.begin(), png_extension.end(), png_extension.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (!png.empty() && png_extension != ".png")
-    throw InputError("--png", fmt::format("{} does not end in .png", png));
+  if (!png.empty() && png_extension != ".png") throw InputError("--png", fmt::format("{} does not end in .png", png));
   const Waveform wave = ReadWaveform(file);
   const eye::EyeOptions options = flags.Options(ResolveDt(wave, file, flags.dt_ps));
   const eye::EyeResult r = AboutFile(file, [&] { return eye::AnalyzeEye(wave.samples_v, options); });
@@ -293,7 +298,10 @@ void PrintPhysicalParams(const std::vector<equalizers::PhysicalParam>& rows) {
 nlohmann::json PhysicalParamsJson(const std::vector<equalizers::PhysicalParam>& rows) {
   nlohmann::json json = nlohmann::json::array();
   for (const equalizers::PhysicalParam& row : rows)
-    json.push_back({{"name", row.name}, {"normalized", row.normalized}, {"value", row.value}, {"unit", row.unit},
+    json.push_back({{"name", row.name},
+                    {"normalized", row.normalized},
+                    {"value", row.value},
+                    {"unit", row.unit},
                     {"meaning", row.meaning}});
   return json;
 }
@@ -303,16 +311,16 @@ nlohmann::json PhysicalParamsJson(const std::vector<equalizers::PhysicalParam>& 
 plots::SiPlots EyeReportSiPlots(const Dataset& dataset, const ReportFlags& flags, const eye::EyeOptions& options,
                                 std::span<const float> raw, std::span<const float> equalized) {
   const std::optional<fs::path> channel = ChannelFlag(flags.channel);
-  plots::SiPlots plots{.source = dataset.dir(),
-                       .command = "eqbench eye-report",
-                       .heading = fmt::format("Eye report of unit {}, window at sample {}", flags.unit, flags.offset),
-                       .channels = {},
-                       .skipped = {},
-                       .bathtub = plots::BathtubPlot{
-                           .title = fmt::format("unit {}, window at sample {}", flags.unit, flags.offset),
-                           .curves = {{"raw", {raw.begin(), raw.end()}},
-                                      {flags.eq + " (grid best)", {equalized.begin(), equalized.end()}}},
-                           .options = options}};
+  plots::SiPlots plots{
+      .source = dataset.dir(),
+      .command = "eqbench eye-report",
+      .heading = fmt::format("Eye report of unit {}, window at sample {}", flags.unit, flags.offset),
+      .channels = {},
+      .skipped = {},
+      .bathtub = plots::BathtubPlot{.title = fmt::format("unit {}, window at sample {}", flags.unit, flags.offset),
+                                    .curves = {{"raw", {raw.begin(), raw.end()}},
+                                               {flags.eq + " (grid best)", {equalized.begin(), equalized.end()}}},
+                                    .options = options}};
   try {
     plots.channels.push_back(plots::UnitChannelPlotOf(dataset, flags.unit, channel));
   } catch (const InputError& error) {
@@ -367,9 +375,8 @@ void EyeReport(const ReportFlags& flags) {
   const fs::path json_path = fs::path(flags.out) / "eye_report.json";
   const fs::path png_path = fs::path(flags.out) / "eye_report.png";
   WriteFileAtomically(json_path, report.dump(2) + "\n");
-  const plots::EyePanel panels[] = {
-      {fmt::format("raw: unit {}, offset {}", flags.unit, flags.offset), window},
-      {PhysicalSummary(flags.eq, best.params, physical), equalized}};
+  const plots::EyePanel panels[] = {{fmt::format("raw: unit {}, offset {}", flags.unit, flags.offset), window},
+                                    {PhysicalSummary(flags.eq, best.params, physical), equalized}};
   plots::WriteEyePng(png_path, panels, options);
   PrintComparison(report);
   PrintPhysicalParams(physical);
@@ -415,10 +422,13 @@ void AddEyeCommands(CLI::App& app) {
   report->add_option("--offset", flags->offset, "First sample of the window")->default_val(0);
   report->add_option("--eq", flags->eq, "Equalizer: dfe4 or ctle-dfe4")->default_val("dfe4");
   report->add_option("--levels", flags->levels, "Grid levels per parameter")->default_val(5);
-  report->add_option("--out", flags->out,
-                     "Folder for eye_report.json, eye_report.png and the signal-integrity figures (bathtub, channel_unitN)")
+  report
+      ->add_option(
+          "--out", flags->out,
+          "Folder for eye_report.json, eye_report.png and the signal-integrity figures (bathtub, channel_unitN)")
       ->required();
-  report->add_option("--channel", flags->channel, "The Touchstone file the dataset was generated on (its channel figure)");
+  report->add_option("--channel", flags->channel,
+                     "The Touchstone file the dataset was generated on (its channel figure)");
   report->callback([=] { EyeReport(*flags); });
 }
 

@@ -61,11 +61,13 @@ void Train(TrainArguments args) {
   args.config.hidden2 = std::max<std::size_t>(1, args.config.hidden1 / 2);
   args.config.spectral_norm = !args.no_spectral_norm;
   const std::optional<latent::EncoderKind> kind = latent::KindFromName(args.kind);
-  if (!kind) throw InputError("--kind", fmt::format("'{}' is not one of {}", args.kind, fmt::join(latent::KindNames(), ", ")));
+  if (!kind)
+    throw InputError("--kind", fmt::format("'{}' is not one of {}", args.kind, fmt::join(latent::KindNames(), ", ")));
   args.config.kind = *kind;
   const std::optional<latent::InputTransform> input = latent::InputTransformFromName(args.input);
   if (!input)
-    throw InputError("--input", fmt::format("'{}' is not one of {}", args.input, fmt::join(latent::InputTransformNames(), ", ")));
+    throw InputError("--input",
+                     fmt::format("'{}' is not one of {}", args.input, fmt::join(latent::InputTransformNames(), ", ")));
   args.config.input = *input;
   args.windows.seed = args.config.seed;
   // The fields the flags of `encoder train` set.
@@ -137,7 +139,8 @@ void AskLatent(const std::string& file, const std::string& model_file, std::size
   const latent::LatentModel model = latent::LatentModel::Load(model_file);
   const Waveform wave = ReadWaveform(file);
   if (wave.samples_v.size() != model.input_length())
-    throw InputError(file, fmt::format("{} samples, the model takes windows of {}", wave.samples_v.size(), model.input_length()));
+    throw InputError(
+        file, fmt::format("{} samples, the model takes windows of {}", wave.samples_v.size(), model.input_length()));
   if (wave.dt_ps && std::abs(*wave.dt_ps - model.header().dataset.dt_ps) > 1e-6 * model.header().dataset.dt_ps)
     throw InputError(file, fmt::format("sampled every {} ps, the model's windows every {} ps", *wave.dt_ps,
                                        model.header().dataset.dt_ps));
@@ -182,8 +185,9 @@ void AddLatentCommands(CLI::App& app) {
   train->add_option("--out", args->out, "Model file to write (its metrics go to MODEL.metrics.csv)")->required();
   train->add_option("--units", args->units, "Training units, e.g. 1-6 or 1,2,5")->default_val("1-6");
   train->add_option("--windows-per-unit", w.windows_per_unit, "Raw windows per unit, evenly spaced")->default_val(500);
-  train->add_option("--equalized-per-window", w.equalized_per_window,
-                    "Copies of each raw window equalized with random parameters (dfe4, ctle-dfe4 in turn)")
+  train
+      ->add_option("--equalized-per-window", w.equalized_per_window,
+                   "Copies of each raw window equalized with random parameters (dfe4, ctle-dfe4 in turn)")
       ->default_val(1);
   train->add_option("--validation-fraction", w.validation_fraction, "Tail of each record held out for validation")
       ->default_val(0.1);
@@ -192,8 +196,10 @@ void AddLatentCommands(CLI::App& app) {
   train->add_option("--latent-dim", c.latent_dim, "Latent dimension l")->default_val(11);
   train->add_option("--beta", c.beta, "Weight of the KL term (ib)")->default_val(0.01);
   train->add_option("--kind", args->kind, "Encoder kind: ib, ae, ae-cls, cae")->default_val("ib");
-  train->add_option("--input", args->input, "What the encoder sees: raw (the samples, as the paper), sorted "
-                                            "(the amplitude quantiles) or envelopes (the eye's column bounds)")
+  train
+      ->add_option("--input", args->input,
+                   "What the encoder sees: raw (the samples, as the paper), sorted "
+                   "(the amplitude quantiles) or envelopes (the eye's column bounds)")
       ->default_val(args->input);
   train->add_option("--lambda-area", c.lambda_area, "Weight of the eye-area regression head (0: none)")
       ->default_val(c.lambda_area);
@@ -201,14 +207,16 @@ void AddLatentCommands(CLI::App& app) {
   train->add_option("--lr", c.learning_rate, "Adam learning rate")->default_val(1e-3);
   train->add_option("--batch", c.batch_size, "Batch size")->default_val(256);
   train->add_option("--dropout", c.dropout, "Dropout on the encoder's hidden layers")->default_val(0.1);
-  train->add_option("--hidden", c.hidden1, "Width of the first hidden layer (the second is half of it)")->default_val(512);
+  train->add_option("--hidden", c.hidden1, "Width of the first hidden layer (the second is half of it)")
+      ->default_val(512);
   train->add_flag("--no-spectral-norm", args->no_spectral_norm, "Train without spectral normalization");
   train->add_option("--threads", c.threads, "LibTorch threads (results depend on it)")->default_val(1);
   train->callback([args] { Train(*args); });
   AddEncoderCommands(*encoder);
 
-  auto* ask = app.add_subcommand("latent", "The latent proxy's view of one waveform: mean, spread, sigma_unc, "
-                                           "distance to the anchor, predicted validity");
+  auto* ask = app.add_subcommand("latent",
+                                 "The latent proxy's view of one waveform: mean, spread, sigma_unc, "
+                                 "distance to the anchor, predicted validity");
   auto file = std::make_shared<std::string>();
   auto model = std::make_shared<std::string>();
   auto samples = std::make_shared<std::size_t>(100);

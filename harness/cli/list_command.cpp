@@ -26,9 +26,11 @@ struct EvaluatorInfo {
 
 // The objectives an experiment can optimize against.
 constexpr EvaluatorInfo kEvaluators[] = {
-    {"eye", "the true eye diagram: window area of the equalized window in mV.ps (maximized); every answer is scored by it"},
-    {"latent", "the Information-Bottleneck latent proxy (docs/latent.md): -SW2(latent, anchor) - 0.1 sigma_unc, or the "
-               "improvement of the distance to the anchor; needs a model ([evaluators.latent] model)"},
+    {"eye",
+     "the true eye diagram: window area of the equalized window in mV.ps (maximized); every answer is scored by it"},
+    {"latent",
+     "the Information-Bottleneck latent proxy (docs/latent.md): -SW2(latent, anchor) - 0.1 sigma_unc, or the "
+     "improvement of the distance to the anchor; needs a model ([evaluators.latent] model)"},
 };
 
 nlohmann::json ValueJson(const sdk::OptionValue& value) {
@@ -87,7 +89,8 @@ void PrintOptions(const sdk::OptionsSchema& options) {
   for (const sdk::OptionSpec& spec : options) {
     const sdk::DocAndOrigin doc = sdk::SplitOrigin(spec.doc);
     // The default's origin ("paper", "ours"; "-" unstated) in a column of its own, as --json has it.
-    const std::string origin = doc.origin == sdk::OptionOrigin::kUnstated ? "-" : std::string(sdk::OriginName(doc.origin));
+    const std::string origin =
+        doc.origin == sdk::OptionOrigin::kUnstated ? "-" : std::string(sdk::OriginName(doc.origin));
     fmt::print("    {:<{}}  {:<6}  {:<{}}  {:<{}}  {:<5}  {}\n", spec.name, name_width, sdk::TypeName(spec.type),
                DefaultText(spec), default_width, AllowedText(spec), allowed_width, origin, doc.doc);
   }
@@ -98,7 +101,8 @@ void List(bool json, bool strict) {
   const plugin_host::PluginScan scan = host.LoadEach();
   // A bad file does not hide the good plugins: one warning line each, or with --strict an error.
   for (const plugin_host::PluginProblem& problem : scan.problems)
-    fmt::print(stderr, "eqbench{}: {}: {}\n", strict ? ": error" : " list: warning", problem.file.string(), problem.reason);
+    fmt::print(stderr, "eqbench{}: {}: {}\n", strict ? ": error" : " list: warning", problem.file.string(),
+               problem.reason);
   if (strict && !scan.problems.empty()) throw ExitStatus{2};
   std::vector<std::string> folders;
   for (const auto& folder : host.folders()) folders.push_back(folder.string());

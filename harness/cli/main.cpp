@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <CLI/CLI.hpp>
 
 #include "commands.hpp"
 #include "eqbench/datasets/input_error.hpp"
@@ -106,8 +106,9 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "eqbench: error: {}\n", e.what());
     return 2;
   } catch (const std::bad_alloc&) {  // the bounds of docs/physics.md 4.6 keep the eye's inputs from it
-    fmt::print(stderr, "eqbench: error: out of memory: the input or a flag asks for more memory than this machine "
-                       "gives\n");
+    fmt::print(stderr,
+               "eqbench: error: out of memory: the input or a flag asks for more memory than this machine "
+               "gives\n");
     return 1;
   } catch (const std::exception& e) {
     fmt::print(stderr, "eqbench: internal error: {}\n", e.what());

@@ -20,8 +20,11 @@ std::string FormatSeconds(double s) {
 }  // namespace
 
 Progress::Progress(std::string label, std::size_t total)
-    : label_(std::move(label)), total_(total), terminal_(isatty(fileno(stderr)) != 0),
-      start_(std::chrono::steady_clock::now()), last_draw_(start_ - kRedrawInterval) {}
+    : label_(std::move(label)),
+      total_(total),
+      terminal_(isatty(fileno(stderr)) != 0),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_ - kRedrawInterval) {}
 
 Progress::~Progress() {
   // An exception unwinding past an unfinished bar: end the terminal line so the error is readable.

@@ -132,7 +132,8 @@ RunReport ReportRun(const fs::path& dir, const StagedFolder& stage, const std::v
   }
   // The figures of this experiment in a folder of their own beside the tables; their Markdown
   // links are relative to the output folder, where index.md is.
-  const plots::ReportPlots figures = plots::WriteReportPlots(store, stage.files() / (tables.experiment + "-plots"), {}, &tables);
+  const plots::ReportPlots figures =
+      plots::WriteReportPlots(store, stage.files() / (tables.experiment + "-plots"), {}, &tables);
   for (const plots::PlotFile& plot : figures.plots) run.files.push_back(stage.Final(plot.png));
   for (const plots::SkippedPlot& skipped : figures.skipped)
     run.notes.push_back(fmt::format("eqbench report: plot {} skipped: {}", skipped.name, skipped.reason));
@@ -191,7 +192,8 @@ void Report(const ReportFlags& flags) {
   for (const fs::path& out : outs) {
     stages.push_back(std::make_unique<StagedFolder>(out));
     std::vector<RunReport>& runs = runs_of.emplace_back();
-    for (const std::string& dir : dirs_of[out]) runs.push_back(ReportRun(dir, *stages.back(), formats, !flags.no_plots));
+    for (const std::string& dir : dirs_of[out])
+      runs.push_back(ReportRun(dir, *stages.back(), formats, !flags.no_plots));
     WriteFileAtomically(stages.back()->files() / "index.md", IndexText(runs, out));
   }
   for (std::size_t i = 0; i < stages.size(); ++i) {

@@ -71,11 +71,12 @@ void RunExperiment(const RunFlags& flags) {
     throw ExitStatus{2};
   }
   display.Finish();
-  fmt::print("{}: {} cells in shard {}: {} already finished, {} ok, {} failed, {} missing plugin{}{}\n", label,
-             summary.shard_cells, options.shard.ToString(), summary.already_finished, summary.ok, summary.failed,
-             summary.missing_plugin,
-             summary.rerun_changed == 0 ? "" : fmt::format(" ({} rerun because their code changed)", summary.rerun_changed),
-             summary.interrupted == 0 ? "" : fmt::format(", {} interrupted (rerun on resume)", summary.interrupted));
+  fmt::print(
+      "{}: {} cells in shard {}: {} already finished, {} ok, {} failed, {} missing plugin{}{}\n", label,
+      summary.shard_cells, options.shard.ToString(), summary.already_finished, summary.ok, summary.failed,
+      summary.missing_plugin,
+      summary.rerun_changed == 0 ? "" : fmt::format(" ({} rerun because their code changed)", summary.rerun_changed),
+      summary.interrupted == 0 ? "" : fmt::format(", {} interrupted (rerun on resume)", summary.interrupted));
   fmt::print("store: {}\n", runner::StorePath(options.out).string());
   // An interrupted run did not do its job: the shell's convention for death by that signal.
   if (summary.stop_signal != 0) throw ExitStatus{128 + summary.stop_signal};

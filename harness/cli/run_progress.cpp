@@ -51,18 +51,16 @@ void RunDisplay::ModelTraining(const std::string& model, int epoch, int epochs, 
 void RunDisplay::Started(const runner::RunProgress& progress, std::size_t already_finished) {
   start_ = std::chrono::steady_clock::now();
   last_ = progress;
-  if (already_finished > 0)
-    fmt::print(stderr, "{}: resuming, {} cells already finished\n", label_, already_finished);
+  if (already_finished > 0) fmt::print(stderr, "{}: resuming, {} cells already finished\n", label_, already_finished);
   fmt::print(stderr, "{}: {} cells to run\n", label_, progress.cells);
 }
 
 std::string RunDisplay::StatusText(const runner::RunProgress& progress) const {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const std::string eta =
-      progress.finished == 0
-          ? "?"
-          : ClockText(elapsed * static_cast<double>(progress.cells - progress.finished) /
-                      static_cast<double>(progress.finished));
+  const std::string eta = progress.finished == 0
+                              ? "?"
+                              : ClockText(elapsed * static_cast<double>(progress.cells - progress.finished) /
+                                          static_cast<double>(progress.finished));
   return fmt::format("{}/{} cells, {} failed, {} running, {} elapsed, ETA {}", progress.finished, progress.cells,
                      progress.failed, progress.running, ClockText(elapsed), eta);
 }
@@ -80,8 +78,8 @@ void RunDisplay::Draw(const runner::RunProgress& progress) {
 void RunDisplay::CellFinished(const runner::CellReport& report, const runner::RunProgress& progress) {
   if (report.status == store::TrialStatus::kFailed) {
     const experiments::RunCell& cell = *report.cell;
-    fmt::print(stderr, "{}cell {} ({} {} rep {}) failed: {}\n", terminal_ && bar_drawn_ ? "\r\033[K" : "",
-               cell.index, cell.row.label, cell.equalizer, cell.repetition, report.error);
+    fmt::print(stderr, "{}cell {} ({} {} rep {}) failed: {}\n", terminal_ && bar_drawn_ ? "\r\033[K" : "", cell.index,
+               cell.row.label, cell.equalizer, cell.repetition, report.error);
   }
   Tick(progress);
 }

@@ -16,7 +16,8 @@ std::optional<std::filesystem::path> ChannelFlag(const std::string& channel) {
 void WriteAndListSiPlots(const plots::SiPlots& plots, const std::filesystem::path& out_dir, std::FILE* listing) {
   const plots::ReportPlots written = plots::WriteSiPlots(plots, out_dir);
   for (const plots::PlotFile& plot : written.plots) fmt::print(listing, "wrote {}\n", plot.png.string());
-  for (const plots::SkippedPlot& skipped : written.skipped) fmt::print(listing, "not drawn: {}: {}\n", skipped.name, skipped.reason);
+  for (const plots::SkippedPlot& skipped : written.skipped)
+    fmt::print(listing, "not drawn: {}: {}\n", skipped.name, skipped.reason);
 }
 
 void WriteDatasetChannelPlots(const Dataset& dataset, const std::filesystem::path& out_dir,

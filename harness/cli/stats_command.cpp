@@ -88,12 +88,14 @@ std::vector<double> ReadSample(const std::string& file, const std::string& colum
         }
         continue;
       }
-      if (!column.empty()) throw InputError::AtLine(file, i + 1, fmt::format("--column {} needs a header line", column));
+      if (!column.empty())
+        throw InputError::AtLine(file, i + 1, fmt::format("--column {} needs a header line", column));
     }
     if (*index >= fields.size()) throw InputError::AtLine(file, i + 1, fmt::format("has no column {}", *index + 1));
     const std::optional<double> value = Number(fields[*index]);
     if (!value) throw InputError::AtLine(file, i + 1, fmt::format("'{}' is not a number", fields[*index]));
-    if (!std::isfinite(*value)) throw InputError::AtLine(file, i + 1, fmt::format("{} is not a finite number", fields[*index]));
+    if (!std::isfinite(*value))
+      throw InputError::AtLine(file, i + 1, fmt::format("{} is not a finite number", fields[*index]));
     values.push_back(*value);
   }
   return values;
@@ -122,10 +124,10 @@ void Paired(const PairedFlags& flags) {
                                   "two-sided, less, greater");
   stats::WilcoxonOptions options;
   options.alternative = alternative;
-  options.zero_method = Choice(stats::ParseZeroMethod(flags.zero_method), "--zero-method", flags.zero_method,
-                               "wilcox, pratt, zsplit");
-  options.method = Choice(stats::ParseWilcoxonMethod(flags.wilcoxon_method), "--wilcoxon-method",
-                          flags.wilcoxon_method, "auto, exact, permutation, approx");
+  options.zero_method =
+      Choice(stats::ParseZeroMethod(flags.zero_method), "--zero-method", flags.zero_method, "wilcox, pratt, zsplit");
+  options.method = Choice(stats::ParseWilcoxonMethod(flags.wilcoxon_method), "--wilcoxon-method", flags.wilcoxon_method,
+                          "auto, exact, permutation, approx");
   options.correction = flags.correction;
   if (!(flags.confidence > 0.0 && flags.confidence < 1.0))
     throw InputError("--confidence", fmt::format("{} is not in (0, 1)", flags.confidence));
@@ -151,15 +153,23 @@ void Paired(const PairedFlags& flags) {
   if (t.degenerate) fmt::print(stderr, "eqbench: warning: t-test: {}\n", t.message);
 
   if (flags.json) {
-    const nlohmann::json out = {
-        {"n", t.n},
-        {"t_test",
-         {{"t", Finite(t.t)}, {"df", t.df}, {"p", Finite(t.p)}, {"mean_diff", t.mean_diff},
-          {"ci_low", Finite(t.ci_low)}, {"ci_high", Finite(t.ci_high)}}},
-        {"wilcoxon",
-         {{"statistic", w.statistic}, {"r_plus", w.r_plus}, {"r_minus", w.r_minus}, {"p", w.p},
-          {"method", ToString(w.method)}, {"zero_method", ToString(w.zero_method)}, {"correction", w.correction}}},
-        {"cohens_dz", Finite(dz)}};
+    const nlohmann::json out = {{"n", t.n},
+                                {"t_test",
+                                 {{"t", Finite(t.t)},
+                                  {"df", t.df},
+                                  {"p", Finite(t.p)},
+                                  {"mean_diff", t.mean_diff},
+                                  {"ci_low", Finite(t.ci_low)},
+                                  {"ci_high", Finite(t.ci_high)}}},
+                                {"wilcoxon",
+                                 {{"statistic", w.statistic},
+                                  {"r_plus", w.r_plus},
+                                  {"r_minus", w.r_minus},
+                                  {"p", w.p},
+                                  {"method", ToString(w.method)},
+                                  {"zero_method", ToString(w.zero_method)},
+                                  {"correction", w.correction}}},
+                                {"cohens_dz", Finite(dz)}};
     fmt::print("{}\n", out.dump());
     return;
   }
@@ -191,8 +201,9 @@ void AddStatsCommands(CLI::App& app) {
       ->default_val("two-sided");
   paired->add_option("--zero-method", flags->zero_method, "Zero differences: wilcox (drop), pratt or zsplit")
       ->default_val("wilcox");
-  paired->add_option("--wilcoxon-method", flags->wilcoxon_method,
-                     "auto (scipy 1.15's rule), exact, permutation or approx (normal)")
+  paired
+      ->add_option("--wilcoxon-method", flags->wilcoxon_method,
+                   "auto (scipy 1.15's rule), exact, permutation or approx (normal)")
       ->default_val("auto");
   paired->add_flag("--correction", flags->correction, "Continuity correction of the normal approximation");
   paired->add_option("--confidence", flags->confidence, "Level of the t interval of the mean difference")

@@ -19,8 +19,9 @@
 namespace {
 
 [[noreturn]] void Usage(std::string_view problem) {
-  fmt::print(stderr, "eqbench-worker: error: {} (usage: eqbench-worker --parent PID --request FILE --result FILE; "
-                     "started by eqbench run)\n",
+  fmt::print(stderr,
+             "eqbench-worker: error: {} (usage: eqbench-worker --parent PID --request FILE --result FILE; "
+             "started by eqbench run)\n",
              problem);
   std::exit(eqbench::runner::kWorkerCouldNotRun);
 }
@@ -33,7 +34,10 @@ int main(int argc, char** argv) {
   std::string result;
   for (int i = 1; i < argc; ++i) {
     const std::string_view flag = argv[i];
-    std::string* value = flag == "--parent" ? &parent : flag == "--request" ? &request : flag == "--result" ? &result : nullptr;
+    std::string* value = flag == "--parent"    ? &parent
+                         : flag == "--request" ? &request
+                         : flag == "--result"  ? &result
+                                               : nullptr;
     if (value == nullptr) Usage(fmt::format("unknown argument '{}'", flag));
     if (i + 1 == argc) Usage(fmt::format("{} needs a value", flag));
     *value = argv[++i];

@@ -12,7 +12,7 @@ namespace eqbench::plugins {
 // Hyperparameters: rl::A2cBaseline() (actor_critic.hpp) with the mean-variance reward.
 rl::ActorCriticConfig BayesianA2cDefaults() {
   rl::ActorCriticConfig config = rl::A2cBaseline();
-  config.variance_penalty = 0.1;             // λ of the mean-variance reward (ours: the first of the paper's Table V values)
+  config.variance_penalty = 0.1;  // λ of the mean-variance reward (ours: the first of the paper's Table V values)
   return config;
 }
 
@@ -20,7 +20,8 @@ using BayesianA2cOptions = rl::ActorCriticPluginOptions<BayesianA2cDefaults, rl:
 
 class BayesianA2c final : public rl::ActorCriticOptimizer {
  public:
-  explicit BayesianA2c(const sdk::Options& options) : ActorCriticOptimizer("bayesian-a2c", BayesianA2cOptions::Config(options)) {}
+  explicit BayesianA2c(const sdk::Options& options)
+      : ActorCriticOptimizer("bayesian-a2c", BayesianA2cOptions::Config(options)) {}
 };
 
 }  // namespace eqbench::plugins

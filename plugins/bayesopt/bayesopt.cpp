@@ -58,16 +58,25 @@ struct BayesianOptimizationConfig {
 const sdk::FieldTable<BayesianOptimizationConfig>& BayesianOptimizationFields() {
   using C = BayesianOptimizationConfig;
   constexpr sdk::OptionOrigin kPaper = sdk::OptionOrigin::kPaper, kOurs = sdk::OptionOrigin::kOurs;
-  static const auto fields = sdk::FieldTable<C>()
-      .Int(&C::max_evaluations, "max_evaluations", 0, {}, kPaper, "evaluations at most, the initial design included (the paper's 200 iterations); 0: the whole budget")
-      .Int(&C::initial_points, "initial_points", 0, {}, kOurs, "points of the initial Latin-hypercube design; 0: 2d + 1")
-      .Double(&C::margin, "margin", 0.0, 10.0, kOurs, "EI's improvement margin xi, in standard deviations of the observed values")
-      .Int(&C::ei_candidates, "ei_candidates", 1, 1'000'000, kOurs, "uniform random points scored by EI to choose the starts of its maximization")
-      .Int(&C::ei_starts, "ei_starts", 1, 1000, kOurs, "L-BFGS maximizations of EI (NLopt LD_LBFGS), from the best-scored candidates")
-      .Int(&C::ei_evaluations, "ei_evaluations", 1, 100000, kOurs, "EI evaluations per L-BFGS maximization")
-      .Int(&C::hyperparameter_starts, "hyperparameter_starts", 0, 1000, kOurs, "random starts of the likelihood maximization, besides the previous fit and the fixed guess")
-      .Int(&C::hyperparameter_iterations, "hyperparameter_iterations", 1, 100000, kOurs, "L-BFGS iterations (Ceres) per start of the likelihood maximization")
-      .Double(&C::refit_growth, "refit_growth", 1.0, {}, kOurs, "refit the hyperparameters when the observations have grown by this factor (1: every evaluation)");
+  static const auto fields =
+      sdk::FieldTable<C>()
+          .Int(&C::max_evaluations, "max_evaluations", 0, {}, kPaper,
+               "evaluations at most, the initial design included (the paper's 200 iterations); 0: the whole budget")
+          .Int(&C::initial_points, "initial_points", 0, {}, kOurs,
+               "points of the initial Latin-hypercube design; 0: 2d + 1")
+          .Double(&C::margin, "margin", 0.0, 10.0, kOurs,
+                  "EI's improvement margin xi, in standard deviations of the observed values")
+          .Int(&C::ei_candidates, "ei_candidates", 1, 1'000'000, kOurs,
+               "uniform random points scored by EI to choose the starts of its maximization")
+          .Int(&C::ei_starts, "ei_starts", 1, 1000, kOurs,
+               "L-BFGS maximizations of EI (NLopt LD_LBFGS), from the best-scored candidates")
+          .Int(&C::ei_evaluations, "ei_evaluations", 1, 100000, kOurs, "EI evaluations per L-BFGS maximization")
+          .Int(&C::hyperparameter_starts, "hyperparameter_starts", 0, 1000, kOurs,
+               "random starts of the likelihood maximization, besides the previous fit and the fixed guess")
+          .Int(&C::hyperparameter_iterations, "hyperparameter_iterations", 1, 100000, kOurs,
+               "L-BFGS iterations (Ceres) per start of the likelihood maximization")
+          .Double(&C::refit_growth, "refit_growth", 1.0, {}, kOurs,
+                  "refit the hyperparameters when the observations have grown by this factor (1: every evaluation)");
   return fields;
 }
 
@@ -90,8 +99,7 @@ constexpr double kGuessNoiseVariance = 1e-3;
 
 class BayesianOptimization final : public sdk::Optimizer {
  public:
-  explicit BayesianOptimization(const sdk::Options& options)
-      : config_(BayesianOptimizationFields().Read(options)) {}
+  explicit BayesianOptimization(const sdk::Options& options) : config_(BayesianOptimizationFields().Read(options)) {}
 
   sdk::OptimizeResult Optimize(sdk::Task& task) override {
     search::TrackedObjective objective(task.objective);
@@ -100,7 +108,8 @@ class BayesianOptimization final : public sdk::Optimizer {
     const std::size_t total = capped ? config_.max_evaluations : objective.remaining();
 
     // 1. The initial design, one batch.
-    const std::size_t design_size = std::min(total, config_.initial_points != 0 ? config_.initial_points : 2 * objective.dim() + 1);
+    const std::size_t design_size =
+        std::min(total, config_.initial_points != 0 ? config_.initial_points : 2 * objective.dim() + 1);
     std::vector<double> design = LatinHypercube(design_size, objective.dim(), task.rng);
     std::vector<double> values(design_size);
     std::size_t spent = objective.Evaluate(design, values);
@@ -119,11 +128,13 @@ class BayesianOptimization final : public sdk::Optimizer {
       } else {
         const Eigen::VectorXd values_for_model = observed.ValuesForModel();
         if (fitted_at == 0.0 || static_cast<double>(observed.size()) >= config_.refit_growth * fitted_at) {
-          theta = FitHyperparameters(observed.points(), values_for_model, fits > 0 ? &theta : nullptr, fit_options, task.rng);
+          theta = FitHyperparameters(observed.points(), values_for_model, fits > 0 ? &theta : nullptr, fit_options,
+                                     task.rng);
           fitted_at = static_cast<double>(observed.size());
           ++fits;
         }
-        next = MaximizeExpectedImprovement(bayesopt::GaussianProcess(observed.points(), values_for_model, theta), task.rng);
+        next = MaximizeExpectedImprovement(bayesopt::GaussianProcess(observed.points(), values_for_model, theta),
+                                           task.rng);
       }
       double value = 0.0;
       if (objective.Evaluate(next, std::span(&value, 1)) == 0) break;
@@ -196,8 +207,9 @@ class BayesianOptimization final : public sdk::Optimizer {
 
   // The best fit from the previous fit (when there is one), the fixed guess and random starts
   // uniform in the box (log space); the previous fit, or the guess, when no start could be evaluated.
-  Eigen::VectorXd FitHyperparameters(const Eigen::MatrixXd& points, const Eigen::VectorXd& values, const Eigen::VectorXd* previous,
-                                     const bayesopt::HyperparameterFitOptions& options, sdk::Rng& rng) const {
+  Eigen::VectorXd FitHyperparameters(const Eigen::MatrixXd& points, const Eigen::VectorXd& values,
+                                     const Eigen::VectorXd* previous, const bayesopt::HyperparameterFitOptions& options,
+                                     sdk::Rng& rng) const {
     const Eigen::Index dim = points.rows();
     const Eigen::Index fixed = previous ? 2 : 1;
     Eigen::MatrixXd starts(dim + 2, fixed + config_.hyperparameter_starts);
@@ -232,7 +244,8 @@ class BayesianOptimization final : public sdk::Optimizer {
 
   std::vector<double> MaximizeExpectedImprovement(const bayesopt::GaussianProcess& gp, sdk::Rng& rng) const {
     const Eigen::Index dim = gp.dim();
-    const std::vector<double> draws = search::UniformPoints(static_cast<std::size_t>(config_.ei_candidates), static_cast<std::size_t>(dim), rng);
+    const std::vector<double> draws =
+        search::UniformPoints(static_cast<std::size_t>(config_.ei_candidates), static_cast<std::size_t>(dim), rng);
     const Eigen::Map<const Eigen::MatrixXd> candidates(draws.data(), dim, config_.ei_candidates);
     const Eigen::VectorXd scores = gp.LogExpectedImprovement(candidates, config_.margin);
 
@@ -247,7 +260,8 @@ class BayesianOptimization final : public sdk::Optimizer {
       return scores[a] > scores[b] || (!(scores[b] > scores[a]) && a < b);
     });
 
-    EiSearch search{&gp, config_.margin, std::vector<double>(candidates.col(order[0]).data(), candidates.col(order[0]).data() + dim),
+    EiSearch search{&gp, config_.margin,
+                    std::vector<double>(candidates.col(order[0]).data(), candidates.col(order[0]).data() + dim),
                     scores[order[0]]};
     nlopt::opt maximizer(nlopt::LD_LBFGS, static_cast<unsigned>(dim));
     maximizer.set_lower_bounds(sdk::Objective::kLowerBound);

@@ -41,7 +41,7 @@ struct DdpgConfig {
     loop.replay_capacity = 50'000;
     loop.early_stopping = rl::EarlyStopping::kMean;  // it maximizes the mean return
     loop.min_epochs = 50;  // ours: the critic needs a few dozen epochs before the actor improves (measured)
-    return loop;  // epochs 300, patience 20, K = 64 episodes, 16 updates, batch 64, γ 0.98: ours
+    return loop;           // epochs 300, patience 20, K = 64 episodes, 16 updates, batch 64, γ 0.98: ours
   }();
   double actor_lr = 1e-4;   // ours: the DDPG paper's
   double critic_lr = 1e-3;  // ours: the DDPG paper's
@@ -62,8 +62,10 @@ sdk::FieldTable<DdpgConfig> DdpgFields() {
       .Double(&C::critic_lr, "critic_lr", 0.0, 1.0, kOurs, "Adam learning rate of the critic")
       .Double(&C::target_tau, "target_tau", 0.0, 1.0, kOurs, "soft target update rate per training step")
       .Double(&C::noise_std, "noise_std", 0.0, 1.0, kPaper, "standard deviation of the exploration noise")
-      .Double(&C::noise_clip, "noise_clip", 0.0, 1.0, kPaper, "the exploration noise is clipped to [-noise_clip, noise_clip]")
-      .Bool(&C::observe_window, "observe_window", kOurs, "append the window's state to the parameters so far (false: the appendix's state, blind to the window)");
+      .Double(&C::noise_clip, "noise_clip", 0.0, 1.0, kPaper,
+              "the exploration noise is clipped to [-noise_clip, noise_clip]")
+      .Bool(&C::observe_window, "observe_window", kOurs,
+            "append the window's state to the parameters so far (false: the appendix's state, blind to the window)");
 }
 
 sdk::OptionsSchema DdpgSchema() { return DdpgFields().Schema(); }
@@ -111,8 +113,8 @@ class Ddpg final : public rl::LearningMethod {
     for (std::size_t j = 0; j < chosen.size(); ++j) {
       const bool last = j + 1 == chosen.size();
       const float reward = last ? Reward(z) : 0.0f, done = last ? 1.0f : 0.0f;
-      replay_->Add({State(window, chosen, j), std::span(&chosen[j], 1), std::span(&reward, 1), State(window, chosen, j + 1),
-                    std::span(&done, 1)});
+      replay_->Add({State(window, chosen, j), std::span(&chosen[j], 1), std::span(&reward, 1),
+                    State(window, chosen, j + 1), std::span(&done, 1)});
     }
   }
 
@@ -124,7 +126,8 @@ class Ddpg final : public rl::LearningMethod {
     for (std::size_t j = 0; j < chosen.size(); ++j) {
       double t = torch::sigmoid(actor_->forward(rl::RowTensor(State(window, chosen, j)))).item<double>();
       if (explore)
-        t += std::clamp(config_.noise_std * torch::randn({1}, generator_).item<double>(), -config_.noise_clip, config_.noise_clip);
+        t += std::clamp(config_.noise_std * torch::randn({1}, generator_).item<double>(), -config_.noise_clip,
+                        config_.noise_clip);
       chosen[j] = static_cast<float>(std::clamp(t, 0.0, 1.0));
     }
     return chosen;
@@ -139,7 +142,8 @@ class Ddpg final : public rl::LearningMethod {
       const std::vector<float> chosen = Rollout(window, /*explore=*/true);
       const std::vector<double> params(chosen.begin(), chosen.end());
       double value = 0.0;
-      if (rl::EvaluatePenalized(task.objective, params, std::span(&value, 1), 0.0) == 0 || !std::isfinite(value)) continue;
+      if (rl::EvaluatePenalized(task.objective, params, std::span(&value, 1), 0.0) == 0 || !std::isfinite(value))
+        continue;
       StoreEpisode(window, chosen, calibration_.reward(value));
       reward_sum += 100.0 * Reward(calibration_.reward(value));
       ++stored;
@@ -164,7 +168,8 @@ class Ddpg final : public rl::LearningMethod {
     {
       torch::NoGradGuard no_grad;
       const torch::Tensor next_actions = torch::sigmoid(actor_target_->forward(next_states));
-      target = rewards + loop_.gamma * (1.0 - done) * critic_target_->forward(torch::cat({next_states, next_actions}, 1));
+      target =
+          rewards + loop_.gamma * (1.0 - done) * critic_target_->forward(torch::cat({next_states, next_actions}, 1));
     }
     const torch::Tensor critic_loss =
         torch::nn::functional::mse_loss(critic_->forward(torch::cat({states, actions}, 1)), target);
@@ -208,5 +213,6 @@ class DdpgOptimizer final : public rl::LearningPlugin<Ddpg> {
 }  // namespace eqbench::plugins
 
 EQBENCH_PLUGIN(eqbench::plugins::DdpgOptimizer, "ddpg", "1.0.0",
-               "DDPG choosing the parameters one at a time (state: the window's state and the parameters so far), reward 100 (1 - BER)",
+               "DDPG choosing the parameters one at a time (state: the window's state and the parameters so far), "
+               "reward 100 (1 - BER)",
                eqbench::plugins::DdpgSchema)

@@ -79,26 +79,38 @@ sdk::FieldTable<ActorCriticConfig> ActorCriticFields(ActorCriticOptions exposed)
       .Double(&C::critic_lr, "critic_lr", 0.0, 1.0, papers, "Adam learning rate of the critic (eta_omega)")
       .Double(&C::entropy, "entropy", 0.0, {}, papers, "entropy bonus beta_h of the policy loss")
       .Int(&C::actor_samples, "actor_samples", 1, 4096, kOurs, "action draws per state in the policy gradient")
-      .Int(&C::actions_per_task, "actions_per_task", 1, 4096, kOurs, "actions evaluated (one batch) per sampled training window")
-      .Double(&C::variance_penalty, "variance_penalty", 0.0, {}, papers, "reward v - lambda u^2 with the objective's uncertainty u (objective units)")
-      .String(&C::action_bound, "action_bound", {"clip", "squash"}, kOurs, "squash: a = sigmoid(4 (u - 1/2)); clip: the Gaussian draw clamped to [0,1]")
+      .Int(&C::actions_per_task, "actions_per_task", 1, 4096, kOurs,
+           "actions evaluated (one batch) per sampled training window")
+      .Double(&C::variance_penalty, "variance_penalty", 0.0, {}, papers,
+              "reward v - lambda u^2 with the objective's uncertainty u (objective units)")
+      .String(&C::action_bound, "action_bound", {"clip", "squash"}, kOurs,
+              "squash: a = sigmoid(4 (u - 1/2)); clip: the Gaussian draw clamped to [0,1]")
       .Double(&C::target_tau, "target_tau", 0.0, 1.0, kOurs, "EMA rate of the target critic per update")
-      .Int(&C::critic_warmup, "critic_warmup", 0, 1'000'000, kOurs, "critic updates on the calibration episodes before the first epoch");
+      .Int(&C::critic_warmup, "critic_warmup", 0, 1'000'000, kOurs,
+           "critic updates on the calibration episodes before the first epoch");
   if (exposed == ActorCriticOptions::kBaseline) return fields;
-  return fields.String(&C::critic, "critic", kCritics, papers, "return critic: quantile, value (A2C's V(s)), categorical (C51), iqn")
+  return fields
+      .String(&C::critic, "critic", kCritics, papers,
+              "return critic: quantile, value (A2C's V(s)), categorical (C51), iqn")
       .Int(&C::quantiles, "quantiles", 2, 1000, papers, "N: quantiles of the quantile critic, atoms of C51")
       .Double(&C::huber_kappa, "huber_kappa", 1e-6, {}, papers, "kappa of the quantile Huber loss")
-      .Double(&C::categorical_support, "categorical_support", 1e-3, {}, kOurs, "C51 atoms on [-support, support] (standardized rewards)")
+      .Double(&C::categorical_support, "categorical_support", 1e-3, {}, kOurs,
+              "C51 atoms on [-support, support] (standardized rewards)")
       .String(&C::risk, "risk", kRisks, papers, "risk measure the actor maximizes over the critic's distribution")
-      .Double(&C::risk_parameter, "risk_parameter", 0.0, {}, papers, "alpha (cvar, var), lambda (mean-var), tau (expectile)")
+      .Double(&C::risk_parameter, "risk_parameter", 0.0, {}, papers,
+              "alpha (cvar, var), lambda (mean-var), tau (expectile)")
       .String(&C::regularizer, "regularizer", kRegularizers, papers, "policy regularizer: PAC-Bayes, none, L2, dropout")
       .Double(&C::pac_lambda, "pac_lambda", 0.0, {}, papers, "lambda_PAC of the PAC-Bayes penalty")
       .Double(&C::prior_variance, "prior_variance", 1e-12, {}, papers, "sigma_P^2 of the PAC-Bayes prior")
       .Double(&C::l2_weight, "l2_weight", 0.0, {}, papers, "weight of ||theta||^2 with regularizer l2")
-      .Double(&C::dropout, "dropout", 0.0, 0.95, papers, "dropout rate of the policy's hidden layers with regularizer dropout")
-      .String(&C::normalization, "normalization", kNormalizations, papers, "policy layer normalization: spectral (Lipschitz 1), none, batchnorm, layernorm")
-      .Double(&C::robustness_epsilon, "robustness_epsilon", 0.0, {}, papers, "FGSM step on the standardized state after Fit (curve fgsm_improvement)")
-      .Double(&C::certified_tolerance, "certified_tolerance", 1e-9, 1.0, kOurs, "answer move per parameter the certified radius guarantees (spectral only)");
+      .Double(&C::dropout, "dropout", 0.0, 0.95, papers,
+              "dropout rate of the policy's hidden layers with regularizer dropout")
+      .String(&C::normalization, "normalization", kNormalizations, papers,
+              "policy layer normalization: spectral (Lipschitz 1), none, batchnorm, layernorm")
+      .Double(&C::robustness_epsilon, "robustness_epsilon", 0.0, {}, papers,
+              "FGSM step on the standardized state after Fit (curve fgsm_improvement)")
+      .Double(&C::certified_tolerance, "certified_tolerance", 1e-9, 1.0, kOurs,
+              "answer move per parameter the certified radius guarantees (spectral only)");
 }
 
 struct ActorCritic::Impl final : LearningMethod {
@@ -113,7 +125,8 @@ struct ActorCritic::Impl final : LearningMethod {
     const auto fail = [&](const std::string& why) { throw std::invalid_argument(plugin_ + ": " + why); };
     if (critic_kind == CriticKind::kValue && risk.kind != RiskKind::kMean)
       fail("critic 'value' learns only the mean return: use risk 'mean' (or a distributional critic)");
-    if ((risk.kind == RiskKind::kCvar || risk.kind == RiskKind::kVar) && !(c.risk_parameter > 0.0 && c.risk_parameter <= 1.0))
+    if ((risk.kind == RiskKind::kCvar || risk.kind == RiskKind::kVar) &&
+        !(c.risk_parameter > 0.0 && c.risk_parameter <= 1.0))
       fail("risk '" + c.risk + "' needs risk_parameter alpha in (0, 1], not " + sdk::NumberText(c.risk_parameter));
     if (risk.kind == RiskKind::kExpectile && !(c.risk_parameter > 0.0 && c.risk_parameter < 1.0))
       fail("risk 'expectile' needs risk_parameter tau in (0, 1), not " + sdk::NumberText(c.risk_parameter));
@@ -145,7 +158,8 @@ struct ActorCritic::Impl final : LearningMethod {
     critic_optimizer.emplace(critic->parameters(), torch::optim::AdamOptions(config.critic_lr));
 
     // Fields: state, action a (what the equalizer got), pre-bound draw u, reward.
-    replay.emplace(static_cast<std::size_t>(config.loop.replay_capacity), std::vector<std::int64_t>{states, actions, actions, 1});
+    replay.emplace(static_cast<std::size_t>(config.loop.replay_capacity),
+                   std::vector<std::int64_t>{states, actions, actions, 1});
     for (const CalibrationEpisode& episode : calibration_.episodes) {
       const std::vector<float> action(episode.action.begin(), episode.action.end());
       const float reward = static_cast<float>(episode.reward);
@@ -161,7 +175,10 @@ struct ActorCritic::Impl final : LearningMethod {
   // A minibatch from the replay (from its newest `newest` rows; 0: all) and the draws u behind it.
   std::pair<Transitions, torch::Tensor> Sample(std::size_t newest) {
     const std::vector<torch::Tensor> b = replay->Sample(static_cast<std::size_t>(config.loop.batch), *rng_, newest);
-    return {Transitions{.states = b[0], .actions = b[1], .rewards = b[3].squeeze(1), .next_states = {},
+    return {Transitions{.states = b[0],
+                        .actions = b[1],
+                        .rewards = b[3].squeeze(1),
+                        .next_states = {},
                         .done = torch::ones({b[0].size(0)})},
             b[2]};
   }
@@ -210,9 +227,10 @@ struct ActorCritic::Impl final : LearningMethod {
       for (std::size_t i = 0; i < done; ++i) {
         if (!std::isfinite(values[i])) continue;  // a window the objective could not score
         const float reward = static_cast<float>(calibration_.reward(values[i]));
-        const torch::Tensor a_i = a[static_cast<std::int64_t>(i)].contiguous(), u_i = u[static_cast<std::int64_t>(i)].contiguous();
-        replay->Add({state, std::span(a_i.data_ptr<float>(), calibration_.dim), std::span(u_i.data_ptr<float>(), calibration_.dim),
-                     std::span(&reward, 1)});
+        const torch::Tensor a_i = a[static_cast<std::int64_t>(i)].contiguous(),
+                            u_i = u[static_cast<std::int64_t>(i)].contiguous();
+        replay->Add({state, std::span(a_i.data_ptr<float>(), calibration_.dim),
+                     std::span(u_i.data_ptr<float>(), calibration_.dim), std::span(&reward, 1)});
         reward_sum += reward;
         ++stored;
       }
@@ -231,8 +249,8 @@ struct ActorCritic::Impl final : LearningMethod {
   }
 
   double CriticStep(const Transitions& batch) {
-    const torch::Tensor loss = critic->Loss(batch, /*next_actions: every transition is terminal*/ {}, *target,
-                                            config.loop.gamma, generator_);
+    const torch::Tensor loss =
+        critic->Loss(batch, /*next_actions: every transition is terminal*/ {}, *target, config.loop.gamma, generator_);
     critic_optimizer->zero_grad();
     loss.backward();
     critic_optimizer->step();
@@ -248,7 +266,8 @@ struct ActorCritic::Impl final : LearningMethod {
             : RiskPolicyGradientLoss(*policy, *critic, risk, batch.states,
                                      torch::randn({rows, config.actor_samples, dim}, generator_));
     torch::Tensor loss = gradient.loss - config.entropy * GaussianPolicyImpl::Entropy(gradient.distribution).mean();
-    if (regularizer == Regularizer::kPac) loss = loss + PacPenalty(policy->parameters(), config.pac_lambda, config.prior_variance);
+    if (regularizer == Regularizer::kPac)
+      loss = loss + PacPenalty(policy->parameters(), config.pac_lambda, config.prior_variance);
     if (regularizer == Regularizer::kL2) loss = loss + config.l2_weight * SquaredNorm(policy->parameters());
     actor_optimizer->zero_grad();
     loss.backward();
@@ -294,7 +313,8 @@ struct ActorCritic::Impl final : LearningMethod {
     const std::vector<float> state = StandardizedObservation(task, view_, calibration_, plugin_);
     const std::int64_t draws = std::max<std::int64_t>(config.actions_per_task, kReturnDistributionDraws);
     const std::int64_t dim = static_cast<std::int64_t>(calibration_.dim);
-    const torch::Tensor u = GaussianPolicyImpl::Sample(policy->forward(RowTensor(state)), torch::randn({draws, dim}, generator_));
+    const torch::Tensor u =
+        GaussianPolicyImpl::Sample(policy->forward(RowTensor(state)), torch::randn({draws, dim}, generator_));
     const torch::Tensor a = policy->Bound(u);
     std::vector<double> values(static_cast<std::size_t>(draws));
     const std::size_t done = EvaluatePenalized(task.objective, ToDoubles(a), values, config.variance_penalty);

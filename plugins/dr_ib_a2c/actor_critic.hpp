@@ -22,29 +22,30 @@ struct ActorCriticConfig {
   LoopSettings loop;
   // Policy 22 -> 128 -> 64 -> 2d (mean, log std), ReLU; the critic 22 + d -> 128 -> 64 -> N.
   std::string normalization = "spectral";  // of the policy's layers: spectral | none | batchnorm | layernorm
-  std::string action_bound = "squash";     // squash: a = sigmoid(4 (u - 1/2)) (ours); clip: the Gaussian on a, clamped to [0,1]
-  std::string critic = "quantile";         // quantile | value | categorical | iqn
-  int quantiles = 51;                      // N
-  double huber_kappa = 1.0;                // κ of the quantile Huber loss
-  double categorical_support = 5.0;        // C51 atoms on [-support, support] (standardized reward units; ours)
-  double target_tau = 0.005;               // EMA rate of the target critic per update (ours)
-  int critic_warmup = 2000;                // critic updates on the calibration episodes before the first epoch (ours)
-  std::string risk = "cvar";               // cvar | mean-var | expectile | var | mean
-  double risk_parameter = 0.1;             // α (cvar, var), λ (mean-var), τ (expectile)
-  int actor_samples = 8;                   // action draws per state in the policy gradient (ours)
+  std::string action_bound =
+      "squash";  // squash: a = sigmoid(4 (u - 1/2)) (ours); clip: the Gaussian on a, clamped to [0,1]
+  std::string critic = "quantile";   // quantile | value | categorical | iqn
+  int quantiles = 51;                // N
+  double huber_kappa = 1.0;          // κ of the quantile Huber loss
+  double categorical_support = 5.0;  // C51 atoms on [-support, support] (standardized reward units; ours)
+  double target_tau = 0.005;         // EMA rate of the target critic per update (ours)
+  int critic_warmup = 2000;          // critic updates on the calibration episodes before the first epoch (ours)
+  std::string risk = "cvar";         // cvar | mean-var | expectile | var | mean
+  double risk_parameter = 0.1;       // α (cvar, var), λ (mean-var), τ (expectile)
+  int actor_samples = 8;             // action draws per state in the policy gradient (ours)
   double actor_lr = 3e-4;
   double critic_lr = 1e-3;
-  double entropy = 0.01;                   // β_h
-  std::string regularizer = "pac";         // pac | none | l2 | dropout
-  double pac_lambda = 0.001;               // λ_PAC
-  double prior_variance = 1.0;             // σ_P²
+  double entropy = 0.01;            // β_h
+  std::string regularizer = "pac";  // pac | none | l2 | dropout
+  double pac_lambda = 0.001;        // λ_PAC
+  double prior_variance = 1.0;      // σ_P²
   double l2_weight = 0.001;
   double dropout = 0.3;
-  int actions_per_task = 1;                // actions evaluated per sampled window (ours; 1 = Algorithm 1)
-  double variance_penalty = 0.0;           // mean-variance reward v - λ u² with the objective's uncertainty u
+  int actions_per_task = 1;       // actions evaluated per sampled window (ours; 1 = Algorithm 1)
+  double variance_penalty = 0.0;  // mean-variance reward v - λ u² with the objective's uncertainty u
   // Table VIII, measured after Fit on the validation windows (docs/learning_plugins.md, "Robustness"):
-  double robustness_epsilon = 0.01;        // ε of the FGSM step on the standardized state
-  double certified_tolerance = 0.01;       // the answer's allowed move per parameter behind the certified radius
+  double robustness_epsilon = 0.01;   // ε of the FGSM step on the standardized state
+  double certified_tolerance = 0.01;  // the answer's allowed move per parameter behind the certified radius
 };
 
 // The A2C baselines' starting point: DR-IB-A2C's learning rates, entropy bonus, batch and epochs

@@ -20,6 +20,7 @@ class DrIbA2c final : public rl::ActorCriticOptimizer {
 
 }  // namespace eqbench::plugins
 
-EQBENCH_PLUGIN(eqbench::plugins::DrIbA2c, "dr-ib-a2c", "1.0.0",
-               "DR-IB-A2C: distributional CVaR actor-critic on the latent state (quantile critic, PAC-Bayes, spectral norm)",
-               eqbench::plugins::DrIbA2cOptions::Schema)
+EQBENCH_PLUGIN(
+    eqbench::plugins::DrIbA2c, "dr-ib-a2c", "1.0.0",
+    "DR-IB-A2C: distributional CVaR actor-critic on the latent state (quantile critic, PAC-Bayes, spectral norm)",
+    eqbench::plugins::DrIbA2cOptions::Schema)

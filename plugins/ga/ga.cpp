@@ -48,13 +48,18 @@ struct GeneticAlgorithmConfig {
 const sdk::FieldTable<GeneticAlgorithmConfig>& GeneticAlgorithmFields() {
   using C = GeneticAlgorithmConfig;
   constexpr sdk::OptionOrigin kPaper = sdk::OptionOrigin::kPaper, kOurs = sdk::OptionOrigin::kOurs;
-  static const auto fields = sdk::FieldTable<C>()
-      .Int(&C::population, "population", 2, 100000, kPaper, "chromosomes per generation")
-      .Int(&C::elites, "elites", 0, {}, kOurs, "best chromosomes copied unchanged into the next generation (fewer than population)")
-      .Double(&C::mutation_genes, "mutation_genes", 0.0, {}, kOurs, "expected mutated genes per child: each gene mutates with probability mutation_genes / d")
-      .Double(&C::mutation_range, "mutation_range", 0.0, 1.0, kPaper, "a mutation adds U(-mutation_range, mutation_range) to the gene, then clamps to [0, 1]")
-      .Double(&C::tolerance_percent, "tolerance_percent", 0.0, {}, kPaper, "a change of the best fitness of at most this percentage of |best| is a stall")
-      .Int(&C::patience, "patience", 1, {}, kPaper, "stop after this many stalled generations in a row");
+  static const auto fields =
+      sdk::FieldTable<C>()
+          .Int(&C::population, "population", 2, 100000, kPaper, "chromosomes per generation")
+          .Int(&C::elites, "elites", 0, {}, kOurs,
+               "best chromosomes copied unchanged into the next generation (fewer than population)")
+          .Double(&C::mutation_genes, "mutation_genes", 0.0, {}, kOurs,
+                  "expected mutated genes per child: each gene mutates with probability mutation_genes / d")
+          .Double(&C::mutation_range, "mutation_range", 0.0, 1.0, kPaper,
+                  "a mutation adds U(-mutation_range, mutation_range) to the gene, then clamps to [0, 1]")
+          .Double(&C::tolerance_percent, "tolerance_percent", 0.0, {}, kPaper,
+                  "a change of the best fitness of at most this percentage of |best| is a stall")
+          .Int(&C::patience, "patience", 1, {}, kPaper, "stop after this many stalled generations in a row");
   return fields;
 }
 
@@ -77,7 +82,8 @@ class RouletteWheel {
       if (std::isfinite(f)) worst = std::min(worst, f);
     }
     double total = 0.0;
-    for (std::size_t i = 0; i < fitness.size(); ++i) cumulative_[i] = total += std::isfinite(fitness[i]) ? fitness[i] - worst : 0.0;
+    for (std::size_t i = 0; i < fitness.size(); ++i)
+      cumulative_[i] = total += std::isfinite(fitness[i]) ? fitness[i] - worst : 0.0;
     if (!(total > 0.0)) std::iota(cumulative_.begin(), cumulative_.end(), 1.0);
   }
 
@@ -96,8 +102,8 @@ class GeneticAlgorithm final : public sdk::Optimizer {
   explicit GeneticAlgorithm(const sdk::Options& options)
       : config_(GeneticAlgorithmFields().Read(options)), tolerance_(config_.tolerance_percent / 100.0) {
     if (config_.elites >= config_.population) {
-      throw std::invalid_argument("ga: elites (" + std::to_string(config_.elites) + ") must be fewer than population (" +
-                                  std::to_string(config_.population) + ")");
+      throw std::invalid_argument("ga: elites (" + std::to_string(config_.elites) +
+                                  ") must be fewer than population (" + std::to_string(config_.population) + ")");
     }
   }
 
@@ -109,7 +115,8 @@ class GeneticAlgorithm final : public sdk::Optimizer {
     std::vector<double> population = search::UniformPoints(config_.population, dim, rng);
     std::vector<double> fitness(config_.population);
     Evaluate(objective, population, fitness);
-    if (objective.budget_spent()) return objective.Answer(sdk::Status::kBudgetSpent, "budget spent in the initial population");
+    if (objective.budget_spent())
+      return objective.Answer(sdk::Status::kBudgetSpent, "budget spent in the initial population");
     double previous_best = *std::max_element(fitness.begin(), fitness.end());
 
     std::int64_t stalls = 0;
@@ -126,8 +133,8 @@ class GeneticAlgorithm final : public sdk::Optimizer {
       previous_best = best;
       if (stalls >= config_.patience) {
         return objective.Answer(sdk::Status::kConverged, "converged after " + done + ": the best changed by at most " +
-                                                              sdk::NumberText(100.0 * tolerance_) + " % for " +
-                                                              std::to_string(config_.patience) + " generations");
+                                                             sdk::NumberText(100.0 * tolerance_) + " % for " +
+                                                             std::to_string(config_.patience) + " generations");
       }
     }
   }
@@ -156,7 +163,8 @@ class GeneticAlgorithm final : public sdk::Optimizer {
       }
     }
     for (double& gene : offspring) {
-      if (rng.Uniform() < mutation_rate) gene = std::clamp(gene + rng.Uniform(-config_.mutation_range, config_.mutation_range), 0.0, 1.0);
+      if (rng.Uniform() < mutation_rate)
+        gene = std::clamp(gene + rng.Uniform(-config_.mutation_range, config_.mutation_range), 0.0, 1.0);
     }
     return offspring;
   }
@@ -166,11 +174,13 @@ class GeneticAlgorithm final : public sdk::Optimizer {
                std::vector<double>& population, std::vector<double>& fitness) const {
     std::vector<std::size_t> ranking(config_.population);
     std::iota(ranking.begin(), ranking.end(), std::size_t{0});
-    std::stable_sort(ranking.begin(), ranking.end(), [&](std::size_t a, std::size_t b) { return fitness[a] > fitness[b]; });
+    std::stable_sort(ranking.begin(), ranking.end(),
+                     [&](std::size_t a, std::size_t b) { return fitness[a] > fitness[b]; });
     std::vector<double> next_population;
     std::vector<double> next_fitness;
     for (std::size_t e = 0; e < config_.elites; ++e) {
-      next_population.insert(next_population.end(), population.begin() + ranking[e] * dim, population.begin() + (ranking[e] + 1) * dim);
+      next_population.insert(next_population.end(), population.begin() + ranking[e] * dim,
+                             population.begin() + (ranking[e] + 1) * dim);
       next_fitness.push_back(fitness[ranking[e]]);
     }
     next_population.insert(next_population.end(), offspring.begin(), offspring.end());
@@ -181,7 +191,8 @@ class GeneticAlgorithm final : public sdk::Optimizer {
 
   // Evaluates a batch; a NaN fitness becomes -infinity, the worst, so that ranking and the
   // roulette stay well defined.
-  static void Evaluate(search::TrackedObjective& objective, const std::vector<double>& points, std::vector<double>& fitness) {
+  static void Evaluate(search::TrackedObjective& objective, const std::vector<double>& points,
+                       std::vector<double>& fitness) {
     objective.Evaluate(points, fitness);
     for (double& f : fitness) {
       if (std::isnan(f)) f = -std::numeric_limits<double>::infinity();
@@ -195,5 +206,6 @@ class GeneticAlgorithm final : public sdk::Optimizer {
 }  // namespace eqbench::plugins
 
 EQBENCH_PLUGIN(eqbench::plugins::GeneticAlgorithm, "ga", "1.0.0",
-               "Genetic algorithm (the paper's appendix: population 25, roulette wheel, crossover at fixed genes, mutation in [-0.1, 0.1])",
+               "Genetic algorithm (the paper's appendix: population 25, roulette wheel, crossover at fixed genes, "
+               "mutation in [-0.1, 0.1])",
                eqbench::plugins::GeneticAlgorithmSchema)

@@ -32,8 +32,10 @@ const sdk::FieldTable<GridSearchConfig>& GridSearchFields() {
   using C = GridSearchConfig;
   constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
   static const auto fields = sdk::FieldTable<C>()
-      .Int(&C::levels, "levels", 2, 1001, kOurs, "grid values per parameter, evenly spaced over [0, 1] including both ends")
-      .Int(&C::batch, "batch", 1, 1'000'000, kOurs, "points per objective call (a batch costs less than its points one by one)");
+                                 .Int(&C::levels, "levels", 2, 1001, kOurs,
+                                      "grid values per parameter, evenly spaced over [0, 1] including both ends")
+                                 .Int(&C::batch, "batch", 1, 1'000'000, kOurs,
+                                      "points per objective call (a batch costs less than its points one by one)");
   return fields;
 }
 
@@ -66,7 +68,8 @@ class GridSearch final : public sdk::Optimizer {
     sdk::EvaluateInBatches(objective, total, config_.batch, best, [&](std::span<double> points) {
       for (std::size_t i = 0; i < points.size() / dim; ++i) {
         if (!whole_grid) DrawUnvisited(level, drawn, task.rng);
-        for (std::size_t k = 0; k < dim; ++k) points[i * dim + k] = static_cast<double>(level[k]) / (config_.levels - 1);
+        for (std::size_t k = 0; k < dim; ++k)
+          points[i * dim + k] = static_cast<double>(level[k]) / (config_.levels - 1);
         if (whole_grid) NextInLexicographicOrder(level);
       }
     });

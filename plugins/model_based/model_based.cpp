@@ -38,15 +38,22 @@ const sdk::FieldTable<ModelBasedConfig>& ModelBasedFields() {
   using C = ModelBasedConfig;
   using E = model_based::EstimateOptions;
   constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
-  static const auto fields = sdk::FieldTable<C>()
-      .Include(&C::estimate, sdk::FieldTable<E>()
-          .Int(&E::lags_before, "lags_before", 0, 1000, kOurs, "impulse-response taps before the channel's delay (samples)")
-          .Int(&E::lags_after, "lags_after", 16, 4000, kOurs, "impulse-response taps after the delay (samples): dispersion and reflections")
-          .Int(&E::max_delay_samples, "max_delay", 1, 100'000, kOurs, "the channel's flight time is searched up to this many samples")
-          .Double(&E::ridge, "ridge", 0.0, 1.0, kOurs, "Tikhonov weight of the least squares, relative to the input power"))
-      .Int(&C::precursors, "precursors", 0, 8, kOurs, "pre-cursors counted as residual ISI by the CTLE fit")
-      .Int(&C::postcursors, "postcursors", 5, 40, kOurs, "post-cursors counted (those beyond the DFE's taps are residual ISI)")
-      .Int(&C::ctle_starts, "ctle_starts", 1, 16, kOurs, "starting points of the CTLE fit (the best result is kept)");
+  static const auto fields =
+      sdk::FieldTable<C>()
+          .Include(&C::estimate, sdk::FieldTable<E>()
+                                     .Int(&E::lags_before, "lags_before", 0, 1000, kOurs,
+                                          "impulse-response taps before the channel's delay (samples)")
+                                     .Int(&E::lags_after, "lags_after", 16, 4000, kOurs,
+                                          "impulse-response taps after the delay (samples): dispersion and reflections")
+                                     .Int(&E::max_delay_samples, "max_delay", 1, 100'000, kOurs,
+                                          "the channel's flight time is searched up to this many samples")
+                                     .Double(&E::ridge, "ridge", 0.0, 1.0, kOurs,
+                                             "Tikhonov weight of the least squares, relative to the input power"))
+          .Int(&C::precursors, "precursors", 0, 8, kOurs, "pre-cursors counted as residual ISI by the CTLE fit")
+          .Int(&C::postcursors, "postcursors", 5, 40, kOurs,
+               "post-cursors counted (those beyond the DFE's taps are residual ISI)")
+          .Int(&C::ctle_starts, "ctle_starts", 1, 16, kOurs,
+               "starting points of the CTLE fit (the best result is kept)");
   return fields;
 }
 
@@ -60,9 +67,22 @@ using model_based::PeakIndex;
 // The CTLE's three free parameters (f_z, f_p, G_p) in [0,1] with G_dc's p_1 = 1.
 constexpr int kCtleFree = 3;
 constexpr std::array<std::array<double, kCtleFree>, 16> kCtleStarts = {{
-    {0.5, 0.5, 0.5}, {0.2, 0.8, 0.9}, {0.8, 0.2, 0.3}, {0.5, 0.5, 1.0}, {0.1, 0.1, 0.7}, {0.9, 0.9, 0.7},
-    {0.3, 0.6, 0.2}, {0.7, 0.4, 0.8}, {0.0, 0.5, 1.0}, {1.0, 0.5, 1.0}, {0.5, 0.0, 0.6}, {0.5, 1.0, 0.6},
-    {0.2, 0.2, 0.2}, {0.8, 0.8, 0.4}, {0.4, 0.3, 0.5}, {0.6, 0.7, 0.5},
+    {0.5, 0.5, 0.5},
+    {0.2, 0.8, 0.9},
+    {0.8, 0.2, 0.3},
+    {0.5, 0.5, 1.0},
+    {0.1, 0.1, 0.7},
+    {0.9, 0.9, 0.7},
+    {0.3, 0.6, 0.2},
+    {0.7, 0.4, 0.8},
+    {0.0, 0.5, 1.0},
+    {1.0, 0.5, 1.0},
+    {0.5, 0.0, 0.6},
+    {0.5, 1.0, 0.6},
+    {0.2, 0.2, 0.2},
+    {0.8, 0.8, 0.4},
+    {0.4, 0.3, 0.5},
+    {0.6, 0.7, 0.5},
 }};
 
 std::array<double, 4> CtleParams01(const double* free) { return {1.0, free[0], free[1], free[2]}; }
@@ -75,7 +95,8 @@ struct ShapedPulse {
 
 class PulseShaper {
  public:
-  PulseShaper(sdk::EqualizerModel& model, const std::vector<double>& pulse) : model_(model), pulse_in_(pulse.begin(), pulse.end()), out_(pulse.size()) {}
+  PulseShaper(sdk::EqualizerModel& model, const std::vector<double>& pulse)
+      : model_(model), pulse_in_(pulse.begin(), pulse.end()), out_(pulse.size()) {}
 
   ShapedPulse Shape(std::span<const double> front_end01) {
     model_.ApplyFrontEnd(front_end01, pulse_in_, out_);
@@ -122,8 +143,7 @@ class ModelBased final : public sdk::Optimizer {
  public:
   static constexpr sdk::MethodKind kKind = sdk::MethodKind::kModel;
 
-  explicit ModelBased(const sdk::Options& options)
-      : config_(ModelBasedFields().Read(options)) {}
+  explicit ModelBased(const sdk::Options& options) : config_(ModelBasedFields().Read(options)) {}
 
   sdk::OptimizeResult Optimize(sdk::Task& task) override {
     if (task.equalizer == nullptr) return Failed("the task has no equalizer model (the harness always gives one)");
@@ -131,10 +151,12 @@ class ModelBased final : public sdk::Optimizer {
       return Failed("the task has no transmitted window d_i of the received window's length");
     sdk::EqualizerModel& model = *task.equalizer;
     const int taps = static_cast<int>(model.dfe_taps());
-    if (config_.postcursors <= taps) return Failed("postcursors must exceed the DFE's " + std::to_string(taps) + " taps");
+    if (config_.postcursors <= taps)
+      return Failed("postcursors must exceed the DFE's " + std::to_string(taps) + " taps");
 
     const double ui_samples = task.ui_ps / task.dt_ps;
-    const model_based::ImpulseEstimate impulse = model_based::EstimateImpulse(task.input_v, task.window_v, config_.estimate);
+    const model_based::ImpulseEstimate impulse =
+        model_based::EstimateImpulse(task.input_v, task.window_v, config_.estimate);
     const double half_swing = 0.5 * model_based::Swing(task.input_v);
     const std::vector<double> pulse = model_based::PulseResponse(
         impulse, half_swing, ui_samples, static_cast<std::size_t>(std::ceil((config_.postcursors + 1) * ui_samples)));
@@ -182,9 +204,10 @@ class ModelBased final : public sdk::Optimizer {
       auto* isi = new ResidualIsi{&shaper, ui_samples, config_.precursors, taps, config_.postcursors};
       const int residuals = isi->residuals();
       ceres::Problem problem;
-      problem.AddResidualBlock(new ceres::NumericDiffCostFunction<ResidualIsi, ceres::CENTRAL, ceres::DYNAMIC, kCtleFree>(
-                                   isi, ceres::TAKE_OWNERSHIP, residuals),
-                               nullptr, x.data());
+      problem.AddResidualBlock(
+          new ceres::NumericDiffCostFunction<ResidualIsi, ceres::CENTRAL, ceres::DYNAMIC, kCtleFree>(
+              isi, ceres::TAKE_OWNERSHIP, residuals),
+          nullptr, x.data());
       for (int i = 0; i < kCtleFree; ++i) {
         problem.SetParameterLowerBound(x.data(), i, 0.0);
         problem.SetParameterUpperBound(x.data(), i, 1.0);
@@ -209,5 +232,6 @@ class ModelBased final : public sdk::Optimizer {
 }  // namespace eqbench::plugins
 
 EQBENCH_PLUGIN(eqbench::plugins::ModelBased, "model-based", "1.0.0",
-               "Model-based equalization: channel estimated by least squares from d_i/d_o, zero-forcing DFE, CTLE by least residual ISI (Ceres)",
+               "Model-based equalization: channel estimated by least squares from d_i/d_o, zero-forcing DFE, CTLE by "
+               "least residual ISI (Ceres)",
                eqbench::plugins::ModelBasedSchema)

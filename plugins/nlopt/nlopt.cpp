@@ -21,12 +21,15 @@ namespace eqbench::plugins {
 
 // The algorithms accepted: NLopt's derivative-free ones that honour bounds. Not LN_NEWUOA (it
 // ignores bounds), not the AUGLAG family (it exists for constraints), nothing that needs gradients.
-const std::vector<std::string> kNloptAlgorithms = {
-    "GN_DIRECT",  "GN_DIRECT_L",  "GN_DIRECT_L_RAND", "GN_DIRECT_NOSCAL", "GN_DIRECT_L_NOSCAL", "GN_DIRECT_L_RAND_NOSCAL",
-    "GN_ORIG_DIRECT", "GN_ORIG_DIRECT_L", "GN_CRS2_LM", "GN_MLSL", "GN_MLSL_LDS", "G_MLSL", "G_MLSL_LDS",
-    "GN_ISRES", "GN_ESCH", "LN_PRAXIS", "LN_COBYLA", "LN_NEWUOA_BOUND", "LN_NELDERMEAD", "LN_SBPLX", "LN_BOBYQA"};
-const std::vector<std::string> kNloptLocalAlgorithms = {"LN_PRAXIS", "LN_COBYLA", "LN_NEWUOA_BOUND",
-                                                         "LN_NELDERMEAD", "LN_SBPLX", "LN_BOBYQA"};
+const std::vector<std::string> kNloptAlgorithms = {"GN_DIRECT",        "GN_DIRECT_L",        "GN_DIRECT_L_RAND",
+                                                   "GN_DIRECT_NOSCAL", "GN_DIRECT_L_NOSCAL", "GN_DIRECT_L_RAND_NOSCAL",
+                                                   "GN_ORIG_DIRECT",   "GN_ORIG_DIRECT_L",   "GN_CRS2_LM",
+                                                   "GN_MLSL",          "GN_MLSL_LDS",        "G_MLSL",
+                                                   "G_MLSL_LDS",       "GN_ISRES",           "GN_ESCH",
+                                                   "LN_PRAXIS",        "LN_COBYLA",          "LN_NEWUOA_BOUND",
+                                                   "LN_NELDERMEAD",    "LN_SBPLX",           "LN_BOBYQA"};
+const std::vector<std::string> kNloptLocalAlgorithms = {"LN_PRAXIS",     "LN_COBYLA", "LN_NEWUOA_BOUND",
+                                                        "LN_NELDERMEAD", "LN_SBPLX",  "LN_BOBYQA"};
 
 // Hyperparameters: the algorithms' own are NLopt's defaults.
 struct NloptConfig {
@@ -39,12 +42,16 @@ struct NloptConfig {
 const sdk::FieldTable<NloptConfig>& NloptFields() {
   using C = NloptConfig;
   constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
-  static const auto fields = sdk::FieldTable<C>()
-      .String(&C::algorithm, "algorithm", kNloptAlgorithms, kOurs, "NLopt algorithm, named without the NLOPT_ prefix")
-      .String(&C::local_algorithm, "local_algorithm", kNloptLocalAlgorithms, kOurs,
-              "local searches of the MLSL algorithms (LN_COBYLA: NLopt's default for GN_MLSL)")
-      .Double(&C::xtol_rel, "xtol_rel", 0.0, 1.0, kOurs, "relative step below which a search (and each MLSL local search) has converged; 0: off")
-      .Int(&C::population, "population", 0, 100000, kOurs, "points per iteration of CRS2, ISRES, ESCH and MLSL; 0: NLopt's choice");
+  static const auto fields =
+      sdk::FieldTable<C>()
+          .String(&C::algorithm, "algorithm", kNloptAlgorithms, kOurs,
+                  "NLopt algorithm, named without the NLOPT_ prefix")
+          .String(&C::local_algorithm, "local_algorithm", kNloptLocalAlgorithms, kOurs,
+                  "local searches of the MLSL algorithms (LN_COBYLA: NLopt's default for GN_MLSL)")
+          .Double(&C::xtol_rel, "xtol_rel", 0.0, 1.0, kOurs,
+                  "relative step below which a search (and each MLSL local search) has converged; 0: off")
+          .Int(&C::population, "population", 0, 100000, kOurs,
+               "points per iteration of CRS2, ISRES, ESCH and MLSL; 0: NLopt's choice");
   return fields;
 }
 
@@ -104,9 +111,11 @@ class NloptSearch final : public sdk::Optimizer {
     }
     if (state.error) std::rethrow_exception(state.error);
 
-    const std::string outcome = config_.algorithm + " (" + nlopt_result_to_string(static_cast<nlopt_result>(result)) + ")";
+    const std::string outcome =
+        config_.algorithm + " (" + nlopt_result_to_string(static_cast<nlopt_result>(result)) + ")";
     if (objective.budget_spent()) return objective.Answer(sdk::Status::kBudgetSpent, "budget spent: " + outcome);
-    if (result == nlopt::MAXEVAL_REACHED) return objective.Answer(sdk::Status::kMaxIterations, outcome);  // maxeval capped at INT_MAX
+    if (result == nlopt::MAXEVAL_REACHED)
+      return objective.Answer(sdk::Status::kMaxIterations, outcome);  // maxeval capped at INT_MAX
     return objective.Answer(sdk::Status::kConverged, "converged: " + outcome);
   }
 
@@ -124,7 +133,8 @@ class NloptSearch final : public sdk::Optimizer {
     try {
       // NLopt keeps these algorithms within the bounds up to rounding, which the objective would refuse.
       std::vector<double> point(x, x + dim);
-      for (double& coordinate : point) coordinate = std::clamp(coordinate, sdk::Objective::kLowerBound, sdk::Objective::kUpperBound);
+      for (double& coordinate : point)
+        coordinate = std::clamp(coordinate, sdk::Objective::kLowerBound, sdk::Objective::kUpperBound);
       value = state.objective->EvaluateOne(point);
     } catch (...) {
       state.error = std::current_exception();

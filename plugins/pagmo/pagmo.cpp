@@ -51,8 +51,10 @@ struct PagmoAlgorithm {
 
 const std::vector<PagmoAlgorithm>& PagmoAlgorithms() {
   static const std::vector<PagmoAlgorithm> algorithms = {
-      {"cmaes", 5, 1, [](unsigned g) { return pagmo::algorithm{pagmo::cmaes(g, -1, -1, -1, -1, 0.5, 1e-6, 1e-6, false, true)}; }},
-      {"xnes", 4, 1, [](unsigned g) { return pagmo::algorithm{pagmo::xnes(g, -1, -1, -1, -1, 1e-6, 1e-6, false, true)}; }},
+      {"cmaes", 5, 1,
+       [](unsigned g) { return pagmo::algorithm{pagmo::cmaes(g, -1, -1, -1, -1, 0.5, 1e-6, 1e-6, false, true)}; }},
+      {"xnes", 4, 1,
+       [](unsigned g) { return pagmo::algorithm{pagmo::xnes(g, -1, -1, -1, -1, 1e-6, 1e-6, false, true)}; }},
       {"de", 5, 1, [](unsigned g) { return pagmo::algorithm{pagmo::de(g)}; }},
       {"sade", 7, 1, [](unsigned g) { return pagmo::algorithm{pagmo::sade(g)}; }},
       {"de1220", 7, 1, [](unsigned g) { return pagmo::algorithm{pagmo::de1220(g)}; }},
@@ -86,11 +88,13 @@ struct PagmoConfig {
 const sdk::FieldTable<PagmoConfig>& PagmoFields() {
   using C = PagmoConfig;
   constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
-  static const auto fields = sdk::FieldTable<C>()
-      .String(&C::algorithm, "algorithm", PagmoAlgorithmNames(), kOurs, "pagmo algorithm")
-      .Int(&C::population, "population", 2, 100000, kOurs,
-           "individuals (at least 5 for cmaes and de, 7 for sade and de1220, 4 for xnes, 3 for gwo)")
-      .Int(&C::generations, "generations", 0, 1 << 30, kOurs, "generations at most; 0: as many as the budget pays for");
+  static const auto fields =
+      sdk::FieldTable<C>()
+          .String(&C::algorithm, "algorithm", PagmoAlgorithmNames(), kOurs, "pagmo algorithm")
+          .Int(&C::population, "population", 2, 100000, kOurs,
+               "individuals (at least 5 for cmaes and de, 7 for sade and de1220, 4 for xnes, 3 for gwo)")
+          .Int(&C::generations, "generations", 0, 1 << 30, kOurs,
+               "generations at most; 0: as many as the budget pays for");
   return fields;
 }
 
@@ -138,7 +142,8 @@ class PagmoSearch final : public sdk::Optimizer {
       : config_(PagmoFields().Read(options)), algorithm_(Find(config_.algorithm)) {
     if (config_.population < algorithm_.min_population) {
       throw std::invalid_argument("pagmo: " + algorithm_.name + " needs a population of at least " +
-                                  std::to_string(algorithm_.min_population) + ", got " + std::to_string(config_.population));
+                                  std::to_string(algorithm_.min_population) + ", got " +
+                                  std::to_string(config_.population));
     }
   }
 
@@ -151,8 +156,10 @@ class PagmoSearch final : public sdk::Optimizer {
     // population, the last one possibly cut short.
     const auto budget = static_cast<std::int64_t>(objective.remaining());
     const std::int64_t per_generation = algorithm_.evaluations_per_individual * config_.population;
-    const std::int64_t affordable = (std::max<std::int64_t>(0, budget - config_.population) + per_generation - 1) / per_generation;
-    const std::int64_t generations = config_.generations > 0 ? config_.generations : std::min<std::int64_t>(affordable, 1 << 30);
+    const std::int64_t affordable =
+        (std::max<std::int64_t>(0, budget - config_.population) + per_generation - 1) / per_generation;
+    const std::int64_t generations =
+        config_.generations > 0 ? config_.generations : std::min<std::int64_t>(affordable, 1 << 30);
 
     const std::string run = algorithm_.name + " with " + std::to_string(config_.population) + " individuals";
     try {
@@ -164,12 +171,14 @@ class PagmoSearch final : public sdk::Optimizer {
         algorithm.evolve(population);
       }
     } catch (const BudgetSpentSignal&) {
-      return objective.Answer(sdk::Status::kBudgetSpent, "budget spent: " + run + ", budget " + std::to_string(budget) +
-                                                             (budget < config_.population ? " below the population" : ""));
+      return objective.Answer(sdk::Status::kBudgetSpent,
+                              "budget spent: " + run + ", budget " + std::to_string(budget) +
+                                  (budget < config_.population ? " below the population" : ""));
     }
     if (objective.budget_spent()) return objective.Answer(sdk::Status::kBudgetSpent, "budget spent: " + run);
     if (config_.generations > 0) {
-      return objective.Answer(sdk::Status::kMaxIterations, run + ", at most " + std::to_string(config_.generations) + " generations");
+      return objective.Answer(sdk::Status::kMaxIterations,
+                              run + ", at most " + std::to_string(config_.generations) + " generations");
     }
     // Fewer evaluations than the generations would have cost: pagmo's own tolerances stopped it.
     return objective.Answer(sdk::Status::kConverged, "converged: " + run + " (pagmo's tolerances)");
@@ -190,5 +199,6 @@ class PagmoSearch final : public sdk::Optimizer {
 }  // namespace eqbench::plugins
 
 EQBENCH_PLUGIN(eqbench::plugins::PagmoSearch, "pagmo", "1.0.0",
-               "pagmo2's algorithms by name (CMA-ES by default: cmaes, xnes, de, sade, de1220, pso, pso_gen, sga, gwo, bee_colony)",
+               "pagmo2's algorithms by name (CMA-ES by default: cmaes, xnes, de, sade, de1220, pso, pso_gen, sga, gwo, "
+               "bee_colony)",
                eqbench::plugins::PagmoSchema)

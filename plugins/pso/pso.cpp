@@ -42,16 +42,20 @@ struct ParticleSwarmConfig {
 const sdk::FieldTable<ParticleSwarmConfig>& ParticleSwarmFields() {
   using C = ParticleSwarmConfig;
   constexpr sdk::OptionOrigin kPaper = sdk::OptionOrigin::kPaper;
-  static const auto fields = sdk::FieldTable<C>()
-      .Int(&C::particles, "particles", 1, 100000, kPaper, "swarm size")
-      .Double(&C::inertia_start, "inertia_start", 0.0, 2.0, kPaper, "inertia weight w at the first iteration")
-      .Double(&C::inertia_end, "inertia_end", 0.0, 2.0, kPaper, "inertia weight w at the last iteration (w falls linearly)")
-      .Double(&C::c1, "c1", 0.0, 10.0, kPaper, "cognitive coefficient: pull towards the particle's own best")
-      .Double(&C::c2, "c2", 0.0, 10.0, kPaper, "social coefficient: pull towards the swarm's best")
-      .Double(&C::max_velocity, "max_velocity", 0.0, 1.0, kPaper, "velocity bound per coordinate, as a fraction of the range [0, 1]")
-      .Double(&C::tolerance, "tolerance", 0.0, {}, kPaper, "an improvement of the swarm's best below tolerance x |best| is a stall")
-      .Int(&C::patience, "patience", 1, {}, kPaper, "stop after this many stalled iterations in a row")
-      .Int(&C::max_iterations, "max_iterations", 1, {}, kPaper, "swarm evaluations at most");
+  static const auto fields =
+      sdk::FieldTable<C>()
+          .Int(&C::particles, "particles", 1, 100000, kPaper, "swarm size")
+          .Double(&C::inertia_start, "inertia_start", 0.0, 2.0, kPaper, "inertia weight w at the first iteration")
+          .Double(&C::inertia_end, "inertia_end", 0.0, 2.0, kPaper,
+                  "inertia weight w at the last iteration (w falls linearly)")
+          .Double(&C::c1, "c1", 0.0, 10.0, kPaper, "cognitive coefficient: pull towards the particle's own best")
+          .Double(&C::c2, "c2", 0.0, 10.0, kPaper, "social coefficient: pull towards the swarm's best")
+          .Double(&C::max_velocity, "max_velocity", 0.0, 1.0, kPaper,
+                  "velocity bound per coordinate, as a fraction of the range [0, 1]")
+          .Double(&C::tolerance, "tolerance", 0.0, {}, kPaper,
+                  "an improvement of the swarm's best below tolerance x |best| is a stall")
+          .Int(&C::patience, "patience", 1, {}, kPaper, "stop after this many stalled iterations in a row")
+          .Int(&C::max_iterations, "max_iterations", 1, {}, kPaper, "swarm evaluations at most");
   return fields;
 }
 
@@ -60,7 +64,8 @@ sdk::OptionsSchema ParticleSwarmSchema() { return ParticleSwarmFields().Schema()
 class ParticleSwarm final : public sdk::Optimizer {
  public:
   explicit ParticleSwarm(const sdk::Options& options) : config_(ParticleSwarmFields().Read(options)) {
-    if (!(config_.max_velocity > 0.0)) throw std::invalid_argument("pso: max_velocity must be above 0 (particles would never move)");
+    if (!(config_.max_velocity > 0.0))
+      throw std::invalid_argument("pso: max_velocity must be above 0 (particles would never move)");
   }
 
   sdk::OptimizeResult Optimize(sdk::Task& task) override {
@@ -87,15 +92,17 @@ class ParticleSwarm final : public sdk::Optimizer {
         personal_best_value[i] = values[i];
         std::copy_n(positions.begin() + i * dim, dim, personal_best.begin() + i * dim);
       }
-      const std::string done = std::to_string(iteration + 1) + " iterations of " + std::to_string(config_.particles) + " particles";
+      const std::string done =
+          std::to_string(iteration + 1) + " iterations of " + std::to_string(config_.particles) + " particles";
       if (objective.budget_spent()) return objective.Answer(sdk::Status::kBudgetSpent, "budget spent after " + done);
 
       // The first iteration improves on -infinity, so it never counts as a stall.
       stalls = objective.best().value() - previous_best < config_.tolerance * std::abs(previous_best) ? stalls + 1 : 0;
       if (stalls >= config_.patience) {
-        return objective.Answer(sdk::Status::kConverged, "converged after " + done + ": the best improved by less than " +
-                                                              sdk::NumberText(config_.tolerance) + " x |best| for " +
-                                                              std::to_string(config_.patience) + " iterations");
+        return objective.Answer(sdk::Status::kConverged, "converged after " + done +
+                                                             ": the best improved by less than " +
+                                                             sdk::NumberText(config_.tolerance) + " x |best| for " +
+                                                             std::to_string(config_.patience) + " iterations");
       }
     }
     return objective.Answer(sdk::Status::kMaxIterations, std::to_string(config_.max_iterations) + " iterations");
@@ -104,7 +111,8 @@ class ParticleSwarm final : public sdk::Optimizer {
  private:
   // w at `iteration`: inertia_start at the first, inertia_end at the last.
   double Inertia(std::int64_t iteration) const {
-    const double progress = static_cast<double>(iteration) / static_cast<double>(std::max<std::int64_t>(1, config_.max_iterations - 1));
+    const double progress =
+        static_cast<double>(iteration) / static_cast<double>(std::max<std::int64_t>(1, config_.max_iterations - 1));
     return config_.inertia_start + (config_.inertia_end - config_.inertia_start) * progress;
   }
 

@@ -43,13 +43,13 @@ struct QLearningConfig {
     loop.min_epochs = 200;  // ours: no policy is kept before ε has fallen to its floor (DecayEpochs)
     return loop;  // epochs 300, patience 20, K = 64 episodes, 16 updates, γ 0.98: ours (the appendix gives none)
   }();
-  int levels = 16;                 // k per parameter
+  int levels = 16;  // k per parameter
   double learning_rate = 1e-3;
   double epsilon_start = 0.9;
   double epsilon_end = 0.1;
-  int epsilon_epochs = 200;        // ε reaches epsilon_end after this many epochs (at most 2/3 of the epochs)
+  int epsilon_epochs = 200;  // ε reaches epsilon_end after this many epochs (at most 2/3 of the epochs)
   double target_tau = 0.01;
-  int target_every = 10;           // training steps between soft target updates
+  int target_every = 10;  // training steps between soft target updates
 };
 
 // The appendix gives Q-learning its batch and replay, not the loop's other values (DR-IB-A2C's).
@@ -128,7 +128,10 @@ class QLearning final : public rl::LearningMethod {
       if (epsilon > 0.0 && rng_->Uniform() < epsilon) {
         level = static_cast<std::int64_t>(rng_->UniformInt(static_cast<std::uint64_t>(config_.levels)));
       } else {
-        level = networks_[static_cast<std::size_t>(j)]->forward(StepInput(latent, chosen, j)).argmax(1).item<std::int64_t>();
+        level = networks_[static_cast<std::size_t>(j)]
+                    ->forward(StepInput(latent, chosen, j))
+                    .argmax(1)
+                    .item<std::int64_t>();
       }
       chosen[0][j] = static_cast<float>(level);
       levels.push_back(level);
@@ -148,7 +151,8 @@ class QLearning final : public rl::LearningMethod {
       std::vector<double> params;
       for (std::int64_t level : levels) params.push_back(LevelValue(level));
       double value = 0.0;
-      if (rl::EvaluatePenalized(task.objective, params, std::span(&value, 1), 0.0) == 0 || !std::isfinite(value)) continue;
+      if (rl::EvaluatePenalized(task.objective, params, std::span(&value, 1), 0.0) == 0 || !std::isfinite(value))
+        continue;
       const float reward = static_cast<float>(calibration_.reward(value));
       const std::vector<float> chosen(levels.begin(), levels.end());
       replay_->Add({state, chosen, std::span(&reward, 1)});
@@ -174,7 +178,9 @@ class QLearning final : public rl::LearningMethod {
       torch::Tensor target;
       if (j + 1 < dim_) {
         torch::NoGradGuard no_grad;
-        target = loop_.gamma * std::get<0>(targets_[static_cast<std::size_t>(j + 1)]->forward(StepInput(latent, levels, j + 1)).max(1));
+        target =
+            loop_.gamma *
+            std::get<0>(targets_[static_cast<std::size_t>(j + 1)]->forward(StepInput(latent, levels, j + 1)).max(1));
       } else {
         target = rewards;
       }
@@ -186,7 +192,8 @@ class QLearning final : public rl::LearningMethod {
     loss.backward();
     optimizer_->step();
     if (++steps_ % config_.target_every == 0)
-      for (std::size_t j = 0; j < networks_.size(); ++j) rl::SoftUpdate(*targets_[j], *networks_[j], config_.target_tau);
+      for (std::size_t j = 0; j < networks_.size(); ++j)
+        rl::SoftUpdate(*targets_[j], *networks_[j], config_.target_tau);
     return Checked(loss, "TD loss");
   }
 

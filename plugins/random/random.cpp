@@ -20,8 +20,10 @@ const sdk::FieldTable<RandomSearchConfig>& RandomSearchFields() {
   using C = RandomSearchConfig;
   constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
   static const auto fields = sdk::FieldTable<C>()
-      .Int(&C::batch, "batch", 1, 1'000'000, kOurs, "points per objective call (a batch costs less than its points one by one)")
-      .Int(&C::max_evaluations, "max_evaluations", 0, {}, kOurs, "stop after this many evaluations; 0: spend the objective's whole budget");
+                                 .Int(&C::batch, "batch", 1, 1'000'000, kOurs,
+                                      "points per objective call (a batch costs less than its points one by one)")
+                                 .Int(&C::max_evaluations, "max_evaluations", 0, {}, kOurs,
+                                      "stop after this many evaluations; 0: spend the objective's whole budget");
   return fields;
 }
 

@@ -42,7 +42,8 @@ void BM_BayesoptOptimize(benchmark::State& state) {
   for (auto _ : state) {
     Quadratic objective(dim, 200);
     eqbench::sdk::Rng rng(seed++);
-    eqbench::sdk::Task task{.window_v = {}, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective, .rng = rng};
+    eqbench::sdk::Task task{
+        .window_v = {}, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective, .rng = rng};
     const eqbench::sdk::OptimizeResult result = optimizer.Optimize(task);
     if (result.status == eqbench::sdk::Status::kFailed) state.SkipWithError(result.message.c_str());
     evaluations = result.evaluations;
@@ -66,7 +67,8 @@ void BM_GpLogMarginalLikelihoodGradient(benchmark::State& state) {
   theta[eqbench::bayesopt::NoiseIndex(kDim)] = std::log(1e-4);
   eqbench::bayesopt::LikelihoodWorkspace workspace;
   Eigen::VectorXd gradient;
-  for (auto _ : state) benchmark::DoNotOptimize(eqbench::bayesopt::LogMarginalLikelihood(points, y, theta, &gradient, workspace));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(eqbench::bayesopt::LogMarginalLikelihood(points, y, theta, &gradient, workspace));
 }
 BENCHMARK(BM_GpLogMarginalLikelihoodGradient)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 

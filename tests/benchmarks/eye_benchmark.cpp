@@ -27,8 +27,8 @@ void BM_EyeAnalyze(benchmark::State& state) {
   state.counters["columns"] = result.n_columns;
   state.counters["area_mv_ps"] = result.window_area_mv_ps;
   state.counters["mask_pass"] = result.mask_pass ? 1.0 : 0.0;
-  state.counters["windows_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                       benchmark::Counter::kIsRate);
+  state.counters["windows_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_EyeAnalyze)->Arg(eqbench::kWindowSamples)->Unit(benchmark::kMicrosecond);
 

@@ -126,8 +126,8 @@ void BM_LatentProxyBatch(benchmark::State& state) {
     benchmark::DoNotOptimize(values.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kCandidates));
-  state.counters["us_per_candidate"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * kCandidates), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["us_per_candidate"] = benchmark::Counter(static_cast<double>(state.iterations() * kCandidates),
+                                                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["mc_samples"] = 100;
   state.SetLabel(fmt::format("{}, {}", EqualizerName(state.range(0)), InputName(state.range(1))));
 }
@@ -145,8 +145,8 @@ void BM_EyeObjectiveBatch(benchmark::State& state) {
     benchmark::DoNotOptimize(values.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kCandidates));
-  state.counters["us_per_candidate"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * kCandidates), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["us_per_candidate"] = benchmark::Counter(static_cast<double>(state.iterations() * kCandidates),
+                                                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.SetLabel(EqualizerName(state.range(0)));
 }
 BENCHMARK(BM_EyeObjectiveBatch)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
@@ -187,8 +187,8 @@ void BM_EyeOfTheSameWindows(benchmark::State& state) {
     benchmark::DoNotOptimize(analyzer.Analyze(windows.train.window(i)));
     i = (i + 1) % windows.train.count();
   }
-  state.counters["us_per_window"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["us_per_window"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_EyeOfTheSameWindows)->Unit(benchmark::kMicrosecond);
 

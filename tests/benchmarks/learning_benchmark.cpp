@@ -87,8 +87,13 @@ class UnitTrainingSet final : public eqbench::sdk::TrainingSet {
     window_.assign(Unit().d_o.begin() + offset, Unit().d_o.begin() + offset + eqbench::kWindowSamples);
     state_ = with_state_ ? FakeState(offset) : std::vector<float>{};
     objective_ = std::make_unique<eqbench::runner::EyeObjective>(window_, "dfe4", eqbench::eye::EyeOptions{}, 64);
-    task_.emplace(Task{.window_v = window_, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = state_,
-                       .objective = *objective_, .rng = rng});
+    task_.emplace(Task{.window_v = window_,
+                       .input_v = {},
+                       .dt_ps = 10.0,
+                       .ui_ps = 156.25,
+                       .state = state_,
+                       .objective = *objective_,
+                       .rng = rng});
     return *task_;
   }
 
@@ -131,7 +136,12 @@ void BM_LearningAnswer(benchmark::State& state, const std::string& plugin, bool 
   const std::vector<float> latent = with_state ? FakeState(0) : std::vector<float>{};
   Constant objective;
   Rng rng(1);
-  Task task{.window_v = window, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = latent, .objective = objective,
+  Task task{.window_v = window,
+            .input_v = {},
+            .dt_ps = 10.0,
+            .ui_ps = 156.25,
+            .state = latent,
+            .objective = objective,
             .rng = rng};
   for (auto _ : state) benchmark::DoNotOptimize(optimizer.Optimize(task));  // the time per iteration is per window
 }
@@ -158,9 +168,11 @@ void BM_LearningEpoch(benchmark::State& state, const std::string& plugin) {
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_LearningAnswer, dr_ib_a2c_latent, std::string("dr-ib-a2c"), true)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_LearningAnswer, dr_ib_a2c_features, std::string("dr-ib-a2c"), false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LearningAnswer, dr_ib_a2c_features, std::string("dr-ib-a2c"), false)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LearningAnswer, a2c_latent, std::string("a2c"), true)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_LearningAnswer, bayesian_a2c_latent, std::string("bayesian-a2c"), true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LearningAnswer, bayesian_a2c_latent, std::string("bayesian-a2c"), true)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LearningAnswer, qlearning_latent, std::string("qlearning"), true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LearningAnswer, ddpg_latent, std::string("ddpg"), true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_LearningEpoch, dr_ib_a2c, std::string("dr-ib-a2c"))->Iterations(1)->Unit(benchmark::kSecond);

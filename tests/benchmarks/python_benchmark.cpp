@@ -39,13 +39,15 @@ void BM_PythonEye(benchmark::State& state) {
   py::module_ eqbench = py::module_::import("eqbench");
   py::array_t<float> window(static_cast<py::ssize_t>(samples.size()), samples.data());
   py::dict scope;
-  py::exec("def loop(eye, window, n):\n    for _ in range(n):\n        result = eye(window)\n    return result\n", scope);
+  py::exec("def loop(eye, window, n):\n    for _ in range(n):\n        result = eye(window)\n    return result\n",
+           scope);
   const py::object loop = scope["loop"];
   py::object result = loop(eqbench.attr("eye"), window, 1);
   while (state.KeepRunningBatch(kCallsPerBatch)) result = loop(eqbench.attr("eye"), window, kCallsPerBatch);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * state.range(0));
   state.counters["area_mv_ps"] = result.attr("window_area_mv_ps").cast<double>();
-  state.counters["windows_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["windows_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PythonEye)->Arg(eqbench::kWindowSamples)->Unit(benchmark::kMicrosecond);
 
@@ -58,8 +60,8 @@ void TimeSearch(benchmark::State& state, const char* plugin, const eqbench::sdk:
   for (auto _ : state) {
     eqbench::runner::EyeObjective objective(window, "dfe4", eqbench::eye::EyeOptions{}, kSearchBudget);
     eqbench::sdk::Rng rng(evaluations);
-    eqbench::sdk::Task task{.window_v = window, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective,
-                            .rng = rng};
+    eqbench::sdk::Task task{
+        .window_v = window, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective, .rng = rng};
     const eqbench::sdk::OptimizeResult result = optimizer.Optimize(task);
     if (result.status == eqbench::sdk::Status::kFailed) state.SkipWithError(result.message.c_str());
     evaluations += result.evaluations;

@@ -11,10 +11,10 @@
 
 #include <fmt/format.h>
 
+#include "../harness/experiment_file.hpp"
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/eye/eye_labeler.hpp"
 #include "eqbench/runner/runner.hpp"
-#include "../harness/experiment_file.hpp"
 
 namespace eqbench::runner {
 namespace {

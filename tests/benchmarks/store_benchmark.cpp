@@ -58,7 +58,8 @@ std::vector<WindowRecord> BenchmarkWindows(std::size_t count) {
 }
 
 void BM_StoreWriteTrial(benchmark::State& state) {
-  const fs::path dir = fs::temp_directory_path() / ("eqbench-store-benchmark-" + std::to_string(std::random_device{}()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("eqbench-store-benchmark-" + std::to_string(std::random_device{}()));
   fs::create_directories(dir);
   {
     Store store = Store::Open(dir / "results.db", OpenMode::kReadWrite);

@@ -27,7 +27,8 @@ double Median(std::vector<double> v) {
 }
 
 std::span<const float> WindowAt(const UnitRecord& r, int k, int of) {
-  const std::size_t offset = (r.d_o.size() - kWindowSamples) * static_cast<std::size_t>(k) / static_cast<std::size_t>(of - 1);
+  const std::size_t offset =
+      (r.d_o.size() - kWindowSamples) * static_cast<std::size_t>(k) / static_cast<std::size_t>(of - 1);
   return std::span<const float>(r.d_o).subspan(offset, kWindowSamples);
 }
 

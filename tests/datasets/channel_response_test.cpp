@@ -40,9 +40,7 @@ ChannelParams MatchedLosslessLine() {
   return p;
 }
 
-double Area(const PulseResponse& pulse) {
-  return pulse.dt_ps * std::accumulate(pulse.v.begin(), pulse.v.end(), 0.0);
-}
+double Area(const PulseResponse& pulse) { return pulse.dt_ps * std::accumulate(pulse.v.begin(), pulse.v.end(), 0.0); }
 
 TEST(ChannelResponseTest, MatchedLosslessLineReturnsHalfThePulseDelayedByTheFlightTime) {
   const ChannelParams p = MatchedLosslessLine();
@@ -86,14 +84,17 @@ fs::path WriteDelayLine(const fs::path& folder, double gain, double delay_ps) {
   out << "# Hz S RI R 50\n";
   for (int k = 0; k <= 6000; ++k) {
     const double f = k * 10e6;
-    const std::complex<double> s21 = gain * std::exp(std::complex<double>(0.0, -2.0 * std::numbers::pi * f * delay_ps * 1e-12));
-    out << fmt::format("{} 0 0 {:.17g} {:.17g} {:.17g} {:.17g} 0 0\n", f, s21.real(), s21.imag(), s21.real(), s21.imag());
+    const std::complex<double> s21 =
+        gain * std::exp(std::complex<double>(0.0, -2.0 * std::numbers::pi * f * delay_ps * 1e-12));
+    out << fmt::format("{} 0 0 {:.17g} {:.17g} {:.17g} {:.17g} 0 0\n", f, s21.real(), s21.imag(), s21.real(),
+                       s21.imag());
   }
   return file;
 }
 
 TEST(ChannelResponseTest, TouchstoneUnitIsHalfItsThroughBehindMatchedEnds) {
-  const fs::path folder = fs::temp_directory_path() / ("eqbench-channel-response-" + std::to_string(std::random_device{}()));
+  const fs::path folder =
+      fs::temp_directory_path() / ("eqbench-channel-response-" + std::to_string(std::random_device{}()));
   const fs::path file = WriteDelayLine(folder, 0.8, 700.0);
   ChannelParams p = DrawChannelParams(1, 1, ProcessCorner::kNominal);
   const UnitChannel channel(p, file);

@@ -46,8 +46,8 @@ class DatasetTest : public ::testing::Test {
   void ExpectManifestError(const std::string& pattern, const std::string& replacement, const std::string& expected) {
     const fs::path dir = Write();
     const std::string text = Slurp(dir / "manifest.toml");
-    const std::string edited = std::regex_replace(text, std::regex(pattern), replacement,
-                                                  std::regex_constants::format_first_only);
+    const std::string edited =
+        std::regex_replace(text, std::regex(pattern), replacement, std::regex_constants::format_first_only);
     ASSERT_NE(text, edited) << pattern;
     Spit(dir / "manifest.toml", edited);
     try {
@@ -131,9 +131,11 @@ TEST_F(DatasetTest, CorruptedRecordIsRefusedByChecksum) {
 }
 
 TEST_F(DatasetTest, ManifestErrorsNameFileLineAndKey) {
-  ExpectManifestError("format_version = 2", "format_version = 3", "format_version 3 is not supported (this eqbench reads 1 and 2)");
+  ExpectManifestError("format_version = 2", "format_version = 3",
+                      "format_version 3 is not supported (this eqbench reads 1 and 2)");
   ExpectManifestError("source = 'generator'", "source = 'scope'", "source 'scope' is neither 'generator' nor 'import'");
-  ExpectManifestError("checksum = '[0-9a-f]+'", "checksum = 'f00d'", "checksum f00d does not match the units' file checksums");
+  ExpectManifestError("checksum = '[0-9a-f]+'", "checksum = 'f00d'",
+                      "checksum f00d does not match the units' file checksums");
   ExpectManifestError("preset = ", "colour = 'red'\npreset = ", "unknown key 'colour'");
   ExpectManifestError("dt_ps = 10.0", "dt_ps = 'ten'", "'dt_ps' has the wrong type");
   // The ranges of every signal (an edited manifest must not ask the eye for 10^12 points a sample).
@@ -159,7 +161,8 @@ TEST_F(DatasetTest, AVersionOneManifestIsStillRead) {
   EXPECT_TRUE(old.unit_info(1).has_input());
   EXPECT_TRUE(old.unit_info(2).params.has_value());
   // Version 1 knows no `source`.
-  Spit(dir / "manifest.toml", std::regex_replace(text, std::regex("channel_file = ''"), "channel_file = ''\nsource = 'import'"));
+  Spit(dir / "manifest.toml",
+       std::regex_replace(text, std::regex("channel_file = ''"), "channel_file = ''\nsource = 'import'"));
   EXPECT_THROW(Dataset::Load(dir), InputError);
 }
 
@@ -232,7 +235,7 @@ TEST(UnitLabelsTest, FlipRateCountsPairsThatFarApart) {
   EXPECT_DOUBLE_EQ(*l.FlipRate(1000), 0.5);
   // 2000 apart: (1,0) (1,0) (0,1): all three differ.
   EXPECT_DOUBLE_EQ(*l.FlipRate(2000), 1.0);
-  EXPECT_DOUBLE_EQ(*l.FlipRate(4000), 0.0);  // (1,1)
+  EXPECT_DOUBLE_EQ(*l.FlipRate(4000), 0.0);    // (1,1)
   EXPECT_FALSE(l.FlipRate(1500).has_value());  // the stride does not divide it
   EXPECT_FALSE(l.FlipRate(5000).has_value());  // past the last window
   EXPECT_DOUBLE_EQ(l.ChanceFlipRate(), 2.0 * 0.6 * 0.4);

@@ -9,8 +9,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <numbers>
 #include <numeric>
@@ -234,9 +234,22 @@ TEST(GeneratorTest, ChannelFlagsAreCheckedAgainstTheUnitCount) {
   const Case cases[] = {
       {[](GeneratorConfig& c) { c.units_per_channel = 2; }, "--units-per-channel: needs --channel"},
       {[](GeneratorConfig& c) { c.through = ThroughPath::kSingleEnded; }, "--through: needs --channel"},
-      {[](GeneratorConfig& c) { c.channel_files = {"a.s4p", "b.s4p"}; c.units = 3; }, "--units: 3 units do not match 2 channel files"},
-      {[](GeneratorConfig& c) { c.channel_files = {"a.s4p"}; c.units = 1; c.shifted_units = 1; }, "--shifted-units: the shifted corner"},
-      {[](GeneratorConfig& c) { c.channel_files = {"a.s4p", "b.s4p"}; c.units_per_channel = 33; c.units = 66; },
+      {[](GeneratorConfig& c) {
+         c.channel_files = {"a.s4p", "b.s4p"};
+         c.units = 3;
+       },
+       "--units: 3 units do not match 2 channel files"},
+      {[](GeneratorConfig& c) {
+         c.channel_files = {"a.s4p"};
+         c.units = 1;
+         c.shifted_units = 1;
+       },
+       "--shifted-units: the shifted corner"},
+      {[](GeneratorConfig& c) {
+         c.channel_files = {"a.s4p", "b.s4p"};
+         c.units_per_channel = 33;
+         c.units = 66;
+       },
        "--units-per-channel: must be between 1 and 32 for 2 channel files"},
   };
   for (const Case& c : cases) {

@@ -47,7 +47,8 @@ std::vector<float> Record(std::size_t samples, double dt_ps, unsigned seed) {
 // A CSV in ns and mV, as a scope exports it.
 std::string ScopeCsv(const std::vector<float>& v, double dt_ps) {
   std::string text = "time_ns,v_mV\n";
-  for (std::size_t n = 0; n < v.size(); ++n) text += fmt::format("{},{}\n", 1e-3 * dt_ps * static_cast<double>(n), 1e3 * v[n]);
+  for (std::size_t n = 0; n < v.size(); ++n)
+    text += fmt::format("{},{}\n", 1e-3 * dt_ps * static_cast<double>(n), 1e3 * v[n]);
   return text;
 }
 
@@ -70,7 +71,8 @@ class ImportTest : public ::testing::Test {
 
   // The import fails with `expected` in its message and leaves nothing beside the inputs.
   void ExpectRefused(const ImportConfig& config, const std::string& expected) {
-    EXPECT_NE(InputErrorOf([&] { ImportCaptures(root_ / "data", config); }).find(expected), std::string::npos) << expected;
+    EXPECT_NE(InputErrorOf([&] { ImportCaptures(root_ / "data", config); }).find(expected), std::string::npos)
+        << expected;
     int entries = 0;
     for ([[maybe_unused]] const auto& e : fs::directory_iterator(root_)) ++entries;
     EXPECT_EQ(entries, 1) << "only in/ is left: no dataset and no staging folder";
@@ -120,7 +122,8 @@ TEST_F(ImportTest, TheTimeBaseIsPartOfTheChecksum) {
   config.captures = {root_ / "in/unit-b"};
   const std::string at_10 = ImportCaptures(root_ / "a", config).Checksum();
   config.dt_ps = 5.0;
-  EXPECT_NE(ImportCaptures(root_ / "b", config).Checksum(), at_10) << "the same samples at another spacing are other data";
+  EXPECT_NE(ImportCaptures(root_ / "b", config).Checksum(), at_10)
+      << "the same samples at another spacing are other data";
 }
 
 TEST_F(ImportTest, ChecksumsAreVerifiedOnLoad) {
@@ -147,8 +150,8 @@ TEST_F(ImportTest, AnImportedManifestRefusesGeneratorKeys) {
   ImportCaptures(root_ / "data", TwoCaptures());
   const fs::path manifest = root_ / "data/manifest.toml";
   const std::string text = Slurp(manifest);
-  Spit(manifest, std::regex_replace(text, std::regex("\\ncorner = "), "\ntx_swing_v = 0.5\ncorner = ",
-                                    std::regex_constants::format_first_only));
+  Spit(manifest, std::regex_replace(text, std::regex("\\ncorner = "),
+                                    "\ntx_swing_v = 0.5\ncorner = ", std::regex_constants::format_first_only));
   EXPECT_NE(InputErrorOf([&] { Dataset::Load(root_ / "data"); }).find("key 'tx_swing_v' is for generated units only"),
             std::string::npos);
 }
@@ -199,7 +202,8 @@ TEST_F(ImportTest, BadCapturesAreRefusedWithTheFileAndNothingWritten) {
 TEST_F(ImportTest, AnExistingFolderIsNotOverwritten) {
   fs::create_directories(root_ / "data");
   Spit(root_ / "data/keep.txt", "mine");
-  EXPECT_NE(InputErrorOf([&] { ImportCaptures(root_ / "data", TwoCaptures()); }).find("already exists"), std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { ImportCaptures(root_ / "data", TwoCaptures()); }).find("already exists"),
+            std::string::npos);
   EXPECT_EQ(Slurp(root_ / "data/keep.txt"), "mine");
 }
 

@@ -47,14 +47,12 @@ std::vector<double> FrequencyGrid(double first_hz, double last_hz, double step_h
 
 struct Layout {
   std::string_view unit = "GHz";
-  std::string_view format = "RI";   // RI, MA or DB
+  std::string_view format = "RI";  // RI, MA or DB
   std::string_view line_end = "\n";
-  int pairs_per_line = 4;           // v1 writes 4; records may wrap anywhere
+  int pairs_per_line = 4;  // v1 writes 4; records may wrap anywhere
 };
 
-double HzPerUnit(std::string_view unit) {
-  return unit == "Hz" ? 1.0 : unit == "kHz" ? 1e3 : unit == "MHz" ? 1e6 : 1e9;
-}
+double HzPerUnit(std::string_view unit) { return unit == "Hz" ? 1.0 : unit == "kHz" ? 1e3 : unit == "MHz" ? 1e6 : 1e9; }
 
 std::string FormatPair(Complex s, std::string_view format) {
   if (format == "RI") return fmt::format("{:.17g} {:.17g}", s.real(), s.imag());
@@ -64,9 +62,11 @@ std::string FormatPair(Complex s, std::string_view format) {
 
 // A Touchstone v1 text: a comment, the option line, then one record per frequency with its pairs
 // in v1 order (2-port: S11 S21 S12 S22; 4-port: row by row), `pairs_per_line` pairs per line.
-std::string TouchstoneText(int ports, const Network& network, const std::vector<double>& freq_hz, const Layout& layout = {}) {
+std::string TouchstoneText(int ports, const Network& network, const std::vector<double>& freq_hz,
+                           const Layout& layout = {}) {
   const std::string_view end = layout.line_end;
-  std::string text = fmt::format("! written by touchstone_test{}# {} S {} R 50{}", end, layout.unit, layout.format, end);
+  std::string text =
+      fmt::format("! written by touchstone_test{}# {} S {} R 50{}", end, layout.unit, layout.format, end);
   for (const double f : freq_hz) {
     text += fmt::format("{:.17g}", f / HzPerUnit(layout.unit));
     for (int pair = 0; pair < ports * ports; ++pair) {
@@ -102,16 +102,16 @@ Network CoupledPair(ThroughPairing pairing) {
     const Complex d = 0.8 * Delay(f, 1.0e-9), c = 0.5 * Delay(f, 1.1e-9);
     // Number the ports as in the (1,3)→(2,4) file: tx p, tx n, rx p, rx n.
     auto role = [&](int port) {
-      static constexpr int kOneToTwo[] = {0, 0, 2, 1, 3};    // port → role
+      static constexpr int kOneToTwo[] = {0, 0, 2, 1, 3};  // port → role
       static constexpr int kOneToThree[] = {0, 0, 1, 2, 3};
       return pairing == ThroughPairing::kOneToTwo ? kOneToTwo[port] : kOneToThree[port];
     };
     const int a = role(i), b = role(j);
     const bool tx_a = a < 2, tx_b = b < 2;
-    if (a == b) return {0.05, 0.01};                                 // reflection
-    if (tx_a == tx_b) return {0.01, 0};                              // near-end crosstalk
-    const bool same_line = a % 2 == b % 2;                           // p→p or n→n
-    return same_line ? 0.5 * (d + c) : 0.5 * (c - d);                // through or far-end crosstalk
+    if (a == b) return {0.05, 0.01};                   // reflection
+    if (tx_a == tx_b) return {0.01, 0};                // near-end crosstalk
+    const bool same_line = a % 2 == b % 2;             // p→p or n→n
+    return same_line ? 0.5 * (d + c) : 0.5 * (c - d);  // through or far-end crosstalk
   };
 }
 
@@ -235,7 +235,8 @@ TEST(TouchstoneTest, RefusesBadFilesNamingTheLine) {
     const std::string message = InputErrorOf([&] { ParseTouchstone(c.text, "t.s2p", 2); });
     EXPECT_EQ(message.substr(0, c.message.size()), c.message) << message;
   }
-  EXPECT_EQ(InputErrorOf([] { ParseTouchstone("", "t.s3p", 3); }), "t.s3p: only 2-port and 4-port Touchstone files are supported");
+  EXPECT_EQ(InputErrorOf([] { ParseTouchstone("", "t.s3p", 3); }),
+            "t.s3p: only 2-port and 4-port Touchstone files are supported");
 }
 
 TEST(TouchstoneTest, ReadTouchstoneTakesThePortsFromTheExtension) {
@@ -288,14 +289,16 @@ TEST(TouchstoneTest, TwoPortS21AndRefusedThroughs) {
   // |S21| and |S31| alike: no telling which port is the through.
   const Network ambiguous = [](double, int i, int j) { return Complex(i == j ? 0.1 : 0.4, 0); };
   const TouchstoneData unclear = ParseTouchstone(TouchstoneText(4, ambiguous, freq_hz), "t.s4p", 4);
-  EXPECT_NE(InputErrorOf([&] { ThroughResponse(unclear, ThroughPath::kDifferential); }).find("cannot tell the through lines"),
-            std::string::npos);
+  EXPECT_NE(
+      InputErrorOf([&] { ThroughResponse(unclear, ThroughPath::kDifferential); }).find("cannot tell the through lines"),
+      std::string::npos);
 }
 
 TEST(TouchstoneTest, ThroughChoicesAndTheirNames) {
   const std::vector<double> freq_hz = {1e9, 2e9};
   const TouchstoneData line = ParseTouchstone(TouchstoneText(2, DelayLine(0.6, 1e-10), freq_hz), "t.s2p", 2);
-  const TouchstoneData pair = ParseTouchstone(TouchstoneText(4, CoupledPair(ThroughPairing::kOneToTwo), freq_hz), "t.s4p", 4);
+  const TouchstoneData pair =
+      ParseTouchstone(TouchstoneText(4, CoupledPair(ThroughPairing::kOneToTwo), freq_hz), "t.s4p", 4);
   EXPECT_EQ(ChooseThroughPath(line, std::nullopt), ThroughPath::kSingleEnded) << "auto on a 2-port: S21";
   EXPECT_EQ(ChooseThroughPath(pair, std::nullopt), ThroughPath::kDifferential) << "auto on a 4-port: Sdd21";
   EXPECT_EQ(ChooseThroughPath(pair, ThroughPath::kSingleEnded), ThroughPath::kSingleEnded);
@@ -337,7 +340,7 @@ std::vector<Complex> Sampled(const std::vector<double>& freq_hz, const std::func
 }
 
 TEST(TouchstoneImpulseTest, PureDelayGivesItsDelayGainAndSpectrumBack) {
-  const double gain = 0.8, delay_s = 1.5e-9;  // 150 samples
+  const double gain = 0.8, delay_s = 1.5e-9;                         // 150 samples
   const std::vector<double> freq_hz = FrequencyGrid(0, 60e9, 10e6);  // beyond Nyquist (50 GHz)
   const auto h = Sampled(freq_hz, [&](double f) { return gain * Delay(f, delay_s); });
   const std::size_t n_fft = 4096;
@@ -361,10 +364,13 @@ TEST(TouchstoneImpulseTest, ConvolvingTheTapsGivesTheChannelOutput) {
   const double gain = 0.8, delay_ps = 1234.5;  // not a whole number of samples
   const std::vector<double> freq_hz = FrequencyGrid(0, 30e9, 10e6);
   const auto h = Sampled(freq_hz, [&](double f) { return gain * Delay(f, delay_ps * 1e-12); });
-  const ImpulseResponse impulse = ToImpulseResponse(freq_hz, h, kDtPs, ImpulseFftSize(freq_hz, kDtPs), 1 << 20, "delay");
+  const ImpulseResponse impulse =
+      ToImpulseResponse(freq_hz, h, kDtPs, ImpulseFftSize(freq_hz, kDtPs), 1 << 20, "delay");
 
   // A rising edge (raised cosine over 200 ps at t = 500 ps): slow against the 27-30 GHz taper.
-  auto edge = [](double t_ps) { return t_ps < 500 ? 0.0 : t_ps > 700 ? 1.0 : 0.5 - 0.5 * std::cos(kPi * (t_ps - 500) / 200); };
+  auto edge = [](double t_ps) {
+    return t_ps < 500 ? 0.0 : t_ps > 700 ? 1.0 : 0.5 - 0.5 * std::cos(kPi * (t_ps - 500) / 200);
+  };
   const std::size_t samples = 400;
   for (std::size_t n = 0; n < samples; n += 7) {
     double output = 0;
@@ -400,7 +406,8 @@ TEST(TouchstoneImpulseTest, BelowTheFirstFrequencyTheMagnitudeIsHeldAndHOfZeroIs
   auto lowpass = [](double f) { return 0.7 * Delay(f, 0.8e-9) / Complex(1, f / 1e9); };
   const std::vector<double> freq_hz = FrequencyGrid(f0, 20e9, 10e6);
   const std::size_t n_fft = 4096;
-  const ImpulseResponse impulse = ToImpulseResponse(freq_hz, Sampled(freq_hz, lowpass), kDtPs, n_fft, n_fft / 2, "pole");
+  const ImpulseResponse impulse =
+      ToImpulseResponse(freq_hz, Sampled(freq_hz, lowpass), kDtPs, n_fft, n_fft / 2, "pole");
 
   EXPECT_NEAR(impulse.dc_gain, std::abs(lowpass(f0)), 1e-3);
   EXPECT_LT(impulse.noncausal_energy_fraction, 1e-4);
@@ -416,7 +423,8 @@ TEST(TouchstoneImpulseTest, BelowTheFirstFrequencyTheMagnitudeIsHeldAndHOfZeroIs
 TEST(TouchstoneImpulseTest, AntiCausalPhaseIsRefused) {
   const std::vector<double> freq_hz = FrequencyGrid(0, 40e9, 10e6);
   const auto advance = Sampled(freq_hz, [](double f) { return 0.9 * Delay(f, -2e-9); });
-  const std::string message = InputErrorOf([&] { ToImpulseResponse(freq_hz, advance, kDtPs, 4096, 2048, "ahead.s2p"); });
+  const std::string message =
+      InputErrorOf([&] { ToImpulseResponse(freq_hz, advance, kDtPs, 4096, 2048, "ahead.s2p"); });
   EXPECT_EQ(message.substr(0, 42), "ahead.s2p: impulse response is not causal:") << message;
 }
 
@@ -434,12 +442,12 @@ TEST(TouchstoneImpulseTest, ResponseLongerThanHalfTheRecordIsRefused) {
 }
 
 TEST(TouchstoneImpulseTest, FftSizePutsTheBinsOnTheFilesGrid) {
-  EXPECT_EQ(ImpulseFftSize(FrequencyGrid(0, 60e9, 10e6), kDtPs), 10000u);   // 1/(10 MHz·10 ps)
+  EXPECT_EQ(ImpulseFftSize(FrequencyGrid(0, 60e9, 10e6), kDtPs), 10000u);  // 1/(10 MHz·10 ps)
   EXPECT_EQ(ImpulseFftSize(FrequencyGrid(50e6, 15e9, 10e6), kDtPs), 10000u);
   EXPECT_EQ(ImpulseFftSize(FrequencyGrid(0, 20e9, 100e6), kDtPs), 1000u);
-  EXPECT_EQ(ImpulseFftSize(FrequencyGrid(0, 20e9, 3e6), kDtPs), 33334u);    // 33333.3, up to even
+  EXPECT_EQ(ImpulseFftSize(FrequencyGrid(0, 20e9, 3e6), kDtPs), 33334u);  // 33333.3, up to even
   EXPECT_EQ(ImpulseFftSize(FrequencyGrid(0, 2e9, 1e9), kDtPs), 100u);
-  EXPECT_EQ(ImpulseFftSize({0.0, 1.0}, kDtPs), std::size_t{1} << 22);       // the maximum
+  EXPECT_EQ(ImpulseFftSize({0.0, 1.0}, kDtPs), std::size_t{1} << 22);  // the maximum
   EXPECT_EQ(ImpulseFftSize({1e9}, kDtPs), 4u);
 }
 
@@ -464,7 +472,12 @@ TEST(TouchstoneImpulseTest, RefusesUnusableRequests) {
       {f, h, kDtPs, 2, 1, "ch: n_fft must be even, from 4 to 2^22"},
       {f, h, kDtPs, std::size_t{1} << 23, 512, "ch: n_fft must be even, from 4 to 2^22"},
       {f, h, kDtPs, 1024, 0, "ch: max_taps must be at least 1"},
-      {{60e9, 70e9}, {1, 1}, kDtPs, 1024, 512, "ch: the data start at 60 GHz, at or above the Nyquist frequency 50 GHz of dt = 10 ps"},
+      {{60e9, 70e9},
+       {1, 1},
+       kDtPs,
+       1024,
+       512,
+       "ch: the data start at 60 GHz, at or above the Nyquist frequency 50 GHz of dt = 10 ps"},
       {f, {0, 0, 0}, kDtPs, 1024, 512, "ch: the through response is zero at every frequency"},
   };
   for (const Case& c : cases) {

@@ -22,7 +22,8 @@ namespace fs = std::filesystem;
 // An empty folder of this test's own.
 fs::path ScratchFolder() {
   const auto* test = testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path folder = fs::path(testing::TempDir()) / fmt::format("eqbench_{}_{}", test->test_suite_name(), test->name());
+  const fs::path folder =
+      fs::path(testing::TempDir()) / fmt::format("eqbench_{}_{}", test->test_suite_name(), test->name());
   fs::remove_all(folder);
   fs::create_directories(folder);
   return folder;
@@ -85,16 +86,19 @@ TEST(NpyTest, EncodeThenParseRestoresEverySampleBitForBit) {
 TEST(NpyTest, ReadsVersionsOneToThreeAndNarrowsFloat64) {
   for (int major = 1; major <= 3; ++major) {
     SCOPED_TRACE(major);
-    const Waveform doubles = ParseNpyBytes(MakeNpy(major, Dict("<f8", "False", "(3,)"), RawSamples<double>({0.25, -1.5, 0.1})));
+    const Waveform doubles =
+        ParseNpyBytes(MakeNpy(major, Dict("<f8", "False", "(3,)"), RawSamples<double>({0.25, -1.5, 0.1})));
     EXPECT_EQ(doubles.samples_v, (std::vector<float>{0.25f, -1.5f, 0.1f}));
-    const Waveform floats = ParseNpyBytes(MakeNpy(major, Dict("<f4", "False", "(2,)"), RawSamples<float>({2.5f, -3.0f})));
+    const Waveform floats =
+        ParseNpyBytes(MakeNpy(major, Dict("<f4", "False", "(2,)"), RawSamples<float>({2.5f, -3.0f})));
     EXPECT_EQ(floats.samples_v, (std::vector<float>{2.5f, -3.0f}));
   }
 }
 
 TEST(NpyTest, AcceptsAnyKeyOrderQuotingSpacingAndPython2Longs) {
   const std::string dict = "{\"shape\": ( 2L , ) ,'fortran_order':False,\t'descr':\"<f4\"}";
-  EXPECT_EQ(ParseNpyBytes(MakeNpy(1, dict, RawSamples<float>({1.0f, 2.0f}))).samples_v, (std::vector<float>{1.0f, 2.0f}));
+  EXPECT_EQ(ParseNpyBytes(MakeNpy(1, dict, RawSamples<float>({1.0f, 2.0f}))).samples_v,
+            (std::vector<float>{1.0f, 2.0f}));
 }
 
 TEST(NpyTest, RefusesMalformedFilesNamingTheByte) {
@@ -144,7 +148,8 @@ TEST(NpyTest, RefusesMalformedFilesNamingTheByte) {
   const std::string four = MakeNpy(1, Dict("<f4", "False", "(4,)"), three_floats);
   add("truncated data", four, four.size(), "truncated");
   const std::string two = Dict("<f4", "False", "(2,)");
-  add("bytes after the data", MakeNpy(1, two, three_floats), MakeNpy(1, two, "").size() + 8, "4 bytes follow the last sample");
+  add("bytes after the data", MakeNpy(1, two, three_floats), MakeNpy(1, two, "").size() + 8,
+      "4 bytes follow the last sample");
 
   for (const Case& c : cases) {
     SCOPED_TRACE(c.label);
@@ -166,11 +171,13 @@ TEST(NpyTest, RefusesNonFiniteSamplesWithTheirIndex) {
               ParseNpyBytes(MakeNpy(1, Dict("<f8", "False", "(3,)"), RawSamples<double>({0.0, 0.0, inf})));
             }),
             fmt::format("w.npy: byte {}: sample 2 is +Inf", data_offset + 16));
-  EXPECT_NE(InputErrorOf([&] { ParseNpyBytes(MakeNpy(2, Dict("<f8", "False", "(1,)"), RawSamples<double>({-inf}))); })
-                .find("sample 0 is -Inf"),
+  EXPECT_NE(InputErrorOf([&] {
+              ParseNpyBytes(MakeNpy(2, Dict("<f8", "False", "(1,)"), RawSamples<double>({-inf})));
+            }).find("sample 0 is -Inf"),
             std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ParseNpyBytes(MakeNpy(1, Dict("<f8", "False", "(2,)"), RawSamples<double>({1.0, 1e300}))); })
-                .find("sample 1 does not fit in float32"),
+  EXPECT_NE(InputErrorOf([&] {
+              ParseNpyBytes(MakeNpy(1, Dict("<f8", "False", "(2,)"), RawSamples<double>({1.0, 1e300})));
+            }).find("sample 1 does not fit in float32"),
             std::string::npos);
 }
 
@@ -187,7 +194,8 @@ TEST(NpyTest, WriteNpyLeavesOnlyTheFinishedFile) {
 }
 
 TEST(NpyTest, NumpyReadsOurFile) {
-  if (std::system("/usr/bin/python3 -c 'import numpy' > /dev/null 2>&1") != 0) GTEST_SKIP() << "python3 with numpy not available";
+  if (std::system("/usr/bin/python3 -c 'import numpy' > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "python3 with numpy not available";
   const fs::path path = ScratchFolder() / "w.npy";
   WriteNpy(path, std::vector<float>{0.5f, -1.25f, 3.0f});
   const std::string check = fmt::format(
@@ -219,8 +227,8 @@ TEST(CsvTest, TwoColumnsGiveTheStepInTheHeadersTimeUnit) {
     double dt_ps;
   };
   const Case cases[] = {
-      {"0,0.1\n1e-11,0.2\n2e-11,0.3\n", 10.0},                    // no header: seconds
-      {"time,value\n0,0.1\n2.5e-11,0.2\n5e-11,0.3\n", 25.0},     // no unit: seconds
+      {"0,0.1\n1e-11,0.2\n2e-11,0.3\n", 10.0},                // no header: seconds
+      {"time,value\n0,0.1\n2.5e-11,0.2\n5e-11,0.3\n", 25.0},  // no unit: seconds
       {"Time_s;V\n0;0.1\n1e-11;0.2\n2e-11;0.3\n", 10.0},
       {"time_ps,v\n100,0.1\n110,0.2\n120,0.3\n", 10.0},
       {"t[ns]  v\n0.00  0.1\n0.01  0.2\n0.02  0.3\n", 10.0},
@@ -265,7 +273,7 @@ TEST(CsvTest, RefusesBadInputNamingTheLine) {
       {"0,1\n1e-11,-inf\n", "c.csv:2: ", "sample 1 is -Inf"},
       {"0,1\ninf,1\n", "c.csv:2: ", "time of sample 1 is +Inf"},
       {"1e40\n", "c.csv:1: ", "sample 0 is 1e+40 V, beyond the 100 V"},
-      {"0,1\n1,2\n2,3\n4,3\n", "c.csv:4: ", "non-uniform time step"},    // the worst step is named
+      {"0,1\n1,2\n2,3\n4,3\n", "c.csv:4: ", "non-uniform time step"},     // the worst step is named
       {"0,1\n1,2\n2,3\n3.05,4\n", "c.csv:4: ", "non-uniform time step"},  // 5% off
       {"2,1\n1,1\n", "c.csv:2: ", "time does not increase"},
       {"1,2,3\n", "c.csv:1: ", "3 columns"},
@@ -304,7 +312,8 @@ TEST(CsvUnitsTest, EveryTimeAndVoltageUnitGivesTheSameSamplesAndStep) {
     for (const NamedUnit& voltage : kVoltageUnits) {
       // Every documented spelling of the pair.
       for (const std::string& header :
-           {fmt::format("time_{},v_{}", time.symbol, voltage.symbol), fmt::format("t[{}];value[{}]", time.symbol, voltage.symbol),
+           {fmt::format("time_{},v_{}", time.symbol, voltage.symbol),
+            fmt::format("t[{}];value[{}]", time.symbol, voltage.symbol),
             fmt::format("\"time ({})\",\"v ({})\"", time.symbol, voltage.symbol),
             fmt::format("t/{},v/{}", time.symbol, voltage.symbol), fmt::format("{},{}", time.symbol, voltage.symbol),
             fmt::format("TIME_{},V_{}", time.symbol, voltage.symbol)}) {
@@ -358,14 +367,16 @@ TEST(CsvUnitsTest, ATimeColumnWithoutAUnitIsSecondsOnlyWhenItsStepIsPlausible) {
 
 TEST(CsvUnitsTest, RefusesAbsurdStepsValuesAndUnits) {
   const CsvErrorCase cases[] = {
-      {"time_s,v\n0,1\n1,1\n2,1\n", "c.csv:1: ", "time step of 1e+12 ps is outside the sample spacings eqbench handles (0.1 ps to 1000 ps)"},
+      {"time_s,v\n0,1\n1,1\n2,1\n",
+       "c.csv:1: ", "time step of 1e+12 ps is outside the sample spacings eqbench handles (0.1 ps to 1000 ps)"},
       {"time_ps,v\n0,1\n1e300,1\n2e300,1\n", "c.csv:1: ", "is outside the sample spacings"},
       {"time_fs,v\n0,1\n0.001,1\n0.002,1\n", "c.csv:1: ", "time step of 1e-06 ps is outside"},
       {"time_ps,v\n0,1\n10,1e6\n", "c.csv:3: ", "sample 1 is 1e+06 V, beyond the 100 V a signal may reach"},
       {"time_ps,v_mV\n0,1\n10,2e5\n", "c.csv:3: ", "sample 1 is 200 V, beyond the 100 V"},
       {"value\n0.5\n400\n", "c.csv:3: ", "a value column without a unit is read as volts; name the unit in the header"},
       {"1e300\n", "c.csv:1: ", "sample 0 is 1e+300 V"},
-      {"t[min],v\n0,1\n1,2\n", "c.csv:1: ", "unknown time unit 'min' in column 't[min]' (expected s, ms, us, ns, ps or fs)"},
+      {"t[min],v\n0,1\n1,2\n",
+       "c.csv:1: ", "unknown time unit 'min' in column 't[min]' (expected s, ms, us, ns, ps or fs)"},
       {"t[ps],v[kV]\n0,1\n1,2\n", "c.csv:1: ", "unknown voltage unit 'kv' in column 'v[kV]' (expected V or mV)"},
       {"v_mV,time_ps\n0,1\n1,2\n", "c.csv:1: ", "column 'v_mV' names a voltage unit where the time is expected"},
       {"time_ps,t_ns\n0,1\n1,2\n", "c.csv:1: ", "column 't_ns' names a time unit where the voltage is expected"},
@@ -413,7 +424,8 @@ TEST(WaveformTest, ReadWaveformHoldsNpySamplesToTheSignalBound) {
   const fs::path folder = ScratchFolder();
   WriteNpy(folder / "mv.npy", std::vector<float>{939.8f, 0.0f});
   EXPECT_EQ(InputErrorOf([&] { ReadWaveform(folder / "mv.npy"); }),
-            (folder / "mv.npy").string() + ": sample 0 is 939.8 V, beyond the 100 V a signal may reach (.npy samples are volts)");
+            (folder / "mv.npy").string() +
+                ": sample 0 is 939.8 V, beyond the 100 V a signal may reach (.npy samples are volts)");
   // ReadNpy reads any array (the label caches hold areas in mV.ps).
   EXPECT_EQ(ReadNpy(folder / "mv.npy"), (std::vector<float>{939.8f, 0.0f}));
 }

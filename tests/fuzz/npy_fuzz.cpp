@@ -19,7 +19,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const std::string encoded = eqbench::EncodeNpy(waveform.samples_v);
     const eqbench::Waveform decoded = eqbench::ParseNpy(std::as_bytes(std::span(encoded)), "encoded.npy");
-    const auto same_bits = [](float a, float b) { return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b); };
+    const auto same_bits = [](float a, float b) {
+      return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
+    };
     if (!std::equal(decoded.samples_v.begin(), decoded.samples_v.end(), waveform.samples_v.begin(),
                     waveform.samples_v.end(), same_bits)) {
       __builtin_trap();

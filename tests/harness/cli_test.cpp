@@ -67,8 +67,8 @@ TEST_F(CliTest, WindowThenEyeThenEqualize) {
 
   // t = 0.5 everywhere: no equalization, the same area.
   const fs::path same = Path("same.npy");
-  const CliResult neutral = Run("equalize " + window.string() + " --eq dfe4 --params 0.5,0.5,0.5,0.5 --out " +
-                                same.string() + " --json");
+  const CliResult neutral =
+      Run("equalize " + window.string() + " --eq dfe4 --params 0.5,0.5,0.5,0.5 --out " + same.string() + " --json");
   ASSERT_EQ(neutral.status, 0) << neutral.err;
   const auto n = nlohmann::json::parse(neutral.out);
   EXPECT_DOUBLE_EQ(n["equalized_area_mv_ps"].get<double>(), e["window_area_mv_ps"].get<double>());
@@ -122,9 +122,9 @@ TEST_F(CliTest, BadInputGetsOneLineAndExitTwo) {
   ExpectUsageError("equalize " + w + " --eq dfe4 --params 0.5,a,0.5,0.5 --out " + Path("x.npy").string(),
                    "not a number");
   ExpectUsageError("equalize " + w + " --eq ffe9 --params 0.5 --out " + Path("x.npy").string(), "ffe9");
-  ExpectUsageError("equalize " + w + " --eq dfe4 --params 0.5,0.5,0.5,0.5 --dfe-mode magic --out " +
-                       Path("x.npy").string(),
-                   "magic");
+  ExpectUsageError(
+      "equalize " + w + " --eq dfe4 --params 0.5,0.5,0.5,0.5 --dfe-mode magic --out " + Path("x.npy").string(),
+      "magic");
   EXPECT_FALSE(fs::exists(Path("x.npy")));
   ExpectUsageError("data generate --out " + Data(), "not an empty folder");
   ExpectUsageError("data generate --out " + Path("d2").string() + " --preset ddr4", "--preset");
@@ -134,7 +134,8 @@ TEST_F(CliTest, BadInputGetsOneLineAndExitTwo) {
   EXPECT_FALSE(fs::exists(Path("d4")));
   ExpectUsageError("data info " + Path("nowhere").string(), "nowhere");
   ExpectUsageError("data window " + Data() + " --unit 3 --offset 0 --out " + Path("y.npy").string(), "unit 3");
-  ExpectUsageError("data window " + Data() + " --unit 1 --offset 35000 --out " + Path("y.npy").string(), "does not fit");
+  ExpectUsageError("data window " + Data() + " --unit 1 --offset 35000 --out " + Path("y.npy").string(),
+                   "does not fit");
   ExpectUsageError("frobnicate", "frobnicate");
 
   // A window shorter than two UIs.
@@ -154,8 +155,9 @@ TEST_F(CliTest, ABareCommandPointsToHelp) {
   EXPECT_NE(bare.err.find("data, eye, equalize, eye-report, run"), std::string::npos) << bare.err;
   EXPECT_EQ(bare.err.find("worker"), std::string::npos) << "the internal worker is not offered: " << bare.err;
   const CliResult data = Run("data");
-  eqbench::testing::ExpectOneLineUsageError(data, "data", "usage: eqbench data COMMAND [OPTIONS], COMMAND one of "
-                                                          "generate, import, info, window; 'eqbench data --help'");
+  eqbench::testing::ExpectOneLineUsageError(data, "data",
+                                            "usage: eqbench data COMMAND [OPTIONS], COMMAND one of "
+                                            "generate, import, info, window; 'eqbench data --help'");
 }
 
 TEST_F(CliTest, RangeErrorsStateTheRangeAndNegativeCountsAreRefused) {

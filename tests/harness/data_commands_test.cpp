@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
-#include "experiment_file.hpp"
 #include "eqbench/datasets/waveform_io.hpp"
+#include "experiment_file.hpp"
 
 namespace {
 
@@ -64,7 +64,8 @@ class DataCommandsTest : public ::testing::Test {
   std::string RunAndReport(const fs::path& experiment, const std::string& name) const {
     const CliResult run = Run(fmt::format("run {} --out {}", experiment.string(), Path("run").string()));
     EXPECT_EQ(run.status, 0) << run.err;
-    const CliResult report = Run(fmt::format("report {} --out {} --no-plots", Path("run").string(), Path("tables").string()));
+    const CliResult report =
+        Run(fmt::format("report {} --out {} --no-plots", Path("run").string(), Path("tables").string()));
     EXPECT_EQ(report.status, 0) << report.err;
     return eqbench::testing::Slurp(Path("tables") / (name + ".md"));
   }
@@ -74,7 +75,8 @@ class DataCommandsTest : public ::testing::Test {
 
 TEST_F(DataCommandsTest, ImportedCapturesHaveInfoLikeAGeneratedDataset) {
   WriteCapture(Path("scope.csv"), 30000);
-  const CliResult imported = Run(fmt::format("data import {} --out {}", Path("scope.csv").string(), Path("data").string()));
+  const CliResult imported =
+      Run(fmt::format("data import {} --out {}", Path("scope.csv").string(), Path("data").string()));
   ASSERT_EQ(imported.status, 0) << imported.err;
   EXPECT_NE(imported.out.find("1 units, dt 10 ps"), std::string::npos) << imported.out;
 
@@ -117,8 +119,10 @@ TEST_F(DataCommandsTest, GenerateFlagsForChannelsAreChecked) {
       {base + " --through sideways", "--through: 'sideways' is not a through path"},
       {base + " --through single-ended", "--through: needs --channel"},
       {base + " --units-per-channel 2", "--units-per-channel: needs --channel"},
-      {base + " --channel " + file + " --channel " + file + " --units 3", "--units: 3 units do not match 2 --channel files x 1"},
-      {base + " --channel " + file + " --units 2 --units-per-channel 3", "--units: 2 units do not match 1 --channel files x 3"},
+      {base + " --channel " + file + " --channel " + file + " --units 3",
+       "--units: 3 units do not match 2 --channel files x 1"},
+      {base + " --channel " + file + " --units 2 --units-per-channel 3",
+       "--units: 2 units do not match 1 --channel files x 3"},
       {base + " --channel " + file + " --units-per-channel 65", "--units-per-channel: must be between 1 and 64"},
       {base + " --channel " + Path("none.s4p").string(), "none.s4p"},
   };

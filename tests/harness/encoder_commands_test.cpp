@@ -8,9 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <filesystem>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -41,12 +41,15 @@ std::vector<std::vector<double>> Rows(const fs::path& file) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream words(line);
     rows.emplace_back();
-    while (words >> word) rows.back().push_back(word == "nan" ? std::numeric_limits<double>::quiet_NaN() : std::stod(word));
+    while (words >> word)
+      rows.back().push_back(word == "nan" ? std::numeric_limits<double>::quiet_NaN() : std::stod(word));
   }
   return rows;
 }
 
-double Value(const nlohmann::json& j) { return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>(); }
+double Value(const nlohmann::json& j) {
+  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
+}
 
 void ExpectSame(double file, const nlohmann::json& json, const std::string& what) {
   if (json.is_null()) {
@@ -69,9 +72,10 @@ class EncoderCommandsTest : public ::testing::Test {
   // Tiny encoders trained on unit 1: hidden 16, one epoch, few windows and passes; `more` adds
   // --test-units and what the test varies.
   static std::string Sweep(const fs::path& out, const std::string& more) {
-    return fmt::format("encoder sweep --data {} --out {} --units 1 --hidden 16 --epochs 1 --train-windows-per-unit 16 "
-                       "--train-seed 4 --windows-per-unit 6 --mc-samples 4 --fidelity-windows 2 --fidelity-vectors 4 {}",
-                       TinyDataset().dir().string(), out.string(), more);
+    return fmt::format(
+        "encoder sweep --data {} --out {} --units 1 --hidden 16 --epochs 1 --train-windows-per-unit 16 "
+        "--train-seed 4 --windows-per-unit 6 --mc-samples 4 --fidelity-windows 2 --fidelity-vectors 4 {}",
+        TinyDataset().dir().string(), out.string(), more);
   }
   static fs::path* dir_;
 };
@@ -157,9 +161,10 @@ seed = 4
   const fs::path out = *dir_ / "tiny-table3";
   const CliResult run = Cli(fmt::format("run {} --out {}", experiment.string(), out.string()));
   ASSERT_EQ(run.status, 0) << run.out << run.err;
-  const CliResult table = Cli(fmt::format("encoder table {} --windows-per-unit 6 --mc-samples 4 --fidelity-windows 2 "
-                                          "--fidelity-vectors 4",
-                                          out.string()));
+  const CliResult table =
+      Cli(fmt::format("encoder table {} --windows-per-unit 6 --mc-samples 4 --fidelity-windows 2 "
+                      "--fidelity-vectors 4",
+                      out.string()));
   ASSERT_EQ(table.status, 0) << table.err;
   const nlohmann::json json = nlohmann::json::parse(Slurp(out / "table3.json"));
   const std::string md = Slurp(out / "table3.md");

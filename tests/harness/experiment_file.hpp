@@ -75,11 +75,11 @@ class ExperimentFile {
   }
 
   // A [[split]]; `more` adds its other keys (observation_noise, block_units, ...).
-  ExperimentFile& Split(const std::string& label, const std::vector<int>& train_units, const std::vector<int>& test_units,
-                        const std::string& more = "") {
-    return Append(splits_, fmt::format("[[split]]\nlabel = {}\ntrain_units = [{}]\ntest_units = [{}]\n{}",
-                                       TomlString(label), fmt::join(train_units, ", "), fmt::join(test_units, ", "),
-                                       Line(more)));
+  ExperimentFile& Split(const std::string& label, const std::vector<int>& train_units,
+                        const std::vector<int>& test_units, const std::string& more = "") {
+    return Append(splits_,
+                  fmt::format("[[split]]\nlabel = {}\ntrain_units = [{}]\ntest_units = [{}]\n{}", TomlString(label),
+                              fmt::join(train_units, ", "), fmt::join(test_units, ", "), Line(more)));
   }
 
   // [evaluators]: the objective evaluator (or several) and the scoring one.
@@ -138,9 +138,7 @@ class ExperimentFile {
     return *this;
   }
   // `text` ending in a newline (unless empty), so that what follows starts a line.
-  static std::string Line(const std::string& text) {
-    return text.empty() || text.back() == '\n' ? text : text + "\n";
-  }
+  static std::string Line(const std::string& text) { return text.empty() || text.back() == '\n' ? text : text + "\n"; }
 
   std::string name_;
   std::string top_;

@@ -123,8 +123,8 @@ TEST_F(EyeCommandsTest, ATimeColumnWithoutAUnitIsSecondsOnlyWhenPlausible) {
   // Times in ps under "time": refused by eye and by equalize (not blamed on --eq), one line.
   const fs::path ps = WriteCsv("ps.csv", "time,value", 1.0, 1.0);
   for (const std::string& args :
-       {"eye " + ps.string(), "equalize " + ps.string() + " --eq dfe4 --params 0.5,0.5,0.5,0.5 --out " +
-                                  Path("never.npy").string()}) {
+       {"eye " + ps.string(),
+        "equalize " + ps.string() + " --eq dfe4 --params 0.5,0.5,0.5,0.5 --out " + Path("never.npy").string()}) {
     const CliResult r = RunWithin2GiB(args);
     ExpectUsageError(r, args, "ps.csv:1: the time column has no unit");
     EXPECT_NE(r.err.find("e.g. time_ps"), std::string::npos) << r.err;
@@ -199,7 +199,9 @@ TEST_F(EyeCommandsTest, EqualizeWritesTheFormatOfItsExtensionAndReadsItBack) {
   // The written CSV's eye is the equalized eye equalize reported.
   EXPECT_EQ(EyeJson(Path("eq.csv")), nlohmann::json::parse(csv.out)["equalized"]);
   // data window writes CSV too.
-  ASSERT_EQ(Run("data window " + (*dir_ / "data").string() + " --unit 1 --offset 0 --out " + Path("w.csv").string()).status, 0);
+  ASSERT_EQ(
+      Run("data window " + (*dir_ / "data").string() + " --unit 1 --offset 0 --out " + Path("w.csv").string()).status,
+      0);
   EXPECT_EQ(eqbench::ReadWaveform(Path("w.csv")).samples_v, Samples());
 }
 
@@ -207,7 +209,8 @@ TEST_F(EyeCommandsTest, AnUnknownOutputExtensionIsRefusedAndNothingIsWritten) {
   const std::string w = Path("w.npy").string();
   const std::string equalize = "equalize " + w + " --eq dfe4 --params 0.5,0.5,0.5,0.5 --out " + Path("x.wav").string();
   ExpectUsageError(Run(equalize), equalize, "--out: " + Path("x.wav").string() + ": unknown waveform extension '.wav'");
-  const std::string window = "data window " + (*dir_ / "data").string() + " --unit 1 --offset 0 --out " + Path("y.dat").string();
+  const std::string window =
+      "data window " + (*dir_ / "data").string() + " --unit 1 --offset 0 --out " + Path("y.dat").string();
   ExpectUsageError(Run(window), window, "unknown waveform extension '.dat' (expected .npy, .csv or .txt)");
   const std::string png = "eye " + w + " --png " + Path("e.jpg").string();
   ExpectUsageError(Run(png), png, "--png: " + Path("e.jpg").string() + " does not end in .png");

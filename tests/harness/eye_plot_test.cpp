@@ -96,7 +96,7 @@ TEST(EyePlot, WritesTwoPanelsWithTheMaskInItsColour) {
   ASSERT_GE(bottom, top);
   EXPECT_GT(bottom - top, 20);
   EXPECT_GT(right - left, 30);
-  EXPECT_LT(right - left, kEyePanelWidthPx / 4);  // 35 ps of a two-UI axis
+  EXPECT_LT(right - left, kEyePanelWidthPx / 4);                                      // 35 ps of a two-UI axis
   EXPECT_NEAR((left + right) / 2.0, kEyePanelWidthPx / 2.0, kEyePanelWidthPx / 6.0);  // at the eye centre
   for (int y = top; y <= bottom; ++y) {
     for (int x = left; x <= right; ++x) ASSERT_EQ(image.Rgb(x, y), kEyeMaskFillRgb) << x << "," << y;
@@ -139,7 +139,8 @@ namespace {
 int CountInPlot(const DecodedPng& image, int panel, std::uint32_t rgb) {
   int count = 0;
   for (int y = 78; y < 78 + 380; ++y)
-    for (int x = panel * kEyePanelWidthPx + 78; x < panel * kEyePanelWidthPx + 78 + 520; ++x) count += image.Rgb(x, y) == rgb;
+    for (int x = panel * kEyePanelWidthPx + 78; x < panel * kEyePanelWidthPx + 78 + 520; ++x)
+      count += image.Rgb(x, y) == rgb;
   return count;
 }
 

@@ -58,7 +58,8 @@ TEST_F(SiCommandsTest, DataInfoPlotsDrawsEveryUnitsChannel) {
 
 TEST_F(SiCommandsTest, DataInfoPlotsOfATouchstoneDatasetNeedsItsFile) {
   if (!HasRealChannel()) GTEST_SKIP() << kSharedChannels << " is absent";
-  const std::string info = "data info " + Path("real").string() + " --stride 5000 --plots " + Path("real-plots").string();
+  const std::string info =
+      "data info " + Path("real").string() + " --stride 5000 --plots " + Path("real-plots").string();
   ExpectUsageError(info, "--channel: unit 1 was generated on the Touchstone file " + kThrough);
   ExpectUsageError(info + " --channel " + (kSharedChannels / "peters_01_0605_B12_thru.s4p").string(),
                    "is not " + kThrough);
@@ -104,7 +105,8 @@ TEST_F(SiCommandsTest, EyeReportOfATouchstoneDatasetSaysWhyItsChannelIsMissing) 
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("not drawn: channel_unit1: --channel"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(Path("real-report") / "bathtub.gp"));
-  const CliResult with = Run(report + Path("real-report2").string() + " --channel " + (kSharedChannels / kThrough).string());
+  const CliResult with =
+      Run(report + Path("real-report2").string() + " --channel " + (kSharedChannels / kThrough).string());
   ASSERT_EQ(with.status, 0) << with.err;
   EXPECT_TRUE(fs::exists(Path("real-report2") / "channel_unit1_pulse.dat"));
   ExpectUsageError(report + Path("real-report3").string() + " --channel " +
@@ -114,7 +116,8 @@ TEST_F(SiCommandsTest, EyeReportOfATouchstoneDatasetSaysWhyItsChannelIsMissing) 
 
 TEST_F(SiCommandsTest, BadPlotFlagsGetOneLine) {
   ExpectUsageError("data info " + Path("data").string() + " --channel x.s4p", "--channel: only with --plots");
-  ExpectUsageError("data info " + Path("data").string() + " --stride 5000 --plots /proc/eqbench-cannot", "/proc/eqbench-cannot");
+  ExpectUsageError("data info " + Path("data").string() + " --stride 5000 --plots /proc/eqbench-cannot",
+                   "/proc/eqbench-cannot");
 }
 
 }  // namespace

@@ -45,7 +45,8 @@ class StatsCommandTest : public eqbench::testing::CliSuite<StatsCommandTest> {
   }
   // The two files of a reference case: x and y, or d and zeros.
   static std::string Files(const json& c) {
-    std::vector<double> a = c.contains("d") ? c.at("d").get<std::vector<double>>() : c.at("x").get<std::vector<double>>();
+    std::vector<double> a =
+        c.contains("d") ? c.at("d").get<std::vector<double>>() : c.at("x").get<std::vector<double>>();
     std::vector<double> b = c.contains("d") ? std::vector<double>(a.size(), 0.0) : c.at("y").get<std::vector<double>>();
     return "--a " + Write("a.csv", a) + " --b " + Write("b.csv", b);
   }
@@ -116,7 +117,8 @@ TEST_F(StatsCommandTest, TTestMatchesScipyOnEveryReferenceCase) {
 }
 
 TEST_F(StatsCommandTest, JsonHasExactlyTheDocumentedKeys) {
-  const json out = Json(Run("--a " + Write("a.csv", {1, 2, 3, 4.5}) + " --b " + Write("b.csv", {0.5, 2.75, 1, 1}) + " --json"));
+  const json out =
+      Json(Run("--a " + Write("a.csv", {1, 2, 3, 4.5}) + " --b " + Write("b.csv", {0.5, 2.75, 1, 1}) + " --json"));
   const auto keys = [](const json& j) {
     std::set<std::string> k;
     for (auto it = j.begin(); it != j.end(); ++it) k.insert(it.key());
@@ -129,7 +131,7 @@ TEST_F(StatsCommandTest, JsonHasExactlyTheDocumentedKeys) {
   EXPECT_EQ(out.at("n"), 4);
   EXPECT_EQ(out.at("t_test").at("mean_diff"), 1.3125);  // d = {0.5, -0.75, 2, 3.5}
   EXPECT_EQ(out.at("wilcoxon").at("method"), "exact");  // auto: no ties, no zeros, n <= 50
-  EXPECT_EQ(out.at("wilcoxon").at("r_minus"), 2.0);  // -0.75 has rank 2
+  EXPECT_EQ(out.at("wilcoxon").at("r_minus"), 2.0);     // -0.75 has rank 2
 }
 
 TEST_F(StatsCommandTest, HumanOutputShowsBothTestsTheCiDzAndTheMethod) {
@@ -138,9 +140,10 @@ TEST_F(StatsCommandTest, HumanOutputShowsBothTestsTheCiDzAndTheMethod) {
   const std::string b = Write("b.csv", {1.9, 0.8, 1.1, 0.1, -0.1, 4.4, 5.5, 1.6, 4.6, 3.4}, "extra");
   const CliResult r = Run("--a " + a + " --b " + b);
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* text : {"n = 10 pairs", "95% CI [-2.45989, -0.700114]", "t = -4.06213, df = 9, p = 0.00283289",
-                           "W = 0 (min(R+, R-))", "p = 0.00390625", "permutation, chosen by the auto rule of scipy 1.15",
-                           "1 of 10 differences are 0", "Cohen's d_z      -1.28456"}) {
+  for (const char* text :
+       {"n = 10 pairs", "95% CI [-2.45989, -0.700114]", "t = -4.06213, df = 9, p = 0.00283289", "W = 0 (min(R+, R-))",
+        "p = 0.00390625", "permutation, chosen by the auto rule of scipy 1.15", "1 of 10 differences are 0",
+        "Cohen's d_z      -1.28456"}) {
     EXPECT_NE(r.out.find(text), std::string::npos) << "'" << text << "' missing in:\n" << r.out;
   }
 }

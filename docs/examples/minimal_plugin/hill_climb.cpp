@@ -25,10 +25,11 @@ struct HillClimbConfig {
 const eqbench::sdk::FieldTable<HillClimbConfig>& Fields() {
   using C = HillClimbConfig;
   constexpr auto kOurs = eqbench::sdk::OptionOrigin::kOurs;
-  static const auto fields = eqbench::sdk::FieldTable<C>()
-      .Int(&C::batch, "batch", 1, 10000, kOurs, "candidate steps per objective call")
-      .Double(&C::step, "step", 0.0, 1.0, kOurs, "initial standard deviation of a step, per parameter")
-      .Double(&C::min_step, "min_step", 0.0, 1.0, kOurs, "stop when the step falls below this");
+  static const auto fields =
+      eqbench::sdk::FieldTable<C>()
+          .Int(&C::batch, "batch", 1, 10000, kOurs, "candidate steps per objective call")
+          .Double(&C::step, "step", 0.0, 1.0, kOurs, "initial standard deviation of a step, per parameter")
+          .Double(&C::min_step, "min_step", 0.0, 1.0, kOurs, "stop when the step falls below this");
   return fields;
 }
 
@@ -61,8 +62,7 @@ class HillClimb final : public eqbench::sdk::Optimizer {
       best.Update(candidates, values, objective.Evaluate(candidates, values));
       if (!(best.value() > before)) step /= 2;
     }
-    return best.Answer(objective.budget_spent() ? eqbench::sdk::Status::kBudgetSpent
-                                                : eqbench::sdk::Status::kConverged,
+    return best.Answer(objective.budget_spent() ? eqbench::sdk::Status::kBudgetSpent : eqbench::sdk::Status::kConverged,
                        "stopped at a step of " + eqbench::sdk::NumberText(step));
   }
 
@@ -73,5 +73,4 @@ class HillClimb final : public eqbench::sdk::Optimizer {
 }  // namespace hill_climb
 
 EQBENCH_PLUGIN(hill_climb::HillClimb, "hill_climb", "1.0.0",
-               "Stochastic hill climbing with batched Gaussian steps and a halving step size",
-               hill_climb::Schema)
+               "Stochastic hill climbing with batched Gaussian steps and a halving step size", hill_climb::Schema)

@@ -72,8 +72,10 @@ CtleOptions CheckedOptions(const CtleOptions& options) {
 bool CtleOptions::IsValid(std::string* error) const {
   const double max_dt_ps = 0.5 / kMatchedBandHz / kPsToS;
   if (!(dt_ps > 0.0 && dt_ps < max_dt_ps)) {
-    *error = fmt::format("the sample spacing of {} ps must be in (0, {}) ps so that the CTLE's {} GHz band lies "
-                         "below Nyquist", dt_ps, max_dt_ps, kMatchedBandHz * 1e-9);
+    *error = fmt::format(
+        "the sample spacing of {} ps must be in (0, {}) ps so that the CTLE's {} GHz band lies "
+        "below Nyquist",
+        dt_ps, max_dt_ps, kMatchedBandHz * 1e-9);
     return false;
   }
   return true;
@@ -88,12 +90,8 @@ CtleParams Ctle::MapParams(std::span<const double> params01) {
   const double pole_hz = LogUniform(params01[2], kMinPoleHz, kMaxPoleHz);
   // P = 1 + G_p (f_p/f_z - 1) <= kMaxHighFrequencyGain / G_dc bounds the weight.
   const double ratio = pole_hz / zero_hz;
-  const double max_weight =
-      ratio > 1.0 ? std::min(1.0, (kMaxHighFrequencyGain / dc_gain - 1.0) / (ratio - 1.0)) : 1.0;
-  return {.dc_gain = dc_gain,
-          .zero_hz = zero_hz,
-          .pole_hz = pole_hz,
-          .peaking_weight = params01[3] * max_weight};
+  const double max_weight = ratio > 1.0 ? std::min(1.0, (kMaxHighFrequencyGain / dc_gain - 1.0) / (ratio - 1.0)) : 1.0;
+  return {.dc_gain = dc_gain, .zero_hz = zero_hz, .pole_hz = pole_hz, .peaking_weight = params01[3] * max_weight};
 }
 
 double Ctle::AnalyticMagnitude(const CtleParams& p, double f_hz) {
@@ -136,9 +134,9 @@ using Block = float __attribute__((vector_size(kBlock * sizeof(float))));
 // block late, after the next block has read the d it still needs.
 // Built for AVX-512, AVX2 and the baseline, the widest the CPU has chosen at load time; ctle.cpp
 // is compiled without fused multiply-adds (CMakeLists.txt), so every build rounds alike.
-[[gnu::target_clones("avx512f", "avx2", "default")]] void ApplyPeakingFilter(const float* in, float* out,
-                                                                             std::size_t n, float dc_gain,
-                                                                             float highpass_gain, float pole) {
+[[gnu::target_clones("avx512f", "avx2", "default")]] void ApplyPeakingFilter(const float* in, float* out, std::size_t n,
+                                                                             float dc_gain, float highpass_gain,
+                                                                             float pole) {
   const float pole8 = (pole * pole) * (pole * pole) * ((pole * pole) * (pole * pole));
   const std::array<float, 3> gains = DelayedEvenTapGains(pole);
   // d; before the window the input is held at in[0], so the differences (and h) are 0 there.

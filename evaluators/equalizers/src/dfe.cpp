@@ -52,9 +52,9 @@ using Block = float __attribute__((vector_size(kBlock * sizeof(float))));
 // symbol boundaries need ceil, one instruction from SSE4.1 on, and a symbol's samples fit in a
 // vector or two. dfe.cpp is compiled without fused multiply-adds, so every build rounds alike.
 [[gnu::target_clones("avx512f", "avx2", "default")]] void ApplySymbolSpaced(std::span<const float> in,
-                                                                          const std::array<float, 4>& w,
-                                                                          const DecisionTiming& timing, double dt_ps,
-                                                                          double ui_ps, std::span<float> out) {
+                                                                            const std::array<float, 4>& w,
+                                                                            const DecisionTiming& timing, double dt_ps,
+                                                                            double ui_ps, std::span<float> out) {
   const double samples_per_ui = ui_ps / dt_ps;
   const double first_decision = timing.center_ps / dt_ps;  // t_0, in samples
   const double last_sample = static_cast<double>(in.size() - 1);

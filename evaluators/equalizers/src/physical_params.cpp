@@ -17,8 +17,9 @@ void AppendTaps(std::vector<PhysicalParam>& rows, Dfe4& dfe, std::span<const flo
   const DecisionTiming timing = dfe.MeasureTiming(dfe_input);
   const std::array<double, 4> weights_v = dfe.TapWeights(taps01, timing.swing_v);
   for (std::size_t i = 0; i < weights_v.size(); ++i)
-    rows.push_back({std::string(Dfe4::kParamNames[i]), taps01[i], 1e3 * weights_v[i], "mV",
-                    fmt::format("tap {}: fed back {} UI after each decision (minus after a 1, plus after a 0)", i + 1, i + 1)});
+    rows.push_back(
+        {std::string(Dfe4::kParamNames[i]), taps01[i], 1e3 * weights_v[i], "mV",
+         fmt::format("tap {}: fed back {} UI after each decision (minus after a 1, plus after a 0)", i + 1, i + 1)});
 }
 
 }  // namespace
@@ -41,8 +42,10 @@ std::vector<PhysicalParam> PhysicalParams(std::string_view equalizer, std::span<
     return rows;
   }
   if (equalizer != "ctle-dfe4")
-    throw std::invalid_argument(fmt::format("unknown equalizer '{}' (known: {})", equalizer, fmt::join(EqualizerNames(), ", ")));
-  if (params01.size() != 8) throw std::invalid_argument(fmt::format("{}: expected 8 parameters, got {}", equalizer, params01.size()));
+    throw std::invalid_argument(
+        fmt::format("unknown equalizer '{}' (known: {})", equalizer, fmt::join(EqualizerNames(), ", ")));
+  if (params01.size() != 8)
+    throw std::invalid_argument(fmt::format("{}: expected 8 parameters, got {}", equalizer, params01.size()));
   CheckWindowLength(equalizer, window.size(), dfe_options.dt_ps, dfe_options.ui_ps);
   const std::span<const double> ctle01 = params01.first<4>();
   const CtleParams ctle = Ctle::MapParams(ctle01);  // checks the four values

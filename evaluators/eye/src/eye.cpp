@@ -33,11 +33,11 @@ using internal::BestStart;
 using internal::CeilDiv;
 using internal::Describe;
 using internal::Int128;
+using internal::kMaxDoubleLanes;
 using internal::SampleSummary;
 using internal::SumAbove;
 using internal::TimeBase;
 using internal::WindowFold;
-using internal::kMaxDoubleLanes;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr double kMilli = 1000.0;  // volts to millivolts
@@ -49,12 +49,12 @@ SampleSummary Summarize(std::span<const float> window_v) {
   // Any NaN or infinity makes the double sum non-finite (finite floats cannot overflow it).
   if (!std::isfinite(summary.sum)) {
     const auto bad = std::find_if(window_v.begin(), window_v.end(), [](float v) { return !std::isfinite(v); });
-    throw std::invalid_argument("eye: sample " + std::to_string(bad - window_v.begin()) + " is " +
-                                Describe(*bad) + " (samples must be finite)");
+    throw std::invalid_argument("eye: sample " + std::to_string(bad - window_v.begin()) + " is " + Describe(*bad) +
+                                " (samples must be finite)");
   }
   if (static_cast<double>(summary.max) - summary.min > std::numeric_limits<float>::max()) {
-    throw std::invalid_argument("eye: the window spans more than the float range (" + Describe(summary.min) +
-                                " V to " + Describe(summary.max) + " V)");
+    throw std::invalid_argument("eye: the window spans more than the float range (" + Describe(summary.min) + " V to " +
+                                Describe(summary.max) + " V)");
   }
   return summary;
 }

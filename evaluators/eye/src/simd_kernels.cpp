@@ -47,8 +47,12 @@ struct Sse2 {
   static void Fold(const Floats& value, const Floats& threshold, Floats& upper, Floats& lower) {
     FoldWithSelects(value, threshold, upper, lower);
   }
-  static Doubles LowHalf(const Floats& v) { return __builtin_convertvector(__builtin_shufflevector(v, v, 0, 1), Doubles); }
-  static Doubles HighHalf(const Floats& v) { return __builtin_convertvector(__builtin_shufflevector(v, v, 2, 3), Doubles); }
+  static Doubles LowHalf(const Floats& v) {
+    return __builtin_convertvector(__builtin_shufflevector(v, v, 0, 1), Doubles);
+  }
+  static Doubles HighHalf(const Floats& v) {
+    return __builtin_convertvector(__builtin_shufflevector(v, v, 2, 3), Doubles);
+  }
 };
 struct Avx2 {
   using Floats = float __attribute__((vector_size(32)));
@@ -73,7 +77,8 @@ struct Avx512 {
   using Doubles = double __attribute__((vector_size(64)));
   static constexpr std::size_t kLanes = 16;
   static constexpr std::size_t kDoubleLanes = 8;
-  static constexpr int kPointsPerPass = 10;  // 20 accumulators in registers (the default 10 points per segment in one pass)
+  static constexpr int kPointsPerPass =
+      10;  // 20 accumulators in registers (the default 10 points per segment in one pass)
   // As FoldWithSelects, in three instructions: a compare and a masked min and max (which, like
   // the selects, keep the old extreme when `value` is NaN or equal).
   [[gnu::target("avx512f")]] static void Fold(const Floats& value, const Floats& threshold, Floats& upper,
@@ -272,7 +277,8 @@ template <typename Simd>
   const Doubles inf = Doubles{} + std::numeric_limits<double>::infinity();
   BestStart best;
   for (int first = 0; first < n; first += kLanes) {
-    const Doubles upper_before = Load<Doubles>(upper + first + n - 1), lower_before = Load<Doubles>(lower + first + n - 1);
+    const Doubles upper_before = Load<Doubles>(upper + first + n - 1),
+                  lower_before = Load<Doubles>(lower + first + n - 1);
     Doubles min_upper = inf, max_lower = -inf, lane_best = -inf, run_length = Doubles{};
     for (int length = 1; length < n; ++length) {
       const Doubles u = Load<Doubles>(upper + first + length - 1), l = Load<Doubles>(lower + first + length - 1);
@@ -326,7 +332,9 @@ SumAbove SumAboveThreshold(std::span<const float> window_v, float threshold) {
 }
 
 void FoldRows(const FoldJob& job) {
-  Path() == SimdPath::kAvx512 ? FoldRowsAvx512(job) : Path() == SimdPath::kAvx2 ? FoldRowsAvx2(job) : FoldRowsWith<Sse2>(job);
+  Path() == SimdPath::kAvx512 ? FoldRowsAvx512(job)
+  : Path() == SimdPath::kAvx2 ? FoldRowsAvx2(job)
+                              : FoldRowsWith<Sse2>(job);
 }
 
 BestStart FindBestStart(const double* upper, const double* lower, int n) {

@@ -39,8 +39,8 @@ struct FoldJob {
   std::size_t points_per_segment;
   const float* fractions;  // per slot
   float threshold_v;
-  float* slot_upper;       // per slot: smallest value >= the threshold so far
-  float* slot_lower;       // per slot: largest value below it so far
+  float* slot_upper;  // per slot: smallest value >= the threshold so far
+  float* slot_lower;  // per slot: largest value below it so far
 };
 
 // Folds rows of segments into per-slot extremes: the smallest value >= the threshold and the largest

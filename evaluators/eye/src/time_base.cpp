@@ -45,8 +45,7 @@ std::optional<Fraction> SimplestFraction(double x) {
 
 }  // namespace
 
-std::optional<TimeBase> MakeTimeBase(const EyeOptions& options, const EyeOptionNames& names,
-                                             std::string* error) {
+std::optional<TimeBase> MakeTimeBase(const EyeOptions& options, const EyeOptionNames& names, std::string* error) {
   const std::array<std::pair<const std::string*, double>, 4> fields = {{{&names.resolution_ps, options.resolution_ps},
                                                                         {&names.dt_ps, options.dt_ps},
                                                                         {&names.ui_ps, options.ui_ps},

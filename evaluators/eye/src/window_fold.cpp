@@ -38,10 +38,9 @@ void WindowFold::BuildFoldPlan(std::size_t window_samples) {
   if (n_slots_needed > Int128(kMaxFoldSlots)) {
     plan = FoldPlan{};
     throw std::invalid_argument(
-        "eye: a window of " + std::to_string(window_samples) + " samples at dt = " + Describe(dt_ps_) +
-        " ps needs " + Describe(static_cast<double>(n_slots_needed)) + " interpolation slots on the " +
-        Describe(resolution_ps_) + " ps grid, more than " + std::to_string(kMaxFoldSlots) +
-        ": use a shorter window or a coarser resolution");
+        "eye: a window of " + std::to_string(window_samples) + " samples at dt = " + Describe(dt_ps_) + " ps needs " +
+        Describe(static_cast<double>(n_slots_needed)) + " interpolation slots on the " + Describe(resolution_ps_) +
+        " ps grid, more than " + std::to_string(kMaxFoldSlots) + ": use a shorter window or a coarser resolution");
   }
   // Rows whose padded reads stay inside the window are folded in place; the rest (the last full
   // rows and the partial row) from a copy of the window's end padded with NaN.
@@ -64,8 +63,7 @@ void WindowFold::BuildFoldPlan(std::size_t window_samples) {
       const Int128 t = (first_point + Int128(k)) * r;
       if (t >= segment_start + dt) break;
       const std::size_t slot = k * plan.padded_segments + s;
-      plan.slot_fraction[slot] =
-          static_cast<float>(static_cast<double>(t - segment_start) / static_cast<double>(dt));
+      plan.slot_fraction[slot] = static_cast<float>(static_cast<double>(t - segment_start) / static_cast<double>(dt));
       slot_column[slot] = ColumnOf(t, ticks_, n_columns_);
     }
   }
@@ -95,19 +93,19 @@ void WindowFold::Fold(std::span<const float> window_v, float threshold_v, std::s
   std::fill(slot_lower_.begin(), slot_lower_.end(), -kInf);
   const auto fold = [&](const float* first_row, std::size_t n_rows) {
     FoldRows(FoldJob{.first_row = first_row,
-                      .row_stride = plan.segments_per_row,
-                      .n_rows = n_rows,
-                      .padded_segments = plan.padded_segments,
-                      .points_per_segment = plan.points_per_segment,
-                      .fractions = plan.slot_fraction.data(),
-                      .threshold_v = threshold_v,
-                      .slot_upper = slot_upper_.data(),
-                      .slot_lower = slot_lower_.data()});
+                     .row_stride = plan.segments_per_row,
+                     .n_rows = n_rows,
+                     .padded_segments = plan.padded_segments,
+                     .points_per_segment = plan.points_per_segment,
+                     .fractions = plan.slot_fraction.data(),
+                     .threshold_v = threshold_v,
+                     .slot_upper = slot_upper_.data(),
+                     .slot_lower = slot_lower_.data()});
   };
   fold(window_v.data(), plan.direct_rows);
   if (plan.copied_rows > 0) {
-    std::copy(window_v.begin() + static_cast<std::ptrdiff_t>(plan.direct_rows * plan.segments_per_row),
-              window_v.end(), fold_tail_.begin());
+    std::copy(window_v.begin() + static_cast<std::ptrdiff_t>(plan.direct_rows * plan.segments_per_row), window_v.end(),
+              fold_tail_.begin());
     fold(fold_tail_.data(), plan.copied_rows);
   }
 
@@ -128,8 +126,10 @@ void WindowFold::Fold(std::span<const float> window_v, float threshold_v, std::s
     const float value = window_v.back();
     float& upper = upper_out[*plan.last_sample_column];
     float& lower = lower_out[*plan.last_sample_column];
-    if (value >= threshold_v) upper = std::min(upper, value);
-    else lower = std::max(lower, value);
+    if (value >= threshold_v)
+      upper = std::min(upper, value);
+    else
+      lower = std::max(lower, value);
   }
 }
 

@@ -23,8 +23,7 @@ class WindowFold {
   // U_j and L_j of every column into `upper` and `lower` (N each): +inf or -inf where a column has
   // no value on that side of `threshold_v`. Throws std::invalid_argument, before allocating, when
   // the window's plan would need more than kMaxFoldSlots interpolation slots.
-  void Fold(std::span<const float> window_v, float threshold_v, std::span<float> upper_out,
-            std::span<float> lower_out);
+  void Fold(std::span<const float> window_v, float threshold_v, std::span<float> upper_out, std::span<float> lower_out);
 
  private:
   // Where every interpolated point of a window of one length lands. The window's segments
@@ -33,13 +32,13 @@ class WindowFold {
   // slot = (k-th point of a segment, segment within the row), stored k-major with the segments
   // padded to a multiple of the SIMD width.
   struct FoldPlan {
-    std::size_t window_samples = 0;    // n the plan was built for (0: none yet)
-    std::size_t segments_per_row = 0;  // S
-    std::size_t padded_segments = 0;   // S rounded up to the SIMD width
-    std::size_t points_per_segment = 0;  // K, the most points one segment holds
-    std::size_t direct_rows = 0;         // rows folded in place
-    std::size_t copied_rows = 0;         // rows folded from the padded copy of the window's end
-    std::vector<float> slot_fraction;    // K x padded S; NaN where the segment has no k-th point
+    std::size_t window_samples = 0;                  // n the plan was built for (0: none yet)
+    std::size_t segments_per_row = 0;                // S
+    std::size_t padded_segments = 0;                 // S rounded up to the SIMD width
+    std::size_t points_per_segment = 0;              // K, the most points one segment holds
+    std::size_t direct_rows = 0;                     // rows folded in place
+    std::size_t copied_rows = 0;                     // rows folded from the padded copy of the window's end
+    std::vector<float> slot_fraction;                // K x padded S; NaN where the segment has no k-th point
     std::vector<std::int32_t> slots_by_column;       // the slots with a point, column by column
     std::vector<std::int32_t> column_first_slot;     // N + 1: column j's are [first[j], first[j+1])
     std::optional<std::int32_t> last_sample_column;  // column of the grid point on v[n-1], if any

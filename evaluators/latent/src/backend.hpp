@@ -20,9 +20,11 @@ struct Backend {
   int version;  // kBackendVersion
   void (*set_threads)(int threads);
   std::shared_ptr<const LatentModel::Impl> (*train)(const EncoderConfig& config, const TrainingWindows& windows,
-                                                    const DatasetProvenance& dataset, const TrainingCallbacks& callbacks,
+                                                    const DatasetProvenance& dataset,
+                                                    const TrainingCallbacks& callbacks,
                                                     std::vector<EpochMetrics>* epochs, bool* diverged);
-  std::shared_ptr<const LatentModel::Impl> (*load)(const std::filesystem::path& file, const ModelExpectations& expected);
+  std::shared_ptr<const LatentModel::Impl> (*load)(const std::filesystem::path& file,
+                                                   const ModelExpectations& expected);
   const ModelHeader& (*header)(const LatentModel::Impl& model);
   void (*save)(const LatentModel::Impl& model, const std::filesystem::path& file);
   void (*encode_gaussian)(const LatentModel::Impl& model, std::span<const float> windows, std::vector<float>* mean,

@@ -66,12 +66,15 @@ bool EncoderConfig::IsValid(std::string* error) const {
   if (hidden1 < 1) return fail("hidden1: 0, at least 1");
   if (hidden2 < 1 || classifier_hidden < 1) return fail("hidden widths must be at least 1");
   if (!finite_at_least(beta, 0.0)) return fail(fmt::format("beta: {} is not a finite number >= 0", beta));
-  if (!finite_at_least(lambda_rec, 0.0)) return fail(fmt::format("lambda_rec: {} is not a finite number >= 0", lambda_rec));
+  if (!finite_at_least(lambda_rec, 0.0))
+    return fail(fmt::format("lambda_rec: {} is not a finite number >= 0", lambda_rec));
   if (!finite_at_least(lambda_contractive, 0.0))
     return fail(fmt::format("lambda_contractive: {} is not a finite number >= 0", lambda_contractive));
-  if (!finite_at_least(lambda_area, 0.0)) return fail(fmt::format("lambda_area: {} is not a finite number >= 0", lambda_area));
+  if (!finite_at_least(lambda_area, 0.0))
+    return fail(fmt::format("lambda_area: {} is not a finite number >= 0", lambda_area));
   if (!(dropout >= 0.0 && dropout < 1.0)) return fail(fmt::format("dropout: {} is not in [0, 1)", dropout));
-  if (spectral_norm_every < 1) return fail(fmt::format("spectral_norm_every: {} steps, at least 1", spectral_norm_every));
+  if (spectral_norm_every < 1)
+    return fail(fmt::format("spectral_norm_every: {} steps, at least 1", spectral_norm_every));
   if (!(std::isfinite(learning_rate) && learning_rate > 0.0))
     return fail(fmt::format("learning_rate: {} is not a positive number", learning_rate));
   if (batch_size < 1) return fail("batch_size: at least 1");
@@ -84,11 +87,12 @@ bool EncoderConfig::IsValid(std::string* error) const {
 
 std::size_t WindowCount(std::span<const float> windows, std::size_t input_length) {
   if (windows.empty() || windows.size() % input_length != 0)
-    throw std::invalid_argument(fmt::format("the latent model takes windows of {} samples, got {} samples", input_length,
-                                            windows.size()));
+    throw std::invalid_argument(
+        fmt::format("the latent model takes windows of {} samples, got {} samples", input_length, windows.size()));
   for (std::size_t i = 0; i < windows.size(); ++i)
     if (!std::isfinite(windows[i]))
-      throw std::invalid_argument(fmt::format("window {}, sample {} is not finite", i / input_length, i % input_length));
+      throw std::invalid_argument(
+          fmt::format("window {}, sample {} is not finite", i / input_length, i % input_length));
   return windows.size() / input_length;
 }
 

@@ -20,8 +20,8 @@ constexpr double kCovarianceRidge = 1e-6;
 void CheckRows(std::span<const double> values, std::size_t dim, const char* what) {
   if (dim == 0) throw std::invalid_argument(fmt::format("{}: the dimension must be at least 1", what));
   if (values.empty() || values.size() % dim != 0)
-    throw std::invalid_argument(fmt::format("{}: {} values are not a whole number (>= 1) of points of dimension {}",
-                                            what, values.size(), dim));
+    throw std::invalid_argument(
+        fmt::format("{}: {} values are not a whole number (>= 1) of points of dimension {}", what, values.size(), dim));
   for (double v : values)
     if (!std::isfinite(v)) throw std::invalid_argument(fmt::format("{}: a coordinate is not finite", what));
 }
@@ -190,11 +190,13 @@ LatentGeometry LatentGeometry::FromLatents(std::span<const double> latents, std:
                                            std::size_t mmd_reference, std::uint64_t seed) {
   CheckRows(latents, dim, "LatentGeometry");
   if (latents.size() / dim != valid.size())
-    throw std::invalid_argument(fmt::format("LatentGeometry: {} latents for {} labels", latents.size() / dim, valid.size()));
+    throw std::invalid_argument(
+        fmt::format("LatentGeometry: {} latents for {} labels", latents.size() / dim, valid.size()));
   std::vector<double> valid_latents;
   for (std::size_t i = 0; i < valid.size(); ++i)
-    if (valid[i] != 0) valid_latents.insert(valid_latents.end(), latents.begin() + static_cast<std::ptrdiff_t>(i * dim),
-                                            latents.begin() + static_cast<std::ptrdiff_t>((i + 1) * dim));
+    if (valid[i] != 0)
+      valid_latents.insert(valid_latents.end(), latents.begin() + static_cast<std::ptrdiff_t>(i * dim),
+                           latents.begin() + static_cast<std::ptrdiff_t>((i + 1) * dim));
   if (valid_latents.empty()) throw std::invalid_argument("LatentGeometry: no training window is valid (no anchor)");
   const std::size_t n = valid_latents.size() / dim;
 
@@ -293,7 +295,8 @@ AnchorDistance::AnchorDistance(LatentGeometry geometry) : geometry_(std::move(ge
   reference_self_kernel_ = sum / static_cast<double>(k * k);
 }
 
-double AnchorDistance::operator()(Distance distance, std::span<const float> mean, std::span<const float> samples) const {
+double AnchorDistance::operator()(Distance distance, std::span<const float> mean,
+                                  std::span<const float> samples) const {
   switch (distance) {
     case Distance::kSw2: return Sw2(mean);
     case Distance::kEuclidean: return Euclidean(mean);
@@ -358,12 +361,14 @@ double AnchorDistance::Mmd(std::span<const float> samples) const {
   double self = static_cast<double>(m);  // k(x, x) = 1; the kernel is symmetric
   for (std::size_t a = 0; a < m; ++a)
     for (std::size_t b = a + 1; b < m; ++b)
-      self += 2.0 * std::exp(-SquaredDistance(samples.subspan(a * dim, dim), samples.subspan(b * dim, dim)) * inv_two_h2);
+      self +=
+          2.0 * std::exp(-SquaredDistance(samples.subspan(a * dim, dim), samples.subspan(b * dim, dim)) * inv_two_h2);
   double cross = 0.0;
   for (std::size_t a = 0; a < m; ++a)
     for (std::size_t b = 0; b < k; ++b)
       cross += std::exp(-SquaredDistance(samples.subspan(a * dim, dim), reference.subspan(b * dim, dim)) * inv_two_h2);
-  const double mmd2 = self / static_cast<double>(m * m) + reference_self_kernel_ - 2.0 * cross / static_cast<double>(m * k);
+  const double mmd2 =
+      self / static_cast<double>(m * m) + reference_self_kernel_ - 2.0 * cross / static_cast<double>(m * k);
   return std::sqrt(std::max(0.0, mmd2));
 }
 

@@ -13,7 +13,8 @@ eye::EyeOptions EnvelopeEyeOptions(double dt_ps, double ui_ps) {
 
 InputFeatures::InputFeatures(InputTransform input, std::size_t input_length, double dt_ps, double ui_ps)
     : input_(input), input_length_(input_length), eye_options_(EnvelopeEyeOptions(dt_ps, ui_ps)), width_(input_length) {
-  if (input_ == InputTransform::kEnvelopes) width_ = 2 * static_cast<std::size_t>(eye::EyeAnalyzer(eye_options_).n_columns());
+  if (input_ == InputTransform::kEnvelopes)
+    width_ = 2 * static_cast<std::size_t>(eye::EyeAnalyzer(eye_options_).n_columns());
 }
 
 std::vector<float> InputFeatures::Compute(std::span<const float> windows) const {

@@ -96,7 +96,9 @@ void LatentModel::Save(const fs::path& file) const { Torch().save(*impl_, file);
 
 const ModelHeader& LatentModel::header() const { return Torch().header(*impl_); }
 
-std::size_t LatentModel::CheckWindows(std::span<const float> windows) const { return WindowCount(windows, input_length()); }
+std::size_t LatentModel::CheckWindows(std::span<const float> windows) const {
+  return WindowCount(windows, input_length());
+}
 
 std::vector<float> LatentModel::Encode(std::span<const float> windows) const {
   std::vector<float> mean;
@@ -138,10 +140,11 @@ bool TrainedWith(const ModelHeader& header, const Dataset& dataset, const Window
                  const EncoderConfig& config) {
   const EncoderConfig& c = header.config;
   const DatasetProvenance& d = header.dataset;
-  return header.training_version == kTrainingVersion && c.kind == config.kind && c.input == config.input && c.input_length == config.input_length &&
-         c.latent_dim == config.latent_dim && c.hidden1 == config.hidden1 && c.hidden2 == config.hidden2 &&
-         c.classifier_hidden == config.classifier_hidden && c.beta == config.beta && c.lambda_rec == config.lambda_rec &&
-         c.lambda_contractive == config.lambda_contractive && c.lambda_area == config.lambda_area && c.dropout == config.dropout &&
+  return header.training_version == kTrainingVersion && c.kind == config.kind && c.input == config.input &&
+         c.input_length == config.input_length && c.latent_dim == config.latent_dim && c.hidden1 == config.hidden1 &&
+         c.hidden2 == config.hidden2 && c.classifier_hidden == config.classifier_hidden && c.beta == config.beta &&
+         c.lambda_rec == config.lambda_rec && c.lambda_contractive == config.lambda_contractive &&
+         c.lambda_area == config.lambda_area && c.dropout == config.dropout &&
          c.spectral_norm == config.spectral_norm && c.spectral_norm_every == config.spectral_norm_every &&
          c.learning_rate == config.learning_rate && c.batch_size == config.batch_size && c.epochs == config.epochs &&
          c.seed == config.seed && c.projections == config.projections && c.mmd_reference == config.mmd_reference &&
@@ -152,8 +155,8 @@ bool TrainedWith(const ModelHeader& header, const Dataset& dataset, const Window
 
 McDropout::McDropout(const LatentModel& model, std::size_t samples, std::uint64_t seed) : model_(model) {
   if (samples < 2 || samples > kMaxMcDropoutPasses)
-    throw std::invalid_argument(
-        fmt::format("MC dropout: {} passes is outside [2, {}] (at least 2: a covariance)", samples, kMaxMcDropoutPasses));
+    throw std::invalid_argument(fmt::format("MC dropout: {} passes is outside [2, {}] (at least 2: a covariance)",
+                                            samples, kMaxMcDropoutPasses));
   masks_ = Torch().make_masks(model_.impl(), samples, seed);
   samples_ = samples;
 }

@@ -182,9 +182,11 @@ FramedHeader ReadFramedHeader(const std::filesystem::path& file) {
   if (!in) throw InputError(where, "cannot open the model file for reading");
   const std::string magic = FirstLine(in, 64);
   if (!magic.starts_with(kModelMagic))
-    throw InputError(where, fmt::format("not an eqbench latent model (it starts with '{}')", Printable(magic.substr(0, 24))));
+    throw InputError(where,
+                     fmt::format("not an eqbench latent model (it starts with '{}')", Printable(magic.substr(0, 24))));
   if (magic != ModelFileLine())
-    throw InputError(where, fmt::format("model format '{}', this eqbench reads '{}'", Printable(magic), ModelFileLine()));
+    throw InputError(where,
+                     fmt::format("model format '{}', this eqbench reads '{}'", Printable(magic), ModelFileLine()));
   const std::string length_line = FirstLine(in, 24);
   std::size_t header_bytes = 0;
   try {
@@ -199,8 +201,8 @@ FramedHeader ReadFramedHeader(const std::filesystem::path& file) {
   std::string text(header_bytes, '\0');
   in.read(text.data(), static_cast<std::streamsize>(header_bytes));
   if (static_cast<std::size_t>(in.gcount()) != header_bytes)
-    throw InputError(where, fmt::format("truncated: the header is {} bytes, the file ends after {}", header_bytes,
-                                        in.gcount()));
+    throw InputError(
+        where, fmt::format("truncated: the header is {} bytes, the file ends after {}", header_bytes, in.gcount()));
   json j;
   try {
     j = json::parse(text);
@@ -216,13 +218,33 @@ FramedHeader ReadFramedHeader(const std::filesystem::path& file) {
 }  // namespace
 
 std::vector<std::string> EpochMetrics::CsvColumns() {
-  return {"epoch", "loss", "bce", "kl", "reconstruction", "contractive", "area", "validation_bce", "validation_accuracy",
-          "validation_reconstruction", "seconds", "diverged"};
+  return {"epoch",
+          "loss",
+          "bce",
+          "kl",
+          "reconstruction",
+          "contractive",
+          "area",
+          "validation_bce",
+          "validation_accuracy",
+          "validation_reconstruction",
+          "seconds",
+          "diverged"};
 }
 
 std::vector<double> EpochMetrics::CsvValues() const {
-  return {static_cast<double>(epoch), loss, bce, kl, reconstruction, contractive, area, validation_bce,
-          validation_accuracy, validation_reconstruction, seconds, diverged ? 1.0 : 0.0};
+  return {static_cast<double>(epoch),
+          loss,
+          bce,
+          kl,
+          reconstruction,
+          contractive,
+          area,
+          validation_bce,
+          validation_accuracy,
+          validation_reconstruction,
+          seconds,
+          diverged ? 1.0 : 0.0};
 }
 
 std::size_t TensorEntry::elements() const {
@@ -271,7 +293,8 @@ ModelHeader ModelHeader::FromJson(const json& j, const std::string& where) {
   h.dataset.equalized_per_window = Get<std::size_t>(dataset, "equalized_per_window", where);
   h.dataset.validation_fraction = Get<double>(dataset, "validation_fraction", where);
   // Files written before the key trained on whole records.
-  h.dataset.record_samples = dataset.contains("record_samples") ? Get<std::size_t>(dataset, "record_samples", where) : 0;
+  h.dataset.record_samples =
+      dataset.contains("record_samples") ? Get<std::size_t>(dataset, "record_samples", where) : 0;
   h.dataset.dt_ps = Get<double>(dataset, "dt_ps", where);
   h.dataset.ui_ps = Get<double>(dataset, "ui_ps", where);
   const json& normalization = GetObject(j, "normalization", where);
@@ -319,8 +342,9 @@ void CheckExpectations(const ModelHeader& header, const ModelExpectations& expec
     throw InputError(where, fmt::format("trained on windows of {} samples, not {}", header.config.input_length,
                                         *expected.input_length));
   if (expected.dataset_checksum && *expected.dataset_checksum != header.dataset.checksum)
-    throw InputError(where, fmt::format("trained on another dataset (checksum {}), not this one ({})",
-                                        header.dataset.checksum.substr(0, 16), expected.dataset_checksum->substr(0, 16)));
+    throw InputError(where,
+                     fmt::format("trained on another dataset (checksum {}), not this one ({})",
+                                 header.dataset.checksum.substr(0, 16), expected.dataset_checksum->substr(0, 16)));
 }
 
 ModelHeader ReadModelHeader(const std::filesystem::path& file, const ModelExpectations& expected, bool verify_payload) {

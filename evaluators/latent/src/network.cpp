@@ -99,10 +99,10 @@ LatentModel::Impl::Impl(ModelHeader model_header, std::vector<torch::Tensor> ten
 }
 
 std::vector<torch::Tensor> LatentModel::Impl::Tensors() const {
-  std::vector<torch::Tensor> tensors = {
-      encoder1.weight,    encoder1.bias,    encoder2.weight,    encoder2.bias,    encoder3.weight, encoder3.bias,
-      classifier1.weight, classifier1.bias, classifier2.weight, classifier2.bias, decoder1.weight, decoder1.bias,
-      decoder2.weight,    decoder2.bias,    decoder3.weight,    decoder3.bias};
+  std::vector<torch::Tensor> tensors = {encoder1.weight,    encoder1.bias,    encoder2.weight,    encoder2.bias,
+                                        encoder3.weight,    encoder3.bias,    classifier1.weight, classifier1.bias,
+                                        classifier2.weight, classifier2.bias, decoder1.weight,    decoder1.bias,
+                                        decoder2.weight,    decoder2.bias,    decoder3.weight,    decoder3.bias};
   if (area1.weight.defined()) tensors.insert(tensors.end(), {area1.weight, area1.bias, area2.weight, area2.bias});
   return tensors;
 }
@@ -110,7 +110,8 @@ std::vector<torch::Tensor> LatentModel::Impl::Tensors() const {
 torch::Tensor FeatureTensor(const InputFeatures& features, std::span<const float> windows) {
   if (features.input() == InputTransform::kRaw) return WindowsTensor(windows, features.input_length());
   std::vector<float> values = features.Compute(windows);
-  return torch::from_blob(values.data(), {I64(values.size() / features.width()), I64(features.width())}, torch::kFloat32)
+  return torch::from_blob(values.data(), {I64(values.size() / features.width()), I64(features.width())},
+                          torch::kFloat32)
       .clone();
 }
 
@@ -157,7 +158,8 @@ std::shared_ptr<const LatentModel::Impl> Load(const std::filesystem::path& file,
   std::vector<torch::Tensor> tensors;
   std::size_t offset = 0;
   for (const TensorEntry& entry : header.tensors) {
-    tensors.push_back(torch::from_blob(const_cast<float*>(payload.data() + offset), entry.shape, torch::kFloat32).clone());
+    tensors.push_back(
+        torch::from_blob(const_cast<float*>(payload.data() + offset), entry.shape, torch::kFloat32).clone());
     offset += entry.elements();
   }
   return std::make_shared<const LatentModel::Impl>(std::move(header), std::move(tensors));
@@ -197,7 +199,8 @@ namespace {
 std::vector<float> PredictValidity(const LatentModel::Impl& m, std::span<const float> latents) {
   const std::size_t l = m.header.config.latent_dim;
   if (latents.empty() || latents.size() % l != 0)
-    throw std::invalid_argument(fmt::format("PredictValidity: {} values are not latents of dimension {}", latents.size(), l));
+    throw std::invalid_argument(
+        fmt::format("PredictValidity: {} values are not latents of dimension {}", latents.size(), l));
   torch::NoGradGuard no_grad;
   const torch::Tensor z = WindowsTensor(latents, l);
   return ToVector(torch::sigmoid(m.ClassifierLogits(z)).reshape({-1}));
@@ -232,7 +235,8 @@ std::shared_ptr<const void> MakeMasks(const LatentModel::Impl& m, std::size_t sa
   auto draw = [&](std::size_t width) {
     torch::Tensor mask = torch::empty({I64(samples), 1, I64(width)}, torch::kFloat32);
     float* values = mask.data_ptr<float>();
-    for (std::int64_t i = 0; i < mask.numel(); ++i) values[i] = rng.Uniform() < keep ? static_cast<float>(1.0 / keep) : 0.0f;
+    for (std::int64_t i = 0; i < mask.numel(); ++i)
+      values[i] = rng.Uniform() < keep ? static_cast<float>(1.0 / keep) : 0.0f;
     return mask;
   };
   auto masks = std::make_shared<Masks>();

@@ -52,7 +52,9 @@ struct LatentModel::Impl {
   // The encoder's full output from the first layer's output, dropout off.
   torch::Tensor EncoderOutput(const torch::Tensor& first) const { return encoder3(torch::relu(encoder2(first))); }
   torch::Tensor ClassifierLogits(const torch::Tensor& z) const { return classifier2(torch::relu(classifier1(z))); }
-  torch::Tensor Decode(const torch::Tensor& z) const { return decoder3(torch::relu(decoder2(torch::relu(decoder1(z))))); }
+  torch::Tensor Decode(const torch::Tensor& z) const {
+    return decoder3(torch::relu(decoder2(torch::relu(decoder1(z)))));
+  }
 };
 
 // torch::set_num_threads, and once per process a single inter-op thread.
@@ -64,7 +66,8 @@ void EncodeGaussian(const LatentModel::Impl& model, std::span<const float> windo
 
 // LatentModel::Train (training.cpp).
 std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config, const TrainingWindows& windows,
-                                                    const DatasetProvenance& dataset, const TrainingCallbacks& callbacks,
+                                                    const DatasetProvenance& dataset,
+                                                    const TrainingCallbacks& callbacks,
                                                     std::vector<EpochMetrics>* epochs, bool* diverged);
 
 // The features of `windows` as a count x width tensor; raw windows are not copied (a read-only

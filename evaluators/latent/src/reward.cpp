@@ -10,7 +10,9 @@ constexpr Reward kRewards[] = {Reward::kDistanceUncertainty, Reward::kImprovemen
 constexpr double kMinRawDistance = 1e-9;
 }  // namespace
 
-std::string_view RewardName(Reward reward) { return reward == Reward::kDistanceUncertainty ? "sw2-unc" : "improvement"; }
+std::string_view RewardName(Reward reward) {
+  return reward == Reward::kDistanceUncertainty ? "sw2-unc" : "improvement";
+}
 
 std::optional<Reward> RewardFromName(std::string_view name) {
   for (Reward reward : kRewards)

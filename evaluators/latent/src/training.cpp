@@ -47,7 +47,8 @@ struct TrainableLinear {
     weight = (torch::rand({outputs, inputs}) * 2.0 - 1.0).mul_(bound).set_requires_grad(true);
     bias = (torch::rand({outputs}) * 2.0 - 1.0).mul_(bound).set_requires_grad(true);
     if (spectral) {
-      u = torch::nn::functional::normalize(torch::randn({outputs}), torch::nn::functional::NormalizeFuncOptions().dim(0));
+      u = torch::nn::functional::normalize(torch::randn({outputs}),
+                                           torch::nn::functional::NormalizeFuncOptions().dim(0));
       for (int i = 0; i < kInitialPowerIterations; ++i) PowerIteration();
     }
   }
@@ -208,7 +209,8 @@ class Trainer {
     switch (c_.kind) {
       case EncoderKind::kIb:
         losses.kl = (0.5 * (f.mean.pow(2) + f.log_variance.exp() - 1.0 - f.log_variance).sum(1)).mean();
-        losses.total = losses.bce + c_.beta * losses.kl + c_.lambda_rec * losses.reconstruction + c_.lambda_area * losses.area;
+        losses.total =
+            losses.bce + c_.beta * losses.kl + c_.lambda_rec * losses.reconstruction + c_.lambda_area * losses.area;
         break;
       case EncoderKind::kAeCls:
         losses.total = losses.bce + c_.lambda_rec * losses.reconstruction + c_.lambda_area * losses.area;
@@ -220,9 +222,7 @@ class Trainer {
         losses.total = losses.reconstruction + c_.lambda_contractive * losses.contractive + losses.bce + losses.area;
         break;
       }
-      case EncoderKind::kAe:
-        losses.total = losses.reconstruction + losses.bce + losses.area;
-        break;
+      case EncoderKind::kAe: losses.total = losses.reconstruction + losses.bce + losses.area; break;
     }
     return losses;
   }
@@ -289,8 +289,8 @@ void CheckTrainingInput(const EncoderConfig& config, const TrainingWindows& wind
   if (!config.IsValid(&error)) throw std::invalid_argument("encoder config: " + error);
   for (const WindowSet* set : {&windows.train, &windows.validation}) {
     if (set->count() > 0 && set->length != config.input_length)
-      throw std::invalid_argument(fmt::format("training windows of {} samples for an encoder of {}", set->length,
-                                              config.input_length));
+      throw std::invalid_argument(
+          fmt::format("training windows of {} samples for an encoder of {}", set->length, config.input_length));
     if (set->samples.size() != set->count() * set->length)
       throw std::invalid_argument("training windows: samples and labels disagree");
   }
@@ -304,7 +304,8 @@ void CheckTrainingInput(const EncoderConfig& config, const TrainingWindows& wind
 }  // namespace
 
 std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config, const TrainingWindows& windows,
-                                                    const DatasetProvenance& dataset, const TrainingCallbacks& callbacks,
+                                                    const DatasetProvenance& dataset,
+                                                    const TrainingCallbacks& callbacks,
                                                     std::vector<EpochMetrics>* epochs_out, bool* diverged_out) {
   CheckTrainingInput(config, windows);
   SetThreads(config.threads);
@@ -400,9 +401,9 @@ std::shared_ptr<const LatentModel::Impl> TrainModel(const EncoderConfig& config,
   auto model = std::make_shared<LatentModel::Impl>(header, trainer.FrozenTensors());
   std::vector<float> latents;
   EncodeGaussian(*model, train.samples, &latents, nullptr);
-  model->header.geometry = LatentGeometry::FromLatents(std::vector<double>(latents.begin(), latents.end()),
-                                                       config.latent_dim, train.valid, config.projections,
-                                                       config.mmd_reference, config.seed);
+  model->header.geometry =
+      LatentGeometry::FromLatents(std::vector<double>(latents.begin(), latents.end()), config.latent_dim, train.valid,
+                                  config.projections, config.mmd_reference, config.seed);
   *epochs_out = std::move(epochs);
   *diverged_out = diverged;
   return model;

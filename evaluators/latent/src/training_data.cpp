@@ -56,7 +56,8 @@ class CopyMaker {
   std::vector<std::unique_ptr<equalizers::Equalizer>> equalizers_;
 };
 
-void AppendRaw(std::span<const float> window, bool valid, float area_mv_ps, int unit, std::size_t offset, WindowSet& set) {
+void AppendRaw(std::span<const float> window, bool valid, float area_mv_ps, int unit, std::size_t offset,
+               WindowSet& set) {
   set.samples.insert(set.samples.end(), window.begin(), window.end());
   set.valid.push_back(valid ? 1 : 0);
   set.area_mv_ps.push_back(area_mv_ps);
@@ -117,16 +118,18 @@ TrainingWindows BuildTrainingWindows(const Dataset& dataset, const WindowSetOpti
     const std::size_t recorded = dataset.unit_info(unit).samples;  // throws InputError for an unknown unit
     const std::size_t samples = options.record_samples > 0 ? std::min(recorded, options.record_samples) : recorded;
     if (samples < options.length)
-      throw InputError("training windows", fmt::format("unit {} has {} samples, fewer than a window of {}", unit, samples,
-                                                       options.length));
+      throw InputError("training windows",
+                       fmt::format("unit {} has {} samples, fewer than a window of {}", unit, samples, options.length));
     // Evenly spaced raw windows; the dataset's labels for exactly these windows (cached per spec).
     const std::size_t room = samples - options.length;
     const std::size_t n = std::min(options.windows_per_unit, room + 1);
-    const WindowSpec spec{.length = options.length, .stride = n > 1 ? std::max<std::size_t>(1, room / (n - 1)) : 1, .count = n};
+    const WindowSpec spec{
+        .length = options.length, .stride = n > 1 ? std::max<std::size_t>(1, room / (n - 1)) : 1, .count = n};
     const UnitLabels labels = LabelUnit(dataset, unit, spec, labeler);
     // Validation windows start in the last `validation_fraction` of the possible starts; training
     // windows end before the first of them (no sample is in both).
-    const auto boundary = static_cast<std::size_t>(std::floor((1.0 - options.validation_fraction) * static_cast<double>(room)));
+    const auto boundary =
+        static_cast<std::size_t>(std::floor((1.0 - options.validation_fraction) * static_cast<double>(room)));
     Rng rng(StreamSeed(options.seed, static_cast<std::uint64_t>(unit), "latent-equalized-copies"));
     for (std::size_t i = 0; i < labels.offsets.size(); ++i) {
       const std::size_t offset = labels.offsets[i];

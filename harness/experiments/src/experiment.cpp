@@ -14,11 +14,11 @@
 #include <fmt/ranges.h>
 #include <toml++/toml.h>
 
+#include "deployment_settings.hpp"
 #include "eqbench/datasets/generator.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/equalizers/equalizer.hpp"
 #include "eqbench/latent/encoder_config.hpp"
-#include "deployment_settings.hpp"
 #include "latent_settings.hpp"
 #include "report_settings.hpp"
 #include "toml_reader.hpp"
@@ -29,9 +29,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using internal::KeyPath;
-using internal::TomlReader;
 using internal::kLatent;
 using internal::kLatentPrefix;
+using internal::TomlReader;
 
 constexpr std::int64_t kInt64Max = std::numeric_limits<std::int64_t>::max();
 // More repetitions than this is a typo, not an experiment (each is a full pass over the methods).
@@ -58,8 +58,8 @@ std::string Quoted(const std::string& text) { return fmt::format("'{}'", text); 
 
 // What a profile may set: how much data is run and how often, never what is compared (methods,
 // equalizers, evaluators, baseline and references stay those of the file).
-const std::initializer_list<std::string_view> kProfileKeys = {"repetitions", "seeds", "budget", "windows", "dataset",
-                                                               "split", "segments", "encoder_training", "memory_limit_mb"};
+const std::initializer_list<std::string_view> kProfileKeys = {
+    "repetitions", "seeds", "budget", "windows", "dataset", "split", "segments", "encoder_training", "memory_limit_mb"};
 // Profile tables merged into the file's table key by key; every other profile key replaces the file's.
 constexpr std::string_view kMergedProfileTables[] = {"windows", "dataset", "segments", "encoder_training"};
 
@@ -87,8 +87,9 @@ std::vector<std::string> ApplyProfile(toml::table& root, const TomlReader& reade
     names.emplace_back(name.str());
   }
   if (wanted.empty())
-    reader.Fail(*node, path, fmt::format("the file defines profiles {}: choose one (eqbench run --profile NAME)",
-                                         fmt::join(names, ", ")));
+    reader.Fail(
+        *node, path,
+        fmt::format("the file defines profiles {}: choose one (eqbench run --profile NAME)", fmt::join(names, ", ")));
   toml::node* chosen = profiles->get(wanted);
   if (chosen == nullptr)
     reader.Fail(*node, path, fmt::format("no profile '{}' (profiles: {})", wanted, fmt::join(names, ", ")));
@@ -99,7 +100,8 @@ std::vector<std::string> ApplyProfile(toml::table& root, const TomlReader& reade
     const bool merged = std::find(std::begin(kMergedProfileTables), std::end(kMergedProfileTables), key.str()) !=
                         std::end(kMergedProfileTables);
     if (merged && base != nullptr) {
-      for (auto&& [inner_key, inner_value] : *value.as_table()) base->insert_or_assign(inner_key, std::move(inner_value));
+      for (auto&& [inner_key, inner_value] : *value.as_table())
+        base->insert_or_assign(inner_key, std::move(inner_value));
       continue;
     }
     // A profile's repetition count replaces the file's, whichever of the two keys each uses.
@@ -147,7 +149,8 @@ class ExperimentParser {
       experiment_.report = internal::ReadReportSettings(reader_, *report, KeyPath().Key("report"), experiment_.splits,
                                                         RowLabels(), experiment_.objectives);
       if (experiment_.report.objectives_as_rows && experiment_.RowObjectives())
-        reader_.Fail(TomlReader::NodeOrTable(*report, "objectives_as_rows"), KeyPath().Key("report").Key("objectives_as_rows"),
+        reader_.Fail(TomlReader::NodeOrTable(*report, "objectives_as_rows"),
+                     KeyPath().Key("report").Key("objectives_as_rows"),
                      "cannot be used when the methods set their own objectives");
     }
     ReadBaseline();
@@ -160,8 +163,9 @@ class ExperimentParser {
     const KeyPath path = KeyPath().Key("dataset");
     const toml::table* table = reader_.OptionalTable(root_, {}, "dataset");
     if (table == nullptr) reader_.Fail(root_, path, "missing (a table with 'path', or 'preset' and 'seed')");
-    reader_.RefuseUnknownKeys(*table, path, {"path", "preset", "seed", "units", "shifted_units", "samples_per_unit",
-                                             "channels", "units_per_channel", "through"});
+    reader_.RefuseUnknownKeys(*table, path,
+                              {"path", "preset", "seed", "units", "shifted_units", "samples_per_unit", "channels",
+                               "units_per_channel", "through"});
     const std::optional<std::string> folder = reader_.OptionalString(*table, path, "path");
     const std::optional<std::string> preset = reader_.OptionalString(*table, path, "preset");
     if (folder && preset) reader_.Fail(*table->get("preset"), path.Key("preset"), "give 'path' or 'preset', not both");
@@ -175,7 +179,8 @@ class ExperimentParser {
   }
 
   void ReadDatasetFolder(const toml::table& table, const KeyPath& path, const std::string& folder) {
-    for (std::string_view key : {"seed", "units", "shifted_units", "samples_per_unit", "channels", "units_per_channel", "through"}) {
+    for (std::string_view key :
+         {"seed", "units", "shifted_units", "samples_per_unit", "channels", "units_per_channel", "through"}) {
       if (const toml::node* node = table.get(key))
         reader_.Fail(*node, path.Key(key), "only with 'preset' (a dataset folder's manifest holds it)");
     }
@@ -200,9 +205,10 @@ class ExperimentParser {
     DatasetSpec& dataset = experiment_.dataset;
     dataset.preset = preset;
     dataset.seed = static_cast<std::uint64_t>(reader_.IntegerInRange(table, path, "seed", 0, kInt64Max, std::nullopt));
-    dataset.units = static_cast<int>(reader_.IntegerInRange(table, path, "units", 1, std::numeric_limits<int>::max(), defaults.units));
-    dataset.shifted_units = static_cast<int>(
-        reader_.IntegerInRange(table, path, "shifted_units", 0, std::numeric_limits<int>::max(), defaults.shifted_units));
+    dataset.units = static_cast<int>(
+        reader_.IntegerInRange(table, path, "units", 1, std::numeric_limits<int>::max(), defaults.units));
+    dataset.shifted_units = static_cast<int>(reader_.IntegerInRange(
+        table, path, "shifted_units", 0, std::numeric_limits<int>::max(), defaults.shifted_units));
     dataset.samples_per_unit = static_cast<std::size_t>(reader_.IntegerInRange(
         table, path, "samples_per_unit", 1, kInt64Max, static_cast<std::int64_t>(defaults.samples_per_unit)));
 
@@ -215,8 +221,11 @@ class ExperimentParser {
     if (config.IsValid(&error)) return;
     // The generator's messages name its command-line flag: report them at the matching key.
     constexpr std::pair<std::string_view, std::string_view> kFlagKeys[] = {
-        {"--preset: ", "preset"}, {"--units: ", "units"}, {"--shifted-units: ", "shifted_units"},
-        {"--samples-per-unit: ", "samples_per_unit"}, {"--units-per-channel: ", "units_per_channel"},
+        {"--preset: ", "preset"},
+        {"--units: ", "units"},
+        {"--shifted-units: ", "shifted_units"},
+        {"--samples-per-unit: ", "samples_per_unit"},
+        {"--units-per-channel: ", "units_per_channel"},
         {"--through: ", "through"}};
     for (const auto& [flag, key] : kFlagKeys) {
       if (error.starts_with(flag))
@@ -251,7 +260,8 @@ class ExperimentParser {
       const KeyPath element_path = path.Key("channels").Index(i);
       const fs::path file = file_.parent_path() / reader_.StringElement(element, element_path);
       std::error_code ec;
-      if (!fs::is_regular_file(file, ec)) reader_.Fail(element, element_path, fmt::format("{}: no such file", file.string()));
+      if (!fs::is_regular_file(file, ec))
+        reader_.Fail(element, element_path, fmt::format("{}: no such file", file.string()));
       dataset.channel_files.push_back(file);
       dataset.channel_sha256.push_back(Sha256OfFile(file));
     }
@@ -276,8 +286,9 @@ class ExperimentParser {
     const std::size_t samples = experiment_.dataset.samples_per_unit;
     const RecordSegments& record = experiment_.segments.record;
     const std::size_t scored = record.Scored(samples).size();
-    const std::string where = record.segmented() ? fmt::format("the scored segment of a unit ({} of its {} samples)", scored, samples)
-                                                 : fmt::format("a unit of {} samples", samples);
+    const std::string where = record.segmented()
+                                  ? fmt::format("the scored segment of a unit ({} of its {} samples)", scored, samples)
+                                  : fmt::format("a unit of {} samples", samples);
     if (windows.length > scored)
       reader_.Fail(TomlReader::NodeOrTable(table, "length"), path.Key("length"),
                    fmt::format("a window of {} samples does not fit {}", windows.length, where));
@@ -310,7 +321,8 @@ class ExperimentParser {
     segments_table_ = reader_.OptionalTable(root_, {}, "segments");
     const toml::table empty;
     const toml::table& table = segments_table_ != nullptr ? *segments_table_ : empty;
-    reader_.RefuseUnknownKeys(table, path, {"train", "validation", "train_windows_per_unit", "validation_windows_per_unit"});
+    reader_.RefuseUnknownKeys(table, path,
+                              {"train", "validation", "train_windows_per_unit", "validation_windows_per_unit"});
     Segments& segments = experiment_.segments;
     segments.record.train = reader_.OptionalNumber(table, path, "train").value_or(0.0);
     segments.record.validation = reader_.OptionalNumber(table, path, "validation").value_or(0.0);
@@ -364,25 +376,24 @@ class ExperimentParser {
 
   std::vector<std::string> UniqueNames(const toml::array& array, const KeyPath& path,
                                        const std::vector<std::string>& known, std::string_view what) const {
-    return UniqueList(array, path, [&](const toml::node& element, const KeyPath& at) {
-      return KnownName(element, at, known, what);
-    });
+    return UniqueList(
+        array, path, [&](const toml::node& element, const KeyPath& at) { return KnownName(element, at, known, what); });
   }
 
   std::vector<int> ReadUnits(const toml::table& table, const KeyPath& path, std::string_view key) const {
     const int units = experiment_.dataset.total_units();
-    return UniqueList(reader_.RequiredArray(table, path, key), path.Key(key),
-                      [&](const toml::node& element, const KeyPath& at) {
-                        const std::int64_t unit = reader_.IntegerElement(element, at);
-                        if (unit < 1 || unit > units)
-                          reader_.Fail(element, at,
-                                       fmt::format("unit {} is not in the dataset (units 1..{})", unit, units));
-                        return static_cast<int>(unit);
-                      });
+    return UniqueList(
+        reader_.RequiredArray(table, path, key), path.Key(key), [&](const toml::node& element, const KeyPath& at) {
+          const std::int64_t unit = reader_.IntegerElement(element, at);
+          if (unit < 1 || unit > units)
+            reader_.Fail(element, at, fmt::format("unit {} is not in the dataset (units 1..{})", unit, units));
+          return static_cast<int>(unit);
+        });
   }
 
   void ReadSplits() {
-    const toml::array& splits = ArrayOfTables("split", "missing: at least one [[split]] with train_units and test_units");
+    const toml::array& splits =
+        ArrayOfTables("split", "missing: at least one [[split]] with train_units and test_units");
     for (std::size_t i = 0; i < splits.size(); ++i) {
       const KeyPath path = KeyPath().Key("split").Index(i);
       const toml::table& table = *splits.get(i)->as_table();
@@ -409,8 +420,9 @@ class ExperimentParser {
           reader_.Fail(*table.get("label"), path.Key("label"), fmt::format("'{}' is used twice", split.label));
         if (earlier.train_units == split.train_units && earlier.test_units == split.test_units &&
             earlier.observation_noise == split.observation_noise)
-          reader_.Fail(table, path, fmt::format("has the same units as split '{}'{}", earlier.label,
-                                                split.observation_noise > 0.0 ? " and the same observation_noise" : ""));
+          reader_.Fail(table, path,
+                       fmt::format("has the same units as split '{}'{}", earlier.label,
+                                   split.observation_noise > 0.0 ? " and the same observation_noise" : ""));
       }
       experiment_.splits.push_back(std::move(split));
     }
@@ -483,9 +495,9 @@ class ExperimentParser {
     if (objective == nullptr) {
       experiment_.objectives = {kTrueEye};
     } else if (const toml::array* list = objective->as_array()) {
-      experiment_.objectives = UniqueList(*list, path.Key("objective"), [&](const toml::node& element, const KeyPath& at) {
-        return EvaluatorName(element, at);
-      });
+      experiment_.objectives =
+          UniqueList(*list, path.Key("objective"),
+                     [&](const toml::node& element, const KeyPath& at) { return EvaluatorName(element, at); });
     } else {
       experiment_.objectives = {EvaluatorName(*objective, path.Key("objective"))};
     }
@@ -505,8 +517,9 @@ class ExperimentParser {
     if (table == nullptr) return;
     const KeyPath path = evaluators_path.Key("deployment");
     experiment_.deployment = internal::ReadDeploymentSettings(reader_, *table, path);
-    const bool any = std::any_of(experiment_.objectives.begin(), experiment_.objectives.end(),
-                                 [&](const std::string& objective) { return experiment_.latent.ModelOfCell(objective) != nullptr; });
+    const bool any =
+        std::any_of(experiment_.objectives.begin(), experiment_.objectives.end(),
+                    [&](const std::string& objective) { return experiment_.latent.ModelOfCell(objective) != nullptr; });
     if (!any)
       reader_.Fail(*table, path,
                    "needs a latent model for sigma_unc: a latent objective, or [evaluators.latent] with a state model");
@@ -518,8 +531,10 @@ class ExperimentParser {
     const std::vector<std::string>& known = options_.objective_evaluators;
     if (name.starts_with(kLatentPrefix) && std::find(known.begin(), known.end(), kLatent) != known.end()) {
       if (!internal::IsModelName(internal::ModelNameOf(name)))
-        reader_.Fail(element, path, fmt::format("'{}': a latent objective is 'latent' or 'latent:<model name>' (letters, "
-                                                "digits, '_' and '-')", name));
+        reader_.Fail(element, path,
+                     fmt::format("'{}': a latent objective is 'latent' or 'latent:<model name>' (letters, "
+                                 "digits, '_' and '-')",
+                                 name));
       return name;
     }
     return KnownName(element, path, known, "evaluator");
@@ -531,8 +546,9 @@ class ExperimentParser {
     const toml::table empty;
     const toml::table* found = reader_.OptionalTable(root_, {}, "encoder_training");
     const toml::table& table = found != nullptr ? *found : empty;
-    reader_.RefuseUnknownKeys(table, path, {"windows_per_unit", "equalized_per_window", "validation_fraction", "epochs",
-                                            "latent_dim", "hidden", "beta", "input", "lambda_area", "seed"});
+    reader_.RefuseUnknownKeys(table, path,
+                              {"windows_per_unit", "equalized_per_window", "validation_fraction", "epochs",
+                               "latent_dim", "hidden", "beta", "input", "lambda_area", "seed"});
     EncoderTraining& t = experiment_.encoder_training;
     t.windows_per_unit = reader_.IntegerInRange(table, path, "windows_per_unit", 1, kInt64Max, t.windows_per_unit);
     t.equalized_per_window = reader_.IntegerInRange(table, path, "equalized_per_window", 0, 16, t.equalized_per_window);
@@ -569,7 +585,8 @@ class ExperimentParser {
       }
       method.options = ReadOptions(table, path);
       if (const std::optional<std::string> objective = reader_.OptionalString(table, path, "objective")) {
-        if (std::find(experiment_.objectives.begin(), experiment_.objectives.end(), *objective) == experiment_.objectives.end())
+        if (std::find(experiment_.objectives.begin(), experiment_.objectives.end(), *objective) ==
+            experiment_.objectives.end())
           reader_.Fail(*table.get("objective"), path.Key("objective"),
                        fmt::format("'{}' is not an objective of [evaluators] objective ({})", *objective,
                                    fmt::join(experiment_.objectives, ", ")));
@@ -583,7 +600,8 @@ class ExperimentParser {
       if (const toml::array* variants = reader_.OptionalArray(table, path, "variants")) {
         if (variants->empty())
           reader_.Fail(*variants, path.Key("variants"), "must not be empty (leave it out for a single row)");
-        for (std::size_t j = 0; j < variants->size(); ++j) method.variants.push_back(ReadVariant(*variants, j, path, method));
+        for (std::size_t j = 0; j < variants->size(); ++j)
+          method.variants.push_back(ReadVariant(*variants, j, path, method));
       }
       experiment_.methods.push_back(std::move(method));
       method_tables_.push_back(&table);
@@ -656,11 +674,12 @@ class ExperimentParser {
       if (value == options.end() || !value->is_string()) continue;
       const std::filesystem::path file = file_.parent_path() / value->get<std::string>();
       std::error_code ignored;
-      const char* problem = !std::filesystem::exists(file, ignored)          ? "no such file"
+      const char* problem = !std::filesystem::exists(file, ignored)            ? "no such file"
                             : !std::filesystem::is_regular_file(file, ignored) ? "not a regular file"
                             : !std::ifstream(file, std::ios::binary)           ? "it cannot be opened"
-                                                                                : nullptr;
-      if (problem != nullptr) return OptionsProblem{name, fmt::format("cannot read the file {}: {}", file.string(), problem)};
+                                                                               : nullptr;
+      if (problem != nullptr)
+        return OptionsProblem{name, fmt::format("cannot read the file {}: {}", file.string(), problem)};
     }
     return std::nullopt;
   }
@@ -688,7 +707,8 @@ class ExperimentParser {
   std::vector<std::string> RowLabels() const {
     std::vector<std::string> labels;
     for (const MethodRow& row : experiment_.Rows()) labels.push_back(row.label);
-    return experiment_.report.objectives_as_rows ? internal::ObjectiveRowLabels(labels, experiment_.objectives) : labels;
+    return experiment_.report.objectives_as_rows ? internal::ObjectiveRowLabels(labels, experiment_.objectives)
+                                                 : labels;
   }
 
   void ReadBaseline() {
@@ -729,7 +749,7 @@ class ExperimentParser {
     }
   }
 
-  toml::table& root_;  // with the chosen profile applied by Parse
+  toml::table& root_;                            // with the chosen profile applied by Parse
   const toml::table* segments_table_ = nullptr;  // [segments], when the file has it
   std::filesystem::path file_;
   TomlReader reader_;
@@ -749,7 +769,8 @@ std::vector<MethodRow> Experiment::Rows() const {
       for (const std::string& name : method.file_options) {
         const auto value = options.find(name);
         if (value != options.end() && value->is_string())
-          files.emplace(name, std::filesystem::absolute(file.parent_path() / value->get<std::string>()).lexically_normal());
+          files.emplace(name,
+                        std::filesystem::absolute(file.parent_path() / value->get<std::string>()).lexically_normal());
       }
       return files;
     };
@@ -768,9 +789,7 @@ std::vector<MethodRow> Experiment::Rows() const {
   return rows;
 }
 
-bool Experiment::RowObjectives() const {
-  return !methods.empty() && !methods.front().objective.empty();
-}
+bool Experiment::RowObjectives() const { return !methods.empty() && !methods.front().objective.empty(); }
 
 nlohmann::json Segments::ToJson() const {
   return {{"train", record.train},
@@ -780,9 +799,16 @@ nlohmann::json Segments::ToJson() const {
 }
 
 nlohmann::json EncoderTraining::ToJson() const {
-  return {{"windows_per_unit", windows_per_unit}, {"equalized_per_window", equalized_per_window},
-          {"validation_fraction", validation_fraction}, {"epochs", epochs}, {"latent_dim", latent_dim}, {"hidden", hidden},
-          {"beta", beta}, {"input", input}, {"lambda_area", lambda_area}, {"seed", seed}};
+  return {{"windows_per_unit", windows_per_unit},
+          {"equalized_per_window", equalized_per_window},
+          {"validation_fraction", validation_fraction},
+          {"epochs", epochs},
+          {"latent_dim", latent_dim},
+          {"hidden", hidden},
+          {"beta", beta},
+          {"input", input},
+          {"lambda_area", lambda_area},
+          {"seed", seed}};
 }
 
 EncoderTraining EncoderTraining::For(const LatentModelRef& model) const {
@@ -801,25 +827,27 @@ InstalledPlugin PluginWithSchema(sdk::OptionsSchema schema) {
   for (const sdk::OptionSpec& spec : schema)
     if (spec.type == sdk::OptionType::kFile) file_options.push_back(spec.name);
   return {[schema = std::move(schema)](const nlohmann::json& options) -> std::optional<OptionsProblem> {
-    if (!options.is_object()) return OptionsProblem{"", "options must be a table"};
-    sdk::OptionValues values;
-    std::string error;
-    // One option at a time first, so that a problem is reported at the option it is about (against
-    // its own spec: the other required options are not missing yet; an unknown key against all).
-    for (const auto& [name, json_value] : options.items()) {
-      const std::optional<sdk::OptionValue> value = ToOptionValue(json_value);
-      if (!value) return OptionsProblem{name, "must be a string, an integer, a number or a boolean"};
-      const auto spec = std::find_if(schema.begin(), schema.end(), [&](const sdk::OptionSpec& s) { return s.name == name; });
-      const sdk::OptionsSchema own = spec == schema.end() ? schema : sdk::OptionsSchema{*spec};
-      if (!sdk::ValidateOptions(own, {{name, *value}}, &error)) {
-        const std::string prefix = "option '" + name + "': ";  // the key is already in our message
-        return OptionsProblem{name, error.starts_with(prefix) ? error.substr(prefix.size()) : error};
-      }
-      values.emplace(name, *value);
-    }
-    if (!sdk::ValidateOptions(schema, values, &error)) return OptionsProblem{"", error};
-    return std::nullopt;
-  }, std::move(file_options)};
+            if (!options.is_object()) return OptionsProblem{"", "options must be a table"};
+            sdk::OptionValues values;
+            std::string error;
+            // One option at a time first, so that a problem is reported at the option it is about (against
+            // its own spec: the other required options are not missing yet; an unknown key against all).
+            for (const auto& [name, json_value] : options.items()) {
+              const std::optional<sdk::OptionValue> value = ToOptionValue(json_value);
+              if (!value) return OptionsProblem{name, "must be a string, an integer, a number or a boolean"};
+              const auto spec =
+                  std::find_if(schema.begin(), schema.end(), [&](const sdk::OptionSpec& s) { return s.name == name; });
+              const sdk::OptionsSchema own = spec == schema.end() ? schema : sdk::OptionsSchema{*spec};
+              if (!sdk::ValidateOptions(own, {{name, *value}}, &error)) {
+                const std::string prefix = "option '" + name + "': ";  // the key is already in our message
+                return OptionsProblem{name, error.starts_with(prefix) ? error.substr(prefix.size()) : error};
+              }
+              values.emplace(name, *value);
+            }
+            if (!sdk::ValidateOptions(schema, values, &error)) return OptionsProblem{"", error};
+            return std::nullopt;
+          },
+          std::move(file_options)};
 }
 
 bool LoadOptions::IsValid(std::string* error) const {

@@ -116,9 +116,9 @@ LatentSettings ReadLatentSettings(const TomlReader& reader, const toml::table& e
                     fmt::format("'{}' needs its model: [evaluators.latent] {}", objective, ModelKeyOf(objective)));
     return latent;
   }
-  reader.RefuseUnknownKeys(*table, path,
-                           {"model", "models", "train", "distances", "state", "reward", "distance", "mc_samples",
-                            "lambda_unc"});
+  reader.RefuseUnknownKeys(
+      *table, path,
+      {"model", "models", "train", "distances", "state", "reward", "distance", "mc_samples", "lambda_unc"});
   if (const toml::node* model = table->get("model"))
     latent.models.push_back(ReadModelFile(reader, *model, path.Key("model"), std::string(kLatent), experiment, file));
   if (const toml::table* models = reader.OptionalTable(*table, path, "models")) {
@@ -189,7 +189,8 @@ const LatentModelRef* LatentSettings::ModelOfCell(std::string_view objective) co
   return IsLatentObjective(objective) ? Find(objective) : state.empty() ? nullptr : Find(state);
 }
 
-std::filesystem::path LatentModelRef::TrainedFile(const std::filesystem::path& run_dir, const std::string& split) const {
+std::filesystem::path LatentModelRef::TrainedFile(const std::filesystem::path& run_dir,
+                                                  const std::string& split) const {
   return run_dir / "models" / fmt::format("{}-{}.model", internal::ModelNameOf(objective), split);
 }
 

@@ -24,16 +24,19 @@ ReportColumn ParseColumn(const TomlReader& reader, const toml::node& element, co
   column.kind = column.spec.substr(0, split_at);
   const std::vector<std::string>& kinds = ReportColumnKinds();
   if (std::find(kinds.begin(), kinds.end(), column.kind) == kinds.end())
-    reader.Fail(element, at, fmt::format("unknown column kind '{}' (known: {}; any of them may end in @<split label>)",
-                                         column.kind, fmt::join(kinds, ", ")));
+    reader.Fail(element, at,
+                fmt::format("unknown column kind '{}' (known: {}; any of them may end in @<split label>)", column.kind,
+                            fmt::join(kinds, ", ")));
   if (split_at == std::string::npos) return column;
   column.split = column.spec.substr(split_at + 1);
-  const bool known = std::any_of(splits.begin(), splits.end(), [&](const DataSplit& s) { return s.label == column.split; });
+  const bool known =
+      std::any_of(splits.begin(), splits.end(), [&](const DataSplit& s) { return s.label == column.split; });
   if (!known) {
     std::vector<std::string> labels;
     for (const DataSplit& s : splits) labels.push_back(s.label);
-    reader.Fail(element, at, fmt::format("'{}': no split is labelled '{}' (splits: {})", column.spec, column.split,
-                                         fmt::join(labels, ", ")));
+    reader.Fail(element, at,
+                fmt::format("'{}': no split is labelled '{}' (splits: {})", column.spec, column.split,
+                            fmt::join(labels, ", ")));
   }
   return column;
 }
@@ -57,12 +60,14 @@ ReportSettings ReadReportSettings(const TomlReader& reader, const toml::table& t
   const std::vector<std::string> row_labels =
       settings.objectives_as_rows ? ObjectiveRowLabels(method_rows, objectives) : method_rows;
   const toml::array& columns = reader.RequiredArray(table, path, "columns");
-  if (columns.empty()) reader.Fail(columns, path.Key("columns"), "must not be empty (leave [report] out for Table I's columns)");
+  if (columns.empty())
+    reader.Fail(columns, path.Key("columns"), "must not be empty (leave [report] out for Table I's columns)");
   for (std::size_t i = 0; i < columns.size(); ++i) {
     ReportColumn column = ParseColumn(reader, *columns.get(i), path.Key("columns").Index(i), splits);
     const bool repeated = std::any_of(settings.columns.begin(), settings.columns.end(),
                                       [&](const ReportColumn& c) { return c.spec == column.spec; });
-    if (repeated) reader.Fail(*columns.get(i), path.Key("columns").Index(i), fmt::format("'{}' is listed twice", column.spec));
+    if (repeated)
+      reader.Fail(*columns.get(i), path.Key("columns").Index(i), fmt::format("'{}' is listed twice", column.spec));
     settings.columns.push_back(std::move(column));
   }
   if (const std::optional<std::string> relative = reader.OptionalString(table, path, "relative_to")) {
@@ -81,8 +86,8 @@ ReferenceValues ReadReferenceValues(const TomlReader& reader, const toml::table&
   for (auto&& [key_node, node] : table) {
     const std::string key(key_node.str());
     const bool table_key = std::find(std::begin(kTableKeys), std::end(kTableKeys), key) != std::end(kTableKeys);
-    const bool column = std::any_of(report.columns.begin(), report.columns.end(),
-                                    [&](const ReportColumn& c) { return c.spec == key; });
+    const bool column =
+        std::any_of(report.columns.begin(), report.columns.end(), [&](const ReportColumn& c) { return c.spec == key; });
     if (!table_key && !column) {
       std::vector<std::string> known(std::begin(kTableKeys), std::end(kTableKeys));
       for (const ReportColumn& c : report.columns)

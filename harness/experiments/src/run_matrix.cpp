@@ -23,7 +23,9 @@ constexpr const char* kSeedIdentityTag = "eqbench-seed/1";
 constexpr const char* kRunIdentityTag = "eqbench-run/2";  // 2: segments, shifted units, generator version
 constexpr std::size_t kRunIdHexDigits = 16;
 
-std::string Sha256Hex(const std::string& text) { return Sha256OfBytes(std::as_bytes(std::span(text.data(), text.size()))); }
+std::string Sha256Hex(const std::string& text) {
+  return Sha256OfBytes(std::as_bytes(std::span(text.data(), text.size())));
+}
 
 json DatasetIdentity(const DatasetSpec& dataset) {
   json identity = json::object();
@@ -34,7 +36,7 @@ json DatasetIdentity(const DatasetSpec& dataset) {
     identity["shifted_units"] = dataset.shifted_units;
     identity["samples_per_unit"] = dataset.samples_per_unit;
     identity["generator_version"] = kGeneratorVersion;  // another model of the same preset is another dataset
-    if (!dataset.channel_files.empty()) {  // datasets on the synthetic line keep their run_ids
+    if (!dataset.channel_files.empty()) {               // datasets on the synthetic line keep their run_ids
       identity["channel_sha256"] = dataset.channel_sha256;
       identity["units_per_channel"] = dataset.units_per_channel;
       identity["through"] = dataset.through;
@@ -125,9 +127,9 @@ std::string FormatTable(const std::vector<Column>& columns, const std::vector<st
 }
 
 std::string DescribeDataset(const DatasetSpec& dataset) {
-  const std::string where = dataset.generated()
-                                ? fmt::format("generated {} seed {}", dataset.preset, dataset.seed)
-                                : fmt::format("{} (checksum {})", dataset.path.string(), dataset.checksum.substr(0, 12));
+  const std::string where =
+      dataset.generated() ? fmt::format("generated {} seed {}", dataset.preset, dataset.seed)
+                          : fmt::format("{} (checksum {})", dataset.path.string(), dataset.checksum.substr(0, 12));
   return fmt::format("{}, {} units x {} samples", where, dataset.units, dataset.samples_per_unit);
 }
 
@@ -141,8 +143,8 @@ std::string CanonicalJson(const json& value) {
 
 std::uint64_t CellSeed(std::uint64_t master_seed, const MethodRow& row, std::string_view equalizer,
                        const DataSplit& split, std::uint64_t repetition) {
-  const json identity = json::array(
-      {kSeedIdentityTag, master_seed, row.label, row.options, equalizer, split.train_units, split.test_units, repetition});
+  const json identity = json::array({kSeedIdentityTag, master_seed, row.label, row.options, equalizer,
+                                     split.train_units, split.test_units, repetition});
   const std::string digest = Sha256Hex(CanonicalJson(identity));
   // The first 64 bits of the digest, big-endian, with the top bit cleared.
   return std::stoull(digest.substr(0, 16), nullptr, 16) & 0x7fff'ffff'ffff'ffffULL;

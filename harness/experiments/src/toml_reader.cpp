@@ -47,8 +47,8 @@ std::size_t TomlReader::Line(const toml::node& node) {
 }
 
 void TomlReader::Fail(const toml::node& node, const KeyPath& path, std::string_view problem) const {
-  throw InputError::AtLine(file_, Line(node), path.str().empty() ? std::string(problem)
-                                                                  : fmt::format("{}: {}", path.str(), problem));
+  throw InputError::AtLine(file_, Line(node),
+                           path.str().empty() ? std::string(problem) : fmt::format("{}: {}", path.str(), problem));
 }
 
 void TomlReader::FailType(const toml::node& node, const KeyPath& path, std::string_view expected) const {
@@ -135,8 +135,7 @@ std::string TomlReader::RequiredLabel(const toml::table& table, const KeyPath& p
 }
 
 std::int64_t TomlReader::IntegerInRange(const toml::table& table, const KeyPath& path, std::string_view key,
-                                        std::int64_t lo, std::int64_t hi,
-                                        std::optional<std::int64_t> fallback) const {
+                                        std::int64_t lo, std::int64_t hi, std::optional<std::int64_t> fallback) const {
   const std::optional<std::int64_t> value = OptionalInteger(table, path, key);
   if (!value) {
     if (fallback) return *fallback;

@@ -9,8 +9,8 @@
 #include <string_view>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
+#include <nlohmann/json.hpp>
 
 namespace eqbench::experiments::internal {
 
@@ -63,8 +63,8 @@ class TomlReader {
   std::string RequiredLabel(const toml::table& table, const KeyPath& path, std::string_view key) const;
 
   // `table[key]` in [lo, hi], or `fallback` when absent (hi = INT64_MAX: no upper bound).
-  std::int64_t IntegerInRange(const toml::table& table, const KeyPath& path, std::string_view key,
-                              std::int64_t lo, std::int64_t hi, std::optional<std::int64_t> fallback) const;
+  std::int64_t IntegerInRange(const toml::table& table, const KeyPath& path, std::string_view key, std::int64_t lo,
+                              std::int64_t hi, std::optional<std::int64_t> fallback) const;
 
   // `table[key]`, one of `choices`, or `fallback` when absent.
   std::string Choice(const toml::table& table, const KeyPath& path, std::string_view key, const std::string& fallback,

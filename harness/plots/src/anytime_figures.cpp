@@ -18,13 +18,27 @@ namespace eqbench::plots {
 
 namespace {
 
-constexpr PanelGrid kFixedBudgetPanel{.rows = 1, .columns = 1, .panel_width_px = 640, .panel_height_px = 400,
-                                      .left_px = 80, .right_px = 400, .bottom_px = 70, .top_px = 60, .gap_x_px = 0,
+constexpr PanelGrid kFixedBudgetPanel{.rows = 1,
+                                      .columns = 1,
+                                      .panel_width_px = 640,
+                                      .panel_height_px = 400,
+                                      .left_px = 80,
+                                      .right_px = 400,
+                                      .bottom_px = 70,
+                                      .top_px = 60,
+                                      .gap_x_px = 0,
                                       .gap_y_px = 0};
-constexpr PanelGrid kRuntimePanels{.rows = 1, .columns = 3, .panel_width_px = 380, .panel_height_px = 320,
-                                   .left_px = 80, .right_px = 400, .bottom_px = 70, .top_px = 100, .gap_x_px = 70,
+constexpr PanelGrid kRuntimePanels{.rows = 1,
+                                   .columns = 3,
+                                   .panel_width_px = 380,
+                                   .panel_height_px = 320,
+                                   .left_px = 80,
+                                   .right_px = 400,
+                                   .bottom_px = 70,
+                                   .top_px = 100,
+                                   .gap_x_px = 70,
                                    .gap_y_px = 0};
-constexpr int kPointInterval = 10;  // a marker every 10 grid points (two per decade)
+constexpr int kPointInterval = 10;     // a marker every 10 grid points (two per decade)
 constexpr std::size_t kMostBands = 4;  // more rows' quartile bands hide each other: medians only
 
 bool Drawn(const report::AnytimeRow& row) { return row.kind != report::AnytimeKind::kNoTrace; }
@@ -54,8 +68,9 @@ std::string BudgetMarks(std::int64_t last) {
   int arrow = 1;
   for (std::int64_t budget : report::kAnytimeBudgets)
     if (budget <= last)
-      marks += fmt::format("  set arrow {0} from first {1}, graph 0 to first {1}, graph 1 nohead lc rgb \"#999999\" dt 3 back\n",
-                           arrow++, budget);
+      marks += fmt::format(
+          "  set arrow {0} from first {1}, graph 0 to first {1}, graph 1 nohead lc rgb \"#999999\" dt 3 back\n",
+          arrow++, budget);
   return marks;
 }
 
@@ -96,18 +111,20 @@ FigureOrSkip FixedBudgetFigure(const report::Table& table, const std::string& su
     if (!plot.empty()) plot += ", \\\n       ";
     if (row.kind == report::AnytimeKind::kLearning) {
       const report::Quartiles& q = *row.curve.front();
-      data += fmt::format("{} {} {} {} {}\n", row.evaluations, NumberText(q.median), NumberText(q.q1), NumberText(q.q3), q.n);
+      data += fmt::format("{} {} {} {} {}\n", row.evaluations, NumberText(q.median), NumberText(q.q1), NumberText(q.q3),
+                          q.n);
       plot += fmt::format("\"{}.dat\" index {} using 1:2:3:4 with yerrorbars {} ps 1.5 lw 1.5 title {}", name, block,
                           style.Line(), GnuplotQuote(KeyTitle(row)));
     } else {
       for (std::size_t g = 0; g < view.grid.size() && view.grid[g] <= row.evaluations; ++g) {
         if (!row.curve[g]) continue;
         const report::Quartiles& q = *row.curve[g];
-        data += fmt::format("{} {} {} {} {}\n", view.grid[g], NumberText(q.median), NumberText(q.q1), NumberText(q.q3), q.n);
+        data += fmt::format("{} {} {} {} {}\n", view.grid[g], NumberText(q.median), NumberText(q.q1), NumberText(q.q3),
+                            q.n);
       }
       if (bands)
-        plot += fmt::format("\"{}.dat\" index {} using 1:3:4 with filledcurves lc rgb \"{}\" notitle, \\\n       ", name,
-                            block, style.colour);
+        plot += fmt::format("\"{}.dat\" index {} using 1:3:4 with filledcurves lc rgb \"{}\" notitle, \\\n       ",
+                            name, block, style.colour);
       plot += fmt::format("\"{}.dat\" index {} using 1:2 with linespoints {} lw 2 pi {} ps 0.9 title {}", name, block,
                           style.Line(), kPointInterval, GnuplotQuote(KeyTitle(row)));
     }
@@ -124,36 +141,42 @@ FigureOrSkip FixedBudgetFigure(const report::Table& table, const std::string& su
       "  set xlabel \"objective evaluations per window (log scale; dotted: the table's budgets)\"\n"
       "  set ylabel {}\n{}  plot {}\n  unset multiplot",
       NumberText(1.25 * static_cast<double>(view.grid.back())),
-      GnuplotQuote(bands ? "window-area improvement (%): median, quartile band" : "window-area improvement (%): median"),
+      GnuplotQuote(bands ? "window-area improvement (%): median, quartile band"
+                         : "window-area improvement (%): median"),
       BudgetMarks(view.grid.back()), plot);
-  Figure figure{.name = name,
-                .title = fmt::format("Fixed-budget improvement, {}", TableWords(table)),
-                .caption = fmt::format(
-                    "For each search row, the window-area improvement (%) of the best point it had evaluated after each "
-                    "number of objective evaluations: the median over its runs ({} in all; a run: one scored window of "
-                    "one seed){}; a row's line ends at its own budget. "
-                    "Learning rows: one point at their inference cost (the evaluations each window cost, at least 1) "
-                    "with a bar between the quartiles; their training evaluations are in the key. Dotted lines: the "
-                    "budgets of the anytime table, which also gives the quartiles.",
-                    runs,
-                    bands ? " with a band between the first and third quartiles"
-                          : fmt::format(" (with more than {} search rows the quartile bands would hide each other and are left out)",
-                                        kMostBands)),
-                .script = {},
-                .data = {{name + ".dat", data}}};
+  Figure figure{
+      .name = name,
+      .title = fmt::format("Fixed-budget improvement, {}", TableWords(table)),
+      .caption = fmt::format(
+          "For each search row, the window-area improvement (%) of the best point it had evaluated after each "
+          "number of objective evaluations: the median over its runs ({} in all; a run: one scored window of "
+          "one seed){}; a row's line ends at its own budget. "
+          "Learning rows: one point at their inference cost (the evaluations each window cost, at least 1) "
+          "with a bar between the quartiles; their training evaluations are in the key. Dotted lines: the "
+          "budgets of the anytime table, which also gives the quartiles.",
+          runs,
+          bands ? " with a band between the first and third quartiles"
+                : fmt::format(
+                      " (with more than {} search rows the quartile bands would hide each other and are left out)",
+                      kMostBands)),
+      .script = {},
+      .data = {{name + ".dat", data}}};
   return WithScript(std::move(figure), stored, grid.width_px(), grid.height_px(), body);
 }
 
 FigureOrSkip RuntimeProfilesFigure(const report::Table& table, const std::string& suffix, const StoredRun& stored) {
   const std::string name = "runtime_" + suffix;
   const report::AnytimeView& view = table.anytime;
-  if (std::none_of(view.rows.begin(), view.rows.end(), [](const report::AnytimeRow& r) { return Drawn(r) && r.target_runs > 0; }))
-    return {std::nullopt, {name, view.windows_without_target == view.windows && !view.empty()
-                                     ? "no window was improved by any row: there is no target"
-                                     : NoSearchReason(view)}};
+  if (std::none_of(view.rows.begin(), view.rows.end(),
+                   [](const report::AnytimeRow& r) { return Drawn(r) && r.target_runs > 0; }))
+    return {std::nullopt,
+            {name, view.windows_without_target == view.windows && !view.empty()
+                       ? "no window was improved by any row: there is no target"
+                       : NoSearchReason(view)}};
   const double simplex = static_cast<double>(view.dimension + 1);
-  std::string data = "# Fraction of a row's runs that had reached each target within `evaluations` (targets: fractions "
-                     "of the window's best-known improvement).\n# evaluations simplex_gradients ecdf_all_targets";
+  std::string data =
+      "# Fraction of a row's runs that had reached each target within `evaluations` (targets: fractions "
+      "of the window's best-known improvement).\n# evaluations simplex_gradients ecdf_all_targets";
   for (double t : report::kAnytimeTargets) data += fmt::format(" reached_{}", NumberText(t));
   data += "\n";
   std::string panels[3];

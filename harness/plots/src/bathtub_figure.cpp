@@ -31,10 +31,13 @@ constexpr std::array<const char*, 4> kWindowColours = {"#0072B2", "#D55E00", "#0
 
 std::string Verdict(const EyeMargins& m, const eye::EyeOptions& options) {
   if (m.eye.run_length == 0) return "no eye, mask FAIL";
-  if (m.eye.mask_pass) return fmt::format("mask PASS, margin {:.1f} mV over the {:g} mV half height", m.eye.mask_margin_mv - 1e3 * options.mask_half_height_v, 1e3 * options.mask_half_height_v);
-  return fmt::format("mask FAIL: {} of {} mask columns reached, worst {:.1f} mV into the mask ({} traces at {:+.1f} ps)",
-                     m.violating_columns, m.eye.mask_columns, m.worst_shortfall_mv, m.worst_is_upper ? "upper" : "lower",
-                     m.worst_phase_ps);
+  if (m.eye.mask_pass)
+    return fmt::format("mask PASS, margin {:.1f} mV over the {:g} mV half height",
+                       m.eye.mask_margin_mv - 1e3 * options.mask_half_height_v, 1e3 * options.mask_half_height_v);
+  return fmt::format(
+      "mask FAIL: {} of {} mask columns reached, worst {:.1f} mV into the mask ({} traces at {:+.1f} ps)",
+      m.violating_columns, m.eye.mask_columns, m.worst_shortfall_mv, m.worst_is_upper ? "upper" : "lower",
+      m.worst_phase_ps);
 }
 
 std::string Box(double x, double y, double x_low, double x_high, double y_low, double y_high) {
@@ -47,7 +50,8 @@ void RemoveStaleDataFiles(const std::filesystem::path& out_dir, const Figure& fi
   for (const auto& entry : std::filesystem::directory_iterator(out_dir, error)) {
     const std::string file = entry.path().filename().string();
     const bool ours = file.rfind(figure.name + "_", 0) == 0 && entry.path().extension() == ".dat";
-    const bool written = std::any_of(figure.data.begin(), figure.data.end(), [&](const auto& d) { return d.first == file; });
+    const bool written =
+        std::any_of(figure.data.begin(), figure.data.end(), [&](const auto& d) { return d.first == file; });
     if (ours && !written) std::filesystem::remove(entry.path(), error);
   }
 }
@@ -94,37 +98,47 @@ FigureOrSkip BathtubFigure(const BathtubPlot& plot, const StoredRun& stored) {
                             NumberText(l.width_ps), NumberText(l.left_ps), NumberText(l.right_ps), l.in_mask ? 1 : 0,
                             l.mask_open ? 1 : 0);
       if (l.violates())
-        failing += Box(0.5 * options.mask_width_ps, l.level_mv, 0.0, options.mask_width_ps, l.level_mv - level_step_mv / 2,
-                       l.level_mv + level_step_mv / 2);
+        failing += Box(0.5 * options.mask_width_ps, l.level_mv, 0.0, options.mask_width_ps,
+                       l.level_mv - level_step_mv / 2, l.level_mv + level_step_mv / 2);
     }
     const std::string stem = fmt::format("{}_{}", name, k);
     data.emplace_back(stem + "_columns.dat", columns);
     data.emplace_back(stem + "_levels.dat", levels);
     const std::string key = fmt::format("{} (eye centre {:.1f} mV)", label, m.eye.center_mv);
-    left_plots += fmt::format("{}\"{}_columns.dat\" using 1:2 with lines lw 2 lc rgb \"{}\" title {}, \\\n"
-                              "       \"\" using 1:3 with lines lw 2 lc rgb \"{}\" notitle",
-                              left_plots.empty() ? "" : ", \\\n       ", stem, colour, GnuplotQuote(key), colour);
+    left_plots += fmt::format(
+        "{}\"{}_columns.dat\" using 1:2 with lines lw 2 lc rgb \"{}\" title {}, \\\n"
+        "       \"\" using 1:3 with lines lw 2 lc rgb \"{}\" notitle",
+        left_plots.empty() ? "" : ", \\\n       ", stem, colour, GnuplotQuote(key), colour);
     right_plots += fmt::format("{}\"{}_levels.dat\" using 2:1 with lines lw 2 lc rgb \"{}\" title {}",
                                right_plots.empty() ? "" : ", \\\n       ", stem, colour, GnuplotQuote(label));
     if (!violations.empty()) {
       data.emplace_back(stem + "_violations.dat", violations);
-      left_plots += fmt::format(", \\\n       \"{}_violations.dat\" using 1:2:3:4:5:6 with boxxyerror fs solid 0.85 noborder "
-                                "fc rgb \"{}\" title {}",
-                                stem, kViolation, GnuplotQuote(label + ": traces inside the mask"));
+      left_plots += fmt::format(
+          ", \\\n       \"{}_violations.dat\" using 1:2:3:4:5:6 with boxxyerror fs solid 0.85 noborder "
+          "fc rgb \"{}\" title {}",
+          stem, kViolation, GnuplotQuote(label + ": traces inside the mask"));
     }
     if (!failing.empty()) {
       data.emplace_back(stem + "_failing_levels.dat", failing);
-      right_plots += fmt::format(", \\\n       \"{}_failing_levels.dat\" using 1:2:3:4:5:6 with boxxyerror fs solid 0.85 "
-                                 "noborder fc rgb \"{}\" title {}",
-                                 stem, kViolation, GnuplotQuote(label + ": levels where a mask column is closed"));
+      right_plots += fmt::format(
+          ", \\\n       \"{}_failing_levels.dat\" using 1:2:3:4:5:6 with boxxyerror fs solid 0.85 "
+          "noborder fc rgb \"{}\" title {}",
+          stem, kViolation, GnuplotQuote(label + ": levels where a mask column is closed"));
     }
   }
   if (left_plots.empty()) return {std::nullopt, {name, "no window has an eye" + verdicts}};
   const double y_max = std::ceil(1.1 * extent_mv / 10.0) * 10.0;
 
-  PanelGrid grid{.rows = 1, .columns = 2, .panel_width_px = 600, .panel_height_px = 440,
-                 .left_px = 90, .right_px = 30, .bottom_px = 80 + 20 * static_cast<int>(margins.size()),
-                 .top_px = 90 + 16 * static_cast<int>(margins.size()), .gap_x_px = 90, .gap_y_px = 0};
+  PanelGrid grid{.rows = 1,
+                 .columns = 2,
+                 .panel_width_px = 600,
+                 .panel_height_px = 440,
+                 .left_px = 90,
+                 .right_px = 30,
+                 .bottom_px = 80 + 20 * static_cast<int>(margins.size()),
+                 .top_px = 90 + 16 * static_cast<int>(margins.size()),
+                 .gap_x_px = 90,
+                 .gap_y_px = 0};
   const auto mask_at = [&](double left, double right) {
     return fmt::format(
         "  set object 1 rect from {0},{2} to {1},{3} fc rgb \"{4}\" fs solid 1.0 noborder behind\n"
@@ -139,7 +153,8 @@ FigureOrSkip BathtubFigure(const BathtubPlot& plot, const StoredRun& stored) {
       "  set key at graph 0.5, graph -0.13 center top horizontal maxcols 2 box samplen 2 font \",9\"\n"
       "  set xzeroaxis lt 1 lc rgb \"#999999\"\n"
       "{2}"
-      "  set title \"Vertical opening against sampling phase\\n(the gap between a window's upper and lower trace edges)\"\n"
+      "  set title \"Vertical opening against sampling phase\\n(the gap between a window's upper and lower trace "
+      "edges)\"\n"
       "  set xlabel \"sampling phase from the eye centre (ps)\"\n"
       "  set xrange [{3}:{4}]\n"
       "  plot {5}, \\\n"
@@ -149,7 +164,8 @@ FigureOrSkip BathtubFigure(const BathtubPlot& plot, const StoredRun& stored) {
   body += fmt::format(
       "  unset object\n"
       "{0}"
-      "  set title \"Horizontal opening against decision level\\n(the widest aperture centred on the eye centre that is open)\"\n"
+      "  set title \"Horizontal opening against decision level\\n(the widest aperture centred on the eye centre that "
+      "is open)\"\n"
       "  set xlabel \"centred horizontal eye opening (ps)\"\n"
       "  set xrange [0:{1}]\n"
       "  plot {2}, \\\n"
@@ -175,8 +191,8 @@ FigureOrSkip BathtubFigure(const BathtubPlot& plot, const StoredRun& stored) {
 ReportPlots WriteSiPlots(const SiPlots& plots, const std::filesystem::path& out_dir, const ReportPlotOptions& options) {
   std::string invalid;
   if (!options.IsValid(&invalid)) throw InputError("plots", invalid);
-  const StoredRun stored{.experiment_name = plots.heading, .store_path = plots.source, .window_length = 0,
-                         .written_by = plots.command};
+  const StoredRun stored{
+      .experiment_name = plots.heading, .store_path = plots.source, .window_length = 0, .written_by = plots.command};
   FigureOrSkip bathtub;
   if (plots.bathtub) bathtub = BathtubFigure(*plots.bathtub, stored);  // before anything is written
   FigureWriter writer(out_dir, options);

@@ -63,28 +63,33 @@ ChannelCurves MeasureChannel(const UnitChannel& channel, double swing_v, double 
   return curves;
 }
 
-UnitChannelPlot UnitChannelPlotOf(const Dataset& dataset, int unit, const std::optional<std::filesystem::path>& touchstone) {
+UnitChannelPlot UnitChannelPlotOf(const Dataset& dataset, int unit,
+                                  const std::optional<std::filesystem::path>& touchstone) {
   const UnitInfo& info = dataset.unit_info(unit);
   const double ui_ps = dataset.manifest().ui_ps;
   if (!info.params || !info.tx_swing_v)
-    throw InputError(fmt::format("unit {}", unit), fmt::format("its record comes from '{}', not from a channel eqbench "
-                                                               "models: no channel to draw",
-                                                               info.capture_file.empty() ? info.channel_source : info.capture_file));
+    throw InputError(fmt::format("unit {}", unit),
+                     fmt::format("its record comes from '{}', not from a channel eqbench "
+                                 "models: no channel to draw",
+                                 info.capture_file.empty() ? info.channel_source : info.capture_file));
   if (info.channel_source == "synthetic") {
-    return {unit, fmt::format("{} corner, synthetic channel", info.corner), UnitChannel(*info.params), *info.tx_swing_v, ui_ps};
+    return {unit, fmt::format("{} corner, synthetic channel", info.corner), UnitChannel(*info.params), *info.tx_swing_v,
+            ui_ps};
   }
   const std::string& file = info.channel_source;  // the Touchstone file's name
   if (!touchstone)
-    throw InputError("--channel", fmt::format("unit {} was generated on the Touchstone file {} (the manifest keeps only "
-                                              "its name): give its path to draw the channel",
-                                              unit, file));
+    throw InputError("--channel",
+                     fmt::format("unit {} was generated on the Touchstone file {} (the manifest keeps only "
+                                 "its name): give its path to draw the channel",
+                                 unit, file));
   if (touchstone->filename().string() != file)
-    throw InputError("--channel", fmt::format("{} is not {}, the file unit {} was generated on", touchstone->string(),
-                                              file, unit));
+    throw InputError("--channel",
+                     fmt::format("{} is not {}, the file unit {} was generated on", touchstone->string(), file, unit));
   if (!info.channel.sha256.empty() && Sha256OfFile(*touchstone) != info.channel.sha256)
-    throw InputError("--channel", fmt::format("{} is not the file unit {} was generated on (its SHA-256 differs from the "
-                                              "manifest's)",
-                                              touchstone->string(), unit));
+    throw InputError("--channel",
+                     fmt::format("{} is not the file unit {} was generated on (its SHA-256 differs from the "
+                                 "manifest's)",
+                                 touchstone->string(), unit));
   // The through the unit was generated with (manifests before format 2 used auto).
   const std::optional<ThroughPath> through =
       info.channel.through.empty() ? std::nullopt : ParseThroughChoice(info.channel.through, "through");
@@ -118,26 +123,37 @@ FigureOrSkip ChannelFigure(const UnitChannelPlot& plot, const StoredRun& stored)
     const bool labelled = k >= -1 && k <= kLabelledPostCursors;
     cursors_dat += fmt::format("{} {} {} {}\n", k, NumberText(1e-3 * t), NumberText(mv),
                                GnuplotQuote(labelled ? fmt::format("{} {:.0f}", CursorLabel(k), mv) : ""));
-    if (k >= 1 && k <= kLabelledPostCursors) cursor_list += fmt::format("{}{} = {:+.1f} mV", cursor_list.empty() ? "" : ", ", CursorLabel(k), mv);
+    if (k >= 1 && k <= kLabelledPostCursors)
+      cursor_list += fmt::format("{}{} = {:+.1f} mV", cursor_list.empty() ? "" : ", ", CursorLabel(k), mv);
   }
   const bool synthetic = !curves.path_db.empty();
-  std::string loss_dat = synthetic ? "# frequency_GHz lines_S21_dB write_path_relative_to_DC_dB\n" : "# frequency_GHz through_dB\n";
+  std::string loss_dat =
+      synthetic ? "# frequency_GHz lines_S21_dB write_path_relative_to_DC_dB\n" : "# frequency_GHz through_dB\n";
   for (std::size_t k = 0; k < curves.freq_hz.size(); ++k) {
     loss_dat += NumberText(1e-9 * curves.freq_hz[k]) + " " + NumberText(curves.s21_db[k]);
     if (synthetic) loss_dat += " " + NumberText(curves.path_db[k]);
     loss_dat += "\n";
   }
 
-  PanelGrid grid{.rows = 1, .columns = 2, .panel_width_px = 560, .panel_height_px = 400,
-                 .left_px = 80, .right_px = 30, .bottom_px = 120, .top_px = 90, .gap_x_px = 90, .gap_y_px = 0};
+  PanelGrid grid{.rows = 1,
+                 .columns = 2,
+                 .panel_width_px = 560,
+                 .panel_height_px = 400,
+                 .left_px = 80,
+                 .right_px = 30,
+                 .bottom_px = 120,
+                 .top_px = 90,
+                 .gap_x_px = 90,
+                 .gap_y_px = 0};
   double lowest_db = 0.0;
   for (const double db : curves.s21_db) lowest_db = std::min(lowest_db, db);
   for (const double db : curves.path_db) lowest_db = std::min(lowest_db, db);
   const double floor_db = std::floor(lowest_db / 5.0 - 0.2) * 5.0;
   const std::string key_below = "  set key at graph 0.5, graph -0.15 center top vertical box samplen 2\n";
   const double nyquist_ghz = 1e-9 * curves.nyquist_hz;
-  const std::string s21_title = synthetic ? "|S21| of the board + DIMM lines (matched)"
-                                          : fmt::format("|{}| of the file", plot.channel.touchstone()->ports == 4 ? "Sdd21" : "S21");
+  const std::string s21_title =
+      synthetic ? "|S21| of the board + DIMM lines (matched)"
+                : fmt::format("|{}| of the file", plot.channel.touchstone()->ports == 4 ? "Sdd21" : "S21");
   std::string body = grid.Start(fmt::format("Unit {} channel: {}", plot.unit, plot.description));
   body += fmt::format(
       "  set grid lc rgb \"#DDDDDD\"\n"
@@ -149,7 +165,8 @@ FigureOrSkip ChannelFigure(const UnitChannelPlot& plot, const StoredRun& stored)
       "  set offsets 0, 0, graph 0.1, 0\n"  // room above the peak for its label
       "{}"
       "  plot \"{}_pulse.dat\" using 1:2 with lines lw 2 lc rgb \"#0072B2\" title \"pulse response\", \\\n"
-      "       \"{}_cursors.dat\" using 2:3 with impulses lw 1.5 lc rgb \"#D55E00\" title \"cursors (mV), every UI from the peak h0\", \\\n"
+      "       \"{}_cursors.dat\" using 2:3 with impulses lw 1.5 lc rgb \"#D55E00\" title \"cursors (mV), every UI from "
+      "the peak h0\", \\\n"
       "       \"\" using 2:3 with points pt 7 ps 0.7 lc rgb \"#D55E00\" notitle, \\\n"
       "       \"\" using 2:3:4 with labels offset 0,char 1 font \",9\" tc rgb \"#333333\" notitle\n",
       GnuplotQuote(fmt::format("Received pulse: one {:g} ps UI of {:.0f} mV drive, {:.0f} ps edges\n"
@@ -171,28 +188,31 @@ FigureOrSkip ChannelFigure(const UnitChannelPlot& plot, const StoredRun& stored)
       GnuplotQuote(fmt::format("Insertion loss against frequency\n{:.2f} dB at the Nyquist frequency {:g} GHz",
                                curves.s21_db_at_nyquist, nyquist_ghz)),
       NumberText(1e-9 * curves.freq_hz.back()), NumberText(floor_db), NumberText(nyquist_ghz), NumberText(nyquist_ghz),
-      GnuplotQuote(fmt::format("Nyquist {:g} GHz", nyquist_ghz)), NumberText(nyquist_ghz), name, GnuplotQuote(s21_title));
+      GnuplotQuote(fmt::format("Nyquist {:g} GHz", nyquist_ghz)), NumberText(nyquist_ghz), name,
+      GnuplotQuote(s21_title));
   if (synthetic)
     body += fmt::format(", \\\n       \"\" using 1:3 with lines lw 2 lc rgb \"#D55E00\" title {}",
                         GnuplotQuote("write path, driver to DRAM ball, relative to DC (terminations, stub)"));
-  body += fmt::format(", \\\n       \"+\" using ({}):({}) every ::0::0 with points pt 7 ps 1.5 lc rgb \"#000000\" notitle\n",
-                      NumberText(nyquist_ghz), NumberText(curves.s21_db_at_nyquist));
+  body += fmt::format(
+      ", \\\n       \"+\" using ({}):({}) every ::0::0 with points pt 7 ps 1.5 lc rgb \"#000000\" notitle\n",
+      NumberText(nyquist_ghz), NumberText(curves.s21_db_at_nyquist));
   body += "  unset multiplot";
 
-  Figure figure{.name = name,
-                .title = fmt::format("Unit {} channel: pulse response and insertion loss", plot.unit),
-                .caption = fmt::format(
-                    "Unit {} ({}). Left: the receiver's response to one UI of the unit's trained drive swing ({:.0f} mV) "
-                    "with its raised-cosine edges, simulated on a 1 ps grid; the cursors are the response every UI "
-                    "from its peak (h0), h1..h4 the inter-symbol interference a DFE-4 can cancel (a tap of w_i mV "
-                    "cancels h_i = 2 w_i). Right: {}; {:.2f} dB at {:g} GHz.",
-                    plot.unit, plot.description, 1e3 * plot.swing_v,
-                    synthetic ? "the lines' insertion loss (LineLossDb, the loss `data info` prints) and the whole "
-                                "write path's transfer relative to DC, where the stub's notch shows"
-                              : "the file's through response at its own frequencies",
-                    curves.s21_db_at_nyquist, nyquist_ghz),
-                .script = {},
-                .data = {{name + "_pulse.dat", pulse_dat}, {name + "_cursors.dat", cursors_dat}, {name + "_loss.dat", loss_dat}}};
+  Figure figure{
+      .name = name,
+      .title = fmt::format("Unit {} channel: pulse response and insertion loss", plot.unit),
+      .caption = fmt::format(
+          "Unit {} ({}). Left: the receiver's response to one UI of the unit's trained drive swing ({:.0f} mV) "
+          "with its raised-cosine edges, simulated on a 1 ps grid; the cursors are the response every UI "
+          "from its peak (h0), h1..h4 the inter-symbol interference a DFE-4 can cancel (a tap of w_i mV "
+          "cancels h_i = 2 w_i). Right: {}; {:.2f} dB at {:g} GHz.",
+          plot.unit, plot.description, 1e3 * plot.swing_v,
+          synthetic ? "the lines' insertion loss (LineLossDb, the loss `data info` prints) and the whole "
+                      "write path's transfer relative to DC, where the stub's notch shows"
+                    : "the file's through response at its own frequencies",
+          curves.s21_db_at_nyquist, nyquist_ghz),
+      .script = {},
+      .data = {{name + "_pulse.dat", pulse_dat}, {name + "_cursors.dat", cursors_dat}, {name + "_loss.dat", loss_dat}}};
   return WithScript(std::move(figure), stored, grid.width_px(), grid.height_px(), body);
 }
 

@@ -24,8 +24,16 @@ namespace eqbench::plots {
 
 namespace {
 
-constexpr PanelGrid kPanel{.rows = 1, .columns = 3, .panel_width_px = 400, .panel_height_px = 210,
-                           .left_px = 80, .right_px = 320, .bottom_px = 60, .top_px = 80, .gap_x_px = 80, .gap_y_px = 95};
+constexpr PanelGrid kPanel{.rows = 1,
+                           .columns = 3,
+                           .panel_width_px = 400,
+                           .panel_height_px = 210,
+                           .left_px = 80,
+                           .right_px = 320,
+                           .bottom_px = 60,
+                           .top_px = 80,
+                           .gap_x_px = 80,
+                           .gap_y_px = 95};
 
 struct StepValues {
   double sum = 0.0, min = 0.0, max = 0.0;
@@ -98,12 +106,13 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
         if (!IsReturnDistributionMetric(point.metric) && point.metric != sdk::metrics::kBestSoFarImprovement)
           metrics.emplace(point.metric == sdk::metrics::kValidationMeanImprovement   ? 0
                           : point.metric == sdk::metrics::kValidationCvarImprovement ? 1
-                                                                                      : 2,
+                                                                                     : 2,
                           point.metric);
   if (metrics.empty())
     return {std::nullopt,
-            {name, "no learning row stored a training curve (the search rows' best-so-far traces are drawn in the "
-                   "fixed_budget figures)"}};
+            {name,
+             "no learning row stored a training curve (the search rows' best-so-far traces are drawn in the "
+             "fixed_budget figures)"}};
 
   std::string data = "# Curves per metric and series over the series' ok trials (seeds).\n# step mean min max n\n";
   struct Panel {
@@ -124,8 +133,9 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
       // A series without one finite value of the metric has no line (gnuplot refuses an empty plot).
       if (std::none_of(steps.begin(), steps.end(), [](const auto& step) { return step.second.n > 0; })) continue;
       if (block > 0) data += "\n\n";
-      data += fmt::format("# block {}: metric {}, series {}: {}, {} trials{}\n", block, metric, k, s.label, s.curves.size(),
-                          once ? " (one value per trial: step = the position among the rows that have it)" : "");
+      data +=
+          fmt::format("# block {}: metric {}, series {}: {}, {} trials{}\n", block, metric, k, s.label, s.curves.size(),
+                      once ? " (one value per trial: step = the position among the rows that have it)" : "");
       const SeriesStyle style = StyleOf(k);
       keyed.insert(k);
       if (!lines.empty()) lines += ", \\\n       ";
@@ -148,23 +158,25 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
           data += fmt::format("{} {} {} {} {}\n", step, NumberText(values.sum / values.n), NumberText(values.min),
                               NumberText(values.max), values.n);
         }
-        lines += fmt::format("\"{0}.dat\" index {1} using 1:3:4 with filledcurves lc rgb \"{2}\" notitle, \\\n"
-                             "       \"{0}.dat\" index {1} using 1:2 with linespoints {3} lw 2 pi 10 ps 0.8 notitle",
-                             name, block, style.colour, style.Line());
+        lines += fmt::format(
+            "\"{0}.dat\" index {1} using 1:3:4 with filledcurves lc rgb \"{2}\" notitle, \\\n"
+            "       \"{0}.dat\" index {1} using 1:2 with linespoints {3} lw 2 pi 10 ps 0.8 notitle",
+            name, block, style.colour, style.Line());
       }
       ++block;
     }
     if (lines.empty()) continue;
     one_shot += once ? 1 : 0;
     const auto [title, unit] = MetricWords(metric);
-    panels.push_back({fmt::format("  set title {}\n  set ylabel {}\n{}", GnuplotQuote(once ? title + " (once per trial)" : title),
-                                  GnuplotQuote(unit),
-                                  once ? fmt::format("  set xrange [0.5:{}]\n  unset xtics\n  unset xlabel\n",
-                                                     NumberText(one_shot_points + 0.5))
-                                       // whole epochs: a short run's axis would otherwise show 1.5, 2.5
-                                       : fmt::format("  set autoscale x\n  set xtics {}\n  set xlabel \"training epoch\"\n",
-                                                     last_step <= 12 ? "1" : "autofreq")),
-                      lines});
+    panels.push_back(
+        {fmt::format("  set title {}\n  set ylabel {}\n{}", GnuplotQuote(once ? title + " (once per trial)" : title),
+                     GnuplotQuote(unit),
+                     once ? fmt::format("  set xrange [0.5:{}]\n  unset xtics\n  unset xlabel\n",
+                                        NumberText(one_shot_points + 0.5))
+                          // whole epochs: a short run's axis would otherwise show 1.5, 2.5
+                          : fmt::format("  set autoscale x\n  set xtics {}\n  set xlabel \"training epoch\"\n",
+                                        last_step <= 12 ? "1" : "autofreq")),
+         lines});
   }
   if (panels.empty()) return {std::nullopt, {name, "every stored curve value is NaN"}};
   for (std::size_t k : keyed) trials += run.series[k].curves.size();
@@ -172,9 +184,11 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
   grid.columns = static_cast<int>(std::min<std::size_t>(panels.size(), kPanel.columns));
   grid.rows = static_cast<int>((panels.size() + grid.columns - 1) / grid.columns);
   grid.FitKey(keyed.size());
-  std::string body = grid.Start(fmt::format("Training curves, {} (mean over seeds; band and bars: smallest to largest trial)",
-                                            EqualizerTitle(run.equalizer)));
-  body += grid.KeyBesideTheFigure() + "  set grid lc rgb \"#E6E6E6\"\n  set style fill transparent solid 0.2 noborder\n";
+  std::string body =
+      grid.Start(fmt::format("Training curves, {} (mean over seeds; band and bars: smallest to largest trial)",
+                             EqualizerTitle(run.equalizer)));
+  body +=
+      grid.KeyBesideTheFigure() + "  set grid lc rgb \"#E6E6E6\"\n  set style fill transparent solid 0.2 noborder\n";
   // The key: one entry per series that drew something, in its style.
   std::string key;
   for (std::size_t k : keyed)
@@ -188,16 +202,17 @@ FigureOrSkip ConvergenceFigure(const EqualizerRun& run, const StoredRun& stored,
   }
   body += "  unset multiplot";
 
-  Figure figure{.name = name,
-                .title = fmt::format("Training curves, {}", EqualizerTitle(run.equalizer)),
-                .caption = fmt::format(
-                    "Every training curve the {} ok trials stored, one panel per metric: per learning row the mean over "
-                    "its trials (seeds) at each epoch with a band from the smallest to the largest trial. {} metric(s) "
-                    "each trial records once are drawn as one point per row with a bar from the smallest to the largest "
-                    "trial. The search rows' best-so-far traces are in the fixed-budget figures.",
-                    trials, one_shot),
-                .script = {},
-                .data = {{name + ".dat", data}}};
+  Figure figure{
+      .name = name,
+      .title = fmt::format("Training curves, {}", EqualizerTitle(run.equalizer)),
+      .caption = fmt::format(
+          "Every training curve the {} ok trials stored, one panel per metric: per learning row the mean over "
+          "its trials (seeds) at each epoch with a band from the smallest to the largest trial. {} metric(s) "
+          "each trial records once are drawn as one point per row with a bar from the smallest to the largest "
+          "trial. The search rows' best-so-far traces are in the fixed-budget figures.",
+          trials, one_shot),
+      .script = {},
+      .data = {{name + ".dat", data}}};
   return WithScript(std::move(figure), stored, grid.width_px(), grid.height_px(), body);
 }
 

@@ -1,6 +1,6 @@
 // The distribution figure: a histogram of every window's improvement per series, one panel per
-// series in a grid of up to three columns over a shared range, with the worst-alpha tail (at or below VaR_alpha) shaded and lines at
-// the mean and at CVaR_alpha (the tables' Worst-10% for alpha = 0.1) -- the paper's distribution
+// series in a grid of up to three columns over a shared range, with the worst-alpha tail (at or below VaR_alpha) shaded
+// and lines at the mean and at CVaR_alpha (the tables' Worst-10% for alpha = 0.1) -- the paper's distribution
 // comparison. Data: NAME.dat (one block per series: bin_low bin_high bin_centre count fraction
 // tail_count, tail_count the windows of the bin at or below VaR) and NAME_stats.dat (one line per
 // series: n, mean, VaR, CVaR).
@@ -17,8 +17,16 @@ namespace eqbench::plots {
 namespace {
 
 // One panel per series, its two title lines above it, the x axis labelled under each column's last.
-constexpr PanelGrid kPanel{.rows = 1, .columns = 3, .panel_width_px = 360, .panel_height_px = 170,
-                           .left_px = 70, .right_px = 230, .bottom_px = 60, .top_px = 100, .gap_x_px = 60, .gap_y_px = 90};
+constexpr PanelGrid kPanel{.rows = 1,
+                           .columns = 3,
+                           .panel_width_px = 360,
+                           .panel_height_px = 170,
+                           .left_px = 70,
+                           .right_px = 230,
+                           .bottom_px = 60,
+                           .top_px = 100,
+                           .gap_x_px = 60,
+                           .gap_y_px = 90};
 
 struct Bins {
   double low = 0.0, width = 1.0;
@@ -57,18 +65,21 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
 
   const Bins bins = SharedBins(drawn, options.histogram_bins);
   const std::string alpha_pct = NumberText(100.0 * options.tail_alpha);
-  std::string histogram = fmt::format("# Improvement (%) of every scored window per series, {} bins of {} %.\n"
-                                      "# bin_low bin_high bin_centre count fraction tail_count (tail: at or below VaR)\n",
-                                      bins.count, NumberText(bins.width));
-  std::string summary = fmt::format("# series n mean_pct var_pct cvar_pct alpha excluded label  (VaR and CVaR: lower tail at alpha)\n");
+  std::string histogram = fmt::format(
+      "# Improvement (%) of every scored window per series, {} bins of {} %.\n"
+      "# bin_low bin_high bin_centre count fraction tail_count (tail: at or below VaR)\n",
+      bins.count, NumberText(bins.width));
+  std::string summary =
+      fmt::format("# series n mean_pct var_pct cvar_pct alpha excluded label  (VaR and CVaR: lower tail at alpha)\n");
   PanelGrid grid = kPanel;
   grid.columns = static_cast<int>(std::min<std::size_t>(drawn.size(), kPanel.columns));
   grid.rows = static_cast<int>((drawn.size() + grid.columns - 1) / grid.columns);
-  std::string body = grid.Start(fmt::format("Per-window improvement, {} (worst {} % shaded)",
-                                            EqualizerTitle(run.equalizer), alpha_pct));
-  body += fmt::format("  set xrange [{}:{}]\n  set ylabel \"windows\"\n  set style fill solid 0.7 noborder\n"
-                      "{}  set grid ytics lc rgb \"#E6E6E6\"\n",
-                      NumberText(bins.low), NumberText(bins.high()), grid.KeyBesideTheFigure());
+  std::string body = grid.Start(
+      fmt::format("Per-window improvement, {} (worst {} % shaded)", EqualizerTitle(run.equalizer), alpha_pct));
+  body += fmt::format(
+      "  set xrange [{}:{}]\n  set ylabel \"windows\"\n  set style fill solid 0.7 noborder\n"
+      "{}  set grid ytics lc rgb \"#E6E6E6\"\n",
+      NumberText(bins.low), NumberText(bins.high()), grid.KeyBesideTheFigure());
   std::size_t windows_total = 0;
   for (std::size_t k = 0; k < drawn.size(); ++k) {
     const Series& s = *drawn[k];
@@ -94,15 +105,18 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
 
     const std::string colour = SeriesColour(colour_of[k]);
     const std::size_t highest = *std::max_element(counts.begin(), counts.end());
-    body += fmt::format("  unset object\n  unset arrow\n  set yrange [0:{}]\n  set ytics {}\n", highest + 1 + highest / 10,
-                        std::max<std::size_t>(1, (highest + 4) / 5));
-    body += fmt::format("  set object 1 rect from first {}, graph 0 to first {}, graph 1 fc rgb \"#BBBBBB\" "
-                        "fs transparent solid 0.35 noborder behind\n",
-                        NumberText(bins.low), NumberText(var));
-    body += fmt::format("  set arrow 1 from first {0}, graph 0 to first {0}, graph 1 nohead lc rgb \"#B03A2E\" lw 2 front\n",
-                        NumberText(cvar));
-    body += fmt::format("  set arrow 2 from first {0}, graph 0 to first {0}, graph 1 nohead lc rgb \"#222222\" lw 1.5 dt 2 front\n",
-                        NumberText(mean));
+    body += fmt::format("  unset object\n  unset arrow\n  set yrange [0:{}]\n  set ytics {}\n",
+                        highest + 1 + highest / 10, std::max<std::size_t>(1, (highest + 4) / 5));
+    body += fmt::format(
+        "  set object 1 rect from first {}, graph 0 to first {}, graph 1 fc rgb \"#BBBBBB\" "
+        "fs transparent solid 0.35 noborder behind\n",
+        NumberText(bins.low), NumberText(var));
+    body += fmt::format(
+        "  set arrow 1 from first {0}, graph 0 to first {0}, graph 1 nohead lc rgb \"#B03A2E\" lw 2 front\n",
+        NumberText(cvar));
+    body += fmt::format(
+        "  set arrow 2 from first {0}, graph 0 to first {0}, graph 1 nohead lc rgb \"#222222\" lw 1.5 dt 2 front\n",
+        NumberText(mean));
     body += fmt::format("  set title {}\n",
                         GnuplotQuote(fmt::format("{}\nn = {}, mean {:.2f} %, worst {} % (CVaR) {:.2f} %", s.label,
                                                  s.improvements.size(), mean, alpha_pct, cvar)));
@@ -113,22 +127,26 @@ FigureOrSkip DistributionFigure(const EqualizerRun& run, const StoredRun& stored
         "       \"{0}.dat\" index {1} using 3:6:($2-$1) with boxes fs solid 0.85 lc rgb \"#555555\" {4}",
         name, k, colour, k == 0 ? "title \"windows (row colour)\"" : "notitle",
         k == 0 ? "title " + GnuplotQuote("worst " + alpha_pct + " %") : std::string("notitle"));
-    body += k == 0 ? ", \\\n       NaN with lines lc rgb \"#B03A2E\" lw 2 title \"CVaR\", NaN with lines lc rgb \"#222222\" "
-                     "lw 1.5 dt 2 title \"mean\"\n  unset key\n"
-                   : "\n";
+    body +=
+        k == 0
+            ? ", \\\n       NaN with lines lc rgb \"#B03A2E\" lw 2 title \"CVaR\", NaN with lines lc rgb \"#222222\" "
+              "lw 1.5 dt 2 title \"mean\"\n  unset key\n"
+            : "\n";
   }
   body += "  unset multiplot";
 
-  Figure figure{.name = name,
-                .title = fmt::format("Per-window improvement, {}", EqualizerTitle(run.equalizer)),
-                .caption = fmt::format(
-                    "Histogram of the window-area improvement (%) of every scored window, pooled over each method's ok "
-                    "trials (seeds), {} windows in all; {} bins of {:.3g} % over a shared range. Dark bars: the worst {} % "
-                    "of the windows (at or below VaR), over a grey band up to VaR; red line: CVaR at alpha = {} (the tables' Worst-10% for 0.1); dashed: the mean. "
-                    "Windows whose raw area is below the floor have no percentage and are left out (counted in {}_stats.dat).",
-                    windows_total, bins.count, bins.width, alpha_pct, NumberText(options.tail_alpha), name),
-                .script = {},
-                .data = {{name + ".dat", histogram}, {name + "_stats.dat", summary}}};
+  Figure figure{
+      .name = name,
+      .title = fmt::format("Per-window improvement, {}", EqualizerTitle(run.equalizer)),
+      .caption = fmt::format(
+          "Histogram of the window-area improvement (%) of every scored window, pooled over each method's ok "
+          "trials (seeds), {} windows in all; {} bins of {:.3g} % over a shared range. Dark bars: the worst {} % "
+          "of the windows (at or below VaR), over a grey band up to VaR; red line: CVaR at alpha = {} (the tables' "
+          "Worst-10% for 0.1); dashed: the mean. "
+          "Windows whose raw area is below the floor have no percentage and are left out (counted in {}_stats.dat).",
+          windows_total, bins.count, bins.width, alpha_pct, NumberText(options.tail_alpha), name),
+      .script = {},
+      .data = {{name + ".dat", histogram}, {name + "_stats.dat", summary}}};
   return WithScript(std::move(figure), stored, grid.width_px(), grid.height_px(), body);
 }
 

@@ -35,7 +35,7 @@ struct Panel {
   std::string title;
   std::vector<float> window_v;
   eye::EyeResult eye;
-  std::optional<int> repetition;         // of the trial whose answer it is; none for the raw window
+  std::optional<int> repetition;  // of the trial whose answer it is; none for the raw window
   std::optional<double> stored_area_mv_ps;
 };
 
@@ -89,7 +89,8 @@ FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const D
   try {
     const std::span<const float> raw = dataset.Window(unit, static_cast<std::size_t>(offset), stored.window_length);
     equalizers::WindowEqualizer equalizer(raw, run.equalizer, eye_options);
-    panels.push_back({.title = "raw", .window_v = {raw.begin(), raw.end()}, .eye = {}, .repetition = {}, .stored_area_mv_ps = {}});
+    panels.push_back(
+        {.title = "raw", .window_v = {raw.begin(), raw.end()}, .eye = {}, .repetition = {}, .stored_area_mv_ps = {}});
     for (const Series& s : run.series) {
       if (!s.eye) {
         absent.push_back(s.label);
@@ -117,7 +118,8 @@ FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const D
   std::vector<EyeDensityGrid> grids;
   std::uint32_t max_hits = 1;
   for (const Panel& panel : panels) {
-    grids.push_back(FoldedEyeDensity(panel.window_v, eye_options, panel.eye.center_ps, v_min_mv, v_max_mv, kGridColumns, kGridRows));
+    grids.push_back(FoldedEyeDensity(panel.window_v, eye_options, panel.eye.center_ps, v_min_mv, v_max_mv, kGridColumns,
+                                     kGridRows));
     max_hits = std::max(max_hits, grids.back().max_hits);
   }
 
@@ -125,26 +127,27 @@ FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const D
   const double dt = (g.t_max_ps - g.t_min_ps) / g.columns, dv = (g.v_max_mv - g.v_min_mv) / g.rows;
   const int columns = std::min<int>(kMaxColumns, static_cast<int>(panels.size()));
   const int rows = static_cast<int>((panels.size() + columns - 1) / columns);
-  std::string body = fmt::format(
-      "  set multiplot layout {},{} title {}\n", rows, columns,
-      GnuplotQuote(fmt::format("Eye of unit {}, window at sample {} ({} samples): raw and equalized, {}", unit, offset,
-                               stored.window_length, EqualizerTitle(run.equalizer))));
+  std::string body =
+      fmt::format("  set multiplot layout {},{} title {}\n", rows, columns,
+                  GnuplotQuote(fmt::format("Eye of unit {}, window at sample {} ({} samples): raw and equalized, {}",
+                                           unit, offset, stored.window_length, EqualizerTitle(run.equalizer))));
   body += fmt::format(
       "  set xrange [{}:{}]\n  set yrange [{}:{}]\n  set xlabel \"time from eye centre (ps)\"\n"
       "  set ylabel \"voltage (mV)\"\n  set palette defined ({})\n  set logscale cb\n  set cbrange [1:{}]\n"
       "  set cblabel \"hits per cell\"\n  set key top left opaque\n",
       NumberText(g.t_min_ps), NumberText(g.t_max_ps), NumberText(v_min_mv), NumberText(v_max_mv), kPalette, max_hits);
-  std::string numbers = "# panel repetition area_mv_ps stored_area_mv_ps height_mv width_ps mask_pass mask_margin_mv label\n";
+  std::string numbers =
+      "# panel repetition area_mv_ps stored_area_mv_ps height_mv width_ps mask_pass mask_margin_mv label\n";
   std::vector<std::pair<std::string, std::string>> data;
   for (std::size_t k = 0; k < panels.size(); ++k) {
     const Panel& panel = panels[k];
     const std::string file = fmt::format("{}_{}.dat", name, k);
     data.emplace_back(file, DensityMatrix(grids[k]));
-    numbers += fmt::format("{} {} {} {} {} {} {} {} {}\n", k, panel.repetition ? std::to_string(*panel.repetition) : "NaN",
-                           NumberText(panel.eye.window_area_mv_ps),
-                           panel.stored_area_mv_ps ? NumberText(*panel.stored_area_mv_ps) : "NaN",
-                           NumberText(panel.eye.eye_height_mv), NumberText(panel.eye.eye_width_ps), panel.eye.mask_pass ? 1 : 0,
-                           NumberText(panel.eye.mask_margin_mv), GnuplotQuote(panel.title));
+    numbers += fmt::format(
+        "{} {} {} {} {} {} {} {} {}\n", k, panel.repetition ? std::to_string(*panel.repetition) : "NaN",
+        NumberText(panel.eye.window_area_mv_ps), panel.stored_area_mv_ps ? NumberText(*panel.stored_area_mv_ps) : "NaN",
+        NumberText(panel.eye.eye_height_mv), NumberText(panel.eye.eye_width_ps), panel.eye.mask_pass ? 1 : 0,
+        NumberText(panel.eye.mask_margin_mv), GnuplotQuote(panel.title));
     body += fmt::format("  unset object\n  set title {}\n", GnuplotQuote(panel.title + "\n" + PanelNumbers(panel.eye)));
     std::string legend;
     if (panel.eye.run_length > 0) {
@@ -153,8 +156,9 @@ FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const D
       body += fmt::format("  set object 2 rect {} fs empty border lc rgb \"#B03A2E\" lw 1.5 front\n", mask);
       body += fmt::format("  set object 3 rect {} fs empty border lc rgb \"#E07B00\" lw 2 dt 2 front\n",
                           Rect(*MaximalWindowRectangle(panel.eye, eye_options)));
-      legend = ", \\\n       NaN with lines lc rgb \"#E07B00\" lw 2 dt 2 title \"maximal window\", \\\n"
-               "       NaN with boxes fs solid 1.0 fc rgb \"#F4C2BC\" title \"mask\"";
+      legend =
+          ", \\\n       NaN with lines lc rgb \"#E07B00\" lw 2 dt 2 title \"maximal window\", \\\n"
+          "       NaN with boxes fs solid 1.0 fc rgb \"#F4C2BC\" title \"mask\"";
     }
     body += fmt::format("  plot \"{}\" nonuniform matrix with image notitle{}\n", file, legend);
   }
@@ -163,7 +167,8 @@ FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const D
 
   std::string caption = fmt::format(
       "Unit {}, the window at sample {} ({} samples; {}). Each panel: the window equalized with the parameters the "
-      "method's first ok trial chose for it, equalized and analyzed again here (areas in {}_panels.dat beside the stored "
+      "method's first ok trial chose for it, equalized and analyzed again here (areas in {}_panels.dat beside the "
+      "stored "
       "ones); hit density per {:.2g} ps x {:.2g} mV cell on a log scale shared by the panels, the maximal window "
       "dashed, the mask filled under the traces.",
       unit, offset, stored.window_length,
@@ -180,8 +185,7 @@ FigureOrSkip EyeFigure(const EqualizerRun& run, const StoredRun& stored, const D
                 .caption = caption,
                 .script = {},
                 .data = std::move(data)};
-  return WithScript(std::move(figure), stored, kPanelWidthPx * columns,
-                               kTitleHeightPx + kPanelHeightPx * rows, body);
+  return WithScript(std::move(figure), stored, kPanelWidthPx * columns, kTitleHeightPx + kPanelHeightPx * rows, body);
 }
 
 }  // namespace eqbench::plots

@@ -1,6 +1,6 @@
-// The eye picture (see eye_plot.hpp) and the folded-eye geometry the report's eye figure shares. Each panel: the window folded onto two UIs around its eye
-// centre as a hit-density image, the mask under the traces (so a violation shows as traces over
-// it), the maximal window's rectangle, axes with ticks, a colour bar and the eye's numbers.
+// The eye picture (see eye_plot.hpp) and the folded-eye geometry the report's eye figure shares. Each panel: the window
+// folded onto two UIs around its eye centre as a hit-density image, the mask under the traces (so a violation shows as
+// traces over it), the maximal window's rectangle, axes with ticks, a colour bar and the eye's numbers.
 
 #include "eqbench/plots/eye_plot.hpp"
 
@@ -43,7 +43,7 @@ constexpr Rgb kMaskEdge = FromHex(0xB03A2E);
 constexpr Rgb kWindowEdge = FromHex(0xE07B00);
 constexpr Rgb kPass = FromHex(0x1E8449);
 constexpr Rgb kViolation = FromHex(kEyeViolationRgb);  // brighter than the mask's edge, so that it shows on it
-constexpr double kViolationStripPx = 5.0;       // the strip outside the mask over a violating column
+constexpr double kViolationStripPx = 5.0;              // the strip outside the mask over a violating column
 constexpr const char* kFont = "DejaVu Sans";
 constexpr std::array<double, 2> kWindowDashes = {6.0, 3.0};
 
@@ -176,8 +176,8 @@ void DrawTicks(cairo_t* cr, const Axes& axes, double panel_left) {
 
 void DrawAxisLabels(cairo_t* cr, double panel_left) {
   SetColour(cr, kInk);
-  ShowText(cr, panel_left + kPlotLeft + kPlotWidth / 2.0, kPlotTop + kPlotHeight + 42,
-           "time from eye centre (ps)", 13, 0.5);
+  ShowText(cr, panel_left + kPlotLeft + kPlotWidth / 2.0, kPlotTop + kPlotHeight + 42, "time from eye centre (ps)", 13,
+           0.5);
   cairo_save(cr);
   cairo_translate(cr, panel_left + 24, kPlotTop + kPlotHeight / 2.0);
   cairo_rotate(cr, -M_PI / 2);
@@ -247,7 +247,8 @@ void DrawViolations(cairo_t* cr, const EyeMargins& margins, const eye::EyeOption
   const double y_c = margins.eye.center_mv;
   SetColour(cr, kViolation);
   for (const ColumnOpening& column : margins.columns) {
-    const double left = panel_left + axes.X(column.phase_ps - w / 2), right = panel_left + axes.X(column.phase_ps + w / 2);
+    const double left = panel_left + axes.X(column.phase_ps - w / 2),
+                 right = panel_left + axes.X(column.phase_ps + w / 2);
     // The reach into the mask, and a strip just outside the mask's edge so that a shallow reach shows.
     const auto mark = [&](double edge_mv, double traces_mv, double outward_px) {
       const double edge = axes.Y(edge_mv), traces = axes.Y(traces_mv);
@@ -370,11 +371,17 @@ cairo_status_t AppendToString(void* bytes, const unsigned char* data, unsigned i
 
 EyeDensityGrid FoldedEyeDensity(std::span<const float> window_v, const eye::EyeOptions& options, double center_ps,
                                 double v_min_mv, double v_max_mv, int columns, int rows) {
-  if (columns < 1 || rows < 1) throw std::invalid_argument(fmt::format("eye density grid of {} x {} cells", columns, rows));
-  if (!(v_max_mv > v_min_mv)) throw std::invalid_argument(fmt::format("eye density voltage range [{}, {}] mV", v_min_mv, v_max_mv));
+  if (columns < 1 || rows < 1)
+    throw std::invalid_argument(fmt::format("eye density grid of {} x {} cells", columns, rows));
+  if (!(v_max_mv > v_min_mv))
+    throw std::invalid_argument(fmt::format("eye density voltage range [{}, {}] mV", v_min_mv, v_max_mv));
   const double ui = options.ui_ps;
-  EyeDensityGrid density{.t_min_ps = -ui, .t_max_ps = ui, .v_min_mv = v_min_mv, .v_max_mv = v_max_mv,
-                         .columns = columns, .rows = rows,
+  EyeDensityGrid density{.t_min_ps = -ui,
+                         .t_max_ps = ui,
+                         .v_min_mv = v_min_mv,
+                         .v_max_mv = v_max_mv,
+                         .columns = columns,
+                         .rows = rows,
                          .hits = std::vector<std::uint32_t>(static_cast<std::size_t>(columns) * rows, 0)};
   const double x_scale = columns / (2.0 * ui), y_scale = rows / (v_max_mv - v_min_mv);
   for (std::size_t i = 0; i + 1 < window_v.size(); ++i) {
@@ -444,8 +451,8 @@ void WriteEyePng(const std::filesystem::path& png, std::span<const EyePanel> pan
     const Axes axes = SharedAxes(panels, options.ui_ps);
     std::uint32_t max_hits = 1;
     for (std::size_t i = 0; i < panels.size(); ++i) {
-      analyzed[i].density = FoldedEyeDensity(panels[i].window_v, options, analyzed[i].margins.eye.center_ps, axes.v_min_mv,
-                                             axes.v_max_mv, kPlotWidth, kPlotHeight);
+      analyzed[i].density = FoldedEyeDensity(panels[i].window_v, options, analyzed[i].margins.eye.center_ps,
+                                             axes.v_min_mv, axes.v_max_mv, kPlotWidth, kPlotHeight);
       max_hits = std::max(max_hits, analyzed[i].density.max_hits);
     }
     for (std::size_t i = 0; i < panels.size(); ++i) {
@@ -454,8 +461,9 @@ void WriteEyePng(const std::filesystem::path& png, std::span<const EyePanel> pan
     cairo_surface_flush(surface);
     const cairo_status_t status = cairo_surface_write_to_png_stream(surface, AppendToString, &bytes);
     if (cairo_status(cr) != CAIRO_STATUS_SUCCESS || status != CAIRO_STATUS_SUCCESS) {
-      throw InputError(png.string(), std::string("cannot render the eye picture: ") +
-                                         cairo_status_to_string(status != CAIRO_STATUS_SUCCESS ? status : cairo_status(cr)));
+      throw InputError(png.string(),
+                       std::string("cannot render the eye picture: ") +
+                           cairo_status_to_string(status != CAIRO_STATUS_SUCCESS ? status : cairo_status(cr)));
     }
   } catch (...) {
     cairo_destroy(cr);

@@ -26,8 +26,15 @@ constexpr int kProjectionSizePx = 640;
 constexpr const char* kValidColour = "#009E73";    // Okabe-Ito green
 constexpr const char* kInvalidColour = "#D55E00";  // Okabe-Ito vermillion
 constexpr const char* kLineColour = "#0072B2";     // Okabe-Ito blue
-constexpr PanelGrid kDimensionPanels{.rows = 4, .columns = 1, .panel_width_px = 560, .panel_height_px = 170,
-                                     .left_px = 80, .right_px = 40, .bottom_px = 55, .top_px = 60, .gap_x_px = 0,
+constexpr PanelGrid kDimensionPanels{.rows = 4,
+                                     .columns = 1,
+                                     .panel_width_px = 560,
+                                     .panel_height_px = 170,
+                                     .left_px = 80,
+                                     .right_px = 40,
+                                     .bottom_px = 55,
+                                     .top_px = 60,
+                                     .gap_x_px = 0,
                                      .gap_y_px = 60};
 
 // A file-stem part: letters, digits, '-' and '_' kept, anything else '_'.
@@ -65,7 +72,8 @@ FigureOrSkip ProjectionFigure(const LatentCloud& cloud, const StoredRun& stored)
   }
   const std::string data = fmt::format(
       "# Latent means (dropout off) of {} held-out windows of encoder {} (l = {}) on their first two principal "
-      "components: PC1 {:.1f}%, PC2 {:.1f}% of the variance.\n# block 0: {} valid windows; block 1: {} invalid windows; "
+      "components: PC1 {:.1f}%, PC2 {:.1f}% of the variance.\n# block 0: {} valid windows; block 1: {} invalid "
+      "windows; "
       "block 2: the anchor.\n# pc1 pc2\n{}\n\n{}\n\n{} {}\n",
       n, cloud.name, cloud.dim, 100.0 * pca.explained[0], 100.0 * pca.explained[1], valid_count, n - valid_count,
       blocks[0], blocks[1], NumberText(pca.anchor[0]), NumberText(pca.anchor[1]));
@@ -103,7 +111,8 @@ FigureOrSkip ProjectionFigure(const LatentCloud& cloud, const StoredRun& stored)
 }
 
 // The points of one figure, sorted by `key`; a second point with the same key is a caller's mistake.
-std::vector<SweepPoint> Select(const std::vector<SweepPoint>& points, const std::function<bool(const SweepPoint&)>& keep,
+std::vector<SweepPoint> Select(const std::vector<SweepPoint>& points,
+                               const std::function<bool(const SweepPoint&)>& keep,
                                const std::function<double(const SweepPoint&)>& key) {
   std::vector<SweepPoint> chosen;
   std::copy_if(points.begin(), points.end(), std::back_inserter(chosen), keep);
@@ -114,12 +123,14 @@ std::vector<SweepPoint> Select(const std::vector<SweepPoint>& points, const std:
   return chosen;
 }
 
-FigureOrSkip InformationPlaneFigure(const std::vector<SweepPoint>& all, std::size_t latent_dim, const StoredRun& stored) {
+FigureOrSkip InformationPlaneFigure(const std::vector<SweepPoint>& all, std::size_t latent_dim,
+                                    const StoredRun& stored) {
   const std::string name = "information_plane";
   const std::vector<SweepPoint> points = Select(
       all, [&](const SweepPoint& p) { return p.latent_dim == latent_dim; }, [](const SweepPoint& p) { return p.beta; });
   if (points.size() < 2)
-    return {std::nullopt, {name, fmt::format("{} ib encoder(s) at l = {}: a plane needs two betas", points.size(), latent_dim)}};
+    return {std::nullopt,
+            {name, fmt::format("{} ib encoder(s) at l = {}: a plane needs two betas", points.size(), latent_dim)}};
   std::string data = fmt::format(
       "# ib encoders at l = {} by beta, measured on held-out windows (docs/latent.md, \"Encoder metrics\").\n"
       "# beta mi_zd_upper_bits mi_zy_lower_bits silhouette accuracy fidelity\n",
@@ -154,7 +165,8 @@ FigureOrSkip LatentDimensionFigure(const std::vector<SweepPoint>& all, double be
       all, [&](const SweepPoint& p) { return p.beta == beta; },
       [](const SweepPoint& p) { return static_cast<double>(p.latent_dim); });
   if (points.size() < 2)
-    return {std::nullopt, {name, fmt::format("{} ib encoder(s) at beta = {}: a curve needs two dimensions", points.size(), beta)}};
+    return {std::nullopt,
+            {name, fmt::format("{} ib encoder(s) at beta = {}: a curve needs two dimensions", points.size(), beta)}};
   std::string data = fmt::format(
       "# ib encoders at beta = {} by latent dimension, measured on held-out windows.\n"
       "# latent_dim silhouette accuracy fidelity mi_zy_lower_bits mi_zd_upper_bits\n",
@@ -163,14 +175,16 @@ FigureOrSkip LatentDimensionFigure(const std::vector<SweepPoint>& all, double be
     data += fmt::format("{} {} {} {} {} {}\n", p.latent_dim, NumberText(p.silhouette), NumberText(p.accuracy),
                         NumberText(p.fidelity), NumberText(p.mi_zy_lower_bits), NumberText(p.mi_zd_upper_bits));
   std::string body = kDimensionPanels.Start(fmt::format("ib encoder against the latent dimension l (beta = {})", beta));
-  body += fmt::format("  set xrange [{}:{}]\n  set xlabel \"latent dimension l\"\n  set key off\n"
-                      "  set grid lc rgb \"#E6E6E6\"\n",
-                      0, points.back().latent_dim + 2);
+  body += fmt::format(
+      "  set xrange [{}:{}]\n  set xlabel \"latent dimension l\"\n  set key off\n"
+      "  set grid lc rgb \"#E6E6E6\"\n",
+      0, points.back().latent_dim + 2);
   const std::pair<int, const char*> panels[] = {
       {2, "silhouette"}, {3, "accuracy"}, {4, "fidelity (Spearman rho)"}, {5, "I(Z;Y) lower bound (bits)"}};
   for (const auto& [column, label] : panels)
-    body += fmt::format("  set ylabel {}\n  plot \"{}.dat\" using 1:{} with linespoints pt 7 ps 1 lw 1.5 lc rgb \"{}\"\n",
-                        GnuplotQuote(label), name, column, kLineColour);
+    body +=
+        fmt::format("  set ylabel {}\n  plot \"{}.dat\" using 1:{} with linespoints pt 7 ps 1 lw 1.5 lc rgb \"{}\"\n",
+                    GnuplotQuote(label), name, column, kLineColour);
   body += "  unset multiplot";
   Figure figure{.name = name,
                 .title = fmt::format("Encoder quality against the latent dimension (ib, beta = {})", beta),
@@ -194,11 +208,9 @@ PcaProjection ProjectOnPrincipalPlane(const LatentCloud& cloud) {
   if (n == 0 || l == 0 || cloud.means.size() != n * l || cloud.anchor.size() != l)
     throw std::invalid_argument(fmt::format("latent cloud {}: {} means, {} labels, {} anchor values for l = {}",
                                             cloud.name, cloud.means.size(), n, cloud.anchor.size(), l));
-  const Eigen::MatrixXd x =
-      Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(cloud.means.data(),
-                                                                                              static_cast<Eigen::Index>(n),
-                                                                                              static_cast<Eigen::Index>(l))
-          .cast<double>();
+  const Eigen::MatrixXd x = Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+                                cloud.means.data(), static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(l))
+                                .cast<double>();
   const Eigen::RowVectorXd centre = x.colwise().mean();
   const Eigen::MatrixXd centred = x.rowwise() - centre;
   const Eigen::MatrixXd covariance = centred.transpose() * centred / static_cast<double>(n);

@@ -114,8 +114,8 @@ EqualizerRun ReadEqualizerRun(const store::Store& store, const experiments::Expe
         if (ok.empty()) continue;
         // The first series chooses the eye window, from the windows of its first trial.
         if (equalizer_run.series.empty())
-          equalizer_run.eye_window = options.eye_window ? options.eye_window
-                                                        : MedianRawAreaWindow(store.WindowResults(ok.front()->run_id));
+          equalizer_run.eye_window =
+              options.eye_window ? options.eye_window : MedianRawAreaWindow(store.WindowResults(ok.front()->run_id));
         for (const store::TrialRecord* trial : ok)
           FoldTrial(series, *trial, store.WindowResults(trial->run_id), store.TrainingCurve(trial->run_id),
                     equalizer_run.param_names.size(), equalizer_run.eye_window);
@@ -148,7 +148,8 @@ std::string NumberText(double value) {
 }
 
 FigureOrSkip WithScript(Figure figure, const StoredRun& stored, int width_px, int height_px, const std::string& body) {
-  figure.script = fmt::format(R"(# {0}: {1}
+  figure.script =
+      fmt::format(R"(# {0}: {1}
 # Written by `{6}` from {2}.
 # Redraw with `gnuplot {0}.gp` in this folder: it reads the {0}*.dat files beside it and writes
 # {0}.png and {0}.svg (or output_stem.png and .svg: gnuplot -e "output_stem='x'" {0}.gp).
@@ -165,16 +166,16 @@ do for [format in "png svg"] {{
   set output
 }}
 )",
-                              figure.name, figure.title, stored.store_path.string(), width_px, height_px, body,
-                              stored.written_by);
+                  figure.name, figure.title, stored.store_path.string(), width_px, height_px, body, stored.written_by);
   return {std::move(figure), {}};
 }
 
 std::string PanelGrid::Start(const std::string& title) const {
   const double w = width_px(), h = height_px();
-  return fmt::format("  set multiplot layout {},{} title {} margins {:.4f},{:.4f},{:.4f},{:.4f} spacing {:.4f},{:.4f}\n",
-                     rows, columns, GnuplotQuote(title), left_px / w, 1.0 - right_px / w, bottom_px / h,
-                     1.0 - top_px / h, gap_x_px / w, gap_y_px / h);
+  return fmt::format(
+      "  set multiplot layout {},{} title {} margins {:.4f},{:.4f},{:.4f},{:.4f} spacing {:.4f},{:.4f}\n", rows,
+      columns, GnuplotQuote(title), left_px / w, 1.0 - right_px / w, bottom_px / h, 1.0 - top_px / h, gap_x_px / w,
+      gap_y_px / h);
 }
 
 void PanelGrid::FitKey(std::size_t entries) {
@@ -214,7 +215,9 @@ SeriesStyle StyleOf(std::size_t index) {
           .dash_type = 1 + static_cast<int>(cycle % 2)};
 }
 
-std::string SeriesStyle::Line() const { return fmt::format("lc rgb \"{}\" dt {} pt {}", colour, dash_type, point_type); }
+std::string SeriesStyle::Line() const {
+  return fmt::format("lc rgb \"{}\" dt {} pt {}", colour, dash_type, point_type);
+}
 
 std::string SeriesColour(std::size_t index) { return StyleOf(index).colour; }
 

@@ -54,16 +54,16 @@ struct Series {
 
 // Everything one equalizer's figures draw.
 struct EqualizerRun {
-  std::string equalizer;              // "dfe4", "ctle-dfe4"
+  std::string equalizer;  // "dfe4", "ctle-dfe4"
   std::vector<std::string> param_names;
-  std::vector<Series> series;         // in the experiment's row order; only series with ok trials
+  std::vector<Series> series;                              // in the experiment's row order; only series with ok trials
   std::optional<std::pair<int, std::int64_t>> eye_window;  // (unit, offset) the eye figure shows
 };
 
 struct StoredRun {
   std::string experiment_name;
-  std::filesystem::path store_path;   // what the figures were drawn from (a store, or another file)
-  std::size_t window_length = 0;      // samples per evaluation window
+  std::filesystem::path store_path;           // what the figures were drawn from (a store, or another file)
+  std::size_t window_length = 0;              // samples per evaluation window
   std::string written_by = "eqbench report";  // the command, named in every script's header
 };
 

@@ -14,12 +14,12 @@
 #include <system_error>
 #include <thread>
 
+#include "deployment_figures.hpp"
 #include "eqbench/datasets/atomic_file.hpp"
 #include "eqbench/datasets/input_error.hpp"
-#include "eqbench/process/worker_process.hpp"
-#include "deployment_figures.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/experiments/stored_experiment.hpp"
+#include "eqbench/process/worker_process.hpp"
 #include "report_figures.hpp"
 #include "return_distribution_figure.hpp"
 
@@ -64,8 +64,9 @@ EyeDataset FindEyeDataset(const ReportPlotOptions& options, const std::vector<st
   }
   const std::string recorded = ProvenanceValue(sessions, "dataset");
   if (recorded.empty())
-    return {std::nullopt, fmt::format("{}: the provenance names no dataset folder, and the eye figures need the one the run used",
-                                      store_path.string())};
+    return {std::nullopt,
+            fmt::format("{}: the provenance names no dataset folder, and the eye figures need the one the run used",
+                        store_path.string())};
   try {
     return checked(Dataset::Load(recorded));
   } catch (const InputError& error) {
@@ -99,9 +100,10 @@ Gnuplot FindGnuplot(const fs::path& program) {
     if (colon == std::string_view::npos) break;
     folders.remove_prefix(colon + 1);
   }
-  return {{}, fmt::format("{} not found on PATH (Debian: apt-get install gnuplot-nox); the scripts and data are "
-                          "written, run them later",
-                          program.string())};
+  return {{},
+          fmt::format("{} not found on PATH (Debian: apt-get install gnuplot-nox); the scripts and data are "
+                      "written, run them later",
+                      program.string())};
 }
 
 void RemoveQuietly(const fs::path& path) {
@@ -170,8 +172,13 @@ void WriteFigureFiles(const fs::path& out_dir, const Figure& figure) {
 }
 
 PlotFile PlotFileOf(const fs::path& out_dir, const Figure& figure) {
-  PlotFile plot{.name = figure.name, .title = figure.title, .caption = figure.caption,
-                .script = out_dir / (figure.name + ".gp"), .data = {}, .png = {}, .svg = {}};
+  PlotFile plot{.name = figure.name,
+                .title = figure.title,
+                .caption = figure.caption,
+                .script = out_dir / (figure.name + ".gp"),
+                .data = {},
+                .png = {},
+                .svg = {}};
   for (const auto& [file, contents] : figure.data) plot.data.push_back(out_dir / file);
   return plot;
 }
@@ -260,7 +267,8 @@ bool ReportPlotOptions::IsValid(std::string* error) const {
 namespace {
 
 // The deployment tables of the report (none without [evaluators.deployment]).
-std::vector<report::DeploymentTable> StoredDeployment(const store::Store& store, const experiments::Experiment& experiment) {
+std::vector<report::DeploymentTable> StoredDeployment(const store::Store& store,
+                                                      const experiments::Experiment& experiment) {
   std::map<std::string, store::TrialRecord> trials;
   for (store::TrialRecord& trial : store.Trials()) trials.emplace(trial.run_id, std::move(trial));
   return report::BuildDeployment(experiment, experiments::BuildRunMatrix(experiment), trials, store);
@@ -311,7 +319,8 @@ ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir,
     writer.Add(ConvergenceFigure(equalizer, stored, options));
     writer.Add(ParamsFigure(equalizer, stored, options));
     writer.Add(RiskReturnFigure(equalizer, stored, options));
-    if (FigureOrSkip returns = ReturnDistributionFigure(equalizer, stored); returns.figure) writer.Add(std::move(returns));
+    if (FigureOrSkip returns = ReturnDistributionFigure(equalizer, stored); returns.figure)
+      writer.Add(std::move(returns));
   }
   std::optional<report::Report> built;
   if (tables == nullptr) tables = &built.emplace(report::BuildReport(store));
@@ -320,7 +329,8 @@ ReportPlots WriteReportPlots(const store::Store& store, const fs::path& out_dir,
     writer.Add(FixedBudgetFigure(table, suffix, stored));
     writer.Add(RuntimeProfilesFigure(table, suffix, stored));
   }
-  for (const report::DeploymentTable& table : StoredDeployment(store, experiment)) writer.Add(DeploymentFigure(table, stored));
+  for (const report::DeploymentTable& table : StoredDeployment(store, experiment))
+    writer.Add(DeploymentFigure(table, stored));
   return writer.Finish(experiment.name, fmt::format("experiment `{}`", experiment.name));
 }
 

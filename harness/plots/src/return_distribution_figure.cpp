@@ -18,8 +18,16 @@ constexpr std::string_view kPredicted = sdk::metrics::kReturnQuantilePrefix;
 constexpr std::string_view kEmpirical = sdk::metrics::kEmpiricalReturnQuantilePrefix;
 
 // right_px: room for the key, whose entries are "<row label>: empirical" (up to ~45 characters).
-constexpr PanelGrid kPanel{.rows = 1, .columns = 1, .panel_width_px = 620, .panel_height_px = 380, .left_px = 80,
-                           .right_px = 400, .bottom_px = 70, .top_px = 60, .gap_x_px = 0, .gap_y_px = 0};
+constexpr PanelGrid kPanel{.rows = 1,
+                           .columns = 1,
+                           .panel_width_px = 620,
+                           .panel_height_px = 380,
+                           .left_px = 80,
+                           .right_px = 400,
+                           .bottom_px = 70,
+                           .top_px = 60,
+                           .gap_x_px = 0,
+                           .gap_y_px = 0};
 
 // The index i of "<prefix><i>", or 0.
 int IndexOf(std::string_view metric, std::string_view prefix) {
@@ -51,28 +59,33 @@ FigureOrSkip ReturnDistributionFigure(const EqualizerRun& run, const StoredRun& 
       }
       if (quantiles.empty()) continue;
       const int n = quantiles.rbegin()->first;
-      if (static_cast<int>(quantiles.size()) != n || std::any_of(seen.begin(), seen.end(), [](auto& s) { return s.second != 3; }))
+      if (static_cast<int>(quantiles.size()) != n ||
+          std::any_of(seen.begin(), seen.end(), [](auto& s) { return s.second != 3; }))
         continue;  // an incomplete record is not drawn
       if (block > 0) data += "\n\n";
       data += fmt::format("# block {}: series {}: {}\n", block, k, run.series[k].label);
       for (const auto& [i, values] : quantiles)
         data += fmt::format("{} {} {} {}\n", i, NumberText((2.0 * i - 1.0) / (2.0 * n)), NumberText(values.first),
                             NumberText(values.second));
-      plot += fmt::format("{}\"{}.dat\" index {} using 2:3 with linespoints pt 7 ps 0.5 lc rgb \"{}\" title {}, \\\n"
-                          "       \"{}.dat\" index {} using 2:4 with linespoints pt 6 ps 0.6 dt 2 lc rgb \"{}\" title {}",
-                          block > 0 ? ", \\\n       " : "", name, block, SeriesColour(k),
-                          GnuplotQuote(run.series[k].label + ": critic"), name, block, SeriesColour(k),
-                          GnuplotQuote(run.series[k].label + ": empirical"));
+      plot += fmt::format(
+          "{}\"{}.dat\" index {} using 2:3 with linespoints pt 7 ps 0.5 lc rgb \"{}\" title {}, \\\n"
+          "       \"{}.dat\" index {} using 2:4 with linespoints pt 6 ps 0.6 dt 2 lc rgb \"{}\" title {}",
+          block > 0 ? ", \\\n       " : "", name, block, SeriesColour(k),
+          GnuplotQuote(run.series[k].label + ": critic"), name, block, SeriesColour(k),
+          GnuplotQuote(run.series[k].label + ": empirical"));
       ++block;
       break;  // the first trial of the series
     }
   }
-  if (block == 0) return {std::nullopt, {name, "no trial recorded a return distribution (dr-ib-a2c records one after Fit)"}};
+  if (block == 0)
+    return {std::nullopt, {name, "no trial recorded a return distribution (dr-ib-a2c records one after Fit)"}};
   PanelGrid grid = kPanel;
-  std::string body = grid.Start(fmt::format("Return distribution of a training state, {}", EqualizerTitle(run.equalizer)));
-  body += fmt::format("{}  set xlabel \"quantile level τ\"\n  set ylabel \"return (standardized reward)\"\n"
-                      "  set xrange [0:1]\n  set grid lc rgb \"#E6E6E6\"\n  plot {}\n  unset multiplot",
-                      grid.KeyBesideTheFigure(), plot);
+  std::string body =
+      grid.Start(fmt::format("Return distribution of a training state, {}", EqualizerTitle(run.equalizer)));
+  body += fmt::format(
+      "{}  set xlabel \"quantile level τ\"\n  set ylabel \"return (standardized reward)\"\n"
+      "  set xrange [0:1]\n  set grid lc rgb \"#E6E6E6\"\n  plot {}\n  unset multiplot",
+      grid.KeyBesideTheFigure(), plot);
   Figure figure{.name = name,
                 .title = fmt::format("Return distribution of a state, {}", EqualizerTitle(run.equalizer)),
                 .caption = fmt::format(

@@ -9,9 +9,9 @@
 #include <string_view>
 #include <system_error>
 
+#include <fmt/format.h>
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
-#include <fmt/format.h>
 
 namespace eqbench::plugin_host {
 
@@ -73,9 +73,10 @@ bool IsOneLine(const char* text) { return text != nullptr && text[0] != '\0' && 
 // Why a loaded descriptor cannot be used, or nullopt with `info` filled in from it.
 std::optional<std::string> CheckDescriptor(const sdk::PluginDescriptor& d, const fs::path& path, PluginInfo& info) {
   if (d.abi_version != sdk::kAbiVersion)
-    return fmt::format("built for eqbench plugin ABI {}, but this eqbench uses ABI {}: rebuild the plugin against "
-                       "this eqbench's SDK",
-                       d.abi_version, sdk::kAbiVersion);
+    return fmt::format(
+        "built for eqbench plugin ABI {}, but this eqbench uses ABI {}: rebuild the plugin against "
+        "this eqbench's SDK",
+        d.abi_version, sdk::kAbiVersion);
   if (d.name == nullptr || !IsPluginName(d.name))
     return std::string("the plugin name must be lower-case letters, digits, '_' and '-', starting with a letter");
   if (path.stem() != d.name)
@@ -165,8 +166,7 @@ sdk::OptimizeResult HostedOptimizer::Optimize(sdk::Task& task) {
 PluginHost::PluginHost(const std::vector<fs::path>& folders) {
   for (const fs::path& folder : folders) {
     std::error_code ec;
-    if (!fs::is_directory(folder, ec))
-      throw PluginError(folder.string(), "no such plugin folder");
+    if (!fs::is_directory(folder, ec)) throw PluginError(folder.string(), "no such plugin folder");
     const fs::path canonical = fs::canonical(folder);
     if (std::find(folders_.begin(), folders_.end(), canonical) != folders_.end()) continue;
     folders_.push_back(canonical);
@@ -174,9 +174,10 @@ PluginHost::PluginHost(const std::vector<fs::path>& folders) {
       if (entry.path().extension() != ".so" || !entry.is_regular_file()) continue;
       const auto [same, added] = files_.emplace(entry.path().stem().string(), entry.path());
       if (!added)
-        duplicates_.emplace(same->first, PluginProblem{entry.path(), fmt::format("plugin '{}' is also in {}: remove one "
-                                                                                 "of them", same->first,
-                                                                                 same->second.string())});
+        duplicates_.emplace(same->first,
+                            PluginProblem{entry.path(), fmt::format("plugin '{}' is also in {}: remove one "
+                                                                    "of them",
+                                                                    same->first, same->second.string())});
     }
   }
 }

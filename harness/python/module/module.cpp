@@ -60,8 +60,13 @@ eye::EyeOptions EyeOptionsFrom(double dt_ps, double ui_ps, double resolution_ps,
 eye::EyeAnalyzer& AnalyzerFor(const eye::EyeOptions& options) {
   using Key = std::tuple<double, double, double, double, double, double, bool>;
   thread_local std::map<Key, eye::EyeAnalyzer> analyzers;
-  const Key key{options.dt_ps, options.ui_ps, options.resolution_ps, options.vref_v.value_or(0.0),
-                options.mask_width_ps, options.mask_half_height_v, options.vref_v.has_value()};
+  const Key key{options.dt_ps,
+                options.ui_ps,
+                options.resolution_ps,
+                options.vref_v.value_or(0.0),
+                options.mask_width_ps,
+                options.mask_half_height_v,
+                options.vref_v.has_value()};
   auto it = analyzers.find(key);
   if (it == analyzers.end()) it = analyzers.emplace(key, eye::EyeAnalyzer(options)).first;
   return it->second;
@@ -77,8 +82,8 @@ eye::EyeResult Eye(const py::handle& waveform, double dt_ps, double ui_ps, doubl
 
 // The equalized waveform, written into `out` (float32, the waveform's length) or a new array.
 // mode "physical" equalizes as the harness does (DFE-4's decision timing from the raw window).
-py::array_t<float> Equalize(const py::handle& waveform, const std::string& eq, const py::handle& params,
-                            double dt_ps, double ui_ps, const std::string& mode, const py::object& out) {
+py::array_t<float> Equalize(const py::handle& waveform, const std::string& eq, const py::handle& params, double dt_ps,
+                            double ui_ps, const std::string& mode, const py::object& out) {
   const ArrayView<float> samples = WaveformView(waveform);
   if (mode != "physical" && mode != "paper")
     throw py::value_error("mode: unknown DFE mode '" + mode + "' (known: physical, paper)");
@@ -96,7 +101,8 @@ py::array_t<float> Equalize(const py::handle& waveform, const std::string& eq, c
   }
   const std::size_t dim = static_cast<std::size_t>(paper ? paper->num_params() : harness->num_params());
   const ArrayView<double> point = PointsView(params, dim, "params");
-  if (PointCount(point, dim) != 1) throw py::value_error("params must be one point of " + std::to_string(dim) + " values");
+  if (PointCount(point, dim) != 1)
+    throw py::value_error("params must be one point of " + std::to_string(dim) + " values");
   py::array_t<float> result;
   if (out.is_none()) {
     result = py::array_t<float>(static_cast<py::ssize_t>(samples.values().size()));
@@ -122,9 +128,7 @@ py::array_t<float> Equalize(const py::handle& waveform, const std::string& eq, c
   return result;
 }
 
-std::vector<std::string> ParamNames(const std::string& eq) {
-  return equalizers::MakeEqualizer(eq)->param_names();
-}
+std::vector<std::string> ParamNames(const std::string& eq) { return equalizers::MakeEqualizer(eq)->param_names(); }
 
 // A loaded dataset folder, shared by the arrays and objectives made from it.
 struct PyDataset {
@@ -182,7 +186,8 @@ py::dict UnitInfoDict(const UnitInfo& unit) {
   info["corner"] = unit.corner;
   info["channel_source"] = unit.channel_source;
   info["samples"] = unit.samples;
-  info["tx_swing_v"] = unit.tx_swing_v ? py::object(py::float_(*unit.tx_swing_v)) : py::object(py::none());  // none: a capture
+  info["tx_swing_v"] =
+      unit.tx_swing_v ? py::object(py::float_(*unit.tx_swing_v)) : py::object(py::none());  // none: a capture
   return info;
 }
 
@@ -200,7 +205,8 @@ py::dict Labels(const PyDataset& self, int unit, std::size_t length, std::size_t
   }
   py::dict out;
   out["offsets"] = OffsetArray(labels.offsets);
-  out["raw_area_mv_ps"] = py::array_t<float>(static_cast<py::ssize_t>(labels.raw_area_mv_ps.size()), labels.raw_area_mv_ps.data());
+  out["raw_area_mv_ps"] =
+      py::array_t<float>(static_cast<py::ssize_t>(labels.raw_area_mv_ps.size()), labels.raw_area_mv_ps.data());
   py::array_t<bool> valid(static_cast<py::ssize_t>(labels.valid.size()));
   for (std::size_t i = 0; i < labels.valid.size(); ++i) valid.mutable_data()[i] = labels.valid[i] != 0;
   out["valid"] = valid;
@@ -359,7 +365,8 @@ PYBIND11_MODULE(_core, m) {
         py::arg("ui_ps") = kDdr5UiPs,
         "The 22 window features a learning plugin observes when a trial has no latent model");
 
-  py::class_<PyDataset>(m, "Dataset", "A dataset folder (units of d_i/d_o records, docs/datasets.md), loaded and checked")
+  py::class_<PyDataset>(m, "Dataset",
+                        "A dataset folder (units of d_i/d_o records, docs/datasets.md), loaded and checked")
       .def(py::init(&LoadDataset), py::arg("path"))
       .def_property_readonly("path", [](const PyDataset& d) { return d.get().dir(); })
       .def_property_readonly("checksum", [](const PyDataset& d) { return d.get().manifest().Checksum(); })
@@ -367,32 +374,53 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("seed", [](const PyDataset& d) { return d.get().manifest().seed; })
       .def_property_readonly("dt_ps", [](const PyDataset& d) { return d.get().manifest().dt_ps; })
       .def_property_readonly("ui_ps", [](const PyDataset& d) { return d.get().manifest().ui_ps; })
-      .def_property_readonly("units", [](const PyDataset& d) {
-        std::vector<int> units;
-        for (const UnitInfo& u : d.get().manifest().units) units.push_back(u.unit);
-        return units;
-      }, "the 1-based unit numbers")
-      .def("unit_info", [](const PyDataset& d, int unit) { return UnitInfoDict(d.get().unit_info(unit)); }, py::arg("unit"))
-      .def("d_o", [](const py::object& self, int unit) {
-        return ReadOnlyView(self.cast<const PyDataset&>().get().d_o(unit), self);
-      }, py::arg("unit"), "the received record of a unit (read-only float32 view, volts)")
-      .def("d_i", [](const py::object& self, int unit) {
-        return ReadOnlyView(self.cast<const PyDataset&>().get().d_i(unit), self);
-      }, py::arg("unit"), "the transmitted record of a unit (read-only float32 view, volts; empty for a capture without d_i)")
-      .def("window", [](const py::object& self, int unit, std::size_t offset, std::size_t length) {
-        return ReadOnlyView(self.cast<const PyDataset&>().get().Window(unit, offset, length), self);
-      }, py::arg("unit"), py::arg("offset"), py::arg("length") = kWindowSamples,
-         "the raw window of d_o at `offset` (a read-only view)")
-      .def("input_window", [](const py::object& self, int unit, std::size_t offset, std::size_t length) {
-        const Dataset& d = self.cast<const PyDataset&>().get();
-        d.Window(unit, offset, length);  // the same checks as the received window
-        return ReadOnlyView(d.InputWindow(unit, offset, length), self);
-      }, py::arg("unit"), py::arg("offset"), py::arg("length") = kWindowSamples,
-         "the transmitted window of d_i at the same samples (a read-only view; empty for a capture without d_i)")
-      .def("offsets", [](const PyDataset& d, int unit, std::size_t length, std::size_t stride, std::size_t count) {
-        return OffsetArray(d.Windows(length, stride, count).Offsets(d.get().d_o(unit).size()));
-      }, py::arg("unit"), py::kw_only(), py::arg("length") = kWindowSamples, py::arg("stride") = kWindowSamples,
-         py::arg("count") = 0, "the window offsets of a unit on a stride grid (count 0: every window that fits)")
+      .def_property_readonly(
+          "units",
+          [](const PyDataset& d) {
+            std::vector<int> units;
+            for (const UnitInfo& u : d.get().manifest().units) units.push_back(u.unit);
+            return units;
+          },
+          "the 1-based unit numbers")
+      .def(
+          "unit_info", [](const PyDataset& d, int unit) { return UnitInfoDict(d.get().unit_info(unit)); },
+          py::arg("unit"))
+      .def(
+          "d_o",
+          [](const py::object& self, int unit) {
+            return ReadOnlyView(self.cast<const PyDataset&>().get().d_o(unit), self);
+          },
+          py::arg("unit"), "the received record of a unit (read-only float32 view, volts)")
+      .def(
+          "d_i",
+          [](const py::object& self, int unit) {
+            return ReadOnlyView(self.cast<const PyDataset&>().get().d_i(unit), self);
+          },
+          py::arg("unit"),
+          "the transmitted record of a unit (read-only float32 view, volts; empty for a capture without d_i)")
+      .def(
+          "window",
+          [](const py::object& self, int unit, std::size_t offset, std::size_t length) {
+            return ReadOnlyView(self.cast<const PyDataset&>().get().Window(unit, offset, length), self);
+          },
+          py::arg("unit"), py::arg("offset"), py::arg("length") = kWindowSamples,
+          "the raw window of d_o at `offset` (a read-only view)")
+      .def(
+          "input_window",
+          [](const py::object& self, int unit, std::size_t offset, std::size_t length) {
+            const Dataset& d = self.cast<const PyDataset&>().get();
+            d.Window(unit, offset, length);  // the same checks as the received window
+            return ReadOnlyView(d.InputWindow(unit, offset, length), self);
+          },
+          py::arg("unit"), py::arg("offset"), py::arg("length") = kWindowSamples,
+          "the transmitted window of d_i at the same samples (a read-only view; empty for a capture without d_i)")
+      .def(
+          "offsets",
+          [](const PyDataset& d, int unit, std::size_t length, std::size_t stride, std::size_t count) {
+            return OffsetArray(d.Windows(length, stride, count).Offsets(d.get().d_o(unit).size()));
+          },
+          py::arg("unit"), py::kw_only(), py::arg("length") = kWindowSamples, py::arg("stride") = kWindowSamples,
+          py::arg("count") = 0, "the window offsets of a unit on a stride grid (count 0: every window that fits)")
       .def("segment_windows", &SegmentWindows, py::arg("unit"), py::arg("segment"), py::kw_only(), py::arg("train"),
            py::arg("validation"), py::arg("count"), py::arg("length") = kWindowSamples, py::arg("stride") = 1,
            "The offsets of a segment's windows as an experiment's [segments] (train, validation fractions)\n"
@@ -412,17 +440,19 @@ PYBIND11_MODULE(_core, m) {
       });
 
   m.def("generate", &Generate, py::arg("out"), py::kw_only(), py::arg("preset") = "ddr5-6400", py::arg("units") = 8,
-        py::arg("shifted_units") = 0, py::arg("samples_per_unit") = 310000, py::arg("seed") = 1, py::arg("channel") = py::none(),
+        py::arg("shifted_units") = 0, py::arg("samples_per_unit") = 310000, py::arg("seed") = 1,
+        py::arg("channel") = py::none(),
         "Generates a synthetic dataset folder as `eqbench data generate` does and loads it (units 1..units\n"
         "from the nominal population, then shifted_units from the shifted corner)");
 
-  py::class_<PyLatentModel>(m, "LatentModel", "A latent proxy model file (docs/latent.md) as the source of window states")
+  py::class_<PyLatentModel>(m, "LatentModel",
+                            "A latent proxy model file (docs/latent.md) as the source of window states")
       .def(py::init(&LoadLatentModel), py::arg("path"), py::kw_only(), py::arg("window_length") = py::none(),
            py::arg("dataset") = py::none(), py::arg("mc_samples") = 100)
       .def("state", &LatentState, py::arg("window"), py::kw_only(), py::arg("mask_seed") = 0,
            "[latent mean, latent spread] of a raw window under M MC-dropout passes (masks from mask_seed)")
-      .def_property_readonly("state_size", [](const PyLatentModel& self) {
-        return 2 * self.evaluator->model().latent_dim();
-      })
-      .def_property_readonly("window_length", [](const PyLatentModel& self) { return self.evaluator->model().input_length(); });
+      .def_property_readonly("state_size",
+                             [](const PyLatentModel& self) { return 2 * self.evaluator->model().latent_dim(); })
+      .def_property_readonly("window_length",
+                             [](const PyLatentModel& self) { return self.evaluator->model().input_length(); });
 }

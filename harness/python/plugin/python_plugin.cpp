@@ -42,18 +42,19 @@ namespace py = pybind11;
 using python::ObjectiveHandle;
 
 struct PythonConfig {
-  std::string script;      // the path the host resolved
+  std::string script;  // the path the host resolved
   std::string class_name;
   std::string args = "{}";
 };
 
 const sdk::FieldTable<PythonConfig>& Fields() {
   using C = PythonConfig;
-  static const auto fields = sdk::FieldTable<C>()
-      .File(&C::script, "script", "the Python file that defines the optimizer class")
-      .RequiredString(&C::class_name, "class", "the optimizer class in the script")
-      .String(&C::args, "args", {}, sdk::OptionOrigin::kOurs,
-              "keyword arguments of the class's constructor, a JSON object ('{\"batch\": 20}')");
+  static const auto fields =
+      sdk::FieldTable<C>()
+          .File(&C::script, "script", "the Python file that defines the optimizer class")
+          .RequiredString(&C::class_name, "class", "the optimizer class in the script")
+          .String(&C::args, "args", {}, sdk::OptionOrigin::kOurs,
+                  "keyword arguments of the class's constructor, a JSON object ('{\"batch\": 20}')");
   return fields;
 }
 
@@ -66,7 +67,7 @@ struct Task {
   py::array_t<float> state;   // the harness's state [latent mean, latent spread]; empty without a latent model
   double dt_ps = 0.0;
   double ui_ps = 0.0;
-  py::object objective;       // an Objective, valid during the call that received the task
+  py::object objective;  // an Objective, valid during the call that received the task
 };
 
 // A learning method's training units as Python sees them (valid during fit).
@@ -112,7 +113,8 @@ py::module_ TrialModule() {
   py::module_ module = py::reinterpret_borrow<py::module_>(PyImport_AddModule("_eqbench_trial"));
   if (py::hasattr(module, "Task")) return module;
   python::BindObjective(module);
-  py::class_<Task>(module, "Task", "One window of a trial: the raw window, the transmitted input, the state, the objective")
+  py::class_<Task>(module, "Task",
+                   "One window of a trial: the raw window, the transmitted input, the state, the objective")
       .def_readonly("window", &Task::window)
       .def_readonly("input", &Task::input)
       .def_readonly("state", &Task::state)
@@ -122,9 +124,11 @@ py::module_ TrialModule() {
   py::class_<TrainingSet>(module, "TrainingSet", "The training units of a trial, for fit (valid during fit)")
       .def_property_readonly("units", &TrainingSet::units, "how many training units tasks are drawn from")
       .def_property_readonly("rng", &TrainingSet::rng, "the fit stream: a numpy Generator, the only randomness of fit")
-      .def_property_readonly("windows", &TrainingSet::windows, "how many distinct training windows sample_task draws from")
-      .def_property_readonly("validation_windows", &TrainingSet::validation_windows,
-                             "how many validation windows (early stopping), disjoint from every training and scored window")
+      .def_property_readonly("windows", &TrainingSet::windows,
+                             "how many distinct training windows sample_task draws from")
+      .def_property_readonly(
+          "validation_windows", &TrainingSet::validation_windows,
+          "how many validation windows (early stopping), disjoint from every training and scored window")
       .def("sample_task", &TrainingSet::SampleTask,
            "A task on a random training window (the previous task's objective expires)")
       .def("validation_task", &TrainingSet::ValidationTask, py::arg("index"),
@@ -142,7 +146,8 @@ void EnsurePython() {
   static std::once_flag once;
   std::call_once(once, [] {
     // One thread per trial, as the harness gives every plugin (provenance threads_per_worker).
-    for (const char* variable : {"OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"}) setenv(variable, "1", 0);
+    for (const char* variable : {"OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"})
+      setenv(variable, "1", 0);
     // This library, loaded with RTLD_LOCAL, brought libpython; the extension modules Python loads
     // (numpy's) expect its symbols to be global.
     Dl_info info{};
@@ -153,11 +158,13 @@ void EnsurePython() {
     {
       // Output reaches the worker's log line by line: the worker ends with _exit, flushing nothing.
       py::module_ sys = py::module_::import("sys");
-      for (const char* stream : {"stdout", "stderr"}) sys.attr(stream).attr("reconfigure")(py::arg("line_buffering") = true);
+      for (const char* stream : {"stdout", "stderr"})
+        sys.attr(stream).attr("reconfigure")(py::arg("line_buffering") = true);
       // The eqbench package of the build tree (build/plugins/../python), for scripts that use it.
       Dl_info self{};
       if (dladdr(reinterpret_cast<void*>(&EnsurePython), &self) != 0 && self.dli_fname != nullptr) {
-        const std::filesystem::path package = std::filesystem::path(self.dli_fname).parent_path().parent_path() / "python";
+        const std::filesystem::path package =
+            std::filesystem::path(self.dli_fname).parent_path().parent_path() / "python";
         std::error_code ignored;
         if (std::filesystem::is_directory(package / "eqbench", ignored))
           sys.attr("path").attr("append")(package.string());
@@ -216,8 +223,8 @@ py::array_t<float> Copy(std::span<const float> values) {
 
 // The Python Task of `task`; its objective handle is `objective`.
 py::object MakeTask(const sdk::Task& task, py::object objective) {
-  return py::cast(Task{Copy(task.window_v), Copy(task.input_v), Copy(task.state), task.dt_ps, task.ui_ps,
-                       std::move(objective)});
+  return py::cast(
+      Task{Copy(task.window_v), Copy(task.input_v), Copy(task.state), task.dt_ps, task.ui_ps, std::move(objective)});
 }
 
 py::object Handle(sdk::Objective& objective) { return py::cast(ObjectiveHandle(objective, nullptr)); }
@@ -283,8 +290,10 @@ class PythonOptimizer final : public sdk::Optimizer {
       if (!py::isinstance<py::dict>(kwargs)) throw std::invalid_argument("python: option 'args' is not a JSON object");
       py::object instance = module.attr(class_name.c_str())(**kwargs);
       ask_tell_ = !py::hasattr(instance, "optimize");
-      if (ask_tell_ && !(py::hasattr(instance, "start") && py::hasattr(instance, "ask") && py::hasattr(instance, "tell")))
-        throw std::invalid_argument("python: class '" + class_name + "' has neither optimize(objective, budget, rng) "
+      if (ask_tell_ &&
+          !(py::hasattr(instance, "start") && py::hasattr(instance, "ask") && py::hasattr(instance, "tell")))
+        throw std::invalid_argument("python: class '" + class_name +
+                                    "' has neither optimize(objective, budget, rng) "
                                     "nor start(dim, budget, rng), ask() and tell(points, values)");
       takes_task_ = !ask_tell_ && py::module_::import("inspect")
                                       .attr("signature")(instance.attr("optimize"))
@@ -332,8 +341,9 @@ class PythonOptimizer final : public sdk::Optimizer {
   sdk::OptimizeResult OptimizeCall(sdk::Task& task, const py::object& objective) {
     const std::size_t budget = task.objective.budget();
     py::object rng = SeededGenerator(task.rng.engine()());
-    py::object answer = takes_task_ ? instance_.attr("optimize")(objective, budget, rng, py::arg("task") = MakeTask(task, objective))
-                                    : instance_.attr("optimize")(objective, budget, rng);
+    py::object answer =
+        takes_task_ ? instance_.attr("optimize")(objective, budget, rng, py::arg("task") = MakeTask(task, objective))
+                    : instance_.attr("optimize")(objective, budget, rng);
     return Answer(Params(answer), task.objective, label_ + ".optimize");
   }
 
@@ -357,13 +367,15 @@ class PythonOptimizer final : public sdk::Optimizer {
       best.Update(points.values(), {values.data(), evaluated}, evaluated);
       instance_.attr("tell")(points.array[py::slice(0, static_cast<py::ssize_t>(evaluated), 1)], values);
     }
-    if (py::hasattr(instance_, "answer")) return Answer(Params(instance_.attr("answer")()), task.objective, label_ + ".answer");
+    if (py::hasattr(instance_, "answer"))
+      return Answer(Params(instance_.attr("answer")()), task.objective, label_ + ".answer");
     sdk::OptimizeResult result = best.Answer(asked_nothing ? sdk::Status::kConverged : sdk::Status::kBudgetSpent,
                                              "best point told to " + label_);
     return result;
   }
 
-  static sdk::OptimizeResult Answer(std::vector<double> params, const sdk::Objective& objective, const std::string& by) {
+  static sdk::OptimizeResult Answer(std::vector<double> params, const sdk::Objective& objective,
+                                    const std::string& by) {
     return {.params = std::move(params),
             .status = objective.budget_spent() ? sdk::Status::kBudgetSpent : sdk::Status::kConverged,
             .evaluations = 0,

@@ -68,7 +68,8 @@ std::optional<Quartiles> QuartilesOf(std::vector<double> values) {
 std::vector<std::int64_t> LogGrid(std::int64_t last) {
   std::vector<std::int64_t> grid;
   for (int k = 0;; ++k) {
-    const auto count = static_cast<std::int64_t>(std::llround(std::pow(10.0, static_cast<double>(k) / kGridPointsPerDecade)));
+    const auto count =
+        static_cast<std::int64_t>(std::llround(std::pow(10.0, static_cast<double>(k) / kGridPointsPerDecade)));
     if (count >= last) break;
     if (grid.empty() || count > grid.back()) grid.push_back(count);
   }
@@ -78,7 +79,8 @@ std::vector<std::int64_t> LogGrid(std::int64_t last) {
 
 AnytimeKind KindOf(const AnytimeRowInput& row) {
   if (row.learning) return AnytimeKind::kLearning;
-  const bool traced = std::any_of(row.runs.begin(), row.runs.end(), [](const AnytimeRun& r) { return !r.trace.empty(); });
+  const bool traced =
+      std::any_of(row.runs.begin(), row.runs.end(), [](const AnytimeRun& r) { return !r.trace.empty(); });
   return traced ? AnytimeKind::kSearch : AnytimeKind::kNoTrace;
 }
 

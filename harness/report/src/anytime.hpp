@@ -24,9 +24,9 @@ struct AnytimeRun {
 
 struct AnytimeRowInput {
   std::string label;
-  bool learning = false;                       // some trial fitted on training windows
-  std::vector<double> training_evaluations;    // per learning trial: its evaluations outside the scored windows
-  std::vector<AnytimeRun> runs;                // only windows with an improvement (raw area above the floor)
+  bool learning = false;                     // some trial fitted on training windows
+  std::vector<double> training_evaluations;  // per learning trial: its evaluations outside the scored windows
+  std::vector<AnytimeRun> runs;              // only windows with an improvement (raw area above the floor)
 };
 
 AnytimeView BuildAnytime(const std::vector<AnytimeRowInput>& rows, std::size_t dimension);

@@ -44,7 +44,7 @@ std::string UnitList(const std::set<int>& units) {
     int first = *it;
     int last = first;
     for (++it; it != units.end() && *it == last + 1; ++it) last = *it;
-    parts.push_back(first == last ? std::to_string(first)
+    parts.push_back(first == last       ? std::to_string(first)
                     : last == first + 1 ? fmt::format("{}, {}", first, last)
                                         : fmt::format("{}–{}", first, last));
   }
@@ -81,10 +81,11 @@ std::string Provenance(const store::RunRecord& run, const std::vector<store::Ses
     const auto it = p.find(key);
     return it != p.end() ? it->second : std::string("unknown");
   };
-  text += fmt::format(" on {} ({} hardware threads, {}), {}, {} build, eqbench {}; {} worker job(s), one thread per "
-                      "trial",
-                      get("cpu_model"), get("hardware_threads"), get("os"), get("compiler"), get("build_type"),
-                      get("git_revision"), get("jobs"));
+  text += fmt::format(
+      " on {} ({} hardware threads, {}), {}, {} build, eqbench {}; {} worker job(s), one thread per "
+      "trial",
+      get("cpu_model"), get("hardware_threads"), get("os"), get("compiler"), get("build_type"), get("git_revision"),
+      get("jobs"));
   if (sessions.size() > 1) text += fmt::format("; {} sessions (resumes or shards)", sessions.size());
   return text + ".";
 }
@@ -99,10 +100,10 @@ struct RowWindows {
   double time_sum_us = 0.0;
   std::size_t timed_windows = 0;
   std::set<std::uint64_t> seeds;
-  std::vector<std::string> errors;  // of failed trials, in run-matrix order
+  std::vector<std::string> errors;             // of failed trials, in run-matrix order
   std::vector<std::int64_t> training_windows;  // of the ok trials that fitted (learning methods)
-  internal::RowData columns;        // what [report] columns read (filled only when the experiment has them)
-  internal::AnytimeRowInput anytime;  // every scored window with its best-so-far trace
+  internal::RowData columns;                   // what [report] columns read (filled only when the experiment has them)
+  internal::AnytimeRowInput anytime;           // every scored window with its best-so-far trace
 };
 
 GroupMeans Means(const std::map<GroupKey, std::vector<double>>& groups) {
@@ -225,8 +226,11 @@ class TableBuilder {
         window_evaluations += w.evaluations;
         if (experiment_.splits[cell.split].BlockOf(w.unit) != block_) continue;  // another block's unit
         if (w.improvement_percent)
-          scored.anytime.runs.push_back({.unit = w.unit, .offset = w.offset, .raw_area_mv_ps = w.raw_area_mv_ps,
-                                         .scored_area_mv_ps = w.equalized_area_mv_ps, .evaluations = w.evaluations,
+          scored.anytime.runs.push_back({.unit = w.unit,
+                                         .offset = w.offset,
+                                         .raw_area_mv_ps = w.raw_area_mv_ps,
+                                         .scored_area_mv_ps = w.equalized_area_mv_ps,
+                                         .evaluations = w.evaluations,
                                          .trace = std::move(w.best_so_far)});
         scored.time_sum_us += w.time_us;
         ++scored.timed_windows;
@@ -344,7 +348,8 @@ class TableBuilder {
   }
 
   void AddTests(Table& table, const std::vector<RowWindows>& windows) {
-    const auto base = std::find_if(table.rows.begin(), table.rows.end(), [](const MethodSummary& s) { return s.baseline; });
+    const auto base =
+        std::find_if(table.rows.begin(), table.rows.end(), [](const MethodSummary& s) { return s.baseline; });
     if (base == table.rows.end()) return;
     const RowWindows& baseline = windows[static_cast<std::size_t>(base - table.rows.begin())];
     std::vector<RowGroups> by_unit;
@@ -381,14 +386,16 @@ class TableBuilder {
     const auto [in_sample, held_out] = ScoredUnits();
     table.generalization_note =
         any_in_sample
-            ? fmt::format("Training units: the scored windows of units a trial's split fits on (units {}); held-out: "
-                          "the others (units {}). {} Gap = training minus held-out, in percentage points. For a "
-                          "method that does not learn (per-window search) the gap only says how much harder the "
-                          "held-out units are; for a learning method it is its generalization gap. Epochs to 95%: per "
-                          "trial the first epoch whose validation mean improvement reaches 95 % of the way from the "
-                          "untrained answer to the best epoch, mean over the trials (learning rows only). Training windows: the distinct "
-                          "training windows a learning row's Fit drew, mean over its trials.",
-                          UnitList(in_sample), UnitList(held_out), SegmentsNote())
+            ? fmt::format(
+                  "Training units: the scored windows of units a trial's split fits on (units {}); held-out: "
+                  "the others (units {}). {} Gap = training minus held-out, in percentage points. For a "
+                  "method that does not learn (per-window search) the gap only says how much harder the "
+                  "held-out units are; for a learning method it is its generalization gap. Epochs to 95%: per "
+                  "trial the first epoch whose validation mean improvement reaches 95 % of the way from the "
+                  "untrained answer to the best epoch, mean over the trials (learning rows only). Training windows: "
+                  "the distinct "
+                  "training windows a learning row's Fit drew, mean over its trials.",
+                  UnitList(in_sample), UnitList(held_out), SegmentsNote())
             : "This experiment scores no training units (every split's test units are disjoint from its training "
               "units), so only the held-out mean exists and no gap can be given; a split whose test units are its "
               "training units adds the training-unit mean.";
@@ -398,13 +405,15 @@ class TableBuilder {
   void AddColumns(Table& table, const std::vector<RowWindows>& windows) const {
     table.columns = experiment_.report.columns;
     if (table.columns.empty()) return;
-    const std::string& relative_label = experiment_.report.relative_to.empty() ? table.baseline : experiment_.report.relative_to;
+    const std::string& relative_label =
+        experiment_.report.relative_to.empty() ? table.baseline : experiment_.report.relative_to;
     const internal::RowData* relative = nullptr;
     for (std::size_t i = 0; i < table.rows.size(); ++i)
       if (table.rows[i].label == relative_label) relative = &windows[i].columns;
     for (std::size_t i = 0; i < table.rows.size(); ++i) {
       for (const experiments::ReportColumn& column : table.columns)
-        table.rows[i].column_values.push_back(internal::ColumnValue(column.kind, SplitIndex(column.split), windows[i].columns, relative));
+        table.rows[i].column_values.push_back(
+            internal::ColumnValue(column.kind, SplitIndex(column.split), windows[i].columns, relative));
     }
   }
 
@@ -454,12 +463,12 @@ class TableBuilder {
     if (!s.record.segmented())
       return "Caution: this experiment has no [segments], so a learning method's training and validation windows "
              "were drawn from the whole record and may share samples with the scored windows of its training units.";
-    return fmt::format("Each record is cut into a training segment (the first {:.0f} % of its samples: {} training "
-                       "windows per unit), a validation segment (the next {:.0f} %: {} windows per unit, for early "
-                       "stopping) and the scored segment (the rest): the training-unit windows scored here are unseen "
-                       "windows of those units.",
-                       100.0 * s.record.train, s.train_windows_per_unit, 100.0 * s.record.validation,
-                       s.validation_windows_per_unit);
+    return fmt::format(
+        "Each record is cut into a training segment (the first {:.0f} % of its samples: {} training "
+        "windows per unit), a validation segment (the next {:.0f} %: {} windows per unit, for early "
+        "stopping) and the scored segment (the rest): the training-unit windows scored here are unseen "
+        "windows of those units.",
+        100.0 * s.record.train, s.train_windows_per_unit, 100.0 * s.record.validation, s.validation_windows_per_unit);
   }
 
   // The units scored as training units by some split, and those scored as held-out.
@@ -469,7 +478,8 @@ class TableBuilder {
     for (const experiments::DataSplit& split : experiment_.splits) {
       for (int unit : split.test_units) {
         if (split.BlockOf(unit) != block_) continue;
-        const bool trained = std::find(split.train_units.begin(), split.train_units.end(), unit) != split.train_units.end();
+        const bool trained =
+            std::find(split.train_units.begin(), split.train_units.end(), unit) != split.train_units.end();
         (trained ? in_sample : held_out).insert(unit);
       }
     }
@@ -509,20 +519,22 @@ class TableBuilder {
         "per unit and split, {} scored windows when every trial succeeds. {}; every answer was scored with the true "
         "eye. Failed trials: {}; windows below the raw-area floor (no improvement defined, left out): {}.",
         experiment_.name, experiment_.profile.empty() ? "" : ", profile " + experiment_.profile, columns, seeds,
-        seeds == 1 ? "" : "s", units.size(), UnitList(in_sample), UnitList(held_out), per_unit, per_unit == 1 ? "" : "s",
-        windows * seeds, ObjectivesCaption(table), failed, excluded);
+        seeds == 1 ? "" : "s", units.size(), UnitList(in_sample), UnitList(held_out), per_unit,
+        per_unit == 1 ? "" : "s", windows * seeds, ObjectivesCaption(table), failed, excluded);
     for (const experiments::DataSplit& split : experiment_.splits)
       if (split.observation_noise > 0.0 && split.Reaches(block_))
-        text += fmt::format(" Split {}: each method saw every test window with Gaussian noise of rms {} × the "
-                            "window's standard deviation added (its state and objective were of the noisy copy) and "
-                            "was scored on the clean window.",
-                            split.label, split.observation_noise);
+        text += fmt::format(
+            " Split {}: each method saw every test window with Gaussian noise of rms {} × the "
+            "window's standard deviation added (its state and objective were of the noisy copy) and "
+            "was scored on the clean window.",
+            split.label, split.observation_noise);
     if (table.has_reference() && !table.columns.empty())
       text += fmt::format(" Reference columns ({}): the source's published values, not ours.", table.reference_source);
     else if (table.has_reference())
-      text += fmt::format(" Reference columns ({}): the source's published values, not ours; its Time is its own "
-                          "hardware's and its Rel. time is relative to its first row.",
-                          table.reference_source);
+      text += fmt::format(
+          " Reference columns ({}): the source's published values, not ours; its Time is its own "
+          "hardware's and its Rel. time is relative to its first row.",
+          table.reference_source);
     return text;
   }
 
@@ -540,8 +552,7 @@ class TableBuilder {
         table.footnotes.push_back(fmt::format("{} failed: {}", s.label, reason));
     }
     if (!not_run.empty())
-      table.footnotes.insert(table.footnotes.begin(),
-                             fmt::format("Without results: {}.", fmt::join(not_run, "; ")));
+      table.footnotes.insert(table.footnotes.begin(), fmt::format("Without results: {}.", fmt::join(not_run, "; ")));
   }
 
   const experiments::Experiment& experiment_;
@@ -595,7 +606,8 @@ Report BuildReport(const store::Store& store, const ReportOptions& options) {
   std::vector<std::string> split_blocks = blocks_of(experiment.splits);
   for (const experiments::DataSplit& split : experiment.splits)
     for (const auto& [unit, block] : split.unit_blocks)
-      if (std::find(split_blocks.begin(), split_blocks.end(), block) == split_blocks.end()) split_blocks.push_back(block);
+      if (std::find(split_blocks.begin(), split_blocks.end(), block) == split_blocks.end())
+        split_blocks.push_back(block);
   const std::vector<std::string> row_blocks = blocks_of(experiment.Rows());
   const bool all_objectives = experiment.report.objectives_as_rows || experiment.RowObjectives();
   for (const std::string& row_block : row_blocks) {
@@ -614,7 +626,8 @@ Report BuildReport(const store::Store& store, const ReportOptions& options) {
       }
       for (const std::string& objective : experiment.objectives)
         for (const std::string& equalizer : experiment.equalizers)
-          if (has_cells(objective)) report.tables.push_back(builder.Build(equalizer, {objective}, split_block, row_block));
+          if (has_cells(objective))
+            report.tables.push_back(builder.Build(equalizer, {objective}, split_block, row_block));
     }
   }
   report.deployment = BuildDeployment(experiment, cells, trials, store);

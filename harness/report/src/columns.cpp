@@ -120,8 +120,10 @@ std::optional<double> ColumnValue(const std::string& kind, std::optional<std::si
                                   const RowData* relative) {
   const auto all = [](const ScoredWindow&) { return true; };
   if (kind == "train_mean" || kind == "heldout_mean" || kind == "gap") {
-    const std::optional<double> train = MeanOf(Improvements(row, split, [](const ScoredWindow& w) { return w.in_sample; }));
-    const std::optional<double> held = MeanOf(Improvements(row, split, [](const ScoredWindow& w) { return !w.in_sample; }));
+    const std::optional<double> train =
+        MeanOf(Improvements(row, split, [](const ScoredWindow& w) { return w.in_sample; }));
+    const std::optional<double> held =
+        MeanOf(Improvements(row, split, [](const ScoredWindow& w) { return !w.in_sample; }));
     if (kind == "train_mean") return train;
     if (kind == "heldout_mean") return held;
     if (train && held) return *train - *held;

@@ -17,8 +17,8 @@ namespace eqbench::report::internal {
 struct ScoredWindow {
   std::optional<double> improvement;  // %, none below the raw-area floor
   double time_us = 0.0;
-  std::size_t split = 0;              // index into Experiment::splits
-  bool in_sample = false;             // its unit is one the trial's split fits on
+  std::size_t split = 0;   // index into Experiment::splits
+  bool in_sample = false;  // its unit is one the trial's split fits on
 };
 
 // One ok trial of a row: its split and training curve (empty for a method that does not learn).

@@ -41,7 +41,8 @@ Comparison Compare(Pairing pairing, const GroupMeans& baseline, const RowGroups&
   }
   c.n_pairs = a.size();
   if (a.size() < 2) {
-    c.note = fmt::format("not tested: {} in common with the baseline (at least 2 needed)", PairsName(pairing, a.size()));
+    c.note =
+        fmt::format("not tested: {} in common with the baseline (at least 2 needed)", PairsName(pairing, a.size()));
     return c;
   }
   c.tested = true;
@@ -95,14 +96,15 @@ std::vector<std::string> Notes(const TestBlock& block) {
   const double threshold = kSignificance / static_cast<double>(block.comparisons);
   const std::string pairs = n_min == n_max ? PairsName(block.pairing, n_max)
                                            : fmt::format("{} to {}", n_min, PairsName(block.pairing, n_max));
-  notes.push_back(fmt::format("{} comparison{} against the baseline, {} each; Bonferroni threshold {} / {} = {:.3g} "
-                              "(Holm's step-down is never stricter).",
-                              block.comparisons, block.comparisons == 1 ? "" : "s", pairs, kSignificance,
-                              block.comparisons, threshold));
+  notes.push_back(fmt::format(
+      "{} comparison{} against the baseline, {} each; Bonferroni threshold {} / {} = {:.3g} "
+      "(Holm's step-down is never stricter).",
+      block.comparisons, block.comparisons == 1 ? "" : "s", pairs, kSignificance, block.comparisons, threshold));
   if (n_min < kPoweredPairs)
-    notes.push_back(fmt::format("Underpowered: {} (fewer than {}) cannot show a difference unless it is large and "
-                                "consistent; a non-significant result here is no evidence of equal performance.",
-                                PairsName(block.pairing, n_min), kPoweredPairs));
+    notes.push_back(
+        fmt::format("Underpowered: {} (fewer than {}) cannot show a difference unless it is large and "
+                    "consistent; a non-significant result here is no evidence of equal performance.",
+                    PairsName(block.pairing, n_min), kPoweredPairs));
   if (n_max <= kWilcoxonNoteMaxPairs) {
     const double smallest = SmallestExactWilcoxonP(n_max);
     std::string consequence;
@@ -114,9 +116,10 @@ std::vector<std::string> Notes(const TestBlock& block) {
     } else {
       consequence = fmt::format("below the Bonferroni threshold {:.3g}", threshold);
     }
-    notes.push_back(fmt::format("With n = {} pairs the smallest possible two-sided exact Wilcoxon p is 2/2^{} = {:.4g} "
-                                "(every difference of one sign): {}.",
-                                n_max, n_max, smallest, consequence));
+    notes.push_back(
+        fmt::format("With n = {} pairs the smallest possible two-sided exact Wilcoxon p is 2/2^{} = {:.4g} "
+                    "(every difference of one sign): {}.",
+                    n_max, n_max, smallest, consequence));
   }
   return notes;
 }

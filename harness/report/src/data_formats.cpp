@@ -98,7 +98,10 @@ json ComparisonJson(const Comparison& c) {
 
 json QuartilesJson(const std::optional<Quartiles>& q) {
   if (!q) return nullptr;
-  return {{"q1", Number(q->q1)}, {"median", Number(q->median)}, {"q3", Number(q->q3)}, {"mean", Number(q->mean)},
+  return {{"q1", Number(q->q1)},
+          {"median", Number(q->median)},
+          {"q3", Number(q->q3)},
+          {"mean", Number(q->mean)},
           {"n", q->n}};
 }
 
@@ -167,19 +170,24 @@ json TableJson(const Table& table) {
           {"reference_source", table.reference_source},
           {"footnotes", table.footnotes},
           {"block", table.block},
-          {"columns", [&] {
+          {"columns",
+           [&] {
              json specs = json::array();
              for (const experiments::ReportColumn& column : table.columns) specs.push_back(column.spec);
              return specs;
            }()},
-          {"column_headers", [&] {
+          {"column_headers",
+           [&] {
              json headers = json::array();
-             for (const experiments::ReportColumn& column : table.columns) headers.push_back(internal::ColumnHeader(column));
+             for (const experiments::ReportColumn& column : table.columns)
+               headers.push_back(internal::ColumnHeader(column));
              return headers;
            }()},
-          {"column_decimals", [&] {
+          {"column_decimals",
+           [&] {
              json decimals = json::array();
-             for (const experiments::ReportColumn& column : table.columns) decimals.push_back(internal::ColumnDecimals(column.kind));
+             for (const experiments::ReportColumn& column : table.columns)
+               decimals.push_back(internal::ColumnDecimals(column.kind));
              return decimals;
            }()},
           {"tests", tests},
@@ -237,16 +245,38 @@ std::string RenderCsv(const Report& report) {
       const experiments::ReferenceValues r = s.reference.value_or(experiments::ReferenceValues{});
       auto low = [](const std::optional<Interval>& ci) { return ci ? std::optional(ci->low) : std::nullopt; };
       auto high = [](const std::optional<Interval>& ci) { return ci ? std::optional(ci->high) : std::nullopt; };
-      const std::vector<std::string> fields = {
-          CsvField(table.id), CsvField(table.equalizer), CsvField(table.objective), CsvField(s.label),
-          CsvField(s.plugin), s.baseline ? "1" : "0", CsvNumber(s.mean), CsvNumber(s.worst10), CsvNumber(s.std),
-          CsvNumber(s.time_us), CsvNumber(s.rel_time), std::to_string(s.n_windows), std::to_string(s.trials_failed),
-          std::to_string(s.n_excluded), std::to_string(s.n_units), std::to_string(s.n_seeds), std::to_string(s.cells),
-          std::to_string(s.trials_ok), std::to_string(s.trials_incomplete), std::to_string(s.cells_not_run),
-          CsvNumber(low(s.mean_ci)), CsvNumber(high(s.mean_ci)), CsvNumber(low(s.worst10_ci)),
-          CsvNumber(high(s.worst10_ci)), s.rank ? std::to_string(*s.rank) : std::string(), CsvNumber(s.rank_kept),
-          CsvNumber(r.mean_pct), CsvNumber(r.worst10_pct), CsvNumber(r.std_pct),
-          CsvNumber(r.time_us), CsvNumber(r.rel_time), CsvField(s.no_results_reason)};
+      const std::vector<std::string> fields = {CsvField(table.id),
+                                               CsvField(table.equalizer),
+                                               CsvField(table.objective),
+                                               CsvField(s.label),
+                                               CsvField(s.plugin),
+                                               s.baseline ? "1" : "0",
+                                               CsvNumber(s.mean),
+                                               CsvNumber(s.worst10),
+                                               CsvNumber(s.std),
+                                               CsvNumber(s.time_us),
+                                               CsvNumber(s.rel_time),
+                                               std::to_string(s.n_windows),
+                                               std::to_string(s.trials_failed),
+                                               std::to_string(s.n_excluded),
+                                               std::to_string(s.n_units),
+                                               std::to_string(s.n_seeds),
+                                               std::to_string(s.cells),
+                                               std::to_string(s.trials_ok),
+                                               std::to_string(s.trials_incomplete),
+                                               std::to_string(s.cells_not_run),
+                                               CsvNumber(low(s.mean_ci)),
+                                               CsvNumber(high(s.mean_ci)),
+                                               CsvNumber(low(s.worst10_ci)),
+                                               CsvNumber(high(s.worst10_ci)),
+                                               s.rank ? std::to_string(*s.rank) : std::string(),
+                                               CsvNumber(s.rank_kept),
+                                               CsvNumber(r.mean_pct),
+                                               CsvNumber(r.worst10_pct),
+                                               CsvNumber(r.std_pct),
+                                               CsvNumber(r.time_us),
+                                               CsvNumber(r.rel_time),
+                                               CsvField(s.no_results_reason)};
       for (std::size_t i = 0; i < fields.size(); ++i) text += (i == 0 ? "" : ",") + fields[i];
       for (std::size_t c = 0; c < columns.size(); ++c)
         text += "," + CsvNumber(c < s.column_values.size() ? s.column_values[c] : std::nullopt);

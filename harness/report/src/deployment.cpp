@@ -88,7 +88,8 @@ std::vector<CalibrationQuartile> CalibrationQuartiles(std::vector<DeploymentPoin
     }
     quartile.mean_true = MeanOf(truth);
     quartile.mean_expected = MeanOf(expected);
-    if (quartile.mean_true && quartile.mean_expected && std::abs(*quartile.mean_expected) > kMinExpectedForRelativeError)
+    if (quartile.mean_true && quartile.mean_expected &&
+        std::abs(*quartile.mean_expected) > kMinExpectedForRelativeError)
       quartile.calibration_error_pct =
           100.0 * std::abs(*quartile.mean_true - *quartile.mean_expected) / std::abs(*quartile.mean_expected);
     quartiles.push_back(std::move(quartile));
@@ -110,7 +111,8 @@ std::vector<DeploymentTable> BuildDeployment(const experiments::Experiment& expe
     if (experiment.latent.ModelOfCell(objective) == nullptr) continue;  // no sigma_unc for its cells
     for (const std::string& equalizer : experiment.equalizers) {
       DeploymentTable table;
-      table.id = fmt::format("{}-{}{}-deployment", experiment.name, equalizer, several_objectives ? "-" + objective : "");
+      table.id =
+          fmt::format("{}-{}{}-deployment", experiment.name, equalizer, several_objectives ? "-" + objective : "");
       table.title = fmt::format("Uncertainty calibration and deployment classification, {}{}", equalizer,
                                 several_objectives ? " (objective " + objective + ")" : "");
       table.equalizer = equalizer;
@@ -135,7 +137,8 @@ std::vector<DeploymentTable> BuildDeployment(const experiments::Experiment& expe
             p.cvar05 = d.cvar05_percent;
             p.cvar10 = d.cvar10_percent;
             p.worst = d.worst_percent;
-            if (const auto w = improvement.find({d.unit, d.offset}); w != improvement.end()) p.true_improvement = w->second;
+            if (const auto w = improvement.find({d.unit, d.offset}); w != improvement.end())
+              p.true_improvement = w->second;
             p.cls = Classify(p.sigma_unc, p.cvar05, p.cvar10, thresholds);
             ++row.counts[static_cast<std::size_t>(p.cls)];
             if (p.cls == DeploymentClass::kHighReliability && (!p.worst || *p.worst < thresholds.threshold_pct))
@@ -174,9 +177,9 @@ std::vector<DeploymentTable> BuildDeployment(const experiments::Experiment& expe
             "Our sigma_unc ranges over [{:.4g}, {:.4g}]; the class cut-offs ({} and {}) are the paper's, set for its "
             "encoder's scale, which ours need not share{}.",
             lo, hi, thresholds.high_sigma, thresholds.moderate_sigma,
-            hi < thresholds.high_sigma   ? ": every configuration is below the High Reliability cut-off"
+            hi < thresholds.high_sigma        ? ": every configuration is below the High Reliability cut-off"
             : lo >= thresholds.moderate_sigma ? ": every configuration is above the Moderate Confidence cut-off"
-                                          : ""));
+                                              : ""));
       }
       tables.push_back(std::move(table));
     }

@@ -31,7 +31,8 @@ constexpr PaperShares kPaperShares[] = {{"dfe4", 58.3, 27.4, 14.3}, {"ctle-dfe4"
 constexpr const char* kPaperCorrelation = "r = −0.47 (p < 0.001)";
 
 std::string Count(std::size_t n, std::size_t total) {
-  return total == 0 ? Missing() : fmt::format("{} ({:.1f}%)", n, 100.0 * static_cast<double>(n) / static_cast<double>(total));
+  return total == 0 ? Missing()
+                    : fmt::format("{} ({:.1f}%)", n, 100.0 * static_cast<double>(n) / static_cast<double>(total));
 }
 
 json Optional(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
@@ -50,13 +51,18 @@ Grid CalibrationGrid(const DeploymentTable& table) {
   grid.numeric = {false, false, true, false, true, true, true};
   for (const DeploymentRow& row : table.rows) {
     if (row.quartiles.empty()) {
-      grid.notes.push_back(fmt::format("{}: {} configurations, fewer than 4: no quartiles.", row.label, row.points.size()));
+      grid.notes.push_back(
+          fmt::format("{}: {} configurations, fewer than 4: no quartiles.", row.label, row.points.size()));
       continue;
     }
     for (const CalibrationQuartile& q : row.quartiles)
-      grid.rows.push_back({{row.label}, {q.label}, {std::to_string(q.n)},
-                           {fmt::format("{:.4f}–{:.4f}", q.sigma_low, q.sigma_high)}, {Fixed(q.mean_true, 1)},
-                           {Fixed(q.mean_expected, 1)}, {Fixed(q.calibration_error_pct, 1)}});
+      grid.rows.push_back({{row.label},
+                           {q.label},
+                           {std::to_string(q.n)},
+                           {fmt::format("{:.4f}–{:.4f}", q.sigma_low, q.sigma_high)},
+                           {Fixed(q.mean_true, 1)},
+                           {Fixed(q.mean_expected, 1)},
+                           {Fixed(q.calibration_error_pct, 1)}});
   }
   return grid;
 }
@@ -67,8 +73,8 @@ Grid PaperCalibrationGrid() {
   grid.headers = {"Quartile", "σ_unc range", "Mean (%)", "Expected (%)", "Calib. error (%)"};
   grid.numeric = {false, false, true, true, true};
   for (const PaperQuartile& q : kPaperTable9)
-    grid.rows.push_back({{q.label}, {q.sigma_range}, {Fixed(q.mean, 1)}, {Fixed(q.expected, 1)},
-                         {Fixed(q.calibration_error, 1)}});
+    grid.rows.push_back(
+        {{q.label}, {q.sigma_range}, {Fixed(q.mean, 1)}, {Fixed(q.expected, 1)}, {Fixed(q.calibration_error, 1)}});
   return grid;
 }
 
@@ -84,8 +90,14 @@ Grid ClassificationGrid(const DeploymentTable& table) {
       "Pearson correlation of σ_unc and CVaR_0.1 over the configurations, with its two-sided p. Promise check: of the "
       "High Reliability configurations, those whose worst re-draw is below {0}%.",
       sdk::NumberText(t.threshold_pct), sdk::NumberText(t.high_sigma), sdk::NumberText(t.moderate_sigma), table.draws);
-  grid.headers = {"Method", "Configurations", "High Reliability", "Moderate Confidence", "Validation Required",
-                  "r (σ_unc, CVaR_0.1)", "p", "High with worst < threshold"};
+  grid.headers = {"Method",
+                  "Configurations",
+                  "High Reliability",
+                  "Moderate Confidence",
+                  "Validation Required",
+                  "r (σ_unc, CVaR_0.1)",
+                  "p",
+                  "High with worst < threshold"};
   grid.numeric = {false, true, true, true, true, true, true, true};
   for (const DeploymentRow& row : table.rows) {
     const std::size_t n = row.points.size();
@@ -102,8 +114,13 @@ Grid ClassificationGrid(const DeploymentTable& table) {
   }
   for (const PaperShares& p : kPaperShares)
     if (table.equalizer == p.equalizer)
-      grid.rows.push_back({{"paper, DR-IB-A2C (reference, not ours)"}, {Missing()}, {Fixed(p.high, 1) + "%"},
-                           {Fixed(p.moderate, 1) + "%"}, {Fixed(p.validation, 1) + "%"}, {kPaperCorrelation}, {Missing()},
+      grid.rows.push_back({{"paper, DR-IB-A2C (reference, not ours)"},
+                           {Missing()},
+                           {Fixed(p.high, 1) + "%"},
+                           {Fixed(p.moderate, 1) + "%"},
+                           {Fixed(p.validation, 1) + "%"},
+                           {kPaperCorrelation},
+                           {Missing()},
                            {Missing()}});
   grid.notes.insert(grid.notes.end(), table.notes.begin(), table.notes.end());
   return grid;
@@ -122,8 +139,12 @@ json DeploymentJson(const std::vector<DeploymentTable>& tables) {
     for (const DeploymentRow& row : table.rows) {
       json quartiles = json::array();
       for (const CalibrationQuartile& q : row.quartiles)
-        quartiles.push_back({{"quartile", q.label}, {"n", q.n}, {"sigma_low", q.sigma_low}, {"sigma_high", q.sigma_high},
-                             {"mean_true", Optional(q.mean_true)}, {"mean_expected", Optional(q.mean_expected)},
+        quartiles.push_back({{"quartile", q.label},
+                             {"n", q.n},
+                             {"sigma_low", q.sigma_low},
+                             {"sigma_high", q.sigma_high},
+                             {"mean_true", Optional(q.mean_true)},
+                             {"mean_expected", Optional(q.mean_expected)},
                              {"calibration_error_pct", Optional(q.calibration_error_pct)}});
       rows.push_back({{"method", row.label},
                       {"configurations", row.points.size()},

@@ -100,11 +100,13 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
   const std::optional<store::RunRecord> run = store.Run();
   if (!run) throw InputError(store.path().string(), "holds no run yet");
   if (!IsEarlierExport(out))
-    throw InputError(out.string(), fmt::format("exists and is not an earlier export (no {}): give a new or empty folder",
-                                               kIndexName));
+    throw InputError(
+        out.string(),
+        fmt::format("exists and is not an earlier export (no {}): give a new or empty folder", kIndexName));
   const experiments::Experiment experiment = experiments::StoredExperiment(*run, store.Sessions());
   std::map<std::string, experiments::RunCell> cells;
-  for (experiments::RunCell& cell : experiments::BuildRunMatrix(experiment)) cells.emplace(cell.run_id, std::move(cell));
+  for (experiments::RunCell& cell : experiments::BuildRunMatrix(experiment))
+    cells.emplace(cell.run_id, std::move(cell));
 
   ExportSummary summary;
   std::vector<Algorithm> algorithms;  // in the order of the run matrix
@@ -122,17 +124,20 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
     if (cell == cells.end() || trial.status != store::TrialStatus::kOk) continue;
     const std::string label = AlgorithmLabel(experiment, cell->second);
     if (trial.training_windows > 0) {
-      left_out.emplace(label, "a learning row: it answers each window at its inference cost, there is no search to trace");
+      left_out.emplace(label,
+                       "a learning row: it answers each window at its inference cost, there is no search to trace");
       continue;
     }
     const std::size_t equalizer = static_cast<std::size_t>(
         std::find(experiment.equalizers.begin(), experiment.equalizers.end(), trial.equalizer) -
         experiment.equalizers.begin());
-    auto algorithm = std::find_if(algorithms.begin(), algorithms.end(), [&](const Algorithm& a) { return a.label == label; });
+    auto algorithm =
+        std::find_if(algorithms.begin(), algorithms.end(), [&](const Algorithm& a) { return a.label == label; });
     std::size_t traced = 0;
     for (const store::WindowRecord& w : store.WindowResults(trial.run_id)) {
       if (!w.improvement_percent || w.best_so_far.empty()) continue;
-      ExportRun exported{.offset = w.offset, .repetition = cell->second.repetition, .evaluations = w.evaluations, .steps = {}};
+      ExportRun exported{
+          .offset = w.offset, .repetition = cell->second.repetition, .evaluations = w.evaluations, .steps = {}};
       for (const store::TracePoint& p : w.best_so_far)
         exported.steps.emplace_back(p.evaluation, *eye::ImprovementPercent(w.raw_area_mv_ps, p.best_area_mv_ps));
       if (algorithm == algorithms.end()) {
@@ -143,8 +148,9 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
       ++traced;
     }
     if (traced == 0 && algorithm == algorithms.end())
-      left_out.emplace(label, "no stored best-so-far trace (it evaluated no eye, or it optimized a latent objective, "
-                              "whose values are no eye areas, or the store predates schema version 5)");
+      left_out.emplace(label,
+                       "no stored best-so-far trace (it evaluated no eye, or it optimized a latent objective, "
+                       "whose values are no eye areas, or the store predates schema version 5)");
   }
   for (const Algorithm& a : algorithms) left_out.erase(a.label);
   if (algorithms.empty())
@@ -157,7 +163,8 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
     for (const auto& [function, runs] : a.runs)
       for (const ExportRun& r : runs) functions[function].insert(r.offset);
   std::map<std::pair<std::size_t, int>, int> function_id;
-  for (const auto& [function, offsets] : functions) function_id.emplace(function, static_cast<int>(function_id.size()) + 1);
+  for (const auto& [function, offsets] : functions)
+    function_id.emplace(function, static_cast<int>(function_id.size()) + 1);
   const auto instance_of = [&](const std::pair<std::size_t, int>& function, std::int64_t offset) {
     const std::set<std::int64_t>& offsets = functions.at(function);
     return static_cast<int>(std::distance(offsets.begin(), offsets.find(offset))) + 1;
@@ -165,7 +172,8 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
 
   // Everything is written beside `out` and renamed into place at the end.
   const fs::path target = fs::absolute(out).lexically_normal();
-  const fs::path stage = target.parent_path() / fmt::format(".{}.eqbench-export-{}", target.filename().string(), getpid());
+  const fs::path stage =
+      target.parent_path() / fmt::format(".{}.eqbench-export-{}", target.filename().string(), getpid());
   std::error_code error;
   fs::remove_all(stage, error);
   fs::create_directories(stage, error);
@@ -187,15 +195,18 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
         const std::size_t dim = equalizers::MakeEqualizer(equalizer)->param_names().size();
         const std::string dat = fmt::format("data_f{0}/IOHprofiler_f{0}_DIM{1}.dat", id, dim);
         std::string info = fmt::format(
-            "suite = 'eqbench', funcId = {}, funcName = '{}', DIM = {}, maximization = T, algId = '{}', algInfo = '{}'\n"
-            "% eqbench export of experiment {}: f(x) = window-area improvement (%) of the best parameters evaluated so far "
+            "suite = 'eqbench', funcId = {}, funcName = '{}', DIM = {}, maximization = T, algId = '{}', algInfo = "
+            "'{}'\n"
+            "% eqbench export of experiment {}: f(x) = window-area improvement (%) of the best parameters evaluated so "
+            "far "
             "over the raw window; instances = the unit's scored windows; runs = seeds; current f(x) = best-so-far f(x) "
             "(eqbench stores improvements only)\n{}",
             id, InfoText(fmt::format("{} unit {}", equalizer, function.second)), dim, InfoText(a.label),
             InfoText(fmt::format("plugin {}", a.plugin)), InfoText(experiment.name), dat);
         std::string lines;
         for (const ExportRun& r : runs) {
-          info += fmt::format(", {}:{}|{}", instance_of(function, r.offset), r.evaluations, Number(r.steps.back().second));
+          info +=
+              fmt::format(", {}:{}|{}", instance_of(function, r.offset), r.evaluations, Number(r.steps.back().second));
           lines += RunLines(r);
         }
         fs::create_directories((stage / folder / dat).parent_path());
@@ -208,7 +219,8 @@ ExportSummary WriteIohProfiler(const store::Store& store, const fs::path& out) {
     }
     std::string index = fmt::format(
         "# {}: IOHprofiler data\n\nWritten by `eqbench export --format iohprofiler` from {}. Load this folder in "
-        "IOHanalyzer as it is (upload it zipped, or `DataSetList(\"{}\")` in R). f(x) is the window-area improvement (%) "
+        "IOHanalyzer as it is (upload it zipped, or `DataSetList(\"{}\")` in R). f(x) is the window-area improvement "
+        "(%) "
         "of the best parameters evaluated so far over the raw window, maximized; each function is one equalizer on one "
         "DRAM unit, its instances the unit's scored windows, its runs the seeds. Only improvements are stored, so the "
         "current f(x) columns repeat the best-so-far value. docs/reports.md, \"Export for IOHanalyzer\".\n\n"

@@ -6,8 +6,8 @@
 
 #include <fmt/format.h>
 
-#include "eqbench/report/report.hpp"
 #include "deployment_layout.hpp"
+#include "eqbench/report/report.hpp"
 #include "layout.hpp"
 
 namespace eqbench::report {
@@ -49,7 +49,13 @@ std::string Latex(std::string_view text) {
     const char c = text[i++];
     switch (c) {
       case '\\': out += "\\textbackslash{}"; break;
-      case '&': case '%': case '$': case '#': case '_': case '{': case '}':
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}':
         out += '\\';
         out += c;
         break;
@@ -110,7 +116,8 @@ std::string RenderGrid(const internal::Grid& grid, const std::string& label) {
 }  // namespace
 
 std::string RenderLatex(const Report& report) {
-  std::string text = std::string(internal::kLatexFirstLine) + "\n" +
+  std::string text =
+      std::string(internal::kLatexFirstLine) + "\n" +
       "\\documentclass{article}\n"
       "\\usepackage[T1]{fontenc}\n"
       "\\usepackage[a4paper,landscape,margin=1.5cm]{geometry}\n"

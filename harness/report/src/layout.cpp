@@ -45,16 +45,19 @@ Grid CustomGrid(const Table& table) {
   for (const experiments::ReportColumn& column : table.columns) grid.headers.push_back(ColumnHeader(column));
   grid.headers.insert(grid.headers.end(), {"Windows", "Failed"});
   if (table.has_reference()) {
-    grid.groups = {{"", 1}, {"eqbench (this run)", table.columns.size() + 2},
+    grid.groups = {{"", 1},
+                   {"eqbench (this run)", table.columns.size() + 2},
                    {"reference: " + table.reference_source, table.columns.size()}};
-    for (const experiments::ReportColumn& column : table.columns) grid.headers.push_back("Ref. " + ColumnHeader(column));
+    for (const experiments::ReportColumn& column : table.columns)
+      grid.headers.push_back("Ref. " + ColumnHeader(column));
   }
   grid.numeric.assign(grid.headers.size(), true);
   grid.numeric[0] = false;
   for (const MethodSummary& s : table.rows) {
     std::vector<Cell> row = {{s.label + (s.baseline ? " (baseline)" : "")}};
     for (std::size_t c = 0; c < table.columns.size(); ++c)
-      row.push_back({ColumnText(table.columns[c].kind, c < s.column_values.size() ? s.column_values[c] : std::nullopt)});
+      row.push_back(
+          {ColumnText(table.columns[c].kind, c < s.column_values.size() ? s.column_values[c] : std::nullopt)});
     row.insert(row.end(), {{Count(s.n_windows)}, {Count(s.trials_failed)}});
     if (table.has_reference()) {
       for (const experiments::ReportColumn& column : table.columns) {
@@ -124,8 +127,8 @@ Grid TestGrid(const Table& table, const TestBlock& block) {
       "p < {}, * unadjusted p < {} only (t: t-test, W: Wilcoxon).",
       by_unit ? "DRAM unit (over its windows and seeds)" : "(unit, seed) (over its windows)", block.comparisons,
       kSignificance, kSignificance);
-  grid.headers = {"Method", "n",         "Δ mean (pp)", "t",          "p (t)",    "Bonf. (t)", "Holm (t)",
-                  "W",      "p (W)",     "Bonf. (W)",   "Holm (W)",   "W method", "d_z",       "Sig."};
+  grid.headers = {"Method", "n",     "Δ mean (pp)", "t",        "p (t)",    "Bonf. (t)", "Holm (t)",
+                  "W",      "p (W)", "Bonf. (W)",   "Holm (W)", "W method", "d_z",       "Sig."};
   grid.numeric.assign(grid.headers.size(), true);
   grid.numeric[0] = false;
   grid.numeric[11] = false;
@@ -186,8 +189,8 @@ Grid GeneralizationGrid(const Table& table) {
   Grid grid;
   grid.title = "Generalization: training units vs held-out units";
   grid.caption = table.generalization_note;
-  grid.headers = {"Method", "Training units mean (%)", "Windows", "Held-out mean (%)", "Windows", "Gap (pp)",
-                  "Epochs to 95%", "Training windows"};
+  grid.headers = {"Method",   "Training units mean (%)", "Windows",         "Held-out mean (%)", "Windows",
+                  "Gap (pp)", "Epochs to 95%",           "Training windows"};
   grid.numeric = {false, true, true, true, true, true, true, true};
   for (const GeneralizationRow& g : table.generalization) {
     grid.rows.push_back({{g.label},
@@ -226,7 +229,9 @@ Grid AnytimeGrid(const Table& table) {
   grid.numeric.assign(grid.headers.size(), true);
   grid.numeric[0] = grid.numeric[1] = false;
   for (const AnytimeRow& row : view.rows) {
-    std::vector<Cell> cells = {{row.label}, {std::string(ToString(row.kind))}, {Thousands(row.evaluations)},
+    std::vector<Cell> cells = {{row.label},
+                               {std::string(ToString(row.kind))},
+                               {Thousands(row.evaluations)},
                                {row.training_evaluations ? Thousands(*row.training_evaluations) : Missing()}};
     for (std::size_t b = 0; b < kAnytimeBudgets.size(); ++b)
       cells.push_back({QuartilesText(b < row.at_budget.size() ? row.at_budget[b] : std::nullopt,

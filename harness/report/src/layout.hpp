@@ -25,13 +25,13 @@ struct ColumnGroup {
 
 // One printed table.
 struct Grid {
-  std::string title;                 // a heading
-  std::string caption;               // a paragraph before the table (may be empty)
-  std::vector<ColumnGroup> groups;   // spans add up to the column count; empty: no group row
+  std::string title;                // a heading
+  std::string caption;              // a paragraph before the table (may be empty)
+  std::vector<ColumnGroup> groups;  // spans add up to the column count; empty: no group row
   std::vector<std::string> headers;
-  std::vector<bool> numeric;         // right-aligned columns
+  std::vector<bool> numeric;  // right-aligned columns
   std::vector<std::vector<Cell>> rows;
-  std::vector<std::string> notes;    // paragraphs after the table
+  std::vector<std::string> notes;  // paragraphs after the table
 };
 
 // The grids of one table, in print order.
@@ -48,13 +48,14 @@ inline constexpr std::string_view kLatexFirstLine =
 inline constexpr std::string_view kCsvFixedColumns =
     "table,equalizer,objective,method,plugin,baseline,mean,worst10,std,time_us,rel_time,n_windows,n_failed,"
     "n_excluded,n_units,n_seeds,cells,trials_ok,trials_incomplete,cells_not_run,mean_ci_low,mean_ci_high,"
-    "worst10_ci_low,worst10_ci_high,rank,rank_kept,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,no_results_reason";
+    "worst10_ci_low,worst10_ci_high,rank,rank_kept,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,no_results_"
+    "reason";
 inline constexpr std::string_view kJsonFormat = "eqbench-report/1";  // the JSON's "format"
 
 // Number formats shared by every text renderer.
-std::string Missing();                                   // "—"
+std::string Missing();  // "—"
 std::string Fixed(const std::optional<double>& value, int decimals);
-std::string PValue(double p);                            // 0.0038, 3.2e-05; "—" for NaN
+std::string PValue(double p);                           // 0.0038, 3.2e-05; "—" for NaN
 std::string Ratio(const std::optional<double>& value);  // "2.04×"
 
 }  // namespace eqbench::report::internal

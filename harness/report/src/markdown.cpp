@@ -1,8 +1,8 @@
 // The Markdown rendering: GitHub-flavoured pipe tables, captions as paragraphs, notes as lists.
 #include <fmt/format.h>
 
-#include "eqbench/report/report.hpp"
 #include "deployment_layout.hpp"
+#include "eqbench/report/report.hpp"
 #include "layout.hpp"
 
 namespace eqbench::report {

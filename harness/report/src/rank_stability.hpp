@@ -18,7 +18,7 @@ struct GroupSums {
 };
 
 struct RankStability {
-  std::vector<std::optional<int>> rank;         // 1 = best Mean; empty for a row without windows
+  std::vector<std::optional<int>> rank;          // 1 = best Mean; empty for a row without windows
   std::vector<std::optional<double>> keep_rank;  // the fraction of resamples in which it holds that rank
 };
 

@@ -70,8 +70,8 @@ double UnitClusters::Cvar(std::span<const double> picks, double alpha) const {
   double sum_below = 0.0;
   for (double pick : picks) {
     const std::size_t u = Pick(pick);
-    const std::size_t l = static_cast<std::size_t>(std::lower_bound(sorted_[u].begin(), sorted_[u].end(), x_k) -
-                                                   sorted_[u].begin());
+    const std::size_t l =
+        static_cast<std::size_t>(std::lower_bound(sorted_[u].begin(), sorted_[u].end(), x_k) - sorted_[u].begin());
     below += static_cast<double>(l);
     sum_below += prefix_[u][l];
   }
@@ -90,8 +90,8 @@ UnitIntervals BootstrapOverUnits(const std::map<int, std::vector<double>>& by_un
   options.resamples = resamples;
   options.confidence = kConfidence;
   options.seed = seed;
-  const stats::Interval mean =
-      stats::BootstrapCi(positions, [&](std::span<const double> picks) { return clusters.Mean(picks); }, options);
+  const stats::Interval mean = stats::BootstrapCi(
+      positions, [&](std::span<const double> picks) { return clusters.Mean(picks); }, options);
   const stats::Interval worst = stats::BootstrapCi(
       positions, [&](std::span<const double> picks) { return clusters.Cvar(picks, kTailAlpha); }, options);
   return {Interval{mean.low, mean.high}, Interval{worst.low, worst.high}};

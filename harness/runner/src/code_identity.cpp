@@ -37,7 +37,8 @@ std::string Change(std::string_view part, const std::string& stored, const std::
 }  // namespace
 
 std::string SourceRevision() {
-  const std::string command = fmt::format("git -C '{}' describe --always --dirty --abbrev=40 2>/dev/null", EQBENCH_GIT_DIR);
+  const std::string command =
+      fmt::format("git -C '{}' describe --always --dirty --abbrev=40 2>/dev/null", EQBENCH_GIT_DIR);
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return "unknown";
   char buffer[128] = {};
@@ -90,10 +91,11 @@ std::vector<std::string> CodeChanges(const store::CodeIdentity& stored, const st
   if (stored.plugin_sha256 != current.plugin_sha256)
     changes.push_back(Change("plugin library", stored.plugin_sha256, current.plugin_sha256));
   if (stored.eqbench_sha256 != current.eqbench_sha256)
-    changes.push_back(fmt::format("another eqbench build (worker {}{}, now {} at revision {})",
-                                  stored.eqbench_sha256.empty() ? "not recorded" : "sha256 " + Short(stored.eqbench_sha256),
-                                  stored.eqbench_revision.empty() ? "" : " at revision " + ShortRevision(stored.eqbench_revision),
-                                  Short(current.eqbench_sha256), ShortRevision(current.eqbench_revision)));
+    changes.push_back(
+        fmt::format("another eqbench build (worker {}{}, now {} at revision {})",
+                    stored.eqbench_sha256.empty() ? "not recorded" : "sha256 " + Short(stored.eqbench_sha256),
+                    stored.eqbench_revision.empty() ? "" : " at revision " + ShortRevision(stored.eqbench_revision),
+                    Short(current.eqbench_sha256), ShortRevision(current.eqbench_revision)));
   if (stored.latent_backend_sha256 != current.latent_backend_sha256)
     changes.push_back(Change("latent backend", stored.latent_backend_sha256, current.latent_backend_sha256));
   std::set<std::string> options;
@@ -114,9 +116,9 @@ std::vector<std::string> CodeChanges(const store::CodeIdentity& stored, const st
 std::string DescribeCode(const store::TrialRecord& trial) {
   const store::CodeIdentity& code = trial.code;
   if (code.eqbench_sha256.empty() && code.plugin_sha256.empty()) return "not recorded (stored before schema version 3)";
-  std::string text = fmt::format("eqbench {} (revision {}), {} {} {}", Short(code.eqbench_sha256),
-                                 ShortRevision(code.eqbench_revision), trial.plugin, code.plugin_version,
-                                 Short(code.plugin_sha256));
+  std::string text =
+      fmt::format("eqbench {} (revision {}), {} {} {}", Short(code.eqbench_sha256),
+                  ShortRevision(code.eqbench_revision), trial.plugin, code.plugin_version, Short(code.plugin_sha256));
   if (!code.latent_backend_sha256.empty()) text += ", latent backend " + Short(code.latent_backend_sha256);
   for (const auto& [option, sha256] : code.option_files_sha256) text += fmt::format(", {} {}", option, Short(sha256));
   return text;

@@ -63,15 +63,17 @@ DeploymentScorer::DeploymentScorer(const TrialDeployment& settings, const Datase
       equalizer_(std::move(equalizer)),
       eye_options_(eye_options),
       truth_(eye_options) {
-  if (settings_.draws < 2) throw std::invalid_argument(fmt::format("deployment draws: {}, at least 2", settings_.draws));
+  if (settings_.draws < 2)
+    throw std::invalid_argument(fmt::format("deployment draws: {}, at least 2", settings_.draws));
 }
 
 Perturbation DeploymentScorer::PerturbationOf(int unit) const {
   const std::optional<ChannelParams>& params = dataset_.manifest().units.at(static_cast<std::size_t>(unit - 1)).params;
   if (!params && !(settings_.noise_v && settings_.jitter_ps))
-    throw std::invalid_argument(fmt::format("unit {} is an imported capture with no generator noise or jitter: set "
-                                            "[evaluators.deployment] noise_v and jitter_ps",
-                                            unit));
+    throw std::invalid_argument(
+        fmt::format("unit {} is an imported capture with no generator noise or jitter: set "
+                    "[evaluators.deployment] noise_v and jitter_ps",
+                    unit));
   return {.noise_v = settings_.noise_v ? *settings_.noise_v : kVoltsPerMillivolt * params->noise_mv,
           .jitter_ps = settings_.jitter_ps ? *settings_.jitter_ps : params->rj_ps};
 }

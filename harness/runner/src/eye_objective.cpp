@@ -10,7 +10,8 @@ namespace eqbench::runner {
 
 EyeObjective::EyeObjective(std::span<const float> window_v, std::string_view equalizer,
                            const eye::EyeOptions& eye_options, std::size_t budget)
-    : EyeObjective(std::make_unique<equalizers::WindowEqualizer>(window_v, equalizer, eye_options), eye_options, budget) {}
+    : EyeObjective(std::make_unique<equalizers::WindowEqualizer>(window_v, equalizer, eye_options), eye_options,
+                   budget) {}
 
 EyeObjective::EyeObjective(std::unique_ptr<equalizers::WindowEqualizer> equalizer, const eye::EyeOptions& eye_options,
                            std::size_t budget)

@@ -35,7 +35,8 @@ FolderLock FolderLock::Acquire(const fs::path& dir) {
   const fs::path file = LockPath(dir);
   const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0)
-    throw InputError(dir.string(), fmt::format("cannot create the lock file {}: {}", file.string(), std::strerror(errno)));
+    throw InputError(dir.string(),
+                     fmt::format("cannot create the lock file {}: {}", file.string(), std::strerror(errno)));
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     const int error = errno;
     const std::string pid = error == EWOULDBLOCK ? HolderPid(fd) : "";
@@ -50,7 +51,8 @@ FolderLock FolderLock::Acquire(const fs::path& dir) {
   if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
     const int error = errno;
     ::close(fd);
-    throw InputError(dir.string(), fmt::format("cannot write the lock file {}: {}", file.string(), std::strerror(error)));
+    throw InputError(dir.string(),
+                     fmt::format("cannot write the lock file {}: {}", file.string(), std::strerror(error)));
   }
   return FolderLock(fd);
 }

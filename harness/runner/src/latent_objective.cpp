@@ -105,7 +105,8 @@ void LatentObjective::EvaluateBatch(std::span<const double> points_row_major, st
   }
 }
 
-LatentState ComputeLatentState(const LatentEvaluator& evaluator, std::span<const float> window_v, std::uint64_t mask_seed) {
+LatentState ComputeLatentState(const LatentEvaluator& evaluator, std::span<const float> window_v,
+                               std::uint64_t mask_seed) {
   const latent::McDropout dropout(evaluator.model(), evaluator.options().mc_samples, mask_seed);
   return StateOf(evaluator, dropout.Encode(window_v, NeedsSamples(evaluator.options().distance)));
 }

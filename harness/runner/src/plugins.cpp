@@ -20,8 +20,8 @@ sdk::OptionValues OptionValuesFromJson(const nlohmann::json& options) {
     } else if (value.is_string()) {
       values.emplace(key, value.get<std::string>());
     } else {
-      throw InputError("option '" + key + "'", "must be an integer, a number, a boolean or a string, not " +
-                                                   std::string(value.type_name()));
+      throw InputError("option '" + key + "'",
+                       "must be an integer, a number, a boolean or a string, not " + std::string(value.type_name()));
     }
   }
   return values;

@@ -5,31 +5,31 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
-#include <algorithm>
 #include <deque>
 #include <fstream>
-#include <limits>
 #include <functional>
+#include <limits>
 #include <list>
 #include <set>
-#include <utility>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
+#include "eqbench/datasets/atomic_file.hpp"
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/datasets/waveform_io.hpp"
 #include "eqbench/eye/eye_labeler.hpp"
 #include "eqbench/latent/latent_model.hpp"
 #include "eqbench/latent/model_file.hpp"
+#include "eqbench/process/worker_process.hpp"
 #include "eqbench/runner/code_identity.hpp"
 #include "eqbench/runner/folder_lock.hpp"
 #include "eqbench/runner/plugins.hpp"
 #include "eqbench/runner/worker.hpp"
-#include "eqbench/process/worker_process.hpp"
-#include "eqbench/datasets/atomic_file.hpp"
 #include "eqbench/sdk/text.hpp"
 
 namespace eqbench::runner {
@@ -91,11 +91,11 @@ Dataset GeneratedDataset(const fs::path& dir, const experiments::DatasetSpec& sp
            (spec.through == "auto" || channel.through == spec.through);
   }
   if (!same)
-    throw InputError(dir.string(), fmt::format("holds another dataset than the experiment's (preset {}, seed {}, {} units "
-                                               "of {} samples, generator version {}, its channel files): remove it to "
-                                               "regenerate",
-                                               spec.preset, spec.seed, spec.total_units(), spec.samples_per_unit,
-                                               kGeneratorVersion));
+    throw InputError(dir.string(),
+                     fmt::format("holds another dataset than the experiment's (preset {}, seed {}, {} units "
+                                 "of {} samples, generator version {}, its channel files): remove it to "
+                                 "regenerate",
+                                 spec.preset, spec.seed, spec.total_units(), spec.samples_per_unit, kGeneratorVersion));
   return dataset;
 }
 
@@ -117,7 +117,8 @@ store::TrialRecord CellRecord(const experiments::Experiment& experiment, const e
 }
 
 // The model file of a latent model for the cells of `split`.
-fs::path ModelFile(const experiments::LatentModelRef& model, const fs::path& run_dir, const experiments::DataSplit& split) {
+fs::path ModelFile(const experiments::LatentModelRef& model, const fs::path& run_dir,
+                   const experiments::DataSplit& split) {
   return fs::absolute(model.trained_by_run() ? model.TrainedFile(run_dir, split.label) : model.path).lexically_normal();
 }
 
@@ -177,12 +178,14 @@ std::pair<latent::EncoderConfig, latent::WindowSetOptions> TrainingOf(const expe
 // lines (a diverged training is a result, recorded there, not an error).
 std::map<std::string, std::string> TrainRunModels(const experiments::Experiment& experiment, const Dataset& dataset,
                                                   const fs::path& run_dir,
-                                                  const std::vector<experiments::RunCell>& cells, RunObserver& observer) {
+                                                  const std::vector<experiments::RunCell>& cells,
+                                                  RunObserver& observer) {
   std::map<std::string, std::string> provenance;
   std::set<std::pair<std::string, std::size_t>> needed;  // (objective, split)
   for (const experiments::RunCell& cell : cells) {
     const experiments::LatentModelRef* model = experiment.latent.ModelOfCell(cell.objective);
-    if (model != nullptr && model->trained_by_run() && !cell.plugin_missing) needed.emplace(model->objective, cell.split);
+    if (model != nullptr && model->trained_by_run() && !cell.plugin_missing)
+      needed.emplace(model->objective, cell.split);
   }
   const auto trained_with = [&](const fs::path& file, const latent::WindowSetOptions& windows,
                                 const latent::EncoderConfig& config) {
@@ -216,7 +219,9 @@ std::map<std::string, std::string> TrainRunModels(const experiments::Experiment&
     } else {
       fs::create_directories(file.parent_path());
       latent::TrainingCallbacks callbacks;
-      callbacks.epoch_done = [&](const latent::EpochMetrics& m) { observer.ModelTraining(name, m.epoch, config.epochs, false); };
+      callbacks.epoch_done = [&](const latent::EpochMetrics& m) {
+        observer.ModelTraining(name, m.epoch, config.epochs, false);
+      };
       latent::TrainOnDataset(dataset, windows, config, callbacks).model.Save(file);
     }
     ready.push_back(file);
@@ -229,29 +234,32 @@ std::map<std::string, std::string> TrainRunModels(const experiments::Experiment&
 }
 
 // The deployment scoring of a cell: only a cell with a latent model has a sigma_unc.
-std::optional<TrialDeployment> CellDeployment(const experiments::Experiment& experiment, const experiments::RunCell& cell) {
+std::optional<TrialDeployment> CellDeployment(const experiments::Experiment& experiment,
+                                              const experiments::RunCell& cell) {
   if (!experiment.deployment || experiment.latent.ModelOfCell(cell.objective) == nullptr) return std::nullopt;
   return TrialDeployment{.draws = static_cast<std::size_t>(experiment.deployment->draws),
                          .noise_v = experiment.deployment->noise_v,
                          .jitter_ps = experiment.deployment->jitter_ps};
 }
 
-TrialSpec CellTrial(const experiments::Experiment& experiment, const experiments::RunCell& cell, const fs::path& run_dir) {
+TrialSpec CellTrial(const experiments::Experiment& experiment, const experiments::RunCell& cell,
+                    const fs::path& run_dir) {
   const experiments::DataSplit& split = experiment.splits[cell.split];
-  return TrialSpec{.equalizer = cell.equalizer,
-                   .objective = experiments::IsLatentObjective(cell.objective) ? "latent" : cell.objective,
-                   .latent = CellLatent(experiment, cell, run_dir),
-                   .train_units = split.train_units,
-                   .test_units = split.test_units,
-                   .windows = experiment.windows,
-                   .segments = {.record = experiment.segments.record,
-                                .train_windows_per_unit = static_cast<std::size_t>(experiment.segments.train_windows_per_unit),
-                                .validation_windows_per_unit =
-                                    static_cast<std::size_t>(experiment.segments.validation_windows_per_unit)},
-                   .budget = static_cast<std::size_t>(experiment.budget),
-                   .seed = cell.seed,
-                   .observation_noise = split.observation_noise,
-                   .deployment = CellDeployment(experiment, cell)};
+  return TrialSpec{
+      .equalizer = cell.equalizer,
+      .objective = experiments::IsLatentObjective(cell.objective) ? "latent" : cell.objective,
+      .latent = CellLatent(experiment, cell, run_dir),
+      .train_units = split.train_units,
+      .test_units = split.test_units,
+      .windows = experiment.windows,
+      .segments = {.record = experiment.segments.record,
+                   .train_windows_per_unit = static_cast<std::size_t>(experiment.segments.train_windows_per_unit),
+                   .validation_windows_per_unit =
+                       static_cast<std::size_t>(experiment.segments.validation_windows_per_unit)},
+      .budget = static_cast<std::size_t>(experiment.budget),
+      .seed = cell.seed,
+      .observation_noise = split.observation_noise,
+      .deployment = CellDeployment(experiment, cell)};
 }
 
 // The files one worker reads and writes in DIR/work.
@@ -331,8 +339,8 @@ void CheckProfile(const std::vector<store::SessionRecord>& sessions, const exper
 }
 
 // The code a cell runs now.
-store::CodeIdentity CellCode(CodeIdentities& code, plugin_host::PluginHost& host, const experiments::Experiment& experiment,
-                             const experiments::RunCell& cell) {
+store::CodeIdentity CellCode(CodeIdentities& code, plugin_host::PluginHost& host,
+                             const experiments::Experiment& experiment, const experiments::RunCell& cell) {
   return code.Of(host.Load(cell.row.plugin), experiment.latent.ModelOfCell(cell.objective) != nullptr,
                  cell.row.option_files);
 }
@@ -368,9 +376,10 @@ std::set<std::string> ChangedCells(const std::vector<experiments::RunCell>& cell
     lines.push_back(fmt::format("{}: row '{}' (plugin {}): {} finished cell{} computed by {}", out.string(), label,
                                 row.plugin, row.cells, row.cells == 1 ? " was" : "s were",
                                 fmt::join(row.changes, " and by ")));
-  lines.push_back(fmt::format("{}: rerun exactly these cells with --rerun-changed (the others are kept), or choose "
-                              "another --out",
-                              out.string()));
+  lines.push_back(
+      fmt::format("{}: rerun exactly these cells with --rerun-changed (the others are kept), or choose "
+                  "another --out",
+                  out.string()));
   throw ChangedCodeError(std::move(lines));
 }
 
@@ -385,16 +394,17 @@ nlohmann::json WorkerOptions(const experiments::MethodRow& row) {
 // The windows a trial scores, for checking that a worker's answer is complete.
 std::size_t ScoredWindows(const TrialSpec& spec, const Dataset& dataset) {
   std::size_t windows = 0;
-  for (int unit : spec.test_units) windows += spec.windows.Offsets(dataset.manifest().units.at(unit - 1).samples).size();
+  for (int unit : spec.test_units)
+    windows += spec.windows.Offsets(dataset.manifest().units.at(unit - 1).samples).size();
   return windows;
 }
 
 struct RunningCell {
   const experiments::RunCell* cell;
   store::TrialRecord record;
-  std::string token;              // of this attempt: a report with another is not its
-  std::size_t expected_windows;   // a complete answer scores these
-  bool deployment;                // with a deployment row each
+  std::string token;             // of this attempt: a report with another is not its
+  std::size_t expected_windows;  // a complete answer scores these
+  bool deployment;               // with a deployment row each
   WorkerFiles files;
   Clock::time_point start;
   process::WorkerProcess worker;
@@ -587,7 +597,8 @@ class WorkerPool {
 std::int64_t DefaultMemoryLimitMb(int jobs) {
   constexpr std::int64_t kFloorMb = 512;
   const std::uint64_t memory = MachineMemoryBytes();
-  const auto share = static_cast<std::int64_t>(0.8 * static_cast<double>(memory) / (1024.0 * 1024.0) / std::max(jobs, 1));
+  const auto share =
+      static_cast<std::int64_t>(0.8 * static_cast<double>(memory) / (1024.0 * 1024.0) / std::max(jobs, 1));
   return std::clamp(share, kFloorMb, experiments::kMaxMemoryLimitMb);
 }
 
@@ -606,7 +617,8 @@ bool RunOptions::IsValid(std::string* error) const {
   std::string shard_error;
   if (!shard.IsValid(&shard_error)) return fail("--shard: " + shard_error);
   if (worker_executable.empty()) return fail("the worker executable is not set");
-  if (memory_limit_mb && (*memory_limit_mb < experiments::kMinMemoryLimitMb || *memory_limit_mb > experiments::kMaxMemoryLimitMb))
+  if (memory_limit_mb &&
+      (*memory_limit_mb < experiments::kMinMemoryLimitMb || *memory_limit_mb > experiments::kMaxMemoryLimitMb))
     return fail(fmt::format("--memory-limit-mb: {} is not between {} and {} MiB", *memory_limit_mb,
                             experiments::kMinMemoryLimitMb, experiments::kMaxMemoryLimitMb));
   return true;
@@ -653,9 +665,10 @@ RunSummary Run::Execute(RunObserver& observer) {
   const RunOptions& options = state_->options;
   const experiments::Experiment& experiment = state_->experiment;
   if (::access(options.worker_executable.c_str(), X_OK) != 0)
-    throw std::runtime_error(fmt::format("the worker program {} is missing or not executable (build the eqbench-worker "
-                                         "target)",
-                                         options.worker_executable.string()));
+    throw std::runtime_error(
+        fmt::format("the worker program {} is missing or not executable (build the eqbench-worker "
+                    "target)",
+                    options.worker_executable.string()));
   std::error_code created;
   fs::create_directories(options.out, created);
   if (created) throw InputError(options.out.string(), "cannot create the output folder: " + created.message());
@@ -672,7 +685,8 @@ RunSummary Run::Execute(RunObserver& observer) {
   for (store::TrialRecord& trial : store.Trials())
     if (trial.status != store::TrialStatus::kIncomplete) finished.emplace(trial.run_id, std::move(trial));
   // Before anything is written: a refused resume leaves the store as it was.
-  const std::set<std::string> changed = ChangedCells(shard_cells, finished, current_code, options.rerun_changed, options.out);
+  const std::set<std::string> changed =
+      ChangedCells(shard_cells, finished, current_code, options.rerun_changed, options.out);
   store.BeginRun(experiment.name, state_->experiment_text);
   // At once, before the dataset and the models (minutes): `eqbench status` reads the experiment of
   // a running session by its file, profile and shard. The full provenance below updates both.

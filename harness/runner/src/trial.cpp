@@ -24,9 +24,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // SplitMix64's finalizer: a bijection that spreads every input bit over the output.
 std::uint64_t Mix(std::uint64_t x) {
@@ -56,7 +54,8 @@ class LogProgress final : public sdk::Progress {
   std::string CurveProblem() const {
     std::string problem;
     for (const store::CurvePoint& point : curve_) {
-      if (!point.IsValid(&problem)) return fmt::format("training curve point {} at step {}: {}", point.metric, point.step, problem);
+      if (!point.IsValid(&problem))
+        return fmt::format("training curve point {} at step {}: {}", point.metric, point.step, problem);
     }
     return {};
   }
@@ -158,8 +157,14 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
       sdk::Objective& objective = *objective_and_state.objective;
       WindowEqualizerModel model(observed.view(), spec.equalizer, eye_options);
       sdk::Rng rng(StreamSeed(spec.seed, unit, offset));
-      sdk::Task task{.window_v = observed.view(), .input_v = input, .dt_ps = eye_options.dt_ps, .ui_ps = eye_options.ui_ps,
-                     .state = objective_and_state.state, .objective = objective, .rng = rng, .equalizer = &model};
+      sdk::Task task{.window_v = observed.view(),
+                     .input_v = input,
+                     .dt_ps = eye_options.dt_ps,
+                     .ui_ps = eye_options.ui_ps,
+                     .state = objective_and_state.state,
+                     .objective = objective,
+                     .rng = rng,
+                     .equalizer = &model};
       const Clock::time_point window_start = Clock::now();
       WindowAnswer answer = Optimize(optimizer, task);
       const double time_us = 1e6 * SecondsSince(window_start);
@@ -171,25 +176,25 @@ TrialOutcome RunTrial(const TrialSpec& spec, const Dataset& dataset, sdk::Optimi
       equalizers::WindowEqualizer equalizer(window, spec.equalizer, eye_options);
       const eye::EyeResult raw = truth.Analyze(window);
       const eye::EyeResult equalized = truth.Analyze(equalizer.Apply(answer.result->params));
-      outcome.windows.push_back({.unit = unit,
-                                 .offset = static_cast<std::int64_t>(offset),
-                                 .raw_area_mv_ps = raw.window_area_mv_ps,
-                                 .equalized_area_mv_ps = equalized.window_area_mv_ps,
-                                 .improvement_percent =
-                                     eye::ImprovementPercent(raw.window_area_mv_ps, equalized.window_area_mv_ps),
-                                 .raw_mask_pass = raw.mask_pass,
-                                 .equalized_mask_pass = equalized.mask_pass,
-                                 .params = std::move(answer.result->params),
-                                 .evaluations = static_cast<std::int64_t>(objective.evaluations()),
-                                 .time_us = time_us});
+      outcome.windows.push_back(
+          {.unit = unit,
+           .offset = static_cast<std::int64_t>(offset),
+           .raw_area_mv_ps = raw.window_area_mv_ps,
+           .equalized_area_mv_ps = equalized.window_area_mv_ps,
+           .improvement_percent = eye::ImprovementPercent(raw.window_area_mv_ps, equalized.window_area_mv_ps),
+           .raw_mask_pass = raw.mask_pass,
+           .equalized_mask_pass = equalized.mask_pass,
+           .params = std::move(answer.result->params),
+           .evaluations = static_cast<std::int64_t>(objective.evaluations()),
+           .time_us = time_us});
       if (deployment) {
         try {
-          outcome.deployment.push_back(deployment->Score(window, unit, static_cast<std::int64_t>(offset),
-                                                         outcome.windows.back().params, objectives.MaskSeed(unit, offset),
-                                                         StreamSeed(spec.seed, unit, offset)));
+          outcome.deployment.push_back(
+              deployment->Score(window, unit, static_cast<std::int64_t>(offset), outcome.windows.back().params,
+                                objectives.MaskSeed(unit, offset), StreamSeed(spec.seed, unit, offset)));
         } catch (const std::exception& e) {
-          return Failed(std::move(outcome), fmt::format("unit {} window at {}: deployment scoring: {}", unit, offset, e.what()),
-                        start);
+          return Failed(std::move(outcome),
+                        fmt::format("unit {} window at {}: deployment scoring: {}", unit, offset, e.what()), start);
         }
       }
       // The trace is of true eye areas: a latent objective's values are not (scored afresh above).

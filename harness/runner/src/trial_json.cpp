@@ -53,7 +53,8 @@ store::WindowRecord WindowFromJson(const json& j) {
   w.params = j.at("params").get<std::vector<double>>();
   w.evaluations = j.at("evaluations").get<std::int64_t>();
   w.time_us = j.at("time_us").get<double>();
-  for (const json& p : j.at("best_so_far")) w.best_so_far.push_back({p.at(0).get<std::int64_t>(), p.at(1).get<double>()});
+  for (const json& p : j.at("best_so_far"))
+    w.best_so_far.push_back({p.at(0).get<std::int64_t>(), p.at(1).get<double>()});
   return w;
 }
 
@@ -125,10 +126,11 @@ json TrialSpec::ToJson() const {
           {"train_units", train_units},
           {"test_units", test_units},
           {"windows", {{"length", windows.length}, {"stride", windows.stride}, {"count", windows.count}}},
-          {"segments", {{"train", segments.record.train},
-                        {"validation", segments.record.validation},
-                        {"train_windows_per_unit", segments.train_windows_per_unit},
-                        {"validation_windows_per_unit", segments.validation_windows_per_unit}}},
+          {"segments",
+           {{"train", segments.record.train},
+            {"validation", segments.record.validation},
+            {"train_windows_per_unit", segments.train_windows_per_unit},
+            {"validation_windows_per_unit", segments.validation_windows_per_unit}}},
           {"budget", budget},
           {"seed", seed},
           {"observation_noise", observation_noise},
@@ -185,7 +187,8 @@ json TrialOutcome::ToJson() const {
   for (const store::DeploymentRecord& d : deployment) deployment_list.push_back(DeploymentJson(d));
   // A diverged loss is NaN or infinite, which JSON cannot hold: such values travel as strings.
   for (const store::CurvePoint& p : curve)
-    curve_list.push_back({{"step", p.step}, {"metric", p.metric},
+    curve_list.push_back({{"step", p.step},
+                          {"metric", p.metric},
                           {"value", std::isfinite(p.value) ? json(p.value) : json(fmt::format("{}", p.value))}});
   return {{"ok", ok},
           {"error", error},

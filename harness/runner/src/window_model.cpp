@@ -23,10 +23,11 @@ WindowEqualizerModel::WindowEqualizerModel(std::span<const float> window_v, std:
 void WindowEqualizerModel::ApplyFrontEnd(std::span<const double> front_end01, std::span<const float> in,
                                          std::span<float> out) {
   if (front_end01.size() != front_end_params())
-    throw std::invalid_argument(
-        fmt::format("equalizer model: {} front-end values, the front end takes {}", front_end01.size(), front_end_params()));
+    throw std::invalid_argument(fmt::format("equalizer model: {} front-end values, the front end takes {}",
+                                            front_end01.size(), front_end_params()));
   if (in.size() != out.size())
-    throw std::invalid_argument(fmt::format("equalizer model: input of {} samples, output of {}", in.size(), out.size()));
+    throw std::invalid_argument(
+        fmt::format("equalizer model: input of {} samples, output of {}", in.size(), out.size()));
   if (!has_ctle_) {
     std::copy(in.begin(), in.end(), out.begin());
     return;
@@ -37,7 +38,8 @@ void WindowEqualizerModel::ApplyFrontEnd(std::span<const double> front_end01, st
 std::vector<double> WindowEqualizerModel::DfeTapsFor(std::span<const double> front_end01,
                                                      std::span<const double> weights_v) {
   if (weights_v.size() != dfe_taps())
-    throw std::invalid_argument(fmt::format("equalizer model: {} tap weights, the DFE has {}", weights_v.size(), dfe_taps()));
+    throw std::invalid_argument(
+        fmt::format("equalizer model: {} tap weights, the DFE has {}", weights_v.size(), dfe_taps()));
   front_end_out_.resize(window_.size());
   ApplyFrontEnd(front_end01, window_, front_end_out_);
   // The DFE scales its ranges by the swing of its own input (docs/physics.md, section 3.1); the

@@ -45,7 +45,11 @@ WindowObjectives::WindowObjectives(const TrialSpec& spec, const Dataset& dataset
 }
 
 WindowObjectives::WindowObjectives(std::string equalizer, const eye::EyeOptions& eye_options, std::size_t budget)
-    : equalizer_(std::move(equalizer)), eye_options_(eye_options), budget_(budget), seed_(0), latent_objective_(false) {}
+    : equalizer_(std::move(equalizer)),
+      eye_options_(eye_options),
+      budget_(budget),
+      seed_(0),
+      latent_objective_(false) {}
 
 std::uint64_t WindowObjectives::MaskSeed(int unit, std::size_t offset) const {
   // The masks' stream: apart from the plugin's stream of the same window (StreamSeed of the trial).

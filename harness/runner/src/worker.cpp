@@ -26,12 +26,8 @@ namespace eqbench::runner {
 nlohmann::json WorkerRequest::ToJson() const {
   std::vector<std::string> folders;
   for (const auto& folder : plugin_folders) folders.push_back(folder.string());
-  return {{"plugin", plugin},
-          {"options", options},
-          {"plugin_folders", folders},
-          {"dataset", dataset.string()},
-          {"trial", trial.ToJson()},
-          {"token", token}};
+  return {{"plugin", plugin},        {"options", options}, {"plugin_folders", folders}, {"dataset", dataset.string()},
+          {"trial", trial.ToJson()}, {"token", token}};
 }
 
 WorkerRequest WorkerRequest::FromJson(const nlohmann::json& j) {
@@ -149,14 +145,11 @@ WorkerVerdict JudgeWorker(const process::WorkerExit& exit, const WorkerReport& r
     case WorkerReport::State::kMissing:
       return harness_failure(fmt::format("the worker ended ({}) before loading the plugin{}", exit.Describe(timeout_s),
                                          last_log_line.empty() ? "" : fmt::format(": {}", last_log_line)));
-    case WorkerReport::State::kCouldNotRun:
-      return harness_failure(report.error);
+    case WorkerReport::State::kCouldNotRun: return harness_failure(report.error);
     case WorkerReport::State::kUnreadable:
       return failed(fmt::format("{} and left an unreadable result ({})", Ended(exit), report.error));
-    case WorkerReport::State::kPlugin:
-      return failed(Ended(exit) + " before answering");
-    case WorkerReport::State::kAnswered:
-      break;
+    case WorkerReport::State::kPlugin: return failed(Ended(exit) + " before answering");
+    case WorkerReport::State::kAnswered: break;
   }
   if (!exit.exited || exit.status != 0) return failed(Ended(exit) + " after answering");
   if (const std::string problem = OutcomeProblem(report.outcome, expected_windows, deployment); !problem.empty())

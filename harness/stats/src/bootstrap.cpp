@@ -93,8 +93,8 @@ Interval BootstrapCi(std::span<const double> x, const std::function<double(std::
   interval.method = options.method;
   if (options.method == BootstrapMethod::kBca) {
     // z0 from the share of replicates strictly below the estimate (scipy.stats.bootstrap).
-    const auto below = static_cast<double>(
-        std::lower_bound(replicates.begin(), replicates.end(), interval.estimate) - replicates.begin());
+    const auto below = static_cast<double>(std::lower_bound(replicates.begin(), replicates.end(), interval.estimate) -
+                                           replicates.begin());
     const double share = below / static_cast<double>(replicates.size());
     if (share <= 0.0 || share >= 1.0) {
       interval.method = BootstrapMethod::kPercentile;

@@ -15,8 +15,8 @@ double Total(std::span<const double> h, const char* name, double epsilon) {
   double total = 0.0;
   for (std::size_t i = 0; i < h.size(); ++i) {
     if (!std::isfinite(h[i]) || h[i] < 0.0) {
-      throw std::invalid_argument(std::string("KlDivergence: ") + name + "[" + std::to_string(i) + "] = " +
-                                  std::to_string(h[i]) + " is not a finite non-negative count");
+      throw std::invalid_argument(std::string("KlDivergence: ") + name + "[" + std::to_string(i) +
+                                  "] = " + std::to_string(h[i]) + " is not a finite non-negative count");
     }
     total += h[i] + epsilon;
   }

@@ -34,8 +34,8 @@ void RequirePairs(std::string_view what, std::span<const double> a, std::span<co
                                 "); paired data need one b per a");
   }
   if (a.size() < min_pairs) {
-    throw std::invalid_argument(std::string(what) + ": needs at least " + std::to_string(min_pairs) +
-                                " pairs, got " + std::to_string(a.size()));
+    throw std::invalid_argument(std::string(what) + ": needs at least " + std::to_string(min_pairs) + " pairs, got " +
+                                std::to_string(a.size()));
   }
   RequireFinite(what, "a", a);
   RequireFinite(what, "b", b);

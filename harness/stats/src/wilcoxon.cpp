@@ -31,11 +31,11 @@ struct Ranked {
   std::size_t n = 0;
   std::size_t n_zero = 0;
   std::size_t n_ranked = 0;
-  bool has_ties = false;                      // among the non-zero |d|
-  std::vector<std::uint64_t> nonzero_rank2;   // doubled ranks of the non-zero differences
-  std::uint64_t r_plus2_nonzero = 0;          // doubled R+ over the non-zero differences
-  std::uint64_t zero_rank2 = 0;               // doubled rank sum of the zeros (pratt, zsplit)
-  double tie_term = 0.0;                      // sum of t^3 - t over the tie groups in the variance
+  bool has_ties = false;                     // among the non-zero |d|
+  std::vector<std::uint64_t> nonzero_rank2;  // doubled ranks of the non-zero differences
+  std::uint64_t r_plus2_nonzero = 0;         // doubled R+ over the non-zero differences
+  std::uint64_t zero_rank2 = 0;              // doubled rank sum of the zeros (pratt, zsplit)
+  double tie_term = 0.0;                     // sum of t^3 - t over the tie groups in the variance
   double r_plus = 0.0;
   double r_minus = 0.0;
 };
@@ -171,7 +171,8 @@ WilcoxonResult Run(const Ranked& k, ZeroMethod zero_method, WilcoxonMethod metho
   if (k.n_zero == k.n) {
     r.degenerate = true;
     r.p = 1.0;
-    r.message = "every difference is 0: every sign pattern gives the observed R+, so p = 1 (the test has no information)";
+    r.message =
+        "every difference is 0: every sign pattern gives the observed R+, so p = 1 (the test has no information)";
     return r;
   }
   if (method == WilcoxonMethod::kApprox) {
@@ -182,7 +183,8 @@ WilcoxonResult Run(const Ranked& k, ZeroMethod zero_method, WilcoxonMethod metho
     return r;
   }
   if (k.nonzero_rank2.size() > kCountingMaxN) {
-    throw std::invalid_argument("Wilcoxon: method '" + std::string(ToString(method)) + "' counts 2^n sign patterns in 64 bits and supports at most " +
+    throw std::invalid_argument("Wilcoxon: method '" + std::string(ToString(method)) +
+                                "' counts 2^n sign patterns in 64 bits and supports at most " +
                                 std::to_string(kCountingMaxN) + " non-zero differences, got " +
                                 std::to_string(k.nonzero_rank2.size()) + "; use 'approx'");
   }
@@ -216,8 +218,8 @@ std::optional<ZeroMethod> ParseZeroMethod(std::string_view text) {
 }
 
 std::optional<WilcoxonMethod> ParseWilcoxonMethod(std::string_view text) {
-  return detail::ParseName(text, {WilcoxonMethod::kAuto, WilcoxonMethod::kExact, WilcoxonMethod::kPermutation,
-                                  WilcoxonMethod::kApprox});
+  return detail::ParseName(
+      text, {WilcoxonMethod::kAuto, WilcoxonMethod::kExact, WilcoxonMethod::kPermutation, WilcoxonMethod::kApprox});
 }
 
 WilcoxonResult WilcoxonOfDifferences(std::span<const double> d, const WilcoxonOptions& options) {

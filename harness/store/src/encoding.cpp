@@ -5,8 +5,8 @@
 #include <array>
 #include <bit>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include <nlohmann/json.hpp>
@@ -43,8 +43,8 @@ std::optional<Timestamp> ParseTimestamp(std::string_view text) {
   int year = 0;
   unsigned month = 0, day = 0;
   int hours = 0, minutes = 0, seconds = 0, milliseconds = 0, length = 0;
-  if (std::sscanf(terminated.c_str(), "%4d-%2u-%2uT%2d:%2d:%2d.%3dZ%n", &year, &month, &day, &hours, &minutes,
-                  &seconds, &milliseconds, &length) != 7 ||
+  if (std::sscanf(terminated.c_str(), "%4d-%2u-%2uT%2d:%2d:%2d.%3dZ%n", &year, &month, &day, &hours, &minutes, &seconds,
+                  &milliseconds, &length) != 7 ||
       static_cast<std::size_t>(length) != text.size())
     return std::nullopt;
   const std::chrono::year_month_day date{std::chrono::year(year), std::chrono::month(month), std::chrono::day(day)};

@@ -35,8 +35,7 @@ WindowRecord WithoutMeasurements(WindowRecord window) {
 // How two finished results of one run_id differ, or nothing when they agree.
 std::optional<std::string> ResultDifference(const TrialRecord& kept, std::span<const WindowRecord> kept_windows,
                                             const TrialRecord& other, std::span<const WindowRecord> other_windows) {
-  if (kept.status != other.status)
-    return fmt::format("status {} vs {}", ToString(kept.status), ToString(other.status));
+  if (kept.status != other.status) return fmt::format("status {} vs {}", ToString(kept.status), ToString(other.status));
   if (WithoutMeasurements(kept) != WithoutMeasurements(other)) return "the trial rows differ";
   if (kept_windows.size() != other_windows.size())
     return fmt::format("{} vs {} window results", kept_windows.size(), other_windows.size());
@@ -51,7 +50,8 @@ std::optional<std::string> DeploymentDifference(std::span<const DeploymentRecord
                                                 std::span<const DeploymentRecord> other) {
   if (kept.size() != other.size()) return fmt::format("{} vs {} deployment rows", kept.size(), other.size());
   for (std::size_t i = 0; i < kept.size(); ++i)
-    if (kept[i] != other[i]) return fmt::format("deployment (unit {}, offset {}) differs", kept[i].unit, kept[i].offset);
+    if (kept[i] != other[i])
+      return fmt::format("deployment (unit {}, offset {}) differs", kept[i].unit, kept[i].offset);
   return std::nullopt;
 }
 
@@ -95,16 +95,17 @@ MergeSummary Store::Merge(std::span<const fs::path> shards, const fs::path& out)
     std::optional<RunRecord> run = inputs.back().Run();
     if (!run) throw InputError(shard.string(), "holds no experiment (no run was ever started in it)");
     if (!runs.empty() && run->experiment_name != runs.front().experiment_name)
-      throw InputError("merge", fmt::format("{} and {} hold different experiments ('{}', '{}')", shards.front().string(),
-                                            shard.string(), runs.front().experiment_name, run->experiment_name));
+      throw InputError("merge",
+                       fmt::format("{} and {} hold different experiments ('{}', '{}')", shards.front().string(),
+                                   shard.string(), runs.front().experiment_name, run->experiment_name));
     // The merged store has one current text: the shards' must agree (an edited file is run into
     // every shard before they are merged).
     if (!runs.empty() && run->experiment_sha256 != runs.front().experiment_sha256)
-      throw InputError("merge", fmt::format("{} and {} hold different versions of experiment '{}' (sha256 {}, {}): "
-                                            "run the same file into every shard before merging",
-                                            shards.front().string(), shard.string(), run->experiment_name,
-                                            runs.front().experiment_sha256.substr(0, 12),
-                                            run->experiment_sha256.substr(0, 12)));
+      throw InputError("merge",
+                       fmt::format("{} and {} hold different versions of experiment '{}' (sha256 {}, {}): "
+                                   "run the same file into every shard before merging",
+                                   shards.front().string(), shard.string(), run->experiment_name,
+                                   runs.front().experiment_sha256.substr(0, 12), run->experiment_sha256.substr(0, 12)));
     runs.push_back(std::move(*run));
   }
 
@@ -117,7 +118,8 @@ MergeSummary Store::Merge(std::span<const fs::path> shards, const fs::path& out)
     for (const RunRecord& other : runs) run.created_at = std::min(run.created_at, other.created_at);
     target.InsertRun(run);
     for (Store& input : inputs)
-      for (const ExperimentVersion& version : input.impl_->ReadExperimentVersions()) target.InsertExperimentVersion(version);
+      for (const ExperimentVersion& version : input.impl_->ReadExperimentVersions())
+        target.InsertExperimentVersion(version);
 
     std::map<std::string, std::size_t> source_of;  // run_id -> the shard its stored trial came from
     std::size_t rows = 0;
@@ -157,7 +159,8 @@ MergeSummary Store::Merge(std::span<const fs::path> shards, const fs::path& out)
           take(trial, windows);
           continue;
         }
-        std::optional<std::string> difference = ResultDifference(kept, target.ReadWindows(run_id), trial.record, windows);
+        std::optional<std::string> difference =
+            ResultDifference(kept, target.ReadWindows(run_id), trial.record, windows);
         if (!difference) difference = DeploymentDifference(target.ReadDeployment(run_id), input.ReadDeployment(run_id));
         if (difference)
           throw InputError("merge", fmt::format("run_id {} has different results in {} and {} ({})", run_id,

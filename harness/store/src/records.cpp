@@ -23,8 +23,8 @@ Timestamp Now() { return std::chrono::floor<std::chrono::milliseconds>(std::chro
 
 bool TrialRecord::IsValid(std::string* error) const {
   const std::pair<std::string_view, const std::string*> required[] = {
-      {"run_id", &run_id},         {"method_label", &method_label},           {"plugin", &plugin},
-      {"equalizer", &equalizer},   {"evaluator", &evaluator},                 {"scoring_evaluator", &scoring_evaluator},
+      {"run_id", &run_id},         {"method_label", &method_label}, {"plugin", &plugin},
+      {"equalizer", &equalizer},   {"evaluator", &evaluator},       {"scoring_evaluator", &scoring_evaluator},
       {"data_split", &data_split},
   };
   for (const auto& [name, value] : required)
@@ -53,7 +53,8 @@ bool WindowRecord::IsValid(std::string* error) const {
   for (std::size_t i = 0; i < params.size(); ++i)
     if (!std::isfinite(params[i])) return Fails(error, fmt::format("params[{}] is not finite", i));
   if (evaluations < 0) return Fails(error, fmt::format("evaluations {} is negative", evaluations));
-  if (!std::isfinite(time_us) || time_us < 0.0) return Fails(error, fmt::format("time_us {} is not a duration", time_us));
+  if (!std::isfinite(time_us) || time_us < 0.0)
+    return Fails(error, fmt::format("time_us {} is not a duration", time_us));
   for (std::size_t i = 0; i < best_so_far.size(); ++i) {
     const TracePoint& p = best_so_far[i];
     if (p.evaluation < 1 || p.evaluation > evaluations || (i > 0 && p.evaluation <= best_so_far[i - 1].evaluation))
@@ -74,8 +75,11 @@ bool DeploymentRecord::IsValid(std::string* error) const {
   if (draws < 0 || scored_draws < 0 || scored_draws > draws)
     return Fails(error, fmt::format("scored_draws {} of draws {}: not 0 <= scored <= draws", scored_draws, draws));
   const std::pair<std::string_view, const std::optional<double>*> values[] = {
-      {"expected_improvement_percent", &expected_improvement_percent}, {"cvar05_percent", &cvar05_percent},
-      {"cvar10_percent", &cvar10_percent}, {"worst_percent", &worst_percent}, {"mean_percent", &mean_percent}};
+      {"expected_improvement_percent", &expected_improvement_percent},
+      {"cvar05_percent", &cvar05_percent},
+      {"cvar10_percent", &cvar10_percent},
+      {"worst_percent", &worst_percent},
+      {"mean_percent", &mean_percent}};
   for (const auto& [name, value] : values)
     if (*value && !std::isfinite(**value)) return Fails(error, fmt::format("{} is not finite (leave it empty)", name));
   // The draw statistics exist exactly when some draw was scored.

@@ -84,8 +84,8 @@ CREATE TABLE training_curve (
   PRIMARY KEY (run_id, metric, step)
 ) WITHOUT ROWID;
 )sql"
-    // Version 2. Also what MigrateToCurrent adds to a version-1 file.
-    R"sql(CREATE TABLE deployment_window (
+                                     // Version 2. Also what MigrateToCurrent adds to a version-1 file.
+                                     R"sql(CREATE TABLE deployment_window (
   run_id TEXT NOT NULL REFERENCES trial (run_id) ON DELETE CASCADE,
   unit INTEGER NOT NULL,
   offset INTEGER NOT NULL,
@@ -100,9 +100,9 @@ CREATE TABLE training_curve (
   PRIMARY KEY (run_id, unit, offset)
 ) WITHOUT ROWID;
 )sql"
-    // Version 3 (with the columns of kVersion3Columns): every text of the experiment the store
-    // has run (a migrated store: its one text).
-    R"sql(CREATE TABLE experiment_version (
+                                     // Version 3 (with the columns of kVersion3Columns): every text of the experiment
+                                     // the store has run (a migrated store: its one text).
+                                     R"sql(CREATE TABLE experiment_version (
   experiment_sha256 TEXT PRIMARY KEY,
   experiment_text TEXT NOT NULL
 ) WITHOUT ROWID;
@@ -113,7 +113,8 @@ constexpr std::size_t kVersion3Start = std::string_view(kTables).find("CREATE TA
 
 // Version 2 -> 3: the code identity and training windows of every trial (empty and 0 for the
 // trials of older files), the experiment version of every session, and the experiment texts.
-constexpr std::string_view kVersion3Columns = R"sql(ALTER TABLE trial ADD COLUMN training_windows INTEGER NOT NULL DEFAULT 0;
+constexpr std::string_view kVersion3Columns =
+    R"sql(ALTER TABLE trial ADD COLUMN training_windows INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE trial ADD COLUMN plugin_version TEXT NOT NULL DEFAULT '';
 ALTER TABLE trial ADD COLUMN plugin_sha256 TEXT NOT NULL DEFAULT '';
 ALTER TABLE trial ADD COLUMN eqbench_sha256 TEXT NOT NULL DEFAULT '';
@@ -124,11 +125,13 @@ UPDATE session SET experiment_sha256 = coalesce((SELECT experiment_sha256 FROM r
 )sql";
 
 // Version 3 -> 4: the SHA-256s of every trial's option files (none for the trials of older files).
-constexpr std::string_view kVersion4Columns = R"sql(ALTER TABLE trial ADD COLUMN option_files_sha256 TEXT NOT NULL DEFAULT '{}';
+constexpr std::string_view kVersion4Columns =
+    R"sql(ALTER TABLE trial ADD COLUMN option_files_sha256 TEXT NOT NULL DEFAULT '{}';
 )sql";
 
 // Version 4 -> 5: the best-so-far trace of every window (none for the windows of older files).
-constexpr std::string_view kVersion5Columns = R"sql(ALTER TABLE window_result ADD COLUMN best_so_far BLOB NOT NULL DEFAULT x'';
+constexpr std::string_view kVersion5Columns =
+    R"sql(ALTER TABLE window_result ADD COLUMN best_so_far BLOB NOT NULL DEFAULT x'';
 )sql";
 
 std::int64_t QueryInt(Database& db, std::string_view sql) {
@@ -190,8 +193,8 @@ void PrepareSchema(Database& db, OpenMode mode) {
   std::string journal_mode;
   while (journal.Step()) journal_mode = journal.Text(0);
   if (journal_mode != "wal")
-    throw InputError(where, fmt::format("cannot switch to WAL mode (journal mode stays '{}'); use a local disk",
-                                        journal_mode));
+    throw InputError(
+        where, fmt::format("cannot switch to WAL mode (journal mode stays '{}'); use a local disk", journal_mode));
   if (empty) CreateTables(db);
   if (migrate) MigrateToCurrent(db, version);
 }

@@ -21,8 +21,8 @@ std::string Abbreviated(std::string_view sql) {
 
 Statement::Statement(Database& db, std::string_view sql) : db_(&db) {
   sqlite3_stmt* statement = nullptr;
-  if (sqlite3_prepare_v3(db.handle(), sql.data(), static_cast<int>(sql.size()), SQLITE_PREPARE_PERSISTENT,
-                         &statement, nullptr) != SQLITE_OK)
+  if (sqlite3_prepare_v3(db.handle(), sql.data(), static_cast<int>(sql.size()), SQLITE_PREPARE_PERSISTENT, &statement,
+                         nullptr) != SQLITE_OK)
     db.Fail(fmt::format("preparing \"{}\"", Abbreviated(sql)));
   statement_.reset(statement);
 }
@@ -54,7 +54,8 @@ double Statement::Real(int column) const { return sqlite3_column_double(statemen
 
 std::string Statement::Text(int column) const {
   const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(statement_.get(), column));
-  return text ? std::string(text, static_cast<std::size_t>(sqlite3_column_bytes(statement_.get(), column))) : std::string();
+  return text ? std::string(text, static_cast<std::size_t>(sqlite3_column_bytes(statement_.get(), column)))
+              : std::string();
 }
 
 std::span<const std::byte> Statement::Blob(int column) const {
@@ -69,12 +70,17 @@ void Statement::BindOne(int index, std::span<const double> values) {
   Check(sqlite3_bind_blob64(statement_.get(), index, values.data(), values.size_bytes(), SQLITE_STATIC), "binding");
 }
 
-void Statement::BindOne(int index, std::int64_t value) { Check(sqlite3_bind_int64(statement_.get(), index, value), "binding"); }
-void Statement::BindOne(int index, double value) { Check(sqlite3_bind_double(statement_.get(), index, value), "binding"); }
+void Statement::BindOne(int index, std::int64_t value) {
+  Check(sqlite3_bind_int64(statement_.get(), index, value), "binding");
+}
+void Statement::BindOne(int index, double value) {
+  Check(sqlite3_bind_double(statement_.get(), index, value), "binding");
+}
 void Statement::BindOne(int index, std::nullopt_t) { Check(sqlite3_bind_null(statement_.get(), index), "binding"); }
 
 void Statement::BindOne(int index, std::string_view value) {
-  Check(sqlite3_bind_text64(statement_.get(), index, value.data(), value.size(), SQLITE_STATIC, SQLITE_UTF8), "binding");
+  Check(sqlite3_bind_text64(statement_.get(), index, value.data(), value.size(), SQLITE_STATIC, SQLITE_UTF8),
+        "binding");
 }
 
 void Statement::Check(int code, std::string_view doing) const {

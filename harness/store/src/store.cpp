@@ -40,8 +40,10 @@ constexpr std::string_view kVersion4TrialDefaults = "'{}'";
 // The trial columns to SELECT from a store of `version`, in the order TrialFromRow reads them.
 std::string TrialSelectColumns(std::int64_t version) {
   std::string columns(kTrialColumns);
-  if (version < 4) columns.replace(columns.find(kVersion4TrialColumns), kVersion4TrialColumns.size(), kVersion4TrialDefaults);
-  if (version < 3) columns.replace(columns.find(kVersion3TrialColumns), kVersion3TrialColumns.size(), kVersion3TrialDefaults);
+  if (version < 4)
+    columns.replace(columns.find(kVersion4TrialColumns), kVersion4TrialColumns.size(), kVersion4TrialDefaults);
+  if (version < 3)
+    columns.replace(columns.find(kVersion3TrialColumns), kVersion3TrialColumns.size(), kVersion3TrialDefaults);
   return columns;
 }
 
@@ -99,7 +101,8 @@ const fs::path& CheckedStorePath(const fs::path& path, OpenMode mode) {
     if (!HasSqliteHeader(path)) throw InputError(where, "is not an eqbench result store (not an SQLite database)");
     // WAL mode writes DIR/results.db-wal and -shm beside the file.
     if (writing && (::access(path.c_str(), W_OK) != 0 || ::access(folder.c_str(), W_OK | X_OK) != 0))
-      throw InputError(where, fmt::format("cannot write the store: it or its folder {} is not writable", folder.string()));
+      throw InputError(where,
+                       fmt::format("cannot write the store: it or its folder {} is not writable", folder.string()));
     return path;
   }
   if (!writing) throw InputError(where, "does not exist");
@@ -115,8 +118,8 @@ const fs::path& CheckedStorePath(const fs::path& path, OpenMode mode) {
   throw InputError(db.path().string(), fmt::format("trial {}: unreadable {} '{}'", run_id, column, text));
 }
 
-Timestamp TimestampColumn(const detail::Statement& row, int column, const detail::Database& db,
-                          std::string_view run_id, std::string_view name) {
+Timestamp TimestampColumn(const detail::Statement& row, int column, const detail::Database& db, std::string_view run_id,
+                          std::string_view name) {
   const std::string text = row.Text(column);
   const std::optional<Timestamp> time = detail::ParseTimestamp(text);
   if (!time) Unreadable(db, run_id, name, text);
@@ -206,15 +209,17 @@ std::int64_t Store::Impl::CurrentSession(std::string_view operation) const {
 }
 
 void Store::Impl::InsertRun(const RunRecord& run) {
-  db.Cached("INSERT INTO run (id, experiment_name, experiment_text, experiment_sha256, created_at) "
-            "VALUES (1, ?, ?, ?, ?)")
+  db.Cached(
+        "INSERT INTO run (id, experiment_name, experiment_text, experiment_sha256, created_at) "
+        "VALUES (1, ?, ?, ?, ?)")
       .Bind(run.experiment_name, run.experiment_text, run.experiment_sha256, detail::FormatTimestamp(run.created_at))
       .Run();
 }
 
 void Store::Impl::InsertExperimentVersion(const ExperimentVersion& version) {
-  db.Cached("INSERT INTO experiment_version (experiment_sha256, experiment_text) VALUES (?, ?) "
-            "ON CONFLICT (experiment_sha256) DO NOTHING")
+  db.Cached(
+        "INSERT INTO experiment_version (experiment_sha256, experiment_text) VALUES (?, ?) "
+        "ON CONFLICT (experiment_sha256) DO NOTHING")
       .Bind(version.experiment_sha256, version.experiment_text)
       .Run();
 }
@@ -257,7 +262,8 @@ void Store::Impl::ReplaceTrial(const TrialRecord& trial, std::int64_t session, s
             std::bit_cast<std::int64_t>(trial.seed), ToString(trial.status), trial.error, trial.fit_time_s,
             trial.total_time_s, trial.evaluations, detail::FormatTimestamp(trial.started_at), finished_at,
             trial.training_windows, trial.code.plugin_version, trial.code.plugin_sha256, trial.code.eqbench_sha256,
-            trial.code.eqbench_revision, trial.code.latent_backend_sha256, OptionFilesText(trial.code.option_files_sha256))
+            trial.code.eqbench_revision, trial.code.latent_backend_sha256,
+            OptionFilesText(trial.code.option_files_sha256))
       .Run();
 
   detail::Statement& insert_window = db.Cached(kInsertWindow);
@@ -386,8 +392,8 @@ std::vector<CurvePoint> Store::Impl::ReadCurve(std::string_view run_id) {
   detail::Statement& query =
       db.Cached("SELECT step, metric, value FROM training_curve WHERE run_id = ? ORDER BY metric, step").Bind(run_id);
   while (query.Step())
-    curve.push_back({query.Int(0), query.Text(1),
-                     query.IsNull(2) ? std::numeric_limits<double>::quiet_NaN() : query.Real(2)});
+    curve.push_back(
+        {query.Int(0), query.Text(1), query.IsNull(2) ? std::numeric_limits<double>::quiet_NaN() : query.Real(2)});
   return curve;
 }
 
@@ -395,7 +401,8 @@ std::vector<DeploymentRecord> Store::Impl::ReadDeployment(std::string_view run_i
   std::vector<DeploymentRecord> rows;
   if (version < 2) return rows;
   detail::Statement& query =
-      db.Cached(fmt::format("SELECT {} FROM deployment_window WHERE run_id = ? ORDER BY unit, offset", kDeploymentColumns))
+      db.Cached(
+            fmt::format("SELECT {} FROM deployment_window WHERE run_id = ? ORDER BY unit, offset", kDeploymentColumns))
           .Bind(run_id);
   auto optional = [&](int column) { return query.IsNull(column) ? std::nullopt : std::optional(query.Real(column)); };
   while (query.Step())

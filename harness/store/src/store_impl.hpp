@@ -51,7 +51,7 @@ struct Store::Impl {
 
   detail::Database db;
   OpenMode mode;
-  std::int64_t version = kSchemaVersion;  // lower: an older store opened read-only
+  std::int64_t version = kSchemaVersion;   // lower: an older store opened read-only
   std::optional<std::int64_t> session_id;  // set by BeginRun
 };
 

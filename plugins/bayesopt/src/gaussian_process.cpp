@@ -28,7 +28,9 @@ constexpr double kTailStart = 25.0;
 // a log length-scale and to a coordinate have no 1/r singularity at r = 0. g is computed as
 // f · g/f, the ratio without the exponential, from kernel values already at hand.
 double MaternShape(double r) { return (1.0 + kSqrt5 * r + 5.0 / 3.0 * r * r) * std::exp(-kSqrt5 * r); }
-double MaternSlopeOverShape(double r) { return 5.0 / 3.0 * (1.0 + kSqrt5 * r) / (1.0 + kSqrt5 * r + 5.0 / 3.0 * r * r); }
+double MaternSlopeOverShape(double r) {
+  return 5.0 / 3.0 * (1.0 + kSqrt5 * r) / (1.0 + kSqrt5 * r + 5.0 / 3.0 * r * r);
+}
 
 Eigen::VectorXd InverseLengthScales(const Eigen::VectorXd& theta, Eigen::Index dim) {
   return (-theta.head(dim).array()).exp().matrix();
@@ -362,7 +364,8 @@ double GaussianProcess::LogExpectedImprovement(const double* point, double margi
   const Eigen::Index n = points_.cols();
   const Eigen::Map<const Eigen::VectorXd> x(point, dim);
   // k_i = s² f(r_i) and, for the gradient, ∂k_i/∂x = −s² g(r_i) (x − x_i) / ℓ².
-  const Eigen::MatrixXd offsets = (-scaled_points_).colwise() + x.cwiseProduct(inverse_length_scales_);  // (x − x_i) / ℓ
+  const Eigen::MatrixXd offsets =
+      (-scaled_points_).colwise() + x.cwiseProduct(inverse_length_scales_);  // (x − x_i) / ℓ
   Eigen::VectorXd k(n);
   Eigen::VectorXd slope(n);
   for (Eigen::Index i = 0; i < n; ++i) {

@@ -4,10 +4,10 @@
 
 #include <cmath>
 #include <cstring>
-#include <string_view>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace eqbench::rl {
 
@@ -15,7 +15,9 @@ namespace F = torch::nn::functional;
 
 namespace {
 
-torch::Tensor Normalized(const torch::Tensor& x) { return F::normalize(x, F::NormalizeFuncOptions().dim(0).eps(1e-12)); }
+torch::Tensor Normalized(const torch::Tensor& x) {
+  return F::normalize(x, F::NormalizeFuncOptions().dim(0).eps(1e-12));
+}
 
 // Whether the Bellman target has a bootstrap term (some transition is not terminal).
 bool Bootstraps(const torch::Tensor& next_actions) { return next_actions.defined(); }
@@ -33,14 +35,15 @@ torch::Tensor TargetSamples(const Transitions& batch, const torch::Tensor& next_
 class QuantileCriticImpl final : public ReturnCriticImpl {
  public:
   explicit QuantileCriticImpl(const CriticOptions& o) : kappa_(o.huber_kappa) {
-    net_ = register_module("net", Mlp(MlpOptions{.inputs = o.states + o.actions, .hidden = o.hidden, .outputs = o.quantiles}));
+    net_ = register_module("net",
+                           Mlp(MlpOptions{.inputs = o.states + o.actions, .hidden = o.hidden, .outputs = o.quantiles}));
     taus_ = register_buffer("taus", QuantileMidpoints(o.quantiles));
   }
   torch::Tensor Quantiles(const torch::Tensor& states, const torch::Tensor& actions) override {
     return std::get<0>(net_->forward(CriticInput(states, actions)).sort(-1));
   }
-  torch::Tensor Loss(const Transitions& batch, const torch::Tensor& next_actions, ReturnCriticImpl& target, double gamma,
-                     at::Generator&) override {
+  torch::Tensor Loss(const Transitions& batch, const torch::Tensor& next_actions, ReturnCriticImpl& target,
+                     double gamma, at::Generator&) override {
     // Output i is trained towards the τ_i-quantile (unsorted: sorting would swap their targets).
     const torch::Tensor predictions = net_->forward(CriticInput(batch.states, batch.actions));
     return QuantileHuberLoss(predictions, taus_, TargetSamples(batch, next_actions, target, gamma), kappa_);
@@ -60,8 +63,8 @@ class ValueCriticImpl final : public ReturnCriticImpl {
   torch::Tensor Quantiles(const torch::Tensor& states, const torch::Tensor& /*actions: V(s)*/) override {
     return net_->forward(states);
   }
-  torch::Tensor Loss(const Transitions& batch, const torch::Tensor& next_actions, ReturnCriticImpl& target, double gamma,
-                     at::Generator&) override {
+  torch::Tensor Loss(const Transitions& batch, const torch::Tensor& next_actions, ReturnCriticImpl& target,
+                     double gamma, at::Generator&) override {
     const torch::Tensor targets = TargetSamples(batch, next_actions, target, gamma);  // [B, 1]
     return F::mse_loss(net_->forward(batch.states), targets);
   }
@@ -73,7 +76,8 @@ class ValueCriticImpl final : public ReturnCriticImpl {
 class CategoricalCriticImpl final : public ReturnCriticImpl {
  public:
   explicit CategoricalCriticImpl(const CriticOptions& o) {
-    net_ = register_module("net", Mlp(MlpOptions{.inputs = o.states + o.actions, .hidden = o.hidden, .outputs = o.quantiles}));
+    net_ = register_module("net",
+                           Mlp(MlpOptions{.inputs = o.states + o.actions, .hidden = o.hidden, .outputs = o.quantiles}));
     atoms_ = register_buffer("atoms", torch::linspace(-o.support, o.support, o.quantiles));
     taus_ = register_buffer("taus", QuantileMidpoints(o.quantiles));
   }
@@ -87,20 +91,20 @@ class CategoricalCriticImpl final : public ReturnCriticImpl {
     const torch::Tensor index = torch::searchsorted(cdf, levels).clamp_max(atoms_.size(0) - 1);
     return atoms_.index({index});
   }
-  torch::Tensor Loss(const Transitions& batch, const torch::Tensor& next_actions, ReturnCriticImpl& target, double gamma,
-                     at::Generator&) override {
+  torch::Tensor Loss(const Transitions& batch, const torch::Tensor& next_actions, ReturnCriticImpl& target,
+                     double gamma, at::Generator&) override {
     torch::Tensor projected;
     {
       torch::NoGradGuard no_grad;
       const std::int64_t n = atoms_.size(0);
       if (Bootstraps(next_actions)) {
         auto& categorical = dynamic_cast<CategoricalCriticImpl&>(target);
-        projected = ProjectCategorical(batch.rewards, batch.done, categorical.Probabilities(batch.next_states, next_actions),
-                                       atoms_, gamma);
+        projected = ProjectCategorical(batch.rewards, batch.done,
+                                       categorical.Probabilities(batch.next_states, next_actions), atoms_, gamma);
       } else {  // terminal: the whole mass at r, whatever the next distribution
         projected = ProjectCategorical(batch.rewards, torch::ones_like(batch.rewards),
-                                       torch::full({batch.rewards.size(0), n}, 1.0 / n, batch.rewards.options()), atoms_,
-                                       gamma);
+                                       torch::full({batch.rewards.size(0), n}, 1.0 / n, batch.rewards.options()),
+                                       atoms_, gamma);
       }
     }
     const torch::Tensor log_probs = torch::log_softmax(net_->forward(CriticInput(batch.states, batch.actions)), -1);
@@ -126,9 +130,10 @@ class IqnCriticImpl final : public ReturnCriticImpl {
     const std::int64_t width = o.hidden.front();
     psi_ = register_module("psi", torch::nn::Linear(o.states + o.actions, width));
     phi_ = register_module("phi", torch::nn::Linear(o.cosine_embedding, width));
-    head_ = register_module("head", Mlp(MlpOptions{.inputs = width,
-                                                   .hidden = std::vector<std::int64_t>(o.hidden.begin() + 1, o.hidden.end()),
-                                                   .outputs = 1}));
+    head_ = register_module(
+        "head",
+        Mlp(MlpOptions{
+            .inputs = width, .hidden = std::vector<std::int64_t>(o.hidden.begin() + 1, o.hidden.end()), .outputs = 1}));
     levels_ = register_buffer("levels", QuantileMidpoints(kIqnLevels));
   }
   // Z at levels `taus`, [B, T] (per transition) or [T] (the same for all) -> [B, T].
@@ -136,14 +141,15 @@ class IqnCriticImpl final : public ReturnCriticImpl {
     const torch::Tensor state_action = torch::relu(psi_->forward(CriticInput(states, actions)));  // [B, H]
     const torch::Tensor k = torch::arange(embedding_, taus.options());
     const torch::Tensor level = torch::relu(phi_->forward(torch::cos(std::numbers::pi * taus.unsqueeze(-1) * k)));
-    const torch::Tensor joint = state_action.unsqueeze(1) * (taus.dim() == 1 ? level.unsqueeze(0) : level);  // [B, T, H]
+    const torch::Tensor joint =
+        state_action.unsqueeze(1) * (taus.dim() == 1 ? level.unsqueeze(0) : level);  // [B, T, H]
     return head_->forward(joint).squeeze(-1);
   }
   torch::Tensor Quantiles(const torch::Tensor& states, const torch::Tensor& actions) override {
     return std::get<0>(Values(states, actions, levels_).sort(-1));
   }
-  torch::Tensor Loss(const Transitions& batch, const torch::Tensor& next_actions, ReturnCriticImpl& target, double gamma,
-                     at::Generator& generator) override {
+  torch::Tensor Loss(const Transitions& batch, const torch::Tensor& next_actions, ReturnCriticImpl& target,
+                     double gamma, at::Generator& generator) override {
     const torch::Tensor taus = torch::rand({batch.states.size(0), kIqnSamples}, generator, batch.states.options());
     return QuantileHuberLoss(Values(batch.states, batch.actions, taus), taus,
                              TargetSamples(batch, next_actions, target, gamma), kappa_);
@@ -176,7 +182,8 @@ Normalization ParseNormalization(std::string_view name) {
   if (name == "spectral") return Normalization::kSpectral;
   if (name == "batchnorm") return Normalization::kBatchNorm;
   if (name == "layernorm") return Normalization::kLayerNorm;
-  throw std::invalid_argument("unknown normalization '" + std::string(name) + "' (none, spectral, batchnorm, layernorm)");
+  throw std::invalid_argument("unknown normalization '" + std::string(name) +
+                              "' (none, spectral, batchnorm, layernorm)");
 }
 
 SpectralLinearImpl::SpectralLinearImpl(std::int64_t inputs, std::int64_t outputs) {
@@ -266,8 +273,7 @@ GaussianPolicyImpl::Distribution GaussianPolicyImpl::forward(const torch::Tensor
   const torch::Tensor head = out.narrow(-1, 0, options_.actions);
   const torch::Tensor spread = out.narrow(-1, options_.actions, options_.actions);
   const double log_min = std::log(options_.min_std), log_max = std::log(options_.max_std);
-  return {.mean = head + 0.5,
-          .log_std = log_min + (log_max - log_min) * torch::sigmoid(spread)};
+  return {.mean = head + 0.5, .log_std = log_min + (log_max - log_min) * torch::sigmoid(spread)};
 }
 
 torch::Tensor GaussianPolicyImpl::Bound(const torch::Tensor& u) const {
@@ -278,7 +284,8 @@ torch::Tensor GaussianPolicyImpl::Answer(const torch::Tensor& states) { return B
 
 namespace {
 // mean and log std broadcast against draws [B, S, d] when there are S per state.
-std::pair<torch::Tensor, torch::Tensor> Broadcast(const GaussianPolicyImpl::Distribution& d, const torch::Tensor& like) {
+std::pair<torch::Tensor, torch::Tensor> Broadcast(const GaussianPolicyImpl::Distribution& d,
+                                                  const torch::Tensor& like) {
   if (like.dim() == d.mean.dim() + 1) return {d.mean.unsqueeze(1), d.log_std.unsqueeze(1)};
   return {d.mean, d.log_std};
 }
@@ -305,8 +312,8 @@ torch::Tensor QuantileMidpoints(std::int64_t n, torch::TensorOptions options) {
   return (2.0 * torch::arange(1, n + 1, options) - 1.0) / (2.0 * static_cast<double>(n));
 }
 
-torch::Tensor QuantileHuberLoss(const torch::Tensor& predictions, const torch::Tensor& taus, const torch::Tensor& targets,
-                                double kappa) {
+torch::Tensor QuantileHuberLoss(const torch::Tensor& predictions, const torch::Tensor& taus,
+                                const torch::Tensor& targets, double kappa) {
   const torch::Tensor delta = targets.unsqueeze(1) - predictions.unsqueeze(2);  // [B, N, M]: T_j - θ_i
   const torch::Tensor magnitude = delta.abs();
   const torch::Tensor huber = torch::where(magnitude <= kappa, 0.5 * delta * delta, kappa * (magnitude - 0.5 * kappa));
@@ -315,8 +322,8 @@ torch::Tensor QuantileHuberLoss(const torch::Tensor& predictions, const torch::T
   return (weight * huber).mean();
 }
 
-torch::Tensor ProjectCategorical(const torch::Tensor& rewards, const torch::Tensor& done, const torch::Tensor& next_probs,
-                                 const torch::Tensor& atoms, double gamma) {
+torch::Tensor ProjectCategorical(const torch::Tensor& rewards, const torch::Tensor& done,
+                                 const torch::Tensor& next_probs, const torch::Tensor& atoms, double gamma) {
   const std::int64_t batch = rewards.size(0), n = atoms.size(0);
   const double v_min = atoms[0].item<double>(), v_max = atoms[n - 1].item<double>();
   const double spacing = (v_max - v_min) / static_cast<double>(n - 1);
@@ -364,7 +371,8 @@ RiskKind ParseRiskKind(std::string_view name) {
   if (name == "expectile") return RiskKind::kExpectile;
   if (name == "var") return RiskKind::kVar;
   if (name == "mean") return RiskKind::kMean;
-  throw std::invalid_argument("unknown risk measure '" + std::string(name) + "' (cvar, mean-var, expectile, var, mean)");
+  throw std::invalid_argument("unknown risk measure '" + std::string(name) +
+                              "' (cvar, mean-var, expectile, var, mean)");
 }
 
 torch::Tensor RiskMeasure::operator()(const torch::Tensor& quantiles) const {
@@ -374,8 +382,7 @@ torch::Tensor RiskMeasure::operator()(const torch::Tensor& quantiles) const {
     case RiskKind::kCvar: return quantiles.narrow(-1, 0, std::min(tail, n)).mean(-1);
     case RiskKind::kVar: return quantiles.select(-1, std::min(tail, n) - 1);
     case RiskKind::kMean: return quantiles.mean(-1);
-    case RiskKind::kMeanVariance:
-    {
+    case RiskKind::kMeanVariance: {
       const torch::Tensor mean = quantiles.mean(-1, /*keepdim=*/true);
       return mean.squeeze(-1) - parameter * (quantiles - mean).pow(2).mean(-1);
     }
@@ -400,14 +407,15 @@ namespace {
 torch::Tensor RiskOfDraws(GaussianPolicyImpl& policy, ReturnCriticImpl& critic, const RiskMeasure& measure,
                           const torch::Tensor& states, const torch::Tensor& u) {
   const std::int64_t batch = u.size(0), draws = u.size(1);
-  const torch::Tensor repeated = states.unsqueeze(1).expand({batch, draws, states.size(1)}).reshape({batch * draws, -1});
+  const torch::Tensor repeated =
+      states.unsqueeze(1).expand({batch, draws, states.size(1)}).reshape({batch * draws, -1});
   const torch::Tensor actions = policy.Bound(u).reshape({batch * draws, -1});
   return measure(critic.Quantiles(repeated, actions)).view({batch, draws});
 }
 }  // namespace
 
 ActorLoss RiskPolicyGradientLoss(GaussianPolicyImpl& policy, ReturnCriticImpl& critic, const RiskMeasure& measure,
-                                    const torch::Tensor& states, const torch::Tensor& noise) {
+                                 const torch::Tensor& states, const torch::Tensor& noise) {
   const GaussianPolicyImpl::Distribution distribution = policy.forward(states);
   const torch::Tensor u = GaussianPolicyImpl::Sample(distribution, noise).detach();
   torch::Tensor risk, advantage;
@@ -415,11 +423,12 @@ ActorLoss RiskPolicyGradientLoss(GaussianPolicyImpl& policy, ReturnCriticImpl& c
     torch::NoGradGuard no_grad;
     risk = RiskOfDraws(policy, critic, measure, states, u);
     const std::int64_t draws = risk.size(1);
-    const torch::Tensor baseline = draws > 1 ? (risk.sum(1, true) - risk) / static_cast<double>(draws - 1)
-                                             : torch::zeros_like(risk);
+    const torch::Tensor baseline =
+        draws > 1 ? (risk.sum(1, true) - risk) / static_cast<double>(draws - 1) : torch::zeros_like(risk);
     advantage = risk - baseline;
   }
-  return {.loss = -(GaussianPolicyImpl::LogProb(distribution, u) * advantage).mean(), .risk = risk,
+  return {.loss = -(GaussianPolicyImpl::LogProb(distribution, u) * advantage).mean(),
+          .risk = risk,
           .distribution = distribution};
 }
 
@@ -454,7 +463,8 @@ torch::Tensor PacPenalty(const std::vector<torch::Tensor>& parameters, double la
   return lambda * SquaredNorm(parameters) / (2.0 * prior_variance);
 }
 
-double KlPosteriorPrior(const std::vector<torch::Tensor>& parameters, double posterior_variance, double prior_variance) {
+double KlPosteriorPrior(const std::vector<torch::Tensor>& parameters, double posterior_variance,
+                        double prior_variance) {
   torch::NoGradGuard no_grad;
   double count = 0.0;
   for (const torch::Tensor& p : parameters) count += static_cast<double>(p.numel());
@@ -490,7 +500,8 @@ std::vector<torch::Tensor> ReplayBuffer::Sample(std::size_t batch, sdk::Rng& rng
   torch::Tensor rows = torch::empty({static_cast<std::int64_t>(batch)}, torch::kLong);
   auto index = rows.accessor<std::int64_t, 1>();
   for (std::size_t i = 0; i < batch; ++i)
-    index[static_cast<std::int64_t>(i)] = static_cast<std::int64_t>((next_ + capacity_ - among + rng.UniformInt(among)) % capacity_);
+    index[static_cast<std::int64_t>(i)] =
+        static_cast<std::int64_t>((next_ + capacity_ - among + rng.UniformInt(among)) % capacity_);
   std::vector<torch::Tensor> sample;
   for (const torch::Tensor& field : fields_) sample.push_back(field.index_select(0, rows));
   return sample;
@@ -529,7 +540,8 @@ torch::Tensor RowsTensor(const std::vector<std::vector<float>>& rows) {
   const std::int64_t width = rows.empty() ? 0 : static_cast<std::int64_t>(rows.front().size());
   torch::Tensor tensor = torch::empty({static_cast<std::int64_t>(rows.size()), width});
   for (std::size_t i = 0; i < rows.size(); ++i)
-    std::memcpy(tensor.data_ptr<float>() + i * static_cast<std::size_t>(width), rows[i].data(), rows[i].size() * sizeof(float));
+    std::memcpy(tensor.data_ptr<float>() + i * static_cast<std::size_t>(width), rows[i].data(),
+                rows[i].size() * sizeof(float));
   return tensor;
 }
 

@@ -25,8 +25,13 @@ auto WithoutBacktrace(Body&& body) {
 
 }  // namespace
 
-LearningMethod::LearningMethod(std::string plugin, const LoopSettings& loop, double variance_penalty, std::string answer)
-    : plugin_(std::move(plugin)), loop_(loop), view_(loop.state), variance_penalty_(variance_penalty), answer_(std::move(answer)) {}
+LearningMethod::LearningMethod(std::string plugin, const LoopSettings& loop, double variance_penalty,
+                               std::string answer)
+    : plugin_(std::move(plugin)),
+      loop_(loop),
+      view_(loop.state),
+      variance_penalty_(variance_penalty),
+      answer_(std::move(answer)) {}
 
 void LearningMethod::Fit(sdk::TrainingSet& training, sdk::Progress& progress) {
   WithoutBacktrace([&] { FitWithTorch(training, progress); });
@@ -37,7 +42,8 @@ void LearningMethod::FitWithTorch(sdk::TrainingSet& training, sdk::Progress& pro
   training_ = &training;
   rng_ = &training.rng();
   generator_ = SeedTorch(*rng_);
-  Validator validator(training, static_cast<std::size_t>(loop_.validation_tasks), *rng_);  // refuses a set without validation windows
+  Validator validator(training, static_cast<std::size_t>(loop_.validation_tasks),
+                      *rng_);  // refuses a set without validation windows
   calibration_ = Calibrate(training, static_cast<std::size_t>(loop_.calibration_episodes), view_, variance_penalty_,
                            loop_.reward_clip);
   Build();
@@ -51,8 +57,9 @@ void LearningMethod::FitWithTorch(sdk::TrainingSet& training, sdk::Progress& pro
 
 sdk::OptimizeResult LearningMethod::Optimize(sdk::Task& task) {
   if (!fitted_)
-    throw std::logic_error(plugin_ + " answers with what it learned in Fit, and Fit has not run: give the method "
-                                     "training units (train_units in the experiment's split)");
+    throw std::logic_error(plugin_ +
+                           " answers with what it learned in Fit, and Fit has not run: give the method "
+                           "training units (train_units in the experiment's split)");
   UseThreads(loop_.threads);
   return WithoutBacktrace([&] {
     return AnswerResult(task, Answer(StandardizedObservation(task, view_, calibration_, plugin_)), calibration_.source,

@@ -193,8 +193,8 @@ std::vector<float> StandardizedObservation(const sdk::Task& task, StateView view
   Observation observation = Observe(task, view);
   if (observation.source != calibration.source || observation.values.size() != calibration.state.size())
     throw std::invalid_argument(std::string(plugin) + " was fitted on a " + std::to_string(calibration.state.size()) +
-                                "-value " + std::string(StateSourceName(calibration.source)) +
-                                ", the task gives a " + std::to_string(observation.values.size()) + "-value " +
+                                "-value " + std::string(StateSourceName(calibration.source)) + ", the task gives a " +
+                                std::to_string(observation.values.size()) + "-value " +
                                 std::string(StateSourceName(observation.source)));
   calibration.state.Apply(observation.values);
   return std::move(observation.values);
@@ -253,28 +253,41 @@ sdk::FieldTable<LoopSettings> LoopFields(sdk::OptionOrigin papers) {
   using L = LoopSettings;
   constexpr sdk::OptionOrigin kOurs = sdk::OptionOrigin::kOurs;
   return sdk::FieldTable<LoopSettings>()
-      .Choice(&L::state, "state", {{StateView::kFull, "full"}, {StateView::kMean, "mean"}}, papers, "state fed to the networks: full [mean, spread] (latent state or the 22 window features) or the mean half")
+      .Choice(
+          &L::state, "state", {{StateView::kFull, "full"}, {StateView::kMean, "mean"}}, papers,
+          "state fed to the networks: full [mean, spread] (latent state or the 22 window features) or the mean half")
       .Int(&L::epochs, "epochs", 1, 100'000, papers, "training epochs at most (early stopping may end sooner)")
-      .Choice(&L::early_stopping, "early_stopping", {{EarlyStopping::kCvar, "cvar"}, {EarlyStopping::kMean, "mean"}}, papers, "validation statistic early stopping watches: CVaR at validation_alpha or mean")
-      .Int(&L::patience, "patience", 1, 100'000, papers, "stop after this many epochs without a better validation statistic")
-      .Int(&L::min_epochs, "min_epochs", 0, 100'000, kOurs, "the first epoch whose policy may be kept (none earlier, however it validates); the earliest stop is min_epochs + patience")
-      .Double(&L::min_delta, "min_delta", 0.0, {}, kOurs, "a validation statistic counts as better when above the best by this x the reward scale")
-      .Int(&L::episodes_per_epoch, "episodes_per_epoch", 1, 1'000'000, kOurs, "episodes (training windows) per epoch: K of Algorithm 1")
-      .Int(&L::updates_per_epoch, "updates_per_epoch", 1, 1'000'000, kOurs, "minibatch updates after each epoch's episodes")
+      .Choice(&L::early_stopping, "early_stopping", {{EarlyStopping::kCvar, "cvar"}, {EarlyStopping::kMean, "mean"}},
+              papers, "validation statistic early stopping watches: CVaR at validation_alpha or mean")
+      .Int(&L::patience, "patience", 1, 100'000, papers,
+           "stop after this many epochs without a better validation statistic")
+      .Int(&L::min_epochs, "min_epochs", 0, 100'000, kOurs,
+           "the first epoch whose policy may be kept (none earlier, however it validates); the earliest stop is "
+           "min_epochs + patience")
+      .Double(&L::min_delta, "min_delta", 0.0, {}, kOurs,
+              "a validation statistic counts as better when above the best by this x the reward scale")
+      .Int(&L::episodes_per_epoch, "episodes_per_epoch", 1, 1'000'000, kOurs,
+           "episodes (training windows) per epoch: K of Algorithm 1")
+      .Int(&L::updates_per_epoch, "updates_per_epoch", 1, 1'000'000, kOurs,
+           "minibatch updates after each epoch's episodes")
       .Int(&L::batch, "batch", 1, 65'536, papers, "minibatch size")
       .Int(&L::replay_capacity, "replay_capacity", 1, 10'000'000, kOurs, "replay buffer size (oldest overwritten)")
-      .Int(&L::calibration_episodes, "calibration_episodes", 2, 1'000'000, kOurs, "uniform random episodes that fix the state and reward standardization")
-      .Int(&L::validation_tasks, "validation_tasks", 0, 100'000, kOurs, "validation windows the answer is scored on after each epoch: 0 every one of the training set's, else at most this many, evenly spaced")
+      .Int(&L::calibration_episodes, "calibration_episodes", 2, 1'000'000, kOurs,
+           "uniform random episodes that fix the state and reward standardization")
+      .Int(&L::validation_tasks, "validation_tasks", 0, 100'000, kOurs,
+           "validation windows the answer is scored on after each epoch: 0 every one of the training set's, else at "
+           "most this many, evenly spaced")
       .Double(&L::validation_alpha, "validation_alpha", 0.001, 1.0, papers, "tail level of the validation CVaR")
-      .Bool(&L::reward_clip, "reward_clip", kOurs, "clip standardized rewards to [-1, 1] (the paper's bounded-reward assumption)")
+      .Bool(&L::reward_clip, "reward_clip", kOurs,
+            "clip standardized rewards to [-1, 1] (the paper's bounded-reward assumption)")
       .Double(&L::gamma, "gamma", 0.0, 1.0, papers, "discount factor of the Bellman targets")
       .Int(&L::threads, "threads", 1, 256, kOurs, "LibTorch intra-op threads (torch::set_num_threads, process-wide)");
 }
 
 std::string LoopSummary::Text() const {
   return std::to_string(epochs_run) + " epochs" + (stopped_early ? " (early stop)" : "") + ", best validation " +
-         (statistic == EarlyStopping::kCvar ? "CVaR" : "mean") + " improvement " + sdk::NumberText(best_statistic) + " at epoch " +
-         std::to_string(best_epoch) + ", " + sdk::NumberText(std::round(seconds * 10.0) / 10.0) + " s";
+         (statistic == EarlyStopping::kCvar ? "CVaR" : "mean") + " improvement " + sdk::NumberText(best_statistic) +
+         " at epoch " + std::to_string(best_epoch) + ", " + sdk::NumberText(std::round(seconds * 10.0) / 10.0) + " s";
 }
 
 LoopSummary RunEpochs(sdk::TrainingSet& training, sdk::Progress& progress, const LoopSettings& settings,
@@ -335,7 +348,8 @@ sdk::OptimizeResult AnswerResult(sdk::Task& task, std::vector<double> params, St
     message += "; objective " + sdk::NumberText(value);
     if (!std::isnan(uncertainty)) message += " (uncertainty " + sdk::NumberText(uncertainty) + ")";
   }
-  return {.params = std::move(params), .status = sdk::Status::kConverged, .evaluations = 0, .message = std::move(message)};
+  return {
+      .params = std::move(params), .status = sdk::Status::kConverged, .evaluations = 0, .message = std::move(message)};
 }
 
 }  // namespace eqbench::rl

@@ -192,10 +192,16 @@ TEST(Ctle, WithoutPeakingIsAPureGain) {
 
 TEST(Ctle, RefusesBadOptionsParametersAndBuffers) {
   ExpectInvalid([] { Ctle bad(CtleOptions{.dt_ps = 60.0}); }, "sample spacing of 60 ps");
-  ExpectInvalid([] { Ctle::MapParams(std::array{0.5, std::nan(""), 0.5, 0.5}); },
-                "ctle: parameter f_z (index 1) = nan");
-  ExpectInvalid([] { Ctle::MapParams(std::array{0.5, 0.5, 0.5}); },
-                "expected 4 parameters (G_dc, f_z, f_p, G_p), got 3");
+  ExpectInvalid(
+      [] {
+        Ctle::MapParams(std::array{0.5, std::nan(""), 0.5, 0.5});
+      },
+      "ctle: parameter f_z (index 1) = nan");
+  ExpectInvalid(
+      [] {
+        Ctle::MapParams(std::array{0.5, 0.5, 0.5});
+      },
+      "expected 4 parameters (G_dc, f_z, f_p, G_p), got 3");
   const Ctle ctle;
   std::vector<float> buffer(100, 0.0F);
   ExpectInvalid([&] { ctle.Apply(std::span<const float>(buffer).first(50), {}, std::span<float>(buffer).first(40)); },
@@ -248,8 +254,8 @@ TEST(CtleDfe4, ReusingTheKeptCtleOutputNeverChangesTheResult) {
     bool new_contents;  // change the window (same buffer) before the call
   };
   const std::vector<Call> calls = {
-      {first, false}, {taps, false}, {more_taps, false},  // the third reuses the kept output
-      {more_taps, true}, {first, false}, {taps, false},   // new contents: recomputed, then reused
+      {first, false},      {taps, false},  {more_taps, false},  // the third reuses the kept output
+      {more_taps, true},   {first, false}, {taps, false},       // new contents: recomputed, then reused
       {other_ctle, false},
   };
   std::vector<float> out(window.size());
@@ -266,12 +272,21 @@ TEST(CtleDfe4, NamesItsParametersInErrors) {
   const std::vector<float> in = LossyNrz(1);
   std::vector<float> out(in.size());
   CtleDfe4 ctle_dfe;
-  ExpectInvalid([&] { ctle_dfe.Apply(in, std::array{0.5, 0.5, 0.5, 0.5}, out); },
-                "ctle-dfe4: expected 8 parameters (G_dc, f_z, f_p, G_p, t1, t2, t3, t4), got 4");
-  ExpectInvalid([&] { ctle_dfe.Apply(in, std::array{0.5, 0.5, 0.5, 0.5, 0.5, 2.0, 0.5, 0.5}, out); },
-                "ctle-dfe4: parameter t2 (index 5) = 2 is outside [0, 1]");
-  ExpectInvalid([&] { ctle_dfe.Apply(in, std::array{0.5, 0.5, 0.5, -1.0, 0.5, 0.5, 0.5, 0.5}, out); },
-                "parameter G_p (index 3) = -1");
+  ExpectInvalid(
+      [&] {
+        ctle_dfe.Apply(in, std::array{0.5, 0.5, 0.5, 0.5}, out);
+      },
+      "ctle-dfe4: expected 8 parameters (G_dc, f_z, f_p, G_p, t1, t2, t3, t4), got 4");
+  ExpectInvalid(
+      [&] {
+        ctle_dfe.Apply(in, std::array{0.5, 0.5, 0.5, 0.5, 0.5, 2.0, 0.5, 0.5}, out);
+      },
+      "ctle-dfe4: parameter t2 (index 5) = 2 is outside [0, 1]");
+  ExpectInvalid(
+      [&] {
+        ctle_dfe.Apply(in, std::array{0.5, 0.5, 0.5, -1.0, 0.5, 0.5, 0.5, 0.5}, out);
+      },
+      "parameter G_p (index 3) = -1");
   ExpectInvalid([] { CtleDfe4 bad(CtleOptions{.dt_ps = 5.0}, DfeOptions{}); }, "differs from the DFE's dt_ps = 10");
 }
 

@@ -242,7 +242,7 @@ TEST(Dfe4Physical, GivesTheBitsOfADirectTranscriptionOfItsDefinition) {
   };
   const std::vector<Case> cases = {{kDtPs, kUiPs, 70.0, kSamples, 31},  {kDtPs, kUiPs, 0.0, kSamples, 32},
                                    {kDtPs, kUiPs, 155.0, kSamples, 33}, {kDtPs, kUiPs, 101.3, 777, 34},
-                                   {kDtPs, 50.0, 30.0, 5000, 35},      {kDtPs, 100.0, 99.9, 3001, 36},
+                                   {kDtPs, 50.0, 30.0, 5000, 35},       {kDtPs, 100.0, 99.9, 3001, 36},
                                    {5.0, kUiPs, 40.0, 4000, 37}};
   for (const Case& c : cases) {
     std::vector<float> in = NoisyWindow(c.seed);
@@ -317,10 +317,16 @@ TEST(Dfe4, RefusesBadParametersBuffersAndTimingWithOneLineMessages) {
   std::vector<float> out(in.size());
   Dfe4 dfe;
   const std::array<double, 4> ok = {0.5, 0.5, 0.5, 0.5};
-  ExpectInvalid([&] { dfe.Apply(in, std::array{0.5, 0.5, 0.5}, out); },
-                "dfe4: expected 4 parameters (t1, t2, t3, t4), got 3");
-  ExpectInvalid([&] { dfe.Apply(in, std::array{0.5, 0.5, 1.5, 0.5}, out); },
-                "parameter t3 (index 2) = 1.5 is outside [0, 1]");
+  ExpectInvalid(
+      [&] {
+        dfe.Apply(in, std::array{0.5, 0.5, 0.5}, out);
+      },
+      "dfe4: expected 4 parameters (t1, t2, t3, t4), got 3");
+  ExpectInvalid(
+      [&] {
+        dfe.Apply(in, std::array{0.5, 0.5, 1.5, 0.5}, out);
+      },
+      "parameter t3 (index 2) = 1.5 is outside [0, 1]");
   ExpectInvalid([&] { dfe.Apply(in, std::array{-0.1, 0.5, 0.5, 0.5}, out); }, "parameter t1 (index 0) = -0.1");
   ExpectInvalid([&] { dfe.Apply(in, std::array{0.5, 0.5, 0.5, std::nan("")}, out); }, "parameter t4 (index 3) = nan");
   std::vector<float> short_out(in.size() - 1);
@@ -340,8 +346,11 @@ TEST(Dfe4, RefusesBadParametersBuffersAndTimingWithOneLineMessages) {
                 "swing_v = -1");
   EXPECT_NO_THROW(dfe.ApplyWithTiming(in, ok, timing, out));
   ExpectInvalid([] { Dfe4 bad(DfeOptions{.dt_ps = 10.0, .ui_ps = 15.0}); }, "the UI of 15 ps");
-  ExpectInvalid([] { Dfe4 bad(DfeOptions{.max_tap_fraction_of_swing = {0.3, 0.2, 1.5, 0.1}}); },
-                "max_tap_fraction_of_swing[2] = 1.5");
+  ExpectInvalid(
+      [] {
+        Dfe4 bad(DfeOptions{.max_tap_fraction_of_swing = {0.3, 0.2, 1.5, 0.1}});
+      },
+      "max_tap_fraction_of_swing[2] = 1.5");
   ExpectInvalid([] { MakeEqualizer("dfe5"); }, "unknown equalizer 'dfe5' (known: dfe4, ctle-dfe4)");
 }
 

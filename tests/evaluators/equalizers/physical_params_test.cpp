@@ -63,11 +63,13 @@ TEST(PhysicalParamsTest, CtleRowsComeFirstAndTheIdentityCtleKeepsTheDfeTaps) {
   EXPECT_NEAR(rows[1].value, 0.2 * std::pow(10.0, 0.3), 1e-12) << "f_z = 0.2 GHz 10^p";
   EXPECT_NEAR(rows[2].value, 2.0 * std::pow(5.0, 0.6), 1e-12) << "f_p = 2 GHz 5^p";
   EXPECT_EQ(rows[3].value, 0.0);
-  const std::vector<PhysicalParam> dfe_rows = PhysicalParams("dfe4", window, std::vector<double>(identity.begin() + 4, identity.end()));
+  const std::vector<PhysicalParam> dfe_rows =
+      PhysicalParams("dfe4", window, std::vector<double>(identity.begin() + 4, identity.end()));
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(rows[4 + i].value, dfe_rows[i].value, 1e-3) << rows[4 + i].name;
 
   // Full peaking at G_dc = 1 reaches the +6 dB bound of docs/physics.md §3.3.
-  const std::vector<PhysicalParam> peaked = PhysicalParams("ctle-dfe4", window, std::vector<double>{1.0, 0.0, 0.0, 1.0, 0.5, 0.5, 0.5, 0.5});
+  const std::vector<PhysicalParam> peaked =
+      PhysicalParams("ctle-dfe4", window, std::vector<double>{1.0, 0.0, 0.0, 1.0, 0.5, 0.5, 0.5, 0.5});
   EXPECT_NE(peaked[3].meaning.find("+6.02 dB"), std::string::npos) << peaked[3].meaning;
 }
 

@@ -350,12 +350,13 @@ TEST(EyeMask, MarginIsTheHalfHeightTheMaskCouldHave) {
     const int first = (r.center_column - (r.mask_columns - 1) / 2 + r.n_columns) % r.n_columns;
     for (int i = 0; i < r.mask_columns; ++i) {
       const int j = (first + i) % r.n_columns;
-      tightest = std::min({tightest, analyzer.upper()[j] - r.center_mv * 1e-3, r.center_mv * 1e-3 - analyzer.lower()[j]});
+      tightest =
+          std::min({tightest, analyzer.upper()[j] - r.center_mv * 1e-3, r.center_mv * 1e-3 - analyzer.lower()[j]});
     }
     EXPECT_NEAR(r.mask_margin_mv, 1e3 * tightest, 1e-6);
     passes += r.mask_pass ? 1 : 0;
   }
-  EXPECT_GT(passes, 0);   // the sweep crosses the threshold
+  EXPECT_GT(passes, 0);  // the sweep crosses the threshold
   EXPECT_LT(passes, 40);
 }
 
@@ -431,7 +432,8 @@ TEST(EyeRuns, CircularWrapAndTieBreaking) {
 TEST(EyeRuns, AllRunsClosedGivesTheFirstShortestRun) {
   EyeOptions options = ColumnOptions(8);
   options.vref_v = 0.5;
-  const EyeResult eye = AnalyzeEye(WindowWithColumns(std::vector<float>(8, 0.1F), std::vector<float>(8, -0.1F)), options);
+  const EyeResult eye =
+      AnalyzeEye(WindowWithColumns(std::vector<float>(8, 0.1F), std::vector<float>(8, -0.1F)), options);
   EXPECT_EQ(eye.window_area_mv_ps, 0.0);
   EXPECT_EQ(eye.run_start, 0);
   EXPECT_EQ(eye.run_length, 1);
@@ -510,15 +512,13 @@ struct GridCase {
 
 TEST(EyeReference, FastAnalyzerMatchesTheDefinitionOnRandomWindows) {
   const std::vector<GridCase> grids = {
-      {10.0, 156.25, 1.0, 35.0, 4},        // the paper's setting
-      {10.0, 160.0, 1.0, 35.0, 1},         // w = r
-      {7.0, 100.0, 3.0, 35.0, 1},          // 2 or 3 points per segment
-      {1.0, 50.0, 2.5, 10.0, 2},           // r > dt: segments without points
-      {10.0, 625.0 / 3.0, 1.0, 35.0, 3},   // DDR5-4800
-      {10.0, 156.25, 0.25, 35.0, 4},       // N = 625
-      {2.5, 156.25, 1.0, 35.0, 4},
-      {10.0, 156.25, 0.1, 35.0, 20},
-      {10.0, 156.25, 1.5, 40.0, 4},
+      {10.0, 156.25, 1.0, 35.0, 4},       // the paper's setting
+      {10.0, 160.0, 1.0, 35.0, 1},        // w = r
+      {7.0, 100.0, 3.0, 35.0, 1},         // 2 or 3 points per segment
+      {1.0, 50.0, 2.5, 10.0, 2},          // r > dt: segments without points
+      {10.0, 625.0 / 3.0, 1.0, 35.0, 3},  // DDR5-4800
+      {10.0, 156.25, 0.25, 35.0, 4},      // N = 625
+      {2.5, 156.25, 1.0, 35.0, 4},       {10.0, 156.25, 0.1, 35.0, 20}, {10.0, 156.25, 1.5, 40.0, 4},
   };
   std::mt19937_64 rng(2024);
   std::uniform_int_distribution<std::size_t> extra_samples(0, 1500);
@@ -598,8 +598,10 @@ TEST(EyeLevels, ThresholdIsMidwayBetweenTheMeansAboveAndBelowTheMean) {
   double above = 0.0, below = 0.0;
   int n_above = 0;
   for (float value : nrz) {
-    if (value >= mean) above += value, ++n_above;
-    else below += value;
+    if (value >= mean)
+      above += value, ++n_above;
+    else
+      below += value;
   }
   const double expected = 0.5 * (above / n_above + below / (nrz.size() - n_above));
   EXPECT_NEAR(ComputeLevels(nrz).vref_v, expected, 1e-12);

@@ -101,7 +101,8 @@ double RankCorrelation(const std::vector<double>& x, const std::vector<double>& 
 }
 
 const TrainingOutcome& Trained() {
-  static const TrainingOutcome outcome = LatentModel::Train(SmallConfig(), {NoisyEyes(400, 1), NoisyEyes(50, 2)}, Provenance());
+  static const TrainingOutcome outcome =
+      LatentModel::Train(SmallConfig(), {NoisyEyes(400, 1), NoisyEyes(50, 2)}, Provenance());
   return outcome;
 }
 
@@ -136,7 +137,8 @@ TEST(EnvelopeModelTest, ItsDistanceToTheAnchorRanksTheEyeAreas) {
 }
 
 TEST(EnvelopeModelTest, ItsModelFileRoundTrips) {
-  const fs::path file = fs::temp_directory_path() / ("eqbench-envelope-" + std::to_string(std::random_device{}()) + ".model");
+  const fs::path file =
+      fs::temp_directory_path() / ("eqbench-envelope-" + std::to_string(std::random_device{}()) + ".model");
   const LatentModel& model = Trained().model;
   model.Save(file);
   const LatentModel loaded = LatentModel::Load(file);
@@ -150,7 +152,8 @@ TEST(EnvelopeModelTest, ItsModelFileRoundTrips) {
   const WindowSet windows = NoisyEyes(5, 9);
   EXPECT_EQ(loaded.Encode(windows.samples), model.Encode(windows.samples));
   EXPECT_EQ(loaded.ReconstructionError(windows.samples), model.ReconstructionError(windows.samples));
-  EXPECT_EQ(McDropout(loaded, 10, 2).Encode(windows.samples).mean, McDropout(model, 10, 2).Encode(windows.samples).mean);
+  EXPECT_EQ(McDropout(loaded, 10, 2).Encode(windows.samples).mean,
+            McDropout(model, 10, 2).Encode(windows.samples).mean);
 }
 
 }  // namespace

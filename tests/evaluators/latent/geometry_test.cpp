@@ -97,7 +97,8 @@ TEST(SlicedWassersteinTest, ATranslatedSetIsAtTheRmsOfItsProjectedShift) {
   for (std::size_t i = 0; i < b.size(); ++i) b[i] += shift[i % 4];
   double expected = 0.0;
   for (std::size_t j = 0; j < 50; ++j) {
-    const double p = std::inner_product(shift.begin(), shift.end(), u.begin() + static_cast<std::ptrdiff_t>(4 * j), 0.0);
+    const double p =
+        std::inner_product(shift.begin(), shift.end(), u.begin() + static_cast<std::ptrdiff_t>(4 * j), 0.0);
     expected += p * p / 50.0;
   }
   EXPECT_NEAR(SlicedWasserstein2(u, 4, a, b), std::sqrt(expected), 1e-12);

@@ -208,7 +208,8 @@ TEST(LatentModelTest, EveryBadModelIsRefusedWithItsMessage) {
   const TempDir dir;
   const fs::path file = dir.path() / "m.model";
   Trained().model.Save(file);
-  EXPECT_EQ(LoadRefusal(file, Kind(EncoderKind::kCae)), file.string() + ": an encoder of kind 'ib', not 'cae' as asked");
+  EXPECT_EQ(LoadRefusal(file, Kind(EncoderKind::kCae)),
+            file.string() + ": an encoder of kind 'ib', not 'cae' as asked");
   EXPECT_EQ(LoadRefusal(file, Length(10000)), file.string() + ": trained on windows of 64 samples, not 10000");
   EXPECT_EQ(LoadRefusal(file, Checksum("another")),
             file.string() + ": trained on another dataset (checksum tiny-dataset), not this one (another)");
@@ -217,16 +218,19 @@ TEST(LatentModelTest, EveryBadModelIsRefusedWithItsMessage) {
   const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   const fs::path truncated = dir.path() / "truncated.model";
   std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() - 100);
-  EXPECT_NE(LoadRefusal(truncated).find("truncated: the header announces"), std::string::npos) << LoadRefusal(truncated);
+  EXPECT_NE(LoadRefusal(truncated).find("truncated: the header announces"), std::string::npos)
+      << LoadRefusal(truncated);
 
   // A header whose architecture does not match its tensors (another latent dimension).
   ModelHeader header = ReadModelHeader(file);
   header.config.latent_dim = 4;
-  header.geometry = LatentGeometry::FromLatents(std::vector<double>{0, 0, 0, 0, 1, 1, 1, 1}, 4, std::vector<unsigned char>{1, 1}, 10, 16, 1);
+  header.geometry = LatentGeometry::FromLatents(std::vector<double>{0, 0, 0, 0, 1, 1, 1, 1}, 4,
+                                                std::vector<unsigned char>{1, 1}, 10, 16, 1);
   const std::vector<float> payload = ReadModelPayload(file, ReadModelHeader(file));
   const fs::path reshaped = dir.path() / "reshaped.model";
   WriteModelFile(reshaped, header, payload);
-  EXPECT_NE(LoadRefusal(reshaped).find("tensor 5 is 'encoder.3.weight' [6, 16], the architecture needs 'encoder.3.weight' [8, 16]"),
+  EXPECT_NE(LoadRefusal(reshaped).find(
+                "tensor 5 is 'encoder.3.weight' [6, 16], the architecture needs 'encoder.3.weight' [8, 16]"),
             std::string::npos)
       << LoadRefusal(reshaped);
 }

@@ -38,7 +38,8 @@ class ModelFileTest : public ::testing::Test {
     h.dataset.ui_ps = 156.25;
     h.input_mean = 0.25;
     h.input_std = 0.5;
-    h.geometry = LatentGeometry::FromLatents(std::vector<double>{0, 0, 1, 1, 2, 0}, 2, std::vector<unsigned char>{1, 1, 1}, 4, 8, 1);
+    h.geometry = LatentGeometry::FromLatents(std::vector<double>{0, 0, 1, 1, 2, 0}, 2,
+                                             std::vector<unsigned char>{1, 1, 1}, 4, 8, 1);
     h.tensors = {{"a", {2, 3}}, {"b", {2}}};
     return h;
   }
@@ -77,7 +78,7 @@ TEST_F(ModelFileTest, RoundTrip) {
   const ModelHeader written = Header();
   EXPECT_EQ(read.config.input_length, 3u);
   EXPECT_EQ(read.dataset.train_units, written.dataset.train_units);
-  EXPECT_EQ(read.geometry.anchor, written.geometry.anchor);        // doubles read back bit for bit
+  EXPECT_EQ(read.geometry.anchor, written.geometry.anchor);  // doubles read back bit for bit
   EXPECT_EQ(read.geometry.projections, written.geometry.projections);
   EXPECT_EQ(read.input_std, 0.5);
   EXPECT_EQ(ReadModelPayload(file, read), (std::vector<float>{1, 2, 3, 4, 5, 6, 7, 8}));
@@ -135,13 +136,13 @@ TEST_F(ModelFileTest, AMalformedHeaderNamesTheKey) {
   const std::size_t length = std::stoull(bytes.substr(line2, end2 - line2)) + 2;
   bytes.replace(line2, end2 - line2, std::to_string(length));
   Overwrite(file, bytes);
-  EXPECT_NE(Refusal(file).find("model header: key 'latent_dim' has the wrong type"), std::string::npos) << Refusal(file);
+  EXPECT_NE(Refusal(file).find("model header: key 'latent_dim' has the wrong type"), std::string::npos)
+      << Refusal(file);
 }
 
 TEST_F(ModelFileTest, ExpectationsAreChecked) {
   const fs::path file = Write("m.model");
-  EXPECT_EQ(Refusal(file, Kind(EncoderKind::kAe)),
-            file.string() + ": an encoder of kind 'ib', not 'ae' as asked");
+  EXPECT_EQ(Refusal(file, Kind(EncoderKind::kAe)), file.string() + ": an encoder of kind 'ib', not 'ae' as asked");
   EXPECT_EQ(Refusal(file, Length(10000)), file.string() + ": trained on windows of 3 samples, not 10000");
   EXPECT_EQ(Refusal(file, Checksum("def456")),
             file.string() + ": trained on another dataset (checksum abc123), not this one (def456)");

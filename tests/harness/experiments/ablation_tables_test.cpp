@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "any_plugin.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/experiment.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/plugin_host/plugin_host.hpp"
-#include "any_plugin.hpp"
 
 namespace eqbench::experiments {
 namespace {
@@ -99,10 +99,13 @@ TEST(AblationKeys, BadValuesNameFileLineAndKey) {
       {"[report]\ncolumns = [\"mean@noisy\"]\n", "t.toml:26: report.columns[1]", "no split is labelled 'noisy'"},
       {"[report]\ncolumns = [\"mean\", \"mean\"]\n", "t.toml:26: report.columns[2]", "listed twice"},
       {"[report]\ncolumns = []\n", "t.toml:26: report.columns", "must not be empty"},
-      {"[report]\ncolumns = [\"mean\"]\nrelative_to = \"Q\"\n", "t.toml:27: report.relative_to", "'Q' is not the label"},
+      {"[report]\ncolumns = [\"mean\"]\nrelative_to = \"Q\"\n", "t.toml:27: report.relative_to",
+       "'Q' is not the label"},
       {"[report]\ncolumns = [\"mean\"]\nrows = 1\n", "t.toml:27: report.rows", "unknown key"},
-      {"[report]\ncolumns = [\"sharpe\"]\n[reference]\nsource = \"p\"\n[reference.values.\"M/a\"]\ndfe4 = { worst5 = 1 }\n",
-       "t.toml:30: reference.values.\"M/a\".dfe4.worst5", "unknown key (known: mean, worst10, std, time_us, rel_time, sharpe)"},
+      {"[report]\ncolumns = [\"sharpe\"]\n[reference]\nsource = \"p\"\n[reference.values.\"M/a\"]\ndfe4 = { worst5 = 1 "
+       "}\n",
+       "t.toml:30: reference.values.\"M/a\".dfe4.worst5",
+       "unknown key (known: mean, worst10, std, time_us, rel_time, sharpe)"},
       {"[[split]]\nlabel = \"noisy\"\ntrain_units = [1, 2]\ntest_units = [3]\nobservation_noise = -0.1\n",
        "t.toml:29: split[2].observation_noise", "must be a number in [0, 10]"},
       {"[[split]]\nlabel = \"again\"\ntrain_units = [1, 2]\ntest_units = [3]\n", "t.toml:25: split[2]",
@@ -121,8 +124,9 @@ TEST(AblationKeys, DistancesPerModelAndObjectivesAsRows) {
   std::string text = kBase;
   Replace(text, "baseline = \"M/a\"", "baseline = \"M/a [latent:x]\"");
   Replace(text, "objective = \"eye\"", "objective = [\"latent:x\", \"latent:y\"]");
-  text += "[evaluators.latent]\ntrain = { x = \"ib\", y = \"ib\" }\ndistances = { y = \"mmd\" }\n"
-          "[report]\nobjectives_as_rows = true\ncolumns = [\"mean\"]\nrelative_to = \"M/b [latent:y]\"\n";
+  text +=
+      "[evaluators.latent]\ntrain = { x = \"ib\", y = \"ib\" }\ndistances = { y = \"mmd\" }\n"
+      "[report]\nobjectives_as_rows = true\ncolumns = [\"mean\"]\nrelative_to = \"M/b [latent:y]\"\n";
   LoadOptions options = AnyPlugin();
   options.objective_evaluators = {"eye", "latent"};
   const Experiment e = ParseExperiment(text, "t.toml", options);
@@ -168,7 +172,8 @@ TEST(AblationKeys, ObservationNoiseChangesTheRunIdNotTheSeed) {
   EXPECT_EQ(e.splits[1].observation_noise, 0.05);
   const std::vector<RunCell> cells = BuildRunMatrix(e);
   const auto find = [&](std::size_t split, const std::string& row) {
-    return *std::find_if(cells.begin(), cells.end(), [&](const RunCell& c) { return c.split == split && c.row.label == row; });
+    return *std::find_if(cells.begin(), cells.end(),
+                         [&](const RunCell& c) { return c.split == split && c.row.label == row; });
   };
   EXPECT_EQ(find(0, "M/a").seed, find(1, "M/a").seed);
   EXPECT_NE(find(0, "M/a").run_id, find(1, "M/a").run_id);
@@ -195,8 +200,8 @@ TEST(AblationTables, ShippedFilesLoadAndBuildTheirRunMatrix) {
     std::size_t splits;
   };
   for (const Shipped& s : {Shipped{"table4_distributional.toml", 4, 1}, Shipped{"table5_risk.toml", 6, 1},
-                           Shipped{"table6_distance.toml", 1, 1},
-                           Shipped{"table7_generalization.toml", 4, 1}, Shipped{"table8_robustness.toml", 4, 3}}) {
+                           Shipped{"table6_distance.toml", 1, 1}, Shipped{"table7_generalization.toml", 4, 1},
+                           Shipped{"table8_robustness.toml", 4, 3}}) {
     SCOPED_TRACE(s.file);
     const fs::path file = fs::path(EQBENCH_SOURCE_DIR) / "harness" / "experiments" / s.file;
     std::vector<std::size_t> cells;
@@ -225,7 +230,9 @@ TEST(AblationTables, ShippedFilesLoadAndBuildTheirRunMatrix) {
         ADD_FAILURE() << error.what();
       }
     }
-    if (cells.size() == 2) { EXPECT_LT(cells[0], cells[1]); }
+    if (cells.size() == 2) {
+      EXPECT_LT(cells[0], cells[1]);
+    }
   }
 }
 

@@ -76,36 +76,36 @@ LoadOptions ShippedLoadOptions(const std::string& profile) {
 
 // A small valid experiment; tests edit it line by line (the line numbers are in the messages).
 const std::vector<std::string> kBaseLines = {
-    R"(name = "t")",                                                     // 1
-    R"(master_seed = 7)",                                                // 2
-    R"(repetitions = 2)",                                                // 3
-    R"(equalizers = ["dfe4", "ctle-dfe4"])",                             // 4
-    R"(budget = 50)",                                                    // 5
-    R"(baseline = "PSO")",                                               // 6
-    R"([dataset])",                                                      // 7
-    R"(preset = "ddr5-6400")",                                           // 8
-    R"(seed = 3)",                                                       // 9
-    R"(units = 4)",                                                      // 10
-    R"(samples_per_unit = 40000)",                                       // 11
-    R"([windows])",                                                      // 12
-    R"(length = 10000)",                                                 // 13
-    R"(stride = 10000)",                                                 // 14
-    R"(count = 2)",                                                      // 15
-    R"([[split]])",                                                      // 16
-    R"(label = "s")",                                                    // 17
-    R"(train_units = [1, 2])",                                           // 18
-    R"(test_units = [3, 4])",                                            // 19
-    R"([[method]])",                                                     // 20
-    R"(plugin = "pso")",                                                 // 21
-    R"(label = "PSO")",                                                  // 22
-    R"(options = { particles = 10 })",                                   // 23
-    R"([[method]])",                                                     // 24
-    R"(plugin = "nlopt")",                                               // 25
-    R"(label = "NLopt")",                                                // 26
-    R"(variants = [)",                                                   // 27
+    R"(name = "t")",                                                        // 1
+    R"(master_seed = 7)",                                                   // 2
+    R"(repetitions = 2)",                                                   // 3
+    R"(equalizers = ["dfe4", "ctle-dfe4"])",                                // 4
+    R"(budget = 50)",                                                       // 5
+    R"(baseline = "PSO")",                                                  // 6
+    R"([dataset])",                                                         // 7
+    R"(preset = "ddr5-6400")",                                              // 8
+    R"(seed = 3)",                                                          // 9
+    R"(units = 4)",                                                         // 10
+    R"(samples_per_unit = 40000)",                                          // 11
+    R"([windows])",                                                         // 12
+    R"(length = 10000)",                                                    // 13
+    R"(stride = 10000)",                                                    // 14
+    R"(count = 2)",                                                         // 15
+    R"([[split]])",                                                         // 16
+    R"(label = "s")",                                                       // 17
+    R"(train_units = [1, 2])",                                              // 18
+    R"(test_units = [3, 4])",                                               // 19
+    R"([[method]])",                                                        // 20
+    R"(plugin = "pso")",                                                    // 21
+    R"(label = "PSO")",                                                     // 22
+    R"(options = { particles = 10 })",                                      // 23
+    R"([[method]])",                                                        // 24
+    R"(plugin = "nlopt")",                                                  // 25
+    R"(label = "NLopt")",                                                   // 26
+    R"(variants = [)",                                                      // 27
     R"(  { label = "DIRECT", options = { algorithm = "GN_DIRECT_L" } },)",  // 28
     R"(  { label = "BOBYQA", options = { algorithm = "LN_BOBYQA" } },)",    // 29
-    R"(])",                                                              // 30
+    R"(])",                                                                 // 30
 };
 
 // The base text with lines replaced (1-based line -> replacement; "" removes the line, text
@@ -174,8 +174,8 @@ TEST(ExperimentTest, BaseParses) {
 }
 
 TEST(ExperimentTest, VariantOverridesMethodOptionsKeyByKey) {
-  const Experiment e = Parse(EditedLines({{6, R"(baseline = "PSO/wide")"},
-                                          {23, R"(options = { particles = 10, c1 = 1.5 }
+  const Experiment e =
+      Parse(EditedLines({{6, R"(baseline = "PSO/wide")"}, {23, R"(options = { particles = 10, c1 = 1.5 }
 variants = [{ label = "wide", options = { c1 = 3.0 } }, { label = "default" }])"}}));
   const std::vector<MethodRow> rows = e.Rows();
   EXPECT_EQ(rows[0].options, nlohmann::json({{"particles", 10}, {"c1", 3.0}}));
@@ -197,8 +197,8 @@ std::vector<BadCase> BadCases() {
       {"unknown dataset key", Edited(9, "sede = 3"), "t.toml:9: dataset.sede", "unknown key"},
       {"unknown window key", Edited(15, "cuont = 2"), "t.toml:15: windows.cuont", "unknown key"},
       {"unknown method key", Edited(23, "option = {}"), "t.toml:23: method[1].option", "unknown key"},
-      {"unknown variant key", Edited(29, R"(  { label = "BOBYQA", opts = {} },)"), "t.toml:29: method[2].variants[2].opts",
-       "unknown key"},
+      {"unknown variant key", Edited(29, R"(  { label = "BOBYQA", opts = {} },)"),
+       "t.toml:29: method[2].variants[2].opts", "unknown key"},
       {"budget of the wrong type", Edited(5, "budget = \"50\""), "t.toml:5: budget", "must be an integer"},
       {"budget missing", Edited(5, ""), "t.toml:1: budget", "missing"},
       {"budget below one", Edited(5, "budget = 0"), "t.toml:5: budget", "must be at least 1, got 0"},
@@ -215,13 +215,15 @@ std::vector<BadCase> BadCases() {
       {"segments leaving nothing to score", Edited(0, "", "[segments]\ntrain = 0.6\nvalidation = 0.4\n"),
        "t.toml:32: segments.train", "leaves no samples for the scored windows"},
       {"more scored windows than the scored segment holds",
-       Edited(0, "", "[segments]\ntrain = 0.25\nvalidation = 0.5\ntrain_windows_per_unit = 1\n"
-                     "validation_windows_per_unit = 1\n"),
+       Edited(0, "",
+              "[segments]\ntrain = 0.25\nvalidation = 0.5\ntrain_windows_per_unit = 1\n"
+              "validation_windows_per_unit = 1\n"),
        "t.toml:15: windows.count", "only 1 windows of 10000 samples at stride 10000 fit in the scored segment"},
       {"more training windows than the training segment holds",
        EditedLines({{15, "count = 1"}}, "[segments]\ntrain = 0.5\nvalidation = 0.25\ntrain_windows_per_unit = 20000\n"),
        "t.toml:34: segments.train_windows_per_unit", "the training segment (20000 of 40000 samples) holds 10001"},
-      {"empty block", Edited(19, "test_units = [3, 4]\nblock = \"\""), "t.toml:20: split[1].block", "must not be empty"},
+      {"empty block", Edited(19, "test_units = [3, 4]\nblock = \"\""), "t.toml:20: split[1].block",
+       "must not be empty"},
       {"block unit not scored", Edited(19, "test_units = [3, 4]\nblock_units = { corner = [2] }"),
        "t.toml:20: split[1].block_units.corner", "unit 2 is not one of the split's test_units"},
       {"block unit trained on", Edited(19, "test_units = [1, 3, 4]\nblock_units = { corner = [1] }"),
@@ -245,7 +247,8 @@ std::vector<BadCase> BadCases() {
       {"split as a plain table", Edited(16, "[split]"), "t.toml:16: split", "must be one or more [[split]] tables"},
       {"split missing", EditedLines({{16, ""}, {17, ""}, {18, ""}, {19, ""}}), "t.toml:1: split",
        "missing: at least one [[split]]"},
-      {"two splits with the same units", Edited(19, "test_units = [3, 4]\n[[split]]\nlabel = \"again\"\ntrain_units = [1, 2]\ntest_units = [3, 4]"),
+      {"two splits with the same units",
+       Edited(19, "test_units = [3, 4]\n[[split]]\nlabel = \"again\"\ntrain_units = [1, 2]\ntest_units = [3, 4]"),
        "t.toml:20: split[2]", "has the same units as split 's'"},
       {"unknown equalizer", Edited(4, R"(equalizers = ["dfe4", "dfe5"])"), "t.toml:4: equalizers[2]",
        "unknown equalizer 'dfe5' (known: dfe4, ctle-dfe4)"},
@@ -300,17 +303,19 @@ std::vector<BadCase> BadCases() {
        "'GA' is not the label of a method or variant (labels: PSO, NLopt/DIRECT, NLopt/BOBYQA)"},
       {"baseline names a method with variants", Edited(6, "baseline = \"NLopt\""), "t.toml:6: baseline",
        "'NLopt' is not the label"},
-      {"scoring other than the eye", Edited(0, "", "[evaluators]\nscoring = \"latent\"\n"), "t.toml:32: evaluators.scoring",
-       "must be \"eye\", got 'latent': every answer is scored with the true eye"},
+      {"scoring other than the eye", Edited(0, "", "[evaluators]\nscoring = \"latent\"\n"),
+       "t.toml:32: evaluators.scoring", "must be \"eye\", got 'latent': every answer is scored with the true eye"},
       {"objective not known", Edited(0, "", "[evaluators]\nobjective = \"latent\"\n"),
        "t.toml:32: evaluators.objective", "unknown evaluator 'latent' (known: eye)"},
       {"objective listed twice", Edited(0, "", "[evaluators]\nobjective = [\"eye\", \"eye\"]\n"),
        "t.toml:32: evaluators.objective[2]", "'eye' is listed twice"},
       {"reference for an unknown label", Edited(0, "", reference + "[reference.values.GA]\ndfe4 = { mean = 1.0 }\n"),
        "t.toml:33: reference.values.GA", "no method or variant has this label"},
-      {"reference for an unknown equalizer", Edited(0, "", reference + "[reference.values.PSO]\ndfe5 = { mean = 1.0 }\n"),
+      {"reference for an unknown equalizer",
+       Edited(0, "", reference + "[reference.values.PSO]\ndfe5 = { mean = 1.0 }\n"),
        "t.toml:34: reference.values.PSO.dfe5", "not one of this experiment's equalizers (dfe4, ctle-dfe4)"},
-      {"reference with an unknown metric", Edited(0, "", reference + "[reference.values.PSO]\ndfe4 = { median = 1.0 }\n"),
+      {"reference with an unknown metric",
+       Edited(0, "", reference + "[reference.values.PSO]\ndfe4 = { median = 1.0 }\n"),
        "t.toml:34: reference.values.PSO.dfe4.median", "unknown key"},
       {"reference value not a number",
        Edited(0, "", reference + "[reference.values.\"NLopt/DIRECT\"]\ndfe4 = { mean = \"37\" }\n"),
@@ -384,7 +389,8 @@ TEST(ExperimentTest, ProfileRefusalsNameFileLineAndKey) {
             "t.toml:31: profile: the file defines profiles full, quick: choose one (eqbench run --profile NAME)");
   EXPECT_EQ(ProfileErrorOf(text, "medium"), "t.toml:31: profile: no profile 'medium' (profiles: full, quick)");
   EXPECT_EQ(ProfileErrorOf(Edited(), "quick"), "t.toml: --profile quick: the file defines no [profile.<name>] tables");
-  const std::string method_key = ProfileErrorOf(Edited(0, "", "[profile.quick]\nbaseline = \"NLopt/DIRECT\"\n"), "quick");
+  const std::string method_key =
+      ProfileErrorOf(Edited(0, "", "[profile.quick]\nbaseline = \"NLopt/DIRECT\"\n"), "quick");
   EXPECT_EQ(method_key.rfind("t.toml:32: profile.quick.baseline: unknown key", 0), 0u) << method_key;
   EXPECT_EQ(ProfileErrorOf(Edited(0, "", "[profile.quick]\nwindows = 3\n"), "quick"),
             "t.toml:32: profile.quick.windows: must be a table (its keys replace the file's one by one)");
@@ -445,8 +451,9 @@ TEST(ExperimentTest, MethodsThatChooseTheirObjectivesRunOnThemAlone) {
 }
 
 TEST(ExperimentTest, MissingPluginsAreListedAndTheirCellsKept) {
-  const Experiment e = Parse(Edited(0, "", "[[method]]\nplugin = \"drib_a2c\"\nlabel = \"DR-IB-A2C\"\n"
-                                           "options = { anything = 1 }\n"));
+  const Experiment e = Parse(Edited(0, "",
+                                    "[[method]]\nplugin = \"drib_a2c\"\nlabel = \"DR-IB-A2C\"\n"
+                                    "options = { anything = 1 }\n"));
   ASSERT_EQ(e.missing.size(), 1u);
   EXPECT_EQ(e.missing[0].plugin, "drib_a2c");
   EXPECT_EQ(e.missing[0].method_label, "DR-IB-A2C");
@@ -470,9 +477,9 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
 
   // The plugins this test's host does not know (it knows the smoke experiment's search plugins).
   const std::vector<std::string> learning = {"dr-ib-a2c", "bayesian-a2c", "a2c", "qlearning", "ddpg", "model-based"};
-  const std::vector<std::string> paper_rows = {"DR-IB-A2C", "Std. Bayesian A2C", "Deterministic A2C",
-                                               "Q-learning", "DDPG", "PSO", "Bayesian Opt.", "Genetic Alg.",
-                                               "Grid Search"};
+  const std::vector<std::string> paper_rows = {
+      "DR-IB-A2C", "Std. Bayesian A2C", "Deterministic A2C", "Q-learning", "DDPG",
+      "PSO",       "Bayesian Opt.",     "Genetic Alg.",      "Grid Search"};
   for (const auto& [file, equalizer, mean] :
        {std::tuple{"table1_dfe.toml", "dfe4", 37.1}, std::tuple{"table2_ctle_dfe.toml", "ctle-dfe4", 41.5}}) {
     SCOPED_TRACE(file);
@@ -522,10 +529,14 @@ TEST(ExperimentTest, ShippedExperimentsParse) {
     // their own; every search row on the true eye.
     std::size_t latent_rows = 0, eye_learning_rows = 0;
     for (const MethodRow& row : table.Rows()) {
-      const bool learns = std::find(learning.begin(), learning.end(), row.plugin) != learning.end() &&
-                          row.plugin != "model-based";
-      if (!learns) { EXPECT_EQ(row.objective, "eye") << row.label; }
-      if (learns && row.block.empty()) { EXPECT_EQ(row.objective, "latent:ib") << row.label; }
+      const bool learns =
+          std::find(learning.begin(), learning.end(), row.plugin) != learning.end() && row.plugin != "model-based";
+      if (!learns) {
+        EXPECT_EQ(row.objective, "eye") << row.label;
+      }
+      if (learns && row.block.empty()) {
+        EXPECT_EQ(row.objective, "latent:ib") << row.label;
+      }
       latent_rows += row.objective == "latent:ib";
       eye_learning_rows += learns && row.objective == "eye" && row.block == "Learning methods on the true eye";
     }
@@ -559,15 +570,16 @@ TEST(ExperimentTest, TheTableIPythonVariantHasTableIsSettingAndPsoRow) {
         for (const auto& [unit, block] : s.unit_blocks) unit_blocks[std::to_string(unit)] = block;
         splits.push_back({s.label, s.train_units, s.test_units, s.block, unit_blocks});
       }
-      return nlohmann::json{{"dataset", {e.dataset.preset, e.dataset.seed, e.dataset.units, e.dataset.shifted_units,
-                                         e.dataset.samples_per_unit}},
-                            {"segments", e.segments.ToJson()},
-                            {"windows", {e.windows.length, e.windows.stride, e.windows.count}},
-                            {"splits", splits},
-                            {"budget", e.budget},
-                            {"master_seed", e.master_seed},
-                            {"repetitions", e.repetitions.size()},
-                            {"equalizers", e.equalizers}};
+      return nlohmann::json{
+          {"dataset",
+           {e.dataset.preset, e.dataset.seed, e.dataset.units, e.dataset.shifted_units, e.dataset.samples_per_unit}},
+          {"segments", e.segments.ToJson()},
+          {"windows", {e.windows.length, e.windows.stride, e.windows.count}},
+          {"splits", splits},
+          {"budget", e.budget},
+          {"master_seed", e.master_seed},
+          {"repetitions", e.repetitions.size()},
+          {"equalizers", e.equalizers}};
     };
     EXPECT_EQ(setting(python), setting(table1));
     const auto pso_seeds = [](const Experiment& e) {
@@ -612,26 +624,36 @@ units_per_channel = 2)");
   const std::string run_id = BuildRunMatrix(e)[0].run_id;
   EXPECT_NE(BuildRunMatrix(with(R"(channels = ["a.s2p", "b.s2p"]
 units_per_channel = 2
-through = "single-ended")"))[0].run_id, run_id);
+through = "single-ended")"))[0]
+                .run_id,
+            run_id);
   EXPECT_NE(BuildRunMatrix(with(R"(channels = ["b.s2p", "a.s2p"]
-units_per_channel = 2)"))[0].run_id, run_id);
+units_per_channel = 2)"))[0]
+                .run_id,
+            run_id);
   EXPECT_EQ(BuildRunMatrix(with(R"(channels = ["a.s2p", "b.s2p"]
-units_per_channel = 2)"))[0].run_id, run_id);
+units_per_channel = 2)"))[0]
+                .run_id,
+            run_id);
 
   const std::pair<std::string, std::string> refusals[] = {
-      {R"(channels = ["missing.s4p", "a.s2p"])", "t.toml:10: dataset.channels[1]: " + (dir / "missing.s4p").string() + ": no such file"},
+      {R"(channels = ["missing.s4p", "a.s2p"])",
+       "t.toml:10: dataset.channels[1]: " + (dir / "missing.s4p").string() + ": no such file"},
       {R"(channels = [])", "t.toml:10: dataset.channels: must name at least one Touchstone file"},
       {R"(units_per_channel = 2)", "t.toml:10: dataset.units_per_channel: only with 'channels'"},
-      {"channels = [\"a.s2p\"]\nthrough = \"sideways\"", "t.toml:11: dataset.through: 'sideways' is not a through path"},
+      {"channels = [\"a.s2p\"]\nthrough = \"sideways\"",
+       "t.toml:11: dataset.through: 'sideways' is not a through path"},
       {"channels = [\"a.s2p\"]\nunits = 2", "t.toml:11: dataset.units: not with 'channels'"},
-      {"channels = [\"a.s2p\"]\nshifted_units = 1", "dataset.shifted_units: the shifted corner is of the synthetic line"},
+      {"channels = [\"a.s2p\"]\nshifted_units = 1",
+       "dataset.shifted_units: the shifted corner is of the synthetic line"},
   };
   for (const auto& [lines, expected] : refusals) {
     try {
       with(lines);
       ADD_FAILURE() << "accepted " << lines;
     } catch (const InputError& error) {
-      EXPECT_NE(std::string(error.what()).find(expected), std::string::npos) << error.what() << "\nexpected " << expected;
+      EXPECT_NE(std::string(error.what()).find(expected), std::string::npos)
+          << error.what() << "\nexpected " << expected;
     }
   }
   fs::remove_all(dir);
@@ -643,7 +665,8 @@ TEST(ExperimentTest, RealChannelTablesTrainAndTestOnDifferentChannels) {
   // The files name ../shared/channels beside the checkout (a git worktree elsewhere has none).
   const fs::path channels = fs::weakly_canonical(ShippedExperiment("") / ".." / ".." / ".." / "shared" / "channels");
   if (!fs::exists(channels)) GTEST_SKIP() << channels << " is absent";
-  for (const auto& [file, equalizer] : {std::pair{"table1_real.toml", "dfe4"}, std::pair{"table2_real.toml", "ctle-dfe4"}}) {
+  for (const auto& [file, equalizer] :
+       {std::pair{"table1_real.toml", "dfe4"}, std::pair{"table2_real.toml", "ctle-dfe4"}}) {
     SCOPED_TRACE(file);
     for (const char* profile : {"quick", "standard"}) {
       const Experiment e = LoadExperiment(ShippedExperiment(file), ShippedLoadOptions(profile));
@@ -660,7 +683,8 @@ TEST(ExperimentTest, RealChannelTablesTrainAndTestOnDifferentChannels) {
         std::set<std::size_t> held_out_channels;
         for (int unit : split.test_units) {
           const std::size_t channel = static_cast<std::size_t>(unit - 1) / per_channel;
-          const bool trained = std::find(split.train_units.begin(), split.train_units.end(), unit) != split.train_units.end();
+          const bool trained =
+              std::find(split.train_units.begin(), split.train_units.end(), unit) != split.train_units.end();
           if (!trained) held_out_channels.insert(channel);
         }
         EXPECT_FALSE(held_out_channels.empty()) << "some channel is held out";
@@ -684,9 +708,9 @@ TEST(ExperimentTest, ShippedExperimentsMatchTheBuiltPlugins) {
     return PluginWithSchema(host.Load(name).options);
   };
   options.objective_evaluators = {"eye", "latent"};
-  for (const auto& [file, profile] : {std::pair{"smoke.toml", ""}, std::pair{"table1_dfe.toml", "quick"},
-                                      std::pair{"table2_ctle_dfe.toml", "quick"},
-                                      std::pair{"table1_python.toml", "quick"}}) {
+  for (const auto& [file, profile] :
+       {std::pair{"smoke.toml", ""}, std::pair{"table1_dfe.toml", "quick"}, std::pair{"table2_ctle_dfe.toml", "quick"},
+        std::pair{"table1_python.toml", "quick"}}) {
     try {
       options.profile = profile;
       const Experiment e = LoadExperiment(ShippedExperiment(file), options);
@@ -763,7 +787,9 @@ variants = [{ label = "one" }, { label = "other", options = { script = "scripts/
   EXPECT_EQ(files, (std::map<std::string, fs::path>{{"Py/one", root / "a" / "opt.py"},
                                                     {"Py/other", root / "a" / "scripts" / "other.py"}}));
   for (const MethodRow& row : e.Rows())
-    if (row.plugin != "python") { EXPECT_TRUE(row.option_files.empty()) << row.label; }
+    if (row.plugin != "python") {
+      EXPECT_TRUE(row.option_files.empty()) << row.label;
+    }
   // The run_ids hash the options as written: the same experiment in another folder names the same cells.
   const Experiment moved = ParseExperiment(Edited(0, "", method), root / "b" / "t.toml", TestLoadOptions());
   std::vector<std::string> ids, moved_ids;
@@ -782,10 +808,11 @@ variants = [{ label = "one" }, { label = "other", options = { script = "scripts/
   const std::string t = (root / "a" / "t.toml").string();
   std::string missing = method;
   missing.replace(missing.find("scripts/other.py"), 16, "scripts/gone.py");
-  EXPECT_EQ(error_of(Edited(0, "", missing)).rfind(fmt::format("{}:35: method[3].variants[2].options.script: cannot read the "
-                                                               "file {}",
-                                                               t, (root / "a" / "scripts" / "gone.py").string()),
-                                                   0),
+  EXPECT_EQ(error_of(Edited(0, "", missing))
+                .rfind(fmt::format("{}:35: method[3].variants[2].options.script: cannot read the "
+                                   "file {}",
+                                   t, (root / "a" / "scripts" / "gone.py").string()),
+                       0),
             0u)
       << error_of(Edited(0, "", missing));
   std::string folder = method;
@@ -860,11 +887,11 @@ TEST(RunMatrixTest, ExplicitSeedsNameTheSameRepetitions) {
 
 TEST(RunMatrixTest, RunIdsFollowEverySettingSeedsOnlyTheCellIdentity) {
   const auto base = CellIds(Parse(Edited()));
-  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
-           {"budget", Edited(5, "budget = 51")},
-           {"windows", Edited(15, "count = 1")},
-           {"dataset seed", Edited(9, "seed = 4")},
-           {"master seed", Edited(2, "master_seed = 8")}}) {
+  for (const auto& [name, text] :
+       std::vector<std::pair<std::string, std::string>>{{"budget", Edited(5, "budget = 51")},
+                                                        {"windows", Edited(15, "count = 1")},
+                                                        {"dataset seed", Edited(9, "seed = 4")},
+                                                        {"master seed", Edited(2, "master_seed = 8")}}) {
     SCOPED_TRACE(name);
     const auto changed = CellIds(Parse(text));
     for (const auto& [key, ids] : base) {
@@ -876,9 +903,12 @@ TEST(RunMatrixTest, RunIdsFollowEverySettingSeedsOnlyTheCellIdentity) {
 
 TEST(ExperimentTest, SegmentsShiftedUnitsAndBlocksParse) {
   const Experiment e = Parse(EditedLines(
-      {{15, "count = 1"}, {10, "units = 4\nshifted_units = 2"}, {19, "test_units = [3, 4]\n[[split]]\nlabel = \"corner\"\n"
-                                                 "block = \"Robustness to a shifted corner\"\ntrain_units = [1, 2]\n"
-                                                 "test_units = [5, 6]"}},
+      {{15, "count = 1"},
+       {10, "units = 4\nshifted_units = 2"},
+       {19,
+        "test_units = [3, 4]\n[[split]]\nlabel = \"corner\"\n"
+        "block = \"Robustness to a shifted corner\"\ntrain_units = [1, 2]\n"
+        "test_units = [5, 6]"}},
       "[segments]\ntrain = 0.3\nvalidation = 0.3\ntrain_windows_per_unit = 3\nvalidation_windows_per_unit = 2\n"));
   EXPECT_EQ(e.dataset.units, 4);
   EXPECT_EQ(e.dataset.shifted_units, 2);
@@ -898,7 +928,8 @@ TEST(ExperimentTest, SegmentsShiftedUnitsAndBlocksParse) {
   EXPECT_FALSE(plain.segments.record.segmented());
   EXPECT_EQ(plain.segments.train_windows_per_unit, 256);
   // A unit past the nominal ones is refused without shifted_units.
-  EXPECT_NE(ErrorOf(Edited(19, "test_units = [5]")).find("unit 5 is not in the dataset (units 1..4)"), std::string::npos);
+  EXPECT_NE(ErrorOf(Edited(19, "test_units = [5]")).find("unit 5 is not in the dataset (units 1..4)"),
+            std::string::npos);
 }
 
 TEST(RunMatrixTest, RunIdsFollowTheSegmentsAndTheShiftedUnits) {
@@ -908,7 +939,8 @@ TEST(RunMatrixTest, RunIdsFollowTheSegmentsAndTheShiftedUnits) {
   for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
            {"no segments", Edited(15, one_window)},
            {"validation windows", Edited(15, one_window, segments + "validation_windows_per_unit = 2\n")},
-           {"fractions", Edited(15, one_window, "[segments]\ntrain = 0.33\nvalidation = 0.3\ntrain_windows_per_unit = 3\n")},
+           {"fractions",
+            Edited(15, one_window, "[segments]\ntrain = 0.33\nvalidation = 0.3\ntrain_windows_per_unit = 3\n")},
            {"shifted units", EditedLines({{15, one_window}, {10, "units = 4\nshifted_units = 1"}}, segments)}}) {
     SCOPED_TRACE(name);
     const auto changed = CellIds(Parse(text));
@@ -980,7 +1012,8 @@ TEST(RunMatrixTest, RenderedMatrixShowsEveryCell) {
   std::istringstream lines(table);
   std::vector<std::string> all;
   for (std::string line; std::getline(lines, line);) all.push_back(line);
-  const auto header = std::find_if(all.begin(), all.end(), [](const std::string& l) { return l.rfind("cell  run_id", 0) == 0; });
+  const auto header =
+      std::find_if(all.begin(), all.end(), [](const std::string& l) { return l.rfind("cell  run_id", 0) == 0; });
   ASSERT_NE(header, all.end()) << table;
   for (const char* column : {"run_id", "method", "variant", "equalizer", "rep", "seed", "shard", "status"})
     EXPECT_NE(header->find(column), std::string::npos) << column;
@@ -989,7 +1022,9 @@ TEST(RunMatrixTest, RenderedMatrixShowsEveryCell) {
     const std::string& line = *(header + 1 + static_cast<long>(cell.index));
     EXPECT_NE(line.find(cell.run_id), std::string::npos);
     EXPECT_NE(line.find(std::to_string(cell.seed)), std::string::npos);
-    const char* status = cell.plugin_missing ? "missing plugin 'drib_a2c'" : cell.index % 2 == 0 ? "run" : "other shard";
+    const char* status = cell.plugin_missing   ? "missing plugin 'drib_a2c'"
+                         : cell.index % 2 == 0 ? "run"
+                                               : "other shard";
     EXPECT_NE(line.find(status), std::string::npos) << line;
   }
   EXPECT_NE(table.find("cells: 16; shard 1/2 runs 6"), std::string::npos) << table;

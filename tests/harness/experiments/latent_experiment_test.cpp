@@ -9,13 +9,13 @@
 
 #include <fmt/format.h>
 
+#include "any_plugin.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/experiment.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/latent/encoder_config.hpp"
 #include "eqbench/latent/model_file.hpp"
 #include "eqbench/latent/training_data.hpp"
-#include "any_plugin.hpp"
 
 namespace eqbench::experiments {
 namespace {
@@ -44,8 +44,8 @@ class LatentExperimentTest : public ::testing::Test {
     h.config.latent_dim = 2;
     h.dataset.checksum = checksum;
     h.dataset.train_units = std::move(units);
-    h.geometry = latent::LatentGeometry::FromLatents(std::vector<double>{0, 0, 1, 1}, 2, std::vector<unsigned char>{1, 1},
-                                                     4, 8, 1);
+    h.geometry = latent::LatentGeometry::FromLatents(std::vector<double>{0, 0, 1, 1}, 2,
+                                                     std::vector<unsigned char>{1, 1}, 4, 8, 1);
     h.tensors = {{"w", {2}}};
     latent::WriteModelFile(dir_ / name, h, {static_cast<float>(name.size()), 1.0f});
   }
@@ -150,35 +150,37 @@ TEST_F(LatentExperimentTest, EveryProblemIsRefusedAtItsLine) {
             Where(14) + "evaluators.objective: 'latent' needs its model: [evaluators.latent] model = \"FILE\"");
   EXPECT_EQ(ErrorOf(Text(R"("latent:xy")", "[evaluators.latent]\nmodel = \"ib.model\"")),
             Where(14) + "evaluators.objective: 'latent:xy' has no model in [evaluators.latent] (models.xy = \"FILE\")");
-  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"missing.model\"")).find(
-                Where(16) + "evaluators.latent.model: " + (dir_ / "missing.model").string() + ": cannot open"),
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"missing.model\""))
+                .find(Where(16) + "evaluators.latent.model: " + (dir_ / "missing.model").string() + ": cannot open"),
             std::string::npos);
   WriteModel("short.model", 5000, kChecksum, {1});
   EXPECT_EQ(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"short.model\"")),
             Where(16) + "evaluators.latent.model: " + (dir_ / "short.model").string() +
                 ": trained on windows of 5000 samples, not 10000");
   WriteModel("other.model", 10000, "cafe", {1});
-  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"other.model\"")).find("trained on another dataset"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"other.model\"")).find("trained on another dataset"),
+      std::string::npos);
   WriteModel("leaky.model", 10000, kChecksum, {1, 3});
   EXPECT_EQ(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"leaky.model\"")),
-            Where(16) + "evaluators.latent.model: the model was trained on unit 3, a test unit of split 's': the proxy "
-                        "would have seen the windows it is scored on");
+            Where(16) +
+                "evaluators.latent.model: the model was trained on unit 3, a test unit of split 's': the proxy "
+                "would have seen the windows it is scored on");
   EXPECT_EQ(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nreward = \"area\"")),
             Where(17) + "evaluators.latent.reward: 'area' is not one of sw2-unc, improvement");
-  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\ndistance = \"l1\"")).find(
-                "evaluators.latent.distance: 'l1' is not one of sw2, euclidean"),
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\ndistance = \"l1\""))
+                .find("evaluators.latent.distance: 'l1' is not one of sw2, euclidean"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nmc_samples = 1")).find(
-                Where(17) + "evaluators.latent.mc_samples"),
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nmc_samples = 1"))
+                .find(Where(17) + "evaluators.latent.mc_samples"),
             std::string::npos);
   EXPECT_EQ(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nlambda_unc = -1")),
             Where(17) + "evaluators.latent.lambda_unc: must be a finite number >= 0");
-  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nstate = \"latent:zz\"")).find(
-                Where(17) + "evaluators.latent.state: 'latent:zz' is not one of the models"),
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nstate = \"latent:zz\""))
+                .find(Where(17) + "evaluators.latent.state: 'latent:zz' is not one of the models"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nmodle = 1")).find(
-                Where(17) + "evaluators.latent.modle: unknown key"),
+  EXPECT_NE(ErrorOf(Text(R"("latent")", "[evaluators.latent]\nmodel = \"ib.model\"\nmodle = 1"))
+                .find(Where(17) + "evaluators.latent.modle: unknown key"),
             std::string::npos);
   EXPECT_NE(ErrorOf(Text(R"("latent:a b")", "")).find("a latent objective is 'latent' or 'latent:<model name>'"),
             std::string::npos);
@@ -213,8 +215,9 @@ train = { ib = "ib", cae = "cae" })");
   EXPECT_EQ(e.latent.Find("latent:ib")->TrainedFile("/run", "s"), fs::path("/run/models/ib-s.model"));
   EXPECT_EQ(e.encoder_training.epochs, 60);
   // The training settings enter the run_ids of the cells that use the models (and a profile may set them).
-  const std::string profiled = text + "[encoder_training]\nepochs = 5\n[profile.quick.encoder_training]\nepochs = 2\n"
-                                      "[profile.full]\n";
+  const std::string profiled = text +
+                               "[encoder_training]\nepochs = 5\n[profile.quick.encoder_training]\nepochs = 2\n"
+                               "[profile.full]\n";
   LoadOptions quick = Options();
   quick.profile = "quick";
   LoadOptions full = Options();
@@ -247,7 +250,8 @@ train = { ib = "ib", ib-paper = { kind = "ib", input = "raw", lambda_area = 0 } 
   EXPECT_EQ(e.encoder_training.For(shared).lambda_area, 1.0);
   // The same cells with ib-paper trained on the shared settings: only its cells change run_id.
   const std::vector<RunCell> own_cells = BuildRunMatrix(e);
-  const std::vector<RunCell> shared_cells = BuildRunMatrix(Parse(Text(R"(["latent:ib", "latent:ib-paper"])", R"([evaluators.latent]
+  const std::vector<RunCell> shared_cells =
+      BuildRunMatrix(Parse(Text(R"(["latent:ib", "latent:ib-paper"])", R"([evaluators.latent]
 train = { ib = "ib", ib-paper = "ib" })")));
   ASSERT_EQ(own_cells.size(), shared_cells.size());
   for (std::size_t i = 0; i < own_cells.size(); ++i)
@@ -287,7 +291,9 @@ TEST(ShippedLatentExperimentTest, TableThreeParsesWithEveryProfile) {
             (std::vector<std::string>{"latent:ib", "latent:ae", "latent:ae-cls", "latent:cae", "latent:ib-paper"}));
   for (const std::string& objective : quick.objectives) {
     ASSERT_NE(quick.latent.Find(objective), nullptr) << objective;
-    if (objective != "latent:ib-paper") { EXPECT_EQ("latent:" + quick.latent.Find(objective)->train_kind, objective); }
+    if (objective != "latent:ib-paper") {
+      EXPECT_EQ("latent:" + quick.latent.Find(objective)->train_kind, objective);
+    }
   }
   // The paper's encoder as written: raw samples, no area head.
   const LatentModelRef& paper = *quick.latent.Find("latent:ib-paper");
@@ -320,25 +326,30 @@ TEST_F(LatentExperimentTest, DeploymentKeysAreCheckedAtTheirLineAndEnterTheRunId
   EXPECT_DOUBLE_EQ(defaults.deployment->moderate_sigma, 0.024);
   EXPECT_FALSE(Parse(Text(R"("latent")", latent)).deployment.has_value());
 
-  auto error = [&](const std::string& line) { return ErrorOf(Text(R"("latent")", latent + "[evaluators.deployment]\n" + line)); };
-  EXPECT_NE(error("draws = 1").find(Where(18) + "evaluators.deployment.draws"), std::string::npos) << error("draws = 1");
+  auto error = [&](const std::string& line) {
+    return ErrorOf(Text(R"("latent")", latent + "[evaluators.deployment]\n" + line));
+  };
+  EXPECT_NE(error("draws = 1").find(Where(18) + "evaluators.deployment.draws"), std::string::npos)
+      << error("draws = 1");
   EXPECT_EQ(error("noise_v = -0.5"), Where(18) + "evaluators.deployment.noise_v: -0.5 is not a number in [0, 1]");
   EXPECT_EQ(error("jitter_ps = \"x\"").find(Where(18) + "evaluators.deployment.jitter_ps"), 0u);
-  EXPECT_NE(error("moderate_sigma = 0.01").find(Where(18) + "evaluators.deployment.moderate_sigma: 0.01 is below high_sigma"),
-            std::string::npos);
+  EXPECT_NE(
+      error("moderate_sigma = 0.01").find(Where(18) + "evaluators.deployment.moderate_sigma: 0.01 is below high_sigma"),
+      std::string::npos);
   EXPECT_NE(error("alpha = 0.1").find(Where(18)), std::string::npos) << error("alpha = 0.1");
   // An eye objective whose cells have no latent model (no state) has no sigma_unc.
   EXPECT_EQ(ErrorOf(Text(R"("eye")", latent + "state = \"\"\n[evaluators.deployment]")),
-            Where(18) + "evaluators.deployment: needs a latent model for sigma_unc: a latent objective, or "
-                        "[evaluators.latent] with a state model");
+            Where(18) +
+                "evaluators.deployment: needs a latent model for sigma_unc: a latent objective, or "
+                "[evaluators.latent] with a state model");
 
   const std::vector<RunCell> without = BuildRunMatrix(Parse(Text(R"(["eye", "latent"])", latent + "state = \"\"")));
   const std::vector<RunCell> with =
       BuildRunMatrix(Parse(Text(R"(["eye", "latent"])", latent + "state = \"\"\n[evaluators.deployment]")));
   const std::vector<RunCell> other_threshold = BuildRunMatrix(
       Parse(Text(R"(["eye", "latent"])", latent + "state = \"\"\n[evaluators.deployment]\nthreshold_pct = 20")));
-  const std::vector<RunCell> other_draws = BuildRunMatrix(
-      Parse(Text(R"(["eye", "latent"])", latent + "state = \"\"\n[evaluators.deployment]\ndraws = 8")));
+  const std::vector<RunCell> other_draws =
+      BuildRunMatrix(Parse(Text(R"(["eye", "latent"])", latent + "state = \"\"\n[evaluators.deployment]\ndraws = 8")));
   ASSERT_EQ(with.size(), without.size());
   for (std::size_t i = 0; i < with.size(); ++i) {
     const bool has_model = with[i].objective == "latent";

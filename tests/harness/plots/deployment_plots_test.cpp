@@ -78,8 +78,8 @@ TEST(DeploymentFigureTest, EveryConfigurationIsDrawnInItsClassAndTheSharesAddUp)
   EXPECT_EQ(Block(points, 1), (std::vector<std::string>{"0.021 38 38 38 0", "NaN NaN NaN NaN -1"}));
   EXPECT_EQ(Block(points, 2), (std::vector<std::string>{"0.05 10 10 10 0", "0.03 20 20 20 1", "NaN NaN NaN NaN -1"}));
   const std::vector<std::string> classes = Block(DataOf(figure, "deployment_dfe4_classes.dat"), 0);
-  EXPECT_EQ(classes, (std::vector<std::string>{"0 0 1 0.25 \"A\"", "0 1 1 0.25 \"A\"", "0 2 2 0.5 \"A\"", "1 0 0 0 \"B\"",
-                                               "1 1 0 0 \"B\"", "1 2 1 1 \"B\""}));
+  EXPECT_EQ(classes, (std::vector<std::string>{"0 0 1 0.25 \"A\"", "0 1 1 0.25 \"A\"", "0 2 2 0.5 \"A\"",
+                                               "1 0 0 0 \"B\"", "1 1 0 0 \"B\"", "1 2 1 1 \"B\""}));
   EXPECT_NE(figure.caption.find("1 configurations had no scored re-draw"), std::string::npos) << figure.caption;
   EXPECT_NE(figure.script.find("set arrow 2 from first 0.02"), std::string::npos);   // the High sigma cut-off
   EXPECT_NE(figure.script.find("set arrow 3 from first 0.024"), std::string::npos);  // the Moderate one

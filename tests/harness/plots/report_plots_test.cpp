@@ -19,6 +19,7 @@
 
 #include <fmt/format.h>
 
+#include "../runner/tiny_dataset.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/experiments/stored_experiment.hpp"
@@ -28,7 +29,6 @@
 #include "eqbench/sdk/best_point.hpp"
 #include "eqbench/stats/descriptive.hpp"
 #include "eqbench/store/store.hpp"
-#include "../runner/tiny_dataset.hpp"
 
 namespace eqbench::plots {
 namespace {
@@ -134,7 +134,8 @@ void WriteTinyRun(const fs::path& dir, const std::string& provenance_dataset) {
       spec.seed = static_cast<std::uint64_t>(17 * repetition + label.size());
       const runner::TrialOutcome outcome = runner::RunTrial(spec, TinyDataset(), search);
       ASSERT_TRUE(outcome.ok) << outcome.error;
-      store.WriteTrial(TrialRecordOf(label, repetition, run_ids.at({label, repetition})), outcome.windows, outcome.curve);
+      store.WriteTrial(TrialRecordOf(label, repetition, run_ids.at({label, repetition})), outcome.windows,
+                       outcome.curve);
       if (label == "Wide" && repetition == 1)
         store.WriteTrial(TrialRecordOf(label, repetition, "removed-row"), outcome.windows, outcome.curve);
     }
@@ -298,7 +299,8 @@ TEST_F(ReportPlotsTest, HistogramCountsEveryWindowAndTheCvarIsTheStatsLibrarys) 
   // The shaded tail and the CVaR line of the script are those numbers.
   const std::string script = Slurp(out / "distribution_dfe4.gp");
   EXPECT_NE(script.find(fmt::format("to first {}, graph 1", summary[0][0][3])), std::string::npos);
-  EXPECT_NE(script.find(fmt::format("from first {0}, graph 0 to first {0}, graph 1 nohead lc rgb \"#B03A2E\"", summary[0][0][4])),
+  EXPECT_NE(script.find(fmt::format("from first {0}, graph 0 to first {0}, graph 1 nohead lc rgb \"#B03A2E\"",
+                                    summary[0][0][4])),
             std::string::npos);
 }
 
@@ -519,9 +521,7 @@ TEST_F(ReportPlotsTest, BadInputIsAnInputError) {
   } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("nowhere"), std::string::npos) << error.what();
   }
-  {
-    store::Store empty = store::Store::Open(*root_ / "empty.db", store::OpenMode::kReadWrite);
-  }
+  { store::Store empty = store::Store::Open(*root_ / "empty.db", store::OpenMode::kReadWrite); }
   EXPECT_THROW(WriteReportPlots(store::Store::Open(*root_ / "empty.db", store::OpenMode::kReadOnly), *root_ / "bad"),
                InputError);
   std::ofstream(*root_ / "a_file") << "x";

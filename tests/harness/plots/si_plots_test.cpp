@@ -114,8 +114,12 @@ TEST(EyeMarginsTest, ViolationsAreTheMaskColumnsAndLevelsTheTracesReach) {
   EXPECT_NEAR(low.worst_shortfall_mv, 5.0, 0.5);
   for (const ColumnOpening& c : low.columns) {
     EXPECT_EQ(c.violates, c.in_mask);
-    if (c.in_mask) { EXPECT_NEAR(c.upper_shortfall_mv, 5.0, 0.5); }
-    if (c.in_mask) { EXPECT_NEAR(c.lower_shortfall_mv, 5.0, 0.5); }
+    if (c.in_mask) {
+      EXPECT_NEAR(c.upper_shortfall_mv, 5.0, 0.5);
+    }
+    if (c.in_mask) {
+      EXPECT_NEAR(c.lower_shortfall_mv, 5.0, 0.5);
+    }
   }
   EXPECT_TRUE(AtLevel(low, 38.0).violates()) << "above the traces";
   EXPECT_FALSE(AtLevel(low, 0.0).violates());
@@ -130,7 +134,8 @@ TEST(EyeMarginsTest, ViolationsAreTheMaskColumnsAndLevelsTheTracesReach) {
   EXPECT_EQ(slow.violating_columns, 8);
   EXPECT_NEAR(slow.worst_shortfall_mv, 2.2, 0.4);
   EXPECT_NEAR(std::abs(slow.worst_phase_ps), 17.0, 0.5);
-  for (const ColumnOpening& c : slow.columns) EXPECT_EQ(c.violates, c.in_mask && std::abs(c.phase_ps) >= 13.5) << c.phase_ps;
+  for (const ColumnOpening& c : slow.columns)
+    EXPECT_EQ(c.violates, c.in_mask && std::abs(c.phase_ps) >= 13.5) << c.phase_ps;
   // At a level of 39 mV the centred aperture is 2 (80 - 39 x 150 / 90) = 30 ps: the mask does not fit.
   EXPECT_NEAR(AtLevel(slow, 39.0).centred_width_ps, 30.0, 2.5);
   EXPECT_TRUE(AtLevel(slow, 39.0).violates());
@@ -148,7 +153,9 @@ TEST(EyeMarginsTest, ViolationsAgreeWithTheMaskTestOnNoisyWindows) {
     const EyeMargins m = MeasureEyeMargins(window, AnalyticOptions());
     EXPECT_EQ(m.violating_columns == 0, m.eye.mask_pass) << trial;
     EXPECT_EQ(m.violating_columns > 0, m.eye.mask_margin_mv < 40.0) << trial;
-    if (!m.eye.mask_pass) { EXPECT_NEAR(m.worst_shortfall_mv, 40.0 - m.eye.mask_margin_mv, 1e-6) << trial; }
+    if (!m.eye.mask_pass) {
+      EXPECT_NEAR(m.worst_shortfall_mv, 40.0 - m.eye.mask_margin_mv, 1e-6) << trial;
+    }
   }
 }
 
@@ -169,7 +176,8 @@ TEST(ChannelCurvesTest, SharedTouchstoneThroughAtNyquistIsTheFilesSdd21) {
   const ChannelCurves curves = MeasureChannel(UnitChannel(ChannelParams{}, file), 0.5, 156.25);
   const TouchstoneData data = ReadTouchstone(file);
   const auto sdd21 = ThroughResponse(data, ThroughPath::kDifferential);
-  const auto k = static_cast<std::size_t>(std::find(data.freq_hz.begin(), data.freq_hz.end(), 3.2e9) - data.freq_hz.begin());
+  const auto k =
+      static_cast<std::size_t>(std::find(data.freq_hz.begin(), data.freq_hz.end(), 3.2e9) - data.freq_hz.begin());
   EXPECT_NEAR(curves.s21_db_at_nyquist, 20.0 * std::log10(std::abs(sdd21[k])), 1e-9);
   EXPECT_NEAR(curves.s21_db_at_nyquist, -2.69, 0.01) << "docs/physics.md §2.2";
   EXPECT_TRUE(curves.path_db.empty());
@@ -194,7 +202,8 @@ SiPlots TwoFigures() {
                 .bathtub = BathtubPlot{.title = "an analytic eye",
                                        .curves = {{"narrow", AnalyticEye(0.035)}, {"wide", AnalyticEye(0.1)}},
                                        .options = AnalyticOptions()}};
-  plots.channels.push_back({.unit = 1, .description = "nominal", .channel = UnitChannel(p), .swing_v = 0.5, .ui_ps = 156.25});
+  plots.channels.push_back(
+      {.unit = 1, .description = "nominal", .channel = UnitChannel(p), .swing_v = 0.5, .ui_ps = 156.25});
   return plots;
 }
 

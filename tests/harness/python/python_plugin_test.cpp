@@ -42,10 +42,12 @@ std::string ExperimentText(const std::string& methods, int repetitions = 1, int 
 }
 
 // A [[method]] of plugin python running class `cls` of `script` (relative to the experiment).
-std::string Row(const std::string& label, const std::string& script, const std::string& cls, const std::string& args = "{}") {
-  return fmt::format("\n[[method]]\nplugin = \"python\"\nlabel = \"{}\"\noptions = {{ script = \"{}\", class = \"{}\", "
-                     "args = '{}' }}\n",
-                     label, script, cls, args);
+std::string Row(const std::string& label, const std::string& script, const std::string& cls,
+                const std::string& args = "{}") {
+  return fmt::format(
+      "\n[[method]]\nplugin = \"python\"\nlabel = \"{}\"\noptions = {{ script = \"{}\", class = \"{}\", "
+      "args = '{}' }}\n",
+      label, script, cls, args);
 }
 
 class PythonPluginTest : public ::testing::Test {
@@ -64,9 +66,9 @@ class PythonPluginTest : public ::testing::Test {
                                                            const std::string& flags = "", int repetitions = 1,
                                                            int windows = 2, const std::string& tables = "") {
     Write(name + ".toml", ExperimentText(methods, repetitions, windows, tables));
-    last_ = testing::RunCommand(fmt::format("EQBENCH_PLUGIN_PATH= {} run {} --out {} {}", EQBENCH_CLI,
-                                            Path(name + ".toml"), Path(name), flags),
-                                *dir_);
+    last_ = testing::RunCommand(
+        fmt::format("EQBENCH_PLUGIN_PATH= {} run {} --out {} {}", EQBENCH_CLI, Path(name + ".toml"), Path(name), flags),
+        *dir_);
     EXPECT_EQ(last_.status, 0) << last_.err;
     return Trials(name);
   }
@@ -111,9 +113,10 @@ class Greedy:
 TEST_F(PythonPluginTest, BothProtocolsAnswerWithinTheBudgetAndTheSameSeedGivesTheSameResults) {
   const std::string examples = std::string(EQBENCH_SOURCE_DIR) + "/docs/examples/python/";
   Write("greedy.py", kGreedy);
-  const std::string rows = Row("Random", examples + "random_search.py", "RandomSearch", R"({"batch": 16})") +
-                           Row("Optuna", examples + "optuna_tpe.py", "OptunaTpe", R"({"max_evaluations": 12, "batch": 3})") +
-                           Row("Greedy", "greedy.py", "Greedy");
+  const std::string rows =
+      Row("Random", examples + "random_search.py", "RandomSearch", R"({"batch": 16})") +
+      Row("Optuna", examples + "optuna_tpe.py", "OptunaTpe", R"({"max_evaluations": 12, "batch": 3})") +
+      Row("Greedy", "greedy.py", "Greedy");
   const auto first = RunRows("protocols", rows, "", 2);
   ASSERT_EQ(first.size(), 6u);
   for (const auto& [label, t] : first) {
@@ -123,8 +126,12 @@ TEST_F(PythonPluginTest, BothProtocolsAnswerWithinTheBudgetAndTheSameSeedGivesTh
     for (const store::WindowRecord& w : windows) {
       EXPECT_EQ(w.params.size(), 4u);
       EXPECT_EQ(w.evaluations, label.starts_with("Optuna") ? 12 : 40) << label;
-      if (label.starts_with("Greedy")) { EXPECT_EQ(w.params, std::vector<double>(4, 0.25)); }
-      if (label.starts_with("Random")) { EXPECT_GT(*w.improvement_percent, 0.0) << label; }
+      if (label.starts_with("Greedy")) {
+        EXPECT_EQ(w.params, std::vector<double>(4, 0.25));
+      }
+      if (label.starts_with("Random")) {
+        EXPECT_GT(*w.improvement_percent, 0.0) << label;
+      }
     }
   }
   // Another seed gives other answers; a second run of the same cells the same ones.
@@ -247,7 +254,8 @@ class BadArgs:
       {"Hog", "256 MiB"},
       {"Keeper", "RuntimeError: this objective belongs to a window that is done"},
       {"Outside", "returned parameter 3 = 2 outside [0, 1]"},
-      {"Nothing", "has neither optimize(objective, budget, rng) nor start(dim, budget, rng), ask() and tell(points, values)"},
+      {"Nothing",
+       "has neither optimize(objective, budget, rng) nor start(dim, budget, rng), ask() and tell(points, values)"},
       {"Missing", "faults.py defines no class 'Missing'"},
       {"BadArgs", "TypeError: BadArgs.__init__() got an unexpected keyword argument 'size'"},
       {"Broken", "SyntaxError"}};
@@ -274,7 +282,8 @@ TEST_F(PythonPluginTest, TheScriptIsPartOfTheCellsCode) {
 
   std::ofstream(*dir_ / "search.py", std::ios::app) << "# edited\n";
   const CliResult refused = testing::RunCommand(
-      fmt::format("EQBENCH_PLUGIN_PATH= {} run {} --out {}", EQBENCH_CLI, Path("identity.toml"), Path("identity")), *dir_);
+      fmt::format("EQBENCH_PLUGIN_PATH= {} run {} --out {}", EQBENCH_CLI, Path("identity.toml"), Path("identity")),
+      *dir_);
   EXPECT_EQ(refused.status, 2) << refused.err;
   EXPECT_NE(refused.err.find(fmt::format("computed by another file of option 'script' (sha256 {}, now {})",
                                          sha.substr(0, 12), Sha256OfFile(*dir_ / "search.py").substr(0, 12))),
@@ -283,20 +292,24 @@ TEST_F(PythonPluginTest, TheScriptIsPartOfTheCellsCode) {
   // A script that is missing is refused before any trial, at the experiment's line and key.
   Write("missing.toml", ExperimentText(Row("Gone", "gone.py", "Gone")));
   const CliResult gone = testing::RunCommand(
-      fmt::format("EQBENCH_PLUGIN_PATH= {} run {} --out {}", EQBENCH_CLI, Path("missing.toml"), Path("missing")), *dir_);
+      fmt::format("EQBENCH_PLUGIN_PATH= {} run {} --out {}", EQBENCH_CLI, Path("missing.toml"), Path("missing")),
+      *dir_);
   testing::ExpectOneLineUsageError(gone, "run missing.toml", "method[1].options.script: cannot read the file");
 }
 
 TEST_F(PythonPluginTest, TheShippedExamplesRunAsRowsBesidePso) {
   const std::string experiment = std::string(EQBENCH_SOURCE_DIR) + "/docs/examples/python/python_rows.toml";
   const CliResult r = testing::RunCommand(
-      fmt::format("EQBENCH_PLUGIN_PATH= {} run {} --out {} --jobs 2", EQBENCH_CLI, experiment, Path("examples")), *dir_);
+      fmt::format("EQBENCH_PLUGIN_PATH= {} run {} --out {} --jobs 2", EQBENCH_CLI, experiment, Path("examples")),
+      *dir_);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto trials = Trials("examples");
   ASSERT_EQ(trials.size(), 3u);
   for (const auto& [label, t] : trials) {
     EXPECT_EQ(t.status, store::TrialStatus::kOk) << label << ": " << t.error;
-    if (t.plugin == "python") { EXPECT_EQ(t.code.option_files_sha256.size(), 1u) << label; }
+    if (t.plugin == "python") {
+      EXPECT_EQ(t.code.option_files_sha256.size(), 1u) << label;
+    }
     for (const store::WindowRecord& w : Windows("examples", t)) EXPECT_GT(*w.improvement_percent, 0.0) << label;
   }
   const CliResult report = testing::RunCommand(

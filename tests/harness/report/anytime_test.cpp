@@ -10,17 +10,27 @@ namespace eqbench::report::internal {
 namespace {
 
 AnytimeRun MakeRun(std::int64_t offset, double raw, double scored, std::int64_t evaluations,
-               std::vector<store::TracePoint> trace) {
-  return {.unit = 1, .offset = offset, .raw_area_mv_ps = raw, .scored_area_mv_ps = scored, .evaluations = evaluations,
+                   std::vector<store::TracePoint> trace) {
+  return {.unit = 1,
+          .offset = offset,
+          .raw_area_mv_ps = raw,
+          .scored_area_mv_ps = scored,
+          .evaluations = evaluations,
           .trace = std::move(trace)};
 }
 
 // Two windows: raw 100 at offset 0 and raw 200 at offset 1000.
 std::vector<AnytimeRowInput> Rows() {
-  AnytimeRowInput a{.label = "A", .learning = false, .training_evaluations = {},
-                    .runs = {MakeRun(0, 100, 130, 10, {{1, 110}, {5, 130}}), MakeRun(1000, 200, 300, 10, {{2, 220}, {8, 300}})}};
-  AnytimeRowInput b{.label = "B", .learning = false, .training_evaluations = {}, .runs = {MakeRun(0, 100, 150, 4, {{3, 150}})}};
-  AnytimeRowInput l{.label = "L", .learning = true, .training_evaluations = {400, 600},
+  AnytimeRowInput a{
+      .label = "A",
+      .learning = false,
+      .training_evaluations = {},
+      .runs = {MakeRun(0, 100, 130, 10, {{1, 110}, {5, 130}}), MakeRun(1000, 200, 300, 10, {{2, 220}, {8, 300}})}};
+  AnytimeRowInput b{
+      .label = "B", .learning = false, .training_evaluations = {}, .runs = {MakeRun(0, 100, 150, 4, {{3, 150}})}};
+  AnytimeRowInput l{.label = "L",
+                    .learning = true,
+                    .training_evaluations = {400, 600},
                     .runs = {MakeRun(0, 100, 120, 0, {}), MakeRun(1000, 200, 200, 0, {})}};
   AnytimeRowInput n{.label = "N", .learning = false, .training_evaluations = {}, .runs = {MakeRun(0, 100, 140, 7, {})}};
   AnytimeRowInput empty{.label = "E", .learning = false, .training_evaluations = {}, .runs = {}};
@@ -100,7 +110,9 @@ TEST(AnytimeTest, TargetsAreFractionsOfTheBestKnownImprovementPerWindow) {
 }
 
 TEST(AnytimeTest, AWindowNoRowImprovedHasNoTarget) {
-  AnytimeRowInput flat{.label = "Flat", .learning = false, .training_evaluations = {},
+  AnytimeRowInput flat{.label = "Flat",
+                       .learning = false,
+                       .training_evaluations = {},
                        .runs = {MakeRun(0, 100, 90, 5, {{1, 80}, {4, 90}}), MakeRun(1000, 200, 300, 5, {{2, 300}})}};
   const AnytimeView view = BuildAnytime({flat}, 8);
   EXPECT_EQ(view.windows_without_target, 1u);

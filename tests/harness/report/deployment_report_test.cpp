@@ -9,13 +9,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../experiment_file.hpp"
 #include "eqbench/experiments/experiment.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/report/deployment.hpp"
 #include "eqbench/report/report.hpp"
 #include "eqbench/stats/correlation.hpp"
 #include "eqbench/store/store.hpp"
-#include "../experiment_file.hpp"
 #include "stored_trials.hpp"
 
 namespace eqbench::report {
@@ -26,7 +26,8 @@ namespace fs = std::filesystem;
 TEST(DeploymentClassTest, ThePapersCriteriaOnHandMadeNumbers) {
   const DeploymentThresholds t;  // 36 %, 0.02, 0.024
   EXPECT_EQ(Classify(0.019, 36.0, 37.0, t), DeploymentClass::kHighReliability);
-  EXPECT_EQ(Classify(0.019, 35.9, 40.0, t), DeploymentClass::kValidationRequired);  // CVaR_0.05 short; sigma too low for Moderate
+  EXPECT_EQ(Classify(0.019, 35.9, 40.0, t),
+            DeploymentClass::kValidationRequired);  // CVaR_0.05 short; sigma too low for Moderate
   EXPECT_EQ(Classify(0.020, 50.0, 36.0, t), DeploymentClass::kModerateConfidence);  // sigma at the High cut-off
   EXPECT_EQ(Classify(0.0239, 20.0, 36.5, t), DeploymentClass::kModerateConfidence);
   EXPECT_EQ(Classify(0.024, 50.0, 50.0, t), DeploymentClass::kValidationRequired);

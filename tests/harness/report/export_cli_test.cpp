@@ -17,9 +17,9 @@
 
 #include "../cli_run.hpp"
 #include "../runner/tiny_dataset.hpp"
-#include "tiny_experiment.hpp"
 #include "eqbench/eye/eye.hpp"
 #include "eqbench/store/store.hpp"
+#include "tiny_experiment.hpp"
 
 namespace eqbench::report {
 namespace {
@@ -175,7 +175,8 @@ TEST_F(ExportCliTest, IohProfilerFilesReadAsTheFormatDescribesAndHoldTheStoredTr
     const std::vector<InfoBlock> blocks = ReadInfo(info);
     ASSERT_EQ(blocks.size(), 1u) << "one function and dimension per file";
     for (const InfoBlock& block : blocks) {
-      for (const char* mandatory : {"funcId", "DIM", "algId"}) EXPECT_TRUE(block.header.contains(mandatory)) << mandatory;
+      for (const char* mandatory : {"funcId", "DIM", "algId"})
+        EXPECT_TRUE(block.header.contains(mandatory)) << mandatory;
       EXPECT_EQ(block.header.at("DIM"), "4");
       EXPECT_EQ(block.header.at("maximization"), "T");
       const std::string algorithm = block.header.at("algId");
@@ -221,13 +222,15 @@ TEST_F(ExportCliTest, IohProfilerFilesReadAsTheFormatDescribesAndHoldTheStoredTr
 }
 
 TEST_F(ExportCliTest, BadInputIsOneLineAndWritesNothing) {
-  eqbench::testing::ExpectOneLineUsageError(Cli("export " + Path("run") + " --format coco"), "--format coco", "--format");
+  eqbench::testing::ExpectOneLineUsageError(Cli("export " + Path("run") + " --format coco"), "--format coco",
+                                            "--format");
   eqbench::testing::ExpectOneLineUsageError(Cli("export " + Path("tiny.toml") + " --format iohprofiler"), "a file",
                                             "tiny.toml");
   fs::create_directories(*dir_ / "taken");
   std::ofstream(*dir_ / "taken" / "notes.md") << "mine\n";
   eqbench::testing::ExpectOneLineUsageError(
-      Cli("export " + Path("run") + " --format iohprofiler --out " + Path("taken")), "a folder of other files", "taken");
+      Cli("export " + Path("run") + " --format iohprofiler --out " + Path("taken")), "a folder of other files",
+      "taken");
   EXPECT_EQ(Slurp(*dir_ / "taken" / "notes.md"), "mine\n");
   EXPECT_EQ(std::distance(fs::directory_iterator(*dir_ / "taken"), fs::directory_iterator()), 1);
 }
@@ -244,7 +247,8 @@ TEST_F(ExportCliTest, TheReportsAnytimeTableHoldsTheTracesQuartiles) {
   for (const store::TrialRecord& trial : store.Trials())
     for (const store::WindowRecord& w : store.WindowResults(trial.run_id))
       if (w.improvement_percent)
-        finals[trial.method_label].push_back(*eye::ImprovementPercent(w.raw_area_mv_ps, w.best_so_far.back().best_area_mv_ps));
+        finals[trial.method_label].push_back(
+            *eye::ImprovementPercent(w.raw_area_mv_ps, w.best_so_far.back().best_area_mv_ps));
   ASSERT_EQ(anytime.at("rows").size(), 2u);
   for (const nlohmann::json& row : anytime.at("rows")) {
     std::vector<double> values = finals.at(row.at("method"));

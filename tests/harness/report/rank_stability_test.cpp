@@ -30,9 +30,8 @@ TEST(RankStabilityTest, ARowBetterOnEveryUnitAlwaysKeepsItsRank) {
 
 TEST(RankStabilityTest, RowsThatTradePlacesUnitByUnitAreACoinToss) {
   // A is ahead on odd units, B on even ones, by the same margin; A leads overall by a hair.
-  const std::vector<GroupSums> rows = {
-      Row([](int unit, std::uint64_t) { return unit % 2 == 1 ? 20.001 : 0.0; }),
-      Row([](int unit, std::uint64_t) { return unit % 2 == 0 ? 20.0 : 0.0; })};
+  const std::vector<GroupSums> rows = {Row([](int unit, std::uint64_t) { return unit % 2 == 1 ? 20.001 : 0.0; }),
+                                       Row([](int unit, std::uint64_t) { return unit % 2 == 0 ? 20.0 : 0.0; })};
   const RankStability s = BootstrapRanks(rows, 4000, 11);
   EXPECT_EQ(s.rank[0], 1);
   EXPECT_EQ(s.rank[1], 2);

@@ -12,15 +12,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../experiment_file.hpp"
 #include "eqbench/experiments/experiment.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/report/report.hpp"
 #include "eqbench/sdk/metrics.hpp"
 #include "eqbench/stats/descriptive.hpp"
 #include "eqbench/store/store.hpp"
-#include "unit_bootstrap.hpp"
-#include "../experiment_file.hpp"
 #include "stored_trials.hpp"
+#include "unit_bootstrap.hpp"
 
 namespace eqbench::report {
 namespace {
@@ -45,15 +45,19 @@ const std::string kExperiment =
         .Text();
 
 // The improvement of window k of a unit in a repetition: Better beats Base by 2 + 0.1 unit.
-double BaseValue(int unit, std::uint64_t repetition, int k) { return 10.0 + unit + 0.5 * k + 0.25 * static_cast<double>(repetition); }
-double BetterValue(int unit, std::uint64_t repetition, int k) { return BaseValue(unit, repetition, k) + 2.0 + 0.1 * unit; }
+double BaseValue(int unit, std::uint64_t repetition, int k) {
+  return 10.0 + unit + 0.5 * k + 0.25 * static_cast<double>(repetition);
+}
+double BetterValue(int unit, std::uint64_t repetition, int k) {
+  return BaseValue(unit, repetition, k) + 2.0 + 0.1 * unit;
+}
 
 // Writes the synthetic run: Base and Better ok everywhere (Better has one extra window below the
 // raw-area floor), Flaky ok in its first held-out cell only and failed elsewhere, Absent never run.
 // `with_base` false leaves Base out (its plugin "was not installed").
 void WriteRun(const fs::path& db, bool with_base = true) {
-  std::map<std::string, std::string> provenance = {{"plugin.better_plugin", "1"}, {"plugin.flaky_plugin", "1"},
-                                                   {"cpu_model", "Test CPU"}, {"jobs", "1"}};
+  std::map<std::string, std::string> provenance = {
+      {"plugin.better_plugin", "1"}, {"plugin.flaky_plugin", "1"}, {"cpu_model", "Test CPU"}, {"jobs", "1"}};
   if (with_base) provenance["plugin.base_plugin"] = "1";
   StoredRun run = BeginStoredRun(db, kExperiment, "synthetic.toml", provenance);
   bool flaky_ok_written = false;
@@ -73,7 +77,8 @@ void WriteRun(const fs::path& db, bool with_base = true) {
     const std::vector<int> units = cell.split == 0 ? std::vector<int>{7, 8} : std::vector<int>{1, 2, 3, 4, 5, 6};
     for (int unit : units) {
       for (int k = 0; k < 2; ++k) {
-        const double value = label == "Base" ? BaseValue(unit, cell.repetition, k) : BetterValue(unit, cell.repetition, k);
+        const double value =
+            label == "Base" ? BaseValue(unit, cell.repetition, k) : BetterValue(unit, cell.repetition, k);
         windows.push_back(ScoredWindow(unit, 10000 * k, flaky ? value - 5.0 : value, label == "Base" ? 100.0 : 250.0));
       }
     }
@@ -86,9 +91,10 @@ void WriteRun(const fs::path& db, bool with_base = true) {
     // Better learns: validation mean 0, 5, 9.6, 10 at epochs 0-3 (95 % of the way at epoch 2).
     std::vector<store::CurvePoint> curve;
     if (label == "Better")
-      for (const auto& [step, value] : std::vector<std::pair<std::int64_t, double>>{{0, 0.0}, {1, 5.0}, {2, 9.6}, {3, 10.0}})
-        curve.push_back({.step = step, .metric = std::string(sdk::metrics::kValidationMeanImprovement),
-                         .value = value});
+      for (const auto& [step, value] :
+           std::vector<std::pair<std::int64_t, double>>{{0, 0.0}, {1, 5.0}, {2, 9.6}, {3, 10.0}})
+        curve.push_back(
+            {.step = step, .metric = std::string(sdk::metrics::kValidationMeanImprovement), .value = value});
     run.store.WriteTrial(trial, windows, curve);
   }
 }
@@ -120,7 +126,8 @@ const Comparison& Compared(const TestBlock& block, const std::string& label) {
 }
 
 bool AnyContains(const std::vector<std::string>& lines, const std::string& part) {
-  return std::any_of(lines.begin(), lines.end(), [&](const std::string& l) { return l.find(part) != std::string::npos; });
+  return std::any_of(lines.begin(), lines.end(),
+                     [&](const std::string& l) { return l.find(part) != std::string::npos; });
 }
 
 class ReportBuildTest : public ::testing::Test {
@@ -219,9 +226,10 @@ TEST_F(ReportBuildTest, TestsPairByUnitAndByUnitSeed) {
 
   // n = 8 units: underpowered, and no exact Wilcoxon p can pass 0.01 / 2.
   EXPECT_TRUE(AnyContains(by_unit.notes, "Underpowered: 2 DRAM units (fewer than 9)")) << by_unit.notes[1];
-  EXPECT_TRUE(AnyContains(by_unit.notes, "With n = 8 pairs the smallest possible two-sided exact Wilcoxon p is "
-                                         "2/2^8 = 0.007812 (every difference of one sign): so no Wilcoxon comparison "
-                                         "can pass the Bonferroni threshold 0.01 / 2 = 0.005."));
+  EXPECT_TRUE(AnyContains(by_unit.notes,
+                          "With n = 8 pairs the smallest possible two-sided exact Wilcoxon p is "
+                          "2/2^8 = 0.007812 (every difference of one sign): so no Wilcoxon comparison "
+                          "can pass the Bonferroni threshold 0.01 / 2 = 0.005."));
 
   const TestBlock& by_seed = table().tests[1];
   EXPECT_EQ(by_seed.pairing, Pairing::kUnitSeed);
@@ -250,7 +258,7 @@ TEST_F(ReportBuildTest, UnitBootstrapIntervalsAndGeneralization) {
   EXPECT_NEAR(*g.heldout_mean, held_out_mean, 1e-12);
   EXPECT_NEAR(*g.gap, train_mean - held_out_mean, 1e-12);
   EXPECT_FALSE(table().generalization[2].train_mean);  // Flaky was only scored on held-out units
-  EXPECT_FALSE(g.epochs_to_95);  // Base records no training curve
+  EXPECT_FALSE(g.epochs_to_95);                        // Base records no training curve
   ASSERT_TRUE(table().generalization[1].epochs_to_95);
   EXPECT_EQ(*table().generalization[1].epochs_to_95, 2.0);
   const std::string md = RenderMarkdown(*report_);
@@ -274,9 +282,10 @@ TEST(ReportBaselineTest, AMissingBaselineFallsBackToTheFirstRowWithResultsAndSay
   EXPECT_EQ(table.baseline, "Better");
   EXPECT_TRUE(Row(table, "Better").baseline);
   EXPECT_FALSE(Row(table, "Base").baseline);
-  EXPECT_TRUE(AnyContains(table.footnotes, "Baseline: the experiment names Base, which has no results (not run: "
-                                           "plugin 'base_plugin' was not installed); the rows are tested against "
-                                           "Better instead, the first row in the experiment's order with results"));
+  EXPECT_TRUE(AnyContains(table.footnotes,
+                          "Baseline: the experiment names Base, which has no results (not run: "
+                          "plugin 'base_plugin' was not installed); the rows are tested against "
+                          "Better instead, the first row in the experiment's order with results"));
   EXPECT_EQ(table.tests[0].comparisons, 1u);  // Flaky only
   EXPECT_NE(table.caption.find("Rel. time: Time over the baseline row's (Better)"), std::string::npos);
 }
@@ -352,7 +361,8 @@ Report BlockedReport(const std::string& splits) {
         for (int k = 0; k < 2; ++k) {
           // The corner closes the eyes; Better leads by 5 points on units 5-8, trails by 5 in the corner.
           const double base = corner ? -50.0 + k : 10.0 + k;
-          windows.push_back(ScoredWindow(unit, 10000 * k, base + (cell.row.label == "Better" ? (corner ? -5.0 : 5.0) : 0.0)));
+          windows.push_back(
+              ScoredWindow(unit, 10000 * k, base + (cell.row.label == "Better" ? (corner ? -5.0 : 5.0) : 0.0)));
         }
       }
       run.store.WriteTrial(trial, windows, {});

@@ -14,8 +14,8 @@
 
 #include "../cli_run.hpp"
 #include "../runner/tiny_dataset.hpp"
-#include "tiny_experiment.hpp"
 #include "eqbench/store/store.hpp"
+#include "tiny_experiment.hpp"
 
 namespace eqbench::report {
 namespace {
@@ -123,11 +123,11 @@ TEST_F(ReportCliTest, BadInputGetsOneLineErrors) {
     std::string expected;
   };
   fs::create_directories(*dir_ / "empty");
-  for (const Case& c : {Case{"report " + Path("nowhere"), "not a folder"},
-                        Case{"report " + Path("empty"), "no results.db: not a run folder"},
-                        Case{"report " + Path("run") + " --format md,pdf", "--format: 'pdf' is not a format"},
-                        Case{"report " + Path("run") + " " + Path("run") + " --out " + Path("twice"),
-                             "holds experiment 'tiny' as"}}) {
+  for (const Case& c :
+       {Case{"report " + Path("nowhere"), "not a folder"},
+        Case{"report " + Path("empty"), "no results.db: not a run folder"},
+        Case{"report " + Path("run") + " --format md,pdf", "--format: 'pdf' is not a format"},
+        Case{"report " + Path("run") + " " + Path("run") + " --out " + Path("twice"), "holds experiment 'tiny' as"}}) {
     SCOPED_TRACE(c.args);
     const CliResult r = Cli(c.args);
     EXPECT_EQ(r.status, 2);
@@ -167,7 +167,8 @@ TEST_F(ReportCliTest, AFailedReportLeavesTheFolderAsItWas) {
   // An output folder that cannot be created: a file where its parent should be.
   std::ofstream(*dir_ / "a-file") << "x";
   const CliResult unwritable = Cli("report " + Path("run") + " --out " + Path("a-file/tables"));
-  eqbench::testing::ExpectOneLineUsageError(unwritable, "report --out a-file/tables", "cannot create the output folder");
+  eqbench::testing::ExpectOneLineUsageError(unwritable, "report --out a-file/tables",
+                                            "cannot create the output folder");
   EXPECT_EQ(Slurp(*dir_ / "a-file"), "x");
   // A report that succeeds replaces the files and leaves no staging folder.
   ASSERT_EQ(Cli("report " + Path("run") + " --no-plots --out " + out.string()).status, 0);

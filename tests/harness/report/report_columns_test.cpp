@@ -9,13 +9,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../experiment_file.hpp"
 #include "columns.hpp"
 #include "eqbench/experiments/experiment.hpp"
 #include "eqbench/experiments/run_matrix.hpp"
 #include "eqbench/report/report.hpp"
 #include "eqbench/sdk/metrics.hpp"
 #include "eqbench/store/store.hpp"
-#include "../experiment_file.hpp"
 #include "stored_trials.hpp"
 
 namespace eqbench::report {
@@ -24,14 +24,13 @@ namespace {
 namespace fs = std::filesystem;
 
 // Units 1-2 trained on, 1-3 scored; the split "noisy" has the same units with observation noise.
-const std::string kExperiment =
-    eqbench::testing::ExperimentFile("columns")
-        .Baseline("A")
-        .Generated(3, 40000)
-        .Windows(4)
-        .Split("clean", {1, 2}, {1, 2, 3})
-        .Split("noisy", {1, 2}, {1, 2, 3}, "observation_noise = 0.05")
-        .Table(R"([report]
+const std::string kExperiment = eqbench::testing::ExperimentFile("columns")
+                                    .Baseline("A")
+                                    .Generated(3, 40000)
+                                    .Windows(4)
+                                    .Split("clean", {1, 2}, {1, 2, 3})
+                                    .Split("noisy", {1, 2}, {1, 2, 3}, "observation_noise = 0.05")
+                                    .Table(R"([report]
 columns = ["mean", "worst10", "worst5", "worst1", "std", "sharpe", "time_us", "train_mean", "heldout_mean", "gap",
            "epochs_to_95", "reward_variance", "convergence_rate", "kl_q_p", "return_kl", "fgsm_improvement",
            "certified_radius", "lipschitz_bound", "mean@noisy", "worst10@clean"]
@@ -41,9 +40,9 @@ source = "a paper"
 [reference.values.A]
 dfe4 = { mean = 41.5, worst5 = 36.8, "mean@noisy" = 38.6 }
 )")
-        .Method("p", "A")
-        .Method("p", "B")
-        .Text();
+                                    .Method("p", "A")
+                                    .Method("p", "B")
+                                    .Text();
 
 // Window k (0..3) of unit u: A's improvement, B's is twice it; the noisy split subtracts 1.
 double Value(const std::string& label, int unit, int k, bool noisy) {

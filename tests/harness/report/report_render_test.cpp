@@ -109,20 +109,23 @@ TEST(ReportRenderTest, MarkdownColumnsAndNumbers) {
   const std::string md = RenderMarkdown(HandBuilt());
   EXPECT_EQ(md.rfind("# hand: comparison tables\n\nA hand-built table. Profile: quick. Run started", 0), 0u) << md;
   EXPECT_TRUE(Contains(md, "## Performance comparison, 4-tap DFE\n\nCaption: 100·(A_eq − A_raw)/A_raw")) << md;
-  EXPECT_TRUE(Contains(md, "\n| Method | Mean (%) | Worst-10% (%) | Std (%) | Time (µs) | Rel. time | Windows | Failed | "
-                           "Ref. mean (%) | Ref. worst-10% (%) | Ref. std (%) | Ref. time (µs) | Ref. rel. time |\n"
-                           "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"))
+  EXPECT_TRUE(Contains(md,
+                       "\n| Method | Mean (%) | Worst-10% (%) | Std (%) | Time (µs) | Rel. time | Windows | Failed | "
+                       "Ref. mean (%) | Ref. worst-10% (%) | Ref. std (%) | Ref. time (µs) | Ref. rel. time |\n"
+                       "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"))
       << md;
-  EXPECT_TRUE(Contains(md, "\n| **Base (baseline)** | **37.13** | **33.75** | **1.42** | **167.4** | **1.00×** | **64** | "
-                           "**0** | **37.1** | **33.8** | **1.42** | **167.4** | **1.00×** |\n"))
+  EXPECT_TRUE(Contains(md,
+                       "\n| **Base (baseline)** | **37.13** | **33.75** | **1.42** | **167.4** | **1.00×** | **64** | "
+                       "**0** | **37.1** | **33.8** | **1.42** | **167.4** | **1.00×** |\n"))
       << md;
   EXPECT_TRUE(Contains(md, "\n| Other\\|pipe | 19.80 | -15.30 | 2.12 | 340.9 | 2.04× | 48 | 1 | — | — | — | — | — |\n"))
       << md;
   EXPECT_TRUE(Contains(md, "\n| Missing | — | — | — | — | — | 0 | 0 | 26.1 | 18.7 | 3.45 | 1177.5 | 7.03× |\n")) << md;
   EXPECT_TRUE(Contains(md, "- Without results: Missing (not run: plugin 'm' was not installed).\n")) << md;
   EXPECT_TRUE(Contains(md, "### Tests against the baseline (Base), paired by DRAM unit\n")) << md;
-  EXPECT_TRUE(Contains(md, "\n| Other\\|pipe | 8 | -17.32 | -4.23 | 0.0038 | 0.0038 | 0.0038 | 2 | 0.0234 | 0.0234 | "
-                           "0.0234 | exact | -1.50 | t** |\n"))
+  EXPECT_TRUE(Contains(md,
+                       "\n| Other\\|pipe | 8 | -17.32 | -4.23 | 0.0038 | 0.0038 | 0.0038 | 2 | 0.0234 | 0.0234 | "
+                       "0.0234 | exact | -1.50 | t** |\n"))
       << md;
   EXPECT_TRUE(Contains(md, "- Underpowered: 8 DRAM units (fewer than 9).\n")) << md;
   EXPECT_TRUE(Contains(md, "### Tests against the baseline (Base), paired by (unit, seed)\n")) << md;
@@ -130,7 +133,10 @@ TEST(ReportRenderTest, MarkdownColumnsAndNumbers) {
   EXPECT_TRUE(Contains(md, "- Other|pipe: not tested: 1 (unit, seed) pair")) << md;
   EXPECT_TRUE(Contains(md, "\n| Base | 37.13 | [35.20, 39.04] | 33.75 | [31.90, 35.70] | 8 | 1 | 0.87 |\n")) << md;
   EXPECT_FALSE(Contains(md, "| Missing | 37")) << "a row without results has no interval";
-  EXPECT_TRUE(Contains(md, "\n| Base | 38.50 | 48 | 33.00 | 16 | 5.50 | 12.5 | 2400 |\n| Other\\|pipe | — | 0 | 19.80 | 48 | — | — | — |\n")) << md;
+  EXPECT_TRUE(Contains(
+      md,
+      "\n| Base | 38.50 | 48 | 33.00 | 16 | 5.50 | 12.5 | 2400 |\n| Other\\|pipe | — | 0 | 19.80 | 48 | — | — | — |\n"))
+      << md;
 }
 
 TEST(ReportRenderTest, LatexIsAStandaloneBooktabsDocumentWithEscapedText) {
@@ -138,22 +144,26 @@ TEST(ReportRenderTest, LatexIsAStandaloneBooktabsDocumentWithEscapedText) {
   EXPECT_TRUE(Contains(tex, "\\documentclass{article}\n")) << tex;
   EXPECT_TRUE(Contains(tex, "\\usepackage{booktabs}\n")) << tex;
   EXPECT_EQ(tex.substr(tex.size() - 15), "\\end{document}\n");
-  EXPECT_TRUE(Contains(tex, "\\begin{tabular}{lrrrrrrrrrrrr}\n\\toprule\n"
-                            "\\multicolumn{1}{c}{} & \\multicolumn{7}{c}{eqbench (this run)} & "
-                            "\\multicolumn{5}{c}{reference: paper, Table I} \\\\\n"
-                            "\\cmidrule(lr){2-8}\\cmidrule(lr){9-13}\n"
-                            "Method & Mean (\\%) & Worst-10\\% (\\%) & Std (\\%) & Time (\\textmu{}s) & Rel. time & "
-                            "Windows & Failed & Ref. mean (\\%)"))
+  EXPECT_TRUE(Contains(tex,
+                       "\\begin{tabular}{lrrrrrrrrrrrr}\n\\toprule\n"
+                       "\\multicolumn{1}{c}{} & \\multicolumn{7}{c}{eqbench (this run)} & "
+                       "\\multicolumn{5}{c}{reference: paper, Table I} \\\\\n"
+                       "\\cmidrule(lr){2-8}\\cmidrule(lr){9-13}\n"
+                       "Method & Mean (\\%) & Worst-10\\% (\\%) & Std (\\%) & Time (\\textmu{}s) & Rel. time & "
+                       "Windows & Failed & Ref. mean (\\%)"))
       << tex;
-  EXPECT_TRUE(Contains(tex, "\\textbf{Base (baseline)} & \\textbf{37.13} & \\textbf{33.75} & \\textbf{1.42} & "
-                            "\\textbf{167.4} & \\textbf{1.00$\\times$} & \\textbf{64} & \\textbf{0} & \\textbf{37.1}"))
+  EXPECT_TRUE(Contains(tex,
+                       "\\textbf{Base (baseline)} & \\textbf{37.13} & \\textbf{33.75} & \\textbf{1.42} & "
+                       "\\textbf{167.4} & \\textbf{1.00$\\times$} & \\textbf{64} & \\textbf{0} & \\textbf{37.1}"))
       << tex;
-  EXPECT_TRUE(Contains(tex, "Other|pipe & 19.80 & -15.30 & 2.12 & 340.9 & 2.04$\\times$ & 48 & 1 & --- & --- & --- & "
-                            "--- & --- \\\\\n"))
+  EXPECT_TRUE(Contains(tex,
+                       "Other|pipe & 19.80 & -15.30 & 2.12 & 340.9 & 2.04$\\times$ & 48 & 1 & --- & --- & --- & "
+                       "--- & --- \\\\\n"))
       << tex;
   // Every LaTeX special and the report's own Unicode characters are escaped.
-  EXPECT_TRUE(Contains(tex, "Caption: 100$\\cdot$(A\\_eq $-$ A\\_raw)/A\\_raw at $\\alpha$ = 0.1 \\& 50\\% of \\#1 "
-                            "\\textasciitilde{} \\$x\\textasciicircum{}2\\$ \\{braces\\} back\\textbackslash{}slash"))
+  EXPECT_TRUE(Contains(tex,
+                       "Caption: 100$\\cdot$(A\\_eq $-$ A\\_raw)/A\\_raw at $\\alpha$ = 0.1 \\& 50\\% of \\#1 "
+                       "\\textasciitilde{} \\$x\\textasciicircum{}2\\$ \\{braces\\} back\\textbackslash{}slash"))
       << tex;
   EXPECT_TRUE(Contains(tex, "\\label{tab:hand-dfe4}")) << tex;
   EXPECT_TRUE(Contains(tex, "\\bottomrule\n\\end{tabular}}")) << tex;
@@ -169,14 +179,17 @@ TEST(ReportRenderTest, CsvHasOneLinePerRowAtFullPrecision) {
       "worst10_ci_low,worst10_ci_high,rank,rank_kept,ref_mean,ref_worst10,ref_std,ref_time_us,ref_rel_time,"
       "no_results_reason,median_at_50,median_at_200,median_at_1000,median_at_4000\n";
   EXPECT_EQ(csv.rfind(header, 0), 0u) << csv;
-  EXPECT_TRUE(Contains(csv, "\nhand-dfe4,dfe4,eye,Base,base_plugin,1,37.126,33.75,1.4234,167.44,1,64,0,0,8,2,4,4,0,0,"
-                            "35.2,39.04,31.9,35.7,1,0.8734,37.1,33.8,1.42,167.4,1,,,,,\n"))
+  EXPECT_TRUE(Contains(csv,
+                       "\nhand-dfe4,dfe4,eye,Base,base_plugin,1,37.126,33.75,1.4234,167.44,1,64,0,0,8,2,4,4,0,0,"
+                       "35.2,39.04,31.9,35.7,1,0.8734,37.1,33.8,1.42,167.4,1,,,,,\n"))
       << csv;
-  EXPECT_TRUE(Contains(csv, "\nhand-dfe4,dfe4,eye,Other|pipe,other_plugin,0,19.8049,-15.3,2.1212,340.9,2.036,48,1,2,8,2,"
-                            "4,3,0,0,,,,,,,,,,,,,,,,\n"))
+  EXPECT_TRUE(Contains(csv,
+                       "\nhand-dfe4,dfe4,eye,Other|pipe,other_plugin,0,19.8049,-15.3,2.1212,340.9,2.036,48,1,2,8,2,"
+                       "4,3,0,0,,,,,,,,,,,,,,,,\n"))
       << csv;
-  EXPECT_TRUE(Contains(csv, "\nhand-dfe4,dfe4,eye,Missing,m,0,,,,,,0,0,0,0,0,4,0,0,4,,,,,,,26.1,18.7,3.45,1177.5,7.03,"
-                            "not run: plugin 'm' was not installed,,,,\n"))
+  EXPECT_TRUE(Contains(csv,
+                       "\nhand-dfe4,dfe4,eye,Missing,m,0,,,,,,0,0,0,0,0,4,0,0,4,,,,,,,26.1,18.7,3.45,1177.5,7.03,"
+                       "not run: plugin 'm' was not installed,,,,\n"))
       << csv;
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
 }

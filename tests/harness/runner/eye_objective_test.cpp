@@ -102,8 +102,8 @@ TEST(BestSoFarCurveTest, MeanImprovementPerEvaluationWithEndedTracesKept) {
   BestSoFarCurve curve;
   const double nan = std::nan("");
   curve.AddWindow(1000.0, std::vector<double>{1100.0, 1200.0, 1200.0});  // +10, +20, +20 %
-  curve.AddWindow(2000.0, std::vector<double>{nan, 2400.0});            // none yet, then +20 %, ended
-  curve.AddWindow(50.0, std::vector<double>{100.0, 100.0, 100.0});     // raw below the floor: left out
+  curve.AddWindow(2000.0, std::vector<double>{nan, 2400.0});             // none yet, then +20 %, ended
+  curve.AddWindow(50.0, std::vector<double>{100.0, 100.0, 100.0});       // raw below the floor: left out
   const std::vector<store::CurvePoint> points = curve.Points();
   ASSERT_EQ(points.size(), 3u);
   for (std::size_t k = 0; k < 3; ++k) {
@@ -146,14 +146,14 @@ TEST(WindowTrainingSetTest, TasksAreThePoolsWindowsOfTheTrainingUnits) {
 }
 
 TEST(WindowTrainingSetTest, TrainingValidationAndScoredWindowsShareNoSample) {
-  const TrialSegments segments{.record = {.train = 0.3, .validation = 0.3},
-                               .train_windows_per_unit = 5,
-                               .validation_windows_per_unit = 2};
+  const TrialSegments segments{
+      .record = {.train = 0.3, .validation = 0.3}, .train_windows_per_unit = 5, .validation_windows_per_unit = 2};
   const WindowObjectives objectives("dfe4", eye::EyeOptions{}, 3);
   WindowTrainingSet training(TinyDataset(), {1, 2}, 10000, segments, objectives, 11);
   EXPECT_EQ(training.windows(), 10u);
   const std::size_t samples = TinyDataset().d_o(1).size();
-  const RecordSegments::Range train = segments.record.Training(samples), validation = segments.record.Validation(samples),
+  const RecordSegments::Range train = segments.record.Training(samples),
+                              validation = segments.record.Validation(samples),
                               scored = segments.record.Scored(samples);
   ASSERT_EQ(train.end, validation.begin);
   ASSERT_EQ(validation.end, scored.begin);
@@ -190,9 +190,8 @@ TEST(WindowTrainingSetTest, RefusesASegmentTooShortForTheWindowsAskedFor) {
                                .train_windows_per_unit = 1'000'000,
                                .validation_windows_per_unit = 2};
   EXPECT_THROW(WindowTrainingSet(TinyDataset(), {1}, 10000, too_many, objectives, 11), InputError);
-  const TrialSegments short_validation{.record = {.train = 0.7, .validation = 0.01},
-                                       .train_windows_per_unit = 2,
-                                       .validation_windows_per_unit = 1};
+  const TrialSegments short_validation{
+      .record = {.train = 0.7, .validation = 0.01}, .train_windows_per_unit = 2, .validation_windows_per_unit = 1};
   EXPECT_THROW(WindowTrainingSet(TinyDataset(), {1}, 10000, short_validation, objectives, 11), InputError);
 }
 

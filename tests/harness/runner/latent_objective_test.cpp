@@ -150,7 +150,8 @@ TEST(LatentTrialTest, ALatentTrialIsScoredByTheTrueEyeAndGivesEveryTaskItsState)
   ASSERT_TRUE(outcome.ok) << outcome.error;
   ASSERT_EQ(outcome.windows.size(), 2u);
   for (const store::WindowRecord& w : outcome.windows)
-    EXPECT_EQ(w.raw_area_mv_ps, eye::AnalyzeEye(TinyDataset().Window(2, static_cast<std::size_t>(w.offset))).window_area_mv_ps);
+    EXPECT_EQ(w.raw_area_mv_ps,
+              eye::AnalyzeEye(TinyDataset().Window(2, static_cast<std::size_t>(w.offset))).window_area_mv_ps);
   EXPECT_TRUE(recorder.uncertainty_);
   EXPECT_TRUE(recorder.fit_uncertainty_);  // training tasks optimize the same proxy
   EXPECT_EQ(recorder.fit_state_.size(), 6u);

@@ -10,9 +10,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "../cli_run.hpp"
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/store/store.hpp"
-#include "../cli_run.hpp"
 #include "tiny_dataset.hpp"
 
 namespace eqbench::runner {
@@ -20,10 +20,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using eqbench::testing::CliResult;
+using eqbench::testing::ExperimentFile;
 using testing::FreshTempDir;
 using testing::TinyDataset;
 using testing::TinyExperimentFile;
-using eqbench::testing::ExperimentFile;
 
 // Tiny encoders of one epoch on few windows: what the tests that train them need.
 constexpr const char* kOneEpochEncoders = R"([encoder_training]
@@ -39,9 +39,10 @@ class LatentRunTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new fs::path(FreshTempDir("eqbench-latent-run"));
     model_ = new fs::path(*dir_ / "tiny.model");
-    const CliResult trained = Cli(fmt::format("encoder train --data {} --out {} --units 1 --windows-per-unit 16 "
-                                              "--epochs 2 --hidden 16 --latent-dim 3 --batch 16 --seed 4",
-                                              TinyDataset().dir().string(), model_->string()));
+    const CliResult trained =
+        Cli(fmt::format("encoder train --data {} --out {} --units 1 --windows-per-unit 16 "
+                        "--epochs 2 --hidden 16 --latent-dim 3 --batch 16 --seed 4",
+                        TinyDataset().dir().string(), model_->string()));
     ASSERT_EQ(trained.status, 0) << trained.err;
   }
   static void TearDownTestSuite() {
@@ -88,15 +89,15 @@ fs::path* LatentRunTest::model_ = nullptr;
 
 TEST_F(LatentRunTest, TheTrainedModelAndItsMetrics) {
   EXPECT_TRUE(fs::exists(fs::path(model_->string() + ".metrics.csv")));
-  const CliResult asked = Cli(fmt::format("latent {} --model {} --json --mc-samples 10",
-                                          (*dir_ / "w.npy").string(), model_->string()));
+  const CliResult asked =
+      Cli(fmt::format("latent {} --model {} --json --mc-samples 10", (*dir_ / "w.npy").string(), model_->string()));
   EXPECT_EQ(asked.status, 2);  // no such window file yet
   ASSERT_EQ(Cli(fmt::format("data window {} --unit 2 --offset 0 --out {}", TinyDataset().dir().string(),
                             (*dir_ / "w.npy").string()))
                 .status,
             0);
-  const CliResult json = Cli(fmt::format("latent {} --model {} --json --mc-samples 10", (*dir_ / "w.npy").string(),
-                                         model_->string()));
+  const CliResult json =
+      Cli(fmt::format("latent {} --model {} --json --mc-samples 10", (*dir_ / "w.npy").string(), model_->string()));
   ASSERT_EQ(json.status, 0) << json.err;
   const nlohmann::json out = nlohmann::json::parse(json.out);
   EXPECT_EQ(out["latent_mean"].size(), 3u);
@@ -109,9 +110,11 @@ TEST_F(LatentRunTest, TheTrainedModelAndItsMetrics) {
                             (*dir_ / "short.npy").string()))
                 .status,
             0);
-  const CliResult short_window = Cli(fmt::format("latent {} --model {}", (*dir_ / "short.npy").string(), model_->string()));
+  const CliResult short_window =
+      Cli(fmt::format("latent {} --model {}", (*dir_ / "short.npy").string(), model_->string()));
   EXPECT_EQ(short_window.status, 2);
-  EXPECT_NE(short_window.err.find("9000 samples, the model takes windows of 10000"), std::string::npos) << short_window.err;
+  EXPECT_NE(short_window.err.find("9000 samples, the model takes windows of 10000"), std::string::npos)
+      << short_window.err;
 }
 
 TEST_F(LatentRunTest, EverySearchPluginRunsOnTheLatentObjective) {
@@ -169,8 +172,8 @@ TEST_F(LatentRunTest, AnotherLatentBackendIsNeverSilentlyReused) {
           .Method("random", "Random")
           .Write(*dir_ / "backend.toml");
   const fs::path out = *dir_ / "backend-run";
-  const std::string run = fmt::format("EQBENCH_LATENT_BACKEND='{}' exec {} run {} --out {}", backend.string(), EQBENCH_CLI,
-                                      experiment.string(), out.string());
+  const std::string run = fmt::format("EQBENCH_LATENT_BACKEND='{}' exec {} run {} --out {}", backend.string(),
+                                      EQBENCH_CLI, experiment.string(), out.string());
   const CliResult first = eqbench::testing::RunCommand(run, *dir_);
   ASSERT_EQ(first.status, 0) << first.err;
   const std::string old_sha = Sha256OfFile(backend);

@@ -46,8 +46,11 @@ class Watcher final : public sdk::Optimizer {
 };
 
 TEST(ObservedWindow, TheTrialShowsTheNoisyCopyAndScoresTheCleanWindow) {
-  TrialSpec spec{.equalizer = "dfe4", .test_units = {2}, .windows = {.length = 10000, .stride = 10000, .count = 1},
-                 .budget = 4, .seed = 3};
+  TrialSpec spec{.equalizer = "dfe4",
+                 .test_units = {2},
+                 .windows = {.length = 10000, .stride = 10000, .count = 1},
+                 .budget = 4,
+                 .seed = 3};
   Watcher clean_watcher, noisy_watcher;
   const TrialOutcome clean = RunTrial(spec, testing::TinyDataset(), clean_watcher);
   spec.observation_noise = 0.05;

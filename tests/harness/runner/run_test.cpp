@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -21,11 +21,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "../cli_run.hpp"
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/datasets/input_error.hpp"
 #include "eqbench/runner/runner.hpp"
 #include "eqbench/store/store.hpp"
-#include "../cli_run.hpp"
 #include "tiny_dataset.hpp"
 
 extern char** environ;
@@ -133,7 +133,8 @@ class RunTest : public ::testing::Test {
 
   // Waits until the run in `dir` has stored a trial with `status`.
   // Waits until the trials the run in `dir` has stored satisfy `ready`.
-  static bool WaitForTrials(const fs::path& dir, const std::function<bool(const std::vector<store::TrialRecord>&)>& ready) {
+  static bool WaitForTrials(const fs::path& dir,
+                            const std::function<bool(const std::vector<store::TrialRecord>&)>& ready) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (std::chrono::steady_clock::now() < deadline) {
       try {
@@ -509,7 +510,8 @@ TEST_F(RunTest, AnotherEqbenchBuildIsNeverSilentlyReused) {
   const std::vector<std::string> lines = Lines(refused.err);
   ASSERT_EQ(lines.size(), 2u) << refused.err;
   EXPECT_NE(lines[0].find("row 'Search' (plugin runner_search): 2 finished cells were computed by another eqbench "
-                          "build (worker sha256 " + old_sha.substr(0, 12)),
+                          "build (worker sha256 " +
+                          old_sha.substr(0, 12)),
             std::string::npos)
       << lines[0];
   EXPECT_NE(lines[0].find("now " + new_sha.substr(0, 12)), std::string::npos) << lines[0];
@@ -568,15 +570,15 @@ TEST_F(RunTest, AnExperimentGrownByARowReusesItsCellsAndReportsExactlyTheCurrent
 
 TEST_F(RunTest, AWorkerAboveTheMemoryLimitIsStoppedAndItsTrialFailed) {
   const auto hog = [](const char* plugin, const char* label, int mb) {
-    return fmt::format("\n[[method]]\nplugin = \"{}\"\nlabel = \"{}\"\noptions = {{ memory_mb = {} }}\n", plugin,
-                       label, mb);
+    return fmt::format("\n[[method]]\nplugin = \"{}\"\nlabel = \"{}\"\noptions = {{ memory_mb = {} }}\n", plugin, label,
+                       mb);
   };
   const std::string methods = std::string(kSearch) + hog("runner_hog", "Small", 64) + hog("runner_hog", "Hog", 600) +
                               hog("runner_hog_child", "Child", 600);
   Write("memory.toml", ExperimentText("memory", 1, methods));
   const fs::path out = *dir_ / "memory";
-  const CliResult r = Run("run " + Path("memory.toml") + " --out " + out.string() +
-                          " --jobs 2 --timeout-s 60 --memory-limit-mb 256");
+  const CliResult r =
+      Run("run " + Path("memory.toml") + " --out " + out.string() + " --jobs 2 --timeout-s 60 --memory-limit-mb 256");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("2 ok, 2 failed"), std::string::npos) << r.out;
   const store::Store store = store::Store::Open(out / "results.db", store::OpenMode::kReadOnly);
@@ -625,12 +627,14 @@ TEST_F(RunTest, TheExperimentsMemoryLimitAppliesAndIsNotPartOfTheRunIds) {
   const store::Store store = store::Store::Open(*dir_ / "limited" / "results.db", store::OpenMode::kReadOnly);
   EXPECT_EQ(store.Sessions().back().provenance.at("memory_limit_mb"), "256 (memory_limit_mb)");
   // The flag wins over the file; a file without either gets the machine's default.
-  const CliResult flag = Run("run " + Path("limited.toml") + " --out " + Path("limited-flag") + " --memory-limit-mb 2048");
+  const CliResult flag =
+      Run("run " + Path("limited.toml") + " --out " + Path("limited-flag") + " --memory-limit-mb 2048");
   ASSERT_EQ(flag.status, 0) << flag.err;
   EXPECT_NE(flag.out.find("2 ok, 0 failed"), std::string::npos) << flag.out;
   const CliResult unlimited = Run("run " + Path("unlimited.toml") + " --out " + Path("limited-default"));
   ASSERT_EQ(unlimited.status, 0) << unlimited.err;
-  const store::Store defaulted = store::Store::Open(*dir_ / "limited-default" / "results.db", store::OpenMode::kReadOnly);
+  const store::Store defaulted =
+      store::Store::Open(*dir_ / "limited-default" / "results.db", store::OpenMode::kReadOnly);
   EXPECT_EQ(defaulted.Sessions().back().provenance.at("memory_limit_mb"),
             fmt::format("{} (default)", DefaultMemoryLimitMb(1)));
 }
@@ -655,9 +659,9 @@ class StatusWhileTheDatasetIsGenerated final : public RunObserver {
 
 TEST_F(RunTest, StatusReadsARunStillGeneratingItsDataset) {
   Write("profiled.toml", Experiment("profiled", 1, kSearch)
-                            .Generated(2, 40000)
-                            .Table("[profile.small]\nrepetitions = 1\n[profile.large]\nrepetitions = 3")
-                            .Text());
+                             .Generated(2, 40000)
+                             .Table("[profile.small]\nrepetitions = 1\n[profile.large]\nrepetitions = 3")
+                             .Text());
   RunOptions options;
   options.experiment = Path("profiled.toml");
   options.profile = "large";
@@ -701,8 +705,10 @@ TEST_F(RunTest, BadInputIsOneLineAndExitStatus2) {
       {"run " + Path("slow.toml") + " --out " + Path("a_file") + "/run", "a_file"},
       {"run " + Path("slow.toml") + " --out " + Path("x") + " --shard 3/2", "--shard"},
       {"run " + Path("slow.toml") + " --out " + Path("x") + " --jobs 0", "--jobs"},
-      {"run " + Path("slow.toml") + " --out " + Path("x") + " --memory-limit-mb 10", "--memory-limit-mb: 10 is not between 64"},
-      {"run " + Path("small_limit.toml") + " --out " + Path("x"), "small_limit.toml:1: memory_limit_mb: must be between 64"},
+      {"run " + Path("slow.toml") + " --out " + Path("x") + " --memory-limit-mb 10",
+       "--memory-limit-mb: 10 is not between 64"},
+      {"run " + Path("small_limit.toml") + " --out " + Path("x"),
+       "small_limit.toml:1: memory_limit_mb: must be between 64"},
       {"run " + Path("other.toml") + " --out " + Path("reference"), "holds experiment 'slow'"},
       {"status " + Path("nowhere"), "nowhere"},
       {"merge " + Path("reference") + " --out " + Path("reference"), "results.db"},

@@ -5,9 +5,9 @@
 #include <random>
 #include <string>
 
+#include "../experiment_file.hpp"
 #include "eqbench/datasets/dataset.hpp"
 #include "eqbench/eye/eye_labeler.hpp"
-#include "../experiment_file.hpp"
 
 namespace eqbench::runner::testing {
 

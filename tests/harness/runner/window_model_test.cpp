@@ -32,7 +32,8 @@ TEST(WindowEqualizerModelTest, FrontEndIsTheTrialsCtle) {
   const std::vector<double> ctle = {0.8, 0.3, 0.6, 0.9};
   std::vector<float> got(window.size()), expected(window.size());
   model.ApplyFrontEnd(ctle, window, got);
-  equalizers::Ctle(equalizers::CtleOptionsFor(eye::EyeOptions{})).Apply(window, equalizers::Ctle::MapParams(ctle), expected);
+  equalizers::Ctle(equalizers::CtleOptionsFor(eye::EyeOptions{}))
+      .Apply(window, equalizers::Ctle::MapParams(ctle), expected);
   EXPECT_EQ(got, expected);
   EXPECT_THROW(model.ApplyFrontEnd(std::vector<double>{0.8, 0.3, 0.6, 1.5}, window, got), std::invalid_argument);
 }

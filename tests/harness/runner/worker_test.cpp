@@ -29,9 +29,16 @@ TrialOutcome Answer() {
   outcome.ok = true;
   outcome.evaluations = 40;
   for (int k = 0; k < 2; ++k)
-    outcome.windows.push_back({.unit = 2, .offset = 10000 * k, .raw_area_mv_ps = 500.0, .equalized_area_mv_ps = 600.0,
-                               .improvement_percent = 20.0, .raw_mask_pass = false, .equalized_mask_pass = true,
-                               .params = {0.5, 0.5, 0.5, 0.5}, .evaluations = 20, .time_us = 12.0});
+    outcome.windows.push_back({.unit = 2,
+                               .offset = 10000 * k,
+                               .raw_area_mv_ps = 500.0,
+                               .equalized_area_mv_ps = 600.0,
+                               .improvement_percent = 20.0,
+                               .raw_mask_pass = false,
+                               .equalized_mask_pass = true,
+                               .params = {0.5, 0.5, 0.5, 0.5},
+                               .evaluations = 20,
+                               .time_us = 12.0});
   return outcome;
 }
 
@@ -60,11 +67,13 @@ TEST(JudgeWorker, AnyEndWhileThePluginRanIsAFailedTrialNamingIt) {
     const WorkerVerdict verdict = Judge(Exited(status), Report(State::kPlugin));
     EXPECT_FALSE(verdict.harness_failure) << status;
     EXPECT_FALSE(verdict.outcome.ok);
-    EXPECT_EQ(verdict.outcome.error, fmt::format("the plugin exited with status {} before answering: plugin: bye", status));
+    EXPECT_EQ(verdict.outcome.error,
+              fmt::format("the plugin exited with status {} before answering: plugin: bye", status));
   }
   const WorkerVerdict killed = Judge(Killed(SIGSEGV), Report(State::kPlugin));
   EXPECT_FALSE(killed.harness_failure);
-  EXPECT_EQ(killed.outcome.error, "the worker was killed by signal 11 (Segmentation fault) before answering: plugin: bye");
+  EXPECT_EQ(killed.outcome.error,
+            "the worker was killed by signal 11 (Segmentation fault) before answering: plugin: bye");
 }
 
 TEST(JudgeWorker, OnlyTheWorkerItselfFailingStopsTheRun) {
@@ -97,8 +106,9 @@ TEST(JudgeWorker, AnAnswerIsAResultOnlyWhenCompleteAndFollowedByExitStatus0) {
   invalid.outcome.windows[1].params[2] = std::nan("");
   EXPECT_NE(Judge(Exited(0), invalid).outcome.error.find("params[2] is not finite"), std::string::npos);
   // The deployment rows, when the trial scores them, are part of a complete answer.
-  EXPECT_NE(JudgeWorker(Exited(0), Report(State::kAnswered), 2, true, "", 5.0).outcome.error.find("0 deployment rows of 2"),
-            std::string::npos);
+  EXPECT_NE(
+      JudgeWorker(Exited(0), Report(State::kAnswered), 2, true, "", 5.0).outcome.error.find("0 deployment rows of 2"),
+      std::string::npos);
 }
 
 TEST(JudgeWorker, ATimeoutIsAFailedTrialWhateverTheReport) {

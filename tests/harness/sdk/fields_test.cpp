@@ -114,7 +114,8 @@ TEST(FieldTableTest, ReadSetsEveryMemberFromTheOptions) {
 TEST(FieldTableTest, ReadOfTheDefaultsGivesTheDefaults) {
   Config defaults;
   defaults.batch = 9;
-  const Config config = Fields().Read(Validated({{"script", std::string("x.py")}}, Fields().Schema(defaults)), defaults);
+  const Config config =
+      Fields().Read(Validated({{"script", std::string("x.py")}}, Fields().Schema(defaults)), defaults);
   EXPECT_EQ(config.batch, 9u);
   EXPECT_EQ(config.shared.epochs, 300);
   EXPECT_EQ(config.shared.mode, Mode::kCareful);
@@ -134,8 +135,8 @@ TEST(FieldTableTest, SetOriginFindsTheMemberThroughIncludeAndRefusesOneNotInTheT
 }
 
 TEST(FieldTableTest, AnEnumDefaultWithoutANameIsAnErrorOfThePlugin) {
-  const auto only_fast = FieldTable<Shared>().Choice(&Shared::mode, "mode", {{Mode::kFast, "fast"}},
-                                                     OptionOrigin::kOurs, "how to go");
+  const auto only_fast =
+      FieldTable<Shared>().Choice(&Shared::mode, "mode", {{Mode::kFast, "fast"}}, OptionOrigin::kOurs, "how to go");
   EXPECT_THROW(only_fast.Schema(), std::logic_error);  // the default kCareful has no name
 }
 

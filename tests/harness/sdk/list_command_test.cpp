@@ -29,7 +29,8 @@ struct ListRun {
 // `eqbench list ARGS` with EQBENCH_PLUGIN_PATH set to `plugin_path` (unset when empty).
 ListRun List(const std::string& args, const std::string& plugin_path = "") {
   const fs::path err_file = fs::temp_directory_path() / ("eqbench-list-test-" + std::to_string(getpid()) + ".err");
-  const std::string env = plugin_path.empty() ? "env -u EQBENCH_PLUGIN_PATH " : "EQBENCH_PLUGIN_PATH=" + plugin_path + " ";
+  const std::string env =
+      plugin_path.empty() ? "env -u EQBENCH_PLUGIN_PATH " : "EQBENCH_PLUGIN_PATH=" + plugin_path + " ";
   const std::string command = env + EQBENCH_CLI + std::string(" list ") + args + " 2>" + err_file.string();
   ListRun run;
   FILE* pipe = popen(command.c_str(), "r");

@@ -99,12 +99,16 @@ TEST(ObjectiveTest, UncertaintyIsNanWithoutAnEstimateAndFilledWithOne) {
 TEST(ObjectiveTest, MisuseIsAPreciseInvalidArgument) {
   SumObjective objective(2, 10);
   std::vector<double> values(2);
-  EXPECT_EQ(InvalidArgumentOf([&] { objective.Evaluate(std::vector<double>{0.1, 0.2, 0.3}, values); }),
+  EXPECT_EQ(InvalidArgumentOf([&] {
+              objective.Evaluate(std::vector<double>{0.1, 0.2, 0.3}, values);
+            }),
             "Objective::Evaluate: 3 coordinates for 2 values of dimension 2");
   std::vector<double> uncertainty(1);
   EXPECT_EQ(InvalidArgumentOf([&] { objective.Evaluate(std::vector<double>(4, 0.5), values, uncertainty); }),
             "Objective::Evaluate: 1 uncertainties for 2 values");
-  EXPECT_EQ(InvalidArgumentOf([&] { objective.Evaluate(std::vector<double>{0.1, 0.2, 0.3, 1.5}, values); }),
+  EXPECT_EQ(InvalidArgumentOf([&] {
+              objective.Evaluate(std::vector<double>{0.1, 0.2, 0.3, 1.5}, values);
+            }),
             "Objective::Evaluate: point 1, parameter 1 = 1.5 is outside [0, 1]");
   EXPECT_EQ(InvalidArgumentOf([&] {
               objective.Evaluate(std::vector<double>{std::numeric_limits<double>::quiet_NaN(), 0.2, 0.3, 0.4}, values);

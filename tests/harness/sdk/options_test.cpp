@@ -122,8 +122,8 @@ OptionsSchema ScriptSchema() {
 
 TEST(OptionsTest, AFileOptionIsANonEmptyStringReadAsAFile) {
   std::string error;
-  const auto options = ValidateOptions(ScriptSchema(), {{"script", std::string("opt.py")}, {"class", std::string("Opt")}},
-                                       &error);
+  const auto options =
+      ValidateOptions(ScriptSchema(), {{"script", std::string("opt.py")}, {"class", std::string("Opt")}}, &error);
   ASSERT_TRUE(options) << error;
   EXPECT_EQ(options->GetFile("script"), "opt.py");
   EXPECT_EQ(options->GetString("class"), "Opt");

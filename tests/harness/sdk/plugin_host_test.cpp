@@ -77,8 +77,7 @@ TEST(PluginHostTest, AnUnknownPluginIsRefusedWithTheKnownOnes) {
   const PluginHost host({kTestPluginDir / "faulty", kTestPluginDir / "bad_schema"});
   EXPECT_EQ(InputErrorOf([&] { host.Create("gird", {}); }), "unknown plugin 'gird' (plugins: bad_schema, faulty)");
   const TempFolder empty;
-  EXPECT_EQ(InputErrorOf([&] { PluginHost({empty.path()}).Load("grid"); }),
-            "unknown plugin 'grid' (plugins: none)");
+  EXPECT_EQ(InputErrorOf([&] { PluginHost({empty.path()}).Load("grid"); }), "unknown plugin 'grid' (plugins: none)");
 }
 
 TEST(PluginHostTest, AnotherAbiVersionIsRefusedNamingBothVersions) {
@@ -176,15 +175,21 @@ TEST(PluginHostTest, DefaultFoldersAreBesideTheExecutableThenEqbenchPluginPath) 
 
 TEST(PluginHostTest, OptionsAreValidatedAgainstTheSchema) {
   const PluginHost host({kPluginDir});
-  EXPECT_EQ(InputErrorOf([&] { host.Create("grid", {{"levels", std::int64_t{1}}}); }),
+  EXPECT_EQ(InputErrorOf([&] {
+              host.Create("grid", {{"levels", std::int64_t{1}}});
+            }),
             "plugin 'grid': option 'levels': 1 is outside [2, 1001]");
-  EXPECT_EQ(InputErrorOf([&] { host.Create("grid", {{"level", std::int64_t{3}}}); }),
+  EXPECT_EQ(InputErrorOf([&] {
+              host.Create("grid", {{"level", std::int64_t{3}}});
+            }),
             "plugin 'grid': unknown option 'level' (options: levels, batch)");
 }
 
 TEST(PluginHostTest, AConstructorErrorComesBackAsAMessage) {
   const PluginHost host({kTestPluginDir / "faulty"});
-  EXPECT_EQ(InputErrorOf([&] { host.Create("faulty", {{"fault", std::string("throw_in_constructor")}}); }),
+  EXPECT_EQ(InputErrorOf([&] {
+              host.Create("faulty", {{"fault", std::string("throw_in_constructor")}});
+            }),
             "plugin 'faulty': faulty: refused in the constructor second line");
 }
 

@@ -29,7 +29,9 @@ class NoTrainingSet final : public TrainingSet {
   Rng& rng() override { throw std::logic_error("NoTrainingSet has no stream"); }
   Task& SampleTask(Rng&) override { throw std::logic_error("NoTrainingSet has no tasks"); }
   std::size_t validation_windows() const override { return 0; }
-  Task& ValidationTask(std::size_t, Rng&) override { throw std::logic_error("NoTrainingSet has no validation windows"); }
+  Task& ValidationTask(std::size_t, Rng&) override {
+    throw std::logic_error("NoTrainingSet has no validation windows");
+  }
 };
 
 class SilentProgress final : public Progress {

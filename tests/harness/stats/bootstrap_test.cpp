@@ -58,7 +58,8 @@ TEST(Bootstrap, BcaShiftsTheIntervalOfASkewedMeanToTheRight) {
   EXPECT_GT(bca.low, percentile.low);
   EXPECT_GT(bca.high, percentile.high);
   // Both stay near the percentile interval's width: a sanity bound, not a tuned figure.
-  EXPECT_LT(std::abs((bca.high - bca.low) - (percentile.high - percentile.low)), 0.5 * (percentile.high - percentile.low));
+  EXPECT_LT(std::abs((bca.high - bca.low) - (percentile.high - percentile.low)),
+            0.5 * (percentile.high - percentile.low));
 }
 
 TEST(Bootstrap, CoversTheTrueMeanAboutAsOftenAsItSays) {

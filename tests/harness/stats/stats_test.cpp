@@ -48,7 +48,8 @@ TEST(Descriptive, SharpeMeanAndStd) {
   EXPECT_DOUBLE_EQ(SharpeRatio(losses), -2.0);
   const std::vector<double> constant = {0.5, 0.5};
   EXPECT_EQ(SharpeRatio(constant), std::numeric_limits<double>::infinity());
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "at least 2 values, got 1", InvalidArgumentOf([] { SampleStd(std::vector<double>{1.0}); }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "at least 2 values, got 1",
+                      InvalidArgumentOf([] { SampleStd(std::vector<double>{1.0}); }));
 }
 
 TEST(Descriptive, CvarSnapsAlphaTimesNToAnInteger) {
@@ -61,7 +62,8 @@ TEST(Descriptive, CvarSnapsAlphaTimesNToAnInteger) {
   const std::vector<double> y = {4, 0, 3, 2, 1, 5, 6, 7, 8, 9};
   EXPECT_EQ(LowerTailVar(y, 0.25), 2.0);
   EXPECT_DOUBLE_EQ(LowerTailCvar(y, 0.25), 2.0 / 2.5);
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "alpha must be in (0, 1]", InvalidArgumentOf([&] { LowerTailCvar(y, 0.0); }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "alpha must be in (0, 1]",
+                      InvalidArgumentOf([&] { LowerTailCvar(y, 0.0); }));
 }
 
 TEST(Divergence, KlOfNormalizedHistograms) {
@@ -74,11 +76,16 @@ TEST(Divergence, KlOfNormalizedHistograms) {
   EXPECT_EQ(KlDivergence(q, q), 0.0);
   // p_i = 0 contributes nothing; q_i = 0 < p_i is infinite unless smoothed.
   EXPECT_NEAR(KlDivergence(std::vector<double>{0, 1}, std::vector<double>{1, 1}), std::log(2.0), 1e-15);
-  EXPECT_EQ(KlDivergence(std::vector<double>{1, 1}, std::vector<double>{0, 1}), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(KlDivergence(std::vector<double>{1, 1}, std::vector<double>{0, 1}),
+            std::numeric_limits<double>::infinity());
   const double smoothed = KlDivergence(std::vector<double>{1, 1}, std::vector<double>{0, 1}, 0.5);
   EXPECT_NEAR(smoothed, 0.5 * std::log(0.5 / 0.25) + 0.5 * std::log(0.5 / 0.75), 1e-15);
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "p[1]", InvalidArgumentOf([] { KlDivergence(std::vector<double>{1, -1}, std::vector<double>{1, 1}); }));
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "same, non-zero number of bins", InvalidArgumentOf([] { KlDivergence(std::vector<double>{1}, std::vector<double>{1, 1}); }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "p[1]", InvalidArgumentOf([] {
+                        KlDivergence(std::vector<double>{1, -1}, std::vector<double>{1, 1});
+                      }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "same, non-zero number of bins", InvalidArgumentOf([] {
+                        KlDivergence(std::vector<double>{1}, std::vector<double>{1, 1});
+                      }));
 }
 
 TEST(InvalidInput, PairedFunctionsNameTheProblem) {
@@ -86,14 +93,21 @@ TEST(InvalidInput, PairedFunctionsNameTheProblem) {
   const std::vector<double> two = {1, 2};
   const std::vector<double> one = {1};
   const std::vector<double> with_nan = {1, std::nan(""), 3};
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "different lengths (a has 3 values, b has 2)", InvalidArgumentOf([&] { PairedTTest(three, two); }));
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "at least 2 pairs, got 1", InvalidArgumentOf([&] { PairedTTest(one, one); }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "different lengths (a has 3 values, b has 2)",
+                      InvalidArgumentOf([&] { PairedTTest(three, two); }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "at least 2 pairs, got 1",
+                      InvalidArgumentOf([&] { PairedTTest(one, one); }));
   EXPECT_PRED_FORMAT2(::testing::IsSubstring, "b[1] is NaN", InvalidArgumentOf([&] { Wilcoxon(three, with_nan, {}); }));
   EXPECT_PRED_FORMAT2(::testing::IsSubstring, "a[1] is NaN", InvalidArgumentOf([&] { CohensDz(with_nan, three); }));
   EXPECT_PRED_FORMAT2(::testing::IsSubstring, "at least 3 pairs", InvalidArgumentOf([&] { Pearson(two, two); }));
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "y is constant", InvalidArgumentOf([&] { Pearson(three, std::vector<double>{2, 2, 2}); }));
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "confidence must be in (0, 1)", InvalidArgumentOf([&] { PairedTTest(three, three, Alternative::kTwoSided, 1.0); }));
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "p[1] = 1.5", InvalidArgumentOf([] { HolmAdjust(std::vector<double>{0.1, 1.5}); }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "y is constant", InvalidArgumentOf([&] {
+                        Pearson(three, std::vector<double>{2, 2, 2});
+                      }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "confidence must be in (0, 1)",
+                      InvalidArgumentOf([&] { PairedTTest(three, three, Alternative::kTwoSided, 1.0); }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "p[1] = 1.5", InvalidArgumentOf([] {
+                        HolmAdjust(std::vector<double>{0.1, 1.5});
+                      }));
 }
 
 TEST(TTest, ConstantDifferencesAreFlagged) {
@@ -125,10 +139,10 @@ TEST(Wilcoxon, AllZeroDifferencesAreFlaggedWithPOne) {
 
 TEST(Wilcoxon, ExactWithTiesRunsTheConditionalNullAndSaysSo) {
   const std::vector<double> d = {1, 1, 2, 3, -4, 5};
-  const WilcoxonResult exact = WilcoxonOfDifferences(d, {Alternative::kTwoSided, ZeroMethod::kWilcox,
-                                                         WilcoxonMethod::kExact, false});
-  const WilcoxonResult permutation = WilcoxonOfDifferences(d, {Alternative::kTwoSided, ZeroMethod::kWilcox,
-                                                               WilcoxonMethod::kPermutation, false});
+  const WilcoxonResult exact =
+      WilcoxonOfDifferences(d, {Alternative::kTwoSided, ZeroMethod::kWilcox, WilcoxonMethod::kExact, false});
+  const WilcoxonResult permutation =
+      WilcoxonOfDifferences(d, {Alternative::kTwoSided, ZeroMethod::kWilcox, WilcoxonMethod::kPermutation, false});
   EXPECT_EQ(exact.method, WilcoxonMethod::kPermutation);
   EXPECT_PRED_FORMAT2(::testing::IsSubstring, "tied |d|", exact.message);
   EXPECT_EQ(exact.p, permutation.p);
@@ -156,9 +170,10 @@ TEST(Wilcoxon, ExactTailsAreSymmetricAndSumToMoreThanOne) {
 TEST(Wilcoxon, TooManyDifferencesForCounting) {
   std::vector<double> d(64);
   for (std::size_t i = 0; i < d.size(); ++i) d[i] = static_cast<double>(i + 1);
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "at most 63 non-zero differences, got 64", InvalidArgumentOf([&] {
-                WilcoxonOfDifferences(d, {Alternative::kTwoSided, ZeroMethod::kWilcox, WilcoxonMethod::kExact, false});
-              }));
+  EXPECT_PRED_FORMAT2(
+      ::testing::IsSubstring, "at most 63 non-zero differences, got 64", InvalidArgumentOf([&] {
+        WilcoxonOfDifferences(d, {Alternative::kTwoSided, ZeroMethod::kWilcox, WilcoxonMethod::kExact, false});
+      }));
   EXPECT_EQ(WilcoxonOfDifferences(d, {}).method, WilcoxonMethod::kApprox);  // auto: n > 50
 }
 
@@ -183,8 +198,10 @@ TEST(Names, RoundTrip) {
   for (Alternative a : {Alternative::kTwoSided, Alternative::kLess, Alternative::kGreater}) {
     EXPECT_EQ(ParseAlternative(ToString(a)), a);
   }
-  for (ZeroMethod z : {ZeroMethod::kWilcox, ZeroMethod::kPratt, ZeroMethod::kZsplit}) EXPECT_EQ(ParseZeroMethod(ToString(z)), z);
-  for (WilcoxonMethod m : {WilcoxonMethod::kAuto, WilcoxonMethod::kExact, WilcoxonMethod::kPermutation, WilcoxonMethod::kApprox}) {
+  for (ZeroMethod z : {ZeroMethod::kWilcox, ZeroMethod::kPratt, ZeroMethod::kZsplit})
+    EXPECT_EQ(ParseZeroMethod(ToString(z)), z);
+  for (WilcoxonMethod m :
+       {WilcoxonMethod::kAuto, WilcoxonMethod::kExact, WilcoxonMethod::kPermutation, WilcoxonMethod::kApprox}) {
     EXPECT_EQ(ParseWilcoxonMethod(ToString(m)), m);
   }
   EXPECT_FALSE(ParseAlternative("two.sided").has_value());
@@ -192,8 +209,12 @@ TEST(Names, RoundTrip) {
 
 TEST(Silhouette, RejectsOneClusterAndBadShapes) {
   const std::vector<double> points = {0, 0, 1, 1, 2, 2};
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "distinct labels, got 1", InvalidArgumentOf([&] { Silhouette(points, 2, std::vector<int>{1, 1, 1}); }));
-  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "do not make 3 points of dimension 4", InvalidArgumentOf([&] { Silhouette(points, 4, std::vector<int>{1, 2, 1}); }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "distinct labels, got 1", InvalidArgumentOf([&] {
+                        Silhouette(points, 2, std::vector<int>{1, 1, 1});
+                      }));
+  EXPECT_PRED_FORMAT2(::testing::IsSubstring, "do not make 3 points of dimension 4", InvalidArgumentOf([&] {
+                        Silhouette(points, 4, std::vector<int>{1, 2, 1});
+                      }));
 }
 
 }  // namespace

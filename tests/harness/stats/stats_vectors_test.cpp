@@ -48,7 +48,8 @@ json StatsVectors::vectors_;
 
 // |actual - expected| <= rel |expected|; rel = 0 demands equality.
 ::testing::AssertionResult Near(double actual, double expected, double rel) {
-  if (actual == expected || std::abs(actual - expected) <= rel * std::abs(expected)) return ::testing::AssertionSuccess();
+  if (actual == expected || std::abs(actual - expected) <= rel * std::abs(expected))
+    return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << std::setprecision(17) << actual << " != expected " << expected
                                        << " (relative difference " << std::abs(actual - expected) / std::abs(expected)
                                        << ", tolerance " << rel << ")";

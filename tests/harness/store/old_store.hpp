@@ -40,8 +40,8 @@ inline void MakeOldStore(const std::filesystem::path& file, int version) {
   std::string sql = "ALTER TABLE window_result DROP COLUMN best_so_far;";
   if (version < 4) sql += "ALTER TABLE trial DROP COLUMN option_files_sha256;";
   if (version < 3) sql += "DROP TABLE experiment_version; ALTER TABLE session DROP COLUMN experiment_sha256;";
-  for (const char* column : {"training_windows", "plugin_version", "plugin_sha256", "eqbench_sha256", "eqbench_revision",
-                             "latent_backend_sha256"})
+  for (const char* column : {"training_windows", "plugin_version", "plugin_sha256", "eqbench_sha256",
+                             "eqbench_revision", "latent_backend_sha256"})
     if (version < 3) sql += std::string("ALTER TABLE trial DROP COLUMN ") + column + ";";
   if (version < 2) sql += "DROP TABLE deployment_window;";
   sql += "PRAGMA user_version = " + std::to_string(version) + ";";

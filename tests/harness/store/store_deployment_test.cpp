@@ -23,7 +23,7 @@ std::vector<DeploymentRecord> MakeDeployment(int count) {
   for (int i = 0; i < count; ++i) {
     DeploymentRecord d{.unit = 1 + i / 100, .offset = 1000LL * (i % 100), .sigma_unc = 0.01 + 1e-4 * i, .draws = 32};
     if (i % 5 != 2) d.expected_improvement_percent = 10.0 - i / 3.0;  // every fifth: D_raw = 0
-    if (i % 7 != 3) {  // every seventh: no draw above the raw-area floor
+    if (i % 7 != 3) {                                                 // every seventh: no draw above the raw-area floor
       d.scored_draws = 32 - i % 4;
       d.cvar05_percent = 30.0 + i;
       d.cvar10_percent = 31.0 + i;

@@ -51,7 +51,8 @@ inline std::vector<WindowRecord> MakeWindows(int k, int count) {
     w.evaluations = 50 + i;
     w.time_us = 12.5 * (i + 1);
     if (i % 5 != 4)  // every fifth window: no trace (a latent objective's)
-      w.best_so_far = {{1, w.raw_area_mv_ps * 0.9}, {2 + i, w.raw_area_mv_ps * 1.1}, {w.evaluations, w.equalized_area_mv_ps}};
+      w.best_so_far = {
+          {1, w.raw_area_mv_ps * 0.9}, {2 + i, w.raw_area_mv_ps * 1.1}, {w.evaluations, w.equalized_area_mv_ps}};
   }
   return windows;
 }

@@ -149,7 +149,8 @@ TEST_F(StoreSchemaTest, AVersion3StoreIsReadWithoutOptionFilesAndMigratedWhenWri
 
 TEST_F(StoreSchemaTest, EveryWindowsBestSoFarTraceRoundTripsAndIsChecked) {
   Written("results.db", {0}, 1, testing::kExperimentText);
-  const std::vector<WindowRecord> windows = Store::Open(Path("results.db"), OpenMode::kReadOnly).WindowResults(RunIdOf(0));
+  const std::vector<WindowRecord> windows =
+      Store::Open(Path("results.db"), OpenMode::kReadOnly).WindowResults(RunIdOf(0));
   ASSERT_EQ(windows, MakeWindows(0, 10));
   EXPECT_EQ(windows[0].best_so_far.size(), 3u);
   EXPECT_TRUE(windows[4].best_so_far.empty());

@@ -35,8 +35,8 @@ constexpr int kWindowsPerTrial = 300;
 void PrintTo(const WindowRecord& w, std::ostream* out) {
   *out << "{unit " << w.unit << ", offset " << w.offset << ", raw " << w.raw_area_mv_ps << ", equalized "
        << w.equalized_area_mv_ps << ", improvement "
-       << (w.improvement_percent ? std::to_string(*w.improvement_percent) : "null") << ", params "
-       << w.params.size() << ", evaluations " << w.evaluations << ", time_us " << w.time_us << "}";
+       << (w.improvement_percent ? std::to_string(*w.improvement_percent) : "null") << ", params " << w.params.size()
+       << ", evaluations " << w.evaluations << ", time_us " << w.time_us << "}";
 }
 
 void PrintTo(const TrialRecord& t, std::ostream* out) {
@@ -98,7 +98,8 @@ TEST_F(StoreTest, RoundTripKeepsEveryField) {
   TrialRecord failed = MakeTrial(1);
   failed.status = TrialStatus::kFailed;
   failed.error = "worker crashed (SIGSEGV)";
-  const std::vector<CurvePoint> curve = {{0, "critic_loss", 2.5}, {1, "critic_loss", std::nan("")}, {0, "episode_return", -1e300}};
+  const std::vector<CurvePoint> curve = {
+      {0, "critic_loss", 2.5}, {1, "critic_loss", std::nan("")}, {0, "episode_return", -1e300}};
   {
     Store store = Store::Open(Path("results.db"), OpenMode::kReadWrite);
     store.BeginRun(testing::kExperimentName, testing::kExperimentText);
@@ -279,16 +280,18 @@ TEST_F(StoreTest, RefusesAnotherSchemaVersionNamingBoth) {
 
 TEST_F(StoreTest, RefusesFilesThatAreNotStores) {
   std::ofstream(Path("notes.txt")) << "not a database\n";
-  EXPECT_NE(InputErrorOf([&] { Store::Open(Path("notes.txt"), OpenMode::kReadWrite); })
-                .find(Path("notes.txt").string() + ": is not an eqbench result store"),
+  EXPECT_NE(InputErrorOf([&] {
+              Store::Open(Path("notes.txt"), OpenMode::kReadWrite);
+            }).find(Path("notes.txt").string() + ": is not an eqbench result store"),
             std::string::npos);
   std::ifstream check(Path("notes.txt"));
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(check), {}), "not a database\n");
 
   Shard("other.db", {});
   WriteBigEndian32(Path("other.db"), kApplicationIdOffset, 0x12345678);  // another program's SQLite file
-  EXPECT_NE(InputErrorOf([&] { Store::Open(Path("other.db"), OpenMode::kReadOnly); }).find("not an eqbench result store"),
-            std::string::npos);
+  EXPECT_NE(
+      InputErrorOf([&] { Store::Open(Path("other.db"), OpenMode::kReadOnly); }).find("not an eqbench result store"),
+      std::string::npos);
 }
 
 TEST_F(StoreTest, RefusesPathsItCannotUse) {
@@ -410,7 +413,8 @@ TEST_F(StoreTest, MergeRefusesTwoResultsForOneRunId) {
   EXPECT_NE(error.find(RunIdOf(1)), std::string::npos) << error;
   EXPECT_NE(error.find(Path("a.db").string()), std::string::npos) << error;
   EXPECT_NE(error.find(Path("b.db").string()), std::string::npos) << error;
-  EXPECT_NE(error.find("offset " + std::to_string(MakeWindows(1, kWindowsPerTrial)[42].offset)), std::string::npos) << error;
+  EXPECT_NE(error.find("offset " + std::to_string(MakeWindows(1, kWindowsPerTrial)[42].offset)), std::string::npos)
+      << error;
   EXPECT_EQ(std::count(error.begin(), error.end(), '\n'), 0) << error;
   EXPECT_FALSE(fs::exists(Path("merged.db")));
   EXPECT_EQ(PartialMergeFiles(), std::vector<std::string>{});  // nothing half-merged remains

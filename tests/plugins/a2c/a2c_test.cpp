@@ -27,14 +27,15 @@ TEST(A2c, TheSameSeedGivesTheSamePolicy) {
 }
 
 TEST(A2c, RecordsItsTrainingCurvesEveryEpoch) {
-  ExpectCurves(FitAndAnswer(kPlugin, {{"epochs", std::int64_t{4}}}, SyntheticProblem(ProblemKind::kLatentState, 4), 2, 2),
-               {sdk::metrics::kActorLoss, sdk::metrics::kCriticLoss, sdk::metrics::kMeanReward,
-                sdk::metrics::kKlPosteriorPrior},
-               4);
+  ExpectCurves(
+      FitAndAnswer(kPlugin, {{"epochs", std::int64_t{4}}}, SyntheticProblem(ProblemKind::kLatentState, 4), 2, 2),
+      {sdk::metrics::kActorLoss, sdk::metrics::kCriticLoss, sdk::metrics::kMeanReward, sdk::metrics::kKlPosteriorPrior},
+      4);
 }
 
 TEST(A2c, ExposesNoDistributionalVariant) {
-  EXPECT_NE(CreationError(kPlugin, {{"critic", std::string("quantile")}}).find("unknown option 'critic'"), std::string::npos);
+  EXPECT_NE(CreationError(kPlugin, {{"critic", std::string("quantile")}}).find("unknown option 'critic'"),
+            std::string::npos);
 }
 
 }  // namespace

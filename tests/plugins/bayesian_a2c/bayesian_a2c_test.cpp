@@ -30,7 +30,8 @@ TEST(BayesianA2c, TradesValueForCertainty) {
   ASSERT_EQ(plain.fit_error, "");
   EXPECT_NEAR(bayesian.answers.front().params[0], 0.4, 0.15) << bayesian.answers.front().message;
   EXPECT_NEAR(plain.answers.front().params[0], 0.8, 0.15) << plain.answers.front().message;
-  EXPECT_NE(bayesian.answers.front().message.find("uncertainty"), std::string::npos) << bayesian.answers.front().message;
+  EXPECT_NE(bayesian.answers.front().message.find("uncertainty"), std::string::npos)
+      << bayesian.answers.front().message;
 }
 
 TEST(BayesianA2c, TheSameSeedGivesTheSamePolicy) {

@@ -27,7 +27,8 @@ TEST(Bayesopt, TheInitialDesignIsOneLatinHypercubeBatchThenOnePointPerIteration)
     // Each coordinate of the design has one point in each of its 2d + 1 strata.
     for (std::size_t k = 0; k < dim; ++k) {
       std::set<std::size_t> strata;
-      for (std::size_t i = 0; i < design; ++i) strata.insert(static_cast<std::size_t>(run.points[i * dim + k] * design));
+      for (std::size_t i = 0; i < design; ++i)
+        strata.insert(static_cast<std::size_t>(run.points[i * dim + k] * design));
       EXPECT_EQ(strata.size(), design) << "d = " << dim << ", coordinate " << k;
     }
   }
@@ -81,7 +82,8 @@ class PartlyUndefined final : public sdk::Objective {
   void EvaluateBatch(std::span<const double> points, std::span<double> values, std::span<double>) override {
     for (std::size_t i = 0; i < values.size(); ++i) {
       const std::span<const double> p = points.subspan(i * 3, 3);
-      values[i] = p[0] > 0.5 ? std::nan("") : -(std::pow(p[0] - 0.3, 2) + std::pow(p[1] - 0.6, 2) + std::pow(p[2] - 0.7, 2));
+      values[i] =
+          p[0] > 0.5 ? std::nan("") : -(std::pow(p[0] - 0.3, 2) + std::pow(p[1] - 0.6, 2) + std::pow(p[2] - 0.7, 2));
     }
   }
 };
@@ -91,7 +93,8 @@ TEST(Bayesopt, ValuesThatAreNotFiniteCountAsTheWorst) {
   plugin_host::HostedOptimizer optimizer = host.Create("bayesopt", {});
   PartlyUndefined objective(40);
   sdk::Rng rng(4);
-  sdk::Task task{.window_v = {}, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective, .rng = rng};
+  sdk::Task task{
+      .window_v = {}, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective, .rng = rng};
   const sdk::OptimizeResult result = optimizer.Optimize(task);
   ASSERT_EQ(result.status, sdk::Status::kBudgetSpent) << result.message;
   ASSERT_EQ(result.params.size(), 3u);

@@ -106,7 +106,8 @@ TEST(GaussianProcess, LogMarginalLikelihoodGradientMatchesCentralDifferences) {
   for (Eigen::Index dim : {1, 3, 8}) {
     for (int trial = 0; trial < 6; ++trial) {
       const Eigen::MatrixXd x = RandomMatrix(dim, trial % 2 == 0 ? 20 : 70, engine);
-      const Eigen::VectorXd y = Standardize((x.colwise().sum().array().sin() + 0.1 * x.row(0).array()).matrix().transpose()).values;
+      const Eigen::VectorXd y =
+          Standardize((x.colwise().sum().array().sin() + 0.1 * x.row(0).array()).matrix().transpose()).values;
       Eigen::VectorXd theta(dim + 2);
       for (Eigen::Index j = 0; j < dim + 2; ++j) theta[j] = log_uniform(engine);
       theta[NoiseIndex(dim)] = std::log(0.01) + log_uniform(engine);
@@ -119,7 +120,8 @@ TEST(GaussianProcess, LogMarginalLikelihoodGradientMatchesCentralDifferences) {
         Eigen::VectorXd down = theta;
         up[j] += h;
         down[j] -= h;
-        const double numeric = (LogMarginalLikelihood(x, y, up).value() - LogMarginalLikelihood(x, y, down).value()) / (2.0 * h);
+        const double numeric =
+            (LogMarginalLikelihood(x, y, up).value() - LogMarginalLikelihood(x, y, down).value()) / (2.0 * h);
         EXPECT_NEAR(gradient[j], numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
             << "d = " << dim << ", trial " << trial << ", theta[" << j << "]";
       }
@@ -155,8 +157,8 @@ TEST(GaussianProcess, TheFitBeatsItsStartsAndFindsTheIrrelevantInput) {
   HyperparameterFitOptions options;
   options.lower = (Eigen::VectorXd(4) << std::log(0.01), std::log(0.01), std::log(0.05), std::log(1e-6)).finished();
   options.upper = (Eigen::VectorXd(4) << std::log(10.0), std::log(10.0), std::log(20.0), std::log(1.0)).finished();
-  const Eigen::MatrixXd starts = (Eigen::MatrixXd(4, 2) << std::log(0.2), std::log(1.0), std::log(0.2), std::log(0.05), 0.0,
-                                  1.0, std::log(1e-3), std::log(0.1))
+  const Eigen::MatrixXd starts = (Eigen::MatrixXd(4, 2) << std::log(0.2), std::log(1.0), std::log(0.2), std::log(0.05),
+                                  0.0, 1.0, std::log(1e-3), std::log(0.1))
                                      .finished();
   const HyperparameterFit fit = FitHyperparameters(x, y, starts, options);
   ASSERT_TRUE(fit.found);
@@ -164,7 +166,7 @@ TEST(GaussianProcess, TheFitBeatsItsStartsAndFindsTheIrrelevantInput) {
   for (Eigen::Index s = 0; s < starts.cols(); ++s)
     EXPECT_GT(fit.log_likelihood, LogMarginalLikelihood(x, y, starts.col(s)).value());
   EXPECT_NEAR(fit.log_likelihood, LogMarginalLikelihood(x, y, fit.theta).value(), 1e-9);
-  EXPECT_LT(fit.theta[0], std::log(1.0));           // x0 matters on a scale below the range
+  EXPECT_LT(fit.theta[0], std::log(1.0));                 // x0 matters on a scale below the range
   EXPECT_GT(fit.theta[1], fit.theta[0] + std::log(5.0));  // x1 is irrelevant: a far longer scale
   EXPECT_TRUE(((fit.theta - options.lower).array() >= 0.0).all() && ((options.upper - fit.theta).array() >= 0.0).all());
 }
@@ -173,7 +175,8 @@ TEST(ExpectedImprovement, LogFactorIsLogHAndContinuousIntoItsTail) {
   const auto h = [](double z) {
     return z * 0.5 * std::erfc(-z / std::numbers::sqrt2) + std::exp(-0.5 * z * z) / std::sqrt(2.0 * std::numbers::pi);
   };
-  for (double z : {-10.0, -3.0, -0.5, 0.0, 0.7, 4.0}) EXPECT_NEAR(LogExpectedImprovementFactor(z), std::log(h(z)), 1e-10) << z;
+  for (double z : {-10.0, -3.0, -0.5, 0.0, 0.7, 4.0})
+    EXPECT_NEAR(LogExpectedImprovementFactor(z), std::log(h(z)), 1e-10) << z;
   // Just inside the tail, where the series takes over, it agrees with the direct formula.
   EXPECT_NEAR(LogExpectedImprovementFactor(-25.0 - 1e-12), std::log(h(-25.0 - 1e-12)), 1e-9);
   EXPECT_NEAR(LogExpectedImprovementFactor(-30.0), std::log(h(-30.0)), 1e-9);
@@ -182,7 +185,8 @@ TEST(ExpectedImprovement, LogFactorIsLogHAndContinuousIntoItsTail) {
     double derivative = 0.0;
     LogExpectedImprovementFactor(z, &derivative);
     const double step = 1e-6 * std::max(1.0, std::abs(z));
-    const double numeric = (LogExpectedImprovementFactor(z + step) - LogExpectedImprovementFactor(z - step)) / (2.0 * step);
+    const double numeric =
+        (LogExpectedImprovementFactor(z + step) - LogExpectedImprovementFactor(z - step)) / (2.0 * step);
     EXPECT_NEAR(derivative, numeric, 1e-5 * std::max(1.0, std::abs(numeric))) << z;
   }
 }
@@ -207,9 +211,11 @@ TEST(ExpectedImprovement, GradientMatchesCentralDifferencesAndTheBatchAgrees) {
         Eigen::VectorXd down = at.col(j);
         up[m] += step;
         down[m] -= step;
-        const double numeric =
-            (gp.LogExpectedImprovement(up.data(), 0.01, nullptr) - gp.LogExpectedImprovement(down.data(), 0.01, nullptr)) / (2.0 * step);
-        EXPECT_NEAR(gradient[m], numeric, 1e-4 * std::max(1.0, std::abs(numeric))) << "d = " << dim << ", point " << j << ", x" << m;
+        const double numeric = (gp.LogExpectedImprovement(up.data(), 0.01, nullptr) -
+                                gp.LogExpectedImprovement(down.data(), 0.01, nullptr)) /
+                               (2.0 * step);
+        EXPECT_NEAR(gradient[m], numeric, 1e-4 * std::max(1.0, std::abs(numeric)))
+            << "d = " << dim << ", point " << j << ", x" << m;
       }
     }
   }

@@ -32,7 +32,8 @@ void ShiftedQuadratic::EvaluateBatch(std::span<const double> points_row_major, s
 
 std::vector<double> OffCentreOptimum(std::size_t dim) {
   std::vector<double> optimum(dim);
-  for (std::size_t k = 0; k < dim; ++k) optimum[k] = 0.2 + 0.6 * static_cast<double>((3 * k) % dim) / static_cast<double>(dim - 1) + 0.013;
+  for (std::size_t k = 0; k < dim; ++k)
+    optimum[k] = 0.2 + 0.6 * static_cast<double>((3 * k) % dim) / static_cast<double>(dim - 1) + 0.013;
   return optimum;
 }
 
@@ -51,9 +52,12 @@ SearchRun RunSearch(const std::string& plugin, const sdk::OptionValues& options,
   ShiftedQuadratic objective(optimum, budget, scale);
   sdk::Rng rng(seed);
   sdk::Task task{.window_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {}, .objective = objective, .rng = rng};
-  SearchRun run{.result = optimizer.Optimize(task), .distance_to_optimum = 0.0, .batch_sizes = objective.batch_sizes(),
+  SearchRun run{.result = optimizer.Optimize(task),
+                .distance_to_optimum = 0.0,
+                .batch_sizes = objective.batch_sizes(),
                 .points = objective.points()};
-  if (run.result.params.size() == optimum.size()) run.distance_to_optimum = objective.DistanceToOptimum(run.result.params);
+  if (run.result.params.size() == optimum.size())
+    run.distance_to_optimum = objective.DistanceToOptimum(run.result.params);
   return run;
 }
 

@@ -40,9 +40,9 @@ std::vector<double> OffCentreOptimum(std::size_t dim);
 
 struct SearchRun {
   sdk::OptimizeResult result;
-  double distance_to_optimum = 0.0;       // of the answer
-  std::vector<std::size_t> batch_sizes;   // every batch the objective saw, in order
-  std::vector<double> points;             // every point evaluated, in order, row-major
+  double distance_to_optimum = 0.0;      // of the answer
+  std::vector<std::size_t> batch_sizes;  // every batch the objective saw, in order
+  std::vector<double> points;            // every point evaluated, in order, row-major
 };
 
 // Loads `plugin` from the build tree's plugin folder, creates it with `options` and optimizes the

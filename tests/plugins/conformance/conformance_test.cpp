@@ -17,11 +17,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdlib>
-#include <fstream>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
@@ -155,8 +155,14 @@ struct RealTask {
         objective(window, equalizer, eqbench::eye::EyeOptions{}, budget),
         model(window, equalizer, eqbench::eye::EyeOptions{}),
         rng(seed),
-        task{.window_v = window, .input_v = input, .dt_ps = 10.0, .ui_ps = 156.25, .state = {},
-             .objective = objective, .rng = task_rng ? *task_rng : rng, .equalizer = &model} {}
+        task{.window_v = window,
+             .input_v = input,
+             .dt_ps = 10.0,
+             .ui_ps = 156.25,
+             .state = {},
+             .objective = objective,
+             .rng = task_rng ? *task_rng : rng,
+             .equalizer = &model} {}
 
   std::vector<float> window, input;
   std::string equalizer;
@@ -222,7 +228,8 @@ HostedOptimizer& ReadyOptimizer(const std::string& plugin, std::size_t dim, std:
   static std::map<std::pair<std::string, std::size_t>, HostedOptimizer> fitted;
   if (!IsLearning(plugin)) return fresh.emplace(Host().Create(plugin, ConformanceOptions(plugin)));
   auto it = fitted.find({plugin, dim});
-  if (it == fitted.end()) it = fitted.emplace(std::pair(plugin, dim), FittedOptimizer(plugin, dim, kSeed, kLearningEpochs)).first;
+  if (it == fitted.end())
+    it = fitted.emplace(std::pair(plugin, dim), FittedOptimizer(plugin, dim, kSeed, kLearningEpochs)).first;
   return it->second;
 }
 
@@ -265,7 +272,9 @@ TEST_P(ConformanceTest, StaysWithinTheBudget) {
     EXPECT_LE(trial.points_evaluated, budget);
     EXPECT_EQ(trial.points_evaluated, trial.objective_evaluations);
     EXPECT_EQ(trial.result.evaluations, trial.objective_evaluations);
-    if (IsSearch(GetParam())) { EXPECT_GT(trial.result.evaluations, 0u) << "a search method that never evaluates"; }
+    if (IsSearch(GetParam())) {
+      EXPECT_GT(trial.result.evaluations, 0u) << "a search method that never evaluates";
+    }
   }
 }
 
@@ -285,8 +294,8 @@ TEST_P(ConformanceTest, BeatsNoEqualization) {
     for (std::uint64_t seed : {kSeed, kSeed + 1, kSeed + 2}) {
       const Trial trial = RunTrial(GetParam(), dim, kModerateBudget, seed);
       ExpectValidAnswer(trial, dim);
-      EXPECT_GT(trial.value_found, trial.value_at_centre) << "dim " << dim << ", seed " << seed << ": "
-                                                          << trial.result.message;
+      EXPECT_GT(trial.value_found, trial.value_at_centre)
+          << "dim " << dim << ", seed " << seed << ": " << trial.result.message;
     }
   }
 }
@@ -361,8 +370,9 @@ int main(int argc, char** argv) {
   const std::vector<std::string> names = PluginNames();
   std::string plugins;
   for (const std::string& name : names) plugins += (plugins.empty() ? "" : ", ") + name;
-  std::fprintf(stderr, "plugin conformance: no test ran: the plugins found (%s) in the plugin folders (%s) match no "
-               "test of --gtest_filter\n", plugins.empty() ? "none" : plugins.c_str(),
-               folders.empty() ? "none" : folders.c_str());
+  std::fprintf(stderr,
+               "plugin conformance: no test ran: the plugins found (%s) in the plugin folders (%s) match no "
+               "test of --gtest_filter\n",
+               plugins.empty() ? "none" : plugins.c_str(), folders.empty() ? "none" : folders.c_str());
   return 1;
 }

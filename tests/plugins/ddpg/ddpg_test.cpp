@@ -23,13 +23,13 @@ TEST(Ddpg, SeesTheWholeWindowStateUnlessToldOtherwise) {
   ExpectSeesTheSpreadHalfUnlessStateMean(kPlugin);
   const SyntheticProblem problem(ProblemKind::kLatentState, 4);
   const std::vector<float> one(22, 0.5f), other(22, -1.0f);
-  const auto blind = FitAndAnswerStates(kPlugin, {{"epochs", std::int64_t{2}}, {"observe_window", false}}, problem, {one, other});
+  const auto blind =
+      FitAndAnswerStates(kPlugin, {{"epochs", std::int64_t{2}}, {"observe_window", false}}, problem, {one, other});
   EXPECT_EQ(blind[0], blind[1]);
 }
 
 TEST(Ddpg, TheSameSeedGivesTheSamePolicy) {
-  ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}},
-                           SyntheticProblem(ProblemKind::kLatentState, 8),
+  ExpectSameSeedSamePolicy(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 8),
                            {sdk::metrics::kActorLoss, sdk::metrics::kCriticLoss});
 }
 

@@ -62,7 +62,8 @@ class UnitsTrainingSet final : public sdk::TrainingSet {
   }
   std::size_t validation_windows() const override { return Units().size() * kValidationPerUnit; }
   sdk::Task& ValidationTask(std::size_t index, sdk::Rng& rng) override {
-    return MakeTask(index / kValidationPerUnit, kValidationStart + kValidationStride * (index % kValidationPerUnit), rng);
+    return MakeTask(index / kValidationPerUnit, kValidationStart + kValidationStride * (index % kValidationPerUnit),
+                    rng);
   }
 
  private:
@@ -70,8 +71,13 @@ class UnitsTrainingSet final : public sdk::TrainingSet {
     task_.reset();
     window_ = std::span<const float>(Units()[unit].d_o).subspan(offset, kWindowSamples);
     objective_ = std::make_unique<runner::EyeObjective>(window_, "dfe4", eye::EyeOptions{}, 64);
-    task_.emplace(sdk::Task{.window_v = window_, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = {},
-                            .objective = *objective_, .rng = rng});
+    task_.emplace(sdk::Task{.window_v = window_,
+                            .input_v = {},
+                            .dt_ps = 10.0,
+                            .ui_ps = 156.25,
+                            .state = {},
+                            .objective = *objective_,
+                            .rng = rng});
     return *task_;
   }
 

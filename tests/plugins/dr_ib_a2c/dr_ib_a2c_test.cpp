@@ -59,8 +59,10 @@ TEST(DrIbA2c, OnTheRiskBanditTheCvarChoosesTheSafeActionAndTheMeanTheRiskyOne) {
   };
   EXPECT_NEAR(answer({}), kSafeAction, 0.05);
   EXPECT_NEAR(answer({{"risk", std::string("mean")}, {"early_stopping", std::string("mean")}}), kRiskyAction, 0.05);
-  EXPECT_NEAR(answer({{"critic", std::string("value")}, {"risk", std::string("mean")}, {"early_stopping", std::string("mean")}}),
-              kRiskyAction, 0.05);
+  EXPECT_NEAR(
+      answer(
+          {{"critic", std::string("value")}, {"risk", std::string("mean")}, {"early_stopping", std::string("mean")}}),
+      kRiskyAction, 0.05);
 }
 
 TEST(DrIbA2c, EveryVariantFitsAndAnswersInTheBox) {
@@ -137,11 +139,11 @@ TEST(DrIbA2c, RecordsReturnKlAndRobustnessAfterFit) {
   EXPECT_LT(radius, 1.0);
   // A step against the critic's risk value cannot help on the windows the critic was fitted on by much;
   // with epsilon 0 it changes nothing.
-  const FittedRun zero = FitAndAnswer(kPlugin, Quick(5, {{"patience", std::int64_t{1000}}, {"robustness_epsilon", 0.0}}),
-                                      problem, 7, 5);
+  const FittedRun zero =
+      FitAndAnswer(kPlugin, Quick(5, {{"patience", std::int64_t{1000}}, {"robustness_epsilon", 0.0}}), problem, 7, 5);
   EXPECT_EQ(zero.progress.Curve(metrics::kFgsmImprovement)[0], zero.progress.Curve(metrics::kFgsmCleanImprovement)[0]);
-  const FittedRun large = FitAndAnswer(kPlugin, Quick(5, {{"patience", std::int64_t{1000}}, {"robustness_epsilon", 1.0}}),
-                                       problem, 7, 5);
+  const FittedRun large =
+      FitAndAnswer(kPlugin, Quick(5, {{"patience", std::int64_t{1000}}, {"robustness_epsilon", 1.0}}), problem, 7, 5);
   EXPECT_NE(large.progress.Curve(metrics::kFgsmImprovement)[0],
             large.progress.Curve(metrics::kFgsmCleanImprovement)[0]);
   // Without spectral normalization there is no certified radius.
@@ -149,7 +151,8 @@ TEST(DrIbA2c, RecordsReturnKlAndRobustnessAfterFit) {
   EXPECT_TRUE(plain.progress.Curve(metrics::kCertifiedRadius).empty());
   EXPECT_EQ(plain.progress.Curve(metrics::kFgsmImprovement).size(), 1u);
   // C51's quantiles have no gradient in the state: no FGSM figure, and the Fit still succeeds.
-  const FittedRun categorical = FitAndAnswer(kPlugin, Quick(3, {{"critic", std::string("categorical")}}), problem, 7, 5);
+  const FittedRun categorical =
+      FitAndAnswer(kPlugin, Quick(3, {{"critic", std::string("categorical")}}), problem, 7, 5);
   ASSERT_EQ(categorical.fit_error, "");
   EXPECT_TRUE(categorical.progress.Curve(metrics::kFgsmImprovement).empty());
   EXPECT_EQ(categorical.progress.Curve(metrics::kReturnKl).size(), 3u);
@@ -191,10 +194,12 @@ TEST(DrIbA2c, StopsEarlyWhenTheValidationCvarStalls) {
       problem, 8, 5);
   ASSERT_EQ(run.fit_error, "");
   EXPECT_EQ(run.progress.Curve(metrics::kActorLoss).size(), 23u);
-  const FittedRun sooner = FitAndAnswer(
-      kPlugin,
-      Quick(100, {{"actor_lr", 0.0}, {"patience", std::int64_t{3}}, {"min_epochs", std::int64_t{2}}, {"normalization", std::string("none")}}),
-      problem, 8, 5);
+  const FittedRun sooner = FitAndAnswer(kPlugin,
+                                        Quick(100, {{"actor_lr", 0.0},
+                                                    {"patience", std::int64_t{3}},
+                                                    {"min_epochs", std::int64_t{2}},
+                                                    {"normalization", std::string("none")}}),
+                                        problem, 8, 5);
   EXPECT_EQ(sooner.progress.Curve(metrics::kActorLoss).size(), 5u);
 }
 
@@ -203,7 +208,8 @@ TEST(DrIbA2c, RefusesWhatItCannotDo) {
   EXPECT_NE(CreationError(kPlugin, {{"risk", std::string("expectile")}, {"risk_parameter", 1.0}}).find("tau in (0, 1)"),
             std::string::npos);
   EXPECT_NE(CreationError(kPlugin, {{"risk_parameter", 0.0}}).find("alpha in (0, 1]"), std::string::npos);
-  EXPECT_NE(CreationError(kPlugin, {{"normalization", std::string("batchnorm")}, {"batch", std::int64_t{1}}}).find("batch >= 2"),
+  EXPECT_NE(CreationError(kPlugin, {{"normalization", std::string("batchnorm")}, {"batch", std::int64_t{1}}})
+                .find("batch >= 2"),
             std::string::npos);
   EXPECT_NE(CreationError(kPlugin, {{"critic", std::string("dqn")}}).find("critic"), std::string::npos);
 
@@ -221,7 +227,8 @@ TEST(DrIbA2c, RefusesAWindowUnlikeItsTrainingWindows) {
   EXPECT_NE(run.answers.front().message.find("was fitted on a 22-value latent state"), std::string::npos)
       << run.answers.front().message;
   const FittedRun wider = FitAndAnswerOther(kPlugin, Quick(1), latent, SyntheticProblem(ProblemKind::kLatentState, 8));
-  EXPECT_NE(wider.answers.front().message.find("fitted for 4 parameters"), std::string::npos) << wider.answers.front().message;
+  EXPECT_NE(wider.answers.front().message.find("fitted for 4 parameters"), std::string::npos)
+      << wider.answers.front().message;
 }
 
 }  // namespace

@@ -16,10 +16,12 @@ TEST(Ga, SameSeedSameRun) {
 }
 
 TEST(Ga, EvaluatesThePopulationThenEachGenerationsOffspringAsOneBatch) {
-  const SearchRun run = RunSearch("ga", {{"tolerance_percent", 0.0}, {"patience", 1000}}, OffCentreOptimum(4), 25 + 24 * 30, 1);
+  const SearchRun run =
+      RunSearch("ga", {{"tolerance_percent", 0.0}, {"patience", 1000}}, OffCentreOptimum(4), 25 + 24 * 30, 1);
   ASSERT_EQ(run.batch_sizes.size(), 31u);
   EXPECT_EQ(run.batch_sizes.front(), 25u);
-  for (std::size_t i = 1; i < run.batch_sizes.size(); ++i) EXPECT_EQ(run.batch_sizes[i], 24u);  // the elite is kept, not re-evaluated
+  for (std::size_t i = 1; i < run.batch_sizes.size(); ++i)
+    EXPECT_EQ(run.batch_sizes[i], 24u);  // the elite is kept, not re-evaluated
 
   const SearchRun without_elites = RunSearch("ga", {{"elites", 0}}, OffCentreOptimum(4), 200, 1);
   for (std::size_t size : without_elites.batch_sizes) EXPECT_EQ(size, 25u);
@@ -42,15 +44,18 @@ void ExpectBlocksComeFromTheInitialPopulation(std::size_t dim, const std::vector
     }
     for (std::size_t i = 25; i < points; ++i) {
       const std::vector<double> block(run.points.begin() + i * dim + begin, run.points.begin() + i * dim + end);
-      ASSERT_TRUE(initial_blocks.contains(block)) << "d = " << dim << ", point " << i << ", genes " << begin << ".." << end - 1;
+      ASSERT_TRUE(initial_blocks.contains(block))
+          << "d = " << dim << ", point " << i << ", genes " << begin << ".." << end - 1;
     }
   }
   // ...and the cuts do mix parents: some child pairs blocks of two different initial chromosomes.
   std::set<std::vector<double>> initial;
-  for (std::size_t i = 0; i < 25; ++i) initial.emplace(run.points.begin() + i * dim, run.points.begin() + (i + 1) * dim);
+  for (std::size_t i = 0; i < 25; ++i)
+    initial.emplace(run.points.begin() + i * dim, run.points.begin() + (i + 1) * dim);
   std::size_t recombined = 0;
   for (std::size_t i = 25; i < points; ++i) {
-    recombined += !initial.contains(std::vector<double>(run.points.begin() + i * dim, run.points.begin() + (i + 1) * dim));
+    recombined +=
+        !initial.contains(std::vector<double>(run.points.begin() + i * dim, run.points.begin() + (i + 1) * dim));
   }
   EXPECT_GT(recombined, 0u) << "d = " << dim;
 }
@@ -97,15 +102,17 @@ TEST(Ga, GetsCloseToTheOptimumOfAShiftedQuadratic) {
       EXPECT_EQ(paper.result.status, sdk::Status::kConverged) << paper.result.message;
       EXPECT_LT(paper.distance_to_optimum, 0.08) << "d = " << dim << ", seed " << seed;
       // ...and without it the search keeps closing in.
-      const SearchRun longer = RunSearch("ga", {{"tolerance_percent", 0.0}, {"patience", 1000}}, OffCentreOptimum(dim), 3000, seed);
+      const SearchRun longer =
+          RunSearch("ga", {{"tolerance_percent", 0.0}, {"patience", 1000}}, OffCentreOptimum(dim), 3000, seed);
       EXPECT_LT(longer.distance_to_optimum, 0.035) << "d = " << dim << ", seed " << seed;
     }
   }
 }
 
 TEST(Ga, RefusesAsManyElitesAsChromosomes) {
-  EXPECT_NE(CreationError("ga", {{"population", 10}, {"elites", 10}}).find("elites (10) must be fewer than population (10)"),
-            std::string::npos);
+  EXPECT_NE(
+      CreationError("ga", {{"population", 10}, {"elites", 10}}).find("elites (10) must be fewer than population (10)"),
+      std::string::npos);
   EXPECT_EQ(CreationError("ga", {{"population", 10}, {"elites", 9}}), "");
 }
 

@@ -12,8 +12,8 @@ namespace eqbench::search_test {
 namespace {
 
 TEST(Grid, EvaluatesTheWholeGridInLexicographicOrderWhenItFits) {
-  const SearchRun run = RunSearch("grid", {{"levels", std::int64_t{3}}, {"batch", std::int64_t{4}}},
-                                  OffCentreOptimum(2), 100, 1);
+  const SearchRun run =
+      RunSearch("grid", {{"levels", std::int64_t{3}}, {"batch", std::int64_t{4}}}, OffCentreOptimum(2), 100, 1);
   EXPECT_EQ(run.result.status, sdk::Status::kConverged) << run.result.message;
   EXPECT_EQ(run.result.evaluations, 9u);
   EXPECT_EQ(run.batch_sizes, (std::vector<std::size_t>{4, 4, 1}));
@@ -47,8 +47,10 @@ TEST(Grid, SpendsAnExactBudgetOnTheWholeGrid) {
 TEST(Grid, SameSeedSameRunWhenTheGridIsTruncated) { ExpectSameRunForSameSeed("grid", {}, 8, 300, 4); }
 
 TEST(Grid, OptionsAreChecked) {
-  EXPECT_EQ(CreationError("grid", {{"levels", std::int64_t{1}}}), "plugin 'grid': option 'levels': 1 is outside [2, 1001]");
-  EXPECT_EQ(CreationError("grid", {{"batch", std::int64_t{0}}}), "plugin 'grid': option 'batch': 0 is outside [1, 1000000]");
+  EXPECT_EQ(CreationError("grid", {{"levels", std::int64_t{1}}}),
+            "plugin 'grid': option 'levels': 1 is outside [2, 1001]");
+  EXPECT_EQ(CreationError("grid", {{"batch", std::int64_t{0}}}),
+            "plugin 'grid': option 'batch': 0 is outside [1, 1000000]");
 }
 
 }  // namespace

@@ -36,8 +36,7 @@ std::vector<float> Channel(const std::vector<float>& x, std::size_t delay, const
   std::vector<float> y(x.size());
   for (std::size_t n = 0; n < x.size(); ++n) {
     double v = offset;
-    for (std::size_t k = 0; k < h.size(); ++k)
-      v += n >= delay + k ? h[k] * x[n - delay - k] : h[k] * x[0];
+    for (std::size_t k = 0; k < h.size(); ++k) v += n >= delay + k ? h[k] * x[n - delay - k] : h[k] * x[0];
     y[n] = static_cast<float>(v + (noise_v > 0.0 ? noise(engine) : 0.0));
   }
   return y;

@@ -9,15 +9,19 @@
 namespace eqbench::search_test {
 namespace {
 
-const std::vector<std::string> kSupported = {
-    "GN_DIRECT",  "GN_DIRECT_L",  "GN_DIRECT_L_RAND", "GN_DIRECT_NOSCAL", "GN_DIRECT_L_NOSCAL", "GN_DIRECT_L_RAND_NOSCAL",
-    "GN_ORIG_DIRECT", "GN_ORIG_DIRECT_L", "GN_CRS2_LM", "GN_MLSL", "GN_MLSL_LDS", "G_MLSL", "G_MLSL_LDS",
-    "GN_ISRES", "GN_ESCH", "LN_PRAXIS", "LN_COBYLA", "LN_NEWUOA_BOUND", "LN_NELDERMEAD", "LN_SBPLX", "LN_BOBYQA"};
+const std::vector<std::string> kSupported = {"GN_DIRECT",        "GN_DIRECT_L",        "GN_DIRECT_L_RAND",
+                                             "GN_DIRECT_NOSCAL", "GN_DIRECT_L_NOSCAL", "GN_DIRECT_L_RAND_NOSCAL",
+                                             "GN_ORIG_DIRECT",   "GN_ORIG_DIRECT_L",   "GN_CRS2_LM",
+                                             "GN_MLSL",          "GN_MLSL_LDS",        "G_MLSL",
+                                             "G_MLSL_LDS",       "GN_ISRES",           "GN_ESCH",
+                                             "LN_PRAXIS",        "LN_COBYLA",          "LN_NEWUOA_BOUND",
+                                             "LN_NELDERMEAD",    "LN_SBPLX",           "LN_BOBYQA"};
 
 TEST(Nlopt, EveryAlgorithmStaysWithinTheBudgetOnePointAtATime) {
   for (const std::string& algorithm : kSupported) {
     for (std::size_t budget : {1u, 150u}) {
-      const SearchRun run = RunSearch("nlopt", {{"algorithm", algorithm}, {"xtol_rel", 0.0}}, OffCentreOptimum(4), budget, 1);
+      const SearchRun run =
+          RunSearch("nlopt", {{"algorithm", algorithm}, {"xtol_rel", 0.0}}, OffCentreOptimum(4), budget, 1);
       EXPECT_NE(run.result.status, sdk::Status::kFailed) << algorithm << ": " << run.result.message;
       EXPECT_LE(run.result.evaluations, budget) << algorithm;
       EXPECT_EQ(run.result.params.size(), 4u) << algorithm;
@@ -69,8 +73,8 @@ TEST(Nlopt, DefaultDirectLFindsTheOptimumOfAShiftedQuadratic) {
 
 TEST(Nlopt, MlslRunsItsLocalAlgorithm) {
   for (const std::string local : {"LN_BOBYQA", "LN_COBYLA", "LN_SBPLX"}) {
-    const SearchRun run = RunSearch("nlopt", {{"algorithm", "GN_MLSL_LDS"}, {"local_algorithm", local}},
-                                    OffCentreOptimum(4), 1500, 4);
+    const SearchRun run =
+        RunSearch("nlopt", {{"algorithm", "GN_MLSL_LDS"}, {"local_algorithm", local}}, OffCentreOptimum(4), 1500, 4);
     EXPECT_LT(run.distance_to_optimum, 1e-3) << local << ": " << run.result.message;
   }
 }
@@ -78,7 +82,8 @@ TEST(Nlopt, MlslRunsItsLocalAlgorithm) {
 TEST(Nlopt, RefusesAnUnknownAlgorithmListingTheSupportedOnes) {
   const std::string error = CreationError("nlopt", {{"algorithm", "LD_LBFGS"}});
   EXPECT_NE(error.find("LD_LBFGS"), std::string::npos) << error;
-  for (const std::string& algorithm : kSupported) EXPECT_NE(error.find('"' + algorithm + '"'), std::string::npos) << error;
+  for (const std::string& algorithm : kSupported)
+    EXPECT_NE(error.find('"' + algorithm + '"'), std::string::npos) << error;
   EXPECT_NE(CreationError("nlopt", {{"local_algorithm", "GN_DIRECT"}}), "");
 }
 

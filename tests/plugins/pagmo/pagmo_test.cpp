@@ -9,7 +9,8 @@
 namespace eqbench::search_test {
 namespace {
 
-const std::vector<std::string> kSupported = {"cmaes", "xnes", "de", "sade", "de1220", "pso", "pso_gen", "sga", "gwo", "bee_colony"};
+const std::vector<std::string> kSupported = {"cmaes", "xnes",    "de",  "sade", "de1220",
+                                             "pso",   "pso_gen", "sga", "gwo",  "bee_colony"};
 
 TEST(Pagmo, EveryAlgorithmSpendsTheBudgetAndNoMore) {
   for (const std::string& algorithm : kSupported) {
@@ -29,14 +30,15 @@ TEST(Pagmo, EveryAlgorithmIsDeterministicForASeed) {
 }
 
 TEST(Pagmo, PsoGenEvaluatesEachGenerationAsOneBatch) {
-  const SearchRun run = RunSearch("pagmo", {{"algorithm", "pso_gen"}, {"population", 16}}, OffCentreOptimum(4), 16 * 10, 2);
+  const SearchRun run =
+      RunSearch("pagmo", {{"algorithm", "pso_gen"}, {"population", 16}}, OffCentreOptimum(4), 16 * 10, 2);
   ASSERT_EQ(run.batch_sizes.size(), 10u);
   for (std::size_t size : run.batch_sizes) EXPECT_EQ(size, 16u);
 }
 
 TEST(Pagmo, AGivenGenerationCountIsAnUpperLimit) {
-  const SearchRun run = RunSearch("pagmo", {{"algorithm", "de"}, {"population", 10}, {"generations", 5}},
-                                  OffCentreOptimum(4), 1000, 3);
+  const SearchRun run =
+      RunSearch("pagmo", {{"algorithm", "de"}, {"population", 10}, {"generations", 5}}, OffCentreOptimum(4), 1000, 3);
   EXPECT_EQ(run.result.status, sdk::Status::kMaxIterations) << run.result.message;
   EXPECT_EQ(run.result.evaluations, 10u * (1u + 5u));
 }

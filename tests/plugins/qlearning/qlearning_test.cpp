@@ -45,8 +45,9 @@ TEST(QLearning, TheSameSeedGivesTheSamePolicy) {
 }
 
 TEST(QLearning, RecordsItsTrainingCurvesEveryEpoch) {
-  ExpectCurves(FitAndAnswer(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 4), 3, 2),
-               {sdk::metrics::kCriticLoss, sdk::metrics::kMeanReward, sdk::metrics::kExplorationEpsilon}, 3);
+  ExpectCurves(
+      FitAndAnswer(kPlugin, {{"epochs", std::int64_t{3}}}, SyntheticProblem(ProblemKind::kLatentState, 4), 3, 2),
+      {sdk::metrics::kCriticLoss, sdk::metrics::kMeanReward, sdk::metrics::kExplorationEpsilon}, 3);
 }
 
 }  // namespace

@@ -22,8 +22,13 @@ constexpr double kDtPs = 10.0;
 constexpr double kUiPs = 156.25;
 
 sdk::Task MakeTask(SyntheticWindow& window, sdk::Objective& objective, sdk::Rng& rng) {
-  return sdk::Task{.window_v = window.window, .input_v = {}, .dt_ps = kDtPs, .ui_ps = kUiPs, .state = window.state,
-                   .objective = objective, .rng = rng};
+  return sdk::Task{.window_v = window.window,
+                   .input_v = {},
+                   .dt_ps = kDtPs,
+                   .ui_ps = kUiPs,
+                   .state = window.state,
+                   .objective = objective,
+                   .rng = rng};
 }
 
 template <typename Answer>
@@ -76,7 +81,8 @@ SyntheticWindow SyntheticProblem::Draw(sdk::Rng& rng) const {
     const double amplitude = rng.Uniform(0.05, 0.45);
     const double phase = rng.Uniform(0.0, 2.0 * std::numbers::pi);
     for (std::size_t t = 0; t < kWindowSamples; ++t)
-      w.window.push_back(static_cast<float>(amplitude * std::sin(2.0 * std::numbers::pi * t * kDtPs / (7.0 * kUiPs) + phase)));
+      w.window.push_back(
+          static_cast<float>(amplitude * std::sin(2.0 * std::numbers::pi * t * kDtPs / (7.0 * kUiPs) + phase)));
     std::fill(w.best.begin(), w.best.end(), 0.15 + 0.7 * (amplitude - 0.05) / 0.4);
     return w;
   }
@@ -94,7 +100,8 @@ SyntheticWindow SyntheticProblem::Draw(sdk::Rng& rng) const {
   if (kind_ == ProblemKind::kRiskBandit) {  // the state says nothing: the same for every window
     w.state.assign(kStateSize, 0.0f);
     w.rank = rng.Uniform();
-    w.best[0] = BanditReturn(BanditArm::kSafe, w.rank) > BanditReturn(BanditArm::kRisky, w.rank) ? kSafeAction : kRiskyAction;
+    w.best[0] =
+        BanditReturn(BanditArm::kSafe, w.rank) > BanditReturn(BanditArm::kRisky, w.rank) ? kSafeAction : kRiskyAction;
     return w;
   }
   for (std::size_t j = 0; j < kStateSize; ++j)
@@ -120,7 +127,8 @@ double SyntheticProblem::Value(const SyntheticWindow& window, std::span<const do
   return scale_ * (1.0 - squared / static_cast<double>(dim_));
 }
 
-SyntheticObjective::SyntheticObjective(const SyntheticProblem& problem, const SyntheticWindow& window, std::size_t budget)
+SyntheticObjective::SyntheticObjective(const SyntheticProblem& problem, const SyntheticWindow& window,
+                                       std::size_t budget)
     : sdk::Objective(problem.dim(), budget), problem_(problem), window_(window) {}
 
 bool SyntheticObjective::has_uncertainty() const { return problem_.kind() == ProblemKind::kUncertainOptimum; }
@@ -164,9 +172,9 @@ std::vector<double> RecordingProgress::Curve(std::string_view metric) const {
 
 namespace {
 
-FittedRun FitOnOneAnswerOnOther(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& fit,
-                                const SyntheticProblem& problem, std::uint64_t fit_seed, std::size_t test_windows,
-                                std::size_t budget) {
+FittedRun FitOnOneAnswerOnOther(const std::string& plugin, const sdk::OptionValues& options,
+                                const SyntheticProblem& fit, const SyntheticProblem& problem, std::uint64_t fit_seed,
+                                std::size_t test_windows, std::size_t budget) {
   FittedRun run;
   plugin_host::HostedOptimizer optimizer = Host().Create(plugin, options);
   SyntheticTrainingSet training(fit, fit_seed);
@@ -212,8 +220,9 @@ double BestValue(const SyntheticProblem& problem, std::size_t test_windows) {
 }
 
 double ConstantValue(const SyntheticProblem& problem, double level, std::size_t test_windows) {
-  return MeanOverTestWindows(problem, test_windows,
-                             [&](const SyntheticWindow&, sdk::Rng&) { return std::vector<double>(problem.dim(), level); });
+  return MeanOverTestWindows(problem, test_windows, [&](const SyntheticWindow&, sdk::Rng&) {
+    return std::vector<double>(problem.dim(), level);
+  });
 }
 
 std::string CreationError(const std::string& plugin, const sdk::OptionValues& options) {
@@ -267,12 +276,12 @@ void ExpectClosesHalfTheGap(const FittedRun& run, const SyntheticProblem& proble
   ASSERT_EQ(run.fit_error, "");
   const double best = BestValue(problem), constant = ConstantValue(problem, 0.5);
   EXPECT_GT(run.mean_value, RandomPolicyValue(problem));
-  EXPECT_LT(best - run.mean_value, 0.5 * (best - constant)) << "mean " << run.mean_value << ", constant " << constant
-                                                            << ", best " << best;
+  EXPECT_LT(best - run.mean_value, 0.5 * (best - constant))
+      << "mean " << run.mean_value << ", constant " << constant << ", best " << best;
 }
 
-void ExpectSameSeedSamePolicy(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
-                              const std::vector<std::string_view>& metrics) {
+void ExpectSameSeedSamePolicy(const std::string& plugin, const sdk::OptionValues& options,
+                              const SyntheticProblem& problem, const std::vector<std::string_view>& metrics) {
   const FittedRun first = FitAndAnswer(plugin, options, problem, 5, 20);
   const FittedRun second = FitAndAnswer(plugin, options, problem, 5, 20);
   const FittedRun other = FitAndAnswer(plugin, options, problem, 6, 20);
@@ -280,7 +289,8 @@ void ExpectSameSeedSamePolicy(const std::string& plugin, const sdk::OptionValues
   ASSERT_EQ(first.answers.size(), second.answers.size());
   for (std::size_t i = 0; i < first.answers.size(); ++i) EXPECT_EQ(first.answers[i].params, second.answers[i].params);
   bool differs = false;
-  for (std::size_t i = 0; i < first.answers.size(); ++i) differs = differs || first.answers[i].params != other.answers[i].params;
+  for (std::size_t i = 0; i < first.answers.size(); ++i)
+    differs = differs || first.answers[i].params != other.answers[i].params;
   EXPECT_TRUE(differs) << "another fit seed gave the same answers";
   for (const std::string_view metric : metrics)
     EXPECT_EQ(first.progress.Curve(metric), second.progress.Curve(metric)) << metric;

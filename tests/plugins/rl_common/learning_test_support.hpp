@@ -180,8 +180,8 @@ void ExpectSeesTheSpreadHalfUnlessStateMean(const std::string& plugin, sdk::Opti
 // constant answer (all 0.5, where an untrained policy starts) and the optimum.
 void ExpectClosesHalfTheGap(const FittedRun& run, const SyntheticProblem& problem);
 // The same fit seed gives the same answers and the same loss curves (`metrics`); another seed other answers.
-void ExpectSameSeedSamePolicy(const std::string& plugin, const sdk::OptionValues& options, const SyntheticProblem& problem,
-                              const std::vector<std::string_view>& metrics);
+void ExpectSameSeedSamePolicy(const std::string& plugin, const sdk::OptionValues& options,
+                              const SyntheticProblem& problem, const std::vector<std::string_view>& metrics);
 // Every metric has one finite value per epoch (`epochs` of them), the validation two more (step 0).
 void ExpectCurves(const FittedRun& run, const std::vector<std::string_view>& metrics, std::size_t epochs);
 

@@ -61,8 +61,8 @@ TEST(ProjectCategorical, SplitsMassBetweenNeighbouringAtomsAndClampsTheEnds) {
   EXPECT_TRUE(torch::allclose(ProjectCategorical(torch::tensor({5.0}, torch::kDouble), terminal, any, atoms, 0.9),
                               torch::tensor({{0.0, 0.0, 1.0}}, torch::kDouble)));
   // Bootstrapped: r + γ z_j with r = 0, γ = 0.5 moves the atoms to -0.5, 0, 0.5.
-  const torch::Tensor next = ProjectCategorical(torch::zeros({1}, torch::kDouble), torch::zeros({1}, torch::kDouble),
-                                                any, atoms, 0.5);
+  const torch::Tensor next =
+      ProjectCategorical(torch::zeros({1}, torch::kDouble), torch::zeros({1}, torch::kDouble), any, atoms, 0.5);
   EXPECT_TRUE(torch::allclose(next, torch::tensor({{0.1, 0.3 + 0.1 + 0.25, 0.25}}, torch::kDouble)));
   EXPECT_NEAR(next.sum().item<double>(), 1.0, 1e-12);
 }
@@ -73,13 +73,17 @@ TEST(ProjectCategorical, SplitsMassBetweenNeighbouringAtomsAndClampsTheEnds) {
 torch::Tensor LearnUniformReturns(CriticKind kind) {
   torch::manual_seed(3);
   at::Generator generator = at::detail::createCPUGenerator(5);
-  const CriticOptions options{.kind = kind, .states = 2, .actions = 1, .quantiles = 21, .huber_kappa = 0.01, .support = 1.5};
+  const CriticOptions options{
+      .kind = kind, .states = 2, .actions = 1, .quantiles = 21, .huber_kappa = 0.01, .support = 1.5};
   std::shared_ptr<ReturnCriticImpl> critic = MakeCritic(options), target = MakeCritic(options);
   torch::optim::Adam adam(critic->parameters(), torch::optim::AdamOptions(5e-3));
   const torch::Tensor states = torch::full({64, 2}, 0.3), actions = torch::full({64, 1}, 0.7);
   for (int step = 0; step < 400; ++step) {
-    const Transitions batch{.states = states, .actions = actions, .rewards = torch::rand({64}, generator),
-                            .next_states = {}, .done = torch::ones({64})};
+    const Transitions batch{.states = states,
+                            .actions = actions,
+                            .rewards = torch::rand({64}, generator),
+                            .next_states = {},
+                            .done = torch::ones({64})};
     const torch::Tensor loss = critic->Loss(batch, {}, *target, 0.98, generator);
     adam.zero_grad();
     loss.backward();
@@ -132,7 +136,9 @@ TEST(RiskBandit, TheQuantileLossIsMinimizedAtTheAnalyticQuantiles) {
     const torch::Tensor expected = AnalyticQuantiles(arm, kLevels);
     for (std::int64_t i = 0; i < kLevels; ++i) {
       const torch::Tensor level = taus.narrow(0, i, 1);
-      const auto loss = [&](double theta) { return QuantileHuberLoss(Row({theta}), level, targets, kKappa).item<double>(); };
+      const auto loss = [&](double theta) {
+        return QuantileHuberLoss(Row({theta}), level, targets, kKappa).item<double>();
+      };
       const double q = expected[i].item<double>();
       EXPECT_LT(loss(q), loss(q - kStep)) << "arm " << static_cast<int>(arm) << ", level " << i + 1;
       EXPECT_LT(loss(q), loss(q + kStep)) << "arm " << static_cast<int>(arm) << ", level " << i + 1;
@@ -153,13 +159,16 @@ std::pair<torch::Tensor, torch::Tensor> LearnBanditQuantiles(CriticKind kind, do
   constexpr std::int64_t kBatch = 64;
   const torch::Tensor states = torch::zeros({kBatch, 22});
   const torch::Tensor risky = torch::arange(kBatch) % 2 == 1;  // alternate rows: safe, risky
-  const torch::Tensor actions = torch::where(risky, learning_test::kRiskyAction, learning_test::kSafeAction).unsqueeze(1).to(torch::kFloat);
+  const torch::Tensor actions =
+      torch::where(risky, learning_test::kRiskyAction, learning_test::kSafeAction).unsqueeze(1).to(torch::kFloat);
   for (int step = 0; step < steps; ++step) {
     const torch::Tensor u = torch::rand({kBatch}, generator, torch::kDouble);
     const torch::Tensor safe_return = 0.9 + 0.2 * u;
     const torch::Tensor risky_return = torch::where(u < 0.1, -5.0 + 20.0 * u, 2.2 + 0.8 * (u - 0.1) / 0.9);
-    const Transitions batch{.states = states, .actions = actions,
-                            .rewards = torch::where(risky, risky_return, safe_return).to(torch::kFloat), .next_states = {},
+    const Transitions batch{.states = states,
+                            .actions = actions,
+                            .rewards = torch::where(risky, risky_return, safe_return).to(torch::kFloat),
+                            .next_states = {},
                             .done = torch::ones({kBatch})};
     const torch::Tensor loss = critic->Loss(batch, {}, *target, 0.98, generator);
     adam.zero_grad();
@@ -168,7 +177,9 @@ std::pair<torch::Tensor, torch::Tensor> LearnBanditQuantiles(CriticKind kind, do
   }
   torch::NoGradGuard no_grad;
   const torch::Tensor one = torch::zeros({1, 22});
-  const auto at = [&](double action) { return critic->Quantiles(one, torch::full({1, 1}, action)).squeeze(0).to(torch::kDouble); };
+  const auto at = [&](double action) {
+    return critic->Quantiles(one, torch::full({1, 1}, action)).squeeze(0).to(torch::kDouble);
+  };
   return {at(learning_test::kSafeAction), at(learning_test::kRiskyAction)};
 }
 
@@ -180,13 +191,16 @@ std::pair<torch::Tensor, torch::Tensor> LearnBanditQuantiles(CriticKind kind, do
 TEST(RiskBandit, TheQuantileCriticRecoversEachActionsQuantiles) {
   const auto [safe, risky] = LearnBanditQuantiles(CriticKind::kQuantile, 0.1, 3000);
   using learning_test::BanditArm;
-  for (const auto& [name, learned, arm] : {std::tuple("safe", safe, BanditArm::kSafe), std::tuple("risky", risky, BanditArm::kRisky)}) {
+  for (const auto& [name, learned, arm] :
+       {std::tuple("safe", safe, BanditArm::kSafe), std::tuple("risky", risky, BanditArm::kRisky)}) {
     SCOPED_TRACE(name);
     const torch::Tensor expected = AnalyticQuantiles(arm, 51);
     const torch::Tensor error = (learned - expected).abs();
-    std::printf("%s arm: quantile error max %.3f, mean %.3f; CVaR_0.1 %.3f (analytic %.3f), mean %.3f (analytic %.3f)\n", name,
-                error.max().item<double>(), error.mean().item<double>(), Risk(RiskKind::kCvar, 0.1, learned.unsqueeze(0)),
-                learning_test::BanditCvar(arm, 0.1), Risk(RiskKind::kMean, 0.0, learned.unsqueeze(0)), learning_test::BanditMean(arm));
+    std::printf(
+        "%s arm: quantile error max %.3f, mean %.3f; CVaR_0.1 %.3f (analytic %.3f), mean %.3f (analytic %.3f)\n", name,
+        error.max().item<double>(), error.mean().item<double>(), Risk(RiskKind::kCvar, 0.1, learned.unsqueeze(0)),
+        learning_test::BanditCvar(arm, 0.1), Risk(RiskKind::kMean, 0.0, learned.unsqueeze(0)),
+        learning_test::BanditMean(arm));
     EXPECT_LT(error.max().item<double>(), 0.2) << learned;
     EXPECT_LT(error.mean().item<double>(), 0.05) << learned;
     // The CVaR at α = 0.1 of N = 51 quantiles averages the 5 lowest, τ = 0.0098..0.088: the mean of the
@@ -204,7 +218,8 @@ TEST(RiskBandit, TheQuantileCriticRecoversEachActionsQuantiles) {
 // -4.02). The CVaR still ranks the arms as the analytic one does.
 TEST(RiskBandit, WithThePapersKappaTheCvarStillPrefersTheSafeArm) {
   const auto [safe, risky] = LearnBanditQuantiles(CriticKind::kQuantile, 1.0, 3000);
-  const double cvar_safe = Risk(RiskKind::kCvar, 0.1, safe.unsqueeze(0)), cvar_risky = Risk(RiskKind::kCvar, 0.1, risky.unsqueeze(0));
+  const double cvar_safe = Risk(RiskKind::kCvar, 0.1, safe.unsqueeze(0)),
+               cvar_risky = Risk(RiskKind::kCvar, 0.1, risky.unsqueeze(0));
   std::printf("kappa 1: CVaR_0.1 safe %.3f, risky %.3f (analytic quantiles: %.3f, %.3f)\n", cvar_safe, cvar_risky,
               AnalyticQuantiles(learning_test::BanditArm::kSafe, 51).narrow(0, 0, 5).mean().item<double>(),
               AnalyticQuantiles(learning_test::BanditArm::kRisky, 51).narrow(0, 0, 5).mean().item<double>());
@@ -219,7 +234,10 @@ TEST(ReturnCritics, BootstrapOnlyThroughNonTerminalTransitions) {
     const CriticOptions options{.kind = kind, .states = 3, .actions = 2, .quantiles = 11};
     std::shared_ptr<ReturnCriticImpl> critic = MakeCritic(options), target = MakeCritic(options);
     const torch::Tensor s = torch::randn({8, 3}), a = torch::rand({8, 2});
-    const Transitions terminal{.states = s, .actions = a, .rewards = torch::rand({8}), .next_states = torch::randn({8, 3}),
+    const Transitions terminal{.states = s,
+                               .actions = a,
+                               .rewards = torch::rand({8}),
+                               .next_states = torch::randn({8, 3}),
                                .done = torch::ones({8})};
     Transitions bootstrapped = terminal;
     bootstrapped.done = torch::zeros({8});
@@ -227,14 +245,15 @@ TEST(ReturnCritics, BootstrapOnlyThroughNonTerminalTransitions) {
     const double without = critic->Loss(terminal, {}, *target, 0.98, generator).item<double>();
     EXPECT_NEAR(critic->Loss(terminal, next_actions, *target, 0.98, generator).item<double>(), without, 1e-6);
     EXPECT_NEAR(critic->Loss(bootstrapped, next_actions, *target, 0.0, generator).item<double>(), without, 1e-6);
-    EXPECT_GT(std::abs(critic->Loss(bootstrapped, next_actions, *target, 0.98, generator).item<double>() - without), 1e-4);
+    EXPECT_GT(std::abs(critic->Loss(bootstrapped, next_actions, *target, 0.98, generator).item<double>() - without),
+              1e-4);
   }
 }
 
 TEST(RiskMeasure, OnKnownQuantiles) {
   const torch::Tensor q = (torch::arange(1, 11, torch::kDouble) / 10.0).unsqueeze(0);  // 0.1 ... 1.0
-  EXPECT_NEAR(Risk(RiskKind::kCvar, 0.2, q), 0.15, 1e-12);  // the 2 lowest
-  EXPECT_NEAR(Risk(RiskKind::kCvar, 0.01, q), 0.1, 1e-12);  // at least one
+  EXPECT_NEAR(Risk(RiskKind::kCvar, 0.2, q), 0.15, 1e-12);                             // the 2 lowest
+  EXPECT_NEAR(Risk(RiskKind::kCvar, 0.01, q), 0.1, 1e-12);                             // at least one
   EXPECT_NEAR(Risk(RiskKind::kVar, 0.2, q), 0.2, 1e-12);
   EXPECT_NEAR(Risk(RiskKind::kMean, 0.0, q), 0.55, 1e-12);
   EXPECT_NEAR(Risk(RiskKind::kMeanVariance, 0.5, q), 0.55 - 0.5 * 0.0825, 1e-12);
@@ -283,9 +302,11 @@ TEST(GaussianPolicy, LogProbEntropyAndBounds) {
     const torch::Tensor std = d.log_std.exp();
     EXPECT_TRUE((std >= 0.01 - 1e-12).all().item<bool>() && (std <= 1.0 + 1e-12).all().item<bool>());
     const torch::Tensor u = d.mean + 0.3;
-    const torch::Tensor expected = (-0.5 * (0.3 / std).pow(2) - std.log() - 0.5 * std::log(2 * std::numbers::pi)).sum(-1);
+    const torch::Tensor expected =
+        (-0.5 * (0.3 / std).pow(2) - std.log() - 0.5 * std::log(2 * std::numbers::pi)).sum(-1);
     EXPECT_TRUE(torch::allclose(GaussianPolicyImpl::LogProb(d, u), expected));
-    EXPECT_TRUE(torch::allclose(GaussianPolicyImpl::Entropy(d), (0.5 * std::log(2 * std::numbers::pi * std::numbers::e) + std.log()).sum(-1)));
+    EXPECT_TRUE(torch::allclose(GaussianPolicyImpl::Entropy(d),
+                                (0.5 * std::log(2 * std::numbers::pi * std::numbers::e) + std.log()).sum(-1)));
     const torch::Tensor far = policy->Bound(torch::tensor({-3.0, 0.5, 4.0}, torch::kDouble));
     EXPECT_TRUE((far >= 0).all().item<bool>() && (far <= 1).all().item<bool>());
     const torch::Tensor answer = policy->Answer(s);
@@ -300,8 +321,8 @@ TEST(GaussianPolicy, LogProbEntropyAndBounds) {
 // random direction, one state at a time, in double precision.
 TEST(RiskPolicyGradient, MatchesFiniteDifferencesOnThreeStates) {
   torch::manual_seed(11);
-  GaussianPolicy policy(GaussianPolicyOptions{.states = 22, .actions = 4,
-                                              .body = MlpOptions{.normalization = Normalization::kSpectral}});
+  GaussianPolicy policy(
+      GaussianPolicyOptions{.states = 22, .actions = 4, .body = MlpOptions{.normalization = Normalization::kSpectral}});
   std::shared_ptr<ReturnCriticImpl> critic = MakeCritic(CriticOptions{.states = 22, .actions = 4});
   policy->to(torch::kDouble);
   critic->to(torch::kDouble);
@@ -346,7 +367,8 @@ TEST(RiskPolicyGradient, MatchesFiniteDifferencesOnThreeStates) {
       const double numeric = (up - down) / (2 * kStep);
       // Along the estimate's own direction the analytic value is its norm: a relative error. Along
       // a random direction the projection can be small: its error is measured against the norm.
-      EXPECT_LT(std::abs(analytic - numeric), 0.05 * norm) << "state " << state << ": " << analytic << " vs " << numeric;
+      EXPECT_LT(std::abs(analytic - numeric), 0.05 * norm)
+          << "state " << state << ": " << analytic << " vs " << numeric;
       if (own) relative_error_sum += std::abs(analytic - numeric) / std::abs(numeric);
     }
   }
@@ -377,7 +399,8 @@ TEST(ReplayBuffer, OverwritesTheOldestAndSamplesTheNewest) {
 
 TEST(TargetNetworks, SoftUpdateSnapshotAndRestore) {
   torch::manual_seed(5);
-  Mlp source(MlpOptions{.inputs = 3, .hidden = {4}, .outputs = 2}), target(MlpOptions{.inputs = 3, .hidden = {4}, .outputs = 2});
+  Mlp source(MlpOptions{.inputs = 3, .hidden = {4}, .outputs = 2}),
+      target(MlpOptions{.inputs = 3, .hidden = {4}, .outputs = 2});
   const std::vector<torch::Tensor> before = Snapshot(*target);
   SoftUpdate(*target, *source, 0.25);
   EXPECT_TRUE(torch::allclose(target->parameters()[0], 0.75 * before[0] + 0.25 * source->parameters()[0]));
@@ -388,7 +411,8 @@ TEST(TargetNetworks, SoftUpdateSnapshotAndRestore) {
 }
 
 TEST(PacBayes, PenaltyAndKl) {
-  const std::vector<torch::Tensor> theta{torch::tensor({1.0, 2.0}, torch::kDouble), torch::tensor({{2.0}}, torch::kDouble)};
+  const std::vector<torch::Tensor> theta{torch::tensor({1.0, 2.0}, torch::kDouble),
+                                         torch::tensor({{2.0}}, torch::kDouble)};
   EXPECT_DOUBLE_EQ(SquaredNorm(theta).item<double>(), 9.0);
   EXPECT_DOUBLE_EQ(PacPenalty(theta, 0.001, 1.0).item<double>(), 0.001 * 9.0 / 2.0);
   EXPECT_DOUBLE_EQ(KlPosteriorPrior(theta, 1.0, 1.0), 4.5);  // σ_Q = σ_P: ||θ||² / (2 σ_P²)
@@ -402,7 +426,8 @@ TEST(WindowFeatures, ConstantAndPeriodicWindows) {
   EXPECT_EQ(WindowFeatures(flat, 10.0, 156.25), expected);
   // A sine with a period of 2 UI: anti-correlated at 1 UI, correlated at 2 UI, median 0.
   std::vector<float> sine;
-  for (int t = 0; t < 10000; ++t) sine.push_back(static_cast<float>(0.2 * std::sin(2 * std::numbers::pi * t * 10.0 / 312.5)));
+  for (int t = 0; t < 10000; ++t)
+    sine.push_back(static_cast<float>(0.2 * std::sin(2 * std::numbers::pi * t * 10.0 / 312.5)));
   const std::vector<float> f = WindowFeatures(sine, 10.0, 156.25);
   ASSERT_EQ(f.size(), kWindowFeatureCount);
   EXPECT_NEAR(f[0], 0.0, 1e-3);
@@ -420,7 +445,13 @@ TEST(Observe, LatentStateFirstWindowFeaturesOtherwise) {
   sdk::Rng rng(1);
   learning_test::SyntheticWindow w = problem.Draw(rng);
   learning_test::SyntheticObjective objective(problem, w, 1);
-  sdk::Task task{.window_v = window, .input_v = {}, .dt_ps = 10.0, .ui_ps = 156.25, .state = state, .objective = objective, .rng = rng};
+  sdk::Task task{.window_v = window,
+                 .input_v = {},
+                 .dt_ps = 10.0,
+                 .ui_ps = 156.25,
+                 .state = state,
+                 .objective = objective,
+                 .rng = rng};
   EXPECT_EQ(Observe(task, StateView::kFull).values, state);
   EXPECT_EQ(Observe(task, StateView::kMean).values, (std::vector<float>{1, 2}));
   EXPECT_EQ(Observe(task, StateView::kFull).source, StateSource::kLatent);
@@ -582,7 +613,8 @@ TEST(HistogramKl, IsTheKlOfTheSmoothedHistograms) {
   EXPECT_EQ(HistogramKl(std::vector<double>{2.0}, std::vector<double>{2.0, 2.0}), 0.0);  // one value: no spread
   EXPECT_TRUE(std::isnan(HistogramKl({}, predicted)));
   // A predicted distribution far from the rewards diverges more than one close to them.
-  EXPECT_GT(HistogramKl(empirical, std::vector<double>{5.0, 6.0}), HistogramKl(empirical, std::vector<double>{0.0, 1.0}));
+  EXPECT_GT(HistogramKl(empirical, std::vector<double>{5.0, 6.0}),
+            HistogramKl(empirical, std::vector<double>{0.0, 1.0}));
 }
 
 }  // namespace

@@ -12,8 +12,7 @@ namespace eqbench {
 // renames it over `path`. On any failure the temporary file is removed and `path` is left
 // untouched: a stream or rename failure throws an InputError naming `path`, and an exception
 // thrown by `write` itself propagates unchanged.
-void WriteFileAtomically(const std::filesystem::path& path,
-                         const std::function<void(std::ostream&)>& write);
+void WriteFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 
 // Convenience for text and binary blobs.
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view bytes);

@@ -49,12 +49,12 @@ class UnitChannel {
 // pull-down drive of amplitude `swing_v` with the unit's raised-cosine edges (params.edge_ps), the
 // pulse that a lone 0 bit among 1s sends (docs/physics.md §1.1: v_s = VDDQ - V_tx (1 - b)).
 struct PulseResponse {
-  double dt_ps = 0.0;          // spacing of v
-  std::vector<double> v;       // v[n] at time n dt from the start of the pulse's first edge
+  double dt_ps = 0.0;     // spacing of v
+  std::vector<double> v;  // v[n] at time n dt from the start of the pulse's first edge
   double ui_ps = 0.0;
-  double peak_ps = 0.0;        // the main cursor: the time of the largest |v|
+  double peak_ps = 0.0;  // the main cursor: the time of the largest |v|
   double peak_v = 0.0;
-  double dc_gain = 0.0;        // |H_rx(0)|: the pulse's area is swing x dc_gain x UI
+  double dc_gain = 0.0;  // |H_rx(0)|: the pulse's area is swing x dc_gain x UI
 
   // v at `t_ps` (linear between samples, 0 outside the record).
   double At(double t_ps) const;

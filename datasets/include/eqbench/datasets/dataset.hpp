@@ -27,16 +27,16 @@ inline constexpr const char* kCaptureChannel = "capture";  // channel_source of 
 
 struct UnitInfo {
   int unit = 0;
-  std::string corner;            // "nominal" or "shifted"; "capture" for an imported unit
-  std::string channel_source;    // "synthetic", the Touchstone file name, or "capture" (imported)
-  ChannelFileInfo channel;           // a Touchstone unit's file checksum, through path and loss
+  std::string corner;          // "nominal" or "shifted"; "capture" for an imported unit
+  std::string channel_source;  // "synthetic", the Touchstone file name, or "capture" (imported)
+  ChannelFileInfo channel;     // a Touchstone unit's file checksum, through path and loss
   std::size_t samples = 0;
-  std::string d_i_file;          // relative to the dataset folder; empty: no transmitted record
+  std::string d_i_file;  // relative to the dataset folder; empty: no transmitted record
   std::string d_o_file;
-  std::string d_i_sha256;        // of the .npy file, as `sha256sum` prints it
+  std::string d_i_sha256;  // of the .npy file, as `sha256sum` prints it
   std::string d_o_sha256;
-  std::string capture_file;      // imported: the file the d_o record was read from (its name)
-  std::string capture_sha256;    // imported: that file's SHA-256
+  std::string capture_file;             // imported: the file the d_o record was read from (its name)
+  std::string capture_sha256;           // imported: that file's SHA-256
   std::optional<double> tx_swing_v;     // generated: the trained driver swing
   std::optional<ChannelParams> params;  // generated: the drawn parameters
 
@@ -47,8 +47,8 @@ struct DatasetManifest {
   int format_version = kDatasetFormatVersion;
   std::string source = kGeneratorSource;      // "generator" or "import"
   int generator_version = kGeneratorVersion;  // the generator that wrote it (1 when the manifest predates the key)
-  std::string preset;            // generated only
-  std::uint64_t seed = 0;        // generated only
+  std::string preset;                         // generated only
+  std::uint64_t seed = 0;                     // generated only
   double dt_ps = kDefaultDtPs;
   double ui_ps = kDdr5UiPs;
   std::vector<UnitInfo> units;
@@ -75,8 +75,8 @@ using StagedDatasetWriter = std::function<DatasetManifest(const std::filesystem:
 // cannot be written; on any failure the staging folder is removed and `dir` is not created).
 DatasetManifest WriteDatasetFolder(const std::filesystem::path& dir, const StagedDatasetWriter& write);
 // Writes one record of unit `info.unit` as <staging>/unit<k>/<name> and sets `file` and `sha256`.
-void WriteUnitRecord(const std::filesystem::path& staging, int unit, std::span<const float> samples,
-                     const char* name, std::string& file, std::string& sha256);
+void WriteUnitRecord(const std::filesystem::path& staging, int unit, std::span<const float> samples, const char* name,
+                     std::string& file, std::string& sha256);
 
 // The windows a dataset is cut into: zero-copy views of `length` samples starting every `stride`
 // samples; `count` = 0 takes every window that fits, otherwise the first `count` of them.

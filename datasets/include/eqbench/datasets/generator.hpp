@@ -22,33 +22,33 @@ namespace eqbench {
 struct ChannelParams {
   // Terminations (POD: both ODTs pull up to VDDQ).
   double vddq_v = 1.1;
-  double driver_ohm = 34.0;          // CPU driver output impedance
-  double odt_ohm = 48.0;             // target DRAM on-die termination
-  double nontarget_odt_ohm = 80.0;   // the other rank's termination, at the end of the stub
-  double rx_cap_pf = 0.8;            // DRAM input capacitance (both ranks)
+  double driver_ohm = 34.0;         // CPU driver output impedance
+  double odt_ohm = 48.0;            // target DRAM on-die termination
+  double nontarget_odt_ohm = 80.0;  // the other rank's termination, at the end of the stub
+  double rx_cap_pf = 0.8;           // DRAM input capacitance (both ranks)
   // Lines: motherboard trace, DIMM trace, and the stub to the other rank.
   double board_length_in = 5.0;
   double board_z0_ohm = 40.0;
   double dimm_length_in = 1.0;
   double dimm_z0_ohm = 45.0;
   double stub_length_in = 0.4;
-  double eps_eff = 4.0;              // effective dielectric constant (sets the delay)
-  double tan_delta = 0.02;           // dielectric loss tangent
-  double skin_db_per_in = 0.07;      // conductor loss in dB/inch at 1 GHz, scales as sqrt(f)
+  double eps_eff = 4.0;          // effective dielectric constant (sets the delay)
+  double tan_delta = 0.02;       // dielectric loss tangent
+  double skin_db_per_in = 0.07;  // conductor loss in dB/inch at 1 GHz, scales as sqrt(f)
   // Transmitter.
-  double edge_ps = 35.0;             // full raised-cosine edge duration
-  double rj_ps = 1.5;                // random jitter (rms) per edge
-  double clock_phase_ui = 0.0;       // bit-clock phase at the first sample, in UI (0..1)
+  double edge_ps = 35.0;        // full raised-cosine edge duration
+  double rj_ps = 1.5;           // random jitter (rms) per edge
+  double clock_phase_ui = 0.0;  // bit-clock phase at the first sample, in UI (0..1)
   // Far-end crosstalk from two aggressors: coupling time constants and skews.
   double fext_a_ps = 1.5;
   double fext_b_ps = 1.5;
   double skew_a_ps = 0.0;
   double skew_b_ps = 0.0;
   // Noise at the receiver.
-  double noise_mv = 5.0;             // random Gaussian (rms)
-  double supply_tone_mv = 20.0;      // VDDQ ripple amplitude
+  double noise_mv = 5.0;         // random Gaussian (rms)
+  double supply_tone_mv = 20.0;  // VDDQ ripple amplitude
   double supply_tone_mhz = 4.0;
-  double supply_tone_phase = 0.0;    // radians
+  double supply_tone_phase = 0.0;  // radians
   // Drive-strength training: the controller sets the driver's swing so that the median mask
   // margin of the received signal meets this target (docs/physics.md §1.5).
   double trained_mask_margin_mv = 40.0;
@@ -66,11 +66,11 @@ const char* CornerName(ProcessCorner corner);  // "nominal" or "shifted"
 // How each ChannelParams field is drawn: uniform in [lo, hi] of its corner (lo = hi: fixed).
 // This table is the whole process-corner model; docs/datasets.md restates it.
 struct ChannelParamDistribution {
-  const char* name;              // the manifest key
+  const char* name;  // the manifest key
   double ChannelParams::*field;
   double nominal_lo, nominal_hi;
   double shifted_lo, shifted_hi;
-  const char* doc;               // unit and meaning
+  const char* doc;  // unit and meaning
 };
 std::span<const ChannelParamDistribution> ChannelParamDistributions();
 
@@ -81,9 +81,9 @@ using MaskMarginProbe = std::function<double(std::span<const float> window_v)>;
 
 struct GeneratorConfig {
   std::string preset = "ddr5-6400";
-  int units = 8;                           // units drawn from the nominal population: 1..units
-  int shifted_units = 0;                   // then units+1..units+shifted_units from the shifted corner
-  std::size_t samples_per_unit = 310000;   // 300,000 windows of 10,000 samples at stride 1
+  int units = 8;                          // units drawn from the nominal population: 1..units
+  int shifted_units = 0;                  // then units+1..units+shifted_units from the shifted corner
+  std::size_t samples_per_unit = 310000;  // 300,000 windows of 10,000 samples at stride 1
   std::uint64_t seed = 1;
   // Touchstone .s2p/.s4p files replacing the synthetic line, `units_per_channel` units on each in
   // file order (units 1..N on the first, N+1..2N on the second, ...): `units` is then
@@ -136,9 +136,9 @@ inline constexpr double kLossReportHz = 3.2e9;
 
 // What a unit built on a Touchstone file records about it (empty for the synthetic line).
 struct ChannelFileInfo {
-  std::string sha256;              // of the Touchstone file, as `sha256sum` prints it
-  std::string through;             // the through path used: "single-ended" or "differential"
-  std::optional<double> loss_db;   // that through's insertion loss at kLossReportHz, dB
+  std::string sha256;             // of the Touchstone file, as `sha256sum` prints it
+  std::string through;            // the through path used: "single-ended" or "differential"
+  std::optional<double> loss_db;  // that through's insertion loss at kLossReportHz, dB
 
   bool operator==(const ChannelFileInfo&) const = default;
 };
@@ -147,11 +147,11 @@ struct UnitRecord {
   int unit = 0;
   ProcessCorner corner = ProcessCorner::kNominal;
   ChannelParams params;
-  std::string channel_source;   // "synthetic" or the Touchstone file name
-  ChannelFileInfo channel;          // a Touchstone unit's file checksum, through and loss
-  double tx_swing_v = 0.0;      // the trained driver swing (source volts)
-  std::vector<float> d_i;       // CPU-side driver pin voltage, volts
-  std::vector<float> d_o;       // DRAM-side receiver voltage, volts
+  std::string channel_source;  // "synthetic" or the Touchstone file name
+  ChannelFileInfo channel;     // a Touchstone unit's file checksum, through and loss
+  double tx_swing_v = 0.0;     // the trained driver swing (source volts)
+  std::vector<float> d_i;      // CPU-side driver pin voltage, volts
+  std::vector<float> d_o;      // DRAM-side receiver voltage, volts
 };
 
 // The transmitter's raised-cosine edge from 0 to 1 centred on t = 0, lasting edge_ps (§1.1).

@@ -6,8 +6,8 @@
 
 namespace eqbench {
 
-inline constexpr double kDefaultDtPs = 10.0;      // sampling interval of every record
-inline constexpr double kDdr5UiPs = 156.25;       // 6400 Mbps: 15.625 samples per UI (not an integer)
+inline constexpr double kDefaultDtPs = 10.0;          // sampling interval of every record
+inline constexpr double kDdr5UiPs = 156.25;           // 6400 Mbps: 15.625 samples per UI (not an integer)
 inline constexpr std::size_t kWindowSamples = 10000;  // n_x of the paper
 
 // Sample spacings eqbench handles: 0.1 ps (a 10 TS/s simulation) to 1 ns (a 1 GS/s scope). A CSV

@@ -16,9 +16,9 @@ namespace eqbench {
 struct TouchstoneData {
   int ports = 0;
   double reference_ohm = 50.0;
-  std::vector<double> freq_hz;                                 // strictly increasing
-  std::vector<std::vector<std::complex<double>>> s;            // one ports*ports matrix per frequency
-  std::string name;                                            // where the data came from, for messages
+  std::vector<double> freq_hz;                       // strictly increasing
+  std::vector<std::vector<std::complex<double>>> s;  // one ports*ports matrix per frequency
+  std::string name;                                  // where the data came from, for messages
 
   std::complex<double> S(std::size_t k, int i, int j) const { return s[k][(i - 1) * ports + (j - 1)]; }
 };
@@ -77,8 +77,8 @@ std::vector<std::complex<double>> ThroughResponse(const TouchstoneData& data, Th
 struct ImpulseResponse {
   std::vector<double> taps;
   double dt_ps = 0.0;
-  double dc_gain = 0.0;                 // sum of taps (≈ |H(0)|)
-  double noncausal_energy_fraction = 0; // energy in the last half of the IFFT record (wrap-around)
+  double dc_gain = 0.0;                  // sum of taps (≈ |H(0)|)
+  double noncausal_energy_fraction = 0;  // energy in the last half of the IFFT record (wrap-around)
 };
 
 // Converts H(f) to an impulse response: resample onto the FFT grid f_k = k/(n_fft·dt) by linear
@@ -93,10 +93,8 @@ struct ImpulseResponse {
 // data that start at or above Nyquist, dt_ps ≤ 0, or a bad n_fft/max_taps.
 // Causality check: if more than 1% of the energy lies in the second half of the record, throws
 // InputError(name, "impulse response is not causal ...").
-ImpulseResponse ToImpulseResponse(const std::vector<double>& freq_hz,
-                                  const std::vector<std::complex<double>>& h,
-                                  double dt_ps, std::size_t n_fft, std::size_t max_taps,
-                                  const std::string& name);
+ImpulseResponse ToImpulseResponse(const std::vector<double>& freq_hz, const std::vector<std::complex<double>>& h,
+                                  double dt_ps, std::size_t n_fft, std::size_t max_taps, const std::string& name);
 
 // The FFT size for ToImpulseResponse: the record n_fft·dt equals 1/Δf (Δf the mean frequency
 // step), the longest response the data can describe, so for a uniform grid the FFT bins fall on

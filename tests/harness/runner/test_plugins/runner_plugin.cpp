@@ -32,7 +32,8 @@ OptionsSchema Schema() {
       IntOption("batch", 10, 1, 1000, "points per objective call"),
       IntOption("delay_ms", 0, 0, 60000, "wait this long before each answer, in ms (slow cells for interrupt tests)"),
       IntOption("memory_mb", 0, 0, 1 << 20, "hog, hog_child: MiB of memory to fill")};
-  if constexpr (kBehaviour == "file") schema.push_back(FileOption("answer_file", "a number in [0, 1]: every parameter of the answer"));
+  if constexpr (kBehaviour == "file")
+    schema.push_back(FileOption("answer_file", "a number in [0, 1]: every parameter of the answer"));
   return schema;
 }
 
@@ -82,7 +83,7 @@ class RandomSearch final : public Optimizer {
       std::raise(SIGKILL);
     } else if constexpr (kBehaviour == "hog") {
       std::vector<char> block(memory_bytes_);
-      std::memset(block.data(), 1, block.size());  // resident, not just reserved
+      std::memset(block.data(), 1, block.size());         // resident, not just reserved
       asm volatile("" : : "r"(block.data()) : "memory");  // the stores happen
     } else if constexpr (kBehaviour == "hog_child") {
       if (fork() == 0) {
@@ -109,5 +110,4 @@ class RandomSearch final : public Optimizer {
 
 }  // namespace runner_test
 
-EQBENCH_PLUGIN(runner_test::RandomSearch, RUNNER_TEST_PLUGIN_NAME, "1.0.0", "Runner test plugin",
-               runner_test::Schema)
+EQBENCH_PLUGIN(runner_test::RandomSearch, RUNNER_TEST_PLUGIN_NAME, "1.0.0", "Runner test plugin", runner_test::Schema)

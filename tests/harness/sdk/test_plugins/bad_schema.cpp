@@ -3,14 +3,18 @@
 
 namespace bad_schema {
 
-eqbench::sdk::OptionsSchema Schema() { return {eqbench::sdk::IntOption("levels", 1, 2, 64, "grid values per parameter")}; }
+eqbench::sdk::OptionsSchema Schema() {
+  return {eqbench::sdk::IntOption("levels", 1, 2, 64, "grid values per parameter")};
+}
 
 class Centre final : public eqbench::sdk::Optimizer {
  public:
   explicit Centre(const eqbench::sdk::Options& /*options*/) {}
   eqbench::sdk::OptimizeResult Optimize(eqbench::sdk::Task& task) override {
-    return {.params = std::vector<double>(task.objective.dim(), 0.5), .status = eqbench::sdk::Status::kConverged,
-            .evaluations = 0, .message = "the centre"};
+    return {.params = std::vector<double>(task.objective.dim(), 0.5),
+            .status = eqbench::sdk::Status::kConverged,
+            .evaluations = 0,
+            .message = "the centre"};
   }
 };
 

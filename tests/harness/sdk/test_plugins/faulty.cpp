@@ -13,15 +13,15 @@ namespace faulty {
 eqbench::sdk::OptionsSchema Schema() {
   return {eqbench::sdk::StringOption("fault", "none",
                                      {"none", "throw_in_constructor", "throw_in_fit", "throw_in_optimize",
-                                      "throw_non_standard", "point_outside_box", "nan", "wrong_length",
-                                      "out_of_range"},
+                                      "throw_non_standard", "point_outside_box", "nan", "wrong_length", "out_of_range"},
                                      "how to misbehave")};
 }
 
 class Faulty final : public eqbench::sdk::Optimizer {
  public:
   explicit Faulty(const eqbench::sdk::Options& options) : fault_(options.GetString("fault")) {
-    if (fault_ == "throw_in_constructor") throw std::invalid_argument("faulty: refused in the constructor\nsecond line");
+    if (fault_ == "throw_in_constructor")
+      throw std::invalid_argument("faulty: refused in the constructor\nsecond line");
   }
 
   void Fit(eqbench::sdk::TrainingSet& /*training*/, eqbench::sdk::Progress& /*progress*/) override {

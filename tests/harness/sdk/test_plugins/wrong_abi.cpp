@@ -6,8 +6,9 @@
 namespace wrong_abi {
 
 const eqbench::sdk::PluginDescriptor* Describe() noexcept {
-  static constexpr eqbench::sdk::PluginDescriptor kDescriptor{eqbench::sdk::kAbiVersion + 1, nullptr, nullptr, nullptr,
-                                                              eqbench::sdk::MethodKind::kSearch, nullptr, nullptr, nullptr};
+  static constexpr eqbench::sdk::PluginDescriptor kDescriptor{
+      eqbench::sdk::kAbiVersion + 1,     nullptr, nullptr, nullptr,
+      eqbench::sdk::MethodKind::kSearch, nullptr, nullptr, nullptr};
   return &kDescriptor;
 }
 

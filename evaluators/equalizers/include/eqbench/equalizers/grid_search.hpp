@@ -12,9 +12,9 @@
 namespace eqbench::equalizers {
 
 struct GridSearchResult {
-  std::vector<double> params;     // the best grid point
-  double area_mv_ps = 0.0;        // its equalized window area
-  std::size_t evaluations = 0;    // levels^d
+  std::vector<double> params;   // the best grid point
+  double area_mv_ps = 0.0;      // its equalized window area
+  std::size_t evaluations = 0;  // levels^d
 };
 
 // Tries every point of the grid {0, 1/(levels-1), ..., 1}^d (odd `levels` include 0.5, the

@@ -13,11 +13,11 @@
 namespace eqbench::equalizers {
 
 struct PhysicalParam {
-  std::string name;        // "t1", "G_dc", ...
-  double normalized = 0.0; // in [0, 1]
-  double value = 0.0;      // in `unit`
-  std::string unit;        // "mV", "dB", "GHz", "" (G_p, a weight)
-  std::string meaning;     // "tap 1 (1 UI after the cursor)", "DC gain", ...
+  std::string name;         // "t1", "G_dc", ...
+  double normalized = 0.0;  // in [0, 1]
+  double value = 0.0;       // in `unit`
+  std::string unit;         // "mV", "dB", "GHz", "" (G_p, a weight)
+  std::string meaning;      // "tap 1 (1 UI after the cursor)", "DC gain", ...
 };
 
 // The physical values of `params01` for `equalizer` ("dfe4" or "ctle-dfe4") on `window`: the taps

@@ -35,12 +35,12 @@ struct EyeOptionNames {
 };
 
 struct EyeOptions {
-  double dt_ps = kDefaultDtPs;          // sample spacing of the window, in [kMinDtPs, kMaxDtPs]
-  double ui_ps = kDdr5UiPs;             // unit interval, in [kMinUiPs, kMaxUiPs]
-  double resolution_ps = 1.0;           // interpolation grid r, in [kMinEyeResolutionPs, ui_ps]
-  std::optional<double> vref_v;         // decision threshold; computed from the window when empty
-  double mask_width_ps = 35.0;          // mask aperture width (paper: 80 mV x 35 ps), at most ui_ps
-  double mask_half_height_v = 0.040;    // half of the mask aperture height
+  double dt_ps = kDefaultDtPs;        // sample spacing of the window, in [kMinDtPs, kMaxDtPs]
+  double ui_ps = kDdr5UiPs;           // unit interval, in [kMinUiPs, kMaxUiPs]
+  double resolution_ps = 1.0;         // interpolation grid r, in [kMinEyeResolutionPs, ui_ps]
+  std::optional<double> vref_v;       // decision threshold; computed from the window when empty
+  double mask_width_ps = 35.0;        // mask aperture width (paper: 80 mV x 35 ps), at most ui_ps
+  double mask_half_height_v = 0.040;  // half of the mask aperture height
 
   // True when every field is usable (in its range above, and ceil(ui_ps / resolution_ps) <=
   // kMaxEyeColumns); otherwise false with a one-line reason naming the field as `names` does and
@@ -102,9 +102,9 @@ class EyeAnalyzer {
 
  private:
   EyeOptions options_;
-  std::size_t min_samples_ = 0;  // the fewest samples that span two UIs
-  int n_columns_ = 0;     // N
-  int mask_columns_ = 0;  // k = ceil(mask width / w)
+  std::size_t min_samples_ = 0;                 // the fewest samples that span two UIs
+  int n_columns_ = 0;                           // N
+  int mask_columns_ = 0;                        // k = ceil(mask width / w)
   std::unique_ptr<internal::WindowFold> fold_;  // the fold plan of the last window length, and its buffers
   std::vector<float> upper_;
   std::vector<float> lower_;

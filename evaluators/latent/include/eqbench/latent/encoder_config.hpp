@@ -34,7 +34,7 @@ std::string_view InputTransformName(InputTransform input);  // "raw", "sorted", 
 std::vector<std::string> InputTransformNames();
 std::optional<InputTransform> InputTransformFromName(std::string_view name);
 
-std::string_view KindName(EncoderKind kind);                  // "ib", "ae", "ae-cls", "cae"
+std::string_view KindName(EncoderKind kind);  // "ib", "ae", "ae-cls", "cae"
 std::optional<EncoderKind> KindFromName(std::string_view name);
 std::vector<std::string> KindNames();
 
@@ -44,25 +44,25 @@ std::vector<std::string> KindNames();
 struct EncoderConfig {
   EncoderKind kind = EncoderKind::kIb;
   InputTransform input = InputTransform::kEnvelopes;
-  std::size_t input_length = 10000;        // n_x: samples per window
-  std::size_t latent_dim = 11;             // l
-  std::size_t hidden1 = 512;               // encoder n_x -> hidden1 -> hidden2 -> 2l (l for the autoencoders)
-  std::size_t hidden2 = 256;               // the decoder mirrors it: l -> hidden2 -> hidden1 -> n_x
-  std::size_t classifier_hidden = 64;      // classifier l -> 64 -> 1 (sigmoid)
-  double beta = 0.01;                      // weight of KL(q(z|d) || N(0, I)) (ib only)
-  double lambda_rec = 0.1;                 // weight of the reconstruction MSE (ib, ae-cls; ae and cae: 1)
-  double lambda_contractive = 0.01;        // weight of ||J_f(d)||_F^2 (cae only)
-  double lambda_area = 1.0;                // weight of the eye-area regression head's MSE (0: no head)
-  double dropout = 0.1;                    // on the encoder's two hidden layers, in training and inference
-  bool spectral_norm = true;               // every encoder and classifier weight divided by its spectral norm
-  int spectral_norm_every = 5;             // training steps between power iterations (the paper: 5)
-  double learning_rate = 1e-3;             // Adam
+  std::size_t input_length = 10000;    // n_x: samples per window
+  std::size_t latent_dim = 11;         // l
+  std::size_t hidden1 = 512;           // encoder n_x -> hidden1 -> hidden2 -> 2l (l for the autoencoders)
+  std::size_t hidden2 = 256;           // the decoder mirrors it: l -> hidden2 -> hidden1 -> n_x
+  std::size_t classifier_hidden = 64;  // classifier l -> 64 -> 1 (sigmoid)
+  double beta = 0.01;                  // weight of KL(q(z|d) || N(0, I)) (ib only)
+  double lambda_rec = 0.1;             // weight of the reconstruction MSE (ib, ae-cls; ae and cae: 1)
+  double lambda_contractive = 0.01;    // weight of ||J_f(d)||_F^2 (cae only)
+  double lambda_area = 1.0;            // weight of the eye-area regression head's MSE (0: no head)
+  double dropout = 0.1;                // on the encoder's two hidden layers, in training and inference
+  bool spectral_norm = true;           // every encoder and classifier weight divided by its spectral norm
+  int spectral_norm_every = 5;         // training steps between power iterations (the paper: 5)
+  double learning_rate = 1e-3;         // Adam
   std::size_t batch_size = 256;
-  int epochs = 60;                         // the paper trains 200 (docs/latent.md: why 60)
-  std::uint64_t seed = 1;                  // torch::manual_seed, projections, reference sample
-  std::size_t projections = 50;            // L: sliced-Wasserstein directions
-  std::size_t mmd_reference = 256;         // valid training latents kept for the MMD distance
-  int threads = 1;                         // torch intra-op threads (results depend on it)
+  int epochs = 60;                  // the paper trains 200 (docs/latent.md: why 60)
+  std::uint64_t seed = 1;           // torch::manual_seed, projections, reference sample
+  std::size_t projections = 50;     // L: sliced-Wasserstein directions
+  std::size_t mmd_reference = 256;  // valid training latents kept for the MMD distance
+  int threads = 1;                  // torch intra-op threads (results depend on it)
 
   // True when usable; otherwise false with a one-line reason naming the field.
   bool IsValid(std::string* error) const;

@@ -15,14 +15,14 @@ namespace eqbench::latent {
 
 // Weiszfeld's iterations with Vardi and Zhang's rule for an iterate on a data point.
 struct WeiszfeldOptions {
-  double tolerance = 1e-6;     // stop when an iteration moves the point less than this (latent units)
+  double tolerance = 1e-6;  // stop when an iteration moves the point less than this (latent units)
   int max_iterations = 10000;
 };
 
 struct WeiszfeldResult {
   std::vector<double> point;
   int iterations = 0;
-  bool converged = false;   // moved less than the tolerance, or a data point passed the optimality test
+  bool converged = false;  // moved less than the tolerance, or a data point passed the optimality test
   bool on_data_point = false;
 };
 
@@ -61,8 +61,9 @@ struct LatentGeometry {
 
   // Computes everything from the deterministic latents of the training windows and their labels.
   // Throws std::invalid_argument when no window is valid.
-  static LatentGeometry FromLatents(std::span<const double> latents, std::size_t dim, std::span<const unsigned char> valid,
-                                    std::size_t projections, std::size_t mmd_reference, std::uint64_t seed);
+  static LatentGeometry FromLatents(std::span<const double> latents, std::size_t dim,
+                                    std::span<const unsigned char> valid, std::size_t projections,
+                                    std::size_t mmd_reference, std::uint64_t seed);
 
   // True when the sizes agree and every value is finite; otherwise a one-line reason.
   bool IsValid(std::string* error) const;
@@ -81,7 +82,7 @@ class AnchorDistance {
   // `samples` (M x dim) and compares it with the reference valid latents; the others use the mean.
   double operator()(Distance distance, std::span<const float> mean, std::span<const float> samples = {}) const;
 
-  double Sw2(std::span<const float> mean) const;          // SW2 between the point and the anchor
+  double Sw2(std::span<const float> mean) const;  // SW2 between the point and the anchor
   double Euclidean(std::span<const float> mean) const;
   double Cosine(std::span<const float> mean) const;       // 1 - cos(angle between mean and anchor)
   double Mahalanobis(std::span<const float> mean) const;  // under the valid latents' covariance
@@ -89,7 +90,7 @@ class AnchorDistance {
 
  private:
   LatentGeometry geometry_;
-  std::vector<double> cholesky_;   // lower factor of the (ridged) valid covariance
+  std::vector<double> cholesky_;  // lower factor of the (ridged) valid covariance
   double reference_self_kernel_ = 0.0;
 };
 

@@ -31,7 +31,7 @@ void SetTorchThreads(int threads);
 class LatentModel;
 
 struct TrainingCallbacks {
-  std::function<void(const EpochMetrics&)> epoch_done;                    // after every epoch (a diverged one too)
+  std::function<void(const EpochMetrics&)> epoch_done;  // after every epoch (a diverged one too)
   std::function<void(int epoch, std::size_t batch, std::size_t batches)> batch_done;
 };
 

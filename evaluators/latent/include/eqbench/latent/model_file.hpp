@@ -32,18 +32,18 @@ inline constexpr int kTrainingVersion = 3;
 // One epoch of training: mean losses over the training batches, and the validation figures of the
 // deterministic network (dropout off) at the epoch's end. A NaN loss marks a diverged epoch.
 struct EpochMetrics {
-  int epoch = 0;             // 1-based
-  double loss = 0.0;         // the total loss the optimizer minimized
-  double bce = 0.0;          // classification (for ae and cae: the probe's, which trains only the probe)
-  double kl = 0.0;           // KL(q(z|d) || N(0, I)), nats (ib; 0 otherwise)
+  int epoch = 0;                // 1-based
+  double loss = 0.0;            // the total loss the optimizer minimized
+  double bce = 0.0;             // classification (for ae and cae: the probe's, which trains only the probe)
+  double kl = 0.0;              // KL(q(z|d) || N(0, I)), nats (ib; 0 otherwise)
   double reconstruction = 0.0;  // MSE per sample of the normalized window
-  double contractive = 0.0;  // ||J||_F^2 estimate (cae; 0 otherwise)
-  double area = 0.0;         // MSE of the area head on the standardized eye areas (0 without one)
+  double contractive = 0.0;     // ||J||_F^2 estimate (cae; 0 otherwise)
+  double area = 0.0;            // MSE of the area head on the standardized eye areas (0 without one)
   double validation_bce = 0.0;
   double validation_accuracy = 0.0;  // fraction of validation windows whose predicted validity is right
   double validation_reconstruction = 0.0;
   double seconds = 0.0;
-  bool diverged = false;     // a batch's loss was not finite: training stopped in this epoch
+  bool diverged = false;  // a batch's loss was not finite: training stopped in this epoch
 
   static std::vector<std::string> CsvColumns();
   std::vector<double> CsvValues() const;
@@ -51,8 +51,8 @@ struct EpochMetrics {
 
 // Where a model's training windows came from: loading refuses a model of another dataset.
 struct DatasetProvenance {
-  std::string checksum;             // DatasetManifest::Checksum()
-  std::vector<int> train_units;     // 1-based
+  std::string checksum;          // DatasetManifest::Checksum()
+  std::vector<int> train_units;  // 1-based
   std::size_t windows_per_unit = 0;
   std::size_t equalized_per_window = 0;  // extra copies equalized with random parameters
   double validation_fraction = 0.0;      // the tail of each record held out
@@ -74,8 +74,8 @@ struct ModelHeader {
   double input_std = 1.0;
   LatentGeometry geometry;
   int training_version = kTrainingVersion;  // of the code that trained it
-  int epochs_completed = 0;                // epochs whose weights the file holds
-  std::optional<int> diverged_at_epoch;    // set when training stopped on a non-finite loss
+  int epochs_completed = 0;                 // epochs whose weights the file holds
+  std::optional<int> diverged_at_epoch;     // set when training stopped on a non-finite loss
   std::size_t train_windows = 0;
   std::size_t validation_windows = 0;
   std::optional<EpochMetrics> last_epoch;  // the last completed epoch's metrics

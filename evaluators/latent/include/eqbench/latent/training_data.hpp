@@ -18,9 +18,9 @@ namespace eqbench::latent {
 // Windows of one length, row-major, with their labels and where they came from.
 struct WindowSet {
   std::size_t length = 0;
-  std::vector<float> samples;          // count() x length, volts
-  std::vector<unsigned char> valid;    // the eye mask verdict of each window (1: passes)
-  std::vector<float> area_mv_ps;       // its true eye's window area (may be empty when no one needs it)
+  std::vector<float> samples;        // count() x length, volts
+  std::vector<unsigned char> valid;  // the eye mask verdict of each window (1: passes)
+  std::vector<float> area_mv_ps;     // its true eye's window area (may be empty when no one needs it)
   std::vector<int> unit;
   std::vector<std::size_t> offset;
   std::vector<std::string> equalizer;  // "" for a raw window, else "dfe4" or "ctle-dfe4"
@@ -33,8 +33,8 @@ struct WindowSet {
 };
 
 struct WindowSetOptions {
-  std::vector<int> units;                // 1-based
-  std::size_t windows_per_unit = 500;    // raw windows, evenly spaced over each record
+  std::vector<int> units;              // 1-based
+  std::size_t windows_per_unit = 500;  // raw windows, evenly spaced over each record
   std::size_t length = kWindowSamples;
   std::size_t equalized_per_window = 1;  // equalized copies per raw window (alternating dfe4, ctle-dfe4)
   double validation_fraction = 0.1;      // windows starting in the last 10% of each record's starts: validation

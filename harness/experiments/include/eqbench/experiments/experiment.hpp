@@ -22,13 +22,13 @@ namespace eqbench::experiments {
 
 // The dataset the trials run on: a folder on disk, or one the generator makes from a preset.
 struct DatasetSpec {
-  std::filesystem::path path;   // non-empty: a dataset folder (relative to the experiment file)
-  std::string preset;           // otherwise: the generator preset, seed and size below
+  std::filesystem::path path;  // non-empty: a dataset folder (relative to the experiment file)
+  std::string preset;          // otherwise: the generator preset, seed and size below
   std::uint64_t seed = 0;
-  int units = 0;                // a folder's unit count, or how many nominal units to generate
-  int shifted_units = 0;        // generated only: units from the shifted corner after them
+  int units = 0;                     // a folder's unit count, or how many nominal units to generate
+  int shifted_units = 0;             // generated only: units from the shifted corner after them
   std::size_t samples_per_unit = 0;  // a folder's shortest unit, or how many samples to generate
-  std::string checksum;         // a folder's DatasetManifest::Checksum(); empty when generated
+  std::string checksum;              // a folder's DatasetManifest::Checksum(); empty when generated
   // Generated on Touchstone files (`channels`, relative to the experiment file): units_per_channel
   // units on each, in order; `units` is their product.
   std::vector<std::filesystem::path> channel_files;
@@ -43,8 +43,8 @@ struct DatasetSpec {
 // [segments]: how every unit's record is cut into training, validation and scored windows, and how
 // many training and validation windows the learning methods get per training unit.
 struct Segments {
-  RecordSegments record;                     // the fractions (unsegmented when record.train is 0)
-  std::int64_t train_windows_per_unit = 256;  // distinct training windows, evenly spaced in the training segment
+  RecordSegments record;                         // the fractions (unsegmented when record.train is 0)
+  std::int64_t train_windows_per_unit = 256;     // distinct training windows, evenly spaced in the training segment
   std::int64_t validation_windows_per_unit = 8;  // validation windows, evenly spaced in the validation segment
 
   nlohmann::json ToJson() const;  // every field: it enters the run_id
@@ -99,14 +99,14 @@ struct Method {
 
 // A method with one of its variants applied: one row of the result tables.
 struct MethodRow {
-  std::size_t method = 0;      // index into Experiment::methods
+  std::size_t method = 0;  // index into Experiment::methods
   std::string plugin;
   std::string method_label;
-  std::string variant_label;   // empty for a method without variants
-  std::string label;           // "method/variant", or the method label alone
-  nlohmann::json options;      // the method's options with the variant's overrides applied
-  std::string objective;       // the method's objective; empty: every objective of the experiment
-  std::string block;           // the method's block; empty: the main tables
+  std::string variant_label;  // empty for a method without variants
+  std::string label;          // "method/variant", or the method label alone
+  nlohmann::json options;     // the method's options with the variant's overrides applied
+  std::string objective;      // the method's objective; empty: every objective of the experiment
+  std::string block;          // the method's block; empty: the main tables
   // Its file options as paths: each value, as written, against the experiment file's folder. The
   // run hands the plugin these paths and records each file's SHA-256 as part of the cell's code.
   std::map<std::string, std::filesystem::path> option_files;
@@ -117,18 +117,18 @@ struct MethodRow {
 // Values published elsewhere (the paper) for one row and equalizer. Shown beside the harness's
 // own numbers, never instead of them.
 struct ReferenceValues {
-  std::optional<double> mean_pct;     // mean window-area improvement, %
-  std::optional<double> worst10_pct;  // lower-tail CVaR at alpha = 0.1, %
-  std::optional<double> std_pct;      // standard deviation of the improvement, %
-  std::optional<double> time_us;      // time per optimization, microseconds
-  std::optional<double> rel_time;     // time relative to the source's first row
+  std::optional<double> mean_pct;         // mean window-area improvement, %
+  std::optional<double> worst10_pct;      // lower-tail CVaR at alpha = 0.1, %
+  std::optional<double> std_pct;          // standard deviation of the improvement, %
+  std::optional<double> time_us;          // time per optimization, microseconds
+  std::optional<double> rel_time;         // time relative to the source's first row
   std::map<std::string, double> columns;  // by [report] column spec ("worst5", "mean@noise-0.01")
 };
 
 // One column of [report] columns: a kind of ReportColumnKinds() (report_column_kinds.hpp), optionally restricted to the
 // trials of one split ("kind@split-label").
 struct ReportColumn {
-  std::string spec;   // as written
+  std::string spec;  // as written
   std::string kind;
   std::string split;  // empty: every split
 };
@@ -161,14 +161,14 @@ struct MissingPlugin {
 // A model of the latent proxy (docs/latent.md) that an objective or the tasks' state uses: a model
 // file, or an encoder the run trains on each split's training units ([encoder_training]).
 struct LatentModelRef {
-  std::string objective;          // "latent" (the [evaluators.latent] model) or "latent:<name>"
-  std::filesystem::path path;     // a model file (`eqbench encoder train`), relative to the experiment file
-  std::string file_sha256;        // the file's SHA-256: it enters the run_id
-  std::vector<int> train_units;   // the units it was trained on: never a split's test unit
-  std::string train_kind;         // non-empty: the encoder kind the run trains (path, sha and units unused)
-  std::optional<std::string> train_input;  // this model's [encoder_training] input, when it has its own
+  std::string objective;                    // "latent" (the [evaluators.latent] model) or "latent:<name>"
+  std::filesystem::path path;               // a model file (`eqbench encoder train`), relative to the experiment file
+  std::string file_sha256;                  // the file's SHA-256: it enters the run_id
+  std::vector<int> train_units;             // the units it was trained on: never a split's test unit
+  std::string train_kind;                   // non-empty: the encoder kind the run trains (path, sha and units unused)
+  std::optional<std::string> train_input;   // this model's [encoder_training] input, when it has its own
   std::optional<double> train_lambda_area;  // this model's [encoder_training] lambda_area, when it has its own
-  std::string distance;           // [evaluators.latent] distances.<name>; empty: LatentSettings::distance
+  std::string distance;                     // [evaluators.latent] distances.<name>; empty: LatentSettings::distance
 
   bool trained_by_run() const { return !train_kind.empty(); }
   // The model file of a model the run trains, for the split labelled `split`: DIR/models/<name>-<split>.model.
@@ -183,7 +183,7 @@ struct EncoderTraining {
   double validation_fraction = 0.1;
   std::int64_t epochs = 60;
   std::int64_t latent_dim = 11;
-  std::int64_t hidden = 512;     // the first hidden layer; the second has half as many units
+  std::int64_t hidden = 512;  // the first hidden layer; the second has half as many units
   double beta = 0.01;
   std::string input = "envelopes";  // raw (the paper), sorted, envelopes (docs/latent.md, "Input")
   double lambda_area = 1.0;         // the eye-area head's weight (0: none, as the paper)
@@ -197,15 +197,17 @@ struct EncoderTraining {
 // [evaluators.latent]: the latent models and how a latent objective turns their statistics into a value.
 struct LatentSettings {
   std::vector<LatentModelRef> models;
-  std::string state;              // the objective name of the model whose statistics are every eye-objective
-                                  // cell's task state; empty: those cells have no state
+  std::string state;               // the objective name of the model whose statistics are every eye-objective
+                                   // cell's task state; empty: those cells have no state
   std::string reward = "sw2-unc";  // "sw2-unc" (-D - lambda_unc sigma_unc) or "improvement" ((D_raw - D) / D_raw)
   std::string distance = "sw2";    // D: "sw2", "euclidean", "cosine", "mahalanobis", "mmd"
   std::int64_t mc_samples = 100;   // M
   double lambda_unc = 0.1;
 
   // The distance D of `model`'s objective: its own (distances.<name>) or the shared one.
-  const std::string& DistanceOf(const LatentModelRef& model) const { return model.distance.empty() ? distance : model.distance; }
+  const std::string& DistanceOf(const LatentModelRef& model) const {
+    return model.distance.empty() ? distance : model.distance;
+  }
   // The model named by a latent objective ("latent" or "latent:<name>"), or nullptr.
   const LatentModelRef* Find(std::string_view objective) const;
   // The model a cell of `objective` uses: its own for a latent objective, the state model for the
@@ -241,29 +243,29 @@ struct Experiment {
   std::filesystem::path file;
   std::string name;
   std::string description;
-  std::string profile;                    // the [profile.<name>] applied; empty: the file has none
-  std::vector<std::string> profiles;      // every profile the file defines, sorted by name
+  std::string profile;                // the [profile.<name>] applied; empty: the file has none
+  std::vector<std::string> profiles;  // every profile the file defines, sorted by name
   DatasetSpec dataset;
   std::vector<DataSplit> splits;
-  WindowSpec windows;                     // the scored windows, inside each record's scored segment
-  Segments segments;                      // [segments]
-  std::vector<std::string> equalizers;    // "dfe4", "ctle-dfe4"
+  WindowSpec windows;                   // the scored windows, inside each record's scored segment
+  Segments segments;                    // [segments]
+  std::vector<std::string> equalizers;  // "dfe4", "ctle-dfe4"
   std::uint64_t master_seed = 0;
-  std::vector<std::uint64_t> repetitions; // the repetition numbers (1..n, or the listed seeds)
-  std::vector<std::string> objectives;    // evaluators the methods optimize against
-  std::string scoring = "eye";            // the evaluator every answer is scored with
-  LatentSettings latent;                  // [evaluators.latent]
-  EncoderTraining encoder_training;       // [encoder_training]
+  std::vector<std::uint64_t> repetitions;        // the repetition numbers (1..n, or the listed seeds)
+  std::vector<std::string> objectives;           // evaluators the methods optimize against
+  std::string scoring = "eye";                   // the evaluator every answer is scored with
+  LatentSettings latent;                         // [evaluators.latent]
+  EncoderTraining encoder_training;              // [encoder_training]
   std::optional<DeploymentSettings> deployment;  // [evaluators.deployment]; empty: no deployment scoring
-  std::int64_t budget = 0;                // objective evaluations per window
+  std::int64_t budget = 0;                       // objective evaluations per window
   std::vector<Method> methods;
-  std::string baseline;                   // a row label
-  bool require_plugins = false;           // a missing plugin is an error
+  std::string baseline;                         // a row label
+  bool require_plugins = false;                 // a missing plugin is an error
   std::optional<std::int64_t> memory_limit_mb;  // a worker's memory limit (MiB); empty: the run's default.
                                                 // How a cell is run, not what it computes: not in the run_id
   References references;
-  ReportSettings report;                  // [report]
-  std::vector<MissingPlugin> missing;     // filled against the caller's plugin lookup
+  ReportSettings report;               // [report]
+  std::vector<MissingPlugin> missing;  // filled against the caller's plugin lookup
 
   // Every method and variant, in file order.
   std::vector<MethodRow> Rows() const;
@@ -321,8 +323,7 @@ struct LoadOptions {
 Experiment LoadExperiment(const std::filesystem::path& file, const LoadOptions& options);
 
 // As LoadExperiment, on text that `file` names in messages and resolves relative paths against.
-Experiment ParseExperiment(std::string_view toml_text, const std::filesystem::path& file,
-                           const LoadOptions& options);
+Experiment ParseExperiment(std::string_view toml_text, const std::filesystem::path& file, const LoadOptions& options);
 
 // The shape of a loaded dataset.
 DatasetShape ShapeOf(const Dataset& dataset);

@@ -14,12 +14,12 @@ namespace eqbench::experiments {
 
 // One trial: a method row on an equalizer, for one repetition, objective evaluator and split.
 struct RunCell {
-  std::size_t index = 0;        // position in the canonical order
-  std::string run_id;           // 16 hex digits naming everything the trial's result depends on
-  std::uint64_t seed = 0;       // 63 bits: fits a signed 64-bit integer (TOML, SQLite)
+  std::size_t index = 0;   // position in the canonical order
+  std::string run_id;      // 16 hex digits naming everything the trial's result depends on
+  std::uint64_t seed = 0;  // 63 bits: fits a signed 64-bit integer (TOML, SQLite)
   MethodRow row;
   std::string equalizer;
-  std::size_t split = 0;        // index into Experiment::splits
+  std::size_t split = 0;  // index into Experiment::splits
   std::string objective;
   std::string scoring;
   std::uint64_t repetition = 0;

@@ -12,10 +12,10 @@ namespace eqbench::plots {
 
 // One column of the eye (docs/physics.md §4.1 step 4), at its phase from the centre column.
 struct ColumnOpening {
-  double phase_ps = 0.0;     // (j - c) w, in [-UI/2, UI/2): the middle of the column
-  double upper_mv = 0.0;     // U_j - y_c: the bottom of the upper traces above the eye-centre level
-  double lower_mv = 0.0;     // L_j - y_c: the top of the lower traces (negative in an open eye)
-  bool in_mask = false;      // one of the mask's k columns
+  double phase_ps = 0.0;  // (j - c) w, in [-UI/2, UI/2): the middle of the column
+  double upper_mv = 0.0;  // U_j - y_c: the bottom of the upper traces above the eye-centre level
+  double lower_mv = 0.0;  // L_j - y_c: the top of the lower traces (negative in an open eye)
+  bool in_mask = false;   // one of the mask's k columns
   // How far the traces reach into the mask at this column (mask columns only, else 0):
   double upper_shortfall_mv = 0.0;  // max(0, mask half height - (U_j - y_c))
   double lower_shortfall_mv = 0.0;  // max(0, (L_j - y_c) + mask half height)
@@ -25,10 +25,10 @@ struct ColumnOpening {
 // The horizontal opening at one decision level y: the run of columns around c open at y
 // (L_j < y < U_j, as §4.2's eye width is at y_c).
 struct LevelOpening {
-  double level_mv = 0.0;   // y - y_c
-  double left_ps = 0.0;    // left edge of the open run, ps from the eye centre (NaN: c closed at y)
-  double right_ps = 0.0;   // right edge (NaN: c closed at y)
-  double width_ps = 0.0;   // right - left, 0 when c is closed at y
+  double level_mv = 0.0;  // y - y_c
+  double left_ps = 0.0;   // left edge of the open run, ps from the eye centre (NaN: c closed at y)
+  double right_ps = 0.0;  // right edge (NaN: c closed at y)
+  double width_ps = 0.0;  // right - left, 0 when c is closed at y
   // 2 min(-left, right): the widest aperture centred on the eye centre that is open at y, which
   // the mask's width must fit (within a column: the mask's columns are laid out around c).
   double centred_width_ps = 0.0;

@@ -64,9 +64,8 @@ std::optional<EyeRectangle> MaximalWindowRectangle(const eye::EyeResult& eye, co
 // (the run's rectangle between max L and min U) and the mask rectangle drawn, and area, height,
 // width and mask verdict written under the title. Where the traces reach into the mask, a red bar
 // per column from the mask's edge to the traces, and a line says how many columns and by how much
-// (eye_margins.hpp): the columns that fail the mask, which the centre column's height does not show. Writes atomically. Throws eqbench::InputError
-// on failure (no panels, a window the eye refuses, a file that cannot be written).
-void WriteEyePng(const std::filesystem::path& png, std::span<const EyePanel> panels,
-                 const eye::EyeOptions& options);
+// (eye_margins.hpp): the columns that fail the mask, which the centre column's height does not show. Writes atomically.
+// Throws eqbench::InputError on failure (no panels, a window the eye refuses, a file that cannot be written).
+void WriteEyePng(const std::filesystem::path& png, std::span<const EyePanel> panels, const eye::EyeOptions& options);
 
 }  // namespace eqbench::plots

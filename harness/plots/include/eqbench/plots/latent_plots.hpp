@@ -21,20 +21,20 @@ namespace eqbench::plots {
 
 // One encoder's deterministic latent means of held-out windows, with their labels and its anchor.
 struct LatentCloud {
-  std::string name;           // file-stem part and title, e.g. "ib" (the objective latent:ib)
-  std::size_t dim = 0;        // l
-  std::vector<float> means;   // count x l, row-major
-  std::vector<int> valid;     // per window: 1 valid (the true eye's mask verdict), 0 not
-  std::vector<double> anchor; // l
+  std::string name;            // file-stem part and title, e.g. "ib" (the objective latent:ib)
+  std::size_t dim = 0;         // l
+  std::vector<float> means;    // count x l, row-major
+  std::vector<int> valid;      // per window: 1 valid (the true eye's mask verdict), 0 not
+  std::vector<double> anchor;  // l
 };
 
 // The first two principal components of a cloud's means (centred on their mean, the anchor with
 // them). Each axis's sign makes its largest-magnitude loading positive, so the figure is the same
 // for the same latents. With l = 1 the second coordinate is 0.
 struct PcaProjection {
-  std::vector<double> points;         // count x 2
+  std::vector<double> points;  // count x 2
   double anchor[2] = {0.0, 0.0};
-  double explained[2] = {0.0, 0.0};   // fraction of the total variance on each axis
+  double explained[2] = {0.0, 0.0};  // fraction of the total variance on each axis
 };
 // Throws std::invalid_argument for an empty cloud or sizes that do not match dim.
 PcaProjection ProjectOnPrincipalPlane(const LatentCloud& cloud);
@@ -45,9 +45,9 @@ struct SweepPoint {
   std::size_t latent_dim = 0;
   double mi_zy_lower_bits = 0.0;
   double mi_zd_upper_bits = 0.0;
-  double silhouette = 0.0;   // NaN where undefined
+  double silhouette = 0.0;  // NaN where undefined
   double accuracy = 0.0;
-  double fidelity = 0.0;     // Spearman rho of the proxy's and the eye's improvements
+  double fidelity = 0.0;  // Spearman rho of the proxy's and the eye's improvements
 };
 
 // Where the figures come from, named in every script's header and in index.md.

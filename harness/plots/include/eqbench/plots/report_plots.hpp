@@ -16,9 +16,9 @@
 // per run, with the run's store and out_dir = OUT/<experiment>-plots (any folder works). The call
 // writes out_dir/index.md itself (every plot drawn, then what was skipped and why) and also returns
 // that Markdown section in ReportPlots::markdown with its links relative to out_dir's PARENT, so
-// that the report's index in the parent folder (OUT/index.md) can paste it as it is. A missing or failing gnuplot does not throw:
-// the scripts and data are written, no PNG or SVG of that figure is left behind (not even a partial
-// one), and the figure is listed in `skipped` with the reason (gnuplot's last stderr line).
+// that the report's index in the parent folder (OUT/index.md) can paste it as it is. A missing or failing gnuplot does
+// not throw: the scripts and data are written, no PNG or SVG of that figure is left behind (not even a partial one),
+// and the figure is listed in `skipped` with the reason (gnuplot's last stderr line).
 #pragma once
 
 #include <cstddef>
@@ -44,8 +44,8 @@ struct ReportPlotOptions {
   // The eye figures' window, as (unit, offset); empty: the window whose raw area is the median of
   // the windows the first series' first ok trial scored (deterministic, neither best nor worst).
   std::optional<std::pair<int, std::int64_t>> eye_window;
-  double tail_alpha = 0.1;     // the shaded tail of the distribution figure (the tables' Worst-10%)
-  int histogram_bins = 30;     // bins of the distribution figure, over the range of all its methods
+  double tail_alpha = 0.1;  // the shaded tail of the distribution figure (the tables' Worst-10%)
+  int histogram_bins = 30;  // bins of the distribution figure, over the range of all its methods
 
   // True when every field is usable; otherwise false with a one-line reason naming the field.
   bool IsValid(std::string* error) const;
@@ -53,13 +53,13 @@ struct ReportPlotOptions {
 
 // One figure written: its files, all inside out_dir.
 struct PlotFile {
-  std::string name;     // file stem, e.g. "distribution_dfe4"
-  std::string title;    // one line, e.g. "Per-window improvement, DFE-4"
-  std::string caption;  // what is drawn, from how many trials, seeds and windows
-  std::filesystem::path script;           // NAME.gp
+  std::string name;                         // file stem, e.g. "distribution_dfe4"
+  std::string title;                        // one line, e.g. "Per-window improvement, DFE-4"
+  std::string caption;                      // what is drawn, from how many trials, seeds and windows
+  std::filesystem::path script;             // NAME.gp
   std::vector<std::filesystem::path> data;  // NAME*.dat, in the order the script reads them
-  std::filesystem::path png;              // empty when the figure was skipped
-  std::filesystem::path svg;              // empty when the figure was skipped
+  std::filesystem::path png;                // empty when the figure was skipped
+  std::filesystem::path svg;                // empty when the figure was skipped
 };
 
 // A figure not drawn (or not even prepared), and why.

@@ -23,14 +23,14 @@ namespace eqbench::plots {
 
 // The numbers behind a channel figure.
 struct ChannelCurves {
-  PulseResponse pulse;               // at the receiver, for one UI of the unit's trained swing
-  std::vector<double> freq_hz;       // the insertion-loss curve's frequencies
-  std::vector<double> s21_db;        // synthetic: the board + DIMM lines alone, matched (-LineLossDb);
-                                     // Touchstone: the file's through (Sdd21 or S21) at its own points
-  std::vector<double> path_db;       // synthetic only: |H_rx(f) / H_rx(0)|, driver to DRAM ball with
-                                     // the terminations and the stub (empty for a file)
-  double nyquist_hz = 0.0;           // 1 / (2 UI): 3.2 GHz at 6400 Mbps
-  double s21_db_at_nyquist = 0.0;    // s21_db there (linear between a file's points)
+  PulseResponse pulse;             // at the receiver, for one UI of the unit's trained swing
+  std::vector<double> freq_hz;     // the insertion-loss curve's frequencies
+  std::vector<double> s21_db;      // synthetic: the board + DIMM lines alone, matched (-LineLossDb);
+                                   // Touchstone: the file's through (Sdd21 or S21) at its own points
+  std::vector<double> path_db;     // synthetic only: |H_rx(f) / H_rx(0)|, driver to DRAM ball with
+                                   // the terminations and the stub (empty for a file)
+  double nyquist_hz = 0.0;         // 1 / (2 UI): 3.2 GHz at 6400 Mbps
+  double s21_db_at_nyquist = 0.0;  // s21_db there (linear between a file's points)
 };
 // Simulates and samples the curves up to f_max_hz (or the file's last frequency). Throws what
 // SimulatePulseResponse throws.
@@ -41,7 +41,7 @@ struct UnitChannelPlot {
   int unit = 0;
   std::string description;  // "nominal corner, synthetic channel", "DPO_4in_Meg7_THRU.s4p (Sdd21)"
   UnitChannel channel;
-  double swing_v = 0.0;     // the unit's trained driver swing
+  double swing_v = 0.0;  // the unit's trained driver swing
   double ui_ps = 0.0;
 };
 // The channel of unit `unit` of a dataset: its synthetic model, or for a unit generated on a
@@ -53,11 +53,11 @@ UnitChannelPlot UnitChannelPlotOf(const Dataset& dataset, int unit,
 
 // One window of a bathtub figure.
 struct BathtubCurve {
-  std::string label;            // "raw", "dfe4 (grid best)"
+  std::string label;  // "raw", "dfe4 (grid best)"
   std::vector<float> window_v;
 };
 struct BathtubPlot {
-  std::string title;            // what the windows are: "unit 1, window at sample 0"
+  std::string title;  // what the windows are: "unit 1, window at sample 0"
   std::vector<BathtubCurve> curves;
   eye::EyeOptions options;
 };

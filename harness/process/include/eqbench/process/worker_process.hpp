@@ -17,9 +17,9 @@ namespace eqbench::process {
 
 // How a worker ended.
 struct WorkerExit {
-  bool exited = false;   // returned from main (or called exit) with `status`
+  bool exited = false;  // returned from main (or called exit) with `status`
   int status = 0;
-  int signal = 0;        // killed by this signal (a crash, or our kill)
+  int signal = 0;  // killed by this signal (a crash, or our kill)
   bool timed_out = false;
   std::uint64_t memory_limit_bytes = 0;  // > 0: stopped because its resident memory exceeded this limit,
   std::uint64_t resident_bytes = 0;      // having reached this
@@ -28,7 +28,6 @@ struct WorkerExit {
   // limit of 512 MiB (resident 512.4 MiB)".
   std::string Describe(double timeout_s) const;
 };
-
 
 class WorkerProcess {
  public:

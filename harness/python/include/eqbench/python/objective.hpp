@@ -77,16 +77,18 @@ inline void BindObjective(py::module_& module) {
            "budget allows: the first `remaining` of them, so fewer than n once it runs out and none once it is\n"
            "spent. With uncertainty=True, (values, standard deviations), NaN where the evaluator has none.\n"
            "ValueError for a wrong shape or a point outside the box.")
-      .def_property_readonly("dim", [](const ObjectiveHandle& h) { return h.get().dim(); }, "parameters per point")
-      .def_property_readonly("budget", [](const ObjectiveHandle& h) { return h.get().budget(); },
-                             "evaluations allowed")
-      .def_property_readonly("evaluations", [](const ObjectiveHandle& h) { return h.get().evaluations(); },
-                             "evaluations so far")
-      .def_property_readonly("remaining", [](const ObjectiveHandle& h) { return h.get().remaining(); },
-                             "evaluations left")
+      .def_property_readonly(
+          "dim", [](const ObjectiveHandle& h) { return h.get().dim(); }, "parameters per point")
+      .def_property_readonly(
+          "budget", [](const ObjectiveHandle& h) { return h.get().budget(); }, "evaluations allowed")
+      .def_property_readonly(
+          "evaluations", [](const ObjectiveHandle& h) { return h.get().evaluations(); }, "evaluations so far")
+      .def_property_readonly(
+          "remaining", [](const ObjectiveHandle& h) { return h.get().remaining(); }, "evaluations left")
       .def_property_readonly("budget_spent", [](const ObjectiveHandle& h) { return h.get().budget_spent(); })
-      .def_property_readonly("has_uncertainty", [](const ObjectiveHandle& h) { return h.get().has_uncertainty(); },
-                             "whether values come with a standard deviation")
+      .def_property_readonly(
+          "has_uncertainty", [](const ObjectiveHandle& h) { return h.get().has_uncertainty(); },
+          "whether values come with a standard deviation")
       .def("__repr__", [](const ObjectiveHandle& h) {
         const sdk::Objective& o = h.get();
         return "<eqbench Objective dim=" + std::to_string(o.dim()) + " budget=" + std::to_string(o.budget()) +

@@ -51,8 +51,8 @@ struct CalibrationQuartile {
   std::size_t n = 0;
   double sigma_low = 0.0;
   double sigma_high = 0.0;
-  std::optional<double> mean_true;      // %
-  std::optional<double> mean_expected;  // %
+  std::optional<double> mean_true;              // %
+  std::optional<double> mean_expected;          // %
   std::optional<double> calibration_error_pct;  // 100 |mean_true - mean_expected| / |mean_expected|
 };
 
@@ -67,11 +67,11 @@ struct DeploymentRow {
   std::vector<DeploymentPoint> points;
   std::array<std::size_t, kDeploymentClasses> counts{};  // by DeploymentClass
   std::vector<CalibrationQuartile> quartiles;
-  std::size_t pearson_n = 0;          // configurations with a CVaR_0.1
-  std::optional<double> pearson_r;    // sigma_unc vs CVaR_0.1
-  std::optional<double> pearson_p;    // two-sided
-  std::string pearson_note;           // why there is no r
-  std::size_t high_worst_below = 0;   // High Reliability configurations whose worst draw is below the threshold
+  std::size_t pearson_n = 0;         // configurations with a CVaR_0.1
+  std::optional<double> pearson_r;   // sigma_unc vs CVaR_0.1
+  std::optional<double> pearson_p;   // two-sided
+  std::string pearson_note;          // why there is no r
+  std::size_t high_worst_below = 0;  // High Reliability configurations whose worst draw is below the threshold
 };
 
 // The deployment analysis of one equalizer and objective of the experiment.
@@ -82,8 +82,8 @@ struct DeploymentTable {
   std::string objective;
   DeploymentThresholds thresholds;
   std::size_t draws = 0;
-  std::vector<DeploymentRow> rows;   // method rows with deployment rows, in the experiment's order
-  std::vector<std::string> notes;    // empty classes, the sigma scale, rows without deployment rows
+  std::vector<DeploymentRow> rows;  // method rows with deployment rows, in the experiment's order
+  std::vector<std::string> notes;   // empty classes, the sigma scale, rows without deployment rows
 };
 
 // The deployment tables of a stored run: none when the experiment has no [evaluators.deployment].

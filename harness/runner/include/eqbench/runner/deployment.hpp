@@ -63,8 +63,7 @@ class DeploymentScorer {
   // seed of its MC-dropout masks; `window_stream` the window's random stream (the draws derive
   // their seeds from it). Throws what the equalizer or the model throws.
   store::DeploymentRecord Score(std::span<const float> window_v, int unit, std::int64_t offset,
-                                std::span<const double> params01, std::uint64_t mask_seed,
-                                std::uint64_t window_stream);
+                                std::span<const double> params01, std::uint64_t mask_seed, std::uint64_t window_stream);
 
  private:
   TrialDeployment settings_;

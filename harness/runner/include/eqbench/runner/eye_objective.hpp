@@ -34,7 +34,8 @@ class EyeObjective final : public sdk::Objective {
                      std::span<double> uncertainty) override;
 
  private:
-  EyeObjective(std::unique_ptr<equalizers::WindowEqualizer> equalizer, const eye::EyeOptions& eye_options, std::size_t budget);
+  EyeObjective(std::unique_ptr<equalizers::WindowEqualizer> equalizer, const eye::EyeOptions& eye_options,
+               std::size_t budget);
 
   std::unique_ptr<equalizers::WindowEqualizer> equalizer_;
   eye::EyeAnalyzer analyzer_;
@@ -54,9 +55,9 @@ class BestSoFarCurve {
   std::vector<store::CurvePoint> Points() const;
 
  private:
-  std::vector<double> sum_;            // per step: improvements of the windows whose trace reaches it
+  std::vector<double> sum_;  // per step: improvements of the windows whose trace reaches it
   std::vector<std::size_t> count_;
-  std::vector<double> ended_sum_;      // per step: last improvements of the traces ending there
+  std::vector<double> ended_sum_;  // per step: last improvements of the traces ending there
   std::vector<std::size_t> ended_count_;
 };
 

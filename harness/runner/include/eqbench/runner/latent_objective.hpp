@@ -24,9 +24,9 @@ namespace eqbench::runner {
 
 struct LatentObjectiveOptions {
   latent::Reward reward = latent::Reward::kDistanceUncertainty;  // eqbench/latent/reward.hpp
-  latent::Distance distance = latent::Distance::kSw2;  // D; the paper: SW2 with L = 50 projections
-  std::size_t mc_samples = 100;                         // M
-  double lambda_unc = 0.1;                              // the uncertainty penalty of kDistanceUncertainty
+  latent::Distance distance = latent::Distance::kSw2;            // D; the paper: SW2 with L = 50 projections
+  std::size_t mc_samples = 100;                                  // M
+  double lambda_unc = 0.1;                                       // the uncertainty penalty of kDistanceUncertainty
 
   bool IsValid(std::string* error) const;
 };
@@ -54,7 +54,7 @@ class LatentEvaluator {
 struct LatentState {
   std::vector<float> values;  // 2l: the latent mean, then the spread diag(Sigma)^{1/2}
   double sigma_unc = 0.0;
-  double distance = 0.0;      // D(mean, anchor)
+  double distance = 0.0;  // D(mean, anchor)
 };
 
 // Objective "latent" on one raw window. The M dropout masks are drawn once per window from
@@ -86,6 +86,7 @@ class LatentObjective final : public sdk::Objective {
 };
 
 // The raw window's state without an objective (training tasks of an eye-objective trial).
-LatentState ComputeLatentState(const LatentEvaluator& evaluator, std::span<const float> window_v, std::uint64_t mask_seed);
+LatentState ComputeLatentState(const LatentEvaluator& evaluator, std::span<const float> window_v,
+                               std::uint64_t mask_seed);
 
 }  // namespace eqbench::runner

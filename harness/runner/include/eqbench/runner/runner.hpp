@@ -22,16 +22,16 @@
 namespace eqbench::runner {
 
 struct RunOptions {
-  std::filesystem::path experiment;         // the experiment file
-  std::string profile;                      // its [profile.<name>] to run (required when it has profiles)
-  std::filesystem::path out;                // DIR: results.db, the generated dataset, worker files
-  int jobs = 1;                             // workers at a time
-  experiments::ShardSpec shard;             // the cells this process runs
-  double timeout_s = 3600.0;                // wall-clock limit of one trial (its worker is killed)
-  bool rerun_changed = false;               // rerun the finished cells whose code changed (else refuse them)
+  std::filesystem::path experiment;             // the experiment file
+  std::string profile;                          // its [profile.<name>] to run (required when it has profiles)
+  std::filesystem::path out;                    // DIR: results.db, the generated dataset, worker files
+  int jobs = 1;                                 // workers at a time
+  experiments::ShardSpec shard;                 // the cells this process runs
+  double timeout_s = 3600.0;                    // wall-clock limit of one trial (its worker is killed)
+  bool rerun_changed = false;                   // rerun the finished cells whose code changed (else refuse them)
   std::optional<std::int64_t> memory_limit_mb;  // a worker's resident memory limit (MiB); empty: the
                                                 // experiment's memory_limit_mb, else DefaultMemoryLimitMb(jobs)
-  std::filesystem::path worker_executable;  // the program that runs one trial (eqbench-worker)
+  std::filesystem::path worker_executable;      // the program that runs one trial (eqbench-worker)
   std::vector<std::filesystem::path> plugin_folders = plugin_host::PluginHost::DefaultFolders();
 
   // True when usable; otherwise false with a one-line reason naming the flag.
@@ -110,7 +110,7 @@ class Run {
 
   const experiments::Experiment& experiment() const;
   const std::vector<experiments::RunCell>& cells() const;  // the whole matrix, canonical order
-  std::string RenderMatrix() const;                       // the --dry-run table
+  std::string RenderMatrix() const;                        // the --dry-run table
 
   // Opens DIR/results.db (refusing a DIR that holds another experiment), refuses finished cells
   // whose code changed (ChangedCodeError) unless they are to be rerun, generates or reuses the
@@ -131,8 +131,8 @@ struct RowStatus {
   std::string label;
   std::size_t ok = 0;
   std::size_t failed = 0;
-  std::size_t incomplete = 0;  // started and stopped (interrupted, or the run was killed)
-  std::size_t missing = 0;     // in the matrix of the run's shards, never started
+  std::size_t incomplete = 0;                    // started and stopped (interrupted, or the run was killed)
+  std::size_t missing = 0;                       // in the matrix of the run's shards, never started
   std::map<std::string, std::size_t> code = {};  // cells stored, by the code that computed them (DescribeCode)
 };
 

@@ -65,7 +65,7 @@ class WindowTrainingSet final : public sdk::TrainingSet {
   std::vector<Position> validation_;
   std::set<std::size_t> drawn_;  // indices into training_
   sdk::Rng fit_rng_;
-  WindowObjectives::Window window_;  // the last task's objective and state
+  WindowObjectives::Window window_;      // the last task's objective and state
   std::size_t earlier_evaluations_ = 0;  // of the tasks before it
   std::unique_ptr<WindowEqualizerModel> model_;
   std::optional<sdk::Task> task_;  // rebuilt by each call: a Task holds references

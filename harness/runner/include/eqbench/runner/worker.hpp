@@ -20,18 +20,18 @@
 
 #include <nlohmann/json.hpp>
 
-#include "eqbench/runner/trial.hpp"
 #include "eqbench/process/worker_process.hpp"
+#include "eqbench/runner/trial.hpp"
 
 namespace eqbench::runner {
 
 struct WorkerRequest {
-  std::string plugin;                                // plugin name
+  std::string plugin;                                 // plugin name
   nlohmann::json options = nlohmann::json::object();  // the row's options (validated by the parent)
   std::vector<std::filesystem::path> plugin_folders;  // where the parent found the plugin
   std::filesystem::path dataset;                      // dataset folder
   TrialSpec trial;
-  std::string token;                                  // this attempt's, echoed in every report
+  std::string token;  // this attempt's, echoed in every report
 
   nlohmann::json ToJson() const;
   // Throws InputError("worker request", ...) for a malformed object.
@@ -44,11 +44,11 @@ std::string NewAttemptToken();
 // What the worker reports in its result file, each state written atomically over the last.
 struct WorkerReport {
   enum class State {
-    kMissing,     // no result file: the worker ended before it reached the plugin
-    kUnreadable,  // a file that is not a report of this attempt (`error` says why)
-    kPlugin,      // written just before the plugin is loaded: from then on its code runs in the worker
-    kAnswered,    // the trial's outcome, after the trial (a trial the plugin failed is an outcome too)
-    kCouldNotRun, // the worker itself could not run the trial (`error` says why)
+    kMissing,      // no result file: the worker ended before it reached the plugin
+    kUnreadable,   // a file that is not a report of this attempt (`error` says why)
+    kPlugin,       // written just before the plugin is loaded: from then on its code runs in the worker
+    kAnswered,     // the trial's outcome, after the trial (a trial the plugin failed is an outcome too)
+    kCouldNotRun,  // the worker itself could not run the trial (`error` says why)
   };
   State state = State::kMissing;
   std::string token;

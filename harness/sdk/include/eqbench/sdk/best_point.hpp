@@ -40,7 +40,8 @@ class BestPoint {
   // The answer of a search that stopped for `status`: the best point, or a failure when no
   // evaluated point had a value (all NaN).
   OptimizeResult Answer(Status status, std::string message) const {
-    if (!found_) return {.params = {}, .status = Status::kFailed, .evaluations = 0, .message = "no evaluated point had a value"};
+    if (!found_)
+      return {.params = {}, .status = Status::kFailed, .evaluations = 0, .message = "no evaluated point had a value"};
     return {.params = point_, .status = status, .evaluations = 0, .message = std::move(message)};
   }
 
@@ -54,7 +55,8 @@ class BestPoint {
 // each batch's points (points_row_major.size() / dim() of them), and `best` keeps the best one.
 // Stops early when the budget runs out; returns how many points were evaluated.
 template <typename Fill>
-std::size_t EvaluateInBatches(Objective& objective, std::size_t total, std::size_t batch, BestPoint& best, Fill&& fill) {
+std::size_t EvaluateInBatches(Objective& objective, std::size_t total, std::size_t batch, BestPoint& best,
+                              Fill&& fill) {
   std::vector<double> points;
   std::vector<double> values;
   std::size_t evaluated = 0;

@@ -22,8 +22,7 @@ class EqualizerModel {
   // The linear front end set by `front_end01` (front_end_params() values in [0,1]) applied to any
   // waveform sampled like the task's window; the identity copy when there is no front end. Throws
   // std::invalid_argument for a wrong count, a value outside [0,1] or in.size() != out.size().
-  virtual void ApplyFrontEnd(std::span<const double> front_end01, std::span<const float> in,
-                             std::span<float> out) = 0;
+  virtual void ApplyFrontEnd(std::span<const double> front_end01, std::span<const float> in, std::span<float> out) = 0;
 
   // The normalized taps (dfe_taps() values, clipped to [0,1]) whose feedback weights are
   // `weights_v` volts on this task's window after the front end `front_end01`: the DFE subtracts

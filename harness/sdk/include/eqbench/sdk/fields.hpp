@@ -70,8 +70,8 @@ struct DocAndOrigin {
 
 // An option's doc split into its text and the origin its mark states (kUnstated without a mark).
 inline DocAndOrigin SplitOrigin(std::string_view doc) {
-  for (const auto& [mark, origin] : {std::pair{detail::kPaperMark, OptionOrigin::kPaper},
-                                     std::pair{detail::kOursMark, OptionOrigin::kOurs}})
+  for (const auto& [mark, origin] :
+       {std::pair{detail::kPaperMark, OptionOrigin::kPaper}, std::pair{detail::kOursMark, OptionOrigin::kOurs}})
     if (doc.ends_with(mark)) return {doc.substr(0, doc.size() - mark.size()), origin};
   return {doc, OptionOrigin::kUnstated};
 }
@@ -81,55 +81,59 @@ class FieldTable {
  public:
   // An integer member (int, std::int64_t, std::size_t, ...): an int option in [min, max].
   template <std::integral T>
-    requires(!std::same_as<T, bool>)
-  FieldTable& Int(T Config::*member, std::string name, std::optional<double> min, std::optional<double> max,
-                  OptionOrigin origin, std::string doc) {
-    return Add(IntOption(std::move(name), 0, min, max, std::move(doc)), origin, member,
-               [](const T& value) { return OptionValue(static_cast<std::int64_t>(value)); },
-               [](const Options& options, const std::string& key) { return static_cast<T>(options.GetInt(key)); });
+  requires(!std::same_as<T, bool>) FieldTable& Int(T Config::*member, std::string name, std::optional<double> min,
+                                                   std::optional<double> max, OptionOrigin origin, std::string doc) {
+    return Add(
+        IntOption(std::move(name), 0, min, max, std::move(doc)), origin, member,
+        [](const T& value) { return OptionValue(static_cast<std::int64_t>(value)); },
+        [](const Options& options, const std::string& key) { return static_cast<T>(options.GetInt(key)); });
   }
 
   FieldTable& Double(double Config::*member, std::string name, std::optional<double> min, std::optional<double> max,
                      OptionOrigin origin, std::string doc) {
-    return Add(DoubleOption(std::move(name), 0.0, min, max, std::move(doc)), origin, member,
-               [](const double& value) { return OptionValue(value); },
-               [](const Options& options, const std::string& key) { return options.GetDouble(key); });
+    return Add(
+        DoubleOption(std::move(name), 0.0, min, max, std::move(doc)), origin, member,
+        [](const double& value) { return OptionValue(value); },
+        [](const Options& options, const std::string& key) { return options.GetDouble(key); });
   }
 
   FieldTable& Bool(bool Config::*member, std::string name, OptionOrigin origin, std::string doc) {
-    return Add(BoolOption(std::move(name), false, std::move(doc)), origin, member,
-               [](const bool& value) { return OptionValue(value); },
-               [](const Options& options, const std::string& key) { return options.GetBool(key); });
+    return Add(
+        BoolOption(std::move(name), false, std::move(doc)), origin, member,
+        [](const bool& value) { return OptionValue(value); },
+        [](const Options& options, const std::string& key) { return options.GetBool(key); });
   }
 
   // A string member; `choices` empty: any string.
   FieldTable& String(std::string Config::*member, std::string name, std::vector<std::string> choices,
                      OptionOrigin origin, std::string doc) {
-    return Add(StringOption(std::move(name), std::string(), std::move(choices), std::move(doc)), origin, member,
-               [](const std::string& value) { return OptionValue(value); },
-               [](const Options& options, const std::string& key) { return options.GetString(key); });
+    return Add(
+        StringOption(std::move(name), std::string(), std::move(choices), std::move(doc)), origin, member,
+        [](const std::string& value) { return OptionValue(value); },
+        [](const Options& options, const std::string& key) { return options.GetString(key); });
   }
 
   // An enum member chosen by name: a string option whose choices are the names, in this order.
   template <class Enum>
-    requires std::is_enum_v<Enum>
-  FieldTable& Choice(Enum Config::*member, std::string name, std::vector<std::pair<Enum, std::string>> names,
-                     OptionOrigin origin, std::string doc) {
+  requires std::is_enum_v<Enum> FieldTable& Choice(Enum Config::*member, std::string name,
+                                                   std::vector<std::pair<Enum, std::string>> names, OptionOrigin origin,
+                                                   std::string doc) {
     std::vector<std::string> choices;
     for (const auto& [value, text] : names) choices.push_back(text);
     const std::string key = name;
-    return Add(StringOption(std::move(name), std::string(), std::move(choices), std::move(doc)), origin, member,
-               [names, key](const Enum& value) {
-                 for (const auto& [candidate, text] : names)
-                   if (candidate == value) return OptionValue(text);
-                 throw std::logic_error("option '" + key + "': the default has no name among the choices");
-               },
-               [names](const Options& options, const std::string& option) {
-                 const std::string& text = options.GetString(option);
-                 for (const auto& [value, candidate] : names)
-                   if (candidate == text) return value;
-                 throw std::invalid_argument("option '" + option + "': '" + text + "' is not a choice");
-               });
+    return Add(
+        StringOption(std::move(name), std::string(), std::move(choices), std::move(doc)), origin, member,
+        [names, key](const Enum& value) {
+          for (const auto& [candidate, text] : names)
+            if (candidate == value) return OptionValue(text);
+          throw std::logic_error("option '" + key + "': the default has no name among the choices");
+        },
+        [names](const Options& options, const std::string& option) {
+          const std::string& text = options.GetString(option);
+          for (const auto& [value, candidate] : names)
+            if (candidate == text) return value;
+          throw std::invalid_argument("option '" + option + "': '" + text + "' is not a choice");
+        });
   }
 
   // A string the experiment must give (no default, no origin), e.g. the name of a class in a script.
@@ -148,10 +152,10 @@ class FieldTable {
   template <class Part>
   FieldTable& Include(Part Config::*member, const FieldTable<Part>& part) {
     for (const auto& field : part.fields_)
-      fields_.push_back({field.spec, field.origin,
-                         [member, get = field.get](const Config& config) { return get(config.*member); },
-                         [member, set = field.set](const Options& options, Config& config) { set(options, config.*member); },
-                         [member, address = field.address](const Config& config) { return address(config.*member); }});
+      fields_.push_back(
+          {field.spec, field.origin, [member, get = field.get](const Config& config) { return get(config.*member); },
+           [member, set = field.set](const Options& options, Config& config) { set(options, config.*member); },
+           [member, address = field.address](const Config& config) { return address(config.*member); }});
     return *this;
   }
 
@@ -160,7 +164,7 @@ class FieldTable {
   template <class... Path>
   FieldTable& SetOrigin(OptionOrigin origin, Path... path) {
     static const Config sample{};
-    const void* wanted = &(sample .* ... .* path);
+    const void* wanted = &(sample.*....*path);
     for (auto& field : fields_)
       if (field.address(sample) == wanted) {
         field.origin = origin;
@@ -201,7 +205,8 @@ class FieldTable {
   template <class T, class ToValue, class FromOptions>
   FieldTable& Add(OptionSpec spec, OptionOrigin origin, T Config::*member, ToValue to_value, FromOptions from_options) {
     const std::string key = spec.name;
-    fields_.push_back({std::move(spec), origin, [member, to_value](const Config& config) { return to_value(config.*member); },
+    fields_.push_back({std::move(spec), origin,
+                       [member, to_value](const Config& config) { return to_value(config.*member); },
                        [member, from_options, key](const Options& options, Config& config) {
                          config.*member = from_options(options, key);
                        },
@@ -211,8 +216,9 @@ class FieldTable {
 
   template <class FromOptions>
   FieldTable& AddRequired(OptionSpec spec, std::string Config::*member, FromOptions from_options) {
-    return Add(std::move(spec), OptionOrigin::kUnstated, member,
-               [](const std::string&) { return OptionValue(std::string()); }, from_options);
+    return Add(
+        std::move(spec), OptionOrigin::kUnstated, member, [](const std::string&) { return OptionValue(std::string()); },
+        from_options);
   }
 
   std::vector<Field> fields_;

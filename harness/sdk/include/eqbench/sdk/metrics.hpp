@@ -25,10 +25,10 @@ inline constexpr std::string_view kElapsedSeconds = "elapsed_s";
 // Every epoch, from the learners (docs/learning_plugins.md).
 inline constexpr std::string_view kActorLoss = "actor_loss";
 inline constexpr std::string_view kCriticLoss = "critic_loss";
-inline constexpr std::string_view kMeanReward = "mean_reward";  // standardized by the Fit's calibration
+inline constexpr std::string_view kMeanReward = "mean_reward";      // standardized by the Fit's calibration
 inline constexpr std::string_view kExplorationEpsilon = "epsilon";  // qlearning's ε-greedy rate
-inline constexpr std::string_view kReturnKl = "return_kl";  // KL(empirical ‖ predicted return distribution)
-inline constexpr std::string_view kKlPosteriorPrior = "kl_q_p";  // KL(Q‖P) of the policy to its PAC-Bayes prior
+inline constexpr std::string_view kReturnKl = "return_kl";          // KL(empirical ‖ predicted return distribution)
+inline constexpr std::string_view kKlPosteriorPrior = "kl_q_p";     // KL(Q‖P) of the policy to its PAC-Bayes prior
 inline constexpr std::string_view kPolicyLipschitzBound = "policy_lipschitz_bound";
 
 // Once after Fit (step = the last epoch): the validation mean gain without and with the FGSM state

@@ -56,8 +56,8 @@ class Objective {
                                   " coordinates for " + std::to_string(values.size()) + " values of dimension " +
                                   std::to_string(dim_));
     if (!uncertainty.empty() && uncertainty.size() != values.size())
-      throw std::invalid_argument("Objective::Evaluate: " + std::to_string(uncertainty.size()) +
-                                  " uncertainties for " + std::to_string(values.size()) + " values");
+      throw std::invalid_argument("Objective::Evaluate: " + std::to_string(uncertainty.size()) + " uncertainties for " +
+                                  std::to_string(values.size()) + " values");
     const std::size_t count = values.size() < remaining() ? values.size() : remaining();
     for (std::size_t i = 0; i < count * dim_; ++i) {
       const double x = points_row_major[i];

@@ -48,10 +48,10 @@ constexpr std::string_view StatusName(Status status) {
 }
 
 struct OptimizeResult {
-  std::vector<double> params;    // the answer: objective.dim() values in [0, 1]
+  std::vector<double> params;  // the answer: objective.dim() values in [0, 1]
   Status status = Status::kFailed;
-  std::size_t evaluations = 0;   // objective evaluations used; the SDK sets it from the objective's counter
-  std::string message;           // one line: what happened ("best of 400 random points")
+  std::size_t evaluations = 0;  // objective evaluations used; the SDK sets it from the objective's counter
+  std::string message;          // one line: what happened ("best of 400 random points")
 };
 
 // Progress of a long Fit, for the harness's logs. Must not throw.

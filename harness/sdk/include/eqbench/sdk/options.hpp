@@ -33,7 +33,7 @@ using OptionValue = std::variant<std::int64_t, double, bool, std::string>;
 using OptionValues = std::map<std::string, OptionValue>;
 
 struct OptionSpec {
-  std::string name;                  // lower-case letters, digits and '_', starting with a letter
+  std::string name;  // lower-case letters, digits and '_', starting with a letter
   OptionType type = OptionType::kDouble;
   OptionValue default_value;         // of `type`, and itself a valid value
   std::optional<double> min;         // numbers only: the smallest allowed value
@@ -131,7 +131,8 @@ class Options {
     const auto it = values_.find(name);
     if (it == values_.end()) throw std::invalid_argument("option '" + std::string(name) + "' is not in the schema");
     if (const T* value = std::get_if<T>(&it->second)) return *value;
-    throw std::invalid_argument("option '" + std::string(name) + "' is not " + detail::TypeWithArticle(TypeName(wanted)));
+    throw std::invalid_argument("option '" + std::string(name) + "' is not " +
+                                detail::TypeWithArticle(TypeName(wanted)));
   }
 
   std::map<std::string, OptionValue, std::less<>> values_;
@@ -233,7 +234,8 @@ inline bool ValidateSchema(const OptionsSchema& schema, std::string* error) {
     if (spec.min && spec.max && !(*spec.min <= *spec.max))
       return detail::Fail(error, where + "min " + NumberText(*spec.min) + " is above max " + NumberText(*spec.max));
     if (spec.type == OptionType::kFile && !spec.required)
-      return detail::Fail(error, where + "a file option must be required (a default file would name no experiment's file)");
+      return detail::Fail(error,
+                          where + "a file option must be required (a default file would name no experiment's file)");
     std::string problem;
     if (spec.required) {  // its default is never used, but it is still of the option's type
       if (detail::ValueTypeName(spec.default_value) != detail::ValueTypeOf(spec.type))
@@ -256,19 +258,21 @@ inline std::optional<Options> ValidateOptions(const OptionsSchema& schema, const
     if (known) continue;
     std::string names;
     for (const OptionSpec& spec : schema) names += (names.empty() ? "" : ", ") + spec.name;
-    detail::Fail(error, "unknown option '" + key + "' (" + (names.empty() ? "this plugin has no options" : "options: " + names) + ")");
+    detail::Fail(error, "unknown option '" + key + "' (" +
+                            (names.empty() ? "this plugin has no options" : "options: " + names) + ")");
     return std::nullopt;
   }
   Options options;
   for (const OptionSpec& spec : schema) {
     const auto given = values.find(spec.name);
     if (given == values.end() && spec.required) {
-      detail::Fail(error, "option '" + spec.name + "' is required (" + detail::TypeWithArticle(TypeName(spec.type)) + ")");
+      detail::Fail(error,
+                   "option '" + spec.name + "' is required (" + detail::TypeWithArticle(TypeName(spec.type)) + ")");
       return std::nullopt;
     }
     std::string problem;
-    std::optional<OptionValue> value = detail::Coerce(spec, given == values.end() ? spec.default_value : given->second,
-                                                      &problem);
+    std::optional<OptionValue> value =
+        detail::Coerce(spec, given == values.end() ? spec.default_value : given->second, &problem);
     if (!value) {
       detail::Fail(error, "option '" + spec.name + "': " + (given == values.end() ? "default " : "") + problem);
       return std::nullopt;

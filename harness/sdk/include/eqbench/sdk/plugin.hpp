@@ -95,7 +95,9 @@ class OptimizerAdapter final : public PluginOptimizer {
       result = optimizer_.Optimize(task);
       result.message = OneLine(result.message);
     } catch (...) {
-      result = OptimizeResult{.params = {}, .status = Status::kFailed, .evaluations = 0,
+      result = OptimizeResult{.params = {},
+                              .status = Status::kFailed,
+                              .evaluations = 0,
                               .message = "exception: " + CurrentExceptionMessage()};
     }
     result.evaluations = task.objective.evaluations() - evaluations_before;
@@ -140,13 +142,20 @@ constexpr MethodKind KindOf() {
 
 template <class UserOptimizer, auto SchemaFunction>
 constexpr PluginDescriptor MakeDescriptor(const char* name, const char* version, const char* summary) {
-  static_assert(std::is_base_of_v<Optimizer, UserOptimizer>, "EQBENCH_PLUGIN: the class must derive from eqbench::sdk::Optimizer");
+  static_assert(std::is_base_of_v<Optimizer, UserOptimizer>,
+                "EQBENCH_PLUGIN: the class must derive from eqbench::sdk::Optimizer");
   static_assert(std::is_constructible_v<UserOptimizer, const Options&>,
                 "EQBENCH_PLUGIN: the class needs a constructor taking const eqbench::sdk::Options&");
   static_assert(std::is_invocable_r_v<OptionsSchema, decltype(SchemaFunction)>,
                 "EQBENCH_PLUGIN: the schema function must return an eqbench::sdk::OptionsSchema");
-  return {kAbiVersion,         name, version, summary, KindOf<UserOptimizer>(), &DescribeOptions<SchemaFunction>,
-          &Create<UserOptimizer>, &Destroy};
+  return {kAbiVersion,
+          name,
+          version,
+          summary,
+          KindOf<UserOptimizer>(),
+          &DescribeOptions<SchemaFunction>,
+          &Create<UserOptimizer>,
+          &Destroy};
 }
 
 }  // namespace detail
@@ -156,12 +165,12 @@ constexpr PluginDescriptor MakeDescriptor(const char* name, const char* version,
 // ClassName an eqbench::sdk::Optimizer constructible from const eqbench::sdk::Options&; name a
 // string literal of lower-case letters, digits, '_' and '-' equal to the library's file name;
 // version and summary string literals; schema_function a function returning the OptionsSchema.
-#define EQBENCH_PLUGIN(ClassName, name, version, summary, schema_function)                             \
-  namespace eqbench_plugin_entry {                                                                      \
-  const ::eqbench::sdk::PluginDescriptor* Describe() noexcept {                                         \
-    static constexpr ::eqbench::sdk::PluginDescriptor kDescriptor =                                     \
-        ::eqbench::sdk::detail::MakeDescriptor<ClassName, schema_function>(name, version, summary);     \
-    return &kDescriptor;                                                                                \
-  }                                                                                                     \
-  }                                                                                                     \
+#define EQBENCH_PLUGIN(ClassName, name, version, summary, schema_function)                          \
+  namespace eqbench_plugin_entry {                                                                  \
+  const ::eqbench::sdk::PluginDescriptor* Describe() noexcept {                                     \
+    static constexpr ::eqbench::sdk::PluginDescriptor kDescriptor =                                 \
+        ::eqbench::sdk::detail::MakeDescriptor<ClassName, schema_function>(name, version, summary); \
+    return &kDescriptor;                                                                            \
+  }                                                                                                 \
+  }                                                                                                 \
   BOOST_DLL_ALIAS(::eqbench_plugin_entry::Describe, eqbench_plugin)

@@ -13,13 +13,13 @@ namespace eqbench::sdk {
 
 // One evaluation window. The views stay valid for the whole Optimize call.
 struct Task {
-  std::span<const float> window_v;  // the raw (unequalized) received window d_o, volts
-  std::span<const float> input_v;   // the transmitted window d_i at the same samples, volts (model-based methods)
-  double dt_ps = 0.0;               // sample spacing
-  double ui_ps = 0.0;               // unit interval (not a multiple of dt_ps in general)
-  std::span<const float> state;     // for learning methods: the window's latent mean then spread; may be empty
-  Objective& objective;             // the score to maximize over [0,1]^d, with its budget
-  Rng& rng;                         // this task's random stream: the only source of randomness
+  std::span<const float> window_v;      // the raw (unequalized) received window d_o, volts
+  std::span<const float> input_v;       // the transmitted window d_i at the same samples, volts (model-based methods)
+  double dt_ps = 0.0;                   // sample spacing
+  double ui_ps = 0.0;                   // unit interval (not a multiple of dt_ps in general)
+  std::span<const float> state;         // for learning methods: the window's latent mean then spread; may be empty
+  Objective& objective;                 // the score to maximize over [0,1]^d, with its budget
+  Rng& rng;                             // this task's random stream: the only source of randomness
   EqualizerModel* equalizer = nullptr;  // the equalizer as a model of this window (model-based methods); the
                                         // harness always sets it, a plugin test may leave it null
 };

@@ -11,14 +11,14 @@
 namespace eqbench::stats {
 
 struct TTestResult {
-  std::size_t n = 0;      // pairs
-  double t = 0.0;         // mean(d) / (sd(d) / sqrt(n)), sd with ddof 1
-  double df = 0.0;        // n - 1
-  double p = 0.0;         // two-sided 2 P(T >= |t|); less P(T <= t); greater P(T >= t)
-  double mean_diff = 0.0; // mean(d), d = a - b
-  double sd_diff = 0.0;   // sd(d), ddof 1
-  double ci_low = 0.0;    // -infinity for kLess
-  double ci_high = 0.0;   // +infinity for kGreater
+  std::size_t n = 0;       // pairs
+  double t = 0.0;          // mean(d) / (sd(d) / sqrt(n)), sd with ddof 1
+  double df = 0.0;         // n - 1
+  double p = 0.0;          // two-sided 2 P(T >= |t|); less P(T <= t); greater P(T >= t)
+  double mean_diff = 0.0;  // mean(d), d = a - b
+  double sd_diff = 0.0;    // sd(d), ddof 1
+  double ci_low = 0.0;     // -infinity for kLess
+  double ci_high = 0.0;    // +infinity for kGreater
   double confidence = 0.95;
   Alternative alternative = Alternative::kTwoSided;
   // True when sd(d) == 0: t is +-infinity (p = 0) for a constant non-zero difference and NaN

@@ -46,18 +46,18 @@ struct WilcoxonOptions {
 };
 
 struct WilcoxonResult {
-  std::size_t n = 0;          // differences given (zeros included)
-  std::size_t n_zero = 0;     // differences equal to 0
-  std::size_t n_ranked = 0;   // differences ranked: n - n_zero under wilcox, n otherwise
-  bool has_ties = false;      // some non-zero |d| tie
-  double statistic = 0.0;     // scipy: min(R+, R-) two-sided, R+ one-sided; WilcoxonR: R+ (R's V)
+  std::size_t n = 0;         // differences given (zeros included)
+  std::size_t n_zero = 0;    // differences equal to 0
+  std::size_t n_ranked = 0;  // differences ranked: n - n_zero under wilcox, n otherwise
+  bool has_ties = false;     // some non-zero |d| tie
+  double statistic = 0.0;    // scipy: min(R+, R-) two-sided, R+ one-sided; WilcoxonR: R+ (R's V)
   double r_plus = 0.0;
   double r_minus = 0.0;
   double p = 1.0;
   WilcoxonMethod method = WilcoxonMethod::kExact;  // the method that ran, never kAuto
   ZeroMethod zero_method = ZeroMethod::kWilcox;
-  bool correction = false;    // whether a continuity correction was applied (kApprox only)
-  std::optional<double> z;    // the standardized R+ of kApprox (with the correction), else none
+  bool correction = false;  // whether a continuity correction was applied (kApprox only)
+  std::optional<double> z;  // the standardized R+ of kApprox (with the correction), else none
   // True when every difference is 0: every sign pattern gives the observed R+, so p = 1; the
   // test has no information. `message` says so (and notes any method fallback otherwise).
   bool degenerate = false;

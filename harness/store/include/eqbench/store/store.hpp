@@ -75,16 +75,16 @@ struct TrialRecord {
   std::string scoring_evaluator;  // evaluator that scored every answer (the true eye)
   std::string data_split;         // the units evaluated, e.g. "test"
   int repetition = 0;
-  std::uint64_t seed = 0;         // derived from the cell identity; stored as its 64-bit pattern
+  std::uint64_t seed = 0;  // derived from the cell identity; stored as its 64-bit pattern
   TrialStatus status = TrialStatus::kIncomplete;
-  std::string error;              // why it failed or stopped; empty when ok
-  double fit_time_s = 0.0;        // fit on the training units (0 for per-window search)
-  double total_time_s = 0.0;      // the whole trial
-  std::int64_t evaluations = 0;   // objective evaluations, fit and every window
+  std::string error;                  // why it failed or stopped; empty when ok
+  double fit_time_s = 0.0;            // fit on the training units (0 for per-window search)
+  double total_time_s = 0.0;          // the whole trial
+  std::int64_t evaluations = 0;       // objective evaluations, fit and every window
   std::int64_t training_windows = 0;  // distinct training windows the method's Fit drew; 0 without a Fit
   Timestamp started_at{};
   std::optional<Timestamp> finished_at;  // empty while in flight
-  CodeIdentity code;              // what computed it
+  CodeIdentity code;                     // what computed it
 
   // True when the record can be stored; otherwise false with a one-line reason naming the field.
   bool IsValid(std::string* error) const;
@@ -102,14 +102,14 @@ struct TracePoint {
 
 // One evaluation window of a trial, scored with the true eye (table `window_result`).
 struct WindowRecord {
-  int unit = 0;                // 1-based dataset unit
-  std::int64_t offset = 0;     // first sample of the window in the unit's d_o record
+  int unit = 0;             // 1-based dataset unit
+  std::int64_t offset = 0;  // first sample of the window in the unit's d_o record
   double raw_area_mv_ps = 0.0;
   double equalized_area_mv_ps = 0.0;
   std::optional<double> improvement_percent;  // empty when the raw area is below the floor
   bool raw_mask_pass = false;
   bool equalized_mask_pass = false;
-  std::vector<double> params;  // the optimizer's answer in [0,1]^d; stored as a JSON array
+  std::vector<double> params;    // the optimizer's answer in [0,1]^d; stored as a JSON array
   std::int64_t evaluations = 0;  // objective evaluations spent on this window
   double time_us = 0.0;          // optimize time of this window
   // Every evaluation at which the eye objective's best value rose (evaluations strictly increasing,
@@ -226,8 +226,8 @@ class Store {
   // Replaces an incomplete record of the same run_id; throws std::logic_error when run_id has
   // already finished (a resume skips finished trials) and std::invalid_argument for an invalid
   // record.
-  void WriteTrial(const TrialRecord& trial, std::span<const WindowRecord> windows,
-                  std::span<const CurvePoint> curve, std::span<const DeploymentRecord> deployment = {});
+  void WriteTrial(const TrialRecord& trial, std::span<const WindowRecord> windows, std::span<const CurvePoint> curve,
+                  std::span<const DeploymentRecord> deployment = {});
   // Marks a started cell as stopped (SIGINT/SIGTERM) with `reason` and a finish time; it stays
   // incomplete and is rerun on resume. A trial that finished meanwhile is left as it is. Throws
   // std::invalid_argument when run_id was never started.

@@ -68,10 +68,10 @@ struct HyperparameterFitOptions {
 };
 
 struct HyperparameterFit {
-  Eigen::VectorXd theta;                // the best fit over the starts
-  double log_likelihood = 0.0;          // at theta
-  int iterations = 0;                   // L-BFGS iterations over all starts
-  bool found = false;                   // false when no start could be evaluated
+  Eigen::VectorXd theta;        // the best fit over the starts
+  double log_likelihood = 0.0;  // at theta
+  int iterations = 0;           // L-BFGS iterations over all starts
+  bool found = false;           // false when no start could be evaluated
 };
 
 // Maximizes the log marginal likelihood of standardized values y over theta within the box, with

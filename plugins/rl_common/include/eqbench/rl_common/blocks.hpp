@@ -57,8 +57,9 @@ struct MlpOptions {
   std::int64_t inputs = 1;
   std::vector<std::int64_t> hidden{128, 64};
   std::int64_t outputs = 1;
-  Normalization normalization = Normalization::kNone;  // spectral: every linear layer; batch/layer: after each hidden one
-  double dropout = 0.0;                                // after each hidden ReLU, training mode only
+  Normalization normalization =
+      Normalization::kNone;  // spectral: every linear layer; batch/layer: after each hidden one
+  double dropout = 0.0;      // after each hidden ReLU, training mode only
 };
 
 // inputs -> hidden... -> outputs with ReLU between layers and a linear output.
@@ -149,8 +150,8 @@ torch::Tensor QuantileHuberLoss(const torch::Tensor& predictions, const torch::T
 // The C51 projection (Bellemare et al. 2017): the distribution of r + γ (1 - done) z_j, z_j with
 // probabilities next_probs[b, j], projected onto the fixed support `atoms` (linearly spaced; values
 // outside are clamped to its ends), mass split between the two nearest atoms. Returns [B, N].
-torch::Tensor ProjectCategorical(const torch::Tensor& rewards, const torch::Tensor& done, const torch::Tensor& next_probs,
-                                 const torch::Tensor& atoms, double gamma);
+torch::Tensor ProjectCategorical(const torch::Tensor& rewards, const torch::Tensor& done,
+                                 const torch::Tensor& next_probs, const torch::Tensor& atoms, double gamma);
 
 enum class CriticKind { kQuantile, kValue, kCategorical, kIqn };
 CriticKind ParseCriticKind(std::string_view name);  // "quantile" | "value" | "categorical" | "iqn"
@@ -158,12 +159,12 @@ CriticKind ParseCriticKind(std::string_view name);  // "quantile" | "value" | "c
 struct CriticOptions {
   CriticKind kind = CriticKind::kQuantile;
   std::int64_t states = 22;
-  std::int64_t actions = 4;              // 0 for a state-value critic
+  std::int64_t actions = 4;  // 0 for a state-value critic
   std::vector<std::int64_t> hidden{128, 64};
-  std::int64_t quantiles = 51;           // N: quantile outputs or atoms (IQN: see blocks.cpp)
+  std::int64_t quantiles = 51;  // N: quantile outputs or atoms (IQN: see blocks.cpp)
   double huber_kappa = 1.0;
-  double support = 5.0;                  // C51 atoms on [-support, support]
-  std::int64_t cosine_embedding = 64;    // IQN: cos(π k τ), k = 0..63
+  double support = 5.0;                // C51 atoms on [-support, support]
+  std::int64_t cosine_embedding = 64;  // IQN: cos(π k τ), k = 0..63
 };
 
 // The return distribution Z(s, a) (or the state value V(s) for kValue, where actions are ignored).
@@ -216,11 +217,11 @@ struct RiskMeasure {
 // The critic is evaluated without gradient.
 struct ActorLoss {
   torch::Tensor loss;
-  torch::Tensor risk;                              // ρ_bk [B, S] (the advantage's return for A2C)
-  GaussianPolicyImpl::Distribution distribution;   // π(.|s_b), for the entropy bonus
+  torch::Tensor risk;                             // ρ_bk [B, S] (the advantage's return for A2C)
+  GaussianPolicyImpl::Distribution distribution;  // π(.|s_b), for the entropy bonus
 };
 ActorLoss RiskPolicyGradientLoss(GaussianPolicyImpl& policy, ReturnCriticImpl& critic, const RiskMeasure& measure,
-                                    const torch::Tensor& states, const torch::Tensor& noise);
+                                 const torch::Tensor& states, const torch::Tensor& noise);
 
 // E_s E_ε[ρ(Z(s, bound(mean(s) + std(s) ε)))] for the fixed draws `noise` [B, S, d]: the objective
 // the gradient above estimates, with common random numbers (for finite differences).

@@ -90,7 +90,7 @@ struct RewardMap {
   bool clip = false;
 
   double Penalized(double value, double uncertainty) const;  // v - variance_penalty u^2
-  double operator()(double penalized) const;                  // standardized, clipped
+  double operator()(double penalized) const;                 // standardized, clipped
 };
 
 // Evaluates `count` = values.size() points of `task.objective` as one batch and writes their
@@ -188,13 +188,13 @@ enum class EarlyStopping {
 // says why each default is what it is).
 struct LoopSettings {
   StateView state = StateView::kFull;  // every plugin observes the whole state unless told otherwise
-  int epochs = 300;                 // at most
+  int epochs = 300;                    // at most
   EarlyStopping early_stopping = EarlyStopping::kCvar;
-  int patience = 20;                // stop after this many epochs without a better validation statistic
-  int min_epochs = 20;              // the first epoch whose policy may be kept (so the earliest stop is min_epochs + patience)
-  double min_delta = 1e-3;          // an improvement counts when above min_delta x the reward scale
-  int episodes_per_epoch = 64;      // K of Algorithm 1
-  int updates_per_epoch = 16;       // minibatch updates after the episodes
+  int patience = 20;        // stop after this many epochs without a better validation statistic
+  int min_epochs = 20;      // the first epoch whose policy may be kept (so the earliest stop is min_epochs + patience)
+  double min_delta = 1e-3;  // an improvement counts when above min_delta x the reward scale
+  int episodes_per_epoch = 64;  // K of Algorithm 1
+  int updates_per_epoch = 16;   // minibatch updates after the episodes
   int batch = 64;
   int replay_capacity = 50'000;
   int calibration_episodes = 2048;  // random episodes: the standardization and the critics' warm-up data
